@@ -1,0 +1,139 @@
+cmake_minimum_required(VERSION 3.22)
+project(facecap VERSION 0.1.0 LANGUAGES C CXX)
+
+# facecap: stereo webcam face performance capture driving a muscle-based face.
+# One static library per core module (facecap_core_<module>), found by folder: a module exists
+# once src/<module>/ holds a .cc file. The modules depend one way (see docs/architecture.md).
+
+option(FACECAP_BUILD_STUDIO "Build the Dear ImGui studio (needs GL, GLFW, ImGui)" ON)
+option(FACECAP_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(FACECAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d features2d)
+find_package(OpenMesh REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(DC1394 REQUIRED IMPORTED_TARGET libdc1394-2)
+
+set(FACECAP_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder with licensed test meshes")
+
+# What each module links (publicly): the modules it may use, then third-party libraries.
+# Modules run one way: core -> capture -> calib -> tracking -> face -> perform -> io -> app.
+set(FACECAP_MODULES core capture calib tracking face perform io)
+set(facecap_core_DEPS Eigen3::Eigen ${OpenCV_LIBS} OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads)
+set(facecap_capture_DEPS core PkgConfig::DC1394)
+set(facecap_calib_DEPS core capture)
+set(facecap_tracking_DEPS core capture calib)
+set(facecap_face_DEPS core)
+set(facecap_perform_DEPS core face tracking)
+set(facecap_io_DEPS core capture calib tracking face perform)
+
+set(FACECAP_MODULE_TARGETS)
+foreach(module IN LISTS FACECAP_MODULES)
+  file(GLOB _srcs CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/src/${module}/*.cc")
+  if(_srcs)
+    set(target facecap_core_${module})
+    add_library(${target} STATIC ${_srcs})
+    target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
+    foreach(dep IN LISTS facecap_${module}_DEPS)
+      if(dep IN_LIST FACECAP_MODULES)
+        if(TARGET facecap_core_${dep})
+          target_link_libraries(${target} PUBLIC facecap_core_${dep})
+        endif()
+      else()
+        target_link_libraries(${target} PUBLIC ${dep})
+      endif()
+    endforeach()
+    target_compile_definitions(${target} PUBLIC _USE_MATH_DEFINES
+      FACECAP_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+    list(APPEND FACECAP_MODULE_TARGETS ${target})
+  endif()
+endforeach()
+# facecap_core: every module, for the app, tests and benchmarks.
+add_library(facecap_core INTERFACE)
+target_link_libraries(facecap_core INTERFACE ${FACECAP_MODULE_TARGETS})
+
+# The command-line half of the app (no GL): one file per subcommand in src/app/commands/.
+file(GLOB FACECAP_COMMAND_SRCS CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/src/app/commands/*.cc")
+set(FACECAP_APP_SRCS ${CMAKE_SOURCE_DIR}/src/app/main.cc ${CMAKE_SOURCE_DIR}/src/app/command.cc ${FACECAP_COMMAND_SRCS})
+add_executable(facecap ${FACECAP_APP_SRCS})
+target_include_directories(facecap PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(facecap PRIVATE facecap_core)
+target_compile_definitions(facecap PRIVATE FACECAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+if(FACECAP_BUILD_STUDIO)
+  find_package(OpenGL REQUIRED)
+  find_package(glfw3 REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  set(IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends)
+  add_library(facecap_imgui_backends STATIC
+    ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp ${IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+  target_include_directories(facecap_imgui_backends PUBLIC ${IMGUI_BACKENDS})
+  target_link_libraries(facecap_imgui_backends PUBLIC PkgConfig::IMGUI glfw OpenGL::GL ${CMAKE_DL_LIBS})
+  target_compile_options(facecap_imgui_backends PRIVATE -w)
+  file(GLOB FACECAP_STUDIO_SRCS CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/src/app/studio/*.cc")
+  target_sources(facecap PRIVATE ${FACECAP_STUDIO_SRCS})
+  target_link_libraries(facecap PRIVATE facecap_imgui_backends)
+  target_compile_definitions(facecap PRIVATE FACECAP_WITH_STUDIO=1)
+endif()
+
+if(FACECAP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One executable and one ctest entry per tests/<module>/<name>_test.cc, named "<module>/<name>".
+  foreach(module IN LISTS FACECAP_MODULES ITEMS app)
+    file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/${module}/*_test.cc")
+    foreach(test_src IN LISTS _tests)
+      get_filename_component(name ${test_src} NAME_WE)
+      string(REGEX REPLACE "_test$" "" name ${name})
+      set(exe test_${module}_${name})
+      add_executable(${exe} ${test_src})
+      target_include_directories(${exe} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+      # A module's tests link that module only (and what it uses); app tests link everything.
+      if(TARGET facecap_core_${module})
+        target_link_libraries(${exe} PRIVATE facecap_core_${module})
+      else()
+        target_link_libraries(${exe} PRIVATE facecap_core)
+      endif()
+      target_link_libraries(${exe} PRIVATE GTest::gtest GTest::gtest_main)
+      target_compile_definitions(${exe} PRIVATE
+        FACECAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+        FACECAP_SHARED_DIR="${FACECAP_SHARED_DIR}"
+        FACECAP_EXE="$<TARGET_FILE:facecap>"
+        FACECAP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+      add_test(NAME ${module}/${name} COMMAND ${exe})
+      set_tests_properties(${module}/${name} PROPERTIES
+        WORKING_DIRECTORY ${CMAKE_BINARY_DIR} TIMEOUT 900)
+      if(module STREQUAL "app")
+        add_dependencies(${exe} facecap)
+      endif()
+    endforeach()
+  endforeach()
+endif()
+
+if(FACECAP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB _benches CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/bench/*_bench.cc")
+  foreach(bench_src IN LISTS _benches)
+    get_filename_component(name ${bench_src} NAME_WE)
+    add_executable(${name} ${bench_src})
+    target_link_libraries(${name} PRIVATE facecap_core benchmark::benchmark benchmark::benchmark_main)
+    target_compile_definitions(${name} PRIVATE FACECAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()

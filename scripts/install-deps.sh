@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian packages facecap needs to build, run and test. Idempotent: it only calls
+# apt-get when a package is missing, and runs `apt-get update` at most once.
+set -euo pipefail
+
+PACKAGES=(
+  cmake g++ make pkg-config
+  libopencv-dev libglfw3-dev libglm-dev libdc1394-dev libeigen3-dev
+  libimgui-dev libopenmesh-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
+  libtinygltf-dev libstb-dev ccache
+  xvfb xauth libgl1-mesa-dri libgl-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "facecap: installing missing Debian packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,66 @@
+// facecap: the studio (no arguments, or studio options) and the command-line tool (subcommands).
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "app/command.h"
+#include "facecap/core/error.h"
+#ifdef FACECAP_WITH_STUDIO
+#include "app/studio/studio.h"
+#endif
+
+namespace {
+
+void PrintHelp() {
+  std::printf(
+      "facecap: stereo webcam face performance capture\n\n"
+      "Usage:\n"
+      "  facecap [--mesh FILE] [--screenshot OUT.png [--frames N] [--size WxH]]   the studio\n"
+      "  facecap <command> [options]          a command-line tool; facecap <command> --help\n\n"
+      "Commands:\n");
+  for (const auto& [name, command] : facecap::app::CommandRegistry())
+    std::printf("  %-14s %s\n", name.c_str(), command.summary.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    if (!args.empty() && (args[0] == "--help" || args[0] == "-h" || args[0] == "help")) {
+      PrintHelp();
+      return 0;
+    }
+    if (!args.empty() && args[0].rfind("--", 0) != 0) {
+      auto& registry = facecap::app::CommandRegistry();
+      auto it = registry.find(args[0]);
+      if (it == registry.end()) {
+        std::fprintf(stderr, "facecap: unknown command '%s' (facecap --help lists them)\n",
+                     args[0].c_str());
+        return 2;
+      }
+      std::vector<std::string> rest(args.begin() + 1, args.end());
+      for (const auto& a : rest) {
+        if (a == "--help" || a == "-h") {
+          std::printf("%s\n", it->second.usage.c_str());
+          return 0;
+        }
+      }
+      return it->second.run(rest);
+    }
+#ifdef FACECAP_WITH_STUDIO
+    return facecap::app::RunStudio(facecap::app::ParseStudioOptions(args));
+#else
+    std::fprintf(stderr, "facecap: this build has no studio (FACECAP_BUILD_STUDIO=OFF); "
+                         "facecap --help lists the commands\n");
+    return 2;
+#endif
+  } catch (const facecap::Error& e) {
+    std::fprintf(stderr, "facecap: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "facecap: internal error: %s\n", e.what());
+    return 1;
+  }
+}
