@@ -18,6 +18,8 @@ struct PlanarTarget {
   int cols = 0, rows = 0;                 // inner corners / grid size, where the kind has a grid
   double pitch_mm = 0;                    // square size or circle spacing
   double circle_radius_mm = 0;            // circle targets
+  std::vector<double> radii_mm;           // per-point circle radius (circle kinds; circles30 has
+                                          // larger orientation marks), same order as points_mm
   double width_mm = 0, height_mm = 0;     // printed extent, margins included; the sheet spans
   Eigen::Vector2d sheet_origin_mm{0, 0};  // [origin, origin + (width, height)] in target x, y
 
@@ -29,5 +31,15 @@ struct PlanarTarget {
 // "chessboard:NXxNY:SQUARE_MM" (inner corners), "acircles:NXxNY:PITCH_MM", or "circles30".
 // Throws facecap::Error naming the malformed part of the spec.
 PlanarTarget ParseTargetSpec(const std::string& spec);
+
+// Chessboard with cols x rows inner corners (>= 2 each) of square_mm squares; corner (c, r) is at
+// (c, r) * square_mm, row-major; the square beyond corner 0 is black; a white margin of one square.
+PlanarTarget MakeChessboard(int cols, int rows, double square_mm);
+// OpenCV's asymmetric circle grid (cv::CALIB_CB_ASYMMETRIC_GRID, pattern size cols x rows):
+// circle (j, i) at ((2j + i % 2) * pitch, i * pitch), radius 0.3 * pitch.
+PlanarTarget MakeAsymmetricCircles(int cols, int rows, double pitch_mm);
+// The paper's 30-circle target from its layout file (assets/targets/circles30.json by default).
+// Throws facecap::Error naming the file and the field for a missing or malformed layout.
+PlanarTarget LoadCircles30(const std::string& layout_json_path = "");
 
 }  // namespace facecap
