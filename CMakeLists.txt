@@ -83,7 +83,7 @@ if(FACECAP_BUILD_STUDIO)
   set(IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends)
   add_library(facecap_imgui_backends STATIC
     ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp ${IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
-  target_include_directories(facecap_imgui_backends PUBLIC ${IMGUI_BACKENDS})
+  target_include_directories(facecap_imgui_backends PUBLIC /usr/include/imgui/backends)
   target_link_libraries(facecap_imgui_backends PUBLIC PkgConfig::IMGUI glfw OpenGL::GL ${CMAKE_DL_LIBS})
   target_compile_options(facecap_imgui_backends PRIVATE -w)
   file(GLOB FACECAP_STUDIO_SRCS CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/src/app/studio/*.cc")

@@ -1,0 +1,35 @@
+// The studio's message log (bottom strip): thread-safe, so jobs on worker threads can write to it.
+#pragma once
+
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace facecap::app {
+
+enum class LogLevel { kInfo, kWarning, kError };
+
+struct LogEntry {
+  LogLevel level;
+  std::string time;  // HH:MM:SS
+  std::string text;
+};
+
+class Log {
+ public:
+  void Add(LogLevel level, const std::string& text);
+  void Info(const std::string& text) { Add(LogLevel::kInfo, text); }
+  void Warning(const std::string& text) { Add(LogLevel::kWarning, text); }
+  // Errors also raise the modal until the user dismisses it.
+  void Error(const std::string& text) { Add(LogLevel::kError, text); }
+  std::vector<LogEntry> Snapshot() const;
+  // The oldest error not yet shown in the modal, taken off the queue; empty when none.
+  std::string TakePendingError();
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<LogEntry> entries_;
+  std::vector<std::string> pending_errors_;
+};
+
+}  // namespace facecap::app

@@ -1,0 +1,194 @@
+#include "app/studio/studio.h"
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "app/studio/gl.h"
+#include "app/studio/studio_state.h"
+#include "facecap/core/error.h"
+
+namespace facecap::app {
+namespace {
+
+Studio* g_studio = nullptr;  // for GLFW's C callbacks
+
+void OnDrop(GLFWwindow*, int count, const char** paths) {
+  if (g_studio && count > 0) SubmitLoadMesh(*g_studio, paths[0]);
+}
+
+void OnGlfwError(int code, const char* description) {
+  std::fprintf(stderr, "facecap: GLFW error %d: %s\n", code, description);
+}
+
+void ApplyStyle() {
+  ImGui::StyleColorsDark();
+  ImGuiStyle& s = ImGui::GetStyle();
+  s.WindowRounding = 0.f;
+  s.FrameRounding = 3.f;
+  s.GrabRounding = 3.f;
+  s.WindowBorderSize = 1.f;
+  s.FramePadding = ImVec2(6, 4);
+  s.ItemSpacing = ImVec2(8, 6);
+  ImVec4* c = s.Colors;
+  c[ImGuiCol_WindowBg] = ImVec4(0.11f, 0.12f, 0.14f, 1.f);
+  c[ImGuiCol_ChildBg] = ImVec4(0.09f, 0.10f, 0.11f, 1.f);
+  c[ImGuiCol_Header] = ImVec4(0.26f, 0.36f, 0.52f, 0.8f);
+  c[ImGuiCol_HeaderHovered] = ImVec4(0.30f, 0.42f, 0.60f, 0.9f);
+  c[ImGuiCol_Button] = ImVec4(0.22f, 0.30f, 0.42f, 1.f);
+  c[ImGuiCol_ButtonHovered] = ImVec4(0.28f, 0.40f, 0.56f, 1.f);
+  c[ImGuiCol_TitleBgActive] = ImVec4(0.16f, 0.22f, 0.32f, 1.f);
+}
+
+// Reads the window's back buffer and writes it as a PNG. Returns false with a message on failure.
+bool WriteScreenshot(int width, int height, const std::string& path, std::string* error) {
+  cv::Mat rgba(height, width, CV_8UC4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  cv::Mat bgr;
+  cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+  cv::flip(bgr, bgr, 0);
+  try {
+    if (cv::imwrite(path, bgr)) return true;
+    *error = path + ": cannot write the screenshot (folder missing or disk full?)";
+  } catch (const cv::Exception& e) {
+    *error = path + ": cannot write the screenshot: " + e.what();
+  }
+  return false;
+}
+
+}  // namespace
+
+StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
+  StudioOptions o;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw Error(a + " needs a value");
+      return args[++i];
+    };
+    if (a == "--mesh") o.mesh_path = value();
+    else if (a == "--screenshot") o.screenshot_path = value();
+    else if (a == "--step") o.step = value();
+    else if (a == "--frames") {
+      const std::string v = value();
+      o.frames = std::atoi(v.c_str());
+      if (o.frames < 1) throw Error("--frames expects a positive whole number, got '" + v + "'");
+    } else if (a == "--size") {
+      const std::string v = value();
+      if (std::sscanf(v.c_str(), "%dx%d", &o.width_px, &o.height_px) != 2 || o.width_px < 320 ||
+          o.height_px < 240)
+        throw Error("--size expects WxH of at least 320x240, got '" + v + "'");
+    } else {
+      throw Error("unknown studio option '" + a + "' (facecap --help)");
+    }
+  }
+  return o;
+}
+
+int RunStudio(const StudioOptions& options) {
+  glfwSetErrorCallback(OnGlfwError);
+  if (!glfwInit()) {
+    std::fprintf(stderr,
+                 "facecap: cannot open a window (no display?). On a headless machine run the "
+                 "studio under xvfb-run, or use the command-line tools (facecap --help).\n");
+    return 1;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GL_TRUE);
+  const bool screenshot = !options.screenshot_path.empty();
+  if (screenshot) glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
+  GLFWwindow* window = glfwCreateWindow(options.width_px, options.height_px, "facecap studio", nullptr, nullptr);
+  if (!window) {
+    std::fprintf(stderr, "facecap: cannot create an OpenGL 3.3 window (driver too old?)\n");
+    glfwTerminate();
+    return 1;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(screenshot ? 0 : 1);
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // the layout is fixed; nothing to remember
+  ApplyStyle();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+
+  auto studio = std::make_unique<Studio>();
+  g_studio = studio.get();
+  glfwSetDropCallback(window, OnDrop);
+  studio->recent.Load();
+  for (int s = 0; s < 7; ++s)
+    if (options.step == kStepNames[s]) studio->step = static_cast<Step>(s);
+
+  std::string error;
+  studio->mesh_renderer = std::make_unique<MeshRenderer>();
+  studio->overlay = std::make_unique<OverlayRenderer>();
+  studio->viewport_target = std::make_unique<Framebuffer>();
+  const std::string shader_dir = ShaderDirectory();
+  studio->renderer_ok = studio->mesh_renderer->Init(shader_dir, &error) &&
+                        studio->overlay->Init(shader_dir, &error);
+  if (!studio->renderer_ok) studio->log.Error("the 3D viewport is off: " + error);
+
+  SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
+  if (screenshot) studio->jobs.WaitAll();  // the picture shows the loaded mesh
+
+  int exit_code = 0;
+  int frame = 0;
+  bool quit = false;
+  while (!glfwWindowShouldClose(window) && !quit) {
+    glfwPollEvents();
+    studio->jobs.Poll();
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+
+    int w = 0, h = 0;
+    glfwGetFramebufferSize(window, &w, &h);
+    DrawMenuBar(*studio, &quit);
+    const float top = ImGui::GetFrameHeight();
+    const float left_w = 340.f, bottom_h = 170.f;
+    DrawWorkflowColumn(*studio, 0, top, left_w, h - top);
+    DrawViewport(*studio, left_w, top, w - left_w, h - top - bottom_h);
+    DrawLogStrip(*studio, left_w, h - bottom_h, w - left_w, bottom_h);
+    if (!screenshot) DrawErrorModal(*studio);
+
+    ImGui::Render();
+    Framebuffer::BindDefault();
+    glViewport(0, 0, w, h);
+    glClearColor(0.08f, 0.08f, 0.09f, 1.f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    ++frame;
+    if (screenshot && frame >= options.frames) {
+      if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
+        std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
+      } else {
+        std::fprintf(stderr, "facecap: error: %s\n", error.c_str());
+        exit_code = 1;
+      }
+      quit = true;
+    }
+    glfwSwapBuffers(window);
+  }
+
+  studio->jobs.WaitAll();
+  studio.reset();  // GL objects go before the context
+  g_studio = nullptr;
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return exit_code;
+}
+
+}  // namespace facecap::app
