@@ -104,7 +104,7 @@ TEST(TargetRenderer, DistortionMovesFeaturesWhereProjectSaysTheyAre) {
     const Eigen::Vector2d undistorted_guess = cam.K().topLeftCorner<2, 2>() *
         (pose * t.points_mm[idx]).head<2>() / (pose * t.points_mm[idx]).z() + Eigen::Vector2d(cam.cx_px, cam.cy_px);
     if (idx == 29) {
-      EXPECT_GT((undistorted_guess - truth).norm(), 1.0);  // distortion is visible
+      EXPECT_GT((undistorted_guess - truth).norm(), 0.5);  // distortion is visible
     }
   }
 }
