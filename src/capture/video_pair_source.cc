@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 namespace facecap {
 
@@ -12,6 +13,11 @@ VideoPairSource::VideoPairSource(std::string left_path, std::string right_path,
     : PlaybackSource(options), left_path_(std::move(left_path)), right_path_(std::move(right_path)) {}
 
 SourceStatus VideoPairSource::Open() {
+  for (const std::string* path : {&left_path_, &right_path_}) {
+    if (!std::filesystem::exists(*path)) {
+      return SourceStatus::Make(Code::kUnavailable, *path + ": no such video file");
+    }
+  }
   if (!left_.open(left_path_, cv::CAP_FFMPEG) && !left_.open(left_path_, cv::CAP_ANY)) {
     return SourceStatus::Make(Code::kUnavailable, left_path_ + ": cannot open the video");
   }
