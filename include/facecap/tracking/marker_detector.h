@@ -1,0 +1,77 @@
+// Candidate markers in one image (the paper's Algorithm 1, lines 2-6): colour segmentation with a
+// ColourPredicate, 3x3 median filter, connected components, merging of nearby components,
+// sub-pixel centroids, gating by area and shape.
+//
+// Speed (bench/tracking_bench.cc): the full-image search evaluates the packed-pixel table on every
+// `search_step`-th pixel of every `search_step`-th row, finds coarse components by row runs, and
+// refines each one at full resolution in a small window; the region-only search (template
+// initialised) runs only the full-resolution stage in windows around the predicted markers.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "facecap/tracking/colour_predicate.h"
+
+namespace facecap {
+
+// One candidate marker. Pixel convention: pixel (x, y) is centred at integer (x, y) (OpenCV's).
+struct MarkerCandidate {
+  Eigen::Vector2d centre_px{0, 0};  // sub-pixel centroid in the (distorted) image
+  double area_px = 0;               // pixels in the component after the median filter
+  double elongation = 1;            // sqrt(lambda_max / lambda_min) of the second moments
+  double fill = 1;                  // area / area of the moment ellipse (1 for a filled disc)
+  double mean_score = 0;            // mean predicate score of its pixels, 0..255
+  cv::Rect box;                     // bounding box, full resolution
+};
+
+enum class CentroidWeighting {
+  kPredicate,  // weights = predicate score of each pixel
+  kContrast,   // weights = fraction of marker colour against the local background (anti-aliasing aware)
+};
+
+// Options for MarkerDetector.
+struct DetectionOptions {
+  int search_step = 2;             // full-image search stride (1..4); markers must span >= 2 strides
+  bool median_filter = true;       // 3x3 median (majority) on the binary mask
+  double min_area_px = 5;          // gating: specks below this are dropped
+  double max_area_px = 4000;
+  double max_elongation = 3.0;     // hair and edges are long and thin
+  double min_fill = 0.45;          // ragged or hollow shapes are not stickers
+  double merge_distance_px = 4.0;  // components whose boxes are this close merge (split stickers)
+  int window_margin_px = 3;        // margin around a coarse component for the fine stage
+  CentroidWeighting weighting = CentroidWeighting::kContrast;
+  void Check() const;              // throws facecap::Error when out of range
+};
+
+// Reusable detector; keeps its scratch buffers between calls (not thread-safe; one per thread).
+class MarkerDetector {
+ public:
+  explicit MarkerDetector(DetectionOptions options = {});
+
+  // Whole image (BGR, CV_8UC3). Throws facecap::Error on a wrong image type or an untrained predicate.
+  std::vector<MarkerCandidate> Detect(const cv::Mat& bgr, const ColourPredicate& predicate);
+  // Only inside `regions` (clipped to the image; overlapping regions are merged first). A
+  // component cut by a region's edge is re-examined in a grown window so its centroid is whole.
+  std::vector<MarkerCandidate> DetectInRegions(const cv::Mat& bgr, const ColourPredicate& predicate,
+                                               const std::vector<cv::Rect>& regions);
+
+  const DetectionOptions& options() const { return options_; }
+
+ private:
+  struct Component;
+  void DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& window,
+                      bool regrow, std::vector<MarkerCandidate>* out);
+
+  DetectionOptions options_;
+  std::vector<uint8_t> coarse_row_;
+  std::vector<uint8_t> score_, binary_, filtered_;
+  std::vector<int> parent_;
+};
+
+// One-shot helpers around MarkerDetector.
+std::vector<MarkerCandidate> DetectMarkers(const cv::Mat& bgr, const ColourPredicate& predicate,
+                                           const DetectionOptions& options = {});
+
+}  // namespace facecap

@@ -1,0 +1,151 @@
+#include "facecap/tracking/marker_detector.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "facecap/core/error.h"
+#include "facecap/tracking/colour_presets.h"
+#include "synthetic_images.h"
+
+namespace facecap {
+namespace {
+
+using testing::Disc;
+
+const ColourPredicate& Blue() {
+  static const ColourPredicate pred = TrainPresetPredicate(StickerColour::kBlue);
+  return pred;
+}
+
+// Nearest candidate to a point, or nullptr.
+const MarkerCandidate* Nearest(const std::vector<MarkerCandidate>& c, const Eigen::Vector2d& p) {
+  const MarkerCandidate* best = nullptr;
+  for (const auto& m : c)
+    if (!best || (m.centre_px - p).norm() < (best->centre_px - p).norm()) best = &m;
+  return best;
+}
+
+std::vector<Disc> RandomDiscs(int n, double r_lo, double r_hi, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(30, 610), uy(30, 450), ur(r_lo, r_hi);
+  std::vector<Disc> discs;
+  while (static_cast<int>(discs.size()) < n) {
+    Disc d{{ux(rng), uy(rng)}, ur(rng), StickerNominalBgr(StickerColour::kBlue)};
+    bool clear = true;
+    for (const Disc& o : discs) clear &= (o.centre_px - d.centre_px).norm() > 30;
+    if (clear) discs.push_back(d);
+  }
+  return discs;
+}
+
+TEST(MarkerDetector, SubPixelCentroidsOnAntiAliasedDiscs) {
+  cv::Mat img = testing::SkinBackground(640, 480, 3.0, 7);
+  const auto discs = RandomDiscs(40, 3.0, 7.0, 8);
+  for (const Disc& d : discs) testing::DrawDisc(&img, d);
+  for (CentroidWeighting weighting : {CentroidWeighting::kContrast, CentroidWeighting::kPredicate}) {
+    DetectionOptions opt;
+    opt.weighting = weighting;
+    const auto found = DetectMarkers(img, Blue(), opt);
+    EXPECT_EQ(found.size(), discs.size());
+    double sum_err = 0, max_err = 0;
+    for (const Disc& d : discs) {
+      const MarkerCandidate* m = Nearest(found, d.centre_px);
+      ASSERT_NE(m, nullptr);
+      const double e = (m->centre_px - d.centre_px).norm();
+      sum_err += e;
+      max_err = std::max(max_err, e);
+      EXPECT_NEAR(m->area_px, M_PI * d.radius_px * d.radius_px, 0.35 * M_PI * d.radius_px * d.radius_px + 4);
+      EXPECT_LT(m->elongation, 1.3);
+    }
+    const double mean_err = sum_err / discs.size();
+    RecordProperty(weighting == CentroidWeighting::kContrast ? "contrast_mean_err_px" : "predicate_mean_err_px",
+                   std::to_string(mean_err));
+    if (weighting == CentroidWeighting::kContrast) {
+      EXPECT_LT(mean_err, 0.04);
+      EXPECT_LT(max_err, 0.12);
+    } else {
+      EXPECT_LT(mean_err, 0.12);
+      EXPECT_LT(max_err, 0.35);
+    }
+  }
+}
+
+TEST(MarkerDetector, StrideOneAndTwoAgree) {
+  cv::Mat img = testing::SkinBackground(320, 240, 3.0, 11);
+  std::vector<Disc> discs = {{{50.3, 60.7}, 4.0, StickerNominalBgr(StickerColour::kBlue)},
+                             {{200.8, 120.1}, 2.6, StickerNominalBgr(StickerColour::kBlue)}};
+  for (const Disc& d : discs) testing::DrawDisc(&img, d);
+  DetectionOptions one, two;
+  one.search_step = 1;
+  const auto a = DetectMarkers(img, Blue(), one), b = DetectMarkers(img, Blue(), two);
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 2u);
+  for (const Disc& d : discs)
+    EXPECT_LT((Nearest(a, d.centre_px)->centre_px - Nearest(b, d.centre_px)->centre_px).norm(), 1e-9);
+}
+
+TEST(MarkerDetector, MergesASplitStickerAndGatesSpecksAndHair) {
+  cv::Mat img = testing::SkinBackground(320, 240, 2.0, 12);
+  const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
+  testing::DrawDisc(&img, {{100.0, 100.0}, 7.0, blue});
+  // A skin-coloured crease through the sticker splits it in two components.
+  cv::line(img, cv::Point(100, 90), cv::Point(100, 110), cv::Scalar(120, 150, 205), 2);
+  // A speck (2 px) and a hair (long, thin, blue-dark).
+  img.at<cv::Vec3b>(50, 50) = blue;
+  img.at<cv::Vec3b>(50, 51) = blue;
+  cv::line(img, cv::Point(200, 40), cv::Point(260, 70), cv::Scalar(blue), 2);
+
+  DetectionOptions no_merge;
+  no_merge.merge_distance_px = 0;
+  const auto split = DetectMarkers(img, Blue(), no_merge);
+  EXPECT_EQ(split.size(), 2u);  // two halves, each a plausible blob on its own
+  const auto merged = DetectMarkers(img, Blue());
+  ASSERT_EQ(merged.size(), 1u);
+  EXPECT_LT((merged[0].centre_px - Eigen::Vector2d(100.0, 100.0)).norm(), 0.3);
+
+  DetectionOptions no_median;
+  no_median.median_filter = false;
+  no_median.min_area_px = 1;
+  no_median.max_elongation = 100;
+  no_median.min_fill = 0;
+  EXPECT_GE(DetectMarkers(img, Blue(), no_median).size(), 3u);  // without gating, junk gets through
+}
+
+TEST(MarkerDetector, RegionsFindTheSameCentroidsAsTheFullImage) {
+  cv::Mat img = testing::SkinBackground(640, 480, 3.0, 21);
+  const auto discs = RandomDiscs(12, 4.0, 6.0, 22);
+  for (const Disc& d : discs) testing::DrawDisc(&img, d);
+  MarkerDetector det;
+  const auto full = det.Detect(img, Blue());
+  std::vector<cv::Rect> regions;
+  for (const Disc& d : discs)  // windows offset so some cut through the disc
+    regions.emplace_back(static_cast<int>(d.centre_px.x()) - 4, static_cast<int>(d.centre_px.y()) - 14, 20, 20);
+  const auto part = det.DetectInRegions(img, Blue(), regions);
+  ASSERT_EQ(part.size(), discs.size());
+  for (const Disc& d : discs) {
+    const auto* a = Nearest(full, d.centre_px);
+    const auto* b = Nearest(part, d.centre_px);
+    EXPECT_LT((a->centre_px - b->centre_px).norm(), 1e-9);
+  }
+  // Regions with nothing in them, or fully outside the image, give nothing.
+  EXPECT_TRUE(det.DetectInRegions(img, Blue(), {cv::Rect(5, 5, 10, 10), cv::Rect(-50, -50, 20, 20)}).empty());
+}
+
+TEST(MarkerDetector, EmptySceneAndBadInput) {
+  const cv::Mat img = testing::SkinBackground(160, 120, 4.0, 5);
+  EXPECT_TRUE(DetectMarkers(img, Blue()).empty());
+  EXPECT_THROW(DetectMarkers(cv::Mat(), Blue()), Error);
+  EXPECT_THROW(DetectMarkers(cv::Mat(10, 10, CV_8UC1), Blue()), Error);
+  EXPECT_THROW(DetectMarkers(img, ColourPredicate()), Error);
+  DetectionOptions bad;
+  bad.search_step = 0;
+  EXPECT_THROW(MarkerDetector{bad}, Error);
+  bad = {};
+  bad.min_area_px = 10;
+  bad.max_area_px = 5;
+  EXPECT_THROW(bad.Check(), Error);
+}
+
+}  // namespace
+}  // namespace facecap
