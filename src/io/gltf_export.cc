@@ -1,0 +1,406 @@
+// tinygltf (Debian libtinygltf-dev) is implemented here, once for the whole program. It uses the
+// system nlohmann json; images are not needed, so stb_image is left out.
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#include <tiny_gltf.h>
+
+#include "facecap/io/gltf_export.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "facecap/core/error.h"
+#include "facecap/core/mesh.h"
+
+namespace facecap::io {
+namespace {
+
+// Appends raw bytes to the single buffer as a new bufferView (4-byte aligned) and returns its index.
+int AddView(tinygltf::Model* model, const void* data, size_t bytes, int target) {
+  auto& buf = model->buffers[0].data;
+  while (buf.size() % 4) buf.push_back(0);
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = buf.size();
+  view.byteLength = bytes;
+  if (target) view.target = target;
+  const auto* p = static_cast<const unsigned char*>(data);
+  buf.insert(buf.end(), p, p + bytes);
+  model->bufferViews.push_back(view);
+  return static_cast<int>(model->bufferViews.size()) - 1;
+}
+
+int AddAccessor(tinygltf::Model* model, int view, int component, int type, size_t count,
+                std::vector<double> min = {}, std::vector<double> max = {}) {
+  tinygltf::Accessor a;
+  a.bufferView = view;
+  a.byteOffset = 0;
+  a.componentType = component;
+  a.type = type;
+  a.count = count;
+  a.minValues = std::move(min);
+  a.maxValues = std::move(max);
+  model->accessors.push_back(a);
+  return static_cast<int>(model->accessors.size()) - 1;
+}
+
+int AddVec3(tinygltf::Model* model, const std::vector<float>& xyz, bool with_bounds) {
+  const size_t n = xyz.size() / 3;
+  std::vector<double> mn, mx;
+  if (with_bounds) {
+    mn.assign(3, n ? 1e300 : 0.0);
+    mx.assign(3, n ? -1e300 : 0.0);
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        mn[k] = std::min(mn[k], static_cast<double>(xyz[3 * i + k]));
+        mx[k] = std::max(mx[k], static_cast<double>(xyz[3 * i + k]));
+      }
+  }
+  const int view = AddView(model, xyz.data(), xyz.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
+  return AddAccessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n, mn, mx);
+}
+
+std::vector<int> KeyframeIndices(int frames, int max_keys) {
+  std::vector<int> keys;
+  if (max_keys <= 0 || max_keys >= frames) {
+    for (int i = 0; i < frames; ++i) keys.push_back(i);
+    return keys;
+  }
+  if (max_keys == 1) return {0};
+  for (int k = 0; k < max_keys; ++k) {
+    const int i = static_cast<int>(std::lround(static_cast<double>(k) * (frames - 1) / (max_keys - 1)));
+    if (keys.empty() || keys.back() != i) keys.push_back(i);
+  }
+  return keys;
+}
+
+void Validate(const MeshAnimation& a, const std::string& path) {
+  const int nv = static_cast<int>(a.rest_positions_mm.size());
+  if (nv == 0) throw Error(path + ": the mesh has no vertices");
+  if (a.triangles.empty()) throw Error(path + ": the mesh has no triangles");
+  for (size_t t = 0; t < a.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (a.triangles[t](k) < 0 || a.triangles[t](k) >= nv)
+        throw Error(path + ": triangle " + std::to_string(t) + " refers to vertex " +
+                    std::to_string(a.triangles[t](k)) + " of " + std::to_string(nv));
+  for (int i = 0; i < nv; ++i)
+    if (!a.rest_positions_mm[i].allFinite())
+      throw Error(path + ": rest vertex " + std::to_string(i) + " is NaN or infinite");
+  if (a.frames_mm.empty()) throw Error(path + ": the animation has no frames");
+  if (a.frames_mm.size() != a.times_s.size())
+    throw Error(path + ": " + std::to_string(a.frames_mm.size()) + " frames but " +
+                std::to_string(a.times_s.size()) + " times");
+  for (size_t f = 0; f < a.frames_mm.size(); ++f) {
+    if (static_cast<int>(a.frames_mm[f].size()) != nv)
+      throw Error(path + ": frame " + std::to_string(f) + " has " +
+                  std::to_string(a.frames_mm[f].size()) + " vertices, the mesh has " + std::to_string(nv));
+    if (!std::isfinite(a.times_s[f])) throw Error(path + ": time of frame " + std::to_string(f) + " is not finite");
+    if (f > 0 && !(a.times_s[f] > a.times_s[f - 1]))
+      throw Error(path + ": frame times must increase (frame " + std::to_string(f) + " at " +
+                  std::to_string(a.times_s[f]) + " s)");
+    for (int i = 0; i < nv; ++i)
+      if (!a.frames_mm[f][i].allFinite())
+        throw Error(path + ": frame " + std::to_string(f) + " vertex " + std::to_string(i) +
+                    " is NaN or infinite");
+  }
+}
+
+void WriteAtomically(const std::string& bytes, const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(path + ": cannot open for writing (does the folder exist?)");
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw Error(path + ": writing failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error(path + ": cannot replace the file (" + ec.message() + ")");
+  }
+}
+
+}  // namespace
+
+bool GltfExportOptions::IsValid(std::string* error) const {
+  if (max_keyframes < 0) {
+    if (error) *error = "max_keyframes must be >= 0 (0 = every frame)";
+    return false;
+  }
+  if (!(units_per_mm > 0) || !std::isfinite(units_per_mm)) {
+    if (error) *error = "units_per_mm must be a positive number";
+    return false;
+  }
+  return true;
+}
+
+GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::string& path,
+                                   const GltfExportOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw Error(path + ": glTF export options: " + why);
+  Validate(animation, path);
+  const int nv = static_cast<int>(animation.rest_positions_mm.size());
+  const float s = static_cast<float>(options.units_per_mm);
+  const std::vector<int> keys = KeyframeIndices(static_cast<int>(animation.frames_mm.size()),
+                                                options.max_keyframes);
+  const int nk = static_cast<int>(keys.size());
+
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "facecap";
+  model.buffers.resize(1);
+
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  {
+    std::vector<float> xyz(3 * nv);
+    for (int i = 0; i < nv; ++i)
+      for (int k = 0; k < 3; ++k) xyz[3 * i + k] = s * animation.rest_positions_mm[i](k);
+    prim.attributes["POSITION"] = AddVec3(&model, xyz, true);
+  }
+  std::vector<Eigen::Vector3f> rest_normals;
+  if (options.write_normals) {
+    ComputeVertexNormals(animation.rest_positions_mm, animation.triangles, &rest_normals);
+    std::vector<float> xyz(3 * nv);
+    for (int i = 0; i < nv; ++i)
+      for (int k = 0; k < 3; ++k) xyz[3 * i + k] = rest_normals[i](k);
+    prim.attributes["NORMAL"] = AddVec3(&model, xyz, false);
+  }
+  {
+    std::vector<uint32_t> idx;
+    idx.reserve(3 * animation.triangles.size());
+    for (const auto& t : animation.triangles)
+      for (int k = 0; k < 3; ++k) idx.push_back(static_cast<uint32_t>(t(k)));
+    const int view = AddView(&model, idx.data(), idx.size() * sizeof(uint32_t),
+                             TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    prim.indices = AddAccessor(&model, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                               TINYGLTF_TYPE_SCALAR, idx.size(), {0.0}, {static_cast<double>(nv - 1)});
+  }
+
+  // One morph target per keyframe: that frame's offsets from the rest mesh.
+  tinygltf::Value::Array target_names;
+  std::vector<Eigen::Vector3f> normals;
+  for (int k = 0; k < nk; ++k) {
+    const auto& frame = animation.frames_mm[keys[k]];
+    std::vector<float> d(3 * nv);
+    for (int i = 0; i < nv; ++i)
+      for (int c = 0; c < 3; ++c) d[3 * i + c] = s * (frame[i](c) - animation.rest_positions_mm[i](c));
+    std::map<std::string, int> target;
+    target["POSITION"] = AddVec3(&model, d, true);
+    if (options.write_normals) {
+      ComputeVertexNormals(frame, animation.triangles, &normals);
+      for (int i = 0; i < nv; ++i)
+        for (int c = 0; c < 3; ++c) d[3 * i + c] = normals[i](c) - rest_normals[i](c);
+      target["NORMAL"] = AddVec3(&model, d, false);
+    }
+    prim.targets.push_back(target);
+    char name[32];
+    std::snprintf(name, sizeof(name), "frame_%05d", keys[k]);
+    target_names.emplace_back(std::string(name));
+  }
+
+  tinygltf::Mesh mesh;
+  mesh.name = animation.name;
+  mesh.primitives.push_back(prim);
+  mesh.weights.assign(nk, 0.0);
+  tinygltf::Value::Object extras;
+  extras["targetNames"] = tinygltf::Value(target_names);  // shape-key names in Blender
+  mesh.extras = tinygltf::Value(extras);
+  model.meshes.push_back(mesh);
+
+  tinygltf::Node node;
+  node.name = animation.name;
+  node.mesh = 0;
+  model.nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.name = "facecap";
+  scene.nodes.push_back(0);
+  model.scenes.push_back(scene);
+  model.defaultScene = 0;
+
+  // The weights animation: at key time k the weights are one-hot on target k.
+  const double t0 = animation.times_s[keys[0]];
+  std::vector<float> times(nk);
+  for (int k = 0; k < nk; ++k) times[k] = static_cast<float>(animation.times_s[keys[k]] - t0);
+  std::vector<float> weights(static_cast<size_t>(nk) * nk, 0.f);
+  for (int k = 0; k < nk; ++k) weights[static_cast<size_t>(k) * nk + k] = 1.f;
+  const int in_view = AddView(&model, times.data(), times.size() * sizeof(float), 0);
+  const int in_acc = AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR,
+                                 times.size(), {times.front()}, {times.back()});
+  const int out_view = AddView(&model, weights.data(), weights.size() * sizeof(float), 0);
+  const int out_acc = AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                  TINYGLTF_TYPE_SCALAR, weights.size());
+  tinygltf::Animation anim;
+  anim.name = animation.name + "_performance";
+  tinygltf::AnimationSampler sampler;
+  sampler.input = in_acc;
+  sampler.output = out_acc;
+  sampler.interpolation = "LINEAR";
+  anim.samplers.push_back(sampler);
+  tinygltf::AnimationChannel channel;
+  channel.sampler = 0;
+  channel.target_node = 0;
+  channel.target_path = "weights";
+  anim.channels.push_back(channel);
+  model.animations.push_back(anim);
+  model.buffers[0].data.resize((model.buffers[0].data.size() + 3) / 4 * 4, 0);
+
+  std::ostringstream stream(std::ios::binary);
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&model, stream, false, true))
+    throw Error(path + ": tinygltf could not serialise the model");
+  const std::string bytes = stream.str();
+  WriteAtomically(bytes, path);
+
+  GltfExportReport report;
+  report.keyframes = nk;
+  report.vertices = nv;
+  report.triangles = static_cast<int>(animation.triangles.size());
+  report.bytes = bytes.size();
+  report.duration_s = times.back();
+  return report;
+}
+
+namespace {
+
+// Reads an accessor of float scalars / vec3 as a flat vector (honouring byteStride).
+std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor, int type, const std::string& what,
+                              const std::string& path) {
+  if (accessor < 0 || accessor >= static_cast<int>(m.accessors.size()))
+    throw Error(path + ": " + what + " refers to a missing accessor");
+  const auto& a = m.accessors[accessor];
+  if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.type != type)
+    throw Error(path + ": " + what + " is not a float " + (type == TINYGLTF_TYPE_VEC3 ? "VEC3" : "SCALAR") + " accessor");
+  if (a.sparse.isSparse) throw Error(path + ": " + what + ": sparse accessors are not supported");
+  const auto& v = m.bufferViews.at(a.bufferView);
+  const auto& b = m.buffers.at(v.buffer);
+  const int comps = type == TINYGLTF_TYPE_VEC3 ? 3 : 1;
+  const size_t stride = v.byteStride ? v.byteStride : comps * sizeof(float);
+  const size_t start = v.byteOffset + a.byteOffset;
+  if (a.count && start + (a.count - 1) * stride + comps * sizeof(float) > b.data.size())
+    throw Error(path + ": " + what + " runs past the end of its buffer");
+  std::vector<float> out(a.count * comps);
+  for (size_t i = 0; i < a.count; ++i)
+    std::memcpy(&out[i * comps], b.data.data() + start + i * stride, comps * sizeof(float));
+  return out;
+}
+
+std::vector<uint32_t> ReadIndices(const tinygltf::Model& m, int accessor, const std::string& path) {
+  const auto& a = m.accessors.at(accessor);
+  const auto& v = m.bufferViews.at(a.bufferView);
+  const auto& b = m.buffers.at(v.buffer);
+  const int size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+  if (size <= 0 || a.type != TINYGLTF_TYPE_SCALAR) throw Error(path + ": indices accessor has a bad type");
+  const size_t stride = v.byteStride ? v.byteStride : size;
+  const size_t start = v.byteOffset + a.byteOffset;
+  if (a.count && start + (a.count - 1) * stride + size > b.data.size())
+    throw Error(path + ": indices run past the end of their buffer");
+  std::vector<uint32_t> out(a.count);
+  for (size_t i = 0; i < a.count; ++i) {
+    const unsigned char* p = b.data.data() + start + i * stride;
+    if (size == 1) out[i] = *p;
+    else if (size == 2) { uint16_t x; std::memcpy(&x, p, 2); out[i] = x; }
+    else { uint32_t x; std::memcpy(&x, p, 4); out[i] = x; }
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3f> ToPoints(const std::vector<float>& xyz, float mm_per_unit) {
+  std::vector<Eigen::Vector3f> p(xyz.size() / 3);
+  for (size_t i = 0; i < p.size(); ++i)
+    p[i] = mm_per_unit * Eigen::Vector3f(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  return p;
+}
+
+}  // namespace
+
+GlbAnimation ReadAnimatedGlb(const std::string& path, double units_per_mm) {
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model m;
+  std::string err, warn;
+  if (!std::filesystem::exists(path)) throw Error(path + ": no such file");
+  if (!loader.LoadBinaryFromFile(&m, &err, &warn, path))
+    throw Error(path + ": not a readable glTF binary (" + err + ")");
+  if (m.meshes.empty() || m.meshes[0].primitives.empty()) throw Error(path + ": the file has no mesh");
+  const auto& prim = m.meshes[0].primitives[0];
+  const float mm = static_cast<float>(1.0 / units_per_mm);
+  GlbAnimation g;
+  if (!prim.attributes.count("POSITION")) throw Error(path + ": the mesh has no POSITION attribute");
+  g.rest_positions_mm = ToPoints(ReadFloats(m, prim.attributes.at("POSITION"), TINYGLTF_TYPE_VEC3, "POSITION", path), mm);
+  if (prim.indices >= 0) {
+    const auto idx = ReadIndices(m, prim.indices, path);
+    for (size_t t = 0; t + 2 < idx.size(); t += 3)
+      g.triangles.emplace_back(idx[t], idx[t + 1], idx[t + 2]);
+  }
+  for (size_t k = 0; k < prim.targets.size(); ++k) {
+    if (!prim.targets[k].count("POSITION")) throw Error(path + ": morph target " + std::to_string(k) + " has no POSITION");
+    g.target_offsets_mm.push_back(ToPoints(
+        ReadFloats(m, prim.targets[k].at("POSITION"), TINYGLTF_TYPE_VEC3, "morph target POSITION", path), mm));
+    if (g.target_offsets_mm.back().size() != g.rest_positions_mm.size())
+      throw Error(path + ": morph target " + std::to_string(k) + " has the wrong vertex count");
+  }
+  const auto& ex = m.meshes[0].extras;
+  if (ex.IsObject() && ex.Has("targetNames") && ex.Get("targetNames").IsArray())
+    for (size_t k = 0; k < ex.Get("targetNames").ArrayLen(); ++k)
+      g.target_names.push_back(ex.Get("targetNames").Get(static_cast<int>(k)).Get<std::string>());
+  for (const auto& anim : m.animations) {
+    for (const auto& ch : anim.channels) {
+      if (ch.target_path != "weights") continue;
+      const auto& sm = anim.samplers.at(ch.sampler);
+      g.interpolation = sm.interpolation;
+      if (sm.interpolation != "LINEAR" && sm.interpolation != "STEP")
+        throw Error(path + ": weights sampler interpolation '" + sm.interpolation + "' is not supported");
+      g.key_times_s = ReadFloats(m, sm.input, TINYGLTF_TYPE_SCALAR, "animation input", path);
+      g.key_weights = ReadFloats(m, sm.output, TINYGLTF_TYPE_SCALAR, "animation output", path);
+      if (g.key_weights.size() != g.key_times_s.size() * g.target_offsets_mm.size())
+        throw Error(path + ": the weights animation has " + std::to_string(g.key_weights.size()) +
+                    " values for " + std::to_string(g.key_times_s.size()) + " keys x " +
+                    std::to_string(g.target_offsets_mm.size()) + " targets");
+      return g;
+    }
+  }
+  return g;  // a mesh without a weights animation: PositionsAt returns the rest mesh
+}
+
+std::vector<Eigen::Vector3f> GlbAnimation::PositionsAt(double time_s) const {
+  std::vector<Eigen::Vector3f> p = rest_positions_mm;
+  const size_t nt = target_offsets_mm.size();
+  if (key_times_s.empty() || nt == 0) return p;
+  // Interval and blend factor, clamped to the key range.
+  size_t k0 = 0, k1 = 0;
+  float a = 0.f;
+  if (time_s <= key_times_s.front()) {
+    k0 = k1 = 0;
+  } else if (time_s >= key_times_s.back()) {
+    k0 = k1 = key_times_s.size() - 1;
+  } else {
+    k1 = std::upper_bound(key_times_s.begin(), key_times_s.end(), static_cast<float>(time_s)) - key_times_s.begin();
+    k0 = k1 - 1;
+    a = static_cast<float>((time_s - key_times_s[k0]) / (key_times_s[k1] - key_times_s[k0]));
+    if (interpolation == "STEP") a = 0.f;
+  }
+  for (size_t t = 0; t < nt; ++t) {
+    const float w = (1.f - a) * key_weights[k0 * nt + t] + a * key_weights[k1 * nt + t];
+    if (w == 0.f) continue;
+    for (size_t i = 0; i < p.size(); ++i) p[i] += w * target_offsets_mm[t][i];
+  }
+  return p;
+}
+
+}  // namespace facecap::io
