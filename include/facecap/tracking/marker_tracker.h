@@ -1,0 +1,157 @@
+// The tracking stage (paper, sec. 4 and Algorithm 1): per stereo frame, candidate detection
+// (whole image until the template exists, then only windows around the template's markers),
+// template initialisation (automatic from the layout, or by clicks), gated one-to-one
+// assignment of candidates to markers in each view, epipolar check, triangulation, temporal
+// filtering, the head frame, the neutral reference and per-marker divergences.
+//
+// Marker status per frame: tracked (assigned in both views, epipolar-consistent, triangulated);
+// carried (not seen in both views: its last position in the head frame is carried along with the
+// head, or its last camera-frame position when no head pose is known); lost (carried for more than
+// max_carried_frames, or never initialised: no 3D position). A carried or lost marker is searched
+// for around its predicted projection and re-acquired when a candidate falls within its gate.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "facecap/capture/stereo_frame.h"
+#include "facecap/core/camera.h"
+#include "facecap/tracking/colour_predicate.h"
+#include "facecap/tracking/head_frame.h"
+#include "facecap/tracking/layout_fit.h"
+#include "facecap/tracking/marker_detector.h"
+#include "facecap/tracking/marker_layout.h"
+#include "facecap/tracking/neutral_reference.h"
+#include "facecap/tracking/stereo_matching.h"
+#include "facecap/tracking/temporal_filter.h"
+#include "facecap/tracking/triangulation.h"
+
+namespace facecap {
+
+enum class MarkerStatus { kTracked, kCarried, kLost };
+const char* MarkerStatusName(MarkerStatus status);  // "tracked", "carried", "lost"
+
+// One marker in one frame.
+struct TrackedMarker {
+  MarkerStatus status = MarkerStatus::kLost;
+  bool seen_left = false, seen_right = false;      // assigned a candidate in that view this frame
+  std::optional<Eigen::Vector2d> left_px, right_px;  // detected, else predicted (distorted pixels)
+  std::optional<Eigen::Vector3d> point_in_left_mm;   // filtered, left camera frame
+  std::optional<Eigen::Vector3d> raw_point_in_left_mm;  // triangulated, before the filter
+  std::optional<Eigen::Vector3d> point_in_head_mm;
+  std::optional<Eigen::Vector3d> divergence_mm;      // point_in_head - neutral_in_head
+  double reprojection_error_px = -1;                 // -1 unless tracked
+  double epipolar_distance_px = -1;                  // -1 unless seen in both views
+};
+
+struct TrackedFrame {
+  int64_t index = 0;
+  double time_s = 0;
+  bool template_initialised = false;
+  std::vector<TrackedMarker> markers;                 // layout order
+  std::optional<Rigid3d> camera_from_head;
+  bool neutral_ready = false;
+  std::vector<MarkerCandidate> left_candidates, right_candidates;  // for the overlays
+  std::vector<std::string> warnings;                  // sliding anchors, re-initialisation ...
+};
+
+// Per-marker frame counts since the template was (re-)initialised.
+struct MarkerStats {
+  int64_t tracked = 0, carried = 0, lost = 0;
+  int64_t frames() const { return tracked + carried + lost; }
+  double GapPercent() const { return frames() ? 100.0 * (carried + lost) / frames() : 0.0; }
+};
+
+// Options for MarkerTracker (serialisable with the setup file).
+struct TrackerOptions {
+  DetectionOptions detection;
+  StereoMatchOptions stereo;
+  TriangulationOptions triangulation;
+  LayoutFitOptions layout_fit;
+  FilterSettings filter;
+  HeadPoseOptions head;
+  double search_radius_px = 24;       // half-size of the window searched around a marker
+  double reacquire_radius_px = 40;    // ... around a lost marker
+  double max_jump_px = 20;            // assignment gate: farthest a marker moves between frames
+  double neighbour_gate_fraction = 0.45;  // gate <= this x distance to the nearest other marker
+  int max_carried_frames = 45;        // carried longer than this: lost
+  int neutral_frames = 30;            // frames averaged into the neutral reference
+  bool auto_initialise = true;        // initialise when the layout's count is seen in both views
+  bool region_search = true;          // false: search the whole image every frame
+  int reinitialise_after_lost_frames = 30;  // every marker lost this long: back to full search
+  void Check() const;                 // throws facecap::Error naming the bad field
+  nlohmann::json ToJson() const;
+  static TrackerOptions FromJson(const nlohmann::json& json, const std::string& source);
+};
+
+class MarkerTracker {
+ public:
+  // Throws facecap::Error for an invalid rig, layout or untrained predicate.
+  MarkerTracker(StereoRig rig, MarkerLayout layout, ColourPredicate predicate, TrackerOptions options = {});
+
+  // One stereo frame (BGR). Throws facecap::Error for images that are empty, not BGR or not the
+  // rig's size.
+  TrackedFrame Process(const StereoFrame& frame);
+  TrackedFrame Process(const cv::Mat& left_bgr, const cv::Mat& right_bgr, int64_t index, double time_s);
+
+  // Initialises the template from clicks in layout order on the last processed frame: each click
+  // snaps to the nearest candidate within snap_radius_px. right_clicks may be empty: the right
+  // view is then matched by the epipolar constraint. Returns an error message, or nullopt on success.
+  std::optional<std::string> InitialiseFromClicks(const std::vector<Eigen::Vector2d>& left_clicks,
+                                                  const std::vector<Eigen::Vector2d>& right_clicks,
+                                                  double snap_radius_px = 8);
+  void ResetTemplate();             // back to full-image search and (auto) initialisation
+  void CaptureNeutral(int frames);  // re-record the neutral reference from the next frame on
+
+  bool initialised() const { return initialised_; }
+  const std::vector<MarkerStats>& stats() const { return stats_; }
+  const MarkerLayout& layout() const { return layout_; }
+  const StereoRig& rig() const { return rig_; }
+  const TrackerOptions& options() const { return options_; }
+  const ColourPredicate& predicate() const { return predicate_; }
+  void set_predicate(ColourPredicate predicate);  // after retraining; throws if untrained
+  const NeutralReference& neutral() const { return neutral_; }
+
+ private:
+  struct State {
+    bool known = false;               // part of an initialised template
+    Eigen::Vector2d pred_left{0, 0}, pred_right{0, 0};
+    std::optional<Eigen::Vector3d> last_in_camera, last_in_head;
+    int carried_run = 0;
+    MarkerStatus status = MarkerStatus::kLost;
+    PointFilter filter;
+  };
+  // Assignment of candidates (indices) to markers in both views, then the shared 3D stages.
+  TrackedFrame Finish(int64_t index, double time_s, const std::vector<int>& left_of_marker,
+                      const std::vector<int>& right_of_marker, std::vector<MarkerCandidate> left,
+                      std::vector<MarkerCandidate> right);
+  std::vector<int> AssignView(const std::vector<Eigen::Vector2d>& predicted,
+                              const std::vector<MarkerCandidate>& candidates) const;
+  bool TryAutoInitialise(const std::vector<MarkerCandidate>& left, const std::vector<MarkerCandidate>& right,
+                         std::vector<int>* left_of_marker, std::vector<int>* right_of_marker);
+
+  StereoRig rig_;
+  MarkerLayout layout_;
+  ColourPredicate predicate_;
+  TrackerOptions options_;
+  std::vector<int> anchors_;
+  std::vector<std::string> anchor_names_;
+  std::optional<std::array<int, 4>> paper_order_;  // layout indices
+  std::optional<std::array<int, 4>> paper_order_in_anchors_;
+  MarkerDetector detector_;
+  NeutralReference neutral_;
+  std::vector<State> state_;
+  std::vector<MarkerStats> stats_;
+  std::optional<Rigid3d> last_camera_from_head_;
+  bool initialised_ = false;
+  int all_lost_run_ = 0;
+  std::vector<MarkerCandidate> last_left_, last_right_;
+  double last_time_s_ = 0;
+};
+
+}  // namespace facecap
