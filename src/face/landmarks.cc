@@ -1,0 +1,76 @@
+#include "facecap/face/landmarks.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "facecap/core/error.h"
+
+namespace facecap::face {
+
+const Landmark& FaceLandmarks::Get(const std::string& name) const {
+  auto it = by_name.find(name);
+  if (it == by_name.end()) throw Error("face landmarks: no landmark named '" + name + "'");
+  return it->second;
+}
+
+FaceLandmarks LoadLandmarks(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open landmark file");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw Error(path + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("landmarks") || !j["landmarks"].is_object())
+    throw Error(path + ": missing object 'landmarks'");
+  if (j.contains("units") && j["units"] != "mm")
+    throw Error(path + ": units must be \"mm\"");
+  FaceLandmarks out;
+  for (const auto& [name, value] : j["landmarks"].items()) {
+    const std::string where = path + ": landmark '" + name + "'";
+    if (!value.is_object() || !value.contains("position_mm"))
+      throw Error(where + " has no field 'position_mm'");
+    const auto& p = value["position_mm"];
+    if (!p.is_array() || p.size() != 3) throw Error(where + ": 'position_mm' must be [x,y,z]");
+    Landmark lm;
+    for (int k = 0; k < 3; ++k) {
+      if (!p[k].is_number()) throw Error(where + ": 'position_mm' must hold numbers");
+      lm.position_mm[k] = p[k].get<float>();
+      if (!std::isfinite(lm.position_mm[k])) throw Error(where + ": 'position_mm' is not finite");
+    }
+    if (value.contains("vertex")) {
+      if (!value["vertex"].is_number_integer()) throw Error(where + ": 'vertex' must be an integer");
+      lm.vertex = value["vertex"].get<int>();
+    }
+    out.by_name[name] = lm;
+  }
+  return out;
+}
+
+void SaveLandmarks(const FaceLandmarks& landmarks, const std::string& frame, const std::string& path) {
+  nlohmann::ordered_json j;
+  j["units"] = "mm";
+  j["frame"] = frame;
+  nlohmann::ordered_json all = nlohmann::ordered_json::object();
+  for (const auto& [name, lm] : landmarks.by_name) {
+    auto r = [](float v) { return std::round(v * 1000.0) / 1000.0; };
+    all[name] = {{"position_mm", {r(lm.position_mm.x()), r(lm.position_mm.y()), r(lm.position_mm.z())}},
+                 {"vertex", lm.vertex}};
+  }
+  j["landmarks"] = all;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error(path + ": cannot write landmark file");
+    out << j.dump(2) << "\n";
+    if (!out) throw Error(path + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error(path + ": cannot rename temporary file (" + ec.message() + ")");
+}
+
+}  // namespace facecap::face
