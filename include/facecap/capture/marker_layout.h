@@ -1,0 +1,41 @@
+// Sticker markers on the face: names, colours and where they sit on the mesh.
+// File format (assets/markers/default_12.json, written by the face engineer):
+//   {"markers": [{"name": "brow_l", "anchor": "brow_inner_l", "colour": "blue",
+//                 "position_mm": [x, y, z]}, ...]}
+// position_mm is in the face mesh frame; each marker is snapped to the nearest mesh vertex.
+// "colour" is a name (blue, green, red, yellow, white, black), "#RRGGBB", or [r, g, b] (0..255).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "facecap/core/mesh.h"
+
+namespace facecap {
+
+struct MarkerSpec {
+  std::string name;
+  std::string anchor;                       // landmark it was placed from (informative)
+  Eigen::Vector3d colour_bgr{200, 90, 25};  // printed sticker colour, 0..255 reflectance
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  // mesh frame, before snapping
+  int vertex = -1;                          // mesh vertex it sits on, after SnapMarkersToMesh
+};
+
+// Parses a colour as described above; throws facecap::Error naming `where` when malformed.
+Eigen::Vector3d ParseMarkerColour(const std::string& text_or_json, const std::string& where);
+
+// Loads a layout file. Throws facecap::Error naming the file, marker index and field
+// ("default_12.json: markers[3].position_mm must be 3 numbers"), or duplicate names.
+std::vector<MarkerSpec> LoadMarkerLayout(const std::string& path);
+// Sets each marker's vertex to the mesh vertex nearest its position_mm and returns the largest
+// snapping distance (mm). Throws facecap::Error for an empty mesh.
+double SnapMarkersToMesh(const Mesh& mesh, std::vector<MarkerSpec>* markers);
+
+// A 12-marker layout for any face mesh facing +Z (+Y up) without a layout file: forehead, brows,
+// cheeks, nose tip, lip corners, upper/lower lip and chin, found by casting rays along -Z at fixed
+// fractions of the mesh's bounding box. Markers are snapped. Throws facecap::Error when a ray
+// misses the mesh.
+std::vector<MarkerSpec> DefaultMarkerLayoutFor(const Mesh& mesh);
+
+}  // namespace facecap
