@@ -570,6 +570,13 @@ GeneratedFace GenerateDefaultFace(const FaceGeneratorOptions& options) {
   both("mouth", kMouthHalfWidth, kMouthY);  // mouth corners
   both("jaw_angle", 52, -66);
   both("jaw", 38, -80);
+  // Skin sites for the paper's marker layout (markers sit beside, not in, the eye and mouth corners).
+  both("eye_outer_skin", kEyeX + kEyeHalfWidth + 7.0, kEyeY + 2.0);
+  both("brow_marker", 30, 50);
+  both("cheek_marker", 42, -10);
+  both("mouth_marker", kMouthHalfWidth + 3.0, kMouthY);
+  skin_landmark("upper_lip_marker", 0, kMouthY + 5.0);
+  skin_landmark("lower_lip_marker", 0, kMouthY - 6.5);
   // The slit's middle vertices (inner lip edges).
   {
     const size_t mid = out.upper_lip_slit_vertices.size() / 2;

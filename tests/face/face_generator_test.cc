@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
@@ -165,6 +167,41 @@ TEST(FaceGenerator, CommittedAssetMatchesAFreshGeneration) {
   const FaceLandmarks lm = LoadLandmarks(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face_landmarks.json");
   EXPECT_EQ(lm.by_name.size(), DefaultFace().landmarks.by_name.size());
   EXPECT_NEAR((lm.Position("nose_tip") - DefaultFace().landmarks.Position("nose_tip")).norm(), 0.0f, 0.01f);
+}
+
+// assets/markers/default_12.json: the paper's 12 markers with 4 anchors, on the default face.
+TEST(DefaultMarkerLayout, TwelveMarkersOnTheFaceSurface) {
+  const std::string path = std::string(FACECAP_SOURCE_DIR) + "/assets/markers/default_12.json";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  nlohmann::json j;
+  in >> j;
+  EXPECT_EQ(j["name"], "default-12");
+  EXPECT_EQ(j["units"], "mm");
+  ASSERT_EQ(j["markers"].size(), 12u);
+  std::map<std::string, Eigen::Vector3f> pos;
+  std::set<std::string> anchors;
+  const Mesh& mesh = DefaultFace().mesh;
+  for (const auto& m : j["markers"]) {
+    const std::string name = m["name"];
+    const Eigen::Vector3f p(m["position_mm"][0].get<float>(), m["position_mm"][1].get<float>(),
+                            m["position_mm"][2].get<float>());
+    pos[name] = p;
+    if (m["anchor"].get<bool>()) anchors.insert(name);
+    float nearest = 1e9f;
+    for (int v = 0; v < mesh.VertexCount(); ++v)
+      if (DefaultFace().regions[v] == FaceRegion::kSkin) nearest = std::min(nearest, (mesh.positions_mm[v] - p).norm());
+    EXPECT_LT(nearest, 0.05f) << name << " is not on the face's surface";
+  }
+  EXPECT_EQ(anchors, (std::set<std::string>{"forehead", "eye_outer_l", "eye_outer_r", "nose_base"}));
+  for (const char* n : {"brow", "cheek", "mouth", "eye_outer"}) {
+    EXPECT_GT(pos[std::string(n) + "_l"].x(), 10.0f) << n;  // _l is the subject's left, +X
+    EXPECT_NEAR(pos[std::string(n) + "_l"].x(), -pos[std::string(n) + "_r"].x(), 0.02f) << n;
+  }
+  EXPECT_GT(pos["upper_lip"].y(), pos["lower_lip"].y());
+  EXPECT_GT(pos["nose_base"].y(), pos["upper_lip"].y());
+  EXPECT_GT(pos["brow_l"].y(), pos["eye_outer_l"].y());
+  EXPECT_GT(pos["forehead"].y(), pos["brow_l"].y());
 }
 
 TEST(FaceLandmarks, RoundTripAndBadFiles) {
