@@ -66,8 +66,11 @@ MarkerLayout MarkerLayoutFromJson(const nlohmann::json& j, const std::string& so
     if (!m.contains("name") || !m["name"].is_string()) throw Error(where + " has no \"name\" string");
     lm.name = m["name"].get<std::string>();
     if (m.contains("anchor")) {
-      if (!m["anchor"].is_boolean()) throw Error(where + " (" + lm.name + "): \"anchor\" must be true or false");
-      lm.anchor = m["anchor"].get<bool>();
+      // true/false marks head anchors; a string (the landmark a marker was placed from, in the
+      // capture module's files) is informative only.
+      if (m["anchor"].is_boolean()) lm.anchor = m["anchor"].get<bool>();
+      else if (!m["anchor"].is_string())
+        throw Error(where + " (" + lm.name + "): \"anchor\" must be true or false");
     }
     if (m.contains("colour")) {
       if (!m["colour"].is_string()) throw Error(where + " (" + lm.name + "): \"colour\" must be a string");
@@ -98,7 +101,7 @@ nlohmann::json MarkerLayoutToJson(const MarkerLayout& layout) {
   return j;
 }
 
-MarkerLayout LoadMarkerLayout(const std::string& path) {
+MarkerLayout LoadTrackingLayout(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open marker layout");
   nlohmann::json j;
@@ -110,8 +113,8 @@ MarkerLayout LoadMarkerLayout(const std::string& path) {
   return MarkerLayoutFromJson(j, path);
 }
 
-MarkerLayout LoadDefaultMarkerLayout() {
-  return LoadMarkerLayout(std::string(FACECAP_ASSETS_DIR) + "/markers/default_12.json");
+MarkerLayout LoadDefaultTrackingLayout() {
+  return LoadTrackingLayout(std::string(FACECAP_ASSETS_DIR) + "/markers/default_12.json");
 }
 
 }  // namespace facecap

@@ -35,8 +35,8 @@ struct MarkerLayout {
 // Parses and validates a layout; errors name `source` and the offending marker.
 MarkerLayout MarkerLayoutFromJson(const nlohmann::json& json, const std::string& source);
 nlohmann::json MarkerLayoutToJson(const MarkerLayout& layout);
-MarkerLayout LoadMarkerLayout(const std::string& path);
+MarkerLayout LoadTrackingLayout(const std::string& path);
 // assets/markers/default_12.json: the paper's 12 markers, 4 anchors.
-MarkerLayout LoadDefaultMarkerLayout();
+MarkerLayout LoadDefaultTrackingLayout();
 
 }  // namespace facecap
