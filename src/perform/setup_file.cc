@@ -1,0 +1,185 @@
+#include "facecap/perform/setup_file.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "facecap/capture/rig_json.h"
+#include "facecap/core/error.h"
+
+namespace facecap::perform {
+
+const char* DeformModeName(DeformMode mode) {
+  return mode == DeformMode::kPhysical ? "physical" : "geometric";
+}
+
+std::optional<DeformMode> ParseDeformMode(const std::string& name) {
+  if (name == "geometric") return DeformMode::kGeometric;
+  if (name == "physical") return DeformMode::kPhysical;
+  return std::nullopt;
+}
+
+namespace {
+
+using nlohmann::json;
+
+std::string StringField(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key) || j[key].is_null()) return "";
+  if (!j[key].is_string()) throw Error(where + key + ": must be a string");
+  return j[key].get<std::string>();
+}
+
+json OpaqueField(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key) || j[key].is_null()) return nullptr;
+  if (!j[key].is_object() && !j[key].is_array()) throw Error(where + key + ": must be an object");
+  return j[key];
+}
+
+}  // namespace
+
+json SetupToJson(const SetupFile& s) {
+  json j;
+  j["format"] = "facecap-setup";
+  j["version"] = SetupFile::kVersion;
+  j["rig"] = s.rig ? RigToJson(*s.rig) : json(nullptr);
+  j["rig_path"] = s.rig_path;
+  j["colour_predicate"] = s.colour_predicate ? s.colour_predicate->ToJson() : json(nullptr);
+  j["marker_layout"] = s.marker_layout;
+  j["marker_template"] = s.marker_template;
+  j["tracker_options"] = s.tracker_options;
+  json neutral = json::array();
+  for (const auto& p : s.neutral_in_head_mm) {
+    if (p.allFinite()) neutral.push_back({p.x(), p.y(), p.z()});
+    else neutral.push_back(nullptr);
+  }
+  j["neutral_in_head_mm"] = neutral;
+  j["mesh_path"] = s.mesh_path;
+  j["muscle_rig_path"] = s.muscle_rig_path;
+  j["muscle_rig"] = s.muscle_rig;
+  j["correspondences"] = s.correspondences.ToJson();
+  j["rbf_options"] = {{"kernel", RbfKernelName(s.rbf_options.kernel)},
+                      {"shape_mm", s.rbf_options.shape_mm},
+                      {"smoothing", s.rbf_options.smoothing}};
+  j["rbf"] = s.rbf && s.rbf->IsFitted() ? s.rbf->ToJson() : json(nullptr);
+  j["ik"] = s.ik.ToJson();
+  j["mode"] = DeformModeName(s.mode);
+  return j;
+}
+
+SetupFile SetupFromJson(const json& j, const std::string& where) {
+  const std::string w = where + ": ";
+  if (!j.is_object()) throw Error(where + ": the setup must be a JSON object");
+  if (j.contains("format") && j["format"] != "facecap-setup")
+    throw Error(w + "format: expected \"facecap-setup\"");
+  if (!j.contains("version") || !j["version"].is_number_integer())
+    throw Error(w + "version: missing or not an integer");
+  if (j["version"].get<int>() != SetupFile::kVersion)
+    throw Error(w + "version: " + std::to_string(j["version"].get<int>()) +
+                " is not supported (this facecap reads version " + std::to_string(SetupFile::kVersion) + ")");
+  SetupFile s;
+  if (j.contains("rig") && !j["rig"].is_null()) s.rig = RigFromJson(j["rig"], w + "rig");
+  s.rig_path = StringField(j, "rig_path", w);
+  if (j.contains("colour_predicate") && !j["colour_predicate"].is_null())
+    s.colour_predicate = ColourPredicate::FromJson(j["colour_predicate"], w + "colour_predicate");
+  s.marker_layout = OpaqueField(j, "marker_layout", w);
+  s.marker_template = OpaqueField(j, "marker_template", w);
+  s.tracker_options = OpaqueField(j, "tracker_options", w);
+  if (j.contains("neutral_in_head_mm") && !j["neutral_in_head_mm"].is_null()) {
+    const auto& a = j["neutral_in_head_mm"];
+    if (!a.is_array()) throw Error(w + "neutral_in_head_mm: must be an array of [x, y, z] or null");
+    for (size_t i = 0; i < a.size(); ++i) {
+      const std::string at = w + "neutral_in_head_mm[" + std::to_string(i) + "]";
+      if (a[i].is_null()) {
+        s.neutral_in_head_mm.push_back(Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+        continue;
+      }
+      if (!a[i].is_array() || a[i].size() != 3 || !a[i][0].is_number() || !a[i][1].is_number() ||
+          !a[i][2].is_number())
+        throw Error(at + ": must be [x, y, z] (mm) or null");
+      s.neutral_in_head_mm.emplace_back(a[i][0].get<double>(), a[i][1].get<double>(), a[i][2].get<double>());
+    }
+  }
+  s.mesh_path = StringField(j, "mesh_path", w);
+  s.muscle_rig_path = StringField(j, "muscle_rig_path", w);
+  s.muscle_rig = OpaqueField(j, "muscle_rig", w);
+  if (j.contains("correspondences") && !j["correspondences"].is_null())
+    s.correspondences = Correspondences::FromJson(j["correspondences"], w + "correspondences");
+  if (!s.neutral_in_head_mm.empty() && s.correspondences.marker_count() > 0 &&
+      static_cast<int>(s.neutral_in_head_mm.size()) != s.correspondences.marker_count())
+    throw Error(w + "neutral_in_head_mm: " + std::to_string(s.neutral_in_head_mm.size()) +
+                " markers, but correspondences has " + std::to_string(s.correspondences.marker_count()));
+  if (j.contains("rbf_options") && !j["rbf_options"].is_null()) {
+    const auto& o = j["rbf_options"];
+    if (!o.is_object()) throw Error(w + "rbf_options: must be an object");
+    if (o.contains("kernel")) {
+      const auto k = o["kernel"].is_string() ? ParseRbfKernel(o["kernel"].get<std::string>()) : std::nullopt;
+      if (!k) throw Error(w + "rbf_options.kernel: must be one of biharmonic, triharmonic, thin_plate, gaussian, multiquadric");
+      s.rbf_options.kernel = *k;
+    }
+    for (const char* key : {"shape_mm", "smoothing"}) {
+      if (!o.contains(key)) continue;
+      if (!o[key].is_number()) throw Error(w + "rbf_options." + key + ": must be a number");
+      (std::string(key) == "shape_mm" ? s.rbf_options.shape_mm : s.rbf_options.smoothing) = o[key].get<double>();
+    }
+    std::string why;
+    if (!s.rbf_options.IsValid(&why)) throw Error(w + "rbf_options: " + why);
+  }
+  if (j.contains("rbf") && !j["rbf"].is_null()) s.rbf = Rbf3d::FromJson(j["rbf"], w + "rbf");
+  if (j.contains("ik") && !j["ik"].is_null()) s.ik = IkOptions::FromJson(j["ik"], w + "ik");
+  if (j.contains("mode") && !j["mode"].is_null()) {
+    const auto m = j["mode"].is_string() ? ParseDeformMode(j["mode"].get<std::string>()) : std::nullopt;
+    if (!m) throw Error(w + "mode: must be \"geometric\" or \"physical\"");
+    s.mode = *m;
+  }
+  return s;
+}
+
+void SaveSetup(const SetupFile& setup, const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string text = SetupToJson(setup).dump(2) + "\n";
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw Error(path + ": cannot open for writing (does the folder exist?)");
+    out << text;
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw Error(path + ": writing failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error(path + ": cannot replace the file (" + ec.message() + ")");
+  }
+}
+
+SetupFile LoadSetup(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open the setup file");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  json j;
+  try {
+    j = json::parse(buf.str());
+  } catch (const json::parse_error& e) {
+    throw Error(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  }
+  return SetupFromJson(j, path);
+}
+
+std::string ResolveSetupPath(const std::string& setup_path, const std::string& relative) {
+  namespace fs = std::filesystem;
+  if (relative.empty() || fs::path(relative).is_absolute()) return relative;
+  return (fs::path(setup_path).parent_path() / relative).lexically_normal().string();
+}
+
+}  // namespace facecap::perform
