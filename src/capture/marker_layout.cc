@@ -84,8 +84,13 @@ std::vector<MarkerSpec> LoadMarkerLayout(const std::string& path) {
     spec.name = m["name"].get<std::string>();
     if (!names.insert(spec.name).second) throw Error(where + ": duplicate marker name '" + spec.name + "'");
     if (m.contains("anchor")) {
-      if (!m["anchor"].is_string()) throw Error(where + ".anchor must be a string");
-      spec.anchor = m["anchor"].get<std::string>();
+      if (m["anchor"].is_boolean()) {
+        spec.is_anchor = m["anchor"].get<bool>();
+      } else if (m["anchor"].is_string()) {
+        spec.anchor = m["anchor"].get<std::string>();
+      } else {
+        throw Error(where + ".anchor must be true/false or a landmark name");
+      }
     }
     if (m.contains("colour")) spec.colour_bgr = ColourFromJson(m["colour"], where + ".colour");
     if (!m.contains("position_mm") || !m["position_mm"].is_array() || m["position_mm"].size() != 3) {

@@ -1,7 +1,8 @@
 // Sticker markers on the face: names, colours and where they sit on the mesh.
 // File format (assets/markers/default_12.json, written by the face engineer):
-//   {"markers": [{"name": "brow_l", "anchor": "brow_inner_l", "colour": "blue",
+//   {"markers": [{"name": "brow_l", "anchor": false, "colour": "blue",
 //                 "position_mm": [x, y, z]}, ...]}
+// "anchor" is true/false (rigid head-frame marker or not) or a landmark name.
 // position_mm is in the face mesh frame; each marker is snapped to the nearest mesh vertex.
 // "colour" is a name (blue, green, red, yellow, white, black), "#RRGGBB", or [r, g, b] (0..255).
 #pragma once
@@ -16,7 +17,8 @@ namespace facecap {
 
 struct MarkerSpec {
   std::string name;
-  std::string anchor;                       // landmark it was placed from (informative)
+  std::string anchor;                       // landmark it was placed from, when "anchor" is a name
+  bool is_anchor = false;                   // "anchor": true = a rigid marker (head-pose reference)
   Eigen::Vector3d colour_bgr{200, 90, 25};  // printed sticker colour, 0..255 reflectance
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  // mesh frame, before snapping
   int vertex = -1;                          // mesh vertex it sits on, after SnapMarkersToMesh
