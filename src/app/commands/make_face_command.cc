@@ -9,6 +9,7 @@
 #include "app/command.h"
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
+#include "facecap/face/default_rig.h"
 #include "facecap/face/face_generator.h"
 
 namespace facecap::app {
@@ -53,7 +54,7 @@ void WriteMarkerLayout(const face::FaceLandmarks& lm, const std::string& path) {
 }
 
 int Run(const std::vector<std::string>& argv) {
-  Args args(argv, {"out", "landmarks", "markers", "columns", "rows"}, {});
+  Args args(argv, {"out", "landmarks", "markers", "rig", "columns", "rows"}, {});
   const std::string out = args.Require("out");
   face::FaceGeneratorOptions options;
   options.columns = args.GetInt("columns", options.columns);
@@ -71,17 +72,23 @@ int Run(const std::vector<std::string>& argv) {
     WriteMarkerLayout(generated.landmarks, args.Get("markers"));
     std::cout << "wrote " << args.Get("markers") << ": 12 markers (4 anchors)\n";
   }
+  if (args.Has("rig")) {
+    const face::MuscleRig rig = face::MakeDefaultRig(generated.mesh, generated.landmarks);
+    face::SaveMuscleRig(rig, args.Get("rig"));
+    std::cout << "wrote " << args.Get("rig") << ": " << rig.muscles.size() << " muscles + jaw\n";
+  }
   return 0;
 }
 
 FACECAP_COMMAND({"make-face", "write the procedural default face mesh (OBJ, mm) and its landmarks",
                  "usage: facecap make-face --out FACE.obj [--landmarks FACE_landmarks.json]\n"
-                 "                         [--markers LAYOUT.json] [--columns N] [--rows N]\n"
+                 "                         [--markers LAYOUT.json] [--rig RIG.json] [--columns N] [--rows N]\n"
                  "Builds the project's own default human face (forehead, brows, eyes behind open\n"
                  "lids, nose, cheeks, lips with an open mouth slit, chin, jaw, front of the neck)\n"
                  "in millimetres, +Y up, +Z out of the face, origin near the head's centre.\n"
                  "Landmarks default to the OBJ's name with _landmarks.json. --markers also writes\n"
-                 "the paper's 12-marker layout (4 anchors) placed on this face.\n",
+                 "the paper's 12-marker layout (4 anchors) placed on this face; --rig writes the\n"
+                 "default 17-muscle + jaw rig placed from the landmarks.\n",
                  Run});
 
 }  // namespace

@@ -1,0 +1,30 @@
+// Per-point models of the rig's actuators, evaluated on rest positions (mm, mesh frame).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "facecap/face/muscle_rig.h"
+
+namespace facecap::face {
+
+// Waters (1987) linear muscle: the displacement (mm) a unit contraction gives the rest point p,
+// toward the bone: strength * A(angle) * R(distance) * (bone - p)/|bone - p|, with
+// A = cos(angle / zone * pi/2) inside the angular zone and R a cosine ramp up from the bone to
+// falloff_start and down to 0 at falloff_end. Exactly zero outside the zone; continuous at its edge.
+Eigen::Vector3f LinearMuscleDisplacement(const Muscle& muscle, const Eigen::Vector3f& p);
+
+// Sphincter (ellipsoid, "string bag") muscle: the displacement (mm) per unit contraction: toward
+// the ellipsoid's third axis within the major/minor plane by squeeze * (1 - rho^2)^2 of the
+// in-plane offset, plus pucker_mm * (1 - rho^2)^2 along the third axis. Zero for rho >= 1.
+Eigen::Vector3f SphincterDisplacement(const Muscle& muscle, const Eigen::Vector3f& p);
+
+// Either of the above, by the muscle's type.
+Eigen::Vector3f MuscleDisplacement(const Muscle& muscle, const Eigen::Vector3f& p);
+
+// How much a rest point follows the jaw's rotation, in [0, 1] (see Jaw).
+float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p);
+
+// True when p lies in one of the rig's static spheres (the eyeballs): nothing moves it.
+bool IsStatic(const MuscleRig& rig, const Eigen::Vector3f& p);
+
+}  // namespace facecap::face

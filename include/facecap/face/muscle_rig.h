@@ -1,0 +1,97 @@
+// The muscle rig: data that lives beside a face mesh, in the mesh's coordinates (mm), as plain
+// points and directions, so it carries onto another mesh by warping its points (WarpRig).
+// File format (JSON) in docs/face.md; the default face's rig is assets/rigs/default_rig.json.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace facecap::face {
+
+enum class MuscleType { kLinear, kSphincter };
+
+// One muscle, one degree of freedom (its contraction, dimensionless, clamped to [min, max]).
+struct Muscle {
+  std::string name;
+  MuscleType type = MuscleType::kLinear;
+  double min_contraction = 0.0;
+  double max_contraction = 1.0;
+
+  // Linear muscle (Waters 1987): attached to the bone at `bone_mm`, inserted into the skin at
+  // `insertion_mm`. A vertex within `zone_half_angle_rad` of the bone->insertion vector and closer
+  // than `falloff_end_mm` to the bone is pulled toward the bone by
+  // contraction * strength_mm * cos(angle/zone * pi/2) * radial(distance), where radial rises from
+  // 0 at the bone to 1 at falloff_start_mm and falls back to 0 at falloff_end_mm (cosine ramps).
+  Eigen::Vector3f bone_mm = Eigen::Vector3f::Zero();
+  Eigen::Vector3f insertion_mm = Eigen::Vector3f::Zero();
+  double zone_half_angle_rad = 0.5;
+  double falloff_start_mm = 20.0;
+  double falloff_end_mm = 40.0;
+  double strength_mm = 10.0;
+
+  // Sphincter (ellipsoid) muscle: a string bag. `semi_axes_mm` along (major_axis, minor_axis,
+  // major x minor). A vertex at normalised ellipsoid radius rho < 1 moves the fraction
+  // contraction * squeeze * (1 - rho^2)^2 of the way toward the ellipsoid's third axis (within the
+  // major/minor plane), and out along the third axis by contraction * pucker_mm * (1 - rho^2)^2.
+  Eigen::Vector3f centre_mm = Eigen::Vector3f::Zero();
+  Eigen::Vector3f semi_axes_mm = Eigen::Vector3f::Ones();
+  Eigen::Vector3f major_axis = Eigen::Vector3f::UnitX();  // unit
+  Eigen::Vector3f minor_axis = Eigen::Vector3f::UnitY();  // unit, orthogonal to major_axis
+  double squeeze = 0.3;   // 0..0.95: never pulls a vertex across the centre
+  double pucker_mm = 0.0;
+};
+
+// The jaw: one rotational DOF (angle, rad; positive opens the mouth) about an axis through the
+// hinge. Each vertex follows with a smooth weight in [0, 1] computed from its rest position: 1
+// below the plane through the hinge axis and the mouth centre (blend half-width slit_blend_mm at
+// the mouth centre, growing by blend_growth per mm away from it, so the lips part cleanly at the
+// slit and the cheeks blend smoothly), faded to 0 below the neck plane (so the throat stays put).
+struct Jaw {
+  std::string name = "jaw";
+  Eigen::Vector3f hinge_mm = Eigen::Vector3f::Zero();
+  Eigen::Vector3f axis = Eigen::Vector3f::UnitX();  // unit; +angle rotates the chin down
+  double min_angle_rad = -0.05;
+  double max_angle_rad = 0.35;
+  Eigen::Vector3f mouth_centre_mm = Eigen::Vector3f::Zero();
+  double slit_blend_mm = 0.4;
+  double blend_growth = 0.25;
+  Eigen::Vector3f neck_point_mm = Eigen::Vector3f::Zero();
+  Eigen::Vector3f neck_normal = -Eigen::Vector3f::UnitY();  // unit, pointing away from the jaw
+  double neck_blend_mm = 12.0;
+};
+
+// A region no muscle or jaw moves (an eyeball): vertices within radius_mm of the centre.
+struct StaticSphere {
+  std::string name;
+  Eigen::Vector3f centre_mm = Eigen::Vector3f::Zero();
+  double radius_mm = 0.0;
+};
+
+struct MuscleRig {
+  std::string name;
+  std::vector<Muscle> muscles;  // DOFs 0..n-1, in file order
+  Jaw jaw;                      // DOF n
+  std::vector<StaticSphere> static_spheres;
+
+  int DofCount() const { return static_cast<int>(muscles.size()) + 1; }
+  int FindMuscle(const std::string& name) const;  // -1 when absent; "jaw" gives DofCount()-1
+  // Throws facecap::Error prefixed by `source`, naming the muscle and field that is wrong.
+  void Validate(const std::string& source) const;
+};
+
+// Loads and validates a rig file. Errors name the file, the muscle and the field:
+// "rig.json: muscle 'zygomatic_major_l': field 'insertion_mm' must be [x, y, z] (mm)".
+MuscleRig LoadMuscleRig(const std::string& path);
+MuscleRig MuscleRigFromJsonText(const std::string& text, const std::string& source);
+std::string MuscleRigToJsonText(const MuscleRig& rig);
+// Writes the rig (validated first); throws facecap::Error when it cannot be written.
+void SaveMuscleRig(const MuscleRig& rig, const std::string& path);
+
+// Carries a rig onto another mesh: every point (bones, insertions, centres, axis end points,
+// hinge, mouth and neck points) is mapped by `warp` (e.g. an RBF from this mesh to the other);
+// lengths and directions are re-derived from the warped points, angles and ratios are kept.
+MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(const Eigen::Vector3f&)>& warp);
+
+}  // namespace facecap::face

@@ -1,0 +1,65 @@
+#include "facecap/face/muscle_models.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace facecap::face {
+namespace {
+constexpr double kHalfPi = 1.57079632679489661923;
+double Smoothstep(double e0, double e1, double x) {
+  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+}  // namespace
+
+Eigen::Vector3f LinearMuscleDisplacement(const Muscle& m, const Eigen::Vector3f& p) {
+  const Eigen::Vector3d bone = m.bone_mm.cast<double>();
+  const Eigen::Vector3d to_p = p.cast<double>() - bone;
+  const double d = to_p.norm();
+  if (d <= 1e-9 || d >= m.falloff_end_mm) return Eigen::Vector3f::Zero();
+  const Eigen::Vector3d axis = (m.insertion_mm.cast<double>() - bone).normalized();
+  const double angle = std::acos(std::clamp(to_p.dot(axis) / d, -1.0, 1.0));
+  if (angle >= m.zone_half_angle_rad) return Eigen::Vector3f::Zero();
+  // Waters 1987: angular fall-off cos(mu/omega * pi/2); radial fall-off by cosine ramps.
+  const double a = std::cos(angle / m.zone_half_angle_rad * kHalfPi);
+  const double r = d <= m.falloff_start_mm
+                       ? std::cos((1.0 - d / m.falloff_start_mm) * kHalfPi)
+                       : std::cos((d - m.falloff_start_mm) / (m.falloff_end_mm - m.falloff_start_mm) * kHalfPi);
+  return (-(m.strength_mm * a * r / d) * to_p).cast<float>();
+}
+
+Eigen::Vector3f SphincterDisplacement(const Muscle& m, const Eigen::Vector3f& p) {
+  const Eigen::Vector3f third = m.major_axis.cross(m.minor_axis);
+  const Eigen::Vector3f q = p - m.centre_mm;
+  const float u = q.dot(m.major_axis), v = q.dot(m.minor_axis), w = q.dot(third);
+  const double rho2 = std::pow(u / m.semi_axes_mm.x(), 2) + std::pow(v / m.semi_axes_mm.y(), 2) +
+                      std::pow(w / m.semi_axes_mm.z(), 2);
+  if (rho2 >= 1.0) return Eigen::Vector3f::Zero();
+  const float f = static_cast<float>((1.0 - rho2) * (1.0 - rho2));
+  const Eigen::Vector3f in_plane = u * m.major_axis + v * m.minor_axis;
+  return f * (-static_cast<float>(m.squeeze) * in_plane + static_cast<float>(m.pucker_mm) * third);
+}
+
+Eigen::Vector3f MuscleDisplacement(const Muscle& m, const Eigen::Vector3f& p) {
+  return m.type == MuscleType::kLinear ? LinearMuscleDisplacement(m, p) : SphincterDisplacement(m, p);
+}
+
+float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
+  // Plane through the hinge axis and the mouth centre; its normal points into the jaw (down).
+  // With the axis such that +angle lowers the chin, axis x (mouth - hinge) points down into the jaw.
+  const Eigen::Vector3f n = jaw.axis.cross(jaw.mouth_centre_mm - jaw.hinge_mm).normalized();
+  const double d = n.dot(p - jaw.hinge_mm);
+  const double half = jaw.slit_blend_mm + jaw.blend_growth * (p - jaw.mouth_centre_mm).norm();
+  const double below_mouth = Smoothstep(-half, half, d);
+  const double below_neck = Smoothstep(-jaw.neck_blend_mm, jaw.neck_blend_mm, jaw.neck_normal.dot(p - jaw.neck_point_mm));
+  return static_cast<float>(below_mouth * (1.0 - below_neck));
+}
+
+bool IsStatic(const MuscleRig& rig, const Eigen::Vector3f& p) {
+  for (const StaticSphere& s : rig.static_spheres)
+    if ((p - s.centre_mm).norm() < s.radius_mm) return true;
+  return false;
+}
+
+}  // namespace facecap::face

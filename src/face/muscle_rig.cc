@@ -1,0 +1,311 @@
+#include "facecap/face/muscle_rig.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "facecap/core/error.h"
+
+namespace facecap::face {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using Json = nlohmann::ordered_json;
+
+// Field readers: every error names where (file + muscle) and the field.
+struct Reader {
+  const Json& j;
+  std::string where;
+
+  const Json& Field(const char* key) const {
+    if (!j.contains(key)) throw Error(where + ": missing field '" + key + "'");
+    return j[key];
+  }
+  double Number(const char* key) const {
+    const Json& v = Field(key);
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      throw Error(where + ": field '" + key + "' must be a finite number");
+    return v.get<double>();
+  }
+  double NumberOr(const char* key, double fallback) const { return j.contains(key) ? Number(key) : fallback; }
+  Eigen::Vector3f Vec3(const char* key) const {
+    const Json& v = Field(key);
+    if (!v.is_array() || v.size() != 3) throw Error(where + ": field '" + key + "' must be [x, y, z]");
+    Eigen::Vector3f out;
+    for (int k = 0; k < 3; ++k) {
+      if (!v[k].is_number() || !std::isfinite(v[k].get<double>()))
+        throw Error(where + ": field '" + key + "' must hold 3 finite numbers");
+      out[k] = v[k].get<float>();
+    }
+    return out;
+  }
+  std::pair<double, double> Range(const char* key) const {
+    const Json& v = Field(key);
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      throw Error(where + ": field '" + key + "' must be [min, max]");
+    return {v[0].get<double>(), v[1].get<double>()};
+  }
+  std::string String(const char* key) const {
+    const Json& v = Field(key);
+    if (!v.is_string()) throw Error(where + ": field '" + key + "' must be a string");
+    return v.get<std::string>();
+  }
+};
+
+Json Arr(const Eigen::Vector3f& v) {
+  auto r = [](float x) { return std::round(static_cast<double>(x) * 1e4) / 1e4; };
+  return Json::array({r(v.x()), r(v.y()), r(v.z())});
+}
+double R4(double v) { return std::round(v * 1e4) / 1e4; }
+
+}  // namespace
+
+int MuscleRig::FindMuscle(const std::string& name) const {
+  for (size_t i = 0; i < muscles.size(); ++i)
+    if (muscles[i].name == name) return static_cast<int>(i);
+  if (name == jaw.name) return DofCount() - 1;
+  return -1;
+}
+
+void MuscleRig::Validate(const std::string& source) const {
+  std::set<std::string> names;
+  for (const Muscle& m : muscles) {
+    const std::string where = source + ": muscle '" + m.name + "'";
+    if (m.name.empty()) throw Error(source + ": a muscle has an empty 'name'");
+    if (!names.insert(m.name).second) throw Error(where + ": duplicate muscle name");
+    if (!(m.min_contraction <= m.max_contraction))
+      throw Error(where + ": field 'range' must have min <= max");
+    if (m.type == MuscleType::kLinear) {
+      if ((m.insertion_mm - m.bone_mm).norm() < 1e-3f)
+        throw Error(where + ": fields 'bone_mm' and 'insertion_mm' coincide");
+      if (!(m.zone_half_angle_rad > 0 && m.zone_half_angle_rad < 3.14159265358979323846))
+        throw Error(where + ": field 'zone_half_angle_deg' must be in (0, 180)");
+      if (!(m.falloff_start_mm > 0 && m.falloff_end_mm > m.falloff_start_mm))
+        throw Error(where + ": fields 'falloff_start_mm' and 'falloff_end_mm' need 0 < start < end");
+      if (!(m.strength_mm >= 0 && m.strength_mm < 100))
+        throw Error(where + ": field 'strength_mm' must be in [0, 100)");
+    } else {
+      if (!(m.semi_axes_mm.minCoeff() > 0)) throw Error(where + ": field 'semi_axes_mm' must be positive");
+      if (std::abs(m.major_axis.norm() - 1) > 1e-3f || std::abs(m.minor_axis.norm() - 1) > 1e-3f ||
+          std::abs(m.major_axis.dot(m.minor_axis)) > 1e-3f)
+        throw Error(where + ": fields 'major_axis' and 'minor_axis' must be orthogonal, non-zero");
+      if (!(m.squeeze >= 0 && m.squeeze <= 0.95)) throw Error(where + ": field 'squeeze' must be in [0, 0.95]");
+      if (!(std::abs(m.pucker_mm) < 50)) throw Error(where + ": field 'pucker_mm' must be below 50");
+      if (m.min_contraction < -1.0 || m.max_contraction > 1.0)
+        throw Error(where + ": field 'range' must lie within [-1, 1] for a sphincter");
+    }
+  }
+  const std::string where = source + ": jaw";
+  if (names.count(jaw.name)) throw Error(where + ": name '" + jaw.name + "' is also a muscle's name");
+  if (std::abs(jaw.axis.norm() - 1) > 1e-3f) throw Error(where + ": field 'axis' must be non-zero");
+  if (!(jaw.min_angle_rad <= jaw.max_angle_rad) || std::abs(jaw.min_angle_rad) > 1.0 || std::abs(jaw.max_angle_rad) > 1.0)
+    throw Error(where + ": field 'range_deg' must have min <= max, both within +-57 deg");
+  if (std::abs(jaw.neck_normal.norm() - 1) > 1e-3f) throw Error(where + ": field 'neck_normal' must be non-zero");
+  if (!(jaw.slit_blend_mm > 0) || !(jaw.blend_growth >= 0) || !(jaw.neck_blend_mm > 0))
+    throw Error(where + ": fields 'slit_blend_mm', 'neck_blend_mm' must be > 0, 'blend_growth' >= 0");
+  const Eigen::Vector3f to_mouth = jaw.mouth_centre_mm - jaw.hinge_mm;
+  if (jaw.axis.cross(to_mouth).norm() < 1e-3f * std::max(1.0f, to_mouth.norm()))
+    throw Error(where + ": field 'mouth_centre_mm' lies on the hinge axis");
+  for (const StaticSphere& s : static_spheres)
+    if (!(s.radius_mm > 0)) throw Error(source + ": static sphere '" + s.name + "': field 'radius_mm' must be > 0");
+}
+
+MuscleRig MuscleRigFromJsonText(const std::string& text, const std::string& source) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const std::exception& e) {
+    throw Error(source + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object()) throw Error(source + ": the rig must be a JSON object");
+  if (j.contains("units") && j["units"] != "mm") throw Error(source + ": field 'units' must be \"mm\"");
+  MuscleRig rig;
+  rig.name = j.value("name", "");
+  if (!j.contains("muscles") || !j["muscles"].is_array()) throw Error(source + ": missing array 'muscles'");
+  int index = 0;
+  for (const Json& mj : j["muscles"]) {
+    if (!mj.is_object()) throw Error(source + ": muscle #" + std::to_string(index) + " is not an object");
+    const std::string label = mj.contains("name") && mj["name"].is_string() ? mj["name"].get<std::string>()
+                                                                           : "#" + std::to_string(index);
+    Reader r{mj, source + ": muscle '" + label + "'"};
+    Muscle m;
+    m.name = r.String("name");
+    const std::string type = r.String("type");
+    const auto range = r.Range("range");
+    m.min_contraction = range.first;
+    m.max_contraction = range.second;
+    if (type == "linear") {
+      m.type = MuscleType::kLinear;
+      m.bone_mm = r.Vec3("bone_mm");
+      m.insertion_mm = r.Vec3("insertion_mm");
+      m.zone_half_angle_rad = r.Number("zone_half_angle_deg") * kDeg;
+      m.falloff_start_mm = r.Number("falloff_start_mm");
+      m.falloff_end_mm = r.Number("falloff_end_mm");
+      m.strength_mm = r.Number("strength_mm");
+    } else if (type == "sphincter") {
+      m.type = MuscleType::kSphincter;
+      m.centre_mm = r.Vec3("centre_mm");
+      m.semi_axes_mm = r.Vec3("semi_axes_mm");
+      const Eigen::Vector3f major = r.Vec3("major_axis"), minor = r.Vec3("minor_axis");
+      if (major.norm() < 1e-6f) throw Error(r.where + ": field 'major_axis' must be non-zero");
+      m.major_axis = major.normalized();
+      const Eigen::Vector3f minor_ortho = minor - minor.dot(m.major_axis) * m.major_axis;
+      if (minor_ortho.norm() < 1e-3f * std::max(1.0f, minor.norm()))
+        throw Error(r.where + ": field 'minor_axis' must not be parallel to 'major_axis'");
+      m.minor_axis = minor_ortho.normalized();
+      m.squeeze = r.Number("squeeze");
+      m.pucker_mm = r.NumberOr("pucker_mm", 0.0);
+    } else {
+      throw Error(r.where + ": field 'type' must be \"linear\" or \"sphincter\", not \"" + type + "\"");
+    }
+    rig.muscles.push_back(m);
+    ++index;
+  }
+  if (!j.contains("jaw") || !j["jaw"].is_object()) throw Error(source + ": missing object 'jaw'");
+  {
+    Reader r{j["jaw"], source + ": jaw"};
+    Jaw& jaw = rig.jaw;
+    jaw.name = j["jaw"].value("name", "jaw");
+    jaw.hinge_mm = r.Vec3("hinge_mm");
+    const Eigen::Vector3f axis = r.Vec3("axis");
+    if (axis.norm() < 1e-6f) throw Error(r.where + ": field 'axis' must be non-zero");
+    jaw.axis = axis.normalized();
+    const auto range = r.Range("range_deg");
+    jaw.min_angle_rad = range.first * kDeg;
+    jaw.max_angle_rad = range.second * kDeg;
+    jaw.mouth_centre_mm = r.Vec3("mouth_centre_mm");
+    jaw.slit_blend_mm = r.Number("slit_blend_mm");
+    jaw.blend_growth = r.Number("blend_growth");
+    jaw.neck_point_mm = r.Vec3("neck_point_mm");
+    const Eigen::Vector3f nn = r.Vec3("neck_normal");
+    if (nn.norm() < 1e-6f) throw Error(r.where + ": field 'neck_normal' must be non-zero");
+    jaw.neck_normal = nn.normalized();
+    jaw.neck_blend_mm = r.Number("neck_blend_mm");
+  }
+  if (j.contains("static_spheres")) {
+    if (!j["static_spheres"].is_array()) throw Error(source + ": field 'static_spheres' must be an array");
+    for (const Json& sj : j["static_spheres"]) {
+      Reader r{sj, source + ": static sphere '" + sj.value("name", std::string("?")) + "'"};
+      StaticSphere s;
+      s.name = r.String("name");
+      s.centre_mm = r.Vec3("centre_mm");
+      s.radius_mm = r.Number("radius_mm");
+      rig.static_spheres.push_back(s);
+    }
+  }
+  rig.Validate(source);
+  return rig;
+}
+
+MuscleRig LoadMuscleRig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open muscle rig");
+  std::stringstream text;
+  text << in.rdbuf();
+  return MuscleRigFromJsonText(text.str(), path);
+}
+
+std::string MuscleRigToJsonText(const MuscleRig& rig) {
+  Json j;
+  j["name"] = rig.name;
+  j["units"] = "mm";
+  j["muscles"] = Json::array();
+  for (const Muscle& m : rig.muscles) {
+    Json mj;
+    mj["name"] = m.name;
+    mj["type"] = m.type == MuscleType::kLinear ? "linear" : "sphincter";
+    mj["range"] = Json::array({R4(m.min_contraction), R4(m.max_contraction)});
+    if (m.type == MuscleType::kLinear) {
+      mj["bone_mm"] = Arr(m.bone_mm);
+      mj["insertion_mm"] = Arr(m.insertion_mm);
+      mj["zone_half_angle_deg"] = R4(m.zone_half_angle_rad / kDeg);
+      mj["falloff_start_mm"] = R4(m.falloff_start_mm);
+      mj["falloff_end_mm"] = R4(m.falloff_end_mm);
+      mj["strength_mm"] = R4(m.strength_mm);
+    } else {
+      mj["centre_mm"] = Arr(m.centre_mm);
+      mj["semi_axes_mm"] = Arr(m.semi_axes_mm);
+      mj["major_axis"] = Arr(m.major_axis);
+      mj["minor_axis"] = Arr(m.minor_axis);
+      mj["squeeze"] = R4(m.squeeze);
+      mj["pucker_mm"] = R4(m.pucker_mm);
+    }
+    j["muscles"].push_back(mj);
+  }
+  const Jaw& jaw = rig.jaw;
+  j["jaw"] = {{"name", jaw.name},
+              {"hinge_mm", Arr(jaw.hinge_mm)},
+              {"axis", Arr(jaw.axis)},
+              {"range_deg", Json::array({R4(jaw.min_angle_rad / kDeg), R4(jaw.max_angle_rad / kDeg)})},
+              {"mouth_centre_mm", Arr(jaw.mouth_centre_mm)},
+              {"slit_blend_mm", R4(jaw.slit_blend_mm)},
+              {"blend_growth", R4(jaw.blend_growth)},
+              {"neck_point_mm", Arr(jaw.neck_point_mm)},
+              {"neck_normal", Arr(jaw.neck_normal)},
+              {"neck_blend_mm", R4(jaw.neck_blend_mm)}};
+  j["static_spheres"] = Json::array();
+  for (const StaticSphere& s : rig.static_spheres)
+    j["static_spheres"].push_back({{"name", s.name}, {"centre_mm", Arr(s.centre_mm)}, {"radius_mm", R4(s.radius_mm)}});
+  return j.dump(2) + "\n";
+}
+
+void SaveMuscleRig(const MuscleRig& rig, const std::string& path) {
+  rig.Validate(path);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error(path + ": cannot write muscle rig");
+    out << MuscleRigToJsonText(rig);
+    if (!out) throw Error(path + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error(path + ": cannot rename temporary file (" + ec.message() + ")");
+}
+
+MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(const Eigen::Vector3f&)>& warp) {
+  MuscleRig out = rig;
+  for (Muscle& m : out.muscles) {
+    if (m.type == MuscleType::kLinear) {
+      const float old_length = (m.insertion_mm - m.bone_mm).norm();
+      m.bone_mm = warp(m.bone_mm);
+      m.insertion_mm = warp(m.insertion_mm);
+      const double scale = (m.insertion_mm - m.bone_mm).norm() / std::max(old_length, 1e-6f);
+      m.falloff_start_mm *= scale;
+      m.falloff_end_mm *= scale;
+      m.strength_mm *= scale;
+    } else {
+      const Eigen::Vector3f third = m.major_axis.cross(m.minor_axis);
+      const Eigen::Vector3f c = warp(m.centre_mm);
+      const Eigen::Vector3f a = warp(m.centre_mm + m.semi_axes_mm.x() * m.major_axis) - c;
+      const Eigen::Vector3f b = warp(m.centre_mm + m.semi_axes_mm.y() * m.minor_axis) - c;
+      const Eigen::Vector3f t = warp(m.centre_mm + m.semi_axes_mm.z() * third) - c;
+      m.pucker_mm *= t.norm() / m.semi_axes_mm.z();
+      m.centre_mm = c;
+      m.major_axis = a.normalized();
+      m.minor_axis = (b - b.dot(m.major_axis) * m.major_axis).normalized();
+      m.semi_axes_mm = Eigen::Vector3f(a.norm(), b.norm(), t.norm());
+    }
+  }
+  Jaw& jaw = out.jaw;
+  const Eigen::Vector3f hinge = warp(jaw.hinge_mm), axis_end = warp(jaw.hinge_mm + 50.0f * jaw.axis);
+  const Eigen::Vector3f neck = warp(jaw.neck_point_mm), neck_end = warp(jaw.neck_point_mm + 20.0f * jaw.neck_normal);
+  jaw.hinge_mm = hinge;
+  jaw.axis = (axis_end - hinge).normalized();
+  jaw.mouth_centre_mm = warp(jaw.mouth_centre_mm);
+  jaw.neck_point_mm = neck;
+  jaw.neck_normal = (neck_end - neck).normalized();
+  for (StaticSphere& s : out.static_spheres) {
+    const Eigen::Vector3f c = warp(s.centre_mm);
+    const float r = (warp(s.centre_mm + Eigen::Vector3f(static_cast<float>(s.radius_mm), 0, 0)) - c).norm();
+    s.centre_mm = c;
+    s.radius_mm = r;
+  }
+  return out;
+}
+
+}  // namespace facecap::face
