@@ -1,0 +1,51 @@
+// The tracker's per-frame, per-marker CSV (issue 6). One row per marker per frame, columns:
+//   frame,time_s,marker,x_mm,y_mm,z_mm,status,            (3D in the left camera frame)
+//   head_x_mm,head_y_mm,head_z_mm,div_x_mm,div_y_mm,div_z_mm,reproj_px,
+//   left_x_px,left_y_px,right_x_px,right_y_px
+// status is tracked|carried|lost; missing values are empty fields; numbers use '.' decimals.
+#pragma once
+
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "facecap/tracking/marker_tracker.h"
+
+namespace facecap {
+
+const std::vector<std::string>& MarkerCsvColumns();
+
+// Streams tracked frames to a CSV file as they are produced.
+class MarkerCsvWriter {
+ public:
+  // Opens `path` and writes the header. Throws facecap::Error if it cannot be opened or the
+  // labels are empty or contain commas, quotes or newlines.
+  MarkerCsvWriter(const std::string& path, std::vector<std::string> labels);
+  // Throws facecap::Error when the frame's marker count differs from the labels', or on I/O failure.
+  void Write(const TrackedFrame& frame);
+  void Close();  // flushes; throws facecap::Error on failure
+
+ private:
+  std::string path_;
+  std::vector<std::string> labels_;
+  std::ofstream out_;
+};
+
+// One parsed row (for tests and importers).
+struct MarkerCsvRow {
+  int64_t frame = 0;
+  double time_s = 0;
+  std::string marker;
+  std::optional<Eigen::Vector3d> point_in_left_mm;
+  std::string status;
+  std::optional<Eigen::Vector3d> point_in_head_mm, divergence_mm;
+  std::optional<double> reprojection_error_px;
+  std::optional<Eigen::Vector2d> left_px, right_px;
+};
+
+// Reads a marker CSV; the first seven columns must be the issue's. Throws facecap::Error naming
+// the line and column of a malformed value.
+std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path);
+
+}  // namespace facecap

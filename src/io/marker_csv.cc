@@ -1,0 +1,135 @@
+#include "facecap/io/marker_csv.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "facecap/core/error.h"
+
+namespace facecap {
+namespace {
+
+std::string Num(double v, const char* fmt = "%.4f") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+void Vec(std::string* line, const std::optional<Eigen::Vector3d>& v) {
+  for (int k = 0; k < 3; ++k) *line += "," + (v ? Num((*v)[k]) : std::string());
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') out.push_back(cur), cur.clear();
+    else if (c != '\r') cur += c;
+  }
+  out.push_back(cur);
+  return out;
+}
+
+}  // namespace
+
+const std::vector<std::string>& MarkerCsvColumns() {
+  static const std::vector<std::string> columns = {
+      "frame", "time_s", "marker", "x_mm", "y_mm", "z_mm", "status",
+      "head_x_mm", "head_y_mm", "head_z_mm", "div_x_mm", "div_y_mm", "div_z_mm", "reproj_px",
+      "left_x_px", "left_y_px", "right_x_px", "right_y_px"};
+  return columns;
+}
+
+MarkerCsvWriter::MarkerCsvWriter(const std::string& path, std::vector<std::string> labels)
+    : path_(path), labels_(std::move(labels)) {
+  if (labels_.empty()) throw Error(path_ + ": no marker labels");
+  for (const auto& l : labels_)
+    if (l.empty() || l.find_first_of(",\"\n\r") != std::string::npos)
+      throw Error(path_ + ": marker label '" + l + "' is empty or holds a comma, quote or newline");
+  out_.open(path_);
+  if (!out_) throw Error(path_ + ": cannot open for writing");
+  const auto& cols = MarkerCsvColumns();
+  for (size_t i = 0; i < cols.size(); ++i) out_ << (i ? "," : "") << cols[i];
+  out_ << "\n";
+}
+
+void MarkerCsvWriter::Write(const TrackedFrame& f) {
+  if (f.markers.size() != labels_.size())
+    throw Error(path_ + ": frame " + std::to_string(f.index) + " has " + std::to_string(f.markers.size()) +
+                " markers, expected " + std::to_string(labels_.size()));
+  for (size_t i = 0; i < labels_.size(); ++i) {
+    const TrackedMarker& m = f.markers[i];
+    std::string line = std::to_string(f.index) + "," + Num(f.time_s, "%.6f") + "," + labels_[i];
+    const bool has3d = m.status != MarkerStatus::kLost ? m.point_in_left_mm.has_value() : false;
+    Vec(&line, has3d ? m.point_in_left_mm : std::nullopt);
+    line += std::string(",") + MarkerStatusName(m.status);
+    Vec(&line, m.status != MarkerStatus::kLost ? m.point_in_head_mm : std::nullopt);
+    Vec(&line, m.status != MarkerStatus::kLost ? m.divergence_mm : std::nullopt);
+    line += "," + (m.status == MarkerStatus::kTracked ? Num(m.reprojection_error_px) : std::string());
+    for (const auto* px : {&m.left_px, &m.right_px})
+      for (int k = 0; k < 2; ++k) line += "," + (*px ? Num((**px)[k], "%.3f") : std::string());
+    out_ << line << "\n";
+  }
+  if (!out_) throw Error(path_ + ": write failed");
+}
+
+void MarkerCsvWriter::Close() {
+  out_.flush();
+  if (!out_) throw Error(path_ + ": write failed");
+  out_.close();
+}
+
+std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open marker CSV");
+  std::string line;
+  if (!std::getline(in, line)) throw Error(path + ": empty file");
+  const auto header = Split(line);
+  const auto& cols = MarkerCsvColumns();
+  for (size_t i = 0; i < 7; ++i)
+    if (i >= header.size() || header[i] != cols[i])
+      throw Error(path + ": line 1: column " + std::to_string(i + 1) + " must be '" + cols[i] + "'");
+  std::vector<MarkerCsvRow> rows;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const auto f = Split(line);
+    auto where = [&](size_t c) { return path + ": line " + std::to_string(line_no) + ", column " + std::to_string(c + 1); };
+    if (f.size() < 7) throw Error(where(f.size()) + ": too few fields");
+    auto num = [&](size_t c) -> std::optional<double> {
+      if (c >= f.size() || f[c].empty()) return std::nullopt;
+      try {
+        size_t used = 0;
+        const double v = std::stod(f[c], &used);
+        if (used != f[c].size()) throw std::invalid_argument("trailing");
+        return v;
+      } catch (const std::exception&) {
+        throw Error(where(c) + ": '" + f[c] + "' is not a number");
+      }
+    };
+    auto vec3 = [&](size_t c) -> std::optional<Eigen::Vector3d> {
+      const auto x = num(c), y = num(c + 1), z = num(c + 2);
+      if (!x || !y || !z) return std::nullopt;
+      return Eigen::Vector3d(*x, *y, *z);
+    };
+    MarkerCsvRow r;
+    const auto frame = num(0), time = num(1);
+    if (!frame || !time) throw Error(where(0) + ": frame and time_s are required");
+    r.frame = static_cast<int64_t>(*frame);
+    r.time_s = *time;
+    r.marker = f[2];
+    r.point_in_left_mm = vec3(3);
+    r.status = f[6];
+    if (r.status != "tracked" && r.status != "carried" && r.status != "lost")
+      throw Error(where(6) + ": status '" + r.status + "' is not tracked, carried or lost");
+    r.point_in_head_mm = vec3(7);
+    r.divergence_mm = vec3(10);
+    r.reprojection_error_px = num(13);
+    if (auto x = num(14), y = num(15); x && y) r.left_px = Eigen::Vector2d(*x, *y);
+    if (auto x = num(16), y = num(17); x && y) r.right_px = Eigen::Vector2d(*x, *y);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace facecap
