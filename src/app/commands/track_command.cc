@@ -1,0 +1,119 @@
+// `facecap track`: runs the marker tracker over a recorded take (no window) and writes the
+// per-frame, per-marker CSV, and optionally C3D and TRC files (issue 6).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "app/command.h"
+#include "facecap/calib/rig_file.h"
+#include "facecap/capture/image_sequence_source.h"
+#include "facecap/capture/video_pair_source.h"
+#include "facecap/core/error.h"
+#include "facecap/io/c3d_writer.h"
+#include "facecap/io/marker_csv.h"
+#include "facecap/io/trc_writer.h"
+#include "facecap/tracking/marker_tracker.h"
+
+namespace facecap::app {
+namespace {
+
+const char* kUsage =
+    "facecap track --rig RIG.yml --left GLOB|VIDEO --right GLOB|VIDEO --out MARKERS.csv [options]\n"
+    "  Tracks the coloured markers of a stereo take and writes one CSV row per marker per frame:\n"
+    "  frame,time_s,marker,x_mm,y_mm,z_mm,status,... (3D in the left camera frame, mm;\n"
+    "  status tracked|carried|lost).\n"
+    "  --rig RIG.yml              calibrated stereo rig (facecap calibrate)\n"
+    "  --left, --right            image patterns (\"left/*.png\", \"left/%06d.png\") or video files\n"
+    "  --colour NAME|FILE         sticker colour preset (blue, green, red, yellow) or a trained\n"
+    "                             predicate JSON (default blue)\n"
+    "  --layout FILE              marker layout JSON (default assets/markers/default_12.json)\n"
+    "  --filter none|mean3|oneeuro  temporal filter of the 3D positions (default mean3)\n"
+    "  --head-frame rigid|paper   head frame: rigid fit of all anchors (default) or the paper's\n"
+    "                             four-anchor construction\n"
+    "  --neutral-frames N         frames averaged into the neutral reference (default 30)\n"
+    "  --fps HZ                   frame rate of image sequences (default 30)\n"
+    "  --c3d OUT.c3d              also write C3D (residual = reprojection error, px)\n"
+    "  --trc OUT.trc              also write TRC (OpenSim)\n"
+    "  --quiet                    no per-marker summary\n";
+
+bool IsVideo(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  for (const char* v : {".avi", ".mp4", ".mkv", ".mov", ".webm", ".m4v"})
+    if (ext == v) return true;
+  return false;
+}
+
+int Run(const std::vector<std::string>& argv) {
+  Args args(argv, {"rig", "left", "right", "colour", "layout", "filter", "head-frame", "neutral-frames",
+                   "fps", "out", "c3d", "trc"},
+            {"quiet"});
+  const calib::RigFile rig = calib::LoadRig(args.Require("rig"));
+  const std::string left = args.Require("left"), right = args.Require("right");
+  const std::string out_csv = args.Require("out");
+  const ColourPredicate predicate = ColourPredicate::LoadPresetOrFile(args.Get("colour", "blue"));
+  const MarkerLayout layout =
+      args.Has("layout") ? LoadTrackingLayout(args.Get("layout")) : LoadDefaultTrackingLayout();
+  TrackerOptions options;
+  options.filter.kind = FilterKindFromName(args.Get("filter", "mean3"));
+  options.head.method = HeadFrameMethodFromName(args.Get("head-frame", "rigid"));
+  options.neutral_frames = args.GetInt("neutral-frames", options.neutral_frames);
+  if (options.neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
+  const double fps = args.GetDouble("fps", 30.0);
+  if (!(fps > 0)) throw Error("--fps must be positive");
+
+  std::unique_ptr<StereoSource> source;
+  if (IsVideo(left) != IsVideo(right)) throw Error("--left and --right must both be videos or both image patterns");
+  if (IsVideo(left)) source = std::make_unique<VideoPairSource>(left, right);
+  else source = std::make_unique<ImageSequenceSource>(left, right, fps);
+  SourceStatus st = source->Open();
+  if (!st.ok()) throw Error("cannot open the take: " + st.message);
+  st = source->Start();
+  if (!st.ok()) throw Error("cannot start the take: " + st.message);
+  double rate = source->Info().rate_hz > 0 ? source->Info().rate_hz : fps;
+
+  MarkerTracker tracker(rig.rig, layout, predicate, options);
+  MarkerCsvWriter csv(out_csv, layout.Names());
+  std::vector<TrackedFrame> frames;
+  std::vector<std::string> warnings_seen;
+  int64_t first_init = -1;
+  for (;;) {
+    StereoFrame frame;
+    st = source->Read(&frame);
+    if (st.code == SourceStatus::Code::kEndOfStream) break;
+    if (!st.ok()) throw Error("reading frame " + std::to_string(frames.size()) + ": " + st.message);
+    TrackedFrame out = tracker.Process(frame);
+    if (out.template_initialised && first_init < 0) first_init = out.index;
+    for (const std::string& w : out.warnings)
+      if (warnings_seen.size() < 20) {
+        std::fprintf(stderr, "frame %lld: %s\n", static_cast<long long>(out.index), w.c_str());
+        warnings_seen.push_back(w);
+      }
+    csv.Write(out);
+    out.left_candidates.clear();
+    out.right_candidates.clear();
+    frames.push_back(std::move(out));
+  }
+  csv.Close();
+  if (frames.empty()) throw Error("the take has no frames");
+  const MarkerTrajectories traj = TrajectoriesFromTrackedFrames(layout.Names(), frames, rate);
+  if (args.Has("c3d")) WriteC3d(args.Get("c3d"), traj);
+  if (args.Has("trc")) WriteTrc(args.Get("trc"), traj);
+
+  if (!args.Has("quiet")) {
+    std::printf("%zu frames at %.3g Hz; template initialised at frame %lld\n", frames.size(), rate,
+                static_cast<long long>(first_init));
+    std::printf("%-16s %8s %8s %8s %7s\n", "marker", "tracked", "carried", "lost", "gap %");
+    for (int i = 0; i < layout.size(); ++i) {
+      const MarkerStats& s = tracker.stats()[i];
+      std::printf("%-16s %8lld %8lld %8lld %7.2f\n", layout.markers[i].name.c_str(),
+                  static_cast<long long>(s.tracked), static_cast<long long>(s.carried),
+                  static_cast<long long>(s.lost), s.GapPercent());
+    }
+  }
+  return first_init >= 0 ? 0 : 2;
+}
+
+FACECAP_COMMAND({"track", "track the markers of a stereo take into CSV / C3D / TRC", kUsage, Run});
+
+}  // namespace
+}  // namespace facecap::app
