@@ -217,11 +217,12 @@ TargetDetection DetectCircles30(const cv::Mat& grey, const PlanarTarget& target,
       return Eigen::Vector2d(p.head<2>() / p.z());
     };
     bool progress = false;
+    const std::vector<int> known = assigned;  // grow one ring per round, from this round's fit
     for (int k = 0; k < cols * rows; ++k) {
       if (assigned[k] >= 0) continue;
       const int i = k % cols, j = k / cols;
-      const bool next_to = (i > 0 && assigned[k - 1] >= 0) || (i + 1 < cols && assigned[k + 1] >= 0) ||
-                           (j > 0 && assigned[k - cols] >= 0) || (j + 1 < rows && assigned[k + cols] >= 0);
+      const bool next_to = (i > 0 && known[k - 1] >= 0) || (i + 1 < cols && known[k + 1] >= 0) ||
+                           (j > 0 && known[k - cols] >= 0) || (j + 1 < rows && known[k + cols] >= 0);
       if (!next_to) continue;
       const Eigen::Vector2d p = predict(i, j);
       const double step = std::min((predict(i + 0.5, j) - predict(i - 0.5, j)).norm(),

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <opencv2/calib3d.hpp>
+#include <optional>
 #include <sstream>
 
 #include "facecap/calib/rotation_util.h"
@@ -389,37 +391,73 @@ TsaiMultiViewResult CalibrateTsaiMultiView(const std::vector<std::vector<TsaiPoi
   TsaiOptions single = options;
   single.variant = TsaiVariant::kCoplanar;
   single.optimise_centre = false;  // one plane fixes the centre poorly: share it across views
-  std::vector<TsaiResult> starts;
+  // Start: single-view coplanar Tsai where the view allows it (not too close to fronto-parallel);
+  // the other views get their pose from the median intrinsics by PnP.
+  std::vector<std::optional<TsaiResult>> starts(views.size());
   std::vector<double> fs, ks;
+  std::string first_error;
   for (size_t v = 0; v < views.size(); ++v) {
     try {
-      starts.push_back(CalibrateTsai(views[v], sensor, single));
+      starts[v] = CalibrateTsai(views[v], sensor, single);
+      fs.push_back(starts[v]->camera.f_mm);
+      ks.push_back(starts[v]->camera.kappa1_per_mm2);
     } catch (const Error& e) {
-      throw Error("Tsai multi-view: view " + std::to_string(v) + ": " + e.what());
+      if (views[v].size() < 4) throw Error("Tsai multi-view: view " + std::to_string(v) + ": " + e.what());
+      if (first_error.empty()) first_error = "view " + std::to_string(v) + ": " + e.what();
     }
-    fs.push_back(starts.back().camera.f_mm);
-    ks.push_back(starts.back().camera.kappa1_per_mm2);
   }
+  if (fs.empty()) throw Error("Tsai multi-view: no view allows a single-view start (" + first_error + ")");
   auto median = [](std::vector<double> a) {
     std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
     return a[a.size() / 2];
   };
+  TsaiCamera start_cam;
+  start_cam.sensor = sensor;
+  start_cam.sx = sensor.sx;
+  start_cam.f_mm = median(fs);
+  start_cam.kappa1_per_mm2 = median(ks);
+  start_cam.cx_px = sensor.cx_px, start_cam.cy_px = sensor.cy_px;
+  for (size_t v = 0; v < views.size(); ++v) {
+    if (starts[v]) continue;
+    // Pose by PnP on Tsai-undistorted pixels with the median intrinsics.
+    std::vector<cv::Point3d> obj;
+    std::vector<cv::Point2d> img;
+    const double fx = start_cam.sx * start_cam.f_mm / sensor.dpx_mm, fy = start_cam.f_mm / sensor.dpy_mm;
+    for (const auto& p : views[v]) {
+      const Eigen::Vector2d d = start_cam.SensorFromPixel(p.image_px);
+      const Eigen::Vector2d u = d * (1 + start_cam.kappa1_per_mm2 * d.squaredNorm());
+      obj.emplace_back(p.world_mm.x(), p.world_mm.y(), p.world_mm.z());
+      img.emplace_back(u.x() * start_cam.sx / sensor.dpx_mm + start_cam.cx_px, u.y() / sensor.dpy_mm + start_cam.cy_px);
+    }
+    const cv::Mat K = (cv::Mat_<double>(3, 3) << fx, 0, start_cam.cx_px, 0, fy, start_cam.cy_px, 0, 0, 1);
+    cv::Mat rvec, tvec, Rm;
+    if (!cv::solvePnP(obj, img, K, cv::noArray(), rvec, tvec))
+      throw Error("Tsai multi-view: view " + std::to_string(v) + ": no start pose");
+    cv::Rodrigues(rvec, Rm);
+    TsaiResult r;
+    r.camera = start_cam;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) r.camera.camera_from_world.R(i, j) = Rm.at<double>(i, j);
+      r.camera.camera_from_world.t_mm[i] = tvec.at<double>(i);
+    }
+    starts[v] = r;
+  }
   const int nv = static_cast<int>(views.size());
   int m = 0;
   for (const auto& v : views) m += 2 * static_cast<int>(v.size());
   const int ni = 4;  // f, kappa1, Cx, Cy
   const bool free_c = options.optimise_centre;
   Eigen::VectorXd x(ni + 6 * nv), lo(ni + 6 * nv), hi(ni + 6 * nv), typ(ni + 6 * nv);
-  x[0] = median(fs), x[1] = median(ks), x[2] = sensor.cx_px, x[3] = sensor.cy_px;
+  x[0] = start_cam.f_mm, x[1] = start_cam.kappa1_per_mm2, x[2] = sensor.cx_px, x[3] = sensor.cy_px;
   lo.head<4>() << 1e-6, -1, -1e5, -1e5;
   hi.head<4>() << 1e6, 1, 1e5, 1e5;
   if (!free_c) lo[2] = hi[2] = sensor.cx_px, lo[3] = hi[3] = sensor.cy_px;
   typ.head<4>() << 1, 1e-3, 100, 100;
   std::vector<Eigen::Matrix3d> R0(nv);
   for (int v = 0; v < nv; ++v) {
-    R0[v] = starts[v].camera.camera_from_world.R;
+    R0[v] = starts[v]->camera.camera_from_world.R;
     x.segment<3>(ni + 6 * v).setZero();
-    x.segment<3>(ni + 6 * v + 3) = starts[v].camera.camera_from_world.t_mm;
+    x.segment<3>(ni + 6 * v + 3) = starts[v]->camera.camera_from_world.t_mm;
     lo.segment<3>(ni + 6 * v).setConstant(-M_PI);
     hi.segment<3>(ni + 6 * v).setConstant(M_PI);
     lo.segment<3>(ni + 6 * v + 3).setConstant(-1e9);
