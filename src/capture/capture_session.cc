@@ -74,6 +74,12 @@ void CaptureSession::Run() {
       stats_.info = source_->Info();
       stats_.state = SessionState::kRunning;
     }
+    std::optional<std::pair<TakeWriterOptions, TakeMetadata>> pending;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending.swap(pending_recording_);
+    }
+    if (pending) StartRecording(pending->first, std::move(pending->second));  // throws -> kError
     StereoFrame frame;
     while (!stop_requested_) {
       const SourceStatus r = source_->Read(&frame, 0.25);
@@ -155,6 +161,12 @@ void CaptureSession::StartRecording(const TakeWriterOptions& options, TakeMetada
   std::lock_guard<std::mutex> lock(mutex_);
   writer_ = std::move(writer);
   recording_start_ = Clock::now();
+}
+
+void CaptureSession::RecordFromStart(const TakeWriterOptions& options, TakeMetadata metadata) {
+  options.Check();
+  std::lock_guard<std::mutex> lock(mutex_);
+  pending_recording_.emplace(options, std::move(metadata));
 }
 
 TakeWriterStats CaptureSession::StopRecording() {

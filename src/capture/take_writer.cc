@@ -76,8 +76,13 @@ bool TakeWriter::Push(const StereoFrame& frame, const nlohmann::json& truth) {
                 std::to_string(frame.left.rows) + ", take is " + std::to_string(metadata_.width_px) +
                 "x" + std::to_string(metadata_.height_px));
   }
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(mutex_);
   ++stats_.frames_pushed;
+  if (options_.block_when_full) {
+    space_.wait(lock, [&] {
+      return !open_ || closing_ || stats_.failed || static_cast<int>(queue_.size()) < options_.queue_capacity;
+    });
+  }
   if (!open_ || closing_ || stats_.failed ||
       static_cast<int>(queue_.size()) >= options_.queue_capacity) {
     ++stats_.frames_dropped;
@@ -99,11 +104,11 @@ void TakeWriter::Run() {
       item = std::move(queue_.front());
       queue_.pop_front();
       stats_.queue_depth = static_cast<int>(queue_.size());
+      space_.notify_all();
       if (stats_.failed) {
         ++stats_.frames_dropped;
         continue;
       }
-      writing_ = true;
     }
     std::string error;
     try {
@@ -112,11 +117,11 @@ void TakeWriter::Run() {
       error = e.what();
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    writing_ = false;
     if (!error.empty()) {
       const bool full = error.find(std::strerror(ENOSPC)) != std::string::npos ||
                         error.find(std::strerror(EDQUOT)) != std::string::npos;
       stats_.failed = true;
+      space_.notify_all();
       stats_.error = std::string(full ? "disk full, recording stopped: " : "write failed, recording stopped: ") +
                      error + " (" + std::to_string(stats_.frames_written) + " frames kept)";
       ++stats_.frames_dropped;
@@ -188,6 +193,7 @@ TakeWriterStats TakeWriter::Close() {
     if (!open_) return stats_;
     closing_ = true;
     wake_.notify_all();
+    space_.notify_all();
   }
   if (thread_.joinable()) thread_.join();
   std::lock_guard<std::mutex> lock(mutex_);

@@ -278,6 +278,19 @@ TEST(TakeTest, FullQueueDropsAndCountsWithoutBlocking) {
   EXPECT_EQ(source.metadata().dropped_frames, stats.frames_dropped);
 }
 
+TEST(TakeTest, BlockingWriterForOfflineSourcesNeverDrops) {
+  const std::string dir = FreshDir("blocking");
+  TakeWriterOptions options{dir, 1, 9};
+  options.block_when_full = true;
+  TakeWriter writer(options, SmallMetadata(320, 240));
+  writer.Open();
+  const StereoFrame big = MakeFrame(0, 320, 240);
+  for (int i = 0; i < 10; ++i) EXPECT_TRUE(writer.Push(big));
+  const TakeWriterStats stats = writer.Close();
+  EXPECT_EQ(stats.frames_written, 10);
+  EXPECT_EQ(stats.frames_dropped, 0);
+}
+
 TEST(TakeTest, WriterKilledMidwayReopensWithEveryFlushedFrame) {
   const std::string dir = FreshDir("killed");
   const pid_t child = fork();

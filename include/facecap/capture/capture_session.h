@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -57,6 +58,9 @@ class CaptureSession {
   // cannot be used). `metadata` may carry the rig and extra settings; the size, rate and source
   // are filled from the source.
   void StartRecording(const TakeWriterOptions& options, TakeMetadata metadata = {});
+  // Records from the very first frame of the next Start (finite sources, `facecap record`). Call
+  // before Start; a folder that cannot be used puts the session in kError with the message.
+  void RecordFromStart(const TakeWriterOptions& options, TakeMetadata metadata = {});
   // Finishes the take (drains the queue); returns the writer's final counts.
   TakeWriterStats StopRecording();
 
@@ -82,6 +86,7 @@ class CaptureSession {
   StereoFrame latest_;
   SessionStats stats_;
   std::unique_ptr<TakeWriter> writer_;
+  std::optional<std::pair<TakeWriterOptions, TakeMetadata>> pending_recording_;
   std::chrono::steady_clock::time_point recording_start_;
   std::chrono::steady_clock::time_point fps_window_start_;
   int64_t fps_window_frames_ = 0;

@@ -25,6 +25,7 @@ struct TakeWriterOptions {
   int png_compression = 1;          // zlib level 0..9 (lossless at every level; 1 is fastest)
   bool sync_to_disk = false;        // fsync each file: survives power loss, not only a crash
   int metadata_every_frames = 15;   // how often take.json's frame_count is refreshed; >= 1
+  bool block_when_full = false;     // offline sources (synthetic, files): Push waits instead of dropping
   // Throws facecap::Error naming the bad option.
   void Check() const;
 };
@@ -51,7 +52,8 @@ class TakeWriter {
   // Throws facecap::Error when the folder already holds a take or cannot be created.
   void Open();
   // Queues a deep copy of `frame` (and its truth JSON, written to truth/NNNNNN.json unless null).
-  // Returns false when the frame was dropped (queue full, writer failed or not open).
+  // Returns false when the frame was dropped (queue full, writer failed or not open); with
+  // block_when_full it waits for space instead (live capture must never set that).
   // The frame must be valid and match the metadata's size; otherwise throws facecap::Error.
   bool Push(const StereoFrame& frame, const nlohmann::json& truth = nullptr);
   // Writes everything queued, marks take.json complete, stops the thread. Idempotent.
@@ -73,11 +75,11 @@ class TakeWriter {
   TakeMetadata metadata_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
+  std::condition_variable space_;
   std::deque<Item> queue_;
   TakeWriterStats stats_;
   bool open_ = false;
   bool closing_ = false;
-  bool writing_ = false;
   int timestamps_fd_ = -1;
   std::thread thread_;
 };
