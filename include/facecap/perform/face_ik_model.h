@@ -1,0 +1,34 @@
+// facecap::face::FaceModel as an IkModel: its DOFs (muscles, then the jaw), its vertex-subset
+// deformation and analytic Jacobian, its zones of influence, and the paper's joints: a linear
+// muscle's origin is its bone point (eq. 2), a sphincter's its centre, the jaw its hinge axis (eq. 3).
+#pragma once
+
+#include "facecap/face/face_model.h"
+#include "facecap/perform/ik_model.h"
+
+namespace facecap::perform {
+
+class FaceIkModel : public IkModel {
+ public:
+  explicit FaceIkModel(const face::FaceModel& face) : face_(face) {}  // keeps a reference
+
+  int DofCount() const override { return face_.DofCount(); }
+  DofInfo Dof(int dof) const override;
+  void DeformVertices(const Eigen::VectorXd& dofs, const std::vector<int>& vertices,
+                      std::vector<Eigen::Vector3d>* positions_mm) const override;
+  bool VertexJacobian(const Eigen::VectorXd& dofs, const std::vector<int>& vertices,
+                      Eigen::MatrixXd* jacobian) const override;
+  bool Influences(int dof, int vertex) const override;
+  PaperJoint Joint(int dof, const Eigen::VectorXd& dofs) const override;
+
+  const face::FaceModel& face() const { return face_; }
+
+ private:
+  const face::FaceModel& face_;
+};
+
+// std::vector <-> Eigen for DOF vectors.
+std::vector<double> ToStdVector(const Eigen::VectorXd& x);
+Eigen::VectorXd ToEigen(const std::vector<double>& x);
+
+}  // namespace facecap::perform

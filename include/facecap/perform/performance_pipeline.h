@@ -1,0 +1,85 @@
+// The per-frame performance pipeline (paper sec. 6): markers in the head frame -> RBF map into
+// mesh space -> muscle IK -> deformed face, with per-stage timings. One object per worker thread:
+// it holds the IK's warm start; the FaceModel it drives is shared read-only.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "facecap/face/face_model.h"
+#include "facecap/perform/correspondences.h"
+#include "facecap/perform/face_ik_model.h"
+#include "facecap/perform/muscle_ik.h"
+#include "facecap/perform/rbf.h"
+
+namespace facecap::perform {
+
+// Fits the marker -> mesh RBF (sec. 6.1) on the neutral frame: each marker with a vertex and a
+// neutral position (head frame, mm) maps to its rest vertex (mesh frame, mm). Throws
+// facecap::Error when fewer than 4 markers qualify or they are degenerate (FitRbf's messages),
+// or a correspondence names a vertex outside the mesh.
+Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
+                         const Correspondences& correspondences,
+                         const std::vector<Eigen::Vector3f>& rest_positions_mm,
+                         const RbfOptions& options = {}, RbfFitSummary* summary = nullptr);
+
+struct PipelineOptions {
+  IkOptions ik;
+  bool deform_full_mesh = true;  // false: only the IK (the studio may deform on the GPU)
+};
+
+// Wall-clock time of each stage of one frame, ms.
+struct StageTimings {
+  double map_ms = 0;
+  double ik_ms = 0;
+  double deform_ms = 0;
+  double total_ms = 0;
+};
+
+// The result of one frame.
+struct PerformedFrame {
+  int64_t index = 0;
+  double time_s = 0;
+  Eigen::VectorXd dofs;                    // muscle contractions, then the jaw angle (rad)
+  std::vector<Eigen::Vector3f> positions_mm;  // the deformed mesh (empty unless deform_full_mesh)
+  std::vector<Eigen::Vector3d> targets_mm; // per marker, IK target in mesh space (NaN if unused)
+  std::vector<double> residual_mm;         // per marker |vertex - target| after IK (NaN if unused)
+  int markers_used = 0;
+  IkSummary ik;
+  StageTimings timings;
+};
+
+class PerformancePipeline {
+ public:
+  // `face` must outlive the pipeline. neutral_in_head_mm and correspondences are in layout order.
+  // Throws facecap::Error when the sizes disagree, the correspondences do not fit the mesh or no
+  // marker has a vertex.
+  PerformancePipeline(const face::FaceModel& face, Correspondences correspondences, Rbf3d marker_to_mesh,
+                      std::vector<Eigen::Vector3d> neutral_in_head_mm, PipelineOptions options = {});
+
+  // One frame: markers in the head frame (layout order; nullopt or NaN = not tracked). Throws
+  // facecap::Error for the wrong number of markers.
+  PerformedFrame Process(const std::vector<std::optional<Eigen::Vector3d>>& markers_in_head_mm,
+                         int64_t index = 0, double time_s = 0.0);
+  void Reset();  // forget the previous frame (IK warm start)
+
+  int marker_count() const { return static_cast<int>(neutral_in_head_mm_.size()); }
+  const Correspondences& correspondences() const { return correspondences_; }
+  const face::FaceModel& face() const { return face_; }
+  const IkModel& ik_model() const { return ik_model_; }
+  const PipelineOptions& options() const { return options_; }
+
+ private:
+  const face::FaceModel& face_;
+  FaceIkModel ik_model_;
+  Correspondences correspondences_;
+  Rbf3d rbf_;
+  std::vector<Eigen::Vector3d> neutral_in_head_mm_;
+  std::vector<Eigen::Vector3d> neutral_mapped_mm_;  // RBF(neutral): targets are rest + offsets
+  PipelineOptions options_;
+  MuscleIk ik_;
+};
+
+}  // namespace facecap::perform

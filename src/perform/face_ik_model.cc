@@ -1,0 +1,55 @@
+#include "facecap/perform/face_ik_model.h"
+
+#include <algorithm>
+
+namespace facecap::perform {
+
+std::vector<double> ToStdVector(const Eigen::VectorXd& x) { return std::vector<double>(x.data(), x.data() + x.size()); }
+
+Eigen::VectorXd ToEigen(const std::vector<double>& x) {
+  return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+}
+
+DofInfo FaceIkModel::Dof(int dof) const {
+  DofInfo info;
+  info.name = face_.DofName(dof);
+  info.kind = dof == face_.JawDof() ? DofKind::kJaw : DofKind::kMuscle;
+  info.lower = face_.DofMin(dof);
+  info.upper = face_.DofMax(dof);
+  return info;
+}
+
+void FaceIkModel::DeformVertices(const Eigen::VectorXd& dofs, const std::vector<int>& vertices,
+                                 std::vector<Eigen::Vector3d>* positions_mm) const {
+  std::vector<Eigen::Vector3f> out;
+  face_.DeformVertices(ToStdVector(dofs), vertices, &out);
+  positions_mm->resize(out.size());
+  for (size_t i = 0; i < out.size(); ++i) (*positions_mm)[i] = out[i].cast<double>();
+}
+
+bool FaceIkModel::VertexJacobian(const Eigen::VectorXd& dofs, const std::vector<int>& vertices,
+                                 Eigen::MatrixXd* jacobian) const {
+  *jacobian = face_.Jacobian(ToStdVector(dofs), vertices);
+  return true;
+}
+
+bool FaceIkModel::Influences(int dof, int vertex) const {
+  const auto& v = face_.AffectedVertices(dof);
+  return std::binary_search(v.begin(), v.end(), vertex);
+}
+
+PaperJoint FaceIkModel::Joint(int dof, const Eigen::VectorXd&) const {
+  PaperJoint j;
+  if (dof == face_.JawDof()) {
+    j.kind = DofKind::kJaw;
+    j.axis = face_.rig().jaw.axis.cast<double>().normalized();
+    j.axis_point_mm = face_.rig().jaw.hinge_mm.cast<double>();
+    return j;
+  }
+  const face::Muscle& m = face_.rig().muscles.at(dof);
+  j.kind = DofKind::kMuscle;
+  j.origin_mm = (m.type == face::MuscleType::kLinear ? m.bone_mm : m.centre_mm).cast<double>();
+  return j;
+}
+
+}  // namespace facecap::perform

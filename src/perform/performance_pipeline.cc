@@ -1,0 +1,105 @@
+#include "facecap/perform/performance_pipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "facecap/core/error.h"
+
+namespace facecap::perform {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
+                         const Correspondences& correspondences,
+                         const std::vector<Eigen::Vector3f>& rest_positions_mm, const RbfOptions& options,
+                         RbfFitSummary* summary) {
+  if (static_cast<int>(neutral_in_head_mm.size()) != correspondences.marker_count())
+    throw Error("marker mapping: " + std::to_string(neutral_in_head_mm.size()) + " neutral markers but " +
+                std::to_string(correspondences.marker_count()) + " in the correspondences");
+  correspondences.CheckAgainstMesh(static_cast<int>(rest_positions_mm.size()), "marker mapping");
+  std::vector<Eigen::Vector3d> src, dst;
+  for (const auto& [marker, vertex] : correspondences.Pairs()) {
+    if (!neutral_in_head_mm[marker].allFinite()) continue;
+    src.push_back(neutral_in_head_mm[marker]);
+    dst.push_back(rest_positions_mm[vertex].cast<double>());
+  }
+  if (src.size() < 4)
+    throw Error("marker mapping: only " + std::to_string(src.size()) +
+                " markers have both a vertex and a neutral position; the RBF needs at least 4 "
+                "(pair more markers in the Map step)");
+  return FitRbf(src, dst, options, summary);
+}
+
+PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspondences correspondences,
+                                         Rbf3d marker_to_mesh, std::vector<Eigen::Vector3d> neutral_in_head_mm,
+                                         PipelineOptions options)
+    : face_(face),
+      ik_model_(face),
+      correspondences_(std::move(correspondences)),
+      rbf_(std::move(marker_to_mesh)),
+      neutral_in_head_mm_(std::move(neutral_in_head_mm)),
+      options_(options),
+      ik_(ik_model_, options.ik) {
+  if (static_cast<int>(neutral_in_head_mm_.size()) != correspondences_.marker_count())
+    throw Error("pipeline: " + std::to_string(neutral_in_head_mm_.size()) + " neutral markers but " +
+                std::to_string(correspondences_.marker_count()) + " in the correspondences");
+  correspondences_.CheckAgainstMesh(face_.rest().VertexCount(), "pipeline");
+  if (correspondences_.AssignedCount() == 0) throw Error("pipeline: no marker is paired with a vertex");
+  if (!rbf_.IsFitted()) throw Error("pipeline: the marker-to-mesh RBF is not fitted");
+  neutral_mapped_mm_.resize(neutral_in_head_mm_.size());
+  for (size_t i = 0; i < neutral_in_head_mm_.size(); ++i)
+    neutral_mapped_mm_[i] = neutral_in_head_mm_[i].allFinite()
+                                ? rbf_.Map(neutral_in_head_mm_[i])
+                                : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+}
+
+PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eigen::Vector3d>>& markers,
+                                            int64_t index, double time_s) {
+  if (static_cast<int>(markers.size()) != marker_count())
+    throw Error("pipeline: frame " + std::to_string(index) + " has " + std::to_string(markers.size()) +
+                " markers, the setup has " + std::to_string(marker_count()));
+  const auto t0 = std::chrono::steady_clock::now();
+  PerformedFrame out;
+  out.index = index;
+  out.time_s = time_s;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.targets_mm.assign(markers.size(), Eigen::Vector3d::Constant(nan));
+  out.residual_mm.assign(markers.size(), nan);
+
+  // Map: the marker's divergence from neutral, carried into mesh space, added to its rest vertex.
+  IkProblem problem;
+  std::vector<int> which;
+  for (const auto& [marker, vertex] : correspondences_.Pairs()) {
+    if (!markers[marker] || !markers[marker]->allFinite() || !neutral_mapped_mm_[marker].allFinite()) continue;
+    const Eigen::Vector3d target =
+        face_.rest().positions_mm[vertex].cast<double>() + (rbf_.Map(*markers[marker]) - neutral_mapped_mm_[marker]);
+    out.targets_mm[marker] = target;
+    problem.vertices.push_back(vertex);
+    problem.targets_mm.push_back(target);
+    which.push_back(marker);
+  }
+  out.markers_used = static_cast<int>(which.size());
+  out.timings.map_ms = MsSince(t0);
+
+  const auto t1 = std::chrono::steady_clock::now();
+  out.ik = ik_.Solve(problem);
+  out.dofs = ik_.dofs();
+  for (size_t k = 0; k < which.size() && k < out.ik.residual_mm.size(); ++k) out.residual_mm[which[k]] = out.ik.residual_mm[k];
+  out.timings.ik_ms = MsSince(t1);
+
+  const auto t2 = std::chrono::steady_clock::now();
+  if (options_.deform_full_mesh) face_.DeformGeometric(ToStdVector(out.dofs), &out.positions_mm);
+  out.timings.deform_ms = MsSince(t2);
+  out.timings.total_ms = MsSince(t0);
+  return out;
+}
+
+void PerformancePipeline::Reset() { ik_.Reset(); }
+
+}  // namespace facecap::perform

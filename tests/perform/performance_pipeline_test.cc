@@ -1,0 +1,116 @@
+#include "facecap/perform/performance_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "facecap/core/error.h"
+#include "perform/default_face_fixture.h"
+
+namespace facecap::perform {
+namespace {
+
+using testing::Face;
+using testing::TrueDofs;
+
+// head_from_mesh: the tracked head frame differs from the mesh frame by a rigid motion.
+Eigen::Isometry3d HeadFromMesh() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.1, 1, 0.3).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(4, -60, -70);
+  return T;
+}
+
+struct MappedSetup {
+  Correspondences correspondences;
+  std::vector<Eigen::Vector3d> neutral_in_head;
+  Rbf3d rbf;
+};
+
+MappedSetup MakeSetup(double noise_mm, unsigned seed) {
+  const auto& f = Face();
+  MappedSetup s;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, noise_mm);
+  const auto T = HeadFromMesh();
+  for (int v : f.marker_vertices)
+    s.neutral_in_head.push_back(T * f.model->rest().positions_mm[v].cast<double>() +
+                                Eigen::Vector3d(n(rng), n(rng), n(rng)));
+  // Auto-suggest on the real default face, then the RBF.
+  const auto suggestion = SuggestCorrespondences(f.marker_names, s.neutral_in_head, f.canonical_mm, f.anchors,
+                                                 f.model->rest().positions_mm);
+  s.correspondences = suggestion.correspondences;
+  s.rbf = FitMarkerToMeshRbf(s.neutral_in_head, s.correspondences, f.model->rest().positions_mm);
+  return s;
+}
+
+TEST(PerformancePipeline, AutoSuggestOnTheDefaultFacePicksTheMarkerVertices) {
+  const auto& f = Face();
+  const MappedSetup s = MakeSetup(0.0, 1);
+  for (size_t i = 0; i < f.marker_vertices.size(); ++i)
+    EXPECT_EQ(*s.correspondences.VertexOf(static_cast<int>(i)), f.marker_vertices[i]) << f.marker_names[i];
+}
+
+TEST(PerformancePipeline, TracksAPerformanceWithinTheGoals) {
+  const auto& f = Face();
+  const MappedSetup s = MakeSetup(0.1, 2);
+  PerformancePipeline pipe(*f.model, s.correspondences, s.rbf, s.neutral_in_head);
+  const auto T = HeadFromMesh();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0, 0.1);
+  const Eigen::VectorXd a = TrueDofs(*f.model, 4), b = TrueDofs(*f.model, 5);
+  double worst_marker = 0, worst_vertex = 0;
+  for (int frame = 0; frame < 12; ++frame) {
+    const double w = 0.5 - 0.5 * std::cos(frame * 0.5);
+    const Eigen::VectorXd truth = (1 - w) * a + w * b;
+    std::vector<Eigen::Vector3f> true_mesh;
+    f.model->DeformGeometric(ToStdVector(truth), &true_mesh);
+    std::vector<std::optional<Eigen::Vector3d>> markers;
+    for (int v : f.marker_vertices)
+      markers.push_back(T * true_mesh[v].cast<double>() + Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    if (frame == 6) markers[9].reset();  // one marker lost for a frame
+    const PerformedFrame out = pipe.Process(markers, frame, frame / 30.0);
+    EXPECT_EQ(out.markers_used, frame == 6 ? 11 : 12);
+    EXPECT_TRUE(std::isnan(out.residual_mm[9]) == (frame == 6));
+    double sum = 0;
+    for (size_t i = 0; i < true_mesh.size(); ++i) sum += (out.positions_mm[i] - true_mesh[i]).squaredNorm();
+    const double vrms = std::sqrt(sum / true_mesh.size());
+    worst_marker = std::max(worst_marker, out.ik.rms_residual_mm);
+    worst_vertex = std::max(worst_vertex, vrms);
+    EXPECT_GE(out.timings.total_ms, out.timings.ik_ms);
+  }
+  std::printf("worst marker RMS %.3f mm, worst vertex RMS %.3f mm\n", worst_marker, worst_vertex);
+  EXPECT_LE(worst_marker, 0.5);
+  EXPECT_LE(worst_vertex, 1.0);
+}
+
+TEST(PerformancePipeline, RejectsBadInput) {
+  const auto& f = Face();
+  const MappedSetup s = MakeSetup(0.0, 6);
+  auto short_neutral = s.neutral_in_head;
+  short_neutral.pop_back();
+  EXPECT_THROW(PerformancePipeline(*f.model, s.correspondences, s.rbf, short_neutral), Error);
+  EXPECT_THROW(PerformancePipeline(*f.model, Correspondences(f.marker_names), s.rbf, s.neutral_in_head), Error);
+  PerformancePipeline pipe(*f.model, s.correspondences, s.rbf, s.neutral_in_head);
+  EXPECT_THROW(pipe.Process({}), Error);
+  // Too few markers for the RBF.
+  Correspondences few(f.marker_names);
+  few.Set(0, f.marker_vertices[0]);
+  few.Set(1, f.marker_vertices[1]);
+  few.Set(2, f.marker_vertices[2]);
+  try {
+    FitMarkerToMeshRbf(s.neutral_in_head, few, f.model->rest().positions_mm);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 4"), std::string::npos) << e.what();
+  }
+  // All markers lost: the rest face, not an error.
+  std::vector<std::optional<Eigen::Vector3d>> none(f.marker_vertices.size());
+  const PerformedFrame out = pipe.Process(none);
+  EXPECT_EQ(out.markers_used, 0);
+  EXPECT_LT(out.dofs.norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace facecap::perform
