@@ -1,0 +1,103 @@
+// Physically based mode: a layered mass-spring tissue under the skin (paper sec. 5; Lee,
+// Terzopoulos & Waters 1995). Three layers per skin vertex: the epidermis node (the mesh vertex),
+// a fascia node fascia_depth_mm beneath it (along the inward normal) and its skull anchor (fixed;
+// in the jaw's region it rotates with the jaw by the vertex's jaw weight). Springs: epidermis
+// edges, fascia edges, epidermis-fascia (vertical + cross/shear per edge), biphasic (stiffer beyond
+// biphasic_strain); fascia-skull: an isotropic linear anchor (resists sliding and lifting).
+// Muscles apply forces to fascia nodes: muscle_gain * k_fascia_skull * sum_k c_k D_k, with D_k
+// the geometric unit displacement, so the equilibrium roughly matches the geometric mode.
+// Integrator: semi-implicit (symplectic) Euler with implicit linear drag, substeps chosen from a
+// Gershgorin bound on the stiffest node so dt * omega_max <= safety * 2 (docs/face.md).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "facecap/face/face_model.h"
+
+namespace facecap::face {
+
+struct TissueOptions {
+  double fascia_depth_mm = 3.0;
+  double skull_depth_mm = 8.0;         // (kept for the file format; the anchor sits at the fascia)
+  double node_mass = 1.0;              // per node (arbitrary units; only ratios matter)
+  double k_epidermis = 40.0;           // per epidermis edge
+  double k_fascia = 20.0;              // per fascia edge
+  double k_dermis = 30.0;              // epidermis-fascia vertical
+  double k_dermis_shear = 10.0;        // epidermis-fascia cross springs
+  double k_fascia_skull = 20.0;        // fascia-skull vertical
+  double biphasic_strain = 0.15;       // beyond this |strain| a spring is ...
+  double biphasic_factor = 3.0;        // ... this many times stiffer
+  double muscle_gain = 2.0;
+  double damping_per_s = 8.0;          // linear drag on every node's velocity (about critical for the soft modes)
+  double frame_dt_s = 1.0 / 60.0;
+  double safety = 0.45;                // fraction of the stability limit dt*omega < 2
+  void Check() const;                  // throws facecap::Error naming a field out of range
+};
+
+// What a frame did.
+struct TissueFrameSummary {
+  int substeps = 0;
+  double residual_force = 0.0;  // max |net force| over free nodes at the end of the frame
+  double kinetic_energy = 0.0;
+  bool finite = true;           // false: a non-finite state was rolled back (never expected)
+};
+
+// Settling to equilibrium (an iterative solve).
+struct TissueSettleSummary {
+  bool converged = false;
+  int iterations = 0;       // frames
+  double final_cost = 0.0;  // residual force
+  std::string message;
+};
+
+class TissueModel {
+ public:
+  // Builds the layers for `model`'s rest mesh. Throws facecap::Error for bad options.
+  TissueModel(const FaceModel& model, const TissueOptions& options = {});
+
+  // Sets the muscle contractions and jaw angle held from now on (clamped to their ranges).
+  void SetDofs(const std::vector<double>& dofs);
+  // Advances one frame (frame_dt_s).
+  TissueFrameSummary StepFrame();
+  // Steps frames until the residual force is below tolerance (or max_frames).
+  TissueSettleSummary Settle(int max_frames, double residual_tolerance);
+  // Back to rest, at rest.
+  void Reset();
+
+  // Epidermis positions = the mesh's vertex positions (static vertices stay at rest).
+  const std::vector<Eigen::Vector3f>& positions_mm() const { return epidermis_; }
+  // Total mechanical energy: kinetic + spring potential - work potential of the muscle forces.
+  double Energy() const;
+  double ResidualForce() const;
+  int SubstepsPerFrame() const { return substeps_; }
+  int NodeCount() const { return static_cast<int>(pos_.size()); }
+  int SpringCount() const { return static_cast<int>(springs_.size()); }
+
+ private:
+  struct Spring {
+    int a, b;
+    float rest_length, k;
+  };
+  void ComputeForces(std::vector<Eigen::Vector3f>* force) const;
+  void UpdateSkull();
+
+  const FaceModel& model_;
+  TissueOptions options_;
+  int vertex_count_ = 0;
+  std::vector<int> free_vertices_;            // simulated skin vertices
+  std::vector<int> vertex_of_node_;           // epidermis nodes 0..F-1, fascia F..2F-1 (free only)
+  std::vector<Eigen::Vector3f> pos_, vel_;    // free nodes (epidermis then fascia)
+  std::vector<Eigen::Vector3f> skull_rest_, skull_;  // one per free vertex
+  std::vector<Spring> springs_;               // between free nodes
+  std::vector<Spring> skull_springs_;         // a = fascia node, b = skull index
+  std::vector<Eigen::Vector3f> muscle_force_; // per fascia node (index f)
+  std::vector<Eigen::Vector3f> epidermis_;    // output, per mesh vertex
+  std::vector<double> dofs_;
+  int substeps_ = 1;
+  double dt_ = 0.0;
+  mutable std::vector<Eigen::Vector3f> force_;
+};
+
+}  // namespace facecap::face

@@ -1,0 +1,228 @@
+#include "facecap/face/tissue_model.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "facecap/core/error.h"
+#include "facecap/face/muscle_models.h"
+
+namespace facecap::face {
+
+void TissueOptions::Check() const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0) || !std::isfinite(v)) throw Error(std::string("tissue options: '") + name + "' must be > 0");
+  };
+  positive(fascia_depth_mm, "fascia_depth_mm");
+  positive(node_mass, "node_mass");
+  positive(k_epidermis, "k_epidermis");
+  positive(k_fascia, "k_fascia");
+  positive(k_dermis, "k_dermis");
+  positive(k_fascia_skull, "k_fascia_skull");
+  positive(frame_dt_s, "frame_dt_s");
+  positive(biphasic_factor, "biphasic_factor");
+  positive(biphasic_strain, "biphasic_strain");
+  if (!(skull_depth_mm > fascia_depth_mm)) throw Error("tissue options: 'skull_depth_mm' must exceed 'fascia_depth_mm'");
+  if (!(k_dermis_shear >= 0)) throw Error("tissue options: 'k_dermis_shear' must be >= 0");
+  if (!(muscle_gain >= 0)) throw Error("tissue options: 'muscle_gain' must be >= 0");
+  if (!(damping_per_s > 0)) throw Error("tissue options: 'damping_per_s' must be > 0 (so motion settles)");
+  if (!(safety > 0 && safety < 1)) throw Error("tissue options: 'safety' must be in (0, 1)");
+}
+
+TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) : model_(model), options_(options) {
+  options_.Check();
+  const Mesh& mesh = model.rest();
+  vertex_count_ = mesh.VertexCount();
+  const std::vector<Eigen::Vector3f> normals = ComputeVertexNormals(mesh);
+  std::vector<int> node_of_vertex(vertex_count_, -1);
+  for (int v = 0; v < vertex_count_; ++v)
+    if (!IsStatic(model.rig(), mesh.positions_mm[v])) {
+      node_of_vertex[v] = static_cast<int>(free_vertices_.size());
+      free_vertices_.push_back(v);
+    }
+  const int f = static_cast<int>(free_vertices_.size());
+  pos_.resize(2 * f);
+  skull_rest_.resize(f);
+  for (int i = 0; i < f; ++i) {
+    const int v = free_vertices_[i];
+    pos_[i] = mesh.positions_mm[v];
+    pos_[f + i] = mesh.positions_mm[v] - static_cast<float>(options_.fascia_depth_mm) * normals[v];
+    // The fascia's anchor on the skull: where the fascia node rests, carried by the skull (and jaw).
+    skull_rest_[i] = pos_[f + i];
+  }
+  skull_ = skull_rest_;
+  auto add = [&](int a, int b, double k) {
+    springs_.push_back({a, b, (pos_[a] - pos_[b]).norm(), static_cast<float>(k)});
+  };
+  for (const auto& [a, b] : UniqueEdges(mesh.triangles)) {
+    const int na = node_of_vertex[a], nb = node_of_vertex[b];
+    if (na < 0 || nb < 0) continue;
+    add(na, nb, options_.k_epidermis);
+    add(f + na, f + nb, options_.k_fascia);
+    if (options_.k_dermis_shear > 0) {
+      add(na, f + nb, options_.k_dermis_shear);
+      add(nb, f + na, options_.k_dermis_shear);
+    }
+  }
+  for (int i = 0; i < f; ++i) {
+    add(i, f + i, options_.k_dermis);
+    skull_springs_.push_back({f + i, i, 0.0f, static_cast<float>(options_.k_fascia_skull)});
+  }
+  // Stability: symplectic Euler needs dt < 2 / omega_max; omega_max^2 <= max_i 2 sum_j k_ij / m
+  // (Gershgorin on the stiffness matrix), with every spring at its stiffened (biphasic) value.
+  std::vector<double> k_sum(2 * f, 0.0);
+  const double stiff = std::max(1.0, options_.biphasic_factor);
+  for (const Spring& s : springs_) k_sum[s.a] += s.k * stiff, k_sum[s.b] += s.k * stiff;
+  for (const Spring& s : skull_springs_) k_sum[s.a] += s.k;
+  const double k_max = *std::max_element(k_sum.begin(), k_sum.end());
+  const double omega_max = std::sqrt(2.0 * k_max / options_.node_mass);
+  const double dt_limit = options_.safety * 2.0 / omega_max;
+  substeps_ = std::max(1, static_cast<int>(std::ceil(options_.frame_dt_s / dt_limit)));
+  dt_ = options_.frame_dt_s / substeps_;
+  muscle_force_.assign(f, Eigen::Vector3f::Zero());
+  Reset();
+}
+
+void TissueModel::Reset() {
+  const Mesh& mesh = model_.rest();
+  const int f = static_cast<int>(free_vertices_.size());
+  for (int i = 0; i < f; ++i) pos_[i] = mesh.positions_mm[free_vertices_[i]];
+  // The fascia rest exactly as in the constructor (same float expression), so rest is equilibrium.
+  const std::vector<Eigen::Vector3f> normals = ComputeVertexNormals(mesh);
+  for (int i = 0; i < f; ++i)
+    pos_[f + i] = mesh.positions_mm[free_vertices_[i]] - static_cast<float>(options_.fascia_depth_mm) * normals[free_vertices_[i]];
+  vel_.assign(pos_.size(), Eigen::Vector3f::Zero());
+  skull_ = skull_rest_;
+  dofs_ = model_.RestDofs();
+  std::fill(muscle_force_.begin(), muscle_force_.end(), Eigen::Vector3f::Zero());
+  epidermis_ = mesh.positions_mm;
+}
+
+void TissueModel::SetDofs(const std::vector<double>& dofs) {
+  dofs_ = model_.ClampDofs(dofs);
+  const int f = static_cast<int>(free_vertices_.size());
+  std::fill(muscle_force_.begin(), muscle_force_.end(), Eigen::Vector3f::Zero());
+  std::vector<int> node_of_vertex_lookup;  // vertex -> free index
+  node_of_vertex_lookup.assign(vertex_count_, -1);
+  for (int i = 0; i < f; ++i) node_of_vertex_lookup[free_vertices_[i]] = i;
+  const float gain = static_cast<float>(options_.muscle_gain * options_.k_fascia_skull);
+  for (int k = 0; k < model_.JawDof(); ++k) {
+    if (dofs_[k] == 0.0) continue;
+    const auto& ids = model_.AffectedVertices(k);
+    const auto& d = model_.UnitDisplacements(k);
+    for (size_t i = 0; i < ids.size(); ++i) {
+      const int n = node_of_vertex_lookup[ids[i]];
+      if (n >= 0) muscle_force_[n] += gain * static_cast<float>(dofs_[k]) * d[i];
+    }
+  }
+  UpdateSkull();
+}
+
+void TissueModel::UpdateSkull() {
+  const double angle = dofs_[model_.JawDof()];
+  const Jaw& jaw = model_.rig().jaw;
+  for (size_t i = 0; i < skull_.size(); ++i) {
+    const double a = angle * model_.JawWeights()[free_vertices_[i]];
+    skull_[i] = a == 0.0 ? skull_rest_[i]
+                         : Eigen::Vector3f(jaw.hinge_mm + Eigen::AngleAxisf(static_cast<float>(a), jaw.axis) *
+                                                              (skull_rest_[i] - jaw.hinge_mm));
+  }
+}
+
+void TissueModel::ComputeForces(std::vector<Eigen::Vector3f>* force) const {
+  const int f = static_cast<int>(free_vertices_.size());
+  force->assign(pos_.size(), Eigen::Vector3f::Zero());
+  const float eps = static_cast<float>(options_.biphasic_strain), stiff = static_cast<float>(options_.biphasic_factor);
+  auto spring_force = [&](const Eigen::Vector3f& pa, const Eigen::Vector3f& pb, const Spring& s) {
+    const Eigen::Vector3f d = pb - pa;
+    const float len = d.norm();
+    if (len <= 1e-9f) return Eigen::Vector3f(Eigen::Vector3f::Zero());
+    const float stretch = len - s.rest_length;
+    // Biphasic (Lee et al. 1995): stiffer once the strain passes eps (continuous force).
+    const float limit = eps * s.rest_length;
+    float magnitude = s.k * stretch;
+    if (stretch > limit) magnitude = s.k * (limit + stiff * (stretch - limit));
+    else if (stretch < -limit) magnitude = s.k * (-limit + stiff * (stretch + limit));
+    return Eigen::Vector3f((magnitude / len) * d);
+  };
+  for (const Spring& s : springs_) {
+    const Eigen::Vector3f fa = spring_force(pos_[s.a], pos_[s.b], s);
+    (*force)[s.a] += fa;
+    (*force)[s.b] -= fa;
+  }
+  // Fascia-skull connective tissue: an isotropic (zero-length, linear) anchor spring, so sliding
+  // along the skull is resisted as well as lifting off it.
+  for (const Spring& s : skull_springs_) (*force)[s.a] += s.k * (skull_[s.b] - pos_[s.a]);
+  for (int i = 0; i < f; ++i) (*force)[f + i] += muscle_force_[i];
+}
+
+TissueFrameSummary TissueModel::StepFrame() {
+  TissueFrameSummary summary;
+  const std::vector<Eigen::Vector3f> saved_pos = pos_, saved_vel = vel_;
+  const float dt = static_cast<float>(dt_), inv_m = static_cast<float>(1.0 / options_.node_mass);
+  const float drag = static_cast<float>(1.0 / (1.0 + options_.damping_per_s * dt_));  // implicit drag
+  for (int s = 0; s < substeps_; ++s) {
+    ComputeForces(&force_);
+    for (size_t i = 0; i < pos_.size(); ++i) {
+      vel_[i] = (vel_[i] + dt * inv_m * force_[i]) * drag;
+      pos_[i] += dt * vel_[i];
+    }
+  }
+  summary.substeps = substeps_;
+  bool finite = true;
+  for (size_t i = 0; i < pos_.size() && finite; ++i) finite = pos_[i].allFinite() && vel_[i].allFinite();
+  if (!finite) {  // never expected within the stability bound; keep the last good state
+    pos_ = saved_pos;
+    vel_ = saved_vel;
+    std::fill(vel_.begin(), vel_.end(), Eigen::Vector3f::Zero());
+    summary.finite = false;
+  }
+  for (size_t i = 0; i < free_vertices_.size(); ++i) epidermis_[free_vertices_[i]] = pos_[i];
+  summary.residual_force = ResidualForce();
+  double ke = 0;
+  for (const auto& v : vel_) ke += 0.5 * options_.node_mass * v.squaredNorm();
+  summary.kinetic_energy = ke;
+  return summary;
+}
+
+double TissueModel::ResidualForce() const {
+  ComputeForces(&force_);
+  double worst = 0;
+  for (const auto& f : force_) worst = std::max(worst, static_cast<double>(f.norm()));
+  return worst;
+}
+
+double TissueModel::Energy() const {
+  const double eps = options_.biphasic_strain, stiff = options_.biphasic_factor;
+  auto potential = [&](double stretch, double rest, double k) {
+    const double limit = eps * rest, a = std::abs(stretch);
+    if (a <= limit) return 0.5 * k * a * a;
+    return 0.5 * k * limit * limit + k * limit * (a - limit) + 0.5 * k * stiff * (a - limit) * (a - limit);
+  };
+  double e = 0;
+  for (const auto& v : vel_) e += 0.5 * options_.node_mass * v.squaredNorm();
+  for (const Spring& s : springs_) e += potential((pos_[s.a] - pos_[s.b]).norm() - s.rest_length, s.rest_length, s.k);
+  for (const Spring& s : skull_springs_) e += 0.5 * s.k * (pos_[s.a] - skull_[s.b]).squaredNorm();
+  const int f = static_cast<int>(free_vertices_.size());
+  for (int i = 0; i < f; ++i) e -= muscle_force_[i].cast<double>().dot(pos_[f + i].cast<double>());
+  return e;
+}
+
+TissueSettleSummary TissueModel::Settle(int max_frames, double residual_tolerance) {
+  TissueSettleSummary summary;
+  for (int frame = 0; frame < max_frames; ++frame) {
+    const TissueFrameSummary s = StepFrame();
+    summary.iterations = frame + 1;
+    summary.final_cost = s.residual_force;
+    if (s.residual_force < residual_tolerance) {
+      summary.converged = true;
+      summary.message = "settled after " + std::to_string(frame + 1) + " frames";
+      return summary;
+    }
+  }
+  summary.message = "residual force " + std::to_string(summary.final_cost) + " after " + std::to_string(max_frames) +
+                    " frames (tolerance " + std::to_string(residual_tolerance) + ")";
+  return summary;
+}
+
+}  // namespace facecap::face

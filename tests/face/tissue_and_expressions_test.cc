@@ -1,0 +1,163 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "facecap/core/error.h"
+#include "facecap/core/mesh_io.h"
+#include "facecap/face/expressions.h"
+#include "facecap/face/face_model.h"
+#include "facecap/face/landmarks.h"
+#include "facecap/face/tissue_model.h"
+
+namespace facecap::face {
+namespace {
+
+const std::string kAssets = std::string(FACECAP_SOURCE_DIR) + "/assets";
+
+// A coarse, quick default face model shared by the tests.
+const FaceModel& Model() {
+  static const FaceModel model(LoadMesh(kAssets + "/faces/default_face.obj", {MeshUnits::kMillimetres}),
+                               LoadMuscleRig(kAssets + "/rigs/default_rig.json"));
+  return model;
+}
+const std::vector<Expression>& Expressions() {
+  static const std::vector<Expression> e = LoadExpressions(kAssets + "/expressions/universal.json");
+  return e;
+}
+
+TEST(Expressions, SixUniversalExpressionsMovePlausibly) {
+  ASSERT_EQ(Expressions().size(), 6u);
+  for (const char* name : {"joy", "sadness", "anger", "fear", "disgust", "surprise"}) {
+    const Expression& e = FindExpression(Expressions(), name);
+    const std::vector<double> dofs = ExpressionDofs(Model().rig(), e, 1.0);
+    std::vector<Eigen::Vector3f> p;
+    Model().DeformGeometric(dofs, &p);
+    float max_mm = 0;
+    for (int v = 0; v < Model().rest().VertexCount(); ++v)
+      max_mm = std::max(max_mm, (p[v] - Model().rest().positions_mm[v]).norm());
+    EXPECT_GT(max_mm, 2.0f) << name;   // visibly moves
+    EXPECT_LT(max_mm, 40.0f) << name;  // millimetres, not metres
+  }
+  EXPECT_THROW(FindExpression(Expressions(), "boredom"), Error);
+}
+
+TEST(Expressions, IntensityScalesAndBlends) {
+  const MuscleRig& rig = Model().rig();
+  const Expression& joy = FindExpression(Expressions(), "joy");
+  const int zyg = rig.FindMuscle("zygomatic_major_l");
+  EXPECT_DOUBLE_EQ(ExpressionDofs(rig, joy, 0.5)[zyg], 0.5);
+  EXPECT_DOUBLE_EQ(ExpressionDofs(rig, joy, 3.0)[zyg], 1.0);  // clamped to the range
+  EXPECT_DOUBLE_EQ(ExpressionDofs(rig, joy, 0.0)[zyg], 0.0);
+  const Expression& surprise = FindExpression(Expressions(), "surprise");
+  const std::vector<double> blend = BlendExpressions(rig, {{&joy, 0.5}, {&surprise, 0.5}});
+  EXPECT_DOUBLE_EQ(blend[zyg], 0.5);
+  EXPECT_DOUBLE_EQ(blend[rig.FindMuscle("frontalis_outer_l")], 0.5);
+  EXPECT_THROW(ExpressionDofs(rig, joy, -1.0), Error);
+  Expression bad{"bad", {{"no_such_muscle", 1.0}}};
+  EXPECT_THROW(ExpressionDofs(rig, bad, 1.0), Error);
+}
+
+TEST(Expressions, EstimateFindsTheNearestWithConfidence) {
+  const MuscleRig& rig = Model().rig();
+  for (const Expression& e : Expressions()) {
+    const ExpressionEstimate est = EstimateExpression(rig, Expressions(), ExpressionDofs(rig, e, 0.7));
+    EXPECT_EQ(est.name, e.name);
+    EXPECT_NEAR(est.intensity, 0.7, 0.05) << e.name;
+    EXPECT_GT(est.confidence, 0.5) << e.name;
+  }
+  const ExpressionEstimate rest = EstimateExpression(rig, Expressions(), Model().RestDofs());
+  EXPECT_EQ(rest.name, "neutral");
+  EXPECT_NEAR(rest.confidence, 1.0, 1e-9);
+  // An even blend of two is less certain than either alone.
+  const std::vector<double> mix =
+      BlendExpressions(rig, {{&FindExpression(Expressions(), "joy"), 0.5}, {&FindExpression(Expressions(), "sadness"), 0.5}});
+  const ExpressionEstimate m = EstimateExpression(rig, Expressions(), mix);
+  EXPECT_LT(m.confidence, EstimateExpression(rig, Expressions(), ExpressionDofs(rig, Expressions()[0], 0.7)).confidence);
+  EXPECT_THROW(EstimateExpression(rig, Expressions(), {1.0}), Error);
+}
+
+TEST(Tissue, RestIsEquilibriumExactly) {
+  TissueModel tissue(Model());
+  tissue.SetDofs(Model().RestDofs());
+  const TissueFrameSummary s = tissue.StepFrame();
+  EXPECT_EQ(s.residual_force, 0.0);
+  EXPECT_EQ(tissue.positions_mm(), Model().rest().positions_mm);
+  EXPECT_GE(tissue.SubstepsPerFrame(), 1);
+}
+
+TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
+  TissueModel tissue(Model());
+  const Expression& joy = FindExpression(Expressions(), "joy");
+  tissue.SetDofs(ExpressionDofs(Model().rig(), joy, 1.0));
+  double energy = tissue.Energy();
+  const double initial_residual = tissue.ResidualForce();
+  int growth = 0;
+  double peak_kinetic = 0;
+  for (int frame = 0; frame < 60; ++frame) {
+    peak_kinetic = std::max(peak_kinetic, tissue.StepFrame().kinetic_energy);
+    const double e = tissue.Energy();
+    if (e > energy + 1e-6 * std::abs(energy) + 1e-3) ++growth;
+    energy = e;
+  }
+  EXPECT_EQ(growth, 0);
+  // The residual force falls by 40x (the last few percent creep slowly where compressed skin
+  // buckles over the cheek: docs/face.md) and the motion dies down.
+  const TissueSettleSummary settle = tissue.Settle(600, 0.025 * initial_residual);
+  EXPECT_TRUE(settle.converged) << settle.message;
+  EXPECT_LT(settle.final_cost, 0.025 * initial_residual);
+  const double ke_settled = tissue.StepFrame().kinetic_energy;
+  EXPECT_LT(ke_settled, 0.01 * peak_kinetic);
+  // The settled face smiles: the mouth corner moves up by millimetres, like the geometric mode.
+  const int corner = LoadLandmarks(kAssets + "/faces/default_face_landmarks.json").Get("mouth_l").vertex;
+  const float dy = tissue.positions_mm()[corner].y() - Model().rest().positions_mm[corner].y();
+  EXPECT_GT(dy, 1.0f);
+  EXPECT_LT(dy, 20.0f);
+}
+
+TEST(Tissue, ExtremeContractionsStayFinite) {
+  TissueModel tissue(Model());
+  std::vector<double> dofs(Model().DofCount(), 1e6);  // far beyond every range (clamped)
+  tissue.SetDofs(dofs);
+  for (int frame = 0; frame < 30; ++frame) {
+    const TissueFrameSummary s = tissue.StepFrame();
+    ASSERT_TRUE(s.finite);
+  }
+  float max_mm = 0;
+  for (int v = 0; v < Model().rest().VertexCount(); ++v) {
+    ASSERT_TRUE(tissue.positions_mm()[v].allFinite());
+    max_mm = std::max(max_mm, (tissue.positions_mm()[v] - Model().rest().positions_mm[v]).norm());
+  }
+  EXPECT_LT(max_mm, 100.0f);
+  // Alternating the extremes every frame does not pump energy in without bound.
+  for (int frame = 0; frame < 30; ++frame) {
+    std::vector<double> d(Model().DofCount(), frame % 2 ? 1.0 : 0.0);
+    tissue.SetDofs(d);
+    ASSERT_TRUE(tissue.StepFrame().finite);
+  }
+  EXPECT_LT(tissue.Energy(), 1e9);
+  TissueOptions bad;
+  bad.damping_per_s = 0;
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+}
+
+TEST(Tissue, JawRotatesTheSkullAndTheChinFollows) {
+  TissueModel tissue(Model());
+  std::vector<double> dofs = Model().RestDofs();
+  dofs[Model().JawDof()] = 0.25;
+  tissue.SetDofs(dofs);
+  tissue.Settle(400, 1e-2);
+  const auto lm = LoadLandmarks(kAssets + "/faces/default_face_landmarks.json");
+  const int chin = lm.Get("chin").vertex, forehead = lm.Get("forehead").vertex;
+  std::vector<Eigen::Vector3f> geometric;
+  Model().DeformGeometric(dofs, &geometric);
+  EXPECT_LT(tissue.positions_mm()[chin].y(), Model().rest().positions_mm[chin].y() - 10.0f);
+  // The skin over the jaw follows most of the way the rigid (geometric) rotation takes it.
+  const float tissue_mm = (tissue.positions_mm()[chin] - Model().rest().positions_mm[chin]).norm();
+  const float geometric_mm = (geometric[chin] - Model().rest().positions_mm[chin]).norm();
+  EXPECT_GT(tissue_mm, 0.6f * geometric_mm);
+  EXPECT_LT(tissue_mm, 1.1f * geometric_mm);
+  EXPECT_LT((tissue.positions_mm()[forehead] - Model().rest().positions_mm[forehead]).norm(), 0.1f);
+}
+
+}  // namespace
+}  // namespace facecap::face
