@@ -1,0 +1,31 @@
+#include "facecap/perform/face_loading.h"
+
+#include <filesystem>
+
+#include "facecap/core/error.h"
+#include "facecap/core/mesh_io.h"
+#include "facecap/perform/rig_transfer.h"
+
+namespace facecap::perform {
+
+std::string DefaultFaceMeshPath() { return std::string(FACECAP_ASSETS_DIR) + "/faces/default_face.obj"; }
+std::string DefaultRigPath() { return std::string(FACECAP_ASSETS_DIR) + "/rigs/default_rig.json"; }
+std::string DefaultLayoutPath() { return std::string(FACECAP_ASSETS_DIR) + "/markers/default_12.json"; }
+
+std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path, const std::string& rig_path) {
+  const bool default_mesh = mesh_path.empty();
+  Mesh mesh = LoadMesh(default_mesh ? DefaultFaceMeshPath() : mesh_path,
+                       default_mesh ? MeshLoadOptions{MeshUnits::kMillimetres} : MeshLoadOptions{});
+  face::MuscleRig rig;
+  if (!rig_path.empty()) {
+    rig = face::LoadMuscleRig(rig_path);
+  } else if (default_mesh) {
+    rig = face::LoadMuscleRig(DefaultRigPath());
+  } else {
+    const Mesh default_face = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
+    rig = TransferRigToMesh(face::LoadMuscleRig(DefaultRigPath()), default_face, mesh);
+  }
+  return std::make_unique<face::FaceModel>(std::move(mesh), std::move(rig));
+}
+
+}  // namespace facecap::perform
