@@ -117,7 +117,8 @@ MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) {
   jaw.max_angle_rad = 20.0 * kDeg;
   jaw.mouth_centre_mm = 0.5f * (lm.Position("upper_lip_inner") + lm.Position("lower_lip_inner"));
   jaw.slit_blend_mm = 0.4;
-  jaw.blend_growth = 0.6;
+  jaw.mouth_half_width_mm = std::abs(mx);
+  jaw.blend_growth = 0.5;
   const Eigen::Vector3f throat = lm.Position("throat");
   jaw.neck_point_mm = Eigen::Vector3f(0, throat.y() + 8.0f, throat.z());
   jaw.neck_normal = -Eigen::Vector3f::UnitY();

@@ -464,7 +464,11 @@ GeneratedFace GenerateDefaultFace(const FaceGeneratorOptions& options) {
           q = centre + (kEyeballRadius - 1.0) * (p - centre).normalized();  // just inside the eyeball
         } else {
           const double x = p.x() / kMouthHalfWidth, open = std::max(0.0, 1.0 - x * x);
-          q = p + Vector3d(-0.15 * p.x(), (p.y() - kMouthY) * 2.0, -(3.0 + 5.0 * open));
+          // The upper lining rises as it goes back (toward the palate), the lower one drops, so
+          // each stays on its own side of the jaw's hinge plane and follows its own lip.
+          const double depth = 3.0 + 5.0 * open;
+          const double rise = p.y() > kMouthY + 1e-6 ? 1.0 : (p.y() < kMouthY - 1e-6 ? -0.3 : 0.0);
+          q = p + Vector3d(-0.15 * p.x(), rise * depth, -depth);
         }
         inner[k] = mesh.VertexCount();
         mesh.positions_mm.push_back(q.cast<float>());

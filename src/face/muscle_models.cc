@@ -49,8 +49,18 @@ float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
   // Plane through the hinge axis and the mouth centre; its normal points into the jaw (down).
   // With the axis such that +angle lowers the chin, axis x (mouth - hinge) points down into the jaw.
   const Eigen::Vector3f n = jaw.axis.cross(jaw.mouth_centre_mm - jaw.hinge_mm).normalized();
-  const double d = n.dot(p - jaw.hinge_mm);
-  const double half = jaw.slit_blend_mm + jaw.blend_growth * (p - jaw.mouth_centre_mm).norm();
+  const double d_hinge = n.dot(p - jaw.hinge_mm);
+  // Distance from the slit segment (mouth centre +- half-width along the axis).
+  const Eigen::Vector3f rel = p - jaw.mouth_centre_mm;
+  const float along = std::clamp(jaw.axis.dot(rel), -static_cast<float>(jaw.mouth_half_width_mm),
+                                 static_cast<float>(jaw.mouth_half_width_mm));
+  const double from_slit = (rel - along * jaw.axis).norm();
+  // Near the slit the divide is the level plane through it (normal = neck_normal, "down"), since
+  // the slit curves back around the teeth; farther away it turns into the hinge plane.
+  const double d_level = jaw.neck_normal.dot(rel);
+  const double t = Smoothstep(8.0, 30.0, from_slit);
+  const double d = (1.0 - t) * d_level + t * d_hinge;
+  const double half = jaw.slit_blend_mm + jaw.blend_growth * from_slit;
   const double below_mouth = Smoothstep(-half, half, d);
   const double below_neck = Smoothstep(-jaw.neck_blend_mm, jaw.neck_blend_mm, jaw.neck_normal.dot(p - jaw.neck_point_mm));
   return static_cast<float>(below_mouth * (1.0 - below_neck));

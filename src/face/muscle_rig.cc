@@ -105,6 +105,7 @@ void MuscleRig::Validate(const std::string& source) const {
   if (!(jaw.min_angle_rad <= jaw.max_angle_rad) || std::abs(jaw.min_angle_rad) > 1.0 || std::abs(jaw.max_angle_rad) > 1.0)
     throw Error(where + ": field 'range_deg' must have min <= max, both within +-57 deg");
   if (std::abs(jaw.neck_normal.norm() - 1) > 1e-3f) throw Error(where + ": field 'neck_normal' must be non-zero");
+  if (!(jaw.mouth_half_width_mm >= 0)) throw Error(where + ": field 'mouth_half_width_mm' must be >= 0");
   if (!(jaw.slit_blend_mm > 0) || !(jaw.blend_growth >= 0) || !(jaw.neck_blend_mm > 0))
     throw Error(where + ": fields 'slit_blend_mm', 'neck_blend_mm' must be > 0, 'blend_growth' >= 0");
   const Eigen::Vector3f to_mouth = jaw.mouth_centre_mm - jaw.hinge_mm;
@@ -178,6 +179,7 @@ MuscleRig MuscleRigFromJsonText(const std::string& text, const std::string& sour
     jaw.min_angle_rad = range.first * kDeg;
     jaw.max_angle_rad = range.second * kDeg;
     jaw.mouth_centre_mm = r.Vec3("mouth_centre_mm");
+    jaw.mouth_half_width_mm = r.NumberOr("mouth_half_width_mm", 0.0);
     jaw.slit_blend_mm = r.Number("slit_blend_mm");
     jaw.blend_growth = r.Number("blend_growth");
     jaw.neck_point_mm = r.Vec3("neck_point_mm");
@@ -242,6 +244,7 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
               {"axis", Arr(jaw.axis)},
               {"range_deg", Json::array({R4(jaw.min_angle_rad / kDeg), R4(jaw.max_angle_rad / kDeg)})},
               {"mouth_centre_mm", Arr(jaw.mouth_centre_mm)},
+              {"mouth_half_width_mm", R4(jaw.mouth_half_width_mm)},
               {"slit_blend_mm", R4(jaw.slit_blend_mm)},
               {"blend_growth", R4(jaw.blend_growth)},
               {"neck_point_mm", Arr(jaw.neck_point_mm)},
@@ -296,7 +299,9 @@ MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(cons
   const Eigen::Vector3f neck = warp(jaw.neck_point_mm), neck_end = warp(jaw.neck_point_mm + 20.0f * jaw.neck_normal);
   jaw.hinge_mm = hinge;
   jaw.axis = (axis_end - hinge).normalized();
-  jaw.mouth_centre_mm = warp(jaw.mouth_centre_mm);
+  const Eigen::Vector3f mouth = warp(jaw.mouth_centre_mm);
+  jaw.mouth_half_width_mm = (warp(jaw.mouth_centre_mm + static_cast<float>(jaw.mouth_half_width_mm) * rig.jaw.axis) - mouth).norm();
+  jaw.mouth_centre_mm = mouth;
   jaw.neck_point_mm = neck;
   jaw.neck_normal = (neck_end - neck).normalized();
   for (StaticSphere& s : out.static_spheres) {

@@ -45,9 +45,9 @@ struct Muscle {
 
 // The jaw: one rotational DOF (angle, rad; positive opens the mouth) about an axis through the
 // hinge. Each vertex follows with a smooth weight in [0, 1] computed from its rest position: 1
-// below the plane through the hinge axis and the mouth centre (blend half-width slit_blend_mm at
-// the mouth centre, growing by blend_growth per mm away from it, so the lips part cleanly at the
-// slit and the cheeks blend smoothly), faded to 0 below the neck plane (so the throat stays put).
+// below the plane through the hinge axis and the mouth centre (blend half-width slit_blend_mm on
+// the mouth slit, growing by blend_growth per mm of distance from the slit segment, so the lips
+// part cleanly all along the slit and the cheeks blend smoothly), faded to 0 below the neck plane (so the throat stays put).
 struct Jaw {
   std::string name = "jaw";
   Eigen::Vector3f hinge_mm = Eigen::Vector3f::Zero();
@@ -55,6 +55,7 @@ struct Jaw {
   double min_angle_rad = -0.05;
   double max_angle_rad = 0.35;
   Eigen::Vector3f mouth_centre_mm = Eigen::Vector3f::Zero();
+  double mouth_half_width_mm = 0.0;  // the slit runs this far either side of mouth_centre_mm along the axis
   double slit_blend_mm = 0.4;
   double blend_growth = 0.25;
   Eigen::Vector3f neck_point_mm = Eigen::Vector3f::Zero();
