@@ -1,5 +1,6 @@
 #include "facecap/tracking/marker_detector.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -115,6 +116,7 @@ void DetectionOptions::Check() const {
   if (!(max_elongation >= 1)) throw Error("detection: max_elongation must be >= 1");
   if (!(min_fill >= 0 && min_fill <= 1)) throw Error("detection: min_fill must be in [0, 1]");
   if (!(merge_distance_px >= 0)) throw Error("detection: merge_distance_px must be >= 0");
+  if (!(merge_max_elongation >= 1)) throw Error("detection: merge_max_elongation must be >= 1");
   if (window_margin_px < 1 || window_margin_px > 32)
     throw Error("detection: window_margin_px must be 1..32");
 }
@@ -228,7 +230,8 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
   }
 
   std::vector<Run> runs;
-  const int n = LabelRuns(filtered_.data(), w, h, &runs, &parent_);
+  // Components of the raw mask; the median-filtered mask decides which of them are specks.
+  const int n = LabelRuns(binary_.data(), w, h, &runs, &parent_);
   if (n == 0) return;
   std::vector<Component> comps(n);
   for (size_t i = 0; i < runs.size(); ++i) {
@@ -252,30 +255,37 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     c.runs.push_back(static_cast<int>(i));
   }
   // Merge nearby components of the same colour (Algorithm 1, line 5): a sticker split by a
-  // highlight or a crease becomes one candidate again.
+  // highlight or a crease becomes one candidate again. Two neighbouring stickers stay apart: a
+  // merge is made only when the union is still round (two touching discs have elongation 2.2).
   if (options_.merge_distance_px > 0 && n > 1) {
-    for (int i = 0; i < n; ++i) comps[i].parent = i;
-    std::vector<int> par(n);
-    for (int i = 0; i < n; ++i) par[i] = i;
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j) {
-        const cv::Rect a(comps[i].x0, comps[i].y0, comps[i].x1 - comps[i].x0 + 1, comps[i].y1 - comps[i].y0 + 1);
-        const cv::Rect b(comps[j].x0, comps[j].y0, comps[j].x1 - comps[j].x0 + 1, comps[j].y1 - comps[j].y0 + 1);
-        // Only merge pieces that would together still be a plausible sticker.
-        if (BoxesWithin(a, b, options_.merge_distance_px) &&
-            comps[i].n + comps[j].n <= options_.max_area_px)
-          Unite(par, i, j);
+    auto box = [](const Component& c) { return cv::Rect(c.x0, c.y0, c.x1 - c.x0 + 1, c.y1 - c.y0 + 1); };
+    bool merged = true;
+    while (merged) {
+      merged = false;
+      for (int i = 0; i < n && !merged; ++i) {
+        if (comps[i].n <= 0) continue;
+        for (int j = i + 1; j < n; ++j) {
+          Component& a = comps[i];
+          Component& b = comps[j];
+          if (b.n <= 0 || !BoxesWithin(box(a), box(b), options_.merge_distance_px)) continue;
+          Component u = a;
+          u.n += b.n; u.sx += b.sx; u.sy += b.sy; u.sxx += b.sxx; u.syy += b.syy; u.sxy += b.sxy;
+          if (u.n > options_.max_area_px) continue;
+          const double mx = u.sx / u.n, my = u.sy / u.n;
+          const double cxx = u.sxx / u.n - mx * mx + 1.0 / 12, cyy = u.syy / u.n - my * my + 1.0 / 12;
+          const double cxy = u.sxy / u.n - mx * my;
+          const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+          const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+          const double el = std::sqrt((tr / 2 + disc) / std::max(1e-6, tr / 2 - disc));
+          if (el > options_.merge_max_elongation) continue;
+          u.x0 = std::min(a.x0, b.x0); u.x1 = std::max(a.x1, b.x1);
+          u.y0 = std::min(a.y0, b.y0); u.y1 = std::max(a.y1, b.y1);
+          u.runs.insert(u.runs.end(), b.runs.begin(), b.runs.end());
+          a = std::move(u);
+          b.n = 0;
+          merged = true;
+        }
       }
-    for (int i = 0; i < n; ++i) {
-      const int root = Find(par, i);
-      if (root == i) continue;
-      Component& r = comps[root];
-      Component& c = comps[i];
-      r.n += c.n; r.sx += c.sx; r.sy += c.sy; r.sxx += c.sxx; r.syy += c.syy; r.sxy += c.sxy;
-      r.x0 = std::min(r.x0, c.x0); r.x1 = std::max(r.x1, c.x1);
-      r.y0 = std::min(r.y0, c.y0); r.y1 = std::max(r.y1, c.y1);
-      r.runs.insert(r.runs.end(), c.runs.begin(), c.runs.end());
-      c.n = 0;
     }
   }
 
@@ -305,30 +315,35 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       }
       continue;
     }
-    if (c.n < options_.min_area_px || c.n > options_.max_area_px) continue;
-    const double mx = c.sx / c.n, my = c.sy / c.n;
-    // Second moments with the 1/12 px^2 variance of a pixel's own extent.
-    const double cxx = c.sxx / c.n - mx * mx + 1.0 / 12, cyy = c.syy / c.n - my * my + 1.0 / 12;
-    const double cxy = c.sxy / c.n - mx * my;
-    const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
-    const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
-    const double l1 = tr / 2 + disc, l2 = std::max(1e-6, tr / 2 - disc);
-    const double elongation = std::sqrt(l1 / l2);
-    const double fill = c.n / (4 * M_PI * std::sqrt(l1 * l2));
-    if (elongation > options_.max_elongation || fill < options_.min_fill) continue;
+    if (c.n > options_.max_area_px) continue;
+    // A 3x3-majority core (the median filter, Algorithm 1 line 3) marks a solid blob; without one
+    // the component must make up for it with twice the minimum (weighted) area below.
+    bool has_core = !options_.median_filter;
+    for (int ri : c.runs) {
+      const Run& r = runs[ri];
+      for (int x = r.x0; x <= r.x1 && !has_core; ++x) has_core = filtered_[static_cast<size_t>(r.y) * w + x] != 0;
+      if (has_core) break;
+    }
 
-    // Sub-pixel centroid over the component dilated by one pixel (catches anti-aliased rims).
-    const int bx0 = std::max(0, win.x + c.x0 - 1), by0 = std::max(0, win.y + c.y0 - 1);
-    const int bx1 = std::min(bgr.cols - 1, win.x + c.x1 + 1), by1 = std::min(bgr.rows - 1, win.y + c.y1 + 1);
+    // Sub-pixel centroid. Interior pixels (the component eroded by one) weigh 1 (kContrast) or
+    // their score (kPredicate); rim pixels, out to two pixels beyond the component (anti-aliasing
+    // and optical blur), weigh by how much marker colour they hold.
+    const int rim = 2;
+    const int bx0 = std::max(0, win.x + c.x0 - rim), by0 = std::max(0, win.y + c.y0 - rim);
+    const int bx1 = std::min(bgr.cols - 1, win.x + c.x1 + rim), by1 = std::min(bgr.rows - 1, win.y + c.y1 + rim);
     auto in_filtered = [&](int ix, int iy) -> bool {  // image coordinates
       const int x = ix - win.x, y = iy - win.y;
-      return x >= 0 && y >= 0 && x < w && y < h && filtered_[static_cast<size_t>(y) * w + x];
+      return x >= 0 && y >= 0 && x < w && y < h && binary_[static_cast<size_t>(y) * w + x];
     };
-    auto in_dilated = [&](int ix, int iy) {
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
+    auto near_component = [&](int ix, int iy) {  // within `rim` pixels (Chebyshev) of the component
+      for (int dy = -rim; dy <= rim; ++dy)
+        for (int dx = -rim; dx <= rim; ++dx)
           if (in_filtered(ix + dx, iy + dy)) return true;
       return false;
+    };
+    auto interior = [&](int ix, int iy) {
+      return in_filtered(ix, iy) && in_filtered(ix - 1, iy) && in_filtered(ix + 1, iy) &&
+             in_filtered(ix, iy - 1) && in_filtered(ix, iy + 1);
     };
     double score_sum = 0;
     for (int iy = win.y + c.y0; iy <= win.y + c.y1; ++iy)
@@ -340,27 +355,47 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
 
     bool contrast = options_.weighting == CentroidWeighting::kContrast;
     Eigen::Vector3d bg(0, 0, 0), fg(0, 0, 0);
+    Eigen::Matrix3d bg_plane = Eigen::Matrix3d::Zero();  // rows: b0, bx, by; columns: B, G, R
+    double bg_cx = 0, bg_cy = 0;
     if (contrast) {
-      // Local background: the ring two pixels outside the box, predicate-rejected pixels only.
-      int nb = 0, nf = 0;
+      // Local background: a plane per channel, b(x, y) = b0 + bx (x - cx) + by (y - cy), fitted to
+      // the ring just outside the weighted box (predicate-rejected pixels only), so shading
+      // across the sticker does not pull the rim weights one way.
       const int rx0 = bx0 - 1, ry0 = by0 - 1, rx1 = bx1 + 1, ry1 = by1 + 1;
-      for (int iy = ry0; iy <= ry1; ++iy)
-        for (int ix = rx0; ix <= rx1; ++ix) {
-          if (iy != ry0 && iy != ry1 && ix != rx0 && ix != rx1) continue;
-          if (ix < 0 || iy < 0 || ix >= bgr.cols || iy >= bgr.rows) continue;
-          const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
-          if (lut[ColourPredicate::LutIndex(p[0], p[1], p[2])]) continue;
-          bg += Eigen::Vector3d(p[0], p[1], p[2]);
-          ++nb;
-        }
-      // Marker colour: interior pixels (all four neighbours in the component too).
+      const double cx = 0.5 * (rx0 + rx1), cy = 0.5 * (ry0 + ry1);
+      // Two passes: the second drops ring pixels far from the first plane (a dark crease, the
+      // edge of the face, a neighbouring sticker's rim), so they do not tilt the plane.
+      int nb = 0;
+      for (int pass = 0; pass < 2; ++pass) {
+        Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+        Eigen::Matrix3d B = Eigen::Matrix3d::Zero();  // columns: channels
+        const Eigen::Matrix3d previous = bg_plane;
+        nb = 0;
+        for (int iy = ry0; iy <= ry1; ++iy)
+          for (int ix = rx0; ix <= rx1; ++ix) {
+            if (iy != ry0 && iy != ry1 && ix != rx0 && ix != rx1) continue;
+            if (ix < 0 || iy < 0 || ix >= bgr.cols || iy >= bgr.rows) continue;
+            const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
+            if (lut[ColourPredicate::LutIndex(p[0], p[1], p[2])]) continue;
+            const Eigen::Vector3d basis(1.0, ix - cx, iy - cy);
+            const Eigen::RowVector3d colour(p[0], p[1], p[2]);
+            if (pass == 1 && (colour - basis.transpose() * previous).norm() > 20.0) continue;
+            A += basis * basis.transpose();
+            B += basis * colour;
+            ++nb;
+          }
+        if (nb >= 8 && std::abs(A.determinant()) > 1e-6) bg_plane = A.ldlt().solve(B);
+        else if (nb > 0) bg_plane.setZero(), bg_plane.row(0) = B.row(0) / A(0, 0);
+        else break;
+      }
+      bg_cx = cx;
+      bg_cy = cy;
+      bg = bg_plane.row(0).transpose();
+      int nf = 0;
       for (int pass = 0; pass < 2 && nf == 0; ++pass)
         for (int iy = win.y + c.y0; iy <= win.y + c.y1; ++iy)
           for (int ix = win.x + c.x0; ix <= win.x + c.x1; ++ix) {
-            if (!in_filtered(ix, iy)) continue;
-            if (pass == 0 && !(in_filtered(ix - 1, iy) && in_filtered(ix + 1, iy) &&
-                               in_filtered(ix, iy - 1) && in_filtered(ix, iy + 1)))
-              continue;
+            if (!(pass == 0 ? interior(ix, iy) : in_filtered(ix, iy))) continue;
             const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
             fg += Eigen::Vector3d(p[0], p[1], p[2]);
             ++nf;
@@ -368,33 +403,57 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       if (nb < 4 || nf == 0) {
         contrast = false;
       } else {
-        bg /= nb;
         fg /= nf;
         if ((fg - bg).squaredNorm() < 100) contrast = false;  // too little contrast to weigh by
       }
     }
     const Eigen::Vector3d d = fg - bg;
     const double inv_d2 = contrast ? 1.0 / d.squaredNorm() : 0.0;
-    double sw = 0, swx = 0, swy = 0;
+    const double max_mix_residual = 12.0 + 0.2 * d.norm();
+    double sw = 0, swx = 0, swy = 0, swxx = 0, swyy = 0, swxy = 0;
     for (int iy = by0; iy <= by1; ++iy)
       for (int ix = bx0; ix <= bx1; ++ix) {
-        if (!in_dilated(ix, iy)) continue;
+        if (!near_component(ix, iy)) continue;
         const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
         double wgt;
         if (contrast) {
-          const double a = (Eigen::Vector3d(p[0], p[1], p[2]) - bg).dot(d) * inv_d2;
-          wgt = a < 0.05 ? 0.0 : std::min(1.0, a);
+          if (interior(ix, iy)) {
+            wgt = 1.0;
+          } else {
+            // c = bg + a d + e: a mix of marker and background has a small e; a dark crease, a
+            // shadow or hair next to the sticker does not, and weighs nothing.
+            const Eigen::Vector3d bg_here = (Eigen::RowVector3d(1.0, ix - bg_cx, iy - bg_cy) * bg_plane).transpose();
+            const Eigen::Vector3d cb = Eigen::Vector3d(p[0], p[1], p[2]) - bg_here;
+            const double a = cb.dot(d) * inv_d2;
+            const double e = (cb - a * d).norm();
+            wgt = (a < 0.05 || e > max_mix_residual) ? 0.0 : std::min(1.0, a);
+          }
         } else {
-          wgt = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
+          wgt = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] / 255.0;
         }
         sw += wgt;
         swx += wgt * ix;
         swy += wgt * iy;
+        swxx += wgt * ix * ix;
+        swyy += wgt * iy * iy;
+        swxy += wgt * ix * iy;
       }
     if (sw <= 0) continue;
+    // Gating on the weighted area and shape (second moments with a pixel's own 1/12 px^2).
+    const double area = sw;
+    if (area < (has_core ? 1.0 : 2.0) * options_.min_area_px || area > options_.max_area_px) continue;
+    const double mx = swx / sw, my = swy / sw;
+    const double cxx = swxx / sw - mx * mx + 1.0 / 12, cyy = swyy / sw - my * my + 1.0 / 12;
+    const double cxy = swxy / sw - mx * my;
+    const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+    const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+    const double l1 = tr / 2 + disc, l2 = std::max(1e-6, tr / 2 - disc);
+    const double elongation = std::sqrt(l1 / l2);
+    const double fill = area / (4 * M_PI * std::sqrt(l1 * l2));
+    if (elongation > options_.max_elongation || fill < options_.min_fill) continue;
     MarkerCandidate m;
     m.centre_px = Eigen::Vector2d(swx / sw, swy / sw);
-    m.area_px = c.n;
+    m.area_px = area;
     m.elongation = elongation;
     m.fill = fill;
     m.mean_score = score_sum / c.n;

@@ -37,9 +37,10 @@ struct DetectionOptions {
   bool median_filter = true;       // 3x3 median (majority) on the binary mask
   double min_area_px = 5;          // gating: specks below this are dropped
   double max_area_px = 4000;
-  double max_elongation = 3.0;     // hair and edges are long and thin
+  double max_elongation = 5.0;     // hair and edges are long and thin (a disc seen at 78 deg: 5)
   double min_fill = 0.45;          // ragged or hollow shapes are not stickers
-  double merge_distance_px = 4.0;  // components whose boxes are this close merge (split stickers)
+  double merge_distance_px = 4.0;  // components whose boxes are this close merge (split stickers) ...
+  double merge_max_elongation = 1.6;  // ... when their union is still this round
   int window_margin_px = 3;        // margin around a coarse component for the fine stage
   CentroidWeighting weighting = CentroidWeighting::kContrast;
   void Check() const;              // throws facecap::Error when out of range
