@@ -52,6 +52,10 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
   correspondences_.CheckAgainstMesh(face_.rest().VertexCount(), "pipeline");
   if (correspondences_.AssignedCount() == 0) throw Error("pipeline: no marker is paired with a vertex");
   if (!rbf_.IsFitted()) throw Error("pipeline: the marker-to-mesh RBF is not fitted");
+  if (options_.physical) {
+    if (options_.tissue_frames_per_frame < 1) throw Error("pipeline: tissue_frames_per_frame must be >= 1");
+    tissue_ = std::make_unique<face::TissueModel>(face_, options_.tissue);
+  }
   neutral_mapped_mm_.resize(neutral_in_head_mm_.size());
   for (size_t i = 0; i < neutral_in_head_mm_.size(); ++i)
     neutral_mapped_mm_[i] = neutral_in_head_mm_[i].allFinite()
@@ -94,12 +98,21 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
   out.timings.ik_ms = MsSince(t1);
 
   const auto t2 = std::chrono::steady_clock::now();
-  if (options_.deform_full_mesh) face_.DeformGeometric(ToStdVector(out.dofs), &out.positions_mm);
+  if (tissue_) {
+    tissue_->SetDofs(ToStdVector(out.dofs));
+    for (int k = 0; k < options_.tissue_frames_per_frame; ++k) tissue_->StepFrame();
+    if (options_.deform_full_mesh) out.positions_mm = tissue_->positions_mm();
+  } else if (options_.deform_full_mesh) {
+    face_.DeformGeometric(ToStdVector(out.dofs), &out.positions_mm);
+  }
   out.timings.deform_ms = MsSince(t2);
   out.timings.total_ms = MsSince(t0);
   return out;
 }
 
-void PerformancePipeline::Reset() { ik_.Reset(); }
+void PerformancePipeline::Reset() {
+  ik_.Reset();
+  if (tissue_) tissue_->Reset();
+}
 
 }  // namespace facecap::perform

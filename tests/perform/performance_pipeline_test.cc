@@ -85,6 +85,37 @@ TEST(PerformancePipeline, TracksAPerformanceWithinTheGoals) {
   EXPECT_LE(worst_vertex, 1.0);
 }
 
+TEST(PerformancePipeline, PhysicalModeDrivesTheTissueTowardsTheGeometricFace) {
+  const auto& f = Face();
+  const MappedSetup s = MakeSetup(0.0, 7);
+  PipelineOptions physical;
+  physical.physical = true;
+  PerformancePipeline pipe(*f.model, s.correspondences, s.rbf, s.neutral_in_head, physical);
+  const auto T = HeadFromMesh();
+  const Eigen::VectorXd truth = TrueDofs(*f.model, 8);
+  std::vector<Eigen::Vector3f> geometric;
+  f.model->DeformGeometric(ToStdVector(truth), &geometric);
+  std::vector<std::optional<Eigen::Vector3d>> markers;
+  for (int v : f.marker_vertices) markers.push_back(T * geometric[v].cast<double>());
+  double first = 0, last = 0;
+  for (int frame = 0; frame < 40; ++frame) {  // hold the expression: the skin settles
+    const PerformedFrame out = pipe.Process(markers, frame, frame / 30.0);
+    double sum = 0, max_move = 0;
+    for (size_t i = 0; i < geometric.size(); ++i) {
+      ASSERT_TRUE(out.positions_mm[i].allFinite());
+      sum += (out.positions_mm[i] - geometric[i]).squaredNorm();
+      max_move = std::max(max_move, static_cast<double>((out.positions_mm[i] - f.model->rest().positions_mm[i]).norm()));
+    }
+    const double rms = std::sqrt(sum / geometric.size());
+    if (frame == 0) first = rms;
+    last = rms;
+    if (frame == 39) EXPECT_GT(max_move, 1.0);  // the skin moved
+  }
+  std::printf("physical vs geometric vertex RMS: %.3f mm after 1 frame, %.3f mm after 40\n", first, last);
+  EXPECT_LT(last, first);
+  EXPECT_LT(last, 3.0);  // the tissue equilibrium roughly matches the geometric mode (face docs)
+}
+
 TEST(PerformancePipeline, RejectsBadInput) {
   const auto& f = Face();
   const MappedSetup s = MakeSetup(0.0, 6);

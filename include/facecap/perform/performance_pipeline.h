@@ -5,10 +5,12 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "facecap/face/face_model.h"
+#include "facecap/face/tissue_model.h"
 #include "facecap/perform/correspondences.h"
 #include "facecap/perform/face_ik_model.h"
 #include "facecap/perform/muscle_ik.h"
@@ -28,13 +30,18 @@ Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
 struct PipelineOptions {
   IkOptions ik;
   bool deform_full_mesh = true;  // false: only the IK (the studio may deform on the GPU)
+  // Physical mode (sec. 5): the solved contractions drive the layered tissue simulation; the
+  // output is its skin. Geometric mode deforms the mesh directly.
+  bool physical = false;
+  face::TissueOptions tissue;
+  int tissue_frames_per_frame = 2;  // tissue frames (tissue.frame_dt_s each) per performed frame
 };
 
 // Wall-clock time of each stage of one frame, ms.
 struct StageTimings {
   double map_ms = 0;
   double ik_ms = 0;
-  double deform_ms = 0;
+  double deform_ms = 0;  // geometric deformation or the tissue step
   double total_ms = 0;
 };
 
@@ -54,8 +61,8 @@ struct PerformedFrame {
 class PerformancePipeline {
  public:
   // `face` must outlive the pipeline. neutral_in_head_mm and correspondences are in layout order.
-  // Throws facecap::Error when the sizes disagree, the correspondences do not fit the mesh or no
-  // marker has a vertex.
+  // Throws facecap::Error when the sizes disagree, the correspondences do not fit the mesh, no
+  // marker has a vertex, or the options are invalid.
   PerformancePipeline(const face::FaceModel& face, Correspondences correspondences, Rbf3d marker_to_mesh,
                       std::vector<Eigen::Vector3d> neutral_in_head_mm, PipelineOptions options = {});
 
@@ -80,6 +87,7 @@ class PerformancePipeline {
   std::vector<Eigen::Vector3d> neutral_mapped_mm_;  // RBF(neutral): targets are rest + offsets
   PipelineOptions options_;
   MuscleIk ik_;
+  std::unique_ptr<face::TissueModel> tissue_;  // physical mode only
 };
 
 }  // namespace facecap::perform
