@@ -2,9 +2,16 @@
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+#include <algorithm>
+#include <cfloat>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "facecap/core/error.h"
 
@@ -30,6 +37,138 @@ MeshUnits GuessUnits(const Bounds& raw) {
   return MeshUnits::kMillimetres;
 }
 
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+// Parses a coordinate token; false for a non-number, NaN, or a value beyond float's range.
+bool ParseCoordinate(const std::string& token, float* value) {
+  char* end = nullptr;
+  const double v = std::strtod(token.c_str(), &end);
+  if (end == token.c_str() || *end != '\0' || !std::isfinite(v) || std::abs(v) > FLT_MAX) return false;
+  *value = static_cast<float>(v);
+  return true;
+}
+
+void CheckVertexLine(const std::string& path, int line_number, std::istringstream& fields) {
+  for (int k = 0; k < 3; ++k) {
+    std::string token;
+    float value;
+    if (!(fields >> token))
+      throw Error(path + ": line " + std::to_string(line_number) + ": a vertex needs 3 coordinates");
+    if (!ParseCoordinate(token, &value))
+      throw Error(path + ": line " + std::to_string(line_number) + ": vertex coordinate '" + token +
+                  "' is not a finite number (NaN or infinite)");
+  }
+}
+
+// OpenMesh's readers can stop silently at a bad number (dropping the rest of the mesh) or spin on
+// a damaged binary header, so facecap checks the file's structure first and names the line.
+void ValidateMeshFile(const std::string& path) {
+  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot be read (permissions?)");
+  const auto size = std::filesystem::file_size(path);
+  std::string line;
+  int line_number = 0;
+  if (ext == ".obj") {
+    while (std::getline(in, line)) {
+      ++line_number;
+      std::istringstream fields(line);
+      std::string keyword;
+      fields >> keyword;
+      if (keyword == "v") CheckVertexLine(path, line_number, fields);
+    }
+  } else if (ext == ".off") {
+    std::vector<std::string> tokens;
+    // Header: OFF, then vertex, face and edge counts; then one vertex per line.
+    long vertices = -1;
+    while (std::getline(in, line)) {
+      ++line_number;
+      const size_t hash = line.find('#');
+      if (hash != std::string::npos) line.resize(hash);
+      std::istringstream fields(line);
+      std::string first;
+      if (!(fields >> first)) continue;
+      if (vertices < 0) {
+        if (first.find("OFF") != std::string::npos) {
+          if (!(fields >> first)) continue;  // counts on the next line
+        }
+        char* end = nullptr;
+        vertices = std::strtol(first.c_str(), &end, 10);
+        if (*end != '\0' || vertices < 0)
+          throw Error(path + ": line " + std::to_string(line_number) + ": malformed OFF header");
+        continue;
+      }
+      if (vertices == 0) break;
+      std::istringstream vertex_fields(line);
+      CheckVertexLine(path, line_number, vertex_fields);
+      --vertices;
+    }
+  } else if (ext == ".ply") {
+    std::string header;
+    bool ended = false, binary = false;
+    long vertices = 0, faces = 0;
+    while (std::getline(in, line) && header.size() < 65536) {
+      ++line_number;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      header += line + "\n";
+      std::istringstream fields(line);
+      std::string keyword, what;
+      fields >> keyword;
+      if (line_number == 1 && keyword != "ply") throw Error(path + ": not a PLY file (no 'ply' magic)");
+      if (keyword == "format") {
+        fields >> what;
+        binary = what != "ascii";
+      } else if (keyword == "element") {
+        long count = -1;
+        fields >> what >> count;
+        if (count < 0) throw Error(path + ": line " + std::to_string(line_number) + ": malformed element count");
+        if (what == "vertex") vertices = count;
+        if (what == "face") faces = count;
+      } else if (keyword == "end_header") {
+        ended = true;
+        break;
+      }
+    }
+    if (!ended) throw Error(path + ": damaged PLY header (no end_header)");
+    // The smallest possible body: 3 floats per vertex, a count byte + 3 indices per face.
+    const auto body = size - static_cast<std::uintmax_t>(in.tellg() < 0 ? size : static_cast<std::uintmax_t>(in.tellg()));
+    if (binary && body < static_cast<std::uintmax_t>(vertices) * 12 + static_cast<std::uintmax_t>(faces) * 13)
+      throw Error(path + ": truncated PLY file (the header announces " + std::to_string(vertices) +
+                  " vertices and " + std::to_string(faces) + " faces)");
+    if (!binary) {
+      for (long v = 0; v < vertices && std::getline(in, line); ++v) {
+        ++line_number;
+        std::istringstream fields(line);
+        CheckVertexLine(path, line_number, fields);
+      }
+    }
+  } else if (ext == ".stl") {
+    char head[6] = {0};
+    in.read(head, 5);
+    if (std::string(head, 5) == "solid") {
+      while (std::getline(in, line)) {
+        ++line_number;
+        std::istringstream fields(line);
+        std::string keyword;
+        fields >> keyword;
+        if (keyword == "vertex") CheckVertexLine(path, line_number, fields);
+      }
+    } else {
+      // Binary STL: 80-byte header, a 32-bit triangle count, 50 bytes per triangle.
+      in.seekg(80);
+      uint32_t count = 0;
+      in.read(reinterpret_cast<char*>(&count), 4);
+      if (!in || size != 84 + 50ull * count)
+        throw Error(path + ": damaged binary STL (size does not match its triangle count)");
+    }
+  } else {
+    throw Error(path + ": unknown mesh format '" + ext + "' (use OBJ, PLY, OFF or STL)");
+  }
+}
+
 }  // namespace
 
 const char* MeshUnitsName(MeshUnits units) {
@@ -51,6 +190,11 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
   if (fs::is_directory(path, ec)) throw Error(path + ": is a folder, not a mesh file");
   if (fs::file_size(path, ec) == 0) throw Error(path + ": the file is empty");
 
+  ValidateMeshFile(path);
+
+  // OpenMesh reports problems on its own streams; facecap reports them as errors instead.
+  omerr().disable();
+  omlog().disable();
   PolyMesh poly;
   OpenMesh::IO::Options read_options;
   if (!OpenMesh::IO::read_mesh(poly, path, read_options))

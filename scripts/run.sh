@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The README's run command: installs what is missing, builds, and runs the studio on the bundled
+# demo. With no display it runs the same pipeline headless and writes its outputs to out/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh -DFACECAP_BUILD_TESTS=OFF -DFACECAP_BUILD_BENCH=OFF
+mkdir -p out
+if [ -n "${DISPLAY:-}" ] && [ -z "${CI:-}" ]; then
+  exec ./build/facecap "$@"
+fi
+echo "facecap: no display: running headless, outputs in $(pwd)/out"
+if ./build/facecap --help | grep -q '^  demo '; then
+  ./build/facecap demo --out out/demo
+fi
+xvfb-run -a -s "-screen 0 1920x1080x24" ./build/facecap --screenshot out/studio.png --size 1600x1000 --frames 5

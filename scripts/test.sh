@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The README's test command: installs what is missing, builds everything (tests and benchmarks,
+# so neither can rot), and runs every test with ctest under Xvfb (the GUI tests need a display).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh -DFACECAP_BUILD_TESTS=ON -DFACECAP_BUILD_BENCH=ON
+export LIBGL_ALWAYS_SOFTWARE=1
+xvfb-run -a -s "-screen 0 1920x1080x24" ctest --test-dir build --output-on-failure -j2 "$@"

@@ -1,0 +1,165 @@
+#include "facecap/core/mesh_io.h"
+
+#include <gtest/gtest.h>
+
+#include <sys/resource.h>
+
+#include <cmath>
+#include <csignal>
+
+#include "facecap/core/error.h"
+#include "test_util.h"
+
+namespace facecap {
+namespace {
+
+using testing::ScratchDir;
+using testing::WriteText;
+
+// A unit square as one quad, 100 mm across.
+const char* kQuadObj = "v 0 0 0\nv 100 0 0\nv 100 100 0\nv 0 100 0\nf 1 2 3 4\n";
+
+std::string ErrorOf(const std::string& path, const MeshLoadOptions& options = {}) {
+  try {
+    LoadMesh(path, options);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(LoadMesh, QuadIsSplitIntoTwoTriangles) {
+  const std::string dir = ScratchDir("mesh_io_quad");
+  WriteText(dir + "/quad.obj", kQuadObj);
+  MeshLoadReport report;
+  const Mesh mesh = LoadMesh(dir + "/quad.obj", {}, &report);
+  EXPECT_EQ(mesh.VertexCount(), 4);
+  EXPECT_EQ(mesh.TriangleCount(), 2);
+  EXPECT_EQ(report.quads_split, 1);
+  EXPECT_EQ(report.units_detected, MeshUnits::kMillimetres);
+  EXPECT_FLOAT_EQ(report.bounds_mm.Size().x(), 100.f);
+}
+
+TEST(LoadMesh, ReadsPlyOffAndStl) {
+  const std::string dir = ScratchDir("mesh_io_formats");
+  WriteText(dir + "/t.off", "OFF\n3 1 0\n0 0 0\n100 0 0\n0 100 0\n3 0 1 2\n");
+  WriteText(dir + "/t.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+            "0 0 0\n100 0 0\n0 100 0\n3 0 1 2\n");
+  WriteText(dir + "/t.stl",
+            "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 100 0 0\nvertex 0 100 0\n"
+            "endloop\nendfacet\nendsolid t\n");
+  for (const char* name : {"t.off", "t.ply", "t.stl"}) {
+    const Mesh mesh = LoadMesh(dir + "/" + name);
+    EXPECT_EQ(mesh.TriangleCount(), 1) << name;
+    EXPECT_EQ(mesh.VertexCount(), 3) << name;
+  }
+}
+
+TEST(LoadMesh, UnitsAreDetectedAndCanBeForced) {
+  const std::string dir = ScratchDir("mesh_io_units");
+  // 20 units across: read as centimetres -> 200 mm.
+  WriteText(dir + "/cm.obj", "v 0 0 0\nv 20 0 0\nv 0 20 0\nf 1 2 3\n");
+  MeshLoadReport report;
+  LoadMesh(dir + "/cm.obj", {}, &report);
+  EXPECT_EQ(report.units_detected, MeshUnits::kCentimetres);
+  EXPECT_FLOAT_EQ(report.bounds_mm.Size().x(), 200.f);
+  // 0.2 units across: metres.
+  WriteText(dir + "/m.obj", "v 0 0 0\nv 0.2 0 0\nv 0 0.2 0\nf 1 2 3\n");
+  LoadMesh(dir + "/m.obj", {}, &report);
+  EXPECT_EQ(report.units_detected, MeshUnits::kMetres);
+  EXPECT_NEAR(report.bounds_mm.Size().x(), 200.f, 1e-3);
+  // Forced millimetres with an extra scale of 2.
+  MeshLoadOptions forced;
+  forced.units = MeshUnits::kMillimetres;
+  forced.extra_scale = 2.0;
+  const Mesh mesh = LoadMesh(dir + "/cm.obj", forced, &report);
+  EXPECT_FLOAT_EQ(mesh.positions_mm[1].x(), 40.f);
+}
+
+TEST(LoadMesh, BadInputGetsAMessageNamingTheFile) {
+  const std::string dir = ScratchDir("mesh_io_bad");
+  EXPECT_NE(ErrorOf(dir + "/missing.obj").find("missing.obj: no such file"), std::string::npos);
+  WriteText(dir + "/empty.obj", "");
+  EXPECT_NE(ErrorOf(dir + "/empty.obj").find("empty"), std::string::npos);
+  WriteText(dir + "/points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  EXPECT_NE(ErrorOf(dir + "/points.obj").find("no faces"), std::string::npos);
+  WriteText(dir + "/garbage.ply", std::string("ply\nformat binary_little_endian 1.0\n\x01\x02\xff", 40));
+  EXPECT_NE(ErrorOf(dir + "/garbage.ply").find("garbage.ply"), std::string::npos);
+  EXPECT_NE(ErrorOf(dir + "/garbage.ply").find("no end_header"), std::string::npos);
+  WriteText(dir + "/short.ply",
+            "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
+            "property float y\nproperty float z\nend_header\n\x01\x02");
+  EXPECT_NE(ErrorOf(dir + "/short.ply").find("truncated"), std::string::npos);
+  WriteText(dir + "/nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(ErrorOf(dir + "/nan.off").find("nan.off: line 4"), std::string::npos) << ErrorOf(dir + "/nan.off");
+  WriteText(dir + "/inf.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_NE(ErrorOf(dir + "/inf.obj").find("inf.obj: line 2"), std::string::npos);
+  WriteText(dir + "/short.obj", "v 0 0\nf 1 1 1\n");
+  EXPECT_NE(ErrorOf(dir + "/short.obj").find("3 coordinates"), std::string::npos);
+  WriteText(dir + "/bad.stl", std::string(84, '\0') + "xx");
+  EXPECT_NE(ErrorOf(dir + "/bad.stl").find("damaged binary STL"), std::string::npos);
+  WriteText(dir + "/mesh.fbx", "whatever");
+  EXPECT_NE(ErrorOf(dir + "/mesh.fbx").find("unknown mesh format"), std::string::npos);
+  EXPECT_NE(ErrorOf(dir).find("folder"), std::string::npos);
+  WriteText(dir + "/ok.obj", kQuadObj);
+  MeshLoadOptions bad_scale;
+  bad_scale.extra_scale = 0;
+  EXPECT_NE(ErrorOf(dir + "/ok.obj", bad_scale).find("scale"), std::string::npos);
+}
+
+TEST(SaveObj, RoundTripsAndNeverLeavesAHalfFile) {
+  const std::string dir = ScratchDir("mesh_io_save");
+  WriteText(dir + "/in.obj", kQuadObj);
+  const Mesh mesh = LoadMesh(dir + "/in.obj");
+  SaveObj(mesh, dir + "/out.obj");
+  const Mesh back = LoadMesh(dir + "/out.obj");
+  ASSERT_EQ(back.VertexCount(), mesh.VertexCount());
+  ASSERT_EQ(back.TriangleCount(), mesh.TriangleCount());
+  for (int i = 0; i < mesh.VertexCount(); ++i)
+    EXPECT_LT((back.positions_mm[i] - mesh.positions_mm[i]).norm(), 1e-5f);
+  for (int i = 0; i < mesh.TriangleCount(); ++i) EXPECT_EQ(back.triangles[i], mesh.triangles[i]);
+  EXPECT_THROW(SaveObj(mesh, dir + "/no/such/folder/out.obj"), Error);
+}
+
+TEST(SaveObj, FullDiskFailsWithAMessageAndKeepsThePreviousFile) {
+  // A file size limit makes writes fail exactly as a full disk does (EFBIG instead of ENOSPC).
+  const std::string dir = ScratchDir("mesh_io_full");
+  WriteText(dir + "/in.obj", kQuadObj);
+  Mesh big = LoadMesh(dir + "/in.obj");
+  for (int i = 0; i < 5000; ++i) big.positions_mm.emplace_back(i, i, i);
+  SaveObj(LoadMesh(dir + "/in.obj"), dir + "/out.obj");
+  const auto before = std::filesystem::file_size(dir + "/out.obj");
+  std::signal(SIGXFSZ, SIG_IGN);
+  rlimit old_limit{};
+  getrlimit(RLIMIT_FSIZE, &old_limit);
+  rlimit small = old_limit;
+  small.rlim_cur = 4096;
+  setrlimit(RLIMIT_FSIZE, &small);
+  std::string message;
+  try {
+    SaveObj(big, dir + "/out.obj");
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  setrlimit(RLIMIT_FSIZE, &old_limit);
+  EXPECT_NE(message.find("write failed"), std::string::npos) << message;
+  EXPECT_EQ(std::filesystem::file_size(dir + "/out.obj"), before);  // the old file is intact
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out.obj.tmp"));
+}
+
+TEST(LoadMesh, LicensedScannedFaceInCentimetres) {
+  const std::string path = std::string(FACECAP_SHARED_DIR) + "/meshes/ict_neutral.obj";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  MeshLoadReport report;
+  const Mesh mesh = LoadMesh(path, {}, &report);
+  EXPECT_EQ(report.units_detected, MeshUnits::kCentimetres);
+  EXPECT_GT(mesh.TriangleCount(), 1000);
+  const float height = report.bounds_mm.Size().y();
+  EXPECT_GT(height, 150.f);  // a head, in millimetres
+  EXPECT_LT(height, 500.f);
+}
+
+}  // namespace
+}  // namespace facecap
