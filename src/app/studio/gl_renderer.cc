@@ -1,6 +1,7 @@
 #include "app/studio/gl_renderer.h"
 
 #include <cstdlib>
+#include <opencv2/imgproc.hpp>
 #include <fstream>
 #include <sstream>
 
@@ -237,6 +238,31 @@ void OverlayRenderer::Draw(const Eigen::Matrix4f& view, const Eigen::Matrix4f& p
   glBindVertexArray(0);
   glDisable(GL_BLEND);
   glEnable(GL_DEPTH_TEST);
+}
+
+ImageTexture::~ImageTexture() {
+  if (texture_) glDeleteTextures(1, &texture_);
+}
+
+void ImageTexture::Upload(const cv::Mat& image) {
+  if (image.empty()) return;
+  cv::Mat rgba;
+  if (image.channels() == 1) cv::cvtColor(image, rgba, cv::COLOR_GRAY2RGBA);
+  else if (image.channels() == 4) cv::cvtColor(image, rgba, cv::COLOR_BGRA2RGBA);
+  else cv::cvtColor(image, rgba, cv::COLOR_BGR2RGBA);
+  if (!texture_) glGenTextures(1, &texture_);
+  glBindTexture(GL_TEXTURE_2D, texture_);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+  if (rgba.cols != width_ || rgba.rows != height_) {
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, rgba.cols, rgba.rows, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    width_ = rgba.cols;
+    height_ = rgba.rows;
+  } else {
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, rgba.cols, rgba.rows, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  }
 }
 
 Framebuffer::~Framebuffer() {

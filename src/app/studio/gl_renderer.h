@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,21 @@ class OverlayRenderer {
   ShaderProgram program_;
   GLuint vao_ = 0, vbo_ = 0;
   std::vector<Vertex> lines_, points_;
+};
+
+// A camera image (BGR, grey or BGRA cv::Mat) as a GL texture, for ImGui::Image.
+class ImageTexture {
+ public:
+  ~ImageTexture();
+  void Upload(const cv::Mat& image);  // empty images are ignored
+  GLuint Id() const { return texture_; }
+  int Width() const { return width_; }
+  int Height() const { return height_; }
+  bool Empty() const { return width_ == 0; }
+
+ private:
+  GLuint texture_ = 0;
+  int width_ = 0, height_ = 0;
 };
 
 // An offscreen colour + depth target, shown in the viewport window as an ImGui image.

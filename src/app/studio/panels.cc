@@ -41,6 +41,61 @@ void SubmitLoadMesh(Studio& studio, const std::string& path) {
       });
 }
 
+void DrawMeshSection(Studio& studio) {
+  ImGui::TextWrapped("Mesh (OBJ, PLY, OFF, STL), or drop a file on the window");
+  ImGui::SetNextItemWidth(-60);
+  const bool enter = ImGui::InputText("##mesh_path", &studio.mesh_path_field, ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::SameLine();
+  if (ImGui::Button("Open") || enter) SubmitLoadMesh(studio, studio.mesh_path_field);
+  const char* units[] = {"auto", "mm", "cm", "m"};
+  ImGui::SetNextItemWidth(90);
+  ImGui::Combo("Units", &studio.units_choice, units, 4);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(90);
+  ImGui::InputFloat("Scale", &studio.extra_scale, 0, 0, "%.3f");
+  if (studio.extra_scale <= 0.f) studio.extra_scale = 1.f;
+  if (!studio.face.path.empty()) {
+    const FaceDocument& f = studio.face;
+    const Eigen::Vector3f s = f.report.bounds_mm.Size();
+    ImGui::TextDisabled("%s", std::filesystem::path(f.path).filename().string().c_str());
+    ImGui::Text("%d vertices, %d triangles", f.rest.VertexCount(), f.rest.TriangleCount());
+    ImGui::Text("units %s (x%.0f), %.0f x %.0f x %.0f mm", MeshUnitsName(f.report.units_detected),
+                f.report.scale_to_mm, s.x(), s.y(), s.z());
+    if (ImGui::Button("Reload with these units")) SubmitLoadMesh(studio, f.path);
+  }
+}
+
+CentralView CentralViewFor(Step step) {
+  switch (step) {
+    case Step::kCapture:
+    case Step::kCalibrate: return CentralView::kCameras;
+    case Step::kTrack: return CentralView::kCamerasAndViewport;
+    default: return CentralView::kViewport;
+  }
+}
+
+void DrawActiveStep(Studio& studio) {
+  switch (studio.step) {
+    case Step::kCapture: DrawCaptureStep(studio); break;
+    case Step::kCalibrate: DrawCalibrateStep(studio); break;
+    case Step::kTrack: DrawTrackStep(studio); break;
+    case Step::kFace: DrawFaceStep(studio); break;
+    case Step::kMap: DrawMapStep(studio); break;
+    case Step::kPerform: DrawPerformStep(studio); break;
+    case Step::kExport: DrawExportStep(studio); break;
+  }
+}
+
+void TickSteps(Studio& studio) {
+  TickCaptureStep(studio);
+  TickCalibrateStep(studio);
+  TickTrackStep(studio);
+  TickFaceStep(studio);
+  TickMapStep(studio);
+  TickPerformStep(studio);
+  TickExportStep(studio);
+}
+
 void DrawMenuBar(Studio& studio, bool* quit) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
@@ -64,46 +119,6 @@ void DrawMenuBar(Studio& studio, bool* quit) {
   if (ImGui::GetIO().KeyCtrl && ImGui::IsKeyPressed('Q')) *quit = true;
 }
 
-namespace {
-
-void DrawMeshSection(Studio& studio) {
-  ImGui::TextUnformatted("Mesh (OBJ, PLY, OFF, STL) - or drop a file on the window");
-  ImGui::SetNextItemWidth(-60);
-  const bool enter = ImGui::InputText("##mesh_path", &studio.mesh_path_field, ImGuiInputTextFlags_EnterReturnsTrue);
-  ImGui::SameLine();
-  if (ImGui::Button("Open") || enter) SubmitLoadMesh(studio, studio.mesh_path_field);
-  const char* units[] = {"auto", "mm", "cm", "m"};
-  ImGui::SetNextItemWidth(90);
-  ImGui::Combo("Units", &studio.units_choice, units, 4);
-  ImGui::SameLine();
-  ImGui::SetNextItemWidth(90);
-  ImGui::InputFloat("Scale", &studio.extra_scale, 0, 0, "%.3f");
-  if (studio.extra_scale <= 0.f) studio.extra_scale = 1.f;
-  if (!studio.face.path.empty()) {
-    const FaceDocument& f = studio.face;
-    const Eigen::Vector3f s = f.report.bounds_mm.Size();
-    ImGui::TextDisabled("%s", std::filesystem::path(f.path).filename().string().c_str());
-    ImGui::Text("%d vertices, %d triangles", f.rest.VertexCount(), f.rest.TriangleCount());
-    ImGui::Text("units %s (x%.0f), %.0f x %.0f x %.0f mm", MeshUnitsName(f.report.units_detected),
-                f.report.scale_to_mm, s.x(), s.y(), s.z());
-    if (ImGui::Button("Reload with these units")) SubmitLoadMesh(studio, f.path);
-  }
-}
-
-void DrawStepBody(Studio& studio) {
-  switch (studio.step) {
-    case Step::kFace:
-      DrawMeshSection(studio);
-      break;
-    default:
-      ImGui::TextWrapped("This step's tools are being built; the command line has them meanwhile "
-                         "(facecap --help).");
-      break;
-  }
-}
-
-}  // namespace
-
 void DrawWorkflowColumn(Studio& studio, float x, float y, float width, float height) {
   ImGui::SetNextWindowPos(ImVec2(x, y));
   ImGui::SetNextWindowSize(ImVec2(width, height));
@@ -116,7 +131,7 @@ void DrawWorkflowColumn(Studio& studio, float x, float y, float width, float hei
   ImGui::Separator();
   ImGui::TextColored(ImVec4(0.6f, 0.8f, 1.f, 1.f), "%s", kStepNames[static_cast<int>(studio.step)]);
   ImGui::Spacing();
-  DrawStepBody(studio);
+  DrawActiveStep(studio);
   ImGui::End();
 }
 

@@ -147,6 +147,10 @@ int RunStudio(const StudioOptions& options) {
   while (!glfwWindowShouldClose(window) && !quit) {
     glfwPollEvents();
     studio->jobs.Poll();
+    PumpPreviewFrames(*studio);
+    studio->stereo_hooks = {};
+    studio->viewport_hooks = {};
+    TickSteps(*studio);
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -156,8 +160,17 @@ int RunStudio(const StudioOptions& options) {
     DrawMenuBar(*studio, &quit);
     const float top = ImGui::GetFrameHeight();
     const float left_w = 340.f, bottom_h = 170.f;
+    // The workflow column first: the active step sets this frame's hooks for the views.
     DrawWorkflowColumn(*studio, 0, top, left_w, h - top);
-    DrawViewport(*studio, left_w, top, w - left_w, h - top - bottom_h);
+    const float centre_w = w - left_w, centre_h = h - top - bottom_h;
+    switch (CentralViewFor(studio->step)) {
+      case CentralView::kViewport: DrawViewport(*studio, left_w, top, centre_w, centre_h); break;
+      case CentralView::kCameras: DrawStereoView(*studio, left_w, top, centre_w, centre_h); break;
+      case CentralView::kCamerasAndViewport:
+        DrawStereoView(*studio, left_w, top, centre_w, centre_h * 0.5f);
+        DrawViewport(*studio, left_w, top + centre_h * 0.5f, centre_w, centre_h * 0.5f);
+        break;
+    }
     DrawLogStrip(*studio, left_w, h - bottom_h, w - left_w, bottom_h);
     if (!screenshot) DrawErrorModal(*studio);
 

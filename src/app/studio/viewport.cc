@@ -27,6 +27,11 @@ void HandleMouse(Studio& studio, const ImVec2& image_min, const ImVec2& size) {
     camera.Ray(io.MousePos.x - image_min.x, io.MousePos.y - image_min.y, size.x, size.y, &origin, &direction);
     const auto hit = PickVertex(studio.face.positions_mm, studio.face.rest.triangles, origin, direction);
     studio.view.picked_vertex = hit ? std::optional<int>(hit->vertex) : std::nullopt;
+    if (hit && studio.viewport_hooks.picked) studio.viewport_hooks.picked(*hit);
+  } else if (studio.viewport_hooks.hovered && !ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+    Eigen::Vector3f origin, direction;
+    camera.Ray(io.MousePos.x - image_min.x, io.MousePos.y - image_min.y, size.x, size.y, &origin, &direction);
+    studio.viewport_hooks.hovered(PickVertex(studio.face.positions_mm, studio.face.rest.triangles, origin, direction));
   }
 }
 
@@ -39,6 +44,7 @@ void BuildOverlay(Studio& studio) {
     const Eigen::Vector3f n = studio.face.normals[*studio.view.picked_vertex];
     overlay.Line(p, p + 12.f * n, Eigen::Vector4f(1.f, 0.85f, 0.1f, 1.f));
   }
+  if (studio.viewport_hooks.overlay) studio.viewport_hooks.overlay(overlay);
 }
 
 }  // namespace
