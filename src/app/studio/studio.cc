@@ -76,6 +76,7 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     if (a == "--mesh") o.mesh_path = value();
     else if (a == "--screenshot") o.screenshot_path = value();
     else if (a == "--step") o.step = value();
+    else if (a == "--expression") o.expression = value();
     else if (a == "--frames") {
       const std::string v = value();
       o.frames = std::atoi(v.c_str());
@@ -138,8 +139,14 @@ int RunStudio(const StudioOptions& options) {
                         studio->overlay->Init(shader_dir, &error);
   if (!studio->renderer_ok) studio->log.Error("the 3D viewport is off: " + error);
 
+  studio->face_step.start_expression = options.expression;
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
-  if (screenshot) studio->jobs.WaitAll();  // the picture shows the loaded mesh
+  if (screenshot) {
+    // The picture shows the loaded mesh and its rig: finish the load, then the jobs it starts.
+    studio->jobs.WaitAll();
+    TickSteps(*studio);
+    studio->jobs.WaitAll();
+  }
 
   int exit_code = 0;
   int frame = 0;

@@ -12,6 +12,7 @@ struct StudioOptions {
   int frames = 3;
   int width_px = 1600, height_px = 1000;
   std::string step;             // the workflow step shown first (Capture, ..., Export)
+  std::string expression;       // an expression to show on the face at start (joy, anger, ...)
 };
 
 // Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step).
