@@ -21,6 +21,7 @@
 #include "app/studio/recent_files.h"
 #include "app/studio/stereo_view.h"
 #include "app/studio/track_step.h"
+#include "app/studio/tracked_markers.h"
 #include "facecap/capture/capture_session.h"
 #include "facecap/core/mesh.h"
 #include "facecap/core/mesh_io.h"
@@ -77,6 +78,7 @@ struct Studio {
   // The live source shared by Capture (opens it), Calibrate and Track (read its frames).
   std::unique_ptr<CaptureSession> source;
   StereoPreview preview;
+  TrackedMarkers markers;         // written by the Track step, read by Map and Perform
   StereoViewHooks stereo_hooks;   // reset every frame; the active step sets them
   ViewportHooks viewport_hooks;   // likewise
   // Each step's own state.

@@ -1,0 +1,24 @@
+// The latest tracked markers, as the Track step publishes them (on the UI thread, once per
+// tracked frame) for the Map and Perform steps.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace facecap::app {
+
+struct TrackedMarkers {
+  std::vector<std::string> names;                        // layout order
+  std::vector<bool> anchors;
+  int64_t frame_index = -1;                              // -1: nothing tracked yet
+  double time_s = 0;
+  std::vector<std::optional<Eigen::Vector3d>> in_camera_mm;  // left camera frame; nullopt = lost
+  std::vector<std::optional<Eigen::Vector3d>> in_head_mm;    // head frame (needs the neutral)
+  std::vector<Eigen::Vector3d> neutral_in_head_mm;       // empty until the neutral is captured
+  bool HasNeutral() const { return !neutral_in_head_mm.empty(); }
+};
+
+}  // namespace facecap::app
