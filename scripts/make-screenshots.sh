@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Renders the studio at each workflow step (under Xvfb when there is no display) and writes the
+# pictures the user guide shows to docs/images/. Run after a build: scripts/make-screenshots.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mkdir -p docs/images
+run() {
+  local name=$1; shift
+  if [ -n "${DISPLAY:-}" ]; then
+    ./build/facecap --screenshot "docs/images/$name.png" --size 1600x1000 "$@"
+  else
+    xvfb-run -a -s "-screen 0 1920x1080x24" ./build/facecap --screenshot "docs/images/$name.png" --size 1600x1000 "$@"
+  fi
+}
+# Each step with what makes it meaningful (options the studio understands; see facecap --help).
+run 1-capture --step Capture ${CAPTURE_ARGS:-}
+run 2-calibrate --step Calibrate ${CALIBRATE_ARGS:-}
+run 3-track --step Track ${TRACK_ARGS:-}
+run 4-face --step Face --expression joy
+run 5-map --step Map ${MAP_ARGS:-}
+run 6-perform --step Perform ${PERFORM_ARGS:-}
+run 7-export --step Export ${EXPORT_ARGS:-}
