@@ -26,7 +26,7 @@ const char* kUsage =
     "facecap perform --markers MARKERS.csv [--setup S | --mesh M --rig R --correspondences FILE|auto]\n"
     "                [--solver jt|dls] [--mode geometric|physical] --out ANIM.glb [--curves CURVES.csv]\n"
     "                [--kernel biharmonic|triharmonic|thin_plate|gaussian|multiquadric]\n"
-    "                [--max-keyframes N] [--save-setup S] [--json]\n"
+    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--json]\n"
     "  Drives the muscle face from tracked markers (paper sec. 6): the neutral markers are mapped onto\n"
     "  their mesh vertices by an RBF, each frame's marker divergences become IK targets, the muscle IK\n"
     "  solves the contractions and the jaw, and the deformed face is written as an animated glTF 2.0\n"
@@ -43,6 +43,7 @@ const char* kUsage =
     "  --curves FILE        also write the contraction curves (CSV, one column per muscle and the jaw)\n"
     "  --max-keyframes N    at most N glTF keyframes (default: every frame)\n"
     "  --save-setup FILE    write the setup used (correspondences, RBF, options) for reuse\n"
+    "  --use-carried        also use markers the tracker carried (stale positions); default: tracked only\n"
     "  --json               print a JSON summary instead of text\n";
 
 // The marker file as frames of head-frame positions, and the neutral recovered from it.
@@ -54,7 +55,7 @@ struct MarkerTake {
   std::vector<Eigen::Vector3d> neutral_in_head;                       // NaN when never known
 };
 
-MarkerTake ReadTake(const std::string& path) {
+MarkerTake ReadTake(const std::string& path, bool use_carried) {
   const std::vector<MarkerCsvRow> rows = ReadMarkerCsv(path);
   if (rows.empty()) throw Error(path + ": no marker rows");
   MarkerTake take;
@@ -82,8 +83,9 @@ MarkerTake ReadTake(const std::string& path) {
   for (const auto& r : rows) {
     const int f = frame_index[r.frame], m = label_index[r.marker];
     take.times_s[f] = r.time_s;
-    if (r.status == "lost") continue;
-    take.in_head[f][m] = r.point_in_head_mm;
+    // Neutral from every row that has it; IK targets only from tracked markers (a carried marker
+    // holds a stale position; with --use-carried it is used as well).
+    if (r.status == "tracked" || (use_carried && r.status == "carried")) take.in_head[f][m] = r.point_in_head_mm;
     if (r.point_in_head_mm && r.divergence_mm) {
       sum[m] += *r.point_in_head_mm - *r.divergence_mm;  // neutral = position - divergence
       ++count[m];
@@ -130,7 +132,7 @@ double Median(std::vector<double> v) {
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"markers", "setup", "mesh", "rig", "correspondences", "solver", "mode", "out", "curves",
                    "kernel", "max-keyframes", "save-setup"},
-            {"json"});
+            {"json", "use-carried"});
   const std::string markers_path = args.Require("markers");
   const std::string out_path = args.Require("out");
   if (args.Has("setup") && (args.Has("mesh") || args.Has("rig") || args.Has("correspondences")))
@@ -165,7 +167,7 @@ int Run(const std::vector<std::string>& argv) {
   const int max_keys = args.GetInt("max-keyframes", 0);
   if (max_keys < 0) throw Error("--max-keyframes must be >= 0");
 
-  const MarkerTake take = ReadTake(markers_path);
+  const MarkerTake take = ReadTake(markers_path, args.Has("use-carried"));
   std::unique_ptr<face::FaceModel> face_model;
   if (args.Has("setup") && rig_path.empty() && !setup.muscle_rig.is_null()) {
     Mesh mesh = mesh_path.empty() ? LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres}) : LoadMesh(mesh_path);

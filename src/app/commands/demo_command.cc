@@ -1,0 +1,333 @@
+// `facecap demo`: the whole system on the synthetic virtual subject performing a known muscle
+// performance (issue 7): render calibration views and a take -> calibrate -> track -> map (auto
+// correspondences + RBF) -> muscle IK -> export, then an error report per stage against the truth
+// and the time per stage.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "app/command.h"
+#include "facecap/calib/stereo_calibration.h"
+#include "facecap/capture/calibration_views.h"
+#include "facecap/capture/marker_layout.h"
+#include "facecap/capture/synthetic_subject.h"
+#include "facecap/core/error.h"
+#include "facecap/face/expressions.h"
+#include "facecap/io/contraction_csv.h"
+#include "facecap/io/gltf_export.h"
+#include "facecap/io/marker_csv.h"
+#include "facecap/perform/face_loading.h"
+#include "facecap/perform/layout_on_mesh.h"
+#include "facecap/perform/performance_pipeline.h"
+#include "facecap/perform/setup_file.h"
+#include "facecap/tracking/marker_tracker.h"
+
+namespace facecap::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const char* kUsage =
+    "facecap demo [--out DIR] [--frames N] [--neutral-frames N] [--calib-views N] [--solver jt|dls]\n"
+    "             [--seed S] [--verbose] [--json]\n"
+    "  Runs the whole system on the synthetic virtual subject (the default face with the default 12\n"
+    "  markers, a known rigid head motion and a known muscle performance through the six expressions):\n"
+    "  renders calibration views and a stereo take, calibrates the rig, tracks the markers, maps them\n"
+    "  onto the face (auto-suggested correspondences, RBF), solves the muscle IK and exports the\n"
+    "  animated face, then reports each stage's error against the truth and its time.\n"
+    "  --out DIR            where to write anim.glb, curves.csv, markers.csv, setup.json, report.json\n"
+    "                       (default ./facecap_demo)\n"
+    "  --frames N           performance frames after the neutral ones (default 48)\n"
+    "  --neutral-frames N   frames held neutral at the start for the neutral reference (default 8)\n"
+    "  --calib-views N      calibration views of a 9x6 chessboard (default 8)\n"
+    "  --solver jt|dls      IK solver (default dls)\n"
+    "  --verbose            one line per frame on stderr (markers, IK residual, vertex error)\n"
+    "  --json               print one JSON object: marker_error_mm, ik_residual_mm, vertex_rms_mm,\n"
+    "                       head_rotation_error_deg, contraction_rmse, calibration, stage_ms {...}\n";
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double Rms(const std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / v.size());
+}
+
+// The known performance: neutral for `neutral` frames, then a smooth tour of the six expressions
+// (each eased in and out), at intensities below full so the IK has room in both directions.
+struct Performance {
+  const face::FaceModel* model = nullptr;
+  std::vector<face::Expression> expressions;
+  int neutral = 8, frames = 24;
+  double rate_hz = 30;
+
+  std::vector<double> Dofs(int64_t frame) const {
+    if (frame < neutral || expressions.empty()) return model->RestDofs();
+    const double u = static_cast<double>(frame - neutral) / std::max(1, frames) * expressions.size();
+    const int k = std::min<int>(static_cast<int>(u), static_cast<int>(expressions.size()) - 1);
+    const double w = 0.8 * std::sin(M_PI * std::clamp(u - k, 0.0, 1.0));
+    return face::ExpressionDofs(model->rig(), expressions[k], w);
+  }
+};
+
+int Run(const std::vector<std::string>& argv) {
+  Args args(argv, {"out", "frames", "neutral-frames", "calib-views", "solver", "seed"}, {"json", "verbose"});
+  const bool verbose = args.Has("verbose");
+  const std::string out_dir = args.Get("out", "facecap_demo");
+  const int frames = args.GetInt("frames", 48), neutral_frames = args.GetInt("neutral-frames", 8);
+  const int calib_views = args.GetInt("calib-views", 8), seed = args.GetInt("seed", 1);
+  if (frames < 1) throw Error("--frames must be >= 1");
+  if (neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
+  if (calib_views < 3) throw Error("--calib-views must be >= 3");
+  if (seed < 0) throw Error("--seed must be >= 0");
+  perform::IkOptions ik;
+  if (args.Has("solver")) {
+    const auto s = perform::ParseIkSolver(args.Get("solver"));
+    if (!s) throw Error("--solver must be jt or dls, got '" + args.Get("solver") + "'");
+    ik.solver = *s;
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw Error(out_dir + ": cannot create the output folder (" + ec.message() + ")");
+  nlohmann::json stage_ms;
+
+  // The subject: the default face and rig, the default markers, a known performance.
+  auto t0 = Clock::now();
+  const std::unique_ptr<face::FaceModel> face_model = perform::LoadFaceModel();
+  std::vector<MarkerSpec> marker_specs = LoadMarkerLayout(perform::DefaultLayoutPath());
+  SnapMarkersToMesh(face_model->rest(), &marker_specs);
+  Performance performance;
+  performance.model = face_model.get();
+  performance.expressions = face::LoadExpressions(std::string(FACECAP_ASSETS_DIR) + "/expressions/universal.json");
+  performance.neutral = neutral_frames;
+  performance.frames = frames;
+  SyntheticOptions synth;
+  synth.seed = static_cast<uint64_t>(seed);
+  const face::FaceModel* model_ptr = face_model.get();
+  const Performance perf = performance;
+  DeformationFn deformation = [model_ptr, perf](int64_t frame, double) {
+    Deformation d;
+    d.contractions = perf.Dofs(frame);
+    model_ptr->DeformGeometric(d.contractions, &d.positions_mm);
+    return d;
+  };
+  // The head holds still while the neutral is captured, then moves as usual.
+  // (the default motion, started from where it is at t = 0 so nothing jumps).
+  const Rigid3d motion_at_start_inv = DefaultHeadMotion(0, 0.0).Inverse();
+  HeadMotionFn motion = [neutral_frames, motion_at_start_inv](int64_t frame, double time_s) {
+    if (frame < neutral_frames) return Rigid3d{};
+    return DefaultHeadMotion(frame - neutral_frames, time_s - neutral_frames / 30.0) * motion_at_start_inv;
+  };
+  const SyntheticSubject subject(face_model->rest(), marker_specs, synth, motion, deformation);
+  stage_ms["setup"] = MsSince(t0);
+
+  // Calibration: render the views, calibrate, compare with the true rig.
+  t0 = Clock::now();
+  const PlanarTarget target = ParseTargetSpec("chessboard:9x6:25");
+  CalibrationViewOptions cv;
+  cv.views = calib_views;
+  cv.seed = static_cast<uint64_t>(seed);
+  const std::vector<CalibrationView> views = RenderCalibrationViews(target, subject.rig(), subject.left_from_centre(), cv);
+  std::vector<cv::Mat> left, right;
+  for (const auto& v : views) {
+    left.push_back(v.frame.left);
+    right.push_back(v.frame.right);
+  }
+  stage_ms["render_calibration"] = MsSince(t0);
+  t0 = Clock::now();
+  const calib::StereoCalibrationResult calibration = calib::CalibrateStereoImages(left, right, target);
+  stage_ms["calibrate"] = MsSince(t0);
+  const StereoRig& rig = calibration.rig.rig;
+  const StereoRig& true_rig = subject.rig();
+  nlohmann::json calib_report = {
+      {"stereo_rms_px", calibration.summary.rms_px},
+      {"baseline_error_mm", std::abs(rig.BaselineMm() - true_rig.BaselineMm())},
+      {"focal_error_px", std::max(std::abs(rig.left.fx_px - true_rig.left.fx_px), std::abs(rig.right.fx_px - true_rig.right.fx_px))},
+      {"rotation_error_deg", RotationAngleBetween(rig.right_from_left.R, true_rig.right_from_left.R) * 180.0 / M_PI},
+      {"views_used", std::count_if(calibration.views.begin(), calibration.views.end(), [](const auto& v) { return v.used; })}};
+
+  // The take: render, then track with the calibrated rig.
+  const int total = neutral_frames + frames;
+  t0 = Clock::now();
+  std::vector<SyntheticFrame> take;
+  for (int i = 0; i < total; ++i) take.push_back(subject.Render(i));
+  stage_ms["render_take"] = MsSince(t0);
+  t0 = Clock::now();
+  const MarkerLayout layout = LoadDefaultTrackingLayout();
+  TrackerOptions topt;
+  topt.neutral_frames = neutral_frames;
+  MarkerTracker tracker(rig, layout, ColourPredicate::LoadPresetOrFile("blue"), topt);
+  std::vector<TrackedFrame> tracked;
+  MarkerCsvWriter csv(out_dir + "/markers.csv", layout.Names());
+  for (const auto& f : take) {
+    tracked.push_back(tracker.Process(f.frame));
+    csv.Write(tracked.back());
+  }
+  csv.Close();
+  stage_ms["track"] = MsSince(t0);
+  if (!tracker.neutral().ready())
+    throw Error("demo: the tracker did not complete the neutral reference in " + std::to_string(neutral_frames) +
+                " frames (markers not found?)");
+
+  // Tracking errors against the truth: 3D markers (left camera frame) and the head rotation.
+  std::vector<double> marker_err, rot_err_deg;
+  std::optional<Eigen::Matrix3d> ref_tracked, ref_true;
+  for (size_t f = 0; f < take.size(); ++f) {
+    const auto& truth = take[f].truth;
+    for (size_t i = 0; i < layout.markers.size() && i < truth.markers.size(); ++i) {
+      const auto& m = tracked[f].markers[i];
+      if (m.status == MarkerStatus::kTracked && m.point_in_left_mm)
+        marker_err.push_back((*m.point_in_left_mm - truth.markers[i].position_mm).norm());
+    }
+    if (!tracked[f].camera_from_head) continue;
+    if (!ref_tracked) {
+      ref_tracked = tracked[f].camera_from_head->R;
+      ref_true = truth.left_from_mesh.R;
+    }
+    // The head frame differs from the mesh frame by a constant rotation: compare motions.
+    const Eigen::Matrix3d dt = tracked[f].camera_from_head->R * ref_tracked->transpose();
+    const Eigen::Matrix3d dg = truth.left_from_mesh.R * ref_true->transpose();
+    rot_err_deg.push_back(RotationAngleBetween(dt, dg) * 180.0 / M_PI);
+  }
+
+  // Map: auto correspondences from the layout, the RBF on the neutral.
+  t0 = Clock::now();
+  std::vector<Eigen::Vector3d> neutral = tracker.neutral().neutral_in_head();
+  const auto suggestion = perform::SuggestFromLayout(layout, layout.Names(), neutral, face_model->rest(),
+                                                     face_model->rest(), true);
+  int correct_pairs = 0;
+  for (size_t i = 0; i < marker_specs.size(); ++i)
+    correct_pairs += suggestion.correspondences.VertexOf(static_cast<int>(i)) == std::optional<int>(marker_specs[i].vertex);
+  perform::RbfFitSummary rbf_summary;
+  const perform::Rbf3d rbf = perform::FitMarkerToMeshRbf(neutral, suggestion.correspondences,
+                                                         face_model->rest().positions_mm, {}, &rbf_summary);
+  stage_ms["map_setup"] = MsSince(t0);
+
+  // Perform: per frame map -> IK -> deform.
+  perform::PipelineOptions popt;
+  popt.ik = ik;
+  perform::PerformancePipeline pipeline(*face_model, suggestion.correspondences, rbf, neutral, popt);
+  io::MeshAnimation anim;
+  anim.name = "facecap_demo_face";
+  anim.rest_positions_mm = face_model->rest().positions_mm;
+  anim.triangles = face_model->rest().triangles;
+  io::ContractionCurves curves;
+  curves.dof_names = pipeline.ik_model().DofNames();
+  std::vector<double> ik_rms, vertex_rms, contraction_err;
+  double map_ms = 0, ik_ms = 0, deform_ms = 0;
+  int ik_iterations = 0;
+  for (size_t f = 0; f < tracked.size(); ++f) {
+    std::vector<std::optional<Eigen::Vector3d>> in_head;
+    for (const auto& m : tracked[f].markers)
+      // Carried markers hold a stale position: the IK ignores them (weight 0) rather than pull
+      // the face back to where the marker was last seen.
+      in_head.push_back(m.status == MarkerStatus::kTracked ? m.point_in_head_mm : std::nullopt);
+    perform::PerformedFrame out = pipeline.Process(in_head, tracked[f].index, tracked[f].time_s);
+    map_ms += out.timings.map_ms;
+    ik_ms += out.timings.ik_ms;
+    deform_ms += out.timings.deform_ms;
+    ik_iterations += out.ik.iterations;
+    if (out.markers_used > 0) ik_rms.push_back(out.ik.rms_residual_mm);
+    const std::vector<double>& truth_dofs = take[f].truth.contractions;
+    std::vector<Eigen::Vector3f> true_mesh;
+    face_model->DeformGeometric(truth_dofs, &true_mesh);
+    double sum = 0;
+    for (size_t i = 0; i < true_mesh.size(); ++i) sum += (out.positions_mm[i] - true_mesh[i]).squaredNorm();
+    vertex_rms.push_back(std::sqrt(sum / true_mesh.size()));
+    if (verbose) {
+      double me = 0;
+      int n = 0;
+      for (size_t i = 0; i < tracked[f].markers.size(); ++i)
+        if (tracked[f].markers[i].point_in_left_mm) {
+          me = std::max(me, (*tracked[f].markers[i].point_in_left_mm - take[f].truth.markers[i].position_mm).norm());
+          ++n;
+        }
+      std::fprintf(stderr, "frame %zu: %d markers, max marker err %.2f mm, IK %.3f mm, vertex %.3f mm\n", f, n, me,
+                   out.ik.rms_residual_mm, vertex_rms.back());
+    }
+    for (int d = 0; d < face_model->DofCount(); ++d) contraction_err.push_back(out.dofs(d) - truth_dofs[d]);
+    anim.times_s.push_back(tracked[f].time_s);
+    anim.frames_mm.push_back(std::move(out.positions_mm));
+    curves.times_s.push_back(tracked[f].time_s);
+    curves.values.push_back(perform::ToStdVector(out.dofs));
+  }
+  stage_ms["map"] = map_ms;
+  stage_ms["ik"] = ik_ms;
+  stage_ms["deform"] = deform_ms;
+
+  // Export, and the setup for reuse.
+  t0 = Clock::now();
+  const io::GltfExportReport glb = io::ExportAnimatedGlb(anim, out_dir + "/anim.glb");
+  io::WriteContractionCsv(curves, out_dir + "/curves.csv");
+  perform::SetupFile setup;
+  setup.rig = rig;
+  setup.marker_layout = MarkerLayoutToJson(layout);
+  setup.neutral_in_head_mm = neutral;
+  setup.correspondences = suggestion.correspondences;
+  setup.rbf = rbf;
+  setup.ik = ik;
+  perform::SaveSetup(setup, out_dir + "/setup.json");
+  stage_ms["export"] = MsSince(t0);
+
+  double total_ms = 0;
+  for (const auto& [k, v] : stage_ms.items()) total_ms += v.get<double>();
+  stage_ms["total"] = total_ms;
+  const double max_vertex = vertex_rms.empty() ? 0 : *std::max_element(vertex_rms.begin(), vertex_rms.end());
+  nlohmann::json report = {
+      {"frames", total},
+      {"calibration", calib_report},
+      {"marker_error_mm", Rms(marker_err)},
+      {"marker_error_max_mm", marker_err.empty() ? 0.0 : *std::max_element(marker_err.begin(), marker_err.end())},
+      {"head_rotation_error_deg", Rms(rot_err_deg)},
+      {"correspondences_correct", correct_pairs},
+      {"rbf_residual_mm", rbf_summary.final_cost},
+      {"ik_solver", perform::IkSolverName(ik.solver)},
+      {"ik_residual_mm", Rms(ik_rms)},
+      {"ik_iterations_per_frame", tracked.empty() ? 0.0 : static_cast<double>(ik_iterations) / tracked.size()},
+      {"vertex_rms_mm", Rms(vertex_rms)},
+      {"vertex_rms_max_mm", max_vertex},
+      {"contraction_rmse", Rms(contraction_err)},
+      {"glb_bytes", glb.bytes},
+      {"out", out_dir},
+      {"stage_ms", stage_ms}};
+  {
+    std::ofstream r(out_dir + "/report.json");
+    r << report.dump(2) << "\n";
+  }
+  if (args.Has("json")) {
+    std::printf("%s\n", report.dump(2).c_str());
+    return 0;
+  }
+  std::printf("facecap demo: %d frames of the virtual subject (%d neutral), outputs in %s\n", total, neutral_frames,
+              out_dir.c_str());
+  std::printf("  calibrate  %d views, stereo RMS %.3f px, baseline error %.3f mm, focal error %.2f px  (%.0f ms)\n",
+              calib_report["views_used"].get<int>(), calibration.summary.rms_px,
+              calib_report["baseline_error_mm"].get<double>(), calib_report["focal_error_px"].get<double>(),
+              stage_ms["calibrate"].get<double>());
+  std::printf("  track      3D marker error %.3f mm RMS (max %.3f), head rotation error %.3f deg  (%.0f ms)\n",
+              Rms(marker_err), report["marker_error_max_mm"].get<double>(), Rms(rot_err_deg),
+              stage_ms["track"].get<double>());
+  std::printf("  map        %d/%zu correspondences as placed, RBF residual %.2g mm  (%.1f ms)\n", correct_pairs,
+              marker_specs.size(), rbf_summary.final_cost, stage_ms["map_setup"].get<double>());
+  std::printf("  IK (%s)   marker residual %.3f mm RMS, %.1f iterations/frame  (%.1f ms)\n",
+              perform::IkSolverName(ik.solver), Rms(ik_rms), report["ik_iterations_per_frame"].get<double>(), ik_ms);
+  std::printf("  face       vertex RMS vs truth %.3f mm (worst frame %.3f), contraction RMSE %.3f  (deform %.1f ms)\n",
+              Rms(vertex_rms), max_vertex, Rms(contraction_err), deform_ms);
+  std::printf("  export     anim.glb (%.1f MB), curves.csv, markers.csv, setup.json, report.json  (%.0f ms)\n",
+              glb.bytes / 1e6, stage_ms["export"].get<double>());
+  std::printf("  total      %.1f s\n", total_ms / 1000.0);
+  return 0;
+}
+
+FACECAP_COMMAND({"demo", "the whole system on the synthetic subject, with errors vs truth", kUsage, Run});
+
+}  // namespace
+}  // namespace facecap::app
