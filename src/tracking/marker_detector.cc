@@ -106,11 +106,12 @@ struct MarkerDetector::Component {
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
   int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;  // window coordinates, inclusive
   int parent = -1;                                    // merged into (component merging)
-  std::vector<int> runs;
+  bool core = false;                                  // holds a pixel surviving the median
 };
 
 void DetectionOptions::Check() const {
   if (search_step < 1 || search_step > 4) throw Error("detection: search_step must be 1..4");
+  if (region_step < 1 || region_step > 4) throw Error("detection: region_step must be 1..4");
   if (!(min_area_px >= 1 && max_area_px > min_area_px))
     throw Error("detection: need 1 <= min_area_px < max_area_px");
   if (!(max_elongation >= 1)) throw Error("detection: max_elongation must be >= 1");
@@ -129,48 +130,83 @@ static void CheckInputs(const cv::Mat& bgr, const ColourPredicate& predicate) {
   if (!predicate.IsTrained()) throw Error("marker detection: the colour predicate is not trained");
 }
 
+void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas,
+                                   int s, std::vector<cv::Rect>* windows) {
+  // One coarse grid (every s-th pixel of every s-th row, from the image origin) over the union
+  // of the areas; a cell shared by overlapping areas is evaluated once.
+  int gx0 = 1 << 30, gy0 = 1 << 30, gx1 = -1, gy1 = -1;
+  for (const cv::Rect& r : areas) {
+    gx0 = std::min(gx0, (r.x + s - 1) / s);
+    gy0 = std::min(gy0, (r.y + s - 1) / s);
+    gx1 = std::max(gx1, (r.x + r.width - 1) / s);
+    gy1 = std::max(gy1, (r.y + r.height - 1) / s);
+  }
+  if (gx1 < gx0 || gy1 < gy0) return;
+  const int cw = gx1 - gx0 + 1, ch = gy1 - gy0 + 1;
+  const size_t cells = static_cast<size_t>(cw) * ch;
+  coarse_row_.resize(cells);
+  const bool single = areas.size() == 1;
+  if (!single) {
+    std::fill(coarse_row_.begin(), coarse_row_.end(), 0);
+    visited_.assign(cells, 0);
+  }
+  const int step = 3 * s;
+  for (const cv::Rect& r : areas) {
+    const int ax0 = (r.x + s - 1) / s, ay0 = (r.y + s - 1) / s;
+    const int ax1 = (r.x + r.width - 1) / s, ay1 = (r.y + r.height - 1) / s;
+    for (int cy = ay0; cy <= ay1; ++cy) {
+      const uint8_t* p = bgr.ptr<uint8_t>(cy * s) + 3 * s * ax0;
+      const size_t o = static_cast<size_t>(cy - gy0) * cw - gx0;
+      uint8_t* m = coarse_row_.data() + o;
+      if (single) {
+        for (int cx = ax0; cx <= ax1; ++cx, p += step) m[cx] = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
+      } else {
+        uint8_t* v = visited_.data() + o;
+        for (int cx = ax0; cx <= ax1; ++cx, p += step) {
+          if (v[cx]) continue;
+          v[cx] = 1;
+          m[cx] = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
+        }
+      }
+    }
+  }
+  const cv::Rect area(gx0 * s, gy0 * s, cw * s, ch * s);
+  std::vector<Run> runs_;
+  const int n = LabelRuns(coarse_row_.data(), cw, ch, &runs_, &parent_);
+  if (n == 0) return;
+  bounds_.assign(5 * static_cast<size_t>(n), 0);
+  for (int i = 0; i < n; ++i) bounds_[5 * i] = 1 << 30, bounds_[5 * i + 1] = 1 << 30, bounds_[5 * i + 2] = -1, bounds_[5 * i + 3] = -1;
+  for (const Run& r : runs_) {
+    int* b = &bounds_[5 * static_cast<size_t>(r.label)];
+    b[0] = std::min(b[0], r.x0);
+    b[1] = std::min(b[1], r.y);
+    b[2] = std::max(b[2], r.x1);
+    b[3] = std::max(b[3], r.y);
+    b[4] += r.x1 - r.x0 + 1;
+  }
+  const cv::Rect image(0, 0, bgr.cols, bgr.rows);
+  const int pad = s + options_.window_margin_px;
+  for (int i = 0; i < n; ++i) {
+    const int* b = &bounds_[5 * static_cast<size_t>(i)];
+    const double area_estimate = static_cast<double>(b[4]) * s * s;
+    // A speck one coarse pixel wide may still be a real (thin, grazing) marker; the fine stage gates.
+    if (area_estimate < 0.3 * options_.min_area_px) continue;
+    if (area_estimate > 3.0 * options_.max_area_px) continue;
+    cv::Rect w(area.x + b[0] * s - pad, area.y + b[1] * s - pad, (b[2] - b[0] + 1) * s + 2 * pad,
+               (b[3] - b[1] + 1) * s + 2 * pad);
+    w &= image;
+    if (w.area() > 0) windows->push_back(w);
+  }
+}
+
 std::vector<MarkerCandidate> MarkerDetector::Detect(const cv::Mat& bgr,
                                                     const ColourPredicate& predicate) {
   CheckInputs(bgr, predicate);
-  const uint8_t* lut = predicate.Lut();
-  const int s = options_.search_step;
-  const int cw = (bgr.cols + s - 1) / s, ch = (bgr.rows + s - 1) / s;
-  coarse_row_.resize(static_cast<size_t>(cw) * ch);
-  // Coarse mask: the packed-pixel table on every s-th pixel of every s-th row.
-  for (int cy = 0; cy < ch; ++cy) {
-    const uint8_t* p = bgr.ptr<uint8_t>(cy * s);
-    uint8_t* m = coarse_row_.data() + static_cast<size_t>(cy) * cw;
-    const int step = 3 * s;
-    for (int cx = 0; cx < cw; ++cx, p += step) m[cx] = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
-  }
-  std::vector<Run> runs;
-  const int n = LabelRuns(coarse_row_.data(), cw, ch, &runs, &parent_);
   std::vector<cv::Rect> windows;
-  if (n > 0) {
-    std::vector<int> x0(n, 1 << 30), y0(n, 1 << 30), x1(n, -1), y1(n, -1), count(n, 0);
-    for (const Run& r : runs) {
-      x0[r.label] = std::min(x0[r.label], r.x0);
-      x1[r.label] = std::max(x1[r.label], r.x1);
-      y0[r.label] = std::min(y0[r.label], r.y);
-      y1[r.label] = std::max(y1[r.label], r.y);
-      count[r.label] += r.x1 - r.x0 + 1;
-    }
-    const cv::Rect image(0, 0, bgr.cols, bgr.rows);
-    const int pad = s + options_.window_margin_px;
-    for (int i = 0; i < n; ++i) {
-      const double area_estimate = static_cast<double>(count[i]) * s * s;
-      // A speck one coarse pixel wide may still be a real marker when s is 1; the fine stage gates.
-      if (area_estimate < 0.3 * options_.min_area_px) continue;
-      if (area_estimate > 3.0 * options_.max_area_px) continue;
-      cv::Rect w(x0[i] * s - pad, y0[i] * s - pad, (x1[i] - x0[i] + 1) * s + 2 * pad,
-                 (y1[i] - y0[i] + 1) * s + 2 * pad);
-      w &= image;
-      if (w.area() > 0) windows.push_back(w);
-    }
-  }
+  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, &windows);
   MergeOverlapping(&windows);
   std::vector<MarkerCandidate> out;
-  for (const cv::Rect& w : windows) DetectInWindow(bgr, lut, w, true, &out);
+  for (const cv::Rect& w : windows) DetectInWindow(bgr, predicate.Lut(), w, 0, &out);
   return out;
 }
 
@@ -179,24 +215,42 @@ std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
                                                              const std::vector<cv::Rect>& regions) {
   CheckInputs(bgr, predicate);
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
-  std::vector<cv::Rect> windows;
+  // The coarse search runs in each region; the fine stage in small windows around what it found
+  // (a blob seen from two regions gives one window after merging).
+  std::vector<cv::Rect> areas, windows;
   for (const cv::Rect& r : regions) {
-    const cv::Rect w = r & image;
-    if (w.width >= 3 && w.height >= 3) windows.push_back(w);
+    const cv::Rect clipped = r & image;
+    if (clipped.width >= 3 && clipped.height >= 3) areas.push_back(clipped);
   }
+  if (!areas.empty()) CoarseWindows(bgr, predicate.Lut(), areas, options_.region_step, &windows);
   MergeOverlapping(&windows);
-  std::vector<MarkerCandidate> out;
-  for (const cv::Rect& w : windows) DetectInWindow(bgr, predicate.Lut(), w, true, &out);
+  std::vector<MarkerCandidate> found, out;
+  for (const cv::Rect& w : windows) DetectInWindow(bgr, predicate.Lut(), w, 0, &found);
+  for (const MarkerCandidate& m : found) {
+    bool dup = false;
+    for (const MarkerCandidate& o : out) dup |= (o.centre_px - m.centre_px).squaredNorm() < 1.0;
+    if (!dup) out.push_back(m);
+  }
   return out;
 }
 
 void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& win,
-                                    bool regrow, std::vector<MarkerCandidate>* out) {
+                                    int depth, std::vector<MarkerCandidate>* out) {
+  const bool regrow = depth == 0;
+  Scratch& scratch = scratch_[depth];
+  std::vector<uint8_t>& score_ = scratch.score;
+  std::vector<uint8_t>& binary_ = scratch.binary;
+  std::vector<uint8_t>& filtered_ = scratch.filtered;
+  std::vector<uint8_t>& dilated_ = scratch.dilated;
+  std::vector<uint8_t>& eroded_ = scratch.eroded;
+  std::vector<int>& parent_ = scratch.parent;
   const int w = win.width, h = win.height;
   const size_t size = static_cast<size_t>(w) * h;
   score_.resize(size);
   binary_.resize(size);
   filtered_.resize(size);
+  dilated_.resize(size);
+  eroded_.resize(size);
   for (int y = 0; y < h; ++y) {
     const uint8_t* p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
     uint8_t* sc = score_.data() + static_cast<size_t>(y) * w;
@@ -206,31 +260,48 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       b[x] = sc[x] != 0;
     }
   }
+  std::vector<uint8_t>& pad = scratch.tmp;  // one row with two zero pixels on either side
+  pad.assign(static_cast<size_t>(w) + 4, 0);
+  uint8_t* padded = pad.data() + 2;
   if (options_.median_filter) {
     // 3x3 median of a binary mask = majority (>= 5 of 9); outside the window counts as 0.
     for (int y = 0; y < h; ++y) {
-      const uint8_t* up = y > 0 ? &binary_[(y - 1) * static_cast<size_t>(w)] : nullptr;
       const uint8_t* mid = &binary_[y * static_cast<size_t>(w)];
-      const uint8_t* dn = y + 1 < h ? &binary_[(y + 1) * static_cast<size_t>(w)] : nullptr;
+      const uint8_t* up = y > 0 ? mid - w : nullptr;
+      const uint8_t* dn = y + 1 < h ? mid + w : nullptr;
+      for (int x = 0; x < w; ++x) padded[x] = mid[x] + (up ? up[x] : 0) + (dn ? dn[x] : 0);
       uint8_t* f = &filtered_[y * static_cast<size_t>(w)];
-      auto col = [&](int x) -> int {
-        if (x < 0 || x >= w) return 0;
-        return (up ? up[x] : 0) + mid[x] + (dn ? dn[x] : 0);
-      };
-      int a = col(-1), b = col(0);
-      for (int x = 0; x < w; ++x) {
-        const int c = col(x + 1);
-        f[x] = (a + b + c) >= 5;
-        a = b;
-        b = c;
-      }
+      for (int x = 0; x < w; ++x) f[x] = (padded[x - 1] + padded[x] + padded[x + 1]) >= 5;
     }
   } else {
     filtered_ = binary_;
   }
-
-  std::vector<Run> runs;
+  // The raw mask dilated by two pixels (separable max): the rim searched around each component.
+  for (int y = 0; y < h; ++y) {
+    uint8_t* d = &dilated_[static_cast<size_t>(y) * w];
+    std::fill(d, d + w, 0);
+    for (int k = std::max(0, y - 2); k <= std::min(h - 1, y + 2); ++k) {
+      const uint8_t* b = &binary_[static_cast<size_t>(k) * w];
+      for (int x = 0; x < w; ++x) d[x] |= b[x];
+    }
+    std::copy(d, d + w, padded);
+    for (int x = 0; x < w; ++x) d[x] = padded[x - 2] | padded[x - 1] | padded[x] | padded[x + 1] | padded[x + 2];
+  }
+  // Interior pixels: set with all four neighbours set (the mask eroded by a cross).
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* b = &binary_[static_cast<size_t>(y) * w];
+    uint8_t* e = &eroded_[static_cast<size_t>(y) * w];
+    if (y == 0 || y == h - 1) {
+      std::fill(e, e + w, 0);
+      continue;
+    }
+    const uint8_t* up = b - w;
+    const uint8_t* dn = b + w;
+    e[0] = e[w - 1] = 0;
+    for (int x = 1; x < w - 1; ++x) e[x] = b[x] & b[x - 1] & b[x + 1] & up[x] & dn[x];
+  }
   // Components of the raw mask; the median-filtered mask decides which of them are specks.
+  std::vector<Run> runs;
   const int n = LabelRuns(binary_.data(), w, h, &runs, &parent_);
   if (n == 0) return;
   std::vector<Component> comps(n);
@@ -252,7 +323,12 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     c.x1 = std::max(c.x1, r.x1);
     c.y0 = std::min(c.y0, r.y);
     c.y1 = std::max(c.y1, r.y);
-    c.runs.push_back(static_cast<int>(i));
+    if (!c.core)
+      for (int x = r.x0; x <= r.x1; ++x)
+        if (filtered_[static_cast<size_t>(r.y) * w + x]) {
+          c.core = true;
+          break;
+        }
   }
   // Merge nearby components of the same colour (Algorithm 1, line 5): a sticker split by a
   // highlight or a crease becomes one candidate again. Two neighbouring stickers stay apart: a
@@ -280,7 +356,7 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
           if (el > options_.merge_max_elongation) continue;
           u.x0 = std::min(a.x0, b.x0); u.x1 = std::max(a.x1, b.x1);
           u.y0 = std::min(a.y0, b.y0); u.y1 = std::max(a.y1, b.y1);
-          u.runs.insert(u.runs.end(), b.runs.begin(), b.runs.end());
+          u.core = a.core || b.core;
           a = std::move(u);
           b.n = 0;
           merged = true;
@@ -302,10 +378,7 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       bigger &= image;
       // The grown window re-finds this component; drop candidates it would duplicate later.
       std::vector<MarkerCandidate> again;
-      std::vector<uint8_t> keep_score = score_, keep_bin = binary_, keep_f = filtered_;
-      std::vector<int> keep_parent = parent_;
-      DetectInWindow(bgr, lut, bigger, false, &again);
-      score_.swap(keep_score); binary_.swap(keep_bin); filtered_.swap(keep_f); parent_.swap(keep_parent);
+      DetectInWindow(bgr, lut, bigger, depth + 1, &again);
       const Eigen::Vector2d own((c.sx / c.n) + win.x, (c.sy / c.n) + win.y);
       for (const MarkerCandidate& m : again) {
         if ((m.centre_px - own).norm() > 0.5 * grow + 2) continue;  // only this component's
@@ -318,12 +391,7 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     if (c.n > options_.max_area_px) continue;
     // A 3x3-majority core (the median filter, Algorithm 1 line 3) marks a solid blob; without one
     // the component must make up for it with twice the minimum (weighted) area below.
-    bool has_core = !options_.median_filter;
-    for (int ri : c.runs) {
-      const Run& r = runs[ri];
-      for (int x = r.x0; x <= r.x1 && !has_core; ++x) has_core = filtered_[static_cast<size_t>(r.y) * w + x] != 0;
-      if (has_core) break;
-    }
+    const bool has_core = !options_.median_filter || c.core;
 
     // Sub-pixel centroid. Interior pixels (the component eroded by one) weigh 1 (kContrast) or
     // their score (kPredicate); rim pixels, out to two pixels beyond the component (anti-aliasing
@@ -335,23 +403,19 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       const int x = ix - win.x, y = iy - win.y;
       return x >= 0 && y >= 0 && x < w && y < h && binary_[static_cast<size_t>(y) * w + x];
     };
-    auto near_component = [&](int ix, int iy) {  // within `rim` pixels (Chebyshev) of the component
-      for (int dy = -rim; dy <= rim; ++dy)
-        for (int dx = -rim; dx <= rim; ++dx)
-          if (in_filtered(ix + dx, iy + dy)) return true;
-      return false;
+    auto near_component = [&](int ix, int iy) {  // within `rim` pixels (Chebyshev) of the mask
+      const int x = ix - win.x, y = iy - win.y;
+      return x >= 0 && y >= 0 && x < w && y < h && dilated_[static_cast<size_t>(y) * w + x];
     };
-    auto interior = [&](int ix, int iy) {
-      return in_filtered(ix, iy) && in_filtered(ix - 1, iy) && in_filtered(ix + 1, iy) &&
-             in_filtered(ix, iy - 1) && in_filtered(ix, iy + 1);
+    auto interior = [&](int ix, int iy) -> bool {
+      const int x = ix - win.x, y = iy - win.y;
+      return x >= 0 && y >= 0 && x < w && y < h && eroded_[static_cast<size_t>(y) * w + x];
     };
     double score_sum = 0;
-    for (int iy = win.y + c.y0; iy <= win.y + c.y1; ++iy)
-      for (int ix = win.x + c.x0; ix <= win.x + c.x1; ++ix)
-        if (in_filtered(ix, iy)) {
-          const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
-          score_sum += lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
-        }
+    for (int y = c.y0; y <= c.y1; ++y) {
+      const size_t o = static_cast<size_t>(y) * w;
+      for (int x = c.x0; x <= c.x1; ++x) score_sum += binary_[o + x] ? score_[o + x] : 0;
+    }
 
     bool contrast = options_.weighting == CentroidWeighting::kContrast;
     Eigen::Vector3d bg(0, 0, 0), fg(0, 0, 0);
@@ -365,41 +429,63 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       const double cx = 0.5 * (rx0 + rx1), cy = 0.5 * (ry0 + ry1);
       // Two passes: the second drops ring pixels far from the first plane (a dark crease, the
       // edge of the face, a neighbouring sticker's rim), so they do not tilt the plane.
+      // The ring's pixels (border of the box, inside the image, rejected by the predicate).
+      ring_.clear();
+      auto add = [&](int ix, int iy) {
+        if (ix < 0 || iy < 0 || ix >= bgr.cols || iy >= bgr.rows) return;
+        const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
+        if (!lut[ColourPredicate::LutIndex(p[0], p[1], p[2])])
+          ring_.push_back({static_cast<float>(ix - cx), static_cast<float>(iy - cy), p[0], p[1], p[2]});
+      };
+      for (int ix = rx0; ix <= rx1; ++ix) add(ix, ry0), add(ix, ry1);
+      for (int iy = ry0 + 1; iy < ry1; ++iy) add(rx0, iy), add(rx1, iy);
       int nb = 0;
       for (int pass = 0; pass < 2; ++pass) {
-        Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-        Eigen::Matrix3d B = Eigen::Matrix3d::Zero();  // columns: channels
+        // Normal equations of [1 x y] b = colour, accumulated in scalars.
+        double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sc[3] = {0, 0, 0}, sxc[3] = {0, 0, 0},
+               syc[3] = {0, 0, 0};
         const Eigen::Matrix3d previous = bg_plane;
         nb = 0;
-        for (int iy = ry0; iy <= ry1; ++iy)
-          for (int ix = rx0; ix <= rx1; ++ix) {
-            if (iy != ry0 && iy != ry1 && ix != rx0 && ix != rx1) continue;
-            if (ix < 0 || iy < 0 || ix >= bgr.cols || iy >= bgr.rows) continue;
-            const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
-            if (lut[ColourPredicate::LutIndex(p[0], p[1], p[2])]) continue;
-            const Eigen::Vector3d basis(1.0, ix - cx, iy - cy);
-            const Eigen::RowVector3d colour(p[0], p[1], p[2]);
-            if (pass == 1 && (colour - basis.transpose() * previous).norm() > 20.0) continue;
-            A += basis * basis.transpose();
-            B += basis * colour;
-            ++nb;
+        for (const RingPixel& r : ring_) {
+          if (pass == 1) {
+            double e2 = 0;
+            for (int k = 0; k < 3; ++k) {
+              const double e = r.c[k] - (previous(0, k) + previous(1, k) * r.x + previous(2, k) * r.y);
+              e2 += e * e;
+            }
+            if (e2 > 400.0) continue;  // 20 grey levels from the first plane
           }
-        if (nb >= 8 && std::abs(A.determinant()) > 1e-6) bg_plane = A.ldlt().solve(B);
-        else if (nb > 0) bg_plane.setZero(), bg_plane.row(0) = B.row(0) / A(0, 0);
-        else break;
+          s1 += 1, sx += r.x, sy += r.y, sxx += r.x * r.x, sxy += r.x * r.y, syy += r.y * r.y;
+          for (int k = 0; k < 3; ++k) sc[k] += r.c[k], sxc[k] += r.x * r.c[k], syc[k] += r.y * r.c[k];
+          ++nb;
+        }
+        if (nb == 0) break;
+        Eigen::Matrix3d A;
+        A << s1, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+        Eigen::Matrix3d B;
+        for (int k = 0; k < 3; ++k) B(0, k) = sc[k], B(1, k) = sxc[k], B(2, k) = syc[k];
+        if (nb >= 8 && std::abs(A.determinant()) > 1e-6) {
+          bg_plane = A.inverse() * B;
+        } else {
+          bg_plane.setZero();
+          for (int k = 0; k < 3; ++k) bg_plane(0, k) = sc[k] / s1;
+        }
       }
       bg_cx = cx;
       bg_cy = cy;
       bg = bg_plane.row(0).transpose();
       int nf = 0;
-      for (int pass = 0; pass < 2 && nf == 0; ++pass)
-        for (int iy = win.y + c.y0; iy <= win.y + c.y1; ++iy)
-          for (int ix = win.x + c.x0; ix <= win.x + c.x1; ++ix) {
-            if (!(pass == 0 ? interior(ix, iy) : in_filtered(ix, iy))) continue;
-            const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
-            fg += Eigen::Vector3d(p[0], p[1], p[2]);
-            ++nf;
-          }
+      for (int pass = 0; pass < 2 && nf == 0; ++pass) {
+        const std::vector<uint8_t>& mask = pass == 0 ? eroded_ : binary_;
+        double f0 = 0, f1 = 0, f2 = 0;
+        for (int y = c.y0; y <= c.y1; ++y) {
+          const uint8_t* mrow = &mask[static_cast<size_t>(y) * w];
+          const uint8_t* p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
+          for (int x = c.x0; x <= c.x1; ++x)
+            if (mrow[x]) f0 += p[3 * x], f1 += p[3 * x + 1], f2 += p[3 * x + 2], ++nf;
+        }
+        fg = Eigen::Vector3d(f0, f1, f2);
+      }
       if (nb < 4 || nf == 0) {
         contrast = false;
       } else {
@@ -408,13 +494,26 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       }
     }
     const Eigen::Vector3d d = fg - bg;
-    const double inv_d2 = contrast ? 1.0 / d.squaredNorm() : 0.0;
-    const double max_mix_residual = 12.0 + 0.2 * d.norm();
+    const double d2 = d.squaredNorm();
+    const double inv_d2 = contrast ? 1.0 / d2 : 0.0;
+    const double max_mix_residual = 12.0 + 0.2 * std::sqrt(d2);
+    const double max_e2 = max_mix_residual * max_mix_residual;
     double sw = 0, swx = 0, swy = 0, swxx = 0, swyy = 0, swxy = 0;
-    for (int iy = by0; iy <= by1; ++iy)
+    for (int iy = by0; iy <= by1; ++iy) {
+      const int y = iy - win.y;
+      if (y < 0 || y >= h) continue;
+      const uint8_t* dil = &dilated_[static_cast<size_t>(y) * w];
+      const uint8_t* row = bgr.ptr<uint8_t>(iy);
+      // Background plane along this row: bg(ix) = row_bg + ix * step_bg.
+      double row_bg[3], step_bg[3];
+      for (int k = 0; k < 3; ++k) {
+        step_bg[k] = bg_plane(1, k);
+        row_bg[k] = bg_plane(0, k) - bg_plane(1, k) * bg_cx + bg_plane(2, k) * (iy - bg_cy);
+      }
       for (int ix = bx0; ix <= bx1; ++ix) {
-        if (!near_component(ix, iy)) continue;
-        const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
+        const int x = ix - win.x;
+        if (x < 0 || x >= w || !dil[x]) continue;
+        const uint8_t* p = row + 3 * ix;
         double wgt;
         if (contrast) {
           if (interior(ix, iy)) {
@@ -422,15 +521,18 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
           } else {
             // c = bg + a d + e: a mix of marker and background has a small e; a dark crease, a
             // shadow or hair next to the sticker does not, and weighs nothing.
-            const Eigen::Vector3d bg_here = (Eigen::RowVector3d(1.0, ix - bg_cx, iy - bg_cy) * bg_plane).transpose();
-            const Eigen::Vector3d cb = Eigen::Vector3d(p[0], p[1], p[2]) - bg_here;
-            const double a = cb.dot(d) * inv_d2;
-            const double e = (cb - a * d).norm();
-            wgt = (a < 0.05 || e > max_mix_residual) ? 0.0 : std::min(1.0, a);
+            const double c0 = p[0] - (row_bg[0] + step_bg[0] * ix);
+            const double c1 = p[1] - (row_bg[1] + step_bg[1] * ix);
+            const double c2 = p[2] - (row_bg[2] + step_bg[2] * ix);
+            const double dot = c0 * d[0] + c1 * d[1] + c2 * d[2];
+            const double a = dot * inv_d2;
+            const double e2 = c0 * c0 + c1 * c1 + c2 * c2 - a * dot;
+            wgt = (a < 0.05 || e2 > max_e2) ? 0.0 : std::min(1.0, a);
           }
         } else {
           wgt = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] / 255.0;
         }
+        if (wgt == 0.0) continue;
         sw += wgt;
         swx += wgt * ix;
         swy += wgt * iy;
@@ -438,6 +540,7 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
         swyy += wgt * iy * iy;
         swxy += wgt * ix * iy;
       }
+    }
     if (sw <= 0) continue;
     // Gating on the weighted area and shape (second moments with a pixel's own 1/12 px^2).
     const double area = sw;

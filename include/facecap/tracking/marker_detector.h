@@ -33,7 +33,8 @@ enum class CentroidWeighting {
 
 // Options for MarkerDetector.
 struct DetectionOptions {
-  int search_step = 2;             // full-image search stride (1..4); markers must span >= 2 strides
+  int search_step = 2;             // full-image search stride (1..4); 3 is faster, may miss grazing markers
+  int region_step = 1;             // stride in the windows around template markers (1: thin, grazing ones)
   bool median_filter = true;       // 3x3 median (majority) on the binary mask
   double min_area_px = 5;          // gating: specks below this are dropped
   double max_area_px = 4000;
@@ -62,13 +63,27 @@ class MarkerDetector {
 
  private:
   struct Component;
-  void DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& window,
-                      bool regrow, std::vector<MarkerCandidate>* out);
+  // Coarse search of `area` (every search_step-th pixel and row); appends fine windows.
+  void CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas, int step,
+                     std::vector<cv::Rect>* windows);
+  // depth 0: a search window; depth 1: a window regrown around a component cut by its edge.
+  void DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& window, int depth,
+                      std::vector<MarkerCandidate>* out);
 
+  struct Scratch {
+    std::vector<uint8_t> score, binary, filtered, dilated, eroded, tmp;
+    std::vector<int> parent;
+  };
   DetectionOptions options_;
-  std::vector<uint8_t> coarse_row_;
-  std::vector<uint8_t> score_, binary_, filtered_;
-  std::vector<int> parent_;
+  std::vector<uint8_t> coarse_row_, visited_;
+  std::vector<int> parent_;  // coarse stage
+  std::vector<int> bounds_;  // coarse components: x0 y0 x1 y1 count
+  Scratch scratch_[2];
+  struct RingPixel {
+    float x, y;  // relative to the box centre
+    uint8_t c[3];
+  };
+  std::vector<RingPixel> ring_;
 };
 
 // One-shot helpers around MarkerDetector.

@@ -1,0 +1,219 @@
+// Tracking speed (issue 6): full-image detection of a 640x480 stereo pair, region-only detection
+// around the 12 template markers, each beside OpenCV's SimpleBlobDetector on the same frames
+// (run on the colour predicate's score image, so both see the same colour evidence), and the whole
+// tracking stage per frame. Recall and centroid error against the virtual subject's truth are
+// reported as counters (recall = detected visible markers / visible markers, within 1.5 px).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <opencv2/features2d.hpp>
+
+#include "facecap/capture/marker_layout.h"
+#include "facecap/capture/synthetic_subject.h"
+#include "facecap/capture/test_head_mesh.h"
+#include "facecap/core/mesh_io.h"
+#include "facecap/tracking/colour_presets.h"
+#include "facecap/tracking/marker_tracker.h"
+
+namespace facecap {
+namespace {
+
+const std::string kAssets = std::string(FACECAP_SOURCE_DIR) + "/assets";
+
+struct Data {
+  std::unique_ptr<SyntheticSubject> subject;
+  std::vector<SyntheticFrame> frames;
+  ColourPredicate predicate = TrainPresetPredicate(StickerColour::kBlue);
+  MarkerLayout layout;
+};
+
+const Data& GetData() {
+  static const Data data = [] {
+    Data d;
+    const std::string face = kAssets + "/faces/default_face.obj";
+    Mesh mesh = std::filesystem::exists(face) ? LoadMesh(face, {MeshUnits::kMillimetres}) : MakeTestHead();
+    d.subject = std::make_unique<SyntheticSubject>(std::move(mesh),
+                                                   LoadMarkerLayout(kAssets + "/markers/default_12.json"));
+    for (int f = 0; f < 8; ++f) d.frames.push_back(d.subject->Render(f));
+    d.layout = LoadTrackingLayout(kAssets + "/markers/default_12.json");
+    return d;
+  }();
+  return data;
+}
+
+std::vector<cv::Rect> Regions(const std::vector<MarkerTruth>& truth, bool left, int half = 24) {
+  std::vector<cv::Rect> r;
+  for (const auto& t : truth) {
+    const Eigen::Vector2d p = left ? t.left.pixel : t.right.pixel;
+    r.emplace_back(static_cast<int>(p.x()) - half, static_cast<int>(p.y()) - half, 2 * half + 1, 2 * half + 1);
+  }
+  return r;
+}
+
+// Recall and mean centroid error (px) of candidate centres against the visible truth markers.
+void Score(const std::vector<Eigen::Vector2d>& found, const std::vector<MarkerTruth>& truth, bool left,
+           double* hits, double* visible, double* err_sum) {
+  for (const auto& t : truth) {
+    const MarkerView& v = left ? t.left : t.right;
+    if (!v.visible) continue;
+    ++*visible;
+    double best = 1e9;
+    for (const auto& c : found) best = std::min(best, (c - v.pixel).norm());
+    if (best <= 1.5) ++*hits, *err_sum += best;
+  }
+}
+
+void Report(benchmark::State& state, double hits, double visible, double err_sum) {
+  state.counters["recall"] = visible > 0 ? hits / visible : 0;
+  state.counters["centroid_err_px"] = hits > 0 ? err_sum / hits : 0;
+}
+
+void BM_DetectFullStereo(benchmark::State& state) {
+  const Data& d = GetData();
+  DetectionOptions opt;
+  opt.search_step = static_cast<int>(state.range(0));
+  MarkerDetector detector(opt);
+  double hits = 0, visible = 0, err = 0;
+  for (const auto& f : d.frames) {
+    std::vector<Eigen::Vector2d> l, r;
+    for (const auto& c : detector.Detect(f.frame.left, d.predicate)) l.push_back(c.centre_px);
+    for (const auto& c : detector.Detect(f.frame.right, d.predicate)) r.push_back(c.centre_px);
+    Score(l, f.truth.markers, true, &hits, &visible, &err);
+    Score(r, f.truth.markers, false, &hits, &visible, &err);
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& f = d.frames[i++ % d.frames.size()];
+    benchmark::DoNotOptimize(detector.Detect(f.frame.left, d.predicate));
+    benchmark::DoNotOptimize(detector.Detect(f.frame.right, d.predicate));
+  }
+  Report(state, hits, visible, err);
+}
+BENCHMARK(BM_DetectFullStereo)->Arg(3)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+void BM_DetectRegionsStereo(benchmark::State& state) {
+  const Data& d = GetData();
+  MarkerDetector detector;
+  double hits = 0, visible = 0, err = 0;
+  for (const auto& f : d.frames) {
+    std::vector<Eigen::Vector2d> l, r;
+    for (const auto& c : detector.DetectInRegions(f.frame.left, d.predicate, Regions(f.truth.markers, true)))
+      l.push_back(c.centre_px);
+    for (const auto& c : detector.DetectInRegions(f.frame.right, d.predicate, Regions(f.truth.markers, false)))
+      r.push_back(c.centre_px);
+    Score(l, f.truth.markers, true, &hits, &visible, &err);
+    Score(r, f.truth.markers, false, &hits, &visible, &err);
+  }
+  std::vector<std::vector<cv::Rect>> rl, rr;
+  for (const auto& f : d.frames) rl.push_back(Regions(f.truth.markers, true)), rr.push_back(Regions(f.truth.markers, false));
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % d.frames.size();
+    benchmark::DoNotOptimize(detector.DetectInRegions(d.frames[k].frame.left, d.predicate, rl[k]));
+    benchmark::DoNotOptimize(detector.DetectInRegions(d.frames[k].frame.right, d.predicate, rr[k]));
+  }
+  Report(state, hits, visible, err);
+}
+BENCHMARK(BM_DetectRegionsStereo)->Unit(benchmark::kMicrosecond);
+
+cv::Ptr<cv::SimpleBlobDetector> MakeBlobDetector() {
+  cv::SimpleBlobDetector::Params p;
+  p.filterByColor = true;
+  p.blobColor = 255;
+  p.minThreshold = 60;
+  p.maxThreshold = 255;
+  p.thresholdStep = 60;
+  p.minRepeatability = 1;
+  p.minDistBetweenBlobs = 3;
+  p.filterByArea = true;
+  p.minArea = 3;
+  p.maxArea = 4000;
+  p.filterByCircularity = false;
+  p.filterByConvexity = false;
+  p.filterByInertia = true;
+  p.minInertiaRatio = 0.04f;  // elongation up to 5, as facecap's gate
+  return cv::SimpleBlobDetector::create(p);
+}
+
+std::vector<Eigen::Vector2d> Blobs(cv::SimpleBlobDetector& sbd, const ColourPredicate& pred, const cv::Mat& bgr,
+                                   const std::vector<cv::Rect>* regions) {
+  std::vector<Eigen::Vector2d> out;
+  std::vector<cv::KeyPoint> kp;
+  if (!regions) {
+    sbd.detect(pred.Mask(bgr), kp);
+    for (const auto& k : kp) out.emplace_back(k.pt.x, k.pt.y);
+    return out;
+  }
+  const cv::Rect image(0, 0, bgr.cols, bgr.rows);
+  for (const cv::Rect& r0 : *regions) {
+    const cv::Rect r = r0 & image;
+    sbd.detect(pred.Mask(bgr(r)), kp);
+    for (const auto& k : kp) out.emplace_back(k.pt.x + r.x, k.pt.y + r.y);
+  }
+  return out;
+}
+
+void BM_SimpleBlobDetectorFullStereo(benchmark::State& state) {
+  const Data& d = GetData();
+  auto sbd = MakeBlobDetector();
+  double hits = 0, visible = 0, err = 0;
+  for (const auto& f : d.frames) {
+    Score(Blobs(*sbd, d.predicate, f.frame.left, nullptr), f.truth.markers, true, &hits, &visible, &err);
+    Score(Blobs(*sbd, d.predicate, f.frame.right, nullptr), f.truth.markers, false, &hits, &visible, &err);
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& f = d.frames[i++ % d.frames.size()];
+    benchmark::DoNotOptimize(Blobs(*sbd, d.predicate, f.frame.left, nullptr));
+    benchmark::DoNotOptimize(Blobs(*sbd, d.predicate, f.frame.right, nullptr));
+  }
+  Report(state, hits, visible, err);
+}
+BENCHMARK(BM_SimpleBlobDetectorFullStereo)->Unit(benchmark::kMicrosecond);
+
+void BM_SimpleBlobDetectorRegionsStereo(benchmark::State& state) {
+  const Data& d = GetData();
+  auto sbd = MakeBlobDetector();
+  std::vector<std::vector<cv::Rect>> rl, rr;
+  for (const auto& f : d.frames) rl.push_back(Regions(f.truth.markers, true)), rr.push_back(Regions(f.truth.markers, false));
+  double hits = 0, visible = 0, err = 0;
+  for (size_t k = 0; k < d.frames.size(); ++k) {
+    Score(Blobs(*sbd, d.predicate, d.frames[k].frame.left, &rl[k]), d.frames[k].truth.markers, true, &hits, &visible, &err);
+    Score(Blobs(*sbd, d.predicate, d.frames[k].frame.right, &rr[k]), d.frames[k].truth.markers, false, &hits, &visible, &err);
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % d.frames.size();
+    benchmark::DoNotOptimize(Blobs(*sbd, d.predicate, d.frames[k].frame.left, &rl[k]));
+    benchmark::DoNotOptimize(Blobs(*sbd, d.predicate, d.frames[k].frame.right, &rr[k]));
+  }
+  Report(state, hits, visible, err);
+}
+BENCHMARK(BM_SimpleBlobDetectorRegionsStereo)->Unit(benchmark::kMicrosecond);
+
+// The whole stage per frame once the template is initialised: region detection in both views,
+// assignment, epipolar check, triangulation, filter, head frame, neutral and divergences.
+void BM_TrackingStagePerFrame(benchmark::State& state) {
+  const Data& d = GetData();
+  TrackerOptions opt;
+  opt.neutral_frames = 4;
+  MarkerTracker tracker(d.subject->rig(), d.layout, d.predicate, opt);
+  // Frames rendered 3 apart: cycle forward and back so consecutive frames stay close.
+  std::vector<size_t> order;
+  for (size_t k = 0; k < d.frames.size(); ++k) order.push_back(k);
+  for (size_t k = d.frames.size() - 1; k-- > 1;) order.push_back(k);
+  double t = 0;
+  for (size_t k : order) tracker.Process(d.frames[k].frame.left, d.frames[k].frame.right, 0, t += 0.1);
+  size_t i = 0;
+  int64_t tracked = 0, total = 0;
+  for (auto _ : state) {
+    const size_t k = order[i++ % order.size()];
+    const TrackedFrame out = tracker.Process(d.frames[k].frame.left, d.frames[k].frame.right, 0, t += 0.1);
+    for (const auto& m : out.markers) tracked += m.status == MarkerStatus::kTracked, ++total;
+  }
+  state.counters["tracked_fraction"] = total ? static_cast<double>(tracked) / total : 0;
+}
+BENCHMARK(BM_TrackingStagePerFrame)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace facecap
