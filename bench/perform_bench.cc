@@ -167,14 +167,11 @@ void BM_PipelineFromStereoPair(benchmark::State& state) {
   double track_ms = 0, map_ms = 0, ik_ms = 0, deform_ms = 0;
   int64_t n = 0;
   size_t k = 0;
-  std::vector<std::optional<Eigen::Vector3d>> in_head(layout.size());
   for (auto _ : state) {
     const auto t0 = Clock::now();
     const TrackedFrame tf = tracker.Process(frames[order[k++ % order.size()]]);
     track_ms += MsSince(t0);
-    for (int i = 0; i < layout.size(); ++i)
-      in_head[i] = tf.markers[i].status == MarkerStatus::kTracked ? tf.markers[i].point_in_head_mm : std::nullopt;
-    const PerformedFrame out = pipeline.Process(in_head, tf.index, tf.time_s);
+    const PerformedFrame out = pipeline.Process(MarkersInHead(tf), tf.index, tf.time_s);
     map_ms += out.timings.map_ms;
     ik_ms += out.timings.ik_ms;
     deform_ms += out.timings.deform_ms;

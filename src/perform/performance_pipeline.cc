@@ -36,6 +36,16 @@ Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
   return FitRbf(src, dst, options, summary);
 }
 
+std::vector<std::optional<Eigen::Vector3d>> MarkersInHead(const TrackedFrame& frame, bool use_carried) {
+  std::vector<std::optional<Eigen::Vector3d>> out;
+  out.reserve(frame.markers.size());
+  for (const auto& m : frame.markers) {
+    const bool use = m.status == MarkerStatus::kTracked || (use_carried && m.status == MarkerStatus::kCarried);
+    out.push_back(use ? m.point_in_head_mm : std::nullopt);
+  }
+  return out;
+}
+
 PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspondences correspondences,
                                          Rbf3d marker_to_mesh, std::vector<Eigen::Vector3d> neutral_in_head_mm,
                                          PipelineOptions options)

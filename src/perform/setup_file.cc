@@ -10,6 +10,8 @@
 
 #include "facecap/capture/rig_json.h"
 #include "facecap/core/error.h"
+#include "facecap/tracking/marker_layout.h"
+#include "facecap/tracking/marker_tracker.h"
 
 namespace facecap::perform {
 
@@ -88,6 +90,9 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
   s.marker_layout = OpaqueField(j, "marker_layout", w);
   s.marker_template = OpaqueField(j, "marker_template", w);
   s.tracker_options = OpaqueField(j, "tracker_options", w);
+  // Checked by their own parsers now, so a bad field is named when the setup is loaded.
+  if (!s.marker_layout.is_null()) MarkerLayoutFromJson(s.marker_layout, w + "marker_layout");
+  if (!s.tracker_options.is_null()) TrackerOptions::FromJson(s.tracker_options, w + "tracker_options");
   if (j.contains("neutral_in_head_mm") && !j["neutral_in_head_mm"].is_null()) {
     const auto& a = j["neutral_in_head_mm"];
     if (!a.is_array()) throw Error(w + "neutral_in_head_mm: must be an array of [x, y, z] or null");

@@ -8,6 +8,8 @@
 #include <fstream>
 
 #include "facecap/core/error.h"
+#include "facecap/face/expressions.h"
+#include "facecap/perform/face_loading.h"
 
 namespace facecap::io {
 namespace {
@@ -80,6 +82,34 @@ TEST(GltfExport, ReadBackMatchesEveryFrameWithin0p1mm) {
   std::vector<Eigen::Vector3f> blend(mid.size());
   for (size_t i = 0; i < mid.size(); ++i) blend[i] = 0.5f * (a.frames_mm[3][i] + a.frames_mm[4][i]);
   EXPECT_LT(MaxError(mid, blend), 1e-3);
+}
+
+// The check: the default face performing (muscles and the jaw) exported, read back with
+// tinygltf and compared at sampled frames with facecap's own deformation: <= 0.1 mm.
+TEST(GltfExport, DefaultFacePerformanceReadBackMatchesFacecapsDeformation) {
+  const auto model = perform::LoadFaceModel();
+  const auto expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+  MeshAnimation a;
+  a.rest_positions_mm = model->rest().positions_mm;
+  a.triangles = model->rest().triangles;
+  std::vector<std::vector<double>> dofs;
+  for (int f = 0; f < 12; ++f) {
+    dofs.push_back(face::ExpressionDofs(model->rig(), expressions[f % expressions.size()], 0.3 + 0.05 * f));
+    a.times_s.push_back(f / 30.0);
+    a.frames_mm.emplace_back();
+    model->DeformGeometric(dofs.back(), &a.frames_mm.back());
+  }
+  const std::string path = TmpPath("face.glb");
+  ExportAnimatedGlb(a, path);
+  const GlbAnimation g = ReadAnimatedGlb(path);
+  double worst = 0;
+  for (int f : {0, 3, 5, 11}) {
+    std::vector<Eigen::Vector3f> own;
+    model->DeformGeometric(dofs[f], &own);
+    worst = std::max(worst, MaxError(g.PositionsAt(f / 30.0), own));
+  }
+  std::printf("default face: worst vertex difference %.5f mm\n", worst);
+  EXPECT_LE(worst, 0.1);
 }
 
 TEST(GltfExport, SubsampledKeysAreExactAtKeysAndCloseBetween) {

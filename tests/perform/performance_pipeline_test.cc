@@ -109,11 +109,33 @@ TEST(PerformancePipeline, PhysicalModeDrivesTheTissueTowardsTheGeometricFace) {
     const double rms = std::sqrt(sum / geometric.size());
     if (frame == 0) first = rms;
     last = rms;
-    if (frame == 39) EXPECT_GT(max_move, 1.0);  // the skin moved
+    if (frame == 39) {
+      EXPECT_GT(max_move, 1.0);  // the skin moved
+    }
   }
   std::printf("physical vs geometric vertex RMS: %.3f mm after 1 frame, %.3f mm after 40\n", first, last);
   EXPECT_LT(last, first);
   EXPECT_LT(last, 3.0);  // the tissue equilibrium roughly matches the geometric mode (face docs)
+}
+
+TEST(PerformancePipeline, MarkersInHeadKeepsTrackedAndOptionallyCarried) {
+  TrackedFrame f;
+  f.markers.resize(3);
+  f.markers[0].status = MarkerStatus::kTracked;
+  f.markers[0].point_in_head_mm = Eigen::Vector3d(1, 2, 3);
+  f.markers[1].status = MarkerStatus::kCarried;
+  f.markers[1].point_in_head_mm = Eigen::Vector3d(4, 5, 6);
+  f.markers[2].status = MarkerStatus::kLost;
+  f.markers[2].point_in_head_mm = Eigen::Vector3d(7, 8, 9);
+  const auto a = MarkersInHead(f);
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_EQ(*a[0], Eigen::Vector3d(1, 2, 3));
+  EXPECT_FALSE(a[1].has_value());
+  EXPECT_FALSE(a[2].has_value());
+  const auto b = MarkersInHead(f, true);
+  EXPECT_EQ(*b[1], Eigen::Vector3d(4, 5, 6));
+  EXPECT_FALSE(b[2].has_value());
+  EXPECT_TRUE(MarkersInHead(TrackedFrame{}).empty());
 }
 
 TEST(PerformancePipeline, RejectsBadInput) {

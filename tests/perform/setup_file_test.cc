@@ -7,6 +7,8 @@
 #include <random>
 
 #include "facecap/core/error.h"
+#include "facecap/tracking/marker_layout.h"
+#include "facecap/tracking/marker_tracker.h"
 
 namespace facecap::perform {
 namespace {
@@ -28,7 +30,8 @@ SetupFile Sample() {
   rig.right_from_left.t_mm = Eigen::Vector3d(-120, 0, 0);
   s.rig = rig;
   s.rig_path = "rig.yml";
-  s.marker_layout = {{"name", "default-12"}, {"markers", nlohmann::json::array()}};
+  s.marker_layout = MarkerLayoutToJson(LoadDefaultTrackingLayout());
+  s.tracker_options = TrackerOptions{}.ToJson();
   std::vector<Eigen::Vector3d> src, dst;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-50, 50);
@@ -60,7 +63,8 @@ TEST(SetupFile, SaveLoadRoundTrip) {
   EXPECT_DOUBLE_EQ(b.rig->right.fx_px, 775);
   EXPECT_DOUBLE_EQ(b.rig->right_from_left.t_mm.x(), -120);
   EXPECT_EQ(b.rig_path, "rig.yml");
-  EXPECT_EQ(b.marker_layout["name"], "default-12");
+  EXPECT_EQ(MarkerLayoutFromJson(b.marker_layout, "x").size(), 12);
+  EXPECT_EQ(TrackerOptions::FromJson(b.tracker_options, "x").neutral_frames, TrackerOptions{}.neutral_frames);
   ASSERT_EQ(b.neutral_in_head_mm.size(), 6u);
   EXPECT_TRUE(std::isnan(b.neutral_in_head_mm[4].x()));
   EXPECT_NEAR((b.neutral_in_head_mm[2] - s.neutral_in_head_mm[2]).norm(), 0, 1e-12);
@@ -125,6 +129,8 @@ TEST(SetupFile, MalformedFieldsAreNamed) {
   expect(j, "mode");
   j = good; j["version"] = 7;
   expect(j, "version: 7 is not supported");
+  j = good; j["marker_layout"]["markers"][0].erase("name");
+  expect(j, "marker_layout");
   j = good; j["mesh_path"] = 12;
   expect(j, "mesh_path");
   j = good; j["neutral_in_head_mm"].erase(0);

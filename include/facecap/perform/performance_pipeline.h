@@ -15,6 +15,7 @@
 #include "facecap/perform/face_ik_model.h"
 #include "facecap/perform/muscle_ik.h"
 #include "facecap/perform/rbf.h"
+#include "facecap/tracking/marker_tracker.h"
 
 namespace facecap::perform {
 
@@ -26,6 +27,10 @@ Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
                          const Correspondences& correspondences,
                          const std::vector<Eigen::Vector3f>& rest_positions_mm,
                          const RbfOptions& options = {}, RbfFitSummary* summary = nullptr);
+
+// The pipeline's input from one tracked frame: head-frame positions of the tracked markers (layout
+// order); carried markers too when `use_carried` (their positions are stale), lost ones never.
+std::vector<std::optional<Eigen::Vector3d>> MarkersInHead(const TrackedFrame& frame, bool use_carried = false);
 
 struct PipelineOptions {
   IkOptions ik;

@@ -225,11 +225,9 @@ int Run(const std::vector<std::string>& argv) {
   double map_ms = 0, ik_ms = 0, deform_ms = 0;
   int ik_iterations = 0;
   for (size_t f = 0; f < tracked.size(); ++f) {
-    std::vector<std::optional<Eigen::Vector3d>> in_head;
-    for (const auto& m : tracked[f].markers)
-      // Carried markers hold a stale position: the IK ignores them (weight 0) rather than pull
-      // the face back to where the marker was last seen.
-      in_head.push_back(m.status == MarkerStatus::kTracked ? m.point_in_head_mm : std::nullopt);
+    // Carried markers hold a stale position: the IK ignores them (weight 0) rather than pull
+    // the face back to where the marker was last seen.
+    const std::vector<std::optional<Eigen::Vector3d>> in_head = perform::MarkersInHead(tracked[f]);
     perform::PerformedFrame out = pipeline.Process(in_head, tracked[f].index, tracked[f].time_s);
     map_ms += out.timings.map_ms;
     ik_ms += out.timings.ik_ms;
