@@ -116,6 +116,8 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
     face_.DeformGeometric(ToStdVector(out.dofs), &out.positions_mm);
   }
   out.timings.deform_ms = MsSince(t2);
+  if (!options_.expressions.empty())
+    out.expression = face::EstimateExpression(face_.rig(), options_.expressions, ToStdVector(out.dofs));
   out.timings.total_ms = MsSince(t0);
   return out;
 }

@@ -45,6 +45,7 @@ TEST(DemoCommand, WholeSystemOnTheVirtualSubject) {
   EXPECT_LT(r["ik_residual_mm"].get<double>(), 0.5);
   EXPECT_LT(r["vertex_rms_mm"].get<double>(), 2.0);
   EXPECT_LT(r["contraction_rmse"].get<double>(), 0.3);
+  EXPECT_GE(r["expression_accuracy"].get<double>(), 0.7);
   // The outputs are there and readable.
   const io::GlbAnimation glb = io::ReadAnimatedGlb(dir + "/anim.glb");
   EXPECT_EQ(glb.target_offsets_mm.size(), 42u);

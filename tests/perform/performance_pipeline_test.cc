@@ -118,6 +118,34 @@ TEST(PerformancePipeline, PhysicalModeDrivesTheTissueTowardsTheGeometricFace) {
   EXPECT_LT(last, 3.0);  // the tissue equilibrium roughly matches the geometric mode (face docs)
 }
 
+TEST(PerformancePipeline, EstimatesTheExpressionPerformed) {
+  const auto& f = Face();
+  const MappedSetup s = MakeSetup(0.0, 9);
+  PipelineOptions opt;
+  opt.expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+  PerformancePipeline pipe(*f.model, s.correspondences, s.rbf, s.neutral_in_head, opt);
+  const auto T = HeadFromMesh();
+  int right = 0;
+  for (const auto& e : opt.expressions) {
+    const std::vector<double> truth = face::ExpressionDofs(f.model->rig(), e, 0.7);
+    std::vector<Eigen::Vector3f> p;
+    f.model->DeformGeometric(truth, &p);
+    std::vector<std::optional<Eigen::Vector3d>> markers;
+    for (int v : f.marker_vertices) markers.push_back(T * p[v].cast<double>());
+    pipe.Reset();
+    const PerformedFrame out = pipe.Process(markers);
+    ASSERT_TRUE(out.expression.has_value());
+    std::printf("%-9s -> %-9s (confidence %.2f, intensity %.2f)\n", e.name.c_str(), out.expression->name.c_str(),
+                out.expression->confidence, out.expression->intensity);
+    right += out.expression->name == e.name;
+  }
+  EXPECT_EQ(right, 6);
+  // Without the option there is no estimate.
+  PerformancePipeline plain(*f.model, s.correspondences, s.rbf, s.neutral_in_head);
+  std::vector<std::optional<Eigen::Vector3d>> none(f.marker_vertices.size());
+  EXPECT_FALSE(plain.Process(none).expression.has_value());
+}
+
 TEST(PerformancePipeline, MarkersInHeadKeepsTrackedAndOptionallyCarried) {
   TrackedFrame f;
   f.markers.resize(3);

@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
 #include "facecap/face/tissue_model.h"
 #include "facecap/perform/correspondences.h"
@@ -40,6 +41,9 @@ struct PipelineOptions {
   bool physical = false;
   face::TissueOptions tissue;
   int tissue_frames_per_frame = 2;  // tissue frames (tissue.frame_dt_s each) per performed frame
+  // When given (e.g. assets/expressions/universal.json), each frame also estimates which of these
+  // expressions the solved contractions are nearest to (sec. 6.3), with a confidence.
+  std::vector<face::Expression> expressions;
 };
 
 // Wall-clock time of each stage of one frame, ms.
@@ -60,6 +64,7 @@ struct PerformedFrame {
   std::vector<double> residual_mm;         // per marker |vertex - target| after IK (NaN if unused)
   int markers_used = 0;
   IkSummary ik;
+  std::optional<face::ExpressionEstimate> expression;  // when PipelineOptions::expressions is set
   StageTimings timings;
 };
 

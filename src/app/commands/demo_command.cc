@@ -69,11 +69,16 @@ struct Performance {
   int neutral = 8, frames = 24;
   double rate_hz = 30;
 
-  std::vector<double> Dofs(int64_t frame) const {
-    if (frame < neutral || expressions.empty()) return model->RestDofs();
+  // The expression performed at `frame` and its intensity (0 while neutral).
+  std::pair<int, double> At(int64_t frame) const {
+    if (frame < neutral || expressions.empty()) return {-1, 0.0};
     const double u = static_cast<double>(frame - neutral) / std::max(1, frames) * expressions.size();
     const int k = std::min<int>(static_cast<int>(u), static_cast<int>(expressions.size()) - 1);
-    const double w = 0.8 * std::sin(M_PI * std::clamp(u - k, 0.0, 1.0));
+    return {k, 0.8 * std::sin(M_PI * std::clamp(u - k, 0.0, 1.0))};
+  }
+  std::vector<double> Dofs(int64_t frame) const {
+    const auto [k, w] = At(frame);
+    if (k < 0) return model->RestDofs();
     return face::ExpressionDofs(model->rig(), expressions[k], w);
   }
 };
@@ -214,6 +219,7 @@ int Run(const std::vector<std::string>& argv) {
   // Perform: per frame map -> IK -> deform.
   perform::PipelineOptions popt;
   popt.ik = ik;
+  popt.expressions = performance.expressions;
   perform::PerformancePipeline pipeline(*face_model, suggestion.correspondences, rbf, neutral, popt);
   io::MeshAnimation anim;
   anim.name = "facecap_demo_face";
@@ -223,7 +229,7 @@ int Run(const std::vector<std::string>& argv) {
   curves.dof_names = pipeline.ik_model().DofNames();
   std::vector<double> ik_rms, vertex_rms, contraction_err;
   double map_ms = 0, ik_ms = 0, deform_ms = 0;
-  int ik_iterations = 0;
+  int ik_iterations = 0, expression_frames = 0, expression_right = 0;
   for (size_t f = 0; f < tracked.size(); ++f) {
     // Carried markers hold a stale position: the IK ignores them (weight 0) rather than pull
     // the face back to where the marker was last seen.
@@ -233,6 +239,11 @@ int Run(const std::vector<std::string>& argv) {
     ik_ms += out.timings.ik_ms;
     deform_ms += out.timings.deform_ms;
     ik_iterations += out.ik.iterations;
+    const auto [true_k, true_w] = performance.At(tracked[f].index);
+    if (true_k >= 0 && true_w >= 0.4 && out.expression) {  // clearly performed: is it recognised?
+      ++expression_frames;
+      expression_right += out.expression->name == performance.expressions[true_k].name;
+    }
     if (out.markers_used > 0) ik_rms.push_back(out.ik.rms_residual_mm);
     const std::vector<double>& truth_dofs = take[f].truth.contractions;
     std::vector<Eigen::Vector3f> true_mesh;
@@ -293,6 +304,7 @@ int Run(const std::vector<std::string>& argv) {
       {"vertex_rms_mm", Rms(vertex_rms)},
       {"vertex_rms_max_mm", max_vertex},
       {"contraction_rmse", Rms(contraction_err)},
+      {"expression_accuracy", expression_frames ? static_cast<double>(expression_right) / expression_frames : 0.0},
       {"glb_bytes", glb.bytes},
       {"out", out_dir},
       {"stage_ms", stage_ms}};
@@ -319,6 +331,8 @@ int Run(const std::vector<std::string>& argv) {
               perform::IkSolverName(ik.solver), Rms(ik_rms), report["ik_iterations_per_frame"].get<double>(), ik_ms);
   std::printf("  face       vertex RMS vs truth %.3f mm (worst frame %.3f), contraction RMSE %.3f  (deform %.1f ms)\n",
               Rms(vertex_rms), max_vertex, Rms(contraction_err), deform_ms);
+  std::printf("  expression %d of %d frames (intensity >= 0.4) estimated as the expression performed\n",
+              expression_right, expression_frames);
   std::printf("  export     anim.glb (%.1f MB), curves.csv, markers.csv, setup.json, report.json  (%.0f ms)\n",
               glb.bytes / 1e6, stage_ms["export"].get<double>());
   std::printf("  total      %.1f s\n", total_ms / 1000.0);
