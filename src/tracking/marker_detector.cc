@@ -399,14 +399,6 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     const int rim = 2;
     const int bx0 = std::max(0, win.x + c.x0 - rim), by0 = std::max(0, win.y + c.y0 - rim);
     const int bx1 = std::min(bgr.cols - 1, win.x + c.x1 + rim), by1 = std::min(bgr.rows - 1, win.y + c.y1 + rim);
-    auto in_filtered = [&](int ix, int iy) -> bool {  // image coordinates
-      const int x = ix - win.x, y = iy - win.y;
-      return x >= 0 && y >= 0 && x < w && y < h && binary_[static_cast<size_t>(y) * w + x];
-    };
-    auto near_component = [&](int ix, int iy) {  // within `rim` pixels (Chebyshev) of the mask
-      const int x = ix - win.x, y = iy - win.y;
-      return x >= 0 && y >= 0 && x < w && y < h && dilated_[static_cast<size_t>(y) * w + x];
-    };
     auto interior = [&](int ix, int iy) -> bool {
       const int x = ix - win.x, y = iy - win.y;
       return x >= 0 && y >= 0 && x < w && y < h && eroded_[static_cast<size_t>(y) * w + x];

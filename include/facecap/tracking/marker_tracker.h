@@ -124,7 +124,7 @@ class MarkerTracker {
     std::optional<Eigen::Vector3d> last_in_camera, last_in_head;
     int carried_run = 0;
     MarkerStatus status = MarkerStatus::kLost;
-    PointFilter filter;
+    PointFilter filter{FilterSettings{}};
   };
   // Assignment of candidates (indices) to markers in both views, then the shared 3D stages.
   TrackedFrame Finish(int64_t index, double time_s, const std::vector<int>& left_of_marker,
