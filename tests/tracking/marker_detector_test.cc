@@ -62,8 +62,8 @@ TEST(MarkerDetector, SubPixelCentroidsOnAntiAliasedDiscs) {
     RecordProperty(weighting == CentroidWeighting::kContrast ? "contrast_mean_err_px" : "predicate_mean_err_px",
                    std::to_string(mean_err));
     if (weighting == CentroidWeighting::kContrast) {
-      EXPECT_LT(mean_err, 0.04);
-      EXPECT_LT(max_err, 0.12);
+      EXPECT_LT(mean_err, 0.02);
+      EXPECT_LT(max_err, 0.06);
     } else {
       EXPECT_LT(mean_err, 0.12);
       EXPECT_LT(max_err, 0.35);
