@@ -9,12 +9,14 @@
 #include <optional>
 #include <vector>
 
+#include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
 #include "facecap/face/tissue_model.h"
 #include "facecap/perform/correspondences.h"
 #include "facecap/perform/face_ik_model.h"
 #include "facecap/perform/muscle_ik.h"
 #include "facecap/perform/rbf.h"
+#include "facecap/tracking/marker_tracker.h"
 
 namespace facecap::perform {
 
@@ -27,6 +29,10 @@ Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
                          const std::vector<Eigen::Vector3f>& rest_positions_mm,
                          const RbfOptions& options = {}, RbfFitSummary* summary = nullptr);
 
+// The pipeline's input from one tracked frame: head-frame positions of the tracked markers (layout
+// order); carried markers too when `use_carried` (their positions are stale), lost ones never.
+std::vector<std::optional<Eigen::Vector3d>> MarkersInHead(const TrackedFrame& frame, bool use_carried = false);
+
 struct PipelineOptions {
   IkOptions ik;
   bool deform_full_mesh = true;  // false: only the IK (the studio may deform on the GPU)
@@ -35,6 +41,9 @@ struct PipelineOptions {
   bool physical = false;
   face::TissueOptions tissue;
   int tissue_frames_per_frame = 2;  // tissue frames (tissue.frame_dt_s each) per performed frame
+  // When given (e.g. assets/expressions/universal.json), each frame also estimates which of these
+  // expressions the solved contractions are nearest to (sec. 6.3), with a confidence.
+  std::vector<face::Expression> expressions;
 };
 
 // Wall-clock time of each stage of one frame, ms.
@@ -55,6 +64,7 @@ struct PerformedFrame {
   std::vector<double> residual_mm;         // per marker |vertex - target| after IK (NaN if unused)
   int markers_used = 0;
   IkSummary ik;
+  std::optional<face::ExpressionEstimate> expression;  // when PipelineOptions::expressions is set
   StageTimings timings;
 };
 
