@@ -51,7 +51,12 @@ json SetupToJson(const SetupFile& s) {
   j["rig_path"] = s.rig_path;
   j["colour_predicate"] = s.colour_predicate ? s.colour_predicate->ToJson() : json(nullptr);
   j["marker_layout"] = s.marker_layout;
-  j["marker_template"] = s.marker_template;
+  auto pixels = [](const std::vector<Eigen::Vector2d>& v) {
+    json a = json::array();
+    for (const auto& p : v) a.push_back({p.x(), p.y()});
+    return a;
+  };
+  j["marker_template"] = {{"left_px", pixels(s.template_left_px)}, {"right_px", pixels(s.template_right_px)}};
   j["tracker_options"] = s.tracker_options;
   json neutral = json::array();
   for (const auto& p : s.neutral_in_head_mm) {
@@ -88,7 +93,24 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
   if (j.contains("colour_predicate") && !j["colour_predicate"].is_null())
     s.colour_predicate = ColourPredicate::FromJson(j["colour_predicate"], w + "colour_predicate");
   s.marker_layout = OpaqueField(j, "marker_layout", w);
-  s.marker_template = OpaqueField(j, "marker_template", w);
+  if (j.contains("marker_template") && !j["marker_template"].is_null()) {
+    const auto& t = j["marker_template"];
+    if (!t.is_object()) throw Error(w + "marker_template: must be {\"left_px\": [...], \"right_px\": [...]}");
+    for (const char* side : {"left_px", "right_px"}) {
+      auto& out = std::string(side) == "left_px" ? s.template_left_px : s.template_right_px;
+      if (!t.contains(side) || t[side].is_null()) continue;
+      if (!t[side].is_array()) throw Error(w + "marker_template." + side + ": must be an array of [x, y]");
+      for (size_t i = 0; i < t[side].size(); ++i) {
+        const auto& p = t[side][i];
+        if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+          throw Error(w + "marker_template." + side + "[" + std::to_string(i) + "]: must be [x, y] (px)");
+        out.emplace_back(p[0].get<double>(), p[1].get<double>());
+      }
+    }
+    if (!s.template_right_px.empty() && s.template_right_px.size() != s.template_left_px.size())
+      throw Error(w + "marker_template.right_px: " + std::to_string(s.template_right_px.size()) +
+                  " positions for " + std::to_string(s.template_left_px.size()) + " in left_px");
+  }
   s.tracker_options = OpaqueField(j, "tracker_options", w);
   // Checked by their own parsers now, so a bad field is named when the setup is loaded.
   if (!s.marker_layout.is_null()) MarkerLayoutFromJson(s.marker_layout, w + "marker_layout");

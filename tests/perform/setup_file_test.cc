@@ -32,6 +32,8 @@ SetupFile Sample() {
   s.rig_path = "rig.yml";
   s.marker_layout = MarkerLayoutToJson(LoadDefaultTrackingLayout());
   s.tracker_options = TrackerOptions{}.ToJson();
+  s.template_left_px = {{100.5, 200.25}, {300, 210}};
+  s.template_right_px = {{80.5, 201}, {280, 211}};
   std::vector<Eigen::Vector3d> src, dst;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-50, 50);
@@ -64,6 +66,9 @@ TEST(SetupFile, SaveLoadRoundTrip) {
   EXPECT_DOUBLE_EQ(b.rig->right_from_left.t_mm.x(), -120);
   EXPECT_EQ(b.rig_path, "rig.yml");
   EXPECT_EQ(MarkerLayoutFromJson(b.marker_layout, "x").size(), 12);
+  ASSERT_EQ(b.template_left_px.size(), 2u);
+  EXPECT_EQ(b.template_left_px[0], Eigen::Vector2d(100.5, 200.25));
+  EXPECT_EQ(b.template_right_px[1], Eigen::Vector2d(280, 211));
   EXPECT_EQ(TrackerOptions::FromJson(b.tracker_options, "x").neutral_frames, TrackerOptions{}.neutral_frames);
   ASSERT_EQ(b.neutral_in_head_mm.size(), 6u);
   EXPECT_TRUE(std::isnan(b.neutral_in_head_mm[4].x()));
@@ -131,6 +136,10 @@ TEST(SetupFile, MalformedFieldsAreNamed) {
   expect(j, "version: 7 is not supported");
   j = good; j["marker_layout"]["markers"][0].erase("name");
   expect(j, "marker_layout");
+  j = good; j["marker_template"]["left_px"][1] = {1};
+  expect(j, "marker_template.left_px[1]");
+  j = good; j["marker_template"]["right_px"].erase(0);
+  expect(j, "marker_template.right_px");
   j = good; j["mesh_path"] = 12;
   expect(j, "mesh_path");
   j = good; j["neutral_in_head_mm"].erase(0);

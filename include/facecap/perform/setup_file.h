@@ -31,7 +31,10 @@ struct SetupFile {
   std::string rig_path;                  // where the rig came from (informative)
   std::optional<ColourPredicate> colour_predicate;  // "colour_predicate": its own JSON form
   nlohmann::json marker_layout;          // tracking's layout JSON; null = the default 12 markers
-  nlohmann::json marker_template;        // tracking's template (image positions at initialisation)
+  // The marker template (sec. 4): each marker's image position (distorted px) in the left and right
+  // views when the template was initialised, layout order; MarkerTracker::InitialiseFromClicks
+  // re-creates it. Empty = initialise automatically.
+  std::vector<Eigen::Vector2d> template_left_px, template_right_px;
   nlohmann::json tracker_options;        // tracking's TrackerOptions JSON; null = defaults
   std::vector<Eigen::Vector3d> neutral_in_head_mm;  // neutral reference, layout order; NaN = never seen
 
