@@ -1,16 +1,145 @@
-// The Calibrate step of the studio's workflow: its panel (left column) and its per-frame work.
+// The Calibrate step of the studio's workflow: a wizard from the target to a saved stereo rig.
+//   Target -> Print -> Views (live detection on both previews, manual or automatic capture,
+//   coverage map, rejections with reasons) -> Solve (background, progress) -> Results (errors,
+//   per-view residuals, undistorted preview) -> Verify (measured pitch at a new distance) -> Save.
+// Detection, capture, solving and verification run off the UI thread (calibrate_jobs.cc).
 #pragma once
+
+#include <Eigen/Core>
+#include <atomic>
+#include <deque>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/studio/gl_renderer.h"
+#include "app/studio/stereo_view.h"
+#include "facecap/calib/stereo_calibration.h"
+#include "facecap/calib/target_detector.h"
+#include "facecap/calib/view_collector.h"
+#include "facecap/core/planar_target.h"
 
 namespace facecap::app {
 
 struct Studio;
 
+enum class WizardPage { kTarget = 0, kPrint, kViews, kSolve, kResults, kVerify, kSave };
+inline constexpr const char* kWizardPageNames[] = {"Target", "Print", "Views", "Solve", "Results", "Verify", "Save"};
+
+// The fast detection of the latest preview frame, both cameras.
+struct LiveDetection {
+  int64_t frame_index = -1;
+  calib::TargetDetection left, right;
+  double seconds = 0;  // time the detection took
+};
+
+// Shared with a running background job: progress, stage text, cancel request, finished flag.
+struct JobProgress {
+  std::atomic<float> fraction{0.f};
+  std::atomic<bool> cancel{false};
+  std::atomic<bool> finished{false};  // set however the job ended (also on an exception)
+  mutable std::mutex mutex;
+  std::string stage;
+  void SetStage(const std::string& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    stage = s;
+  }
+  std::string Stage() const {
+    std::lock_guard<std::mutex> lock(mutex);
+    return stage;
+  }
+};
+
+// A view the wizard refused, and why.
+struct RejectedView {
+  std::string name;
+  std::string reason;
+};
+
+// The verification: the target triangulated with the new rig at a distance of the user's choice.
+struct VerifyMeasurement {
+  int64_t frame_index = -1;
+  double distance_mm = 0;      // mean depth of the triangulated points (left camera)
+  double pitch_mean_mm = 0;    // neighbouring points' measured spacing
+  double pitch_std_mm = 0;
+  double pitch_nominal_mm = 0;
+  int pairs = 0;               // neighbour pairs measured
+  double fit_mean_mm = 0, fit_std_mm = 0;  // rigid fit of all points to the layout
+};
+
 // What the Calibrate step keeps between frames.
-struct CalibrateStepState {};
+struct CalibrateStepState {
+  WizardPage page = WizardPage::kTarget;
+  // Target and method.
+  int target_choice = 0;  // circles30, chessboard:9x6:25, acircles:4x11:20, custom
+  std::string target_spec = "circles30";
+  std::optional<PlanarTarget> target;
+  std::string target_error;
+  int method = 0;  // 0 Zhang, 1 Tsai
+  // Print.
+  std::string print_path;
+  int print_format = 0;  // 0 PNG, 1 SVG
+  int print_dpi = 300;
+  std::string printed_path;
+  bool printing = false;
+  std::shared_ptr<JobProgress> print_job;
+  ImageTexture target_preview;
+  std::string target_preview_spec;  // the spec target_preview shows
+  std::shared_ptr<cv::Mat> target_preview_image;  // rendered off-thread, uploaded on the UI thread
+  // Live detection (all pages while the step is shown).
+  std::future<LiveDetection> detecting;
+  LiveDetection live;
+  std::deque<std::pair<int64_t, std::vector<Eigen::Vector2d>>> recent;  // recent left detections
+  bool show_ordering = true;
+  bool show_coverage = true;
+  // Views.
+  std::unique_ptr<calib::ViewCollector> collector;
+  bool auto_capture = false;
+  std::shared_ptr<JobProgress> capture_job;
+  std::vector<Eigen::Vector2d> last_attempt_left;  // auto capture re-arms once the target moves away
+  std::deque<RejectedView> rejected;
+  std::string last_verdict;
+  bool last_accepted = false;
+  int views_offered = 0;
+  // Solve.
+  std::shared_ptr<JobProgress> solve_job;
+  std::optional<calib::StereoCalibrationResult> result;
+  std::string result_target_spec;
+  // Results.
+  bool undistort_preview = false;
+  cv::Mat undistort_maps[2][2];  // [camera][map1, map2] for the current result
+  int64_t undistorted_index = -1;
+  // Verify.
+  bool verify_continuous = true;
+  std::shared_ptr<JobProgress> verify_job;
+  std::optional<VerifyMeasurement> verify;
+  std::string verify_message;
+  // Save.
+  std::string rig_path;
+  std::string load_path;
+  // --calibrate-demo: capture automatically, solve at demo_views, show the results.
+  bool demo = false;
+  int demo_views = 10;
+};
 
 // Draws the step's panel in the workflow column; called only while the step is shown.
 void DrawCalibrateStep(Studio& studio);
 // Called every UI frame whatever step is shown (finishes background work, feeds live data).
 void TickCalibrateStep(Studio& studio);
+
+// Background work of the wizard (calibrate_jobs.cc).
+void SetCalibrationTarget(Studio& studio, const std::string& spec);
+void SubmitCaptureView(Studio& studio, bool automatic);
+void SubmitSolve(Studio& studio);
+void SubmitVerify(Studio& studio);
+void SubmitPrintTarget(Studio& studio);
+bool JobRunning(const std::shared_ptr<JobProgress>& job);
+// Draws the detections (and coverage) over one camera image; set as studio.stereo_hooks.overlay.
+void DrawCalibrationOverlay(Studio& studio, ImDrawList* draw, int camera, const ImagePlacement& place);
+// The coverage maps of the kept views, drawn into the panel (left and right side by side).
+void DrawCoverageMaps(const calib::ViewCollector* collector, float width);
 
 }  // namespace facecap::app

@@ -1,15 +1,410 @@
 #include "app/studio/capture_step.h"
 
 #include <imgui.h>
+#include <imgui_stdlib.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+
+#include "app/studio/capture_sources.h"
+#include "app/studio/capture_widgets.h"
 #include "app/studio/studio_state.h"
+#include "facecap/capture/playback_source.h"
+#include "facecap/core/error.h"
 
 namespace facecap::app {
+namespace {
 
-void DrawCaptureStep(Studio&) {
-  ImGui::TextWrapped("The Capture step's panel is on its way; facecap --help lists the command-line tools.");
+namespace fs = std::filesystem;
+using namespace widgets;
+
+ImVec4 StateColour(SessionState state) {
+  switch (state) {
+    case SessionState::kRunning: return kGood;
+    case SessionState::kOpening: return kWarn;
+    case SessionState::kError: return kBad;
+    default: return kMuted;
+  }
 }
 
-void TickCaptureStep(Studio&) {}
+std::string DefaultTakeDir() {
+  const std::time_t now = std::time(nullptr);
+  char name[64];
+  std::strftime(name, sizeof(name), "take_%Y%m%d_%H%M%S", std::localtime(&now));
+  return (fs::current_path() / "takes" / name).string();
+}
+
+// Restarts the worker around a change to the finite source (the worker must not be running while
+// its source is touched). Keeps the paused state.
+template <typename Fn>
+void WithSourceStopped(Studio& studio, Fn&& fn) {
+  CaptureStepState& s = studio.capture;
+  if (!studio.source || !s.playback) return;
+  studio.source->Stop();
+  fn(*s.playback);
+  if (!s.paused) studio.source->Start();
+}
+
+void DrawSourceChooser(Studio& studio) {
+  CaptureStepState& s = studio.capture;
+  SourceRequest& r = s.request;
+  const char* kinds[] = {"Synthetic subject", "Synthetic calibration target", "Cameras (UVC / Firewire)",
+                         "Recorded take", "Video or image files"};
+  int choice = static_cast<int>(r.choice);
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::Combo("##kind", &choice, kinds, 5)) r.choice = static_cast<SourceChoice>(choice);
+
+  switch (r.choice) {
+    case SourceChoice::kSyntheticSubject:
+      ImGui::SetNextItemWidth(110);
+      ImGui::InputInt("Seed", &r.seed);
+      Help("Noise, skin texture and the muscle performance follow the seed: same seed, same images.");
+      ImGui::SetNextItemWidth(110);
+      ImGui::InputInt("Frames", &r.frames, 30, 300);
+      r.frames = std::max(1, r.frames);
+      Help("Length of the performance before it loops (15 frames per second).");
+      ImGui::SetNextItemWidth(110);
+      ImGui::SliderFloat("Noise (grey)", &r.noise_sigma, 0.f, 10.f, "%.1f");
+      ImGui::Checkbox("Hand occluder", &r.occluder);
+      Help("A hand passes in front of the face from 1/4 to 1/2 of the frames: markers are hidden.");
+      ImGui::SameLine();
+      ImGui::Checkbox("Muscles", &r.muscles);
+      Help("On: the default face performs a known muscle performance. Off: rigid head motion only.");
+      break;
+    case SourceChoice::kSyntheticTarget: {
+      const char* targets[] = {"circles30", "chessboard:9x6:25", "acircles:4x11:20"};
+      int t = r.target_spec == "circles30" ? 0 : r.target_spec.rfind("chessboard", 0) == 0 ? 1 : 2;
+      ImGui::SetNextItemWidth(170);
+      if (ImGui::Combo("Target", &t, targets, 3)) r.target_spec = targets[t];
+      Help("A printed target moving through random known poses in front of the virtual rig: it holds "
+           "each pose still for about a second, then glides to the next. Use it to try the Calibrate wizard.");
+      ImGui::SetNextItemWidth(110);
+      ImGui::InputInt("Seed", &r.seed);
+      ImGui::SetNextItemWidth(110);
+      ImGui::SliderFloat("Noise (grey)", &r.noise_sigma, 0.f, 10.f, "%.1f");
+      break;
+    }
+    case SourceChoice::kDevices: {
+      if (!s.devices_listed) {
+        s.devices = ListCaptureDevices();
+        s.devices_listed = true;
+      }
+      if (s.devices.empty()) {
+        ImGui::TextColored(kWarn, "No camera pairs found.");
+        ImGui::TextDisabled("Two UVC webcams (/dev/video*) or two IIDC\nFirewire cameras are needed.");
+      } else {
+        s.device_index = std::clamp(s.device_index, 0, static_cast<int>(s.devices.size()) - 1);
+        ImGui::SetNextItemWidth(-1);
+        if (ImGui::BeginCombo("##device", s.devices[s.device_index].label.c_str())) {
+          for (int i = 0; i < static_cast<int>(s.devices.size()); ++i)
+            if (ImGui::Selectable(s.devices[i].label.c_str(), i == s.device_index)) s.device_index = i;
+          ImGui::EndCombo();
+        }
+        r.device_spec = s.devices[s.device_index].spec;
+      }
+      if (ImGui::Button("Refresh")) s.devices_listed = false;
+      ImGui::SameLine();
+      ImGui::TextDisabled("or spec:");
+      ImGui::SameLine();
+      ImGui::SetNextItemWidth(-1);
+      ImGui::InputTextWithHint("##spec", "uvc:0,2", &r.device_spec);
+      ImGui::TextColored(kMuted, "Camera controls");
+      const char* sizes[] = {"640 x 480", "800 x 600", "1280 x 720"};
+      const int widths[] = {640, 800, 1280}, heights[] = {480, 600, 720};
+      int size = r.width_px == 800 ? 1 : r.width_px == 1280 ? 2 : 0;
+      ImGui::SetNextItemWidth(120);
+      if (ImGui::Combo("Resolution", &size, sizes, 3)) {
+        r.width_px = widths[size];
+        r.height_px = heights[size];
+      }
+      const char* rates[] = {"15 fps", "30 fps"};
+      int rate = r.rate_hz == 15 ? 0 : 1;
+      ImGui::SetNextItemWidth(120);
+      if (ImGui::Combo("Rate", &rate, rates, 2)) r.rate_hz = rate == 0 ? 15 : 30;
+      ImGui::TextDisabled("Exposure, focus and white balance are locked\n(manual) at open; refusals show in the status.");
+      break;
+    }
+    case SourceChoice::kTake:
+      ImGui::SetNextItemWidth(-1);
+      ImGui::InputTextWithHint("##take", "take folder (holds take.json)", &r.take_dir);
+      if (!s.last_take_dir.empty() && ImGui::SmallButton("Use the last recorded take")) r.take_dir = s.last_take_dir;
+      break;
+    case SourceChoice::kFiles:
+      ImGui::SetNextItemWidth(-1);
+      ImGui::InputTextWithHint("##left", "left: video, or left/%04d.png", &r.left_path);
+      ImGui::SetNextItemWidth(-1);
+      ImGui::InputTextWithHint("##right", "right: video, or right/%04d.png", &r.right_path);
+      break;
+  }
+  if (r.choice == SourceChoice::kTake || r.choice == SourceChoice::kFiles) {
+    ImGui::Checkbox("Loop", &r.loop);
+    ImGui::SameLine();
+    ImGui::Checkbox("Recorded rate", &r.recorded_rate);
+    Help("On: play at the rate the take was recorded. Off: as fast as frames can be read.");
+  }
+
+  ImGui::Spacing();
+  ImGui::BeginDisabled(s.opening);
+  if (ImGui::Button(studio.source ? "Reopen" : "Open source", ImVec2(120, 0))) SubmitOpenSource(studio, r);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!studio.source);
+  if (ImGui::Button("Close", ImVec2(80, 0))) CloseSource(studio);
+  ImGui::EndDisabled();
+}
+
+void DrawStatus(Studio& studio) {
+  CaptureStepState& s = studio.capture;
+  const SessionStats& st = s.stats;
+  if (s.opening) {
+    StatusDot(kWarn, "opening...");
+    return;
+  }
+  if (!studio.source) {
+    StatusDot(kMuted, "no source open");
+    return;
+  }
+  std::string state = SessionStateName(st.state);
+  if (s.paused && st.state != SessionState::kRunning) state = "paused";
+  StatusDot(s.paused ? kWarn : StateColour(st.state), state + "  " + s.source_label);
+  if (!st.message.empty()) {
+    ImGui::PushTextWrapPos(0.f);
+    ImGui::TextColored(st.state == SessionState::kError ? kBad : kMuted, "%s", st.message.c_str());
+    ImGui::PopTextWrapPos();
+  }
+  if (st.info.width_px > 0) {
+    LabelValue("Images", Format("%.0f x %.0f px", st.info.width_px, st.info.height_px) +
+                             (st.info.rate_hz > 0 ? Format(" @ %.0f Hz", st.info.rate_hz) : ""));
+  }
+  const ImVec4 fps_colour = st.info.rate_hz > 0 && st.fps < 0.8 * st.info.rate_hz && st.state == SessionState::kRunning
+                                ? kWarn : ImVec4(1, 1, 1, 1);
+  LabelValue("Rate", Format("%.1f fps", st.fps), 130.f, &fps_colour);
+  if (!s.fps_history.empty()) {
+    std::vector<float> h(s.fps_history.begin(), s.fps_history.end());
+    ImGui::SameLine(220);
+    ImGui::PlotLines("##fps", h.data(), static_cast<int>(h.size()), 0, nullptr, 0.f,
+                     std::max(1.f, static_cast<float>(st.info.rate_hz) * 1.2f), ImVec2(-1, 16));
+  }
+  LabelValue("Frames", std::to_string(st.frames));
+  const ImVec4 drop_colour = st.source_dropped > 0 ? kWarn : ImVec4(1, 1, 1, 1);
+  LabelValue("Dropped", std::to_string(st.source_dropped), 130.f, &drop_colour);
+  Tip("Frames the source could not pair (left/right more than half a frame apart) or lost.");
+  LabelValue("Skew", Format("%+.2f ms  (max %.2f)", st.skew_ms, st.max_abs_skew_ms));
+  Tip("Right minus left capture timestamp of the latest pair, and the largest |skew| since start.");
+}
+
+void DrawPlayback(Studio& studio) {
+  CaptureStepState& s = studio.capture;
+  if (!studio.source || !s.playback) return;
+  Heading("Playback");
+  const int64_t count = s.stats.info.frame_count;
+  const bool recording = s.stats.recording;
+  const bool running = s.stats.state == SessionState::kRunning && !s.paused;
+  ImGui::BeginDisabled(recording);
+  if (ImGui::Button(running ? "Pause" : "Play", ImVec2(70, 0))) {
+    if (running) {
+      studio.source->Stop();
+      s.paused = true;
+    } else {
+      s.paused = false;
+      if (s.stats.state == SessionState::kEnded) {
+        studio.source->Stop();
+        s.playback->Seek(0);
+      }
+      studio.source->Start();
+    }
+  }
+  if (recording) Tip("Stop recording to pause or seek.");
+  ImGui::SameLine();
+  if (ImGui::Button("|<")) {
+    WithSourceStopped(studio, [&](PlaybackSource& p) { p.Seek(0); });
+    if (s.paused) {
+      s.stop_at_frame = 0;
+      studio.source->Start();
+    }
+  }
+  Tip("Back to the first frame");
+  ImGui::SameLine();
+  PlaybackOptions options = s.playback->options();
+  bool loop = options.loop, recorded = options.rate == PlaybackRate::kRecorded;
+  if (ImGui::Checkbox("Loop##pb", &loop) ) {
+    options.loop = loop;
+    WithSourceStopped(studio, [&](PlaybackSource& p) { p.set_options(options); });
+  }
+  ImGui::SameLine();
+  if (ImGui::Checkbox("Real time", &recorded)) {
+    options.rate = recorded ? PlaybackRate::kRecorded : PlaybackRate::kAsFastAsPossible;
+    WithSourceStopped(studio, [&](PlaybackSource& p) { p.set_options(options); });
+  }
+  Tip("Play at the recorded rate; off: as fast as frames can be produced.");
+  if (count > 0) {
+    if (!ImGui::IsAnyItemActive() || s.stop_at_frame >= 0) s.seek_frame = static_cast<int>(studio.preview.frame.index);
+    ImGui::SetNextItemWidth(-1);
+    const double rate = s.stats.info.rate_hz > 0 ? s.stats.info.rate_hz : 30;
+    char format[64];
+    std::snprintf(format, sizeof(format), "frame %%d / %lld  (%s)", static_cast<long long>(count - 1),
+                  Duration(s.seek_frame / rate).c_str());
+    ImGui::SliderInt("##seek", &s.seek_frame, 0, static_cast<int>(count - 1), format);
+    if (ImGui::IsItemDeactivatedAfterEdit()) {
+      const int target = s.seek_frame;
+      studio.source->Stop();
+      s.playback->Seek(target);
+      if (s.paused) s.stop_at_frame = target;
+      studio.source->Start();
+    }
+  }
+  ImGui::EndDisabled();
+}
+
+void DrawRecording(Studio& studio) {
+  CaptureStepState& s = studio.capture;
+  Heading("Record");
+  const SessionStats& st = s.stats;
+  if (s.record_dir.empty()) s.record_dir = DefaultTakeDir();
+  ImGui::BeginDisabled(st.recording);
+  ImGui::SetNextItemWidth(-1);
+  ImGui::InputText("##recdir", &s.record_dir);
+  ImGui::EndDisabled();
+  Tip("The take folder: take.json, timestamps.csv, left/ and right/ PNG frames (and truth/ for synthetic sources).");
+  const bool can_record = studio.source && st.state == SessionState::kRunning;
+  if (!st.recording) {
+    ImGui::BeginDisabled(!can_record);
+    ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.55f, 0.16f, 0.16f, 1.f));
+    ImGui::PushStyleColor(ImGuiCol_ButtonHovered, ImVec4(0.72f, 0.22f, 0.2f, 1.f));
+    if (ImGui::Button("Record", ImVec2(120, 0))) {
+      try {
+        TakeWriterOptions options{s.record_dir};
+        TakeMetadata meta;
+        meta.rig = studio.rig ? studio.rig : s.truth_rig;
+        studio.source->StartRecording(options, meta);
+        studio.log.Info("recording to " + s.record_dir);
+      } catch (const std::exception& e) {
+        studio.log.Error(std::string("cannot record: ") + e.what());
+      }
+    }
+    ImGui::PopStyleColor(2);
+    ImGui::EndDisabled();
+    if (!can_record) {
+      ImGui::SameLine();
+      ImGui::TextDisabled("open a running source first");
+    }
+  } else {
+    if (ImGui::Button("Stop recording", ImVec2(120, 0))) {
+      s.last_take = studio.source->StopRecording();
+      s.last_take_dir = s.record_dir;
+      studio.log.Info("take " + s.record_dir + ": " + std::to_string(s.last_take.frames_written) + " frames, " +
+                      Bytes(s.last_take.bytes_written) + ", " + std::to_string(s.last_take.frames_dropped) + " dropped");
+      s.record_dir = DefaultTakeDir();
+    }
+    ImGui::SameLine();
+    const float t = static_cast<float>(ImGui::GetTime());
+    StatusDot(std::fmod(t, 1.f) < 0.6f ? kBad : ImVec4(0.4f, 0.15f, 0.15f, 1.f), "REC " + Duration(st.recording_seconds));
+  }
+  const TakeWriterStats& w = st.recording ? st.writer : s.last_take;
+  if (st.recording || !s.last_take_dir.empty()) {
+    LabelValue("Written", std::to_string(w.frames_written) + " frames, " + Bytes(w.bytes_written));
+    const ImVec4 c = w.frames_dropped > 0 ? kWarn : ImVec4(1, 1, 1, 1);
+    LabelValue("Dropped", std::to_string(w.frames_dropped) + (st.recording ? "  (queue " + std::to_string(w.queue_depth) + ")" : ""),
+               130.f, &c);
+    Tip("Frames refused because the writer's queue was full (the disk is slower than the camera).");
+    if (w.failed) {
+      ImGui::PushTextWrapPos(0.f);
+      ImGui::TextColored(kBad, "%s", w.error.c_str());
+      ImGui::PopTextWrapPos();
+    }
+    if (!st.recording && !s.last_take_dir.empty()) {
+      ImGui::TextDisabled("Last take: %s", s.last_take_dir.c_str());
+      if (ImGui::SmallButton("Play it back")) {
+        SourceRequest r = s.request;
+        r.choice = SourceChoice::kTake;
+        r.take_dir = s.last_take_dir;
+        s.request = r;
+        SubmitOpenSource(studio, r);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void SubmitOpenSource(Studio& studio, const SourceRequest& request) {
+  CaptureStepState& s = studio.capture;
+  s.opening = true;
+  auto built = std::make_shared<BuiltSource>();
+  studio.jobs.Submit(
+      "Open source",
+      [built, request](JobContext&) { *built = MakeStudioSource(request); },
+      [&studio, built] {
+        CaptureStepState& s = studio.capture;
+        CloseSource(studio);
+        s.opening = false;
+        studio.source = std::move(built->session);
+        s.playback = built->playback;
+        s.truth_rig = built->truth_rig;
+        s.source_label = built->label;
+        s.paused = false;
+        studio.preview.last_index = -1;
+        studio.source->Start();
+        studio.log.Info("opened " + s.source_label);
+      });
+  // A failed build leaves `opening` set; Tick clears it once the job queue is idle.
+}
+
+void OpenSourceFromSpec(Studio& studio, const std::string& spec) {
+  try {
+    studio.capture.request = ParseSourceRequest(spec);
+    SubmitOpenSource(studio, studio.capture.request);
+  } catch (const std::exception& e) {
+    studio.log.Error(e.what());
+  }
+}
+
+void CloseSource(Studio& studio) {
+  CaptureStepState& s = studio.capture;
+  if (studio.source) {
+    if (s.stats.recording) {
+      s.last_take = studio.source->StopRecording();
+      s.last_take_dir = s.record_dir;
+      s.record_dir.clear();
+    }
+    studio.source->Stop();
+  }
+  studio.source.reset();
+  s.playback = nullptr;
+  s.truth_rig.reset();
+  s.stats = {};
+  s.fps_history.clear();
+  s.stop_at_frame = -1;
+}
+
+void DrawCaptureStep(Studio& studio) {
+  ImGui::TextColored(kHeading, "Source");
+  DrawSourceChooser(studio);
+  Heading("Status");
+  DrawStatus(studio);
+  DrawPlayback(studio);
+  DrawRecording(studio);
+}
+
+void TickCaptureStep(Studio& studio) {
+  CaptureStepState& s = studio.capture;
+  if (s.opening && !studio.jobs.Busy()) s.opening = false;  // the open job failed (logged)
+  if (!studio.source) return;
+  s.stats = studio.source->Stats();
+  if (s.stop_at_frame >= 0 && studio.preview.frame_is_new && studio.preview.frame.index >= s.stop_at_frame) {
+    studio.source->Stop();
+    s.stop_at_frame = -1;
+  }
+  static double last_sample = 0;
+  const double now = ImGui::GetTime();
+  if (now - last_sample > 0.25) {
+    last_sample = now;
+    s.fps_history.push_back(static_cast<float>(s.stats.fps));
+    while (s.fps_history.size() > 60) s.fps_history.pop_front();
+  }
+}
 
 }  // namespace facecap::app

@@ -76,6 +76,13 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     if (a == "--mesh") o.mesh_path = value();
     else if (a == "--screenshot") o.screenshot_path = value();
     else if (a == "--step") o.step = value();
+    else if (a == "--source") o.source_spec = value();
+    else if (a == "--calibrate-demo") o.calibrate_demo = true;
+    else if (a == "--seconds") {
+      const std::string v = value();
+      o.min_seconds = std::atof(v.c_str());
+      if (o.min_seconds < 0 || o.min_seconds > 600) throw Error("--seconds expects 0..600, got '" + v + "'");
+    }
     else if (a == "--frames") {
       const std::string v = value();
       o.frames = std::atoi(v.c_str());
@@ -140,6 +147,9 @@ int RunStudio(const StudioOptions& options) {
 
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
   if (screenshot) studio->jobs.WaitAll();  // the picture shows the loaded mesh
+  if (!options.source_spec.empty()) OpenSourceFromSpec(*studio, options.source_spec);
+  studio->calibrate.demo = options.calibrate_demo;
+  const double start_time_s = glfwGetTime();
 
   int exit_code = 0;
   int frame = 0;
@@ -181,7 +191,7 @@ int RunStudio(const StudioOptions& options) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++frame;
-    if (screenshot && frame >= options.frames) {
+    if (screenshot && frame >= options.frames && glfwGetTime() - start_time_s >= options.min_seconds) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
         std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
       } else {

@@ -12,9 +12,13 @@ struct StudioOptions {
   int frames = 3;
   int width_px = 1600, height_px = 1000;
   std::string step;             // the workflow step shown first (Capture, ..., Export)
+  std::string source_spec;      // --source: opened at start (synth[:SEED], synth-target[:SPEC], take:DIR, ...)
+  double min_seconds = 0;       // --seconds: the screenshot waits at least this long (live sources)
+  bool calibrate_demo = false;  // --calibrate-demo: the wizard captures views by itself and solves
 };
 
-// Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step).
+// Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step, --source,
+// --seconds, --calibrate-demo).
 // Throws facecap::Error for an unknown option or a malformed value.
 StudioOptions ParseStudioOptions(const std::vector<std::string>& args);
 

@@ -22,6 +22,7 @@
 #include "app/studio/stereo_view.h"
 #include "app/studio/track_step.h"
 #include "facecap/capture/capture_session.h"
+#include "facecap/core/camera.h"
 #include "facecap/core/mesh.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/core/pick.h"
@@ -77,6 +78,9 @@ struct Studio {
   // The live source shared by Capture (opens it), Calibrate and Track (read its frames).
   std::unique_ptr<CaptureSession> source;
   StereoPreview preview;
+  // The studio's current calibrated rig (Calibrate saves or loads it; Track triangulates with it).
+  std::optional<StereoRig> rig;
+  std::string rig_path;
   StereoViewHooks stereo_hooks;   // reset every frame; the active step sets them
   ViewportHooks viewport_hooks;   // likewise
   // Each step's own state.
