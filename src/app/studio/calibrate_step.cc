@@ -60,7 +60,6 @@ void DrawNavigation(CalibrateStepState& s) {
   ImGui::BeginDisabled(i == 0);
   if (ImGui::Button("< Back", ImVec2(90, 0))) s.page = static_cast<WizardPage>(i - 1);
   ImGui::EndDisabled();
-  ImGui::SameLine(ImGui::GetContentRegionAvail().x - 90 + ImGui::GetCursorPosX() - ImGui::GetCursorPosX());
   const bool can_next = i < 6 && PageAvailable(s, static_cast<WizardPage>(i + 1));
   ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 90);
   ImGui::BeginDisabled(!can_next);
@@ -379,7 +378,10 @@ void DrawSavePage(Studio& studio) {
 
 void DrawCalibrateStep(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
-  if (s.demo && s.page == WizardPage::kTarget) s.page = WizardPage::kViews;
+  if (s.demo && s.page == WizardPage::kTarget) {
+    s.page = WizardPage::kViews;
+    s.auto_capture = true;
+  }
   studio.stereo_hooks.overlay = [&studio](ImDrawList* draw, View view, const ImagePlacement& place) {
     DrawCalibrationOverlay(studio, draw, static_cast<int>(view), place);
   };
