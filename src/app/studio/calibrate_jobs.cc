@@ -35,10 +35,10 @@ bool SourceRunning(const Studio& studio) {
   return studio.source && studio.source->Stats().state == SessionState::kRunning;
 }
 
-// Steady: the last three live detections (of different frames) agree within `px`.
+// Steady: the last two live detections (of different frames) agree within `px`.
 bool TargetSteady(const CalibrateStepState& s, double px) {
-  if (s.recent.size() < 3) return false;
-  for (size_t i = s.recent.size() - 3; i + 1 < s.recent.size(); ++i)
+  if (s.recent.size() < 2) return false;
+  for (size_t i = s.recent.size() - 2; i + 1 < s.recent.size(); ++i)
     if (MeanDisplacement(s.recent[i].second, s.recent[i + 1].second) > px) return false;
   return true;
 }

@@ -122,7 +122,7 @@ struct CalibrateStepState {
   std::string load_path;
   // --calibrate-demo: capture automatically, solve at demo_views, show the results.
   bool demo = false;
-  int demo_views = 10;
+  int demo_views = 6;
 };
 
 // Draws the step's panel in the workflow column; called only while the step is shown.

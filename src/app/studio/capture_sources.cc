@@ -101,6 +101,8 @@ BuiltSource MakeStudioSource(const SourceRequest& r) {
       options.target_spec = r.target_spec;
       options.seed = static_cast<uint64_t>(std::max(0, r.seed));
       options.noise_sigma = r.noise_sigma;
+      options.hold_frames = r.target_hold_frames;
+      options.move_frames = r.target_move_frames;
       auto source = std::make_unique<SyntheticTargetSource>(options, Playback(r));
       built.playback = source.get();
       built.truth_rig = source->rig();

@@ -356,6 +356,10 @@ void SubmitOpenSource(Studio& studio, const SourceRequest& request) {
 void OpenSourceFromSpec(Studio& studio, const std::string& spec) {
   try {
     studio.capture.request = ParseSourceRequest(spec);
+    if (studio.calibrate.demo) {  // brisker poses so the demo reaches its results quickly
+      studio.capture.request.target_hold_frames = 8;
+      studio.capture.request.target_move_frames = 3;
+    }
     SubmitOpenSource(studio, studio.capture.request);
   } catch (const std::exception& e) {
     studio.log.Error(e.what());

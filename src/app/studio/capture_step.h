@@ -35,6 +35,7 @@ struct SourceRequest {
   int frames = 300;           // synthetic subject: frames before it loops
   float noise_sigma = 2.f;    // synthetic: sensor noise, grey levels
   std::string target_spec = "circles30";  // synthetic target
+  int target_hold_frames = 10, target_move_frames = 6;  // synthetic target: frames still / gliding per pose
   std::string device_spec;    // "uvc:0,1", "dc1394:..."
   int width_px = 640, height_px = 480, rate_hz = 30;  // live cameras
   std::string take_dir;

@@ -1,6 +1,8 @@
 #include "app/studio/capture_target_source.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <opencv2/imgproc.hpp>
 
 #include "facecap/calib/synthetic_views.h"
@@ -9,15 +11,12 @@
 namespace facecap::app {
 namespace {
 
-// A studio-wall backdrop: a soft vertical gradient with a darker floor band.
+// A studio-wall backdrop (grey): a soft vertical gradient with a darker floor band.
 cv::Mat MakeBackdrop(int width, int height) {
-  cv::Mat image(height, width, CV_8UC3);
+  cv::Mat image(height, width, CV_8UC1);
   for (int y = 0; y < height; ++y) {
     const double t = static_cast<double>(y) / height;
-    const cv::Vec3b c = t < 0.78 ? cv::Vec3b(static_cast<uchar>(96 - 30 * t), static_cast<uchar>(92 - 28 * t),
-                                             static_cast<uchar>(86 - 24 * t))
-                                 : cv::Vec3b(48, 52, 58);
-    for (int x = 0; x < width; ++x) image.at<cv::Vec3b>(y, x) = c;
+    image.row(y).setTo(t < 0.78 ? 100 - 34 * t : 52);
   }
   return image;
 }
@@ -36,7 +35,37 @@ SyntheticTargetSource::SyntheticTargetSource(SyntheticTargetOptions options, Pla
   pose_options.max_tilt_rad = 0.5;
   pose_options.max_roll_rad = 0.6;
   pose_options.margin_px = 20;
-  poses_ = calib::RandomTargetPoses(rig_.rig, target_, options_.poses, options_.seed, pose_options);
+  // Candidates, then a greedy farthest-point choice (by the left image of the sheet's corners) so
+  // that consecutive held poses are distinct views for the wizard.
+  const std::vector<Rigid3d> candidates =
+      calib::RandomTargetPoses(rig_.rig, target_, options_.poses * 6, options_.seed, pose_options);
+  const Eigen::Vector2d o = target_.sheet_origin_mm;
+  const Eigen::Vector3d corners[4] = {{o.x(), o.y(), 0}, {o.x() + target_.width_mm, o.y(), 0},
+                                      {o.x(), o.y() + target_.height_mm, 0},
+                                      {o.x() + target_.width_mm, o.y() + target_.height_mm, 0}};
+  auto image_of = [&](const Rigid3d& pose) {
+    std::array<Eigen::Vector2d, 4> px;
+    for (int i = 0; i < 4; ++i) px[i] = rig_.rig.left.Project(pose * corners[i]).value_or(Eigen::Vector2d::Zero());
+    return px;
+  };
+  std::vector<std::array<Eigen::Vector2d, 4>> images;
+  for (const Rigid3d& c : candidates) images.push_back(image_of(c));
+  auto distance = [&](size_t a, size_t b) {
+    double d = 0;
+    for (int i = 0; i < 4; ++i) d += (images[a][i] - images[b][i]).norm();
+    return d / 4;
+  };
+  std::vector<size_t> chosen = {0};
+  std::vector<double> nearest(candidates.size(), 1e18);
+  while (static_cast<int>(chosen.size()) < options_.poses) {
+    size_t best = 0;
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      nearest[i] = std::min(nearest[i], distance(i, chosen.back()));
+      if (nearest[i] > nearest[best]) best = i;
+    }
+    chosen.push_back(best);
+  }
+  for (size_t i : chosen) poses_.push_back(candidates[i]);
   background_ = MakeBackdrop(rig_.rig.left.width_px, rig_.rig.left.height_px);
 }
 
@@ -82,15 +111,39 @@ SourceStatus SyntheticTargetSource::LoadFrame(int64_t index, StereoFrame* frame)
     const Rigid3d left_from_target = TargetPoseAt(index);
     const Rigid3d right_from_target = rig_.rig.right_from_left * left_from_target;
     capture::TargetRenderOptions render;
-    render.supersample = 3;
+    render.supersample = 2;
     render.blur_sigma_px = options_.blur_sigma_px;
-    render.noise_sigma = options_.noise_sigma;
-    frame->left = background_.clone();
-    frame->right = background_.clone();
-    render.noise_seed = options_.seed * 1000003 + static_cast<uint64_t>(index) * 2;
-    capture::RenderTargetInto(target_, rig_.rig.left, left_from_target, frame->left, render);
-    render.noise_seed += 1;
-    capture::RenderTargetInto(target_, rig_.rig.right, right_from_target, frame->right, render);
+    // Rendered grey without noise (one plane to blur), cached while a pose is held; then sensor
+    // noise per frame, then tinted like a warm-lit studio.
+    const int64_t period = options_.hold_frames + options_.move_frames;
+    const int64_t pose_key = index % period < options_.hold_frames ? (index / period) % options_.poses : -1;
+    if (pose_key < 0 || pose_key != cached_pose_) {
+      render.noise_sigma = 0;
+      for (int c = 0; c < 2; ++c) {
+        cached_[c] = background_.clone();
+        capture::RenderTargetInto(target_, c == 0 ? rig_.rig.left : rig_.rig.right,
+                                  c == 0 ? left_from_target : right_from_target, cached_[c], render);
+      }
+      cached_pose_ = pose_key;
+    }
+    cv::Mat grey[2];
+    for (int c = 0; c < 2; ++c) {
+      cv::Mat noise(cached_[c].size(), CV_32F);
+      cv::RNG rng(options_.seed * 1000003 + static_cast<uint64_t>(index) * 2 + c);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, options_.noise_sigma);
+      cv::Mat sum;
+      cached_[c].convertTo(sum, CV_32F);
+      sum += noise;
+      sum.convertTo(grey[c], CV_8U);
+    }
+    const cv::Matx33f tint(0.93f, 0, 0, 0, 0.98f, 0, 0, 0, 1.04f);  // B, G, R gains
+    cv::Mat bgr[2];
+    for (int c = 0; c < 2; ++c) {
+      cv::cvtColor(grey[c], bgr[c], cv::COLOR_GRAY2BGR);
+      cv::transform(bgr[c], bgr[c], tint);
+    }
+    frame->left = bgr[0];
+    frame->right = bgr[1];
     frame->index = index;
     frame->left_time_s = frame->right_time_s = FrameTimeS(index);
   } catch (const std::exception& e) {

@@ -17,8 +17,8 @@ namespace facecap::app {
 struct SyntheticTargetOptions {
   std::string target_spec = "circles30";  // ParseTargetSpec
   int poses = 24;                         // distinct poses, visited in a loop
-  int hold_frames = 14;                   // frames each pose is held still
-  int move_frames = 10;                   // frames of the glide between poses
+  int hold_frames = 10;                   // frames each pose is held still
+  int move_frames = 6;                    // frames of the glide between poses
   uint64_t seed = 1;
   double rate_hz = 15;                    // recorded rate (the CPU renderer's pace)
   double noise_sigma = 2.0;               // grey levels
@@ -49,7 +49,9 @@ class SyntheticTargetSource : public PlaybackSource {
   PlanarTarget target_;
   VirtualRig rig_;
   std::vector<Rigid3d> poses_;  // left_from_target
-  cv::Mat background_;          // BGR backdrop behind the sheet
+  cv::Mat background_;          // grey backdrop behind the sheet
+  int64_t cached_pose_ = -1;    // the held pose whose noise-free renders are in cached_
+  cv::Mat cached_[2];
 };
 
 }  // namespace facecap::app

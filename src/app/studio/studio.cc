@@ -147,8 +147,8 @@ int RunStudio(const StudioOptions& options) {
 
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
   if (screenshot) studio->jobs.WaitAll();  // the picture shows the loaded mesh
-  if (!options.source_spec.empty()) OpenSourceFromSpec(*studio, options.source_spec);
   studio->calibrate.demo = options.calibrate_demo;
+  if (!options.source_spec.empty()) OpenSourceFromSpec(*studio, options.source_spec);
   const double start_time_s = glfwGetTime();
 
   int exit_code = 0;
