@@ -77,6 +77,13 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     else if (a == "--screenshot") o.screenshot_path = value();
     else if (a == "--step") o.step = value();
     else if (a == "--expression") o.expression = value();
+    else if (a == "--source") o.source_spec = value();
+    else if (a == "--calibrate-demo") o.calibrate_demo = true;
+    else if (a == "--seconds") {
+      const std::string v = value();
+      o.min_seconds = std::atof(v.c_str());
+      if (o.min_seconds < 0 || o.min_seconds > 600) throw Error("--seconds expects 0..600, got '" + v + "'");
+    }
     else if (a == "--frames") {
       const std::string v = value();
       o.frames = std::atoi(v.c_str());
@@ -147,6 +154,9 @@ int RunStudio(const StudioOptions& options) {
     TickSteps(*studio);
     studio->jobs.WaitAll();
   }
+  studio->calibrate.demo = options.calibrate_demo;
+  if (!options.source_spec.empty()) OpenSourceFromSpec(*studio, options.source_spec);
+  const double start_time_s = glfwGetTime();
 
   int exit_code = 0;
   int frame = 0;
@@ -188,7 +198,7 @@ int RunStudio(const StudioOptions& options) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++frame;
-    if (screenshot && frame >= options.frames) {
+    if (screenshot && frame >= options.frames && glfwGetTime() - start_time_s >= options.min_seconds) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
         std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
       } else {

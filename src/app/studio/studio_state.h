@@ -23,6 +23,7 @@
 #include "app/studio/track_step.h"
 #include "app/studio/tracked_markers.h"
 #include "facecap/capture/capture_session.h"
+#include "facecap/core/camera.h"
 #include "facecap/core/mesh.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/core/pick.h"
@@ -79,6 +80,9 @@ struct Studio {
   std::unique_ptr<CaptureSession> source;
   StereoPreview preview;
   TrackedMarkers markers;         // written by the Track step, read by Map and Perform
+  // The studio's current calibrated rig (Calibrate saves or loads it; Track triangulates with it).
+  std::optional<StereoRig> rig;
+  std::string rig_path;
   StereoViewHooks stereo_hooks;   // reset every frame; the active step sets them
   ViewportHooks viewport_hooks;   // likewise
   // Each step's own state.
