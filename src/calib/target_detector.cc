@@ -6,6 +6,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "facecap/calib/corner_symmetry.h"
 #include "facecap/core/error.h"
 
 namespace facecap::calib {
@@ -73,6 +74,15 @@ TargetDetection DetectChessboard(const cv::Mat& grey, const PlanarTarget& t, con
       return det;
     }
     pts.emplace_back(c.x, c.y);
+  }
+  if (!o.fast) {
+    // cornerSubPix's gradient test leaves a ~0.05 px phase-dependent bias; the half-turn symmetry
+    // of the X-junction removes it (corner_symmetry.h). The window stays inside the squares.
+    CornerSymmetryOptions so;
+    so.radius_px = std::clamp(static_cast<int>(0.3 * spacing), 2, 7);
+    std::vector<Eigen::Vector2d> refined = pts;
+    const std::vector<bool> ok = RefineCornersBySymmetry(grey, &refined, so);
+    if (std::all_of(ok.begin(), ok.end(), [](bool b) { return b; })) pts = refined;
   }
   det.image_points_px = CanonicalChessboard(grey, pts, t.cols, t.rows);
   det.found = true;

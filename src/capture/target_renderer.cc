@@ -69,10 +69,42 @@ std::shared_ptr<const UndistortLattice> LatticeFor(const CameraIntrinsics& camer
   return lattice;
 }
 
+// Mean reflectance and hit count of an n x n grid of samples over pixel (u, v)'s area
+// [u - 0.5, u + 0.5] x [v - 0.5, v + 0.5] (pixel centres at integer coordinates, OpenCV's convention).
+struct PixelSamples {
+  double sum = 0;
+  int hits = 0;
+  float min_value = 2, max_value = -2;
+};
+
+PixelSamples SamplePixel(const PlanarTarget& target, const UndistortLattice& lattice, const Eigen::Matrix3d& Hinv,
+                         int u, int v, int n) {
+  PixelSamples p;
+  for (int j = 0; j < n; ++j) {
+    const double sv = v - 0.5 + (j + 0.5) / n;
+    for (int i = 0; i < n; ++i) {
+      const double su = u - 0.5 + (i + 0.5) / n;
+      const Eigen::Vector2d nrm = lattice.At(su, sv);
+      const Eigen::Vector3d q = Hinv * Eigen::Vector3d(nrm.x(), nrm.y(), 1.0);
+      float value = -1;
+      if (q.z() > 1e-12) value = target.IntensityAt(q.x() / q.z(), q.y() / q.z());
+      p.min_value = std::min(p.min_value, value);
+      p.max_value = std::max(p.max_value, value);
+      if (value < 0) continue;
+      p.sum += value;
+      ++p.hits;
+    }
+  }
+  return p;
+}
+
 // Samples one image: per pixel, the mean reflectance over s x s samples and the fraction of
-// samples that hit the sheet.
+// samples that hit the sheet. Pixels whose s x s samples disagree (an ink edge or the sheet's
+// border crosses them) are sampled again at edge_s x edge_s: a regular s x s grid quantises an
+// edge's position to 1/s px, a structured corner error (0.03 px RMS at s = 4) that calibration
+// would otherwise read as lens parameters.
 void SampleTarget(const PlanarTarget& target, const CameraIntrinsics& camera,
-                  const Rigid3d& camera_from_target, int s, cv::Mat1f* reflectance,
+                  const Rigid3d& camera_from_target, int s, int edge_s, cv::Mat1f* reflectance,
                   cv::Mat1f* coverage) {
   const auto lattice = LatticeFor(camera);
   // Plane z_t = 0 maps to normalised coordinates by H = [r1 r2 t]; its inverse takes a viewing ray
@@ -87,30 +119,33 @@ void SampleTarget(const PlanarTarget& target, const CameraIntrinsics& camera,
   *coverage = cv::Mat1f(h, w, 0.0f);
   if (!lu.isInvertible()) return;  // the plane passes through the optical centre: seen edge-on
   const Eigen::Matrix3d Hinv = lu.inverse();
-  const double inv_n = 1.0 / (s * s);
-  for (int v = 0; v < h; ++v) {
-    float* refl_row = reflectance->ptr<float>(v);
-    float* cov_row = coverage->ptr<float>(v);
+  // Pass 1: s x s per pixel, and each pixel's sample range.
+  cv::Mat2f range(h, w);
+  for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
-      double sum = 0;
-      int hits = 0;
-      for (int j = 0; j < s; ++j) {
-        const double sv = v - 0.5 + (j + 0.5) / s;
-        for (int i = 0; i < s; ++i) {
-          const double su = u - 0.5 + (i + 0.5) / s;
-          const Eigen::Vector2d n = lattice->At(su, sv);
-          const Eigen::Vector3d q = Hinv * Eigen::Vector3d(n.x(), n.y(), 1.0);
-          if (!(q.z() > 1e-12)) continue;
-          const float value = target.IntensityAt(q.x() / q.z(), q.y() / q.z());
-          if (value < 0) continue;
-          sum += value;
-          ++hits;
-        }
-      }
-      cov_row[u] = static_cast<float>(hits * inv_n);
-      refl_row[u] = hits > 0 ? static_cast<float>(sum / hits) : 0.0f;
+      const PixelSamples p = SamplePixel(target, *lattice, Hinv, u, v, s);
+      (*coverage)(v, u) = static_cast<float>(p.hits / static_cast<double>(s * s));
+      (*reflectance)(v, u) = p.hits > 0 ? static_cast<float>(p.sum / p.hits) : 0.0f;
+      range(v, u) = cv::Vec2f(p.min_value, p.max_value);
     }
-  }
+  if (edge_s <= s) return;
+  // Pass 2: an edge crosses a pixel whose samples disagree, or one whose neighbour saw something
+  // else (the edge passed between the samples).
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const cv::Vec2f r = range(v, u);
+      bool edge = r[0] != r[1];
+      for (int dv = -1; dv <= 1 && !edge; ++dv)
+        for (int du = -1; du <= 1 && !edge; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+          edge = range(vv, uu) != r;
+        }
+      if (!edge) continue;
+      const PixelSamples p = SamplePixel(target, *lattice, Hinv, u, v, edge_s);
+      (*coverage)(v, u) = static_cast<float>(p.hits / static_cast<double>(edge_s * edge_s));
+      (*reflectance)(v, u) = p.hits > 0 ? static_cast<float>(p.sum / p.hits) : 0.0f;
+    }
 }
 
 void BlurAndNoise(cv::Mat1f& grey, const TargetRenderOptions& options) {
@@ -139,6 +174,8 @@ void CheckCamera(const CameraIntrinsics& camera) {
 void TargetRenderOptions::Check() const {
   if (supersample < 1 || supersample > 16)
     throw Error("TargetRenderOptions: supersample must be 1..16, got " + std::to_string(supersample));
+  if (edge_supersample < 1 || edge_supersample > 32)
+    throw Error("TargetRenderOptions: edge_supersample must be 1..32, got " + std::to_string(edge_supersample));
   auto grey = [](double g) { return std::isfinite(g) && g >= 0 && g <= 255; };
   if (!grey(ink_level) || !grey(paper_level) || !grey(background_level))
     throw Error("TargetRenderOptions: ink, paper and background levels must be in 0..255");
@@ -153,7 +190,8 @@ cv::Mat RenderTarget(const PlanarTarget& target, const CameraIntrinsics& camera,
   options.Check();
   CheckCamera(camera);
   cv::Mat1f reflectance, coverage;
-  SampleTarget(target, camera, camera_from_target, options.supersample, &reflectance, &coverage);
+  SampleTarget(target, camera, camera_from_target, options.supersample, options.edge_supersample, &reflectance,
+               &coverage);
   cv::Mat1f grey(camera.height_px, camera.width_px);
   const float ink = static_cast<float>(options.ink_level);
   const float span = static_cast<float>(options.paper_level - options.ink_level);
@@ -182,7 +220,8 @@ void RenderTargetInto(const PlanarTarget& target, const CameraIntrinsics& camera
   if (image.type() != CV_8UC1 && image.type() != CV_8UC3)
     throw Error("RenderTargetInto: image must be CV_8UC1 or CV_8UC3");
   cv::Mat1f reflectance, coverage;
-  SampleTarget(target, camera, camera_from_target, options.supersample, &reflectance, &coverage);
+  SampleTarget(target, camera, camera_from_target, options.supersample, options.edge_supersample, &reflectance,
+               &coverage);
   const int channels = image.channels();
   cv::Mat canvas;
   image.convertTo(canvas, CV_MAKETYPE(CV_32F, channels));

@@ -72,8 +72,9 @@ TEST(TargetRenderer, AntiAliasedCircleHasExactAreaAndCentre) {
   const double radius_px = cam.fx_px * t.circle_radius_mm / z;  // 5.6 px
   EXPECT_NEAR(area, M_PI * radius_px * radius_px, 0.01 * M_PI * radius_px * radius_px);
   EXPECT_NEAR((centroid - truth).norm(), 0.0, 0.02);
-  // Without supersampling the centre is still close but the edge is quantised.
+  // Without supersampling (edge pixels included) the centre is still close but the edge is quantised.
   o.supersample = 1;
+  o.edge_supersample = 1;
   const cv::Mat hard = RenderTarget(t, cam, pose, o);
   int grey_edge_pixels = 0;
   for (int v = 0; v < hard.rows; ++v)

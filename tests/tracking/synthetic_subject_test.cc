@@ -145,10 +145,11 @@ TEST(SyntheticSubject, SelfCalibratedRigTracksWithinATenthOfAMillimetre) {
   RecordProperty("max_rot_err_deg", std::to_string(o.max_rot_err_deg));
   RecordProperty("max_anchor_div_mm", std::to_string(o.max_anchor_div_mm));
   EXPECT_GT(o.visible_both, 0);
-  // The calibrated left camera's principal point is ~1 px off the truth (0.85 mm sideways at
-  // 650 mm), which moves every point alike; the face's shape is within the issue's 0.3 mm.
+  // Issue 6: absolute error <= 0.3 mm at ~65 cm on the self-calibrated rig (the calibrated
+  // principal point is within ~0.2 px of the truth once chessboard corners are refined by symmetry,
+  // docs/capture.md "Pixel convention").
   EXPECT_LE(o.aligned_err_mm, 0.3);
-  EXPECT_LE(o.mean_err_mm, 1.5);
+  EXPECT_LE(o.mean_err_mm, 0.3);
   EXPECT_GE(o.tracked_visible, 0.99 * o.visible_both);
   EXPECT_EQ(o.swaps, 0);
   EXPECT_LE(o.max_rot_err_deg, 0.5);

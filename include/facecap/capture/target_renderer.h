@@ -14,6 +14,8 @@ namespace facecap::capture {
 // How the target is lit, blurred and corrupted. Grey levels are in 0..255.
 struct TargetRenderOptions {
   int supersample = 4;            // s x s samples per pixel (1..16)
+  int edge_supersample = 16;      // pixels an edge crosses: resampled at this many per side (1..32;
+                                  // <= supersample disables); see docs/capture.md, pixel convention
   double ink_level = 25.0;        // grey of the black ink
   double paper_level = 225.0;     // grey of the white paper
   double background_level = 90.0; // grey outside the sheet (RenderTarget only)
