@@ -134,6 +134,12 @@ void MarkerTracker::set_predicate(ColourPredicate predicate) {
   predicate_ = std::move(predicate);
 }
 
+void MarkerTracker::set_filter(const FilterSettings& filter) {
+  filter.Check();
+  options_.filter = filter;
+  for (State& s : state_) s.filter = PointFilter(options_.filter);
+}
+
 void MarkerTracker::ResetTemplate() {
   initialised_ = false;
   all_lost_run_ = 0;

@@ -115,6 +115,9 @@ class MarkerTracker {
   const TrackerOptions& options() const { return options_; }
   const ColourPredicate& predicate() const { return predicate_; }
   void set_predicate(ColourPredicate predicate);  // after retraining; throws if untrained
+  // Changes the temporal filter from the next frame on (each marker's filter restarts); keeps the
+  // template, stats and neutral. Throws facecap::Error for invalid settings.
+  void set_filter(const FilterSettings& filter);
   const NeutralReference& neutral() const { return neutral_; }
 
  private:

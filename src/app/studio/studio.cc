@@ -5,7 +5,9 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl3.h>
 
+#include <chrono>
 #include <cstdio>
+#include <thread>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -76,6 +78,12 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     if (a == "--mesh") o.mesh_path = value();
     else if (a == "--screenshot") o.screenshot_path = value();
     else if (a == "--step") o.step = value();
+    else if (a == "--source") o.source = value();
+    else if (a == "--min-seconds") {
+      const std::string v = value();
+      o.min_seconds = std::atof(v.c_str());
+      if (!(o.min_seconds >= 0 && o.min_seconds <= 600)) throw Error("--min-seconds expects 0..600, got '" + v + "'");
+    }
     else if (a == "--frames") {
       const std::string v = value();
       o.frames = std::atoi(v.c_str());
@@ -140,9 +148,11 @@ int RunStudio(const StudioOptions& options) {
 
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
   if (screenshot) studio->jobs.WaitAll();  // the picture shows the loaded mesh
+  if (!options.source.empty()) OpenStartupSource(*studio, options.source);
 
   int exit_code = 0;
   int frame = 0;
+  const auto start = std::chrono::steady_clock::now();
   bool quit = false;
   while (!glfwWindowShouldClose(window) && !quit) {
     glfwPollEvents();
@@ -181,7 +191,10 @@ int RunStudio(const StudioOptions& options) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++frame;
-    if (screenshot && frame >= options.frames) {
+    const bool waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >=
+                        options.min_seconds;
+    if (screenshot && !waited) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // let workers run
+    if (screenshot && frame >= options.frames && waited) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
         std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
       } else {

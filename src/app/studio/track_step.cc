@@ -1,15 +1,637 @@
+// The Track step's panel and per-frame work: the tracker thread is fed the live frames; the panel
+// edits the colour predicate, the template, the neutral, the filter, and shows per-marker figures.
 #include "app/studio/track_step.h"
 
 #include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <cmath>
+#include <filesystem>
 
 #include "app/studio/studio_state.h"
+#include "app/studio/track_ui.h"
+#include "app/studio/track_worker.h"
+#include "facecap/calib/synthetic_views.h"
+#include "facecap/capture/synthetic_subject.h"
+#include "facecap/core/error.h"
+#include "facecap/tracking/colour_presets.h"
 
 namespace facecap::app {
+namespace {
 
-void DrawTrackStep(Studio&) {
-  ImGui::TextWrapped("The Track step's panel is on its way; facecap --help lists the command-line tools.");
+const char* kColourNames[] = {"blue", "green", "red", "yellow", "trained"};
+
+void Help(const char* text) {
+  if (ImGui::IsItemHovered()) {
+    ImGui::BeginTooltip();
+    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 28);
+    ImGui::TextUnformatted(text);
+    ImGui::PopTextWrapPos();
+    ImGui::EndTooltip();
+  }
 }
 
-void TickTrackStep(Studio&) {}
+// The rig the tracker uses: the source's own (synthetic truth, take metadata), else the synthetic
+// subject's default truth rig for a synthetic source, else calib's reference rig (flagged).
+// (When the Calibrate step stores a calibrated rig in the studio, it should come first here.)
+StereoRig ChooseRig(const Studio& studio, std::string* description, bool* fallback) {
+  *fallback = false;
+  if (studio.track.source_rig) {
+    *description = studio.track.source_rig_description;
+    return *studio.track.source_rig;
+  }
+  if (studio.source && studio.source->Stats().info.kind == SourceKind::kSynthetic) {
+    *description = "the synthetic subject's truth rig (default options)";
+    return MakeVirtualRig().rig;
+  }
+  *fallback = true;
+  *description = "calib's reference rig: not this camera pair's calibration (3D is approximate)";
+  return calib::ReferenceStereoRig();
+}
+
+ColourPredicate CurrentPredicate(const TrackStepState& t) {
+  if (t.colour_choice == 4 && t.trained) return *t.trained;
+  ColourPredicate p = ColourPredicate::LoadPresetOrFile(kColourNames[std::min(t.colour_choice, 3)]);
+  if (p.name().empty()) p.set_name(kColourNames[std::min(t.colour_choice, 3)]);
+  return p;
+}
+
+void EnsureLayout(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!t.layout.markers.empty()) return;
+  try {
+    t.layout = t.layout_path.empty() ? LoadDefaultTrackingLayout() : LoadTrackingLayout(t.layout_path);
+  } catch (const std::exception& e) {
+    t.worker_error = e.what();
+  }
+}
+
+void ResetWorker(TrackStepState& t) {
+  t.worker.reset();
+  t.snapshot.reset();
+  t.worker_source = nullptr;
+  t.last_submitted_index = -1;
+  t.history.clear();
+  t.history_serial = -1;
+  t.uploaded_serial = -1;
+  t.labelling = false;
+  t.label_left.clear();
+  t.label_right.clear();
+  t.camera_from_head_ref.reset();
+}
+
+void MakeWorker(Studio& studio) {
+  TrackStepState& t = studio.track;
+  EnsureLayout(studio);
+  if (t.layout.markers.empty()) return;
+  try {
+    StereoRig rig = ChooseRig(studio, &t.rig_description, &t.rig_is_fallback);
+    const StereoFrame& f = studio.preview.frame;
+    if (f.left.cols != rig.left.width_px || f.left.rows != rig.left.height_px)
+      throw Error("the rig (" + t.rig_description + ") is for " + std::to_string(rig.left.width_px) + "x" +
+                  std::to_string(rig.left.height_px) + " images but the source delivers " +
+                  std::to_string(f.left.cols) + "x" + std::to_string(f.left.rows) +
+                  ": calibrate this camera pair in the Calibrate step");
+    TrackerOptions options;
+    options.filter = t.filter;
+    options.neutral_frames = t.neutral_frames;
+    t.rig = rig;
+    auto tracker = std::make_unique<MarkerTracker>(std::move(rig), t.layout, CurrentPredicate(t), options);
+    t.worker = std::make_shared<TrackWorker>(std::move(tracker));
+    t.worker_source = studio.source.get();
+    t.history.assign(t.layout.size(), {});
+    if (t.selected >= t.layout.size()) t.selected = 0;
+    studio.log.Info("tracking " + std::to_string(t.layout.size()) + " markers (" + t.layout.name + ") with " +
+                    t.rig_description);
+    if (t.rig_is_fallback) studio.log.Warning("tracking uses " + t.rig_description);
+  } catch (const std::exception& e) {
+    t.worker_error = e.what();
+    studio.log.Error(std::string("cannot start tracking: ") + e.what());
+  }
+}
+
+void AppendHistory(TrackStepState& t) {
+  const TrackSnapshot& s = *t.snapshot;
+  if (!s.has_frame || s.serial == t.history_serial) return;
+  t.history_serial = s.serial;
+  if (s.frozen) return;
+  if (t.history.size() != s.result.markers.size()) t.history.assign(s.result.markers.size(), {});
+  for (size_t i = 0; i < s.result.markers.size(); ++i) {
+    const TrackedMarker& m = s.result.markers[i];
+    auto& h = t.history[i];
+    if (!h.empty() && h.back().time_s >= s.result.time_s) continue;  // the same frame republished
+    h.push_back({s.result.time_s, m.status, m.point_in_left_mm, m.point_in_head_mm, m.divergence_mm});
+    while (static_cast<int>(h.size()) > t.history_length) h.pop_front();
+  }
+  // The camera-frame view of the viewport is anchored on the head pose when the neutral is ready.
+  if (!s.neutral_ready) t.camera_from_head_ref.reset();
+  else if (!t.camera_from_head_ref && s.result.camera_from_head) t.camera_from_head_ref = s.result.camera_from_head;
+}
+
+void PostFilter(TrackStepState& t) {
+  if (!t.worker) return;
+  const FilterSettings f = t.filter;
+  t.worker->Post([f](MarkerTracker& tracker) {
+    tracker.set_filter(f);
+    return std::string("temporal filter: ") + FilterKindName(f.kind);
+  });
+}
+
+void SubmitTrain(Studio& studio) {
+  TrackStepState& t = studio.track;
+  auto positive = std::make_shared<std::vector<cv::Vec3b>>(t.positive_samples);
+  auto negative = std::make_shared<std::vector<cv::Vec3b>>(t.negative_samples);
+  auto result = std::make_shared<std::pair<ColourPredicate, ColourSeparability>>();
+  studio.jobs.Submit(
+      "Train colour predicate",
+      [positive, negative, result](JobContext&) {
+        result->first = ColourPredicate::Train(*positive, *negative, {}, &result->second);
+        result->first.set_name("trained");
+      },
+      [&studio, result] {
+        TrackStepState& t = studio.track;
+        t.trained = result->first;
+        t.separability = result->second;
+        t.colour_choice = 4;
+        const ColourSeparability& s = result->second;
+        char text[200];
+        std::snprintf(text, sizeof(text),
+                      "colour predicate trained on %d + %d samples: recall %.1f %%, false positives %.2f %%, "
+                      "overlap %.3f",
+                      s.positive_count, s.negative_count, 100 * s.recall, 100 * s.false_positive_rate,
+                      s.bhattacharyya);
+        studio.log.Info(text);
+        if (t.worker) {
+          const ColourPredicate p = result->first;
+          t.worker->Post([p](MarkerTracker& tracker) {
+            tracker.set_predicate(p);
+            return std::string();
+          });
+        }
+      });
+}
+
+void ChoosePreset(Studio& studio, int choice) {
+  TrackStepState& t = studio.track;
+  t.colour_choice = choice;
+  if (!t.worker) return;
+  try {
+    const ColourPredicate p = CurrentPredicate(t);
+    t.worker->Post([p](MarkerTracker& tracker) {
+      tracker.set_predicate(p);
+      return "colour predicate: " + p.name();
+    });
+    if (!t.positive_samples.empty() && !t.negative_samples.empty())
+      t.separability = p.Evaluate(t.positive_samples, t.negative_samples);
+  } catch (const std::exception& e) {
+    studio.log.Error(e.what());
+  }
+}
+
+void DrawStatus(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!studio.source) {
+    ImGui::TextColored(kTrackWarn, "No source.");
+    ImGui::TextWrapped("Open cameras or a take in the Capture step (or start the studio with --source synth).");
+    return;
+  }
+  ImGui::Checkbox("Track live frames", &t.enabled);
+  Help("Runs the tracker on every new frame on a worker thread. Frames that arrive while it is busy are skipped.");
+  if (!t.worker) {
+    if (!t.worker_error.empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, kTrackBad);
+      ImGui::TextWrapped("%s", t.worker_error.c_str());
+      ImGui::PopStyleColor();
+      if (ImGui::Button("Retry")) t.worker_error.clear();
+    } else {
+      ImGui::TextDisabled("Waiting for the first frame...");
+    }
+    return;
+  }
+  ImGui::TextColored(t.rig_is_fallback ? kTrackWarn : kTrackDim, "Rig: %s", t.rig_description.c_str());
+  if (t.rig_is_fallback) Help("No calibrated rig for this source yet. 2D tracking works; 3D positions, epipolar checks "
+                              "and the head frame are only as good as this stand-in rig.");
+  if (!t.snapshot || !t.snapshot->has_frame) {
+    ImGui::TextDisabled("Waiting for the first tracked frame...");
+    return;
+  }
+  const TrackSnapshot& s = *t.snapshot;
+  int tracked = 0, carried = 0, lost = 0;
+  for (const TrackedMarker& m : s.result.markers)
+    (m.status == MarkerStatus::kTracked ? tracked : m.status == MarkerStatus::kCarried ? carried : lost)++;
+  ImGui::TextColored(kTrackGood, "%d tracked", tracked);
+  ImGui::SameLine();
+  ImGui::TextColored(carried ? kTrackCarriedText : kTrackDim, "%d carried", carried);
+  ImGui::SameLine();
+  ImGui::TextColored(lost ? kTrackBad : kTrackDim, "%d lost", lost);
+  ImGui::SameLine();
+  ImGui::TextDisabled("| %.1f ms, %lld skipped", s.process_ms, static_cast<long long>(s.dropped));
+  Help("Tracking time of the last frame on the worker thread, and frames skipped because it was busy (or frozen).");
+}
+
+void DrawColourSection(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!ImGui::CollapsingHeader("Colour predicate", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  ImGui::SetNextItemWidth(120);
+  const int items = t.trained ? 5 : 4;
+  int choice = t.colour_choice;
+  if (ImGui::Combo("Sticker colour", &choice, kColourNames, items) && choice != t.colour_choice)
+    ChoosePreset(studio, choice);
+  Help("A preset trained on synthetic stickers and skin, or your own predicate trained from samples you brush on the images.");
+
+  bool brushing = t.tool == TrackTool::kBrush;
+  if (ImGui::Checkbox("Brush samples", &brushing)) t.tool = brushing ? TrackTool::kBrush : TrackTool::kSelect;
+  Help("On the camera images: left-drag paints marker (positive) samples, right-drag paints background (negative) "
+       "samples: skin, lips, hair, eyes, the backdrop.");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!brushing);
+  if (ImGui::RadioButton("marker", !t.brush_negative)) t.brush_negative = false;
+  ImGui::SameLine();
+  if (ImGui::RadioButton("background", t.brush_negative)) t.brush_negative = true;
+  Help("What the left button paints (the right button always paints background).");
+  ImGui::SetNextItemWidth(150);
+  ImGui::SliderFloat("Brush radius (px)", &t.brush_radius_px, 1.f, 20.f, "%.0f");
+  ImGui::EndDisabled();
+  ImGui::Text("Samples: %zu marker, %zu background", t.positive_samples.size(), t.negative_samples.size());
+  ImGui::SameLine();
+  if (ImGui::SmallButton("Clear")) {
+    t.positive_samples.clear();
+    t.negative_samples.clear();
+    t.dabs.clear();
+    t.separability.reset();
+  }
+  ImGui::BeginDisabled(t.positive_samples.empty() || t.negative_samples.empty());
+  if (ImGui::Button("Train from samples")) SubmitTrain(studio);
+  ImGui::EndDisabled();
+  Help("Builds the colour lookup table (Kjeldsen & Kender) from the brushed samples and reports how well they separate.");
+  if (t.separability) {
+    const ColourSeparability& s = *t.separability;
+    const bool good = s.recall > 0.95 && s.false_positive_rate < 0.01;
+    const bool fair = s.recall > 0.85 && s.false_positive_rate < 0.05;
+    ImGui::TextColored(good ? kTrackGood : fair ? kTrackWarn : kTrackBad, "%s",
+                       good ? "Well separated" : fair ? "Fair separation" : "Poor separation: brush more samples");
+    ImGui::Text("recall %.1f %%   false pos. %.2f %%", 100 * s.recall, 100 * s.false_positive_rate);
+    ImGui::Text("precision %.1f %%   overlap %.3f", 100 * s.precision, s.bhattacharyya);
+    Help("recall: marker samples accepted; false pos.: background samples accepted; overlap: Bhattacharyya "
+         "coefficient of the two colour histograms (0 = disjoint, 1 = identical).");
+  }
+  ImGui::SetNextItemWidth(120);
+  int mask = static_cast<int>(t.mask);
+  const char* masks[] = {"off", "overlay", "mask only"};
+  if (ImGui::Combo("Show mask", &mask, masks, 3)) t.mask = static_cast<TrackMaskMode>(mask);
+  Help("The predicate's accepted pixels in magenta (brighter = higher score), over the image or on a darkened image.");
+  if (t.trained) {
+    ImGui::SetNextItemWidth(-70);
+    ImGui::InputTextWithHint("##predsave", "predicate.json", &t.predicate_save_path);
+    ImGui::SameLine();
+    ImGui::BeginDisabled(t.predicate_save_path.empty());
+    if (ImGui::Button("Save")) {
+      try {
+        t.trained->Save(t.predicate_save_path);
+        studio.log.Info("colour predicate saved to " + t.predicate_save_path);
+      } catch (const std::exception& e) {
+        studio.log.Error(e.what());
+      }
+    }
+    ImGui::EndDisabled();
+    Help("Saves the trained predicate (JSON); facecap track --colour FILE reads it.");
+  }
+}
+
+void DrawTemplateSection(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!ImGui::CollapsingHeader("Marker template", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const int n = t.layout.size();
+  ImGui::Text("Layout %s: %d markers, %zu anchors", t.layout.name.c_str(), n, t.layout.AnchorIndices().size());
+  const TrackSnapshot* s = t.snapshot.get();
+  if (!t.worker) {
+    ImGui::TextDisabled("(starts with the source)");
+    return;
+  }
+  if (t.labelling) {
+    const int done_left = static_cast<int>(t.label_left.size()), done_right = static_cast<int>(t.label_right.size());
+    const bool left_done = done_left >= n, right_done = !t.label_right_too || done_right >= n;
+    ImGui::PushStyleColor(ImGuiCol_ChildBg, ImVec4(0.16f, 0.20f, 0.28f, 1.f));
+    ImGui::BeginChild("labelbox", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 3.6f), true);
+    if (!left_done)
+      ImGui::TextColored(kTrackLabel, "Click '%s' in the LEFT view  (%d/%d)", t.layout.markers[done_left].name.c_str(),
+                         done_left + 1, n);
+    else if (!right_done)
+      ImGui::TextColored(kTrackLabel, "Click '%s' in the RIGHT view  (%d/%d)",
+                         t.layout.markers[done_right].name.c_str(), done_right + 1, n);
+    else
+      ImGui::TextColored(kTrackGood, "All markers clicked: apply the labels.");
+    ImGui::TextDisabled("The frame is frozen. Right-click undoes the last click.");
+    ImGui::EndChild();
+    ImGui::PopStyleColor();
+    if (ImGui::Checkbox("Click the right view too", &t.label_right_too) && !t.label_right_too) t.label_right.clear();
+    Help("Off: the right view's markers are found along each left marker's epipolar line.");
+    ImGui::BeginDisabled(!left_done || !right_done);
+    if (ImGui::Button("Apply labels")) {
+      const auto left = t.label_left, right = t.label_right_too ? t.label_right : std::vector<Eigen::Vector2d>{};
+      t.worker->Post([left, right](MarkerTracker& tracker) {
+        if (auto error = tracker.InitialiseFromClicks(left, right, 10.0)) throw Error("labelling: " + *error);
+        return std::string("template initialised from clicks");
+      });
+      t.labelling = false;
+      t.worker->SetFrozen(false);
+    }
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::BeginDisabled(t.label_left.empty() && t.label_right.empty());
+    if (ImGui::Button("Undo")) {
+      if (!t.label_right.empty()) t.label_right.pop_back();
+      else t.label_left.pop_back();
+    }
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) {
+      t.labelling = false;
+      t.worker->SetFrozen(false);
+    }
+    return;
+  }
+  if (s && s->initialised) {
+    ImGui::TextColored(kTrackGood, "Initialised");
+    ImGui::SameLine();
+    ImGui::TextDisabled("searching %s", "near each marker");
+  } else {
+    ImGui::TextColored(kTrackWarn, "Not initialised");
+    ImGui::SameLine();
+    ImGui::TextDisabled("(%zu | %zu candidates)", s ? s->result.left_candidates.size() : 0,
+                        s ? s->result.right_candidates.size() : 0);
+    ImGui::TextWrapped("Waits until all %d markers are seen in both views, then labels them by fitting the layout.", n);
+  }
+  if (ImGui::Button("Auto-initialise")) {
+    t.worker->Post([](MarkerTracker& tracker) {
+      tracker.ResetTemplate();
+      return std::string("template reset: automatic initialisation from the layout");
+    });
+  }
+  Help("Forgets the template; the next frame with every marker visible in both views is labelled by fitting the layout "
+       "(Umeyama similarity + Hungarian assignment).");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!s || !s->has_frame);
+  if (ImGui::Button("Label by clicking...")) {
+    t.labelling = true;
+    t.label_left.clear();
+    t.label_right.clear();
+    t.worker->SetFrozen(true);
+  }
+  ImGui::EndDisabled();
+  Help("Freezes the frame; click each marker in layout order (the panel names the next one). Clicks snap to the "
+       "nearest candidate within 10 px.");
+  if (ImGui::TreeNode("Layout file")) {
+    ImGui::SetNextItemWidth(-60);
+    ImGui::InputTextWithHint("##layout", "assets/markers/default_12.json", &t.layout_path_field);
+    ImGui::SameLine();
+    if (ImGui::Button("Load")) {
+      try {
+        MarkerLayout layout = t.layout_path_field.empty() ? LoadDefaultTrackingLayout()
+                                                          : LoadTrackingLayout(t.layout_path_field);
+        t.layout = std::move(layout);
+        t.layout_path = t.layout_path_field;
+        ResetWorker(t);
+        studio.log.Info("marker layout " + t.layout.name + " loaded");
+      } catch (const std::exception& e) {
+        studio.log.Error(e.what());
+      }
+    }
+    ImGui::TreePop();
+  }
+}
+
+void DrawNeutralSection(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!ImGui::CollapsingHeader("Neutral and head frame", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const TrackSnapshot* s = t.snapshot.get();
+  if (s && s->neutral_ready) {
+    ImGui::TextColored(kTrackGood, "Neutral recorded");
+    ImGui::SameLine();
+    ImGui::TextDisabled("(%d frames)", s->neutral_needed);
+  } else if (s) {
+    const float f = s->neutral_needed ? static_cast<float>(s->neutral_collected) / s->neutral_needed : 0.f;
+    char text[64];
+    std::snprintf(text, sizeof(text), "neutral %d / %d frames", s->neutral_collected, s->neutral_needed);
+    ImGui::ProgressBar(f, ImVec2(-1, 0), text);
+  }
+  ImGui::SetNextItemWidth(120);
+  ImGui::SliderInt("Frames", &t.neutral_frames, 1, 120);
+  Help("Frames averaged into the neutral reference (30 = 1 s at 30 Hz). Hold a neutral expression meanwhile.");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!t.worker || !s || !s->initialised);
+  if (ImGui::Button("Capture neutral")) {
+    const int frames = t.neutral_frames;
+    t.camera_from_head_ref.reset();
+    t.worker->Post([frames](MarkerTracker& tracker) {
+      tracker.CaptureNeutral(frames);
+      return "recording the neutral over the next " + std::to_string(frames) + " frames";
+    });
+  }
+  ImGui::EndDisabled();
+  Help("Records the marker positions at rest in the head frame; each frame's divergences are measured from them.");
+  if (t.worker && s) {
+    ImGui::TextDisabled("Head frame: %s", s->result.camera_from_head ? "rigid fit of the anchors" : "not known yet");
+  }
+}
+
+void DrawFilterSection(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!ImGui::CollapsingHeader("Temporal filter", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  int kind = static_cast<int>(t.filter.kind);
+  const char* kinds[] = {"none", "mean of 3 (paper)", "One Euro"};
+  ImGui::SetNextItemWidth(150);
+  bool changed = ImGui::Combo("Filter", &kind, kinds, 3);
+  Help("Smooths each marker's 3D position. The paper averages the last 3 frames; One Euro (Casiez et al. 2012) "
+       "cuts jitter at rest and lag in motion.");
+  t.filter.kind = static_cast<FilterKind>(kind);
+  if (t.filter.kind == FilterKind::kMean3) {
+    ImGui::SetNextItemWidth(150);
+    changed |= ImGui::SliderInt("Window (frames)", &t.filter.mean_window, 1, 15);
+  } else if (t.filter.kind == FilterKind::kOneEuro) {
+    float min_cutoff = static_cast<float>(t.filter.min_cutoff_hz), beta = static_cast<float>(t.filter.beta);
+    float dcut = static_cast<float>(t.filter.derivative_cutoff_hz);
+    ImGui::SetNextItemWidth(150);
+    if (ImGui::SliderFloat("Min cutoff (Hz)", &min_cutoff, 0.05f, 10.f, "%.2f", ImGuiSliderFlags_Logarithmic)) {
+      t.filter.min_cutoff_hz = min_cutoff;
+      changed = true;
+    }
+    Help("Cutoff at rest: lower = less jitter when still, more lag.");
+    ImGui::SetNextItemWidth(150);
+    if (ImGui::SliderFloat("Beta (1/mm)", &beta, 0.f, 1.f, "%.3f", ImGuiSliderFlags_Logarithmic)) {
+      t.filter.beta = beta;
+      changed = true;
+    }
+    Help("How fast the cutoff rises with speed (Hz per mm/s): higher = less lag in fast motion.");
+    ImGui::SetNextItemWidth(150);
+    if (ImGui::SliderFloat("Speed cutoff (Hz)", &dcut, 0.1f, 10.f, "%.2f", ImGuiSliderFlags_Logarithmic)) {
+      t.filter.derivative_cutoff_hz = dcut;
+      changed = true;
+    }
+    Help("Cutoff of the speed estimate itself.");
+  }
+  if (changed) PostFilter(t);
+}
+
+ImVec4 StatusColour(MarkerStatus s) {
+  return s == MarkerStatus::kTracked ? kTrackGood : s == MarkerStatus::kCarried ? kTrackCarriedText : kTrackBad;
+}
+
+void DrawMarkerTable(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!ImGui::CollapsingHeader("Markers", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const TrackSnapshot* s = t.snapshot.get();
+  if (!s || s->result.markers.empty()) {
+    ImGui::TextDisabled("No tracked frame yet.");
+    return;
+  }
+  const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingFixedFit |
+                                ImGuiTableFlags_ScrollY;
+  const float height = ImGui::GetTextLineHeightWithSpacing() * (std::min<size_t>(s->result.markers.size(), 12) + 1.6f);
+  if (!ImGui::BeginTable("markers", 5, flags, ImVec2(0, height))) return;
+  ImGui::TableSetupScrollFreeze(0, 1);
+  ImGui::TableSetupColumn("Marker", ImGuiTableColumnFlags_WidthStretch);
+  ImGui::TableSetupColumn("Status");
+  ImGui::TableSetupColumn("Gap %");
+  ImGui::TableSetupColumn("Frames");
+  ImGui::TableSetupColumn("Reproj");
+  ImGui::TableHeadersRow();
+  for (size_t i = 0; i < s->result.markers.size(); ++i) {
+    const TrackedMarker& m = s->result.markers[i];
+    const MarkerStats st = i < s->stats.size() ? s->stats[i] : MarkerStats{};
+    ImGui::TableNextRow();
+    ImGui::TableNextColumn();
+    const bool anchor = i < t.layout.markers.size() && t.layout.markers[i].anchor;
+    char label[96];
+    std::snprintf(label, sizeof(label), "%s%s##row%zu", t.layout.markers[i].name.c_str(), anchor ? " (A)" : "", i);
+    if (ImGui::Selectable(label, t.selected == static_cast<int>(i), ImGuiSelectableFlags_SpanAllColumns))
+      t.selected = static_cast<int>(i);
+    if (ImGui::IsItemHovered()) {
+      ImGui::BeginTooltip();
+      ImGui::Text("%s%s", t.layout.markers[i].name.c_str(), anchor ? " - anchor (defines the head frame)" : "");
+      ImGui::Text("tracked %lld, carried %lld, lost %lld frames", static_cast<long long>(st.tracked),
+                  static_cast<long long>(st.carried), static_cast<long long>(st.lost));
+      if (m.epipolar_distance_px >= 0) ImGui::Text("epipolar distance %.2f px", m.epipolar_distance_px);
+      if (m.divergence_mm) ImGui::Text("divergence from neutral %.2f mm", m.divergence_mm->norm());
+      ImGui::EndTooltip();
+    }
+    ImGui::TableNextColumn();
+    ImGui::TextColored(StatusColour(m.status), "%s", MarkerStatusName(m.status));
+    ImGui::TableNextColumn();
+    const double gap = st.GapPercent();
+    ImGui::TextColored(gap < 1 ? kTrackGood : gap < 5 ? kTrackWarn : kTrackBad, "%5.1f", gap);
+    ImGui::TableNextColumn();
+    ImGui::Text("%lld", static_cast<long long>(st.frames()));
+    ImGui::TableNextColumn();
+    if (m.reprojection_error_px >= 0) ImGui::Text("%.2f", m.reprojection_error_px);
+    else ImGui::TextDisabled("-");
+  }
+  ImGui::EndTable();
+  ImGui::TextDisabled("Gap %%: carried + lost frames since the template was set. Reproj: px.");
+}
+
+void DrawPlots(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!ImGui::CollapsingHeader("Trajectory and jitter", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  if (t.layout.markers.empty() || t.history.empty()) {
+    ImGui::TextDisabled("No tracked frame yet.");
+    return;
+  }
+  t.selected = std::clamp(t.selected, 0, t.layout.size() - 1);
+  ImGui::SetNextItemWidth(140);
+  if (ImGui::BeginCombo("##plotmarker", t.layout.markers[t.selected].name.c_str())) {
+    for (int i = 0; i < t.layout.size(); ++i)
+      if (ImGui::Selectable(t.layout.markers[i].name.c_str(), i == t.selected)) t.selected = i;
+    ImGui::EndCombo();
+  }
+  ImGui::SameLine();
+  const char* quantities[] = {"head frame", "divergence", "camera frame"};
+  ImGui::SetNextItemWidth(-1);
+  ImGui::Combo("##plotq", &t.plot_quantity, quantities, 3);
+  const PlotSeries series = MakePlotSeries(t.history[t.selected], t.plot_quantity);
+  if (series.x.empty()) {
+    ImGui::TextDisabled("No 3D samples of this marker yet%s.", t.plot_quantity != 2 ? " (needs the neutral)" : "");
+    return;
+  }
+  const char* axes[] = {"x", "y", "z"};
+  const ImVec4 colours[] = {ImVec4(0.95f, 0.45f, 0.4f, 1), ImVec4(0.5f, 0.9f, 0.45f, 1), ImVec4(0.45f, 0.65f, 1.f, 1)};
+  const std::vector<float>* data[] = {&series.x, &series.y, &series.z};
+  for (int a = 0; a < 3; ++a) {
+    const auto [lo, hi] = std::minmax_element(data[a]->begin(), data[a]->end());
+    const float mid = 0.5f * (*lo + *hi), half = std::max(1.f, 0.5f * (*hi - *lo) * 1.15f);
+    char overlay[64];
+    std::snprintf(overlay, sizeof(overlay), "%s %.1f mm", axes[a], data[a]->back());
+    ImGui::PushStyleColor(ImGuiCol_PlotLines, colours[a]);
+    ImGui::PlotLines(("##p" + std::to_string(a)).c_str(), data[a]->data(), static_cast<int>(data[a]->size()), 0,
+                     overlay, mid - half, mid + half, ImVec2(-1, 42));
+    ImGui::PopStyleColor();
+  }
+  Help("The last frames of the chosen marker, mm. Head frame: +X subject's left, +Y up, +Z out of the face, origin "
+       "at the anchors' centre; divergence: head-frame position minus the neutral.");
+  char overlay[96];
+  std::snprintf(overlay, sizeof(overlay), "jitter rms %.3f mm (last %d)", series.jitter_rms_mm, series.jitter_window);
+  ImGui::PushStyleColor(ImGuiCol_PlotLines, ImVec4(1.f, 0.8f, 0.35f, 1));
+  ImGui::PlotLines("##jitter", series.jitter.data(), static_cast<int>(series.jitter.size()), 0, overlay, 0.f,
+                   std::max(0.2f, series.jitter_max_mm * 1.2f), ImVec2(-1, 42));
+  ImGui::PopStyleColor();
+  Help("Jitter: the frame-to-frame step |p(t) - p(t-1)| of the plotted position, mm; rms over the last second.");
+}
+
+void DrawDisplaySection(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!ImGui::CollapsingHeader("Display")) return;
+  ImGui::Checkbox("Candidates", &t.show_candidates);
+  ImGui::SameLine();
+  ImGui::Checkbox("Labels", &t.show_labels);
+  ImGui::SameLine();
+  ImGui::Checkbox("Epipolar", &t.show_epipolar);
+  Help("The epipolar line of the selected marker in the other view (where it must appear).");
+  int frame = static_cast<int>(t.viewport_frame);
+  const char* frames[] = {"head frame (expression only)", "camera frame (with head motion)"};
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::Combo("##vpframe", &frame, frames, 2)) t.viewport_frame = static_cast<TrackViewportFrame>(frame);
+  Help("The viewport shows the face mesh in its own frame. The 3D markers are placed on it by a rigid fit of the "
+       "neutral anchors to the layout's canonical anchors: in the head frame the head's motion is removed; in the "
+       "camera frame it is kept (relative to the pose when the neutral was recorded).");
+  ImGui::Checkbox("Divergence vectors", &t.show_divergence);
+}
+
+}  // namespace
+
+void TickTrackStep(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (!studio.source) {
+    if (t.worker) ResetWorker(t);
+    return;
+  }
+  if (t.worker && t.worker_source != studio.source.get()) ResetWorker(t);
+  if (!t.worker && t.enabled && t.worker_error.empty() && studio.preview.frame.IsValid()) MakeWorker(studio);
+  if (!t.worker) return;
+  for (const TrackMessage& m : t.worker->TakeMessages()) {
+    if (m.error) studio.log.Error(m.text);
+    else studio.log.Info(m.text);
+  }
+  if (t.enabled && !t.labelling && studio.preview.last_index != t.last_submitted_index &&
+      studio.preview.frame.IsValid()) {
+    t.last_submitted_index = studio.preview.last_index;
+    t.worker->SubmitFrame(studio.preview.frame.Clone());
+  }
+  t.worker->SetMaskRequested(studio.step == Step::kTrack && t.mask != TrackMaskMode::kOff);
+  t.snapshot = t.worker->Snapshot();
+  if (t.snapshot) AppendHistory(t);
+}
+
+void DrawTrackStep(Studio& studio) {
+  DrawStatus(studio);
+  DrawColourSection(studio);
+  DrawTemplateSection(studio);
+  DrawNeutralSection(studio);
+  DrawFilterSection(studio);
+  DrawMarkerTable(studio);
+  DrawPlots(studio);
+  DrawDisplaySection(studio);
+  SetTrackStereoHooks(studio);
+  SetTrackViewportHooks(studio);
+}
 
 }  // namespace facecap::app
