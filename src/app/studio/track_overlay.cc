@@ -145,8 +145,14 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
         draw->AddPolyline(points.data(), static_cast<int>(points.size()), IM_COL32(255, 225, 40, 170), 0, 1.5f);
     }
   }
-  // Markers.
+  // Markers. Labels go outwards from the markers' centre so the two halves of the face do not collide.
   const float ring = std::max(5.f, 6.f * place.scale);
+  Eigen::Vector2d centre(0, 0);
+  int shown = 0;
+  for (const TrackedMarker& m : r.markers)
+    if (const auto& px = PixelIn(m, view); px && m.status != MarkerStatus::kLost) centre += *px, ++shown;
+  if (shown) centre /= shown;
+  std::vector<ImVec4> placed;  // label rectangles (x0, y0, x1, y1)
   for (int i = 0; i < static_cast<int>(r.markers.size()); ++i) {
     const TrackedMarker& m = r.markers[i];
     const auto& px = PixelIn(m, view);
@@ -162,9 +168,29 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
       DashedCircle(draw, c, ring + 1, colour, 2.f);
     }
     if (i == t.selected) draw->AddCircle(c, ring + 5, kOverlaySelected, 24, 2.f);
-    if (t.show_labels && i < t.layout.size())
-      Label(draw, ImVec2(c.x + ring + 3, c.y - ring - 6), t.layout.markers[i].name.c_str(),
-            i == t.selected ? kOverlaySelected : colour);
+    if (t.show_labels && i < t.layout.size()) {
+      const char* name = t.layout.markers[i].name.c_str();
+      const ImVec2 size = ImGui::CalcTextSize(name);
+      const bool to_left = px->x() < centre.x() - 2;
+      const float x = to_left ? c.x - ring - 4 - size.x : c.x + ring + 4;
+      // Slide down, then up, past labels already placed.
+      ImVec2 at(x, c.y - size.y * 0.5f);
+      for (int k = 0; k < 7; ++k) {
+        const float dy = (k + 1) / 2 * (size.y + 2) * (k % 2 ? 1.f : -1.f);
+        const ImVec4 rect(x - 2, c.y - size.y * 0.5f + dy - 1, x + size.x + 2, c.y + size.y * 0.5f + dy + 1);
+        bool overlaps = false;
+        for (const ImVec4& o : placed)
+          overlaps |= rect.x < o.z && o.x < rect.z && rect.y < o.w && o.y < rect.w;
+        if (!overlaps) {
+          at = ImVec2(x, rect.y + 1);
+          placed.push_back(rect);
+          break;
+        }
+      }
+      if (std::abs(at.y + size.y * 0.5f - c.y) > 1)
+        draw->AddLine(ImVec2(to_left ? at.x + size.x : at.x, at.y + size.y * 0.5f), c, IM_COL32(200, 200, 200, 120));
+      Label(draw, at, name, i == t.selected ? kOverlaySelected : colour);
+    }
   }
   // Labelling clicks and the next marker to click.
   if (t.labelling) {

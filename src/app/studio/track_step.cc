@@ -224,8 +224,8 @@ void DrawStatus(Studio& studio) {
   ImGui::TextColored(carried ? kTrackCarriedText : kTrackDim, "%d carried", carried);
   ImGui::SameLine();
   ImGui::TextColored(lost ? kTrackBad : kTrackDim, "%d lost", lost);
-  ImGui::SameLine();
-  ImGui::TextDisabled("| %.1f ms, %lld skipped", s.process_ms, static_cast<long long>(s.dropped));
+  ImGui::TextDisabled("%.1f ms per frame, %lld frames tracked, %lld skipped", s.process_ms,
+                      static_cast<long long>(s.processed), static_cast<long long>(s.dropped));
   Help("Tracking time of the last frame on the worker thread, and frames skipped because it was busy (or frozen).");
 }
 
@@ -487,7 +487,7 @@ void DrawMarkerTable(Studio& studio) {
   }
   const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingFixedFit |
                                 ImGuiTableFlags_ScrollY;
-  const float height = ImGui::GetTextLineHeightWithSpacing() * (std::min<size_t>(s->result.markers.size(), 12) + 1.6f);
+  const float height = ImGui::GetTextLineHeightWithSpacing() * (std::min<size_t>(s->result.markers.size(), 12) + 1.3f);
   if (!ImGui::BeginTable("markers", 5, flags, ImVec2(0, height))) return;
   ImGui::TableSetupScrollFreeze(0, 1);
   ImGui::TableSetupColumn("Marker", ImGuiTableColumnFlags_WidthStretch);
@@ -527,7 +527,9 @@ void DrawMarkerTable(Studio& studio) {
     else ImGui::TextDisabled("-");
   }
   ImGui::EndTable();
-  ImGui::TextDisabled("Gap %%: carried + lost frames since the template was set. Reproj: px.");
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("Gap %%: carried + lost frames since the template was set. Reproj: RMS reprojection error, px.");
+  ImGui::PopStyleColor();
 }
 
 void DrawPlots(Studio& studio) {
@@ -563,7 +565,7 @@ void DrawPlots(Studio& studio) {
     std::snprintf(overlay, sizeof(overlay), "%s %.1f mm", axes[a], data[a]->back());
     ImGui::PushStyleColor(ImGuiCol_PlotLines, colours[a]);
     ImGui::PlotLines(("##p" + std::to_string(a)).c_str(), data[a]->data(), static_cast<int>(data[a]->size()), 0,
-                     overlay, mid - half, mid + half, ImVec2(-1, 42));
+                     overlay, mid - half, mid + half, ImVec2(ImGui::GetContentRegionAvail().x, 40));
     ImGui::PopStyleColor();
   }
   Help("The last frames of the chosen marker, mm. Head frame: +X subject's left, +Y up, +Z out of the face, origin "
@@ -572,7 +574,7 @@ void DrawPlots(Studio& studio) {
   std::snprintf(overlay, sizeof(overlay), "jitter rms %.3f mm (last %d)", series.jitter_rms_mm, series.jitter_window);
   ImGui::PushStyleColor(ImGuiCol_PlotLines, ImVec4(1.f, 0.8f, 0.35f, 1));
   ImGui::PlotLines("##jitter", series.jitter.data(), static_cast<int>(series.jitter.size()), 0, overlay, 0.f,
-                   std::max(0.2f, series.jitter_max_mm * 1.2f), ImVec2(-1, 42));
+                   std::max(0.2f, series.jitter_max_mm * 1.2f), ImVec2(ImGui::GetContentRegionAvail().x, 40));
   ImGui::PopStyleColor();
   Help("Jitter: the frame-to-frame step |p(t) - p(t-1)| of the plotted position, mm; rms over the last second.");
 }
