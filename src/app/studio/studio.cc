@@ -79,6 +79,11 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     else if (a == "--screenshot") o.screenshot_path = value();
     else if (a == "--step") o.step = value();
     else if (a == "--source") o.source = value();
+    else if (a == "--track-mask") {
+      o.track_mask = value();
+      if (o.track_mask != "off" && o.track_mask != "overlay" && o.track_mask != "only")
+        throw Error("--track-mask expects off, overlay or only, got '" + o.track_mask + "'");
+    }
     else if (a == "--min-seconds") {
       const std::string v = value();
       o.min_seconds = std::atof(v.c_str());
@@ -149,6 +154,8 @@ int RunStudio(const StudioOptions& options) {
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
   if (screenshot) studio->jobs.WaitAll();  // the picture shows the loaded mesh
   if (!options.source.empty()) OpenStartupSource(*studio, options.source);
+  if (options.track_mask == "overlay") studio->track.mask = TrackMaskMode::kOverlay;
+  if (options.track_mask == "only") studio->track.mask = TrackMaskMode::kMaskOnly;
 
   int exit_code = 0;
   int frame = 0;

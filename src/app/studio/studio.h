@@ -14,10 +14,11 @@ struct StudioOptions {
   int width_px = 1600, height_px = 1000;
   std::string step;             // the workflow step shown first (Capture, ..., Export)
   std::string source;           // --source SPEC: a capture source opened at start (synth, uvc:0,1, take:DIR)
+  std::string track_mask;       // --track-mask off|overlay|only: the Track step's colour-mask view at start
 };
 
 // Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step,
-// --source SPEC, --min-seconds S).
+// --source SPEC, --min-seconds S, --track-mask MODE).
 // Throws facecap::Error for an unknown option or a malformed value.
 StudioOptions ParseStudioOptions(const std::vector<std::string>& args);
 

@@ -213,6 +213,7 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
     const char* banner = left ? "FROZEN  -  labelling by clicks" : (t.label_right_too ? "FROZEN" : "FROZEN  -  matched by epipolar lines");
     Label(draw, ImVec2(place.min.x + 8, max.y - 24), banner, IM_COL32(120, 210, 255, 255));
   }
+  if (t.freeze && !t.labelling) Label(draw, ImVec2(place.min.x + 8, max.y - 24), "FROZEN", IM_COL32(120, 210, 255, 255));
   // Brush cursor, and right-drag painting of background samples.
   if (t.tool == TrackTool::kBrush && !t.labelling) {
     const ImVec2 mouse = ImGui::GetIO().MousePos;

@@ -7,19 +7,21 @@ namespace facecap::app {
 
 PlotSeries MakePlotSeries(const std::deque<TrackHistorySample>& history, int quantity) {
   PlotSeries s;
-  std::optional<Eigen::Vector3d> previous;
+  Eigen::Vector3d previous(0, 0, 0);
+  bool has_previous = false;
   for (const TrackHistorySample& h : history) {
     const std::optional<Eigen::Vector3d>& p =
         quantity == 0 ? h.in_head_mm : quantity == 1 ? h.divergence_mm : h.in_camera_mm;
     if (!p) {
-      previous.reset();  // a gap: the next step is not a jitter sample
+      has_previous = false;  // a gap: the next step is not a jitter sample
       continue;
     }
     s.x.push_back(static_cast<float>(p->x()));
     s.y.push_back(static_cast<float>(p->y()));
     s.z.push_back(static_cast<float>(p->z()));
-    s.jitter.push_back(previous ? static_cast<float>((*p - *previous).norm()) : 0.f);
-    previous = p;
+    s.jitter.push_back(has_previous ? static_cast<float>((*p - previous).norm()) : 0.f);
+    previous = *p;
+    has_previous = true;
   }
   const int n = static_cast<int>(s.jitter.size());
   const int from = std::max(1, n - s.jitter_window);

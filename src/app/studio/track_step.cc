@@ -252,6 +252,8 @@ void DrawColourSection(Studio& studio) {
   ImGui::SetNextItemWidth(150);
   ImGui::SliderFloat("Brush radius (px)", &t.brush_radius_px, 1.f, 20.f, "%.0f");
   ImGui::EndDisabled();
+  ImGui::Checkbox("Freeze frame", &t.freeze);
+  Help("Holds the current frame (tracking pauses) so you can brush on a still image.");
   ImGui::Text("Samples: %zu marker, %zu background", t.positive_samples.size(), t.negative_samples.size());
   ImGui::SameLine();
   if (ImGui::SmallButton("Clear")) {
@@ -334,7 +336,6 @@ void DrawTemplateSection(Studio& studio) {
         return std::string("template initialised from clicks");
       });
       t.labelling = false;
-      t.worker->SetFrozen(false);
     }
     ImGui::EndDisabled();
     ImGui::SameLine();
@@ -345,10 +346,7 @@ void DrawTemplateSection(Studio& studio) {
     }
     ImGui::EndDisabled();
     ImGui::SameLine();
-    if (ImGui::Button("Cancel")) {
-      t.labelling = false;
-      t.worker->SetFrozen(false);
-    }
+    if (ImGui::Button("Cancel")) t.labelling = false;
     return;
   }
   if (s && s->initialised) {
@@ -376,7 +374,6 @@ void DrawTemplateSection(Studio& studio) {
     t.labelling = true;
     t.label_left.clear();
     t.label_right.clear();
-    t.worker->SetFrozen(true);
   }
   ImGui::EndDisabled();
   Help("Freezes the frame; click each marker in layout order (the panel names the next one). Clicks snap to the "
@@ -613,7 +610,8 @@ void TickTrackStep(Studio& studio) {
     if (m.error) studio.log.Error(m.text);
     else studio.log.Info(m.text);
   }
-  if (t.enabled && !t.labelling && studio.preview.last_index != t.last_submitted_index &&
+  t.worker->SetFrozen(t.labelling || t.freeze);
+  if (t.enabled && !t.labelling && !t.freeze && studio.preview.last_index != t.last_submitted_index &&
       studio.preview.frame.IsValid()) {
     t.last_submitted_index = studio.preview.last_index;
     t.worker->SubmitFrame(studio.preview.frame.Clone());

@@ -87,6 +87,7 @@ struct TrackStepState {
 
   // Labelling by clicks (the tracker is frozen meanwhile).
   bool labelling = false;
+  bool freeze = false;                        // the user froze the frame (to brush samples on it)
   bool label_right_too = false;               // also click the right view (else epipolar matching)
   std::vector<Eigen::Vector2d> label_left, label_right;
 

@@ -65,6 +65,7 @@ void TrackWorker::Post(Command command) {
 void TrackWorker::SetFrozen(bool frozen) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (frozen_ == frozen) return;
     frozen_ = frozen;
     if (frozen) pending_.reset();
   }
