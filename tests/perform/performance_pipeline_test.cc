@@ -109,11 +109,61 @@ TEST(PerformancePipeline, PhysicalModeDrivesTheTissueTowardsTheGeometricFace) {
     const double rms = std::sqrt(sum / geometric.size());
     if (frame == 0) first = rms;
     last = rms;
-    if (frame == 39) EXPECT_GT(max_move, 1.0);  // the skin moved
+    if (frame == 39) {
+      EXPECT_GT(max_move, 1.0);  // the skin moved
+    }
   }
   std::printf("physical vs geometric vertex RMS: %.3f mm after 1 frame, %.3f mm after 40\n", first, last);
   EXPECT_LT(last, first);
   EXPECT_LT(last, 3.0);  // the tissue equilibrium roughly matches the geometric mode (face docs)
+}
+
+TEST(PerformancePipeline, EstimatesTheExpressionPerformed) {
+  const auto& f = Face();
+  const MappedSetup s = MakeSetup(0.0, 9);
+  PipelineOptions opt;
+  opt.expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+  PerformancePipeline pipe(*f.model, s.correspondences, s.rbf, s.neutral_in_head, opt);
+  const auto T = HeadFromMesh();
+  int right = 0;
+  for (const auto& e : opt.expressions) {
+    const std::vector<double> truth = face::ExpressionDofs(f.model->rig(), e, 0.7);
+    std::vector<Eigen::Vector3f> p;
+    f.model->DeformGeometric(truth, &p);
+    std::vector<std::optional<Eigen::Vector3d>> markers;
+    for (int v : f.marker_vertices) markers.push_back(T * p[v].cast<double>());
+    pipe.Reset();
+    const PerformedFrame out = pipe.Process(markers);
+    ASSERT_TRUE(out.expression.has_value());
+    std::printf("%-9s -> %-9s (confidence %.2f, intensity %.2f)\n", e.name.c_str(), out.expression->name.c_str(),
+                out.expression->confidence, out.expression->intensity);
+    right += out.expression->name == e.name;
+  }
+  EXPECT_EQ(right, 6);
+  // Without the option there is no estimate.
+  PerformancePipeline plain(*f.model, s.correspondences, s.rbf, s.neutral_in_head);
+  std::vector<std::optional<Eigen::Vector3d>> none(f.marker_vertices.size());
+  EXPECT_FALSE(plain.Process(none).expression.has_value());
+}
+
+TEST(PerformancePipeline, MarkersInHeadKeepsTrackedAndOptionallyCarried) {
+  TrackedFrame f;
+  f.markers.resize(3);
+  f.markers[0].status = MarkerStatus::kTracked;
+  f.markers[0].point_in_head_mm = Eigen::Vector3d(1, 2, 3);
+  f.markers[1].status = MarkerStatus::kCarried;
+  f.markers[1].point_in_head_mm = Eigen::Vector3d(4, 5, 6);
+  f.markers[2].status = MarkerStatus::kLost;
+  f.markers[2].point_in_head_mm = Eigen::Vector3d(7, 8, 9);
+  const auto a = MarkersInHead(f);
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_EQ(*a[0], Eigen::Vector3d(1, 2, 3));
+  EXPECT_FALSE(a[1].has_value());
+  EXPECT_FALSE(a[2].has_value());
+  const auto b = MarkersInHead(f, true);
+  EXPECT_EQ(*b[1], Eigen::Vector3d(4, 5, 6));
+  EXPECT_FALSE(b[2].has_value());
+  EXPECT_TRUE(MarkersInHead(TrackedFrame{}).empty());
 }
 
 TEST(PerformancePipeline, RejectsBadInput) {

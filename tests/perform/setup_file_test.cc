@@ -7,6 +7,8 @@
 #include <random>
 
 #include "facecap/core/error.h"
+#include "facecap/tracking/marker_layout.h"
+#include "facecap/tracking/marker_tracker.h"
 
 namespace facecap::perform {
 namespace {
@@ -28,7 +30,10 @@ SetupFile Sample() {
   rig.right_from_left.t_mm = Eigen::Vector3d(-120, 0, 0);
   s.rig = rig;
   s.rig_path = "rig.yml";
-  s.marker_layout = {{"name", "default-12"}, {"markers", nlohmann::json::array()}};
+  s.marker_layout = MarkerLayoutToJson(LoadDefaultTrackingLayout());
+  s.tracker_options = TrackerOptions{}.ToJson();
+  s.template_left_px = {{100.5, 200.25}, {300, 210}};
+  s.template_right_px = {{80.5, 201}, {280, 211}};
   std::vector<Eigen::Vector3d> src, dst;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-50, 50);
@@ -60,7 +65,11 @@ TEST(SetupFile, SaveLoadRoundTrip) {
   EXPECT_DOUBLE_EQ(b.rig->right.fx_px, 775);
   EXPECT_DOUBLE_EQ(b.rig->right_from_left.t_mm.x(), -120);
   EXPECT_EQ(b.rig_path, "rig.yml");
-  EXPECT_EQ(b.marker_layout["name"], "default-12");
+  EXPECT_EQ(MarkerLayoutFromJson(b.marker_layout, "x").size(), 12);
+  ASSERT_EQ(b.template_left_px.size(), 2u);
+  EXPECT_EQ(b.template_left_px[0], Eigen::Vector2d(100.5, 200.25));
+  EXPECT_EQ(b.template_right_px[1], Eigen::Vector2d(280, 211));
+  EXPECT_EQ(TrackerOptions::FromJson(b.tracker_options, "x").neutral_frames, TrackerOptions{}.neutral_frames);
   ASSERT_EQ(b.neutral_in_head_mm.size(), 6u);
   EXPECT_TRUE(std::isnan(b.neutral_in_head_mm[4].x()));
   EXPECT_NEAR((b.neutral_in_head_mm[2] - s.neutral_in_head_mm[2]).norm(), 0, 1e-12);
@@ -125,6 +134,12 @@ TEST(SetupFile, MalformedFieldsAreNamed) {
   expect(j, "mode");
   j = good; j["version"] = 7;
   expect(j, "version: 7 is not supported");
+  j = good; j["marker_layout"]["markers"][0].erase("name");
+  expect(j, "marker_layout");
+  j = good; j["marker_template"]["left_px"][1] = {1};
+  expect(j, "marker_template.left_px[1]");
+  j = good; j["marker_template"]["right_px"].erase(0);
+  expect(j, "marker_template.right_px");
   j = good; j["mesh_path"] = 12;
   expect(j, "mesh_path");
   j = good; j["neutral_in_head_mm"].erase(0);

@@ -89,6 +89,7 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
       o.min_seconds = std::atof(v.c_str());
       if (!(o.min_seconds >= 0 && o.min_seconds <= 600)) throw Error("--min-seconds expects 0..600, got '" + v + "'");
     }
+    else if (a == "--expression") o.expression = value();
     else if (a == "--frames") {
       const std::string v = value();
       o.frames = std::atoi(v.c_str());
@@ -151,11 +152,17 @@ int RunStudio(const StudioOptions& options) {
                         studio->overlay->Init(shader_dir, &error);
   if (!studio->renderer_ok) studio->log.Error("the 3D viewport is off: " + error);
 
+  studio->face_step.start_expression = options.expression;
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
-  if (screenshot) studio->jobs.WaitAll();  // the picture shows the loaded mesh
   if (!options.source.empty()) OpenStartupSource(*studio, options.source);
   if (options.track_mask == "overlay") studio->track.mask = TrackMaskMode::kOverlay;
   if (options.track_mask == "only") studio->track.mask = TrackMaskMode::kMaskOnly;
+  if (screenshot) {
+    // The picture shows the loaded mesh and its rig: finish the load, then the jobs it starts.
+    studio->jobs.WaitAll();
+    TickSteps(*studio);
+    studio->jobs.WaitAll();
+  }
 
   int exit_code = 0;
   int frame = 0;

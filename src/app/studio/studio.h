@@ -15,6 +15,7 @@ struct StudioOptions {
   std::string step;             // the workflow step shown first (Capture, ..., Export)
   std::string source;           // --source SPEC: a capture source opened at start (synth, uvc:0,1, take:DIR)
   std::string track_mask;       // --track-mask off|overlay|only: the Track step's colour-mask view at start
+  std::string expression;       // an expression to show on the face at start (joy, anger, ...)
 };
 
 // Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step,

@@ -110,7 +110,31 @@ void MakeWorker(Studio& studio) {
   }
 }
 
-void AppendHistory(TrackStepState& t) {
+// The latest tracked frame for the Map and Perform steps (studio.markers).
+void PublishMarkers(Studio& studio, const TrackSnapshot& s) {
+  const TrackStepState& t = studio.track;
+  TrackedMarkers& out = studio.markers;
+  if (static_cast<int>(out.names.size()) != t.layout.size()) {
+    out.names = t.layout.Names();
+    out.anchors.clear();
+    for (const LayoutMarker& m : t.layout.markers) out.anchors.push_back(m.anchor);
+  }
+  out.frame_index = s.result.index;
+  out.time_s = s.result.time_s;
+  out.in_camera_mm.assign(s.result.markers.size(), std::nullopt);
+  out.in_head_mm.assign(s.result.markers.size(), std::nullopt);
+  for (size_t i = 0; i < s.result.markers.size(); ++i) {
+    const TrackedMarker& m = s.result.markers[i];
+    if (m.status == MarkerStatus::kLost) continue;
+    out.in_camera_mm[i] = m.point_in_left_mm;
+    out.in_head_mm[i] = m.point_in_head_mm;
+  }
+  if (s.neutral_ready) out.neutral_in_head_mm = s.neutral_in_head;
+  else out.neutral_in_head_mm.clear();
+}
+
+void AppendHistory(Studio& studio) {
+  TrackStepState& t = studio.track;
   const TrackSnapshot& s = *t.snapshot;
   if (!s.has_frame || s.serial == t.history_serial) return;
   t.history_serial = s.serial;
@@ -123,6 +147,7 @@ void AppendHistory(TrackStepState& t) {
     h.push_back({s.result.time_s, m.status, m.point_in_left_mm, m.point_in_head_mm, m.divergence_mm});
     while (static_cast<int>(h.size()) > t.history_length) h.pop_front();
   }
+  PublishMarkers(studio, s);
   // The camera-frame view of the viewport is anchored on the head pose when the neutral is ready.
   if (!s.neutral_ready) t.camera_from_head_ref.reset();
   else if (!t.camera_from_head_ref && s.result.camera_from_head) t.camera_from_head_ref = s.result.camera_from_head;
@@ -389,6 +414,7 @@ void DrawTemplateSection(Studio& studio) {
         t.layout = std::move(layout);
         t.layout_path = t.layout_path_field;
         ResetWorker(t);
+        studio.markers = TrackedMarkers{};
         studio.log.Info("marker layout " + t.layout.name + " loaded");
       } catch (const std::exception& e) {
         studio.log.Error(e.what());
@@ -599,11 +625,13 @@ void DrawDisplaySection(Studio& studio) {
 
 void TickTrackStep(Studio& studio) {
   TrackStepState& t = studio.track;
-  if (!studio.source) {
-    if (t.worker) ResetWorker(t);
-    return;
+  if (!studio.source || (t.worker && t.worker_source != studio.source.get())) {
+    if (t.worker) {
+      ResetWorker(t);
+      studio.markers = TrackedMarkers{};
+    }
+    if (!studio.source) return;
   }
-  if (t.worker && t.worker_source != studio.source.get()) ResetWorker(t);
   if (!t.worker && t.enabled && t.worker_error.empty() && studio.preview.frame.IsValid()) MakeWorker(studio);
   if (!t.worker) return;
   for (const TrackMessage& m : t.worker->TakeMessages()) {
@@ -618,7 +646,7 @@ void TickTrackStep(Studio& studio) {
   }
   t.worker->SetMaskRequested(studio.step == Step::kTrack && t.mask != TrackMaskMode::kOff);
   t.snapshot = t.worker->Snapshot();
-  if (t.snapshot) AppendHistory(t);
+  if (t.snapshot) AppendHistory(studio);
 }
 
 void DrawTrackStep(Studio& studio) {
