@@ -249,7 +249,7 @@ void DrawStatus(Studio& studio) {
   ImGui::TextColored(carried ? kTrackCarriedText : kTrackDim, "%d carried", carried);
   ImGui::SameLine();
   ImGui::TextColored(lost ? kTrackBad : kTrackDim, "%d lost", lost);
-  ImGui::TextDisabled("%.1f ms per frame, %lld frames tracked, %lld skipped", s.process_ms,
+  ImGui::TextDisabled("%.1f ms/frame, %lld frames, %lld skipped", s.process_ms,
                       static_cast<long long>(s.processed), static_cast<long long>(s.dropped));
   Help("Tracking time of the last frame on the worker thread, and frames skipped because it was busy (or frozen).");
 }
