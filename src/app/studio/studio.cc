@@ -5,7 +5,9 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl3.h>
 
+#include <chrono>
 #include <cstdio>
+#include <thread>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -76,13 +78,18 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     if (a == "--mesh") o.mesh_path = value();
     else if (a == "--screenshot") o.screenshot_path = value();
     else if (a == "--step") o.step = value();
+    else if (a == "--track-mask") {
+      o.track_mask = value();
+      if (o.track_mask != "off" && o.track_mask != "overlay" && o.track_mask != "only")
+        throw Error("--track-mask expects off, overlay or only, got '" + o.track_mask + "'");
+    }
     else if (a == "--expression") o.expression = value();
     else if (a == "--source") o.source_spec = value();
     else if (a == "--calibrate-demo") o.calibrate_demo = true;
-    else if (a == "--seconds") {
+    else if (a == "--seconds" || a == "--min-seconds") {
       const std::string v = value();
       o.min_seconds = std::atof(v.c_str());
-      if (o.min_seconds < 0 || o.min_seconds > 600) throw Error("--seconds expects 0..600, got '" + v + "'");
+      if (!(o.min_seconds >= 0 && o.min_seconds <= 600)) throw Error(a + " expects 0..600 seconds, got '" + v + "'");
     }
     else if (a == "--frames") {
       const std::string v = value();
@@ -148,6 +155,8 @@ int RunStudio(const StudioOptions& options) {
 
   studio->face_step.start_expression = options.expression;
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
+  if (options.track_mask == "overlay") studio->track.mask = TrackMaskMode::kOverlay;
+  if (options.track_mask == "only") studio->track.mask = TrackMaskMode::kMaskOnly;
   if (screenshot) {
     // The picture shows the loaded mesh and its rig: finish the load, then the jobs it starts.
     studio->jobs.WaitAll();
@@ -198,7 +207,9 @@ int RunStudio(const StudioOptions& options) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++frame;
-    if (screenshot && frame >= options.frames && glfwGetTime() - start_time_s >= options.min_seconds) {
+    const bool waited = glfwGetTime() - start_time_s >= options.min_seconds;
+    if (screenshot && !waited) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // let workers run
+    if (screenshot && frame >= options.frames && waited) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
         std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
       } else {
