@@ -61,7 +61,7 @@ TEST(CalibrateStep, LiveDetectionIsDrawnOverBothPreviews) {
 
 TEST(CalibrateStep, TheDemoCapturesViewsSolvesAndShowsResults) {
   const std::string dir = ScratchDir("calibrate_step_demo");
-  const auto run = RunFacecap("--step Calibrate --source synth-target --calibrate-demo --seconds 16 --size 1400x900 "
+  const auto run = RunFacecap("--step Calibrate --source synth-target --calibrate-demo --seconds 2 --size 1400x900 "
                               "--screenshot " + dir + "/results.png",
                               dir + "/log.txt", true);
   if (NoStudio(run)) GTEST_SKIP();

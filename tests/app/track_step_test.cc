@@ -133,7 +133,7 @@ TEST(TrackStep, ABadSourceIsReportedAndTheStudioStillRuns) {
                               dir + "/log.txt", true);
   if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP() << "no studio";
   EXPECT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_NE(run.output.find("--source take:"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("not a take folder"), std::string::npos) << run.output;
   EXPECT_FALSE(cv::imread(dir + "/s.png").empty());
 }
 

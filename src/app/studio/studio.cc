@@ -207,7 +207,11 @@ int RunStudio(const StudioOptions& options) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++frame;
-    const bool waited = glfwGetTime() - start_time_s >= options.min_seconds;
+    // A screenshot waits for --seconds, and with --calibrate-demo for the solve too (at most 180 s),
+    // so a loaded machine gets the same picture, only later.
+    const double elapsed_s = glfwGetTime() - start_time_s;
+    const bool demo_pending = options.calibrate_demo && !studio->calibrate.result && elapsed_s < 180.0;
+    const bool waited = elapsed_s >= options.min_seconds && !demo_pending;
     if (screenshot && !waited) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // let workers run
     if (screenshot && frame >= options.frames && waited) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
