@@ -15,7 +15,7 @@ run() {
 # Each step with what makes it meaningful (options the studio understands; see facecap --help).
 run 1-capture --step Capture --source synth --seconds 3 --frames 10
 run 2-calibrate --step Calibrate --source synth-target --calibrate-demo --seconds 20 --frames 10
-run 3-track --step Track ${TRACK_ARGS:-}
+run 3-track --step Track --source synth --seconds 7 --frames 20
 run 4-face --step Face --expression joy
 run 5-map --step Map ${MAP_ARGS:-}
 run 6-perform --step Perform ${PERFORM_ARGS:-}
