@@ -159,18 +159,45 @@ std::vector<int> MarkerTracker::AssignView(const std::vector<Eigen::Vector2d>& p
                                            const std::vector<MarkerCandidate>& candidates) const {
   const int n = static_cast<int>(predicted.size()), m = static_cast<int>(candidates.size());
   Eigen::MatrixXd cost(n, m);
-  std::vector<double> gates(n);
-  for (int i = 0; i < n; ++i) {
-    double nearest = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < n; ++k)
-      if (k != i) nearest = std::min(nearest, (predicted[k] - predicted[i]).norm());
-    const double base = state_[i].status == MarkerStatus::kLost ? options_.reacquire_radius_px
-                                                                : options_.max_jump_px;
-    // A gate never reaches halfway to another marker, so no candidate is within two gates.
-    gates[i] = std::max(1.0, std::min(base, options_.neighbour_gate_fraction * nearest));
+  for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) cost(i, j) = (candidates[j].centre_px - predicted[i]).norm();
-  }
-  return SolveGatedAssignment(cost, gates);
+  // Gate of each marker in `rows`: its base, but never halfway to another marker of `rows`, so no
+  // candidate is within two gates of the contenders and they cannot swap.
+  auto gates_among = [&](const std::vector<int>& rows, bool wide) {
+    std::vector<double> gates;
+    for (int i : rows) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int k : rows)
+        if (k != i) nearest = std::min(nearest, (predicted[k] - predicted[i]).norm());
+      const bool lost = state_[i].status == MarkerStatus::kLost;
+      const bool tracked = state_[i].status == MarkerStatus::kTracked;
+      const double base = lost || (wide && !tracked) ? options_.reacquire_radius_px : options_.max_jump_px;
+      gates.push_back(std::max(1.0, std::min(base, options_.neighbour_gate_fraction * nearest)));
+    }
+    return gates;
+  };
+  std::vector<int> all(n);
+  for (int i = 0; i < n; ++i) all[i] = i;
+  std::vector<int> result = SolveGatedAssignment(cost, gates_among(all, false));
+  // Second pass (re-acquisition): markers left without a candidate compete only among themselves
+  // for the candidates nobody took. A marker that moved faster than its neighbour-limited gate
+  // allows (the lower lip when the jaw drops, next to a still upper lip) is found again, because
+  // the neighbour already holds its own blob and is out of the contest.
+  std::vector<int> rows, cols;
+  std::vector<char> taken(m, 0);
+  for (int i = 0; i < n; ++i)
+    if (result[i] >= 0) taken[result[i]] = 1;
+    else rows.push_back(i);
+  for (int j = 0; j < m; ++j)
+    if (!taken[j]) cols.push_back(j);
+  if (rows.empty() || cols.empty()) return result;
+  Eigen::MatrixXd sub(rows.size(), cols.size());
+  for (size_t a = 0; a < rows.size(); ++a)
+    for (size_t b = 0; b < cols.size(); ++b) sub(a, b) = cost(rows[a], cols[b]);
+  const std::vector<int> second = SolveGatedAssignment(sub, gates_among(rows, true));
+  for (size_t a = 0; a < rows.size(); ++a)
+    if (second[a] >= 0) result[rows[a]] = cols[second[a]];
+  return result;
 }
 
 bool MarkerTracker::TryAutoInitialise(const std::vector<MarkerCandidate>& left,
@@ -235,8 +262,9 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     for (int i = 0; i < n; ++i) {
       pl[i] = state_[i].pred_left;
       pr[i] = state_[i].pred_right;
-      const double r = state_[i].status == MarkerStatus::kLost ? options_.reacquire_radius_px
-                                                               : options_.search_radius_px;
+      // A marker not tracked last frame may have moved far from where it was carried: wider window.
+      const double r = state_[i].status == MarkerStatus::kTracked ? options_.search_radius_px
+                                                                  : options_.reacquire_radius_px;
       const int ri = static_cast<int>(std::ceil(r));
       wl.emplace_back(static_cast<int>(std::lround(pl[i].x())) - ri, static_cast<int>(std::lround(pl[i].y())) - ri,
                       2 * ri + 1, 2 * ri + 1);
@@ -354,8 +382,17 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
       if (!m.left_px) m.left_px = s.pred_left;
       if (!m.right_px) m.right_px = s.pred_right;
     }
-    s.pred_left = *m.left_px;
-    s.pred_right = *m.right_px;
+    // Search centre for the next frame: a marker seen in this frame and the last one moves on at
+    // its image velocity (constant-velocity prediction; only the search centre, never a position).
+    auto predict = [](bool seen, const Eigen::Vector2d& px, std::optional<Eigen::Vector2d>* last_seen) {
+      Eigen::Vector2d next = px;
+      if (seen && *last_seen) next = px + (px - **last_seen);
+      *last_seen = seen ? std::optional<Eigen::Vector2d>(px) : std::nullopt;
+      return next;
+    };
+    const bool seen_l = m.status == MarkerStatus::kTracked, seen_r = seen_l;
+    s.pred_left = predict(seen_l, *m.left_px, &s.last_seen_left);
+    s.pred_right = predict(seen_r, *m.right_px, &s.last_seen_right);
     s.status = m.status;
     if (m.point_in_left_mm && camera_from_head) m.point_in_head_mm = camera_from_head->Inverse() * *m.point_in_left_mm;
     MarkerStats& st = stats_[i];

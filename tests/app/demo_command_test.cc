@@ -39,11 +39,16 @@ TEST(DemoCommand, WholeSystemOnTheVirtualSubject) {
     EXPECT_TRUE(r["stage_ms"].contains(stage)) << stage;
   EXPECT_EQ(r["frames"], 42);
   EXPECT_LT(r["calibration"]["baseline_error_mm"].get<double>(), 0.5);
-  EXPECT_LT(r["marker_error_mm"].get<double>(), 3.0);
+  // Raw triangulated markers (issue 6's figure; measured 0.32 mm RMS on this short take), every
+  // marker visible in both views tracked through the jaw opening of "surprise".
+  EXPECT_LT(r["marker_error_mm"].get<double>(), 0.4);
+  EXPECT_EQ(r["markers_visible_tracked"], r["markers_visible_both"]);
+  EXPECT_GT(r["markers_visible_both"].get<int>(), 0);
   EXPECT_LT(r["head_rotation_error_deg"].get<double>(), 1.5);
   EXPECT_EQ(r["correspondences_correct"], 12);
   EXPECT_LT(r["ik_residual_mm"].get<double>(), 0.5);
-  EXPECT_LT(r["vertex_rms_mm"].get<double>(), 2.0);
+  EXPECT_LT(r["vertex_rms_mm"].get<double>(), 1.0);  // issue 7's goal (measured 0.38 mm)
+  EXPECT_LT(r["vertex_rms_max_mm"].get<double>(), 2.0);  // worst frame (measured 0.95 mm)
   EXPECT_LT(r["contraction_rmse"].get<double>(), 0.3);
   EXPECT_GE(r["expression_accuracy"].get<double>(), 0.7);
   // The outputs are there and readable.

@@ -3,7 +3,10 @@
 // synthetic views of a chessboard; then tracking against the subject's truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <Eigen/Geometry>
 #include <filesystem>
 
 #include "facecap/calib/stereo_calibration.h"
@@ -171,6 +174,59 @@ TEST(SyntheticSubject, HandOcclusionOf15FramesNoSwapsOccludedCarried) {
   EXPECT_EQ(o.hidden_tracked, 0);
   EXPECT_EQ(o.hidden_carried, o.hidden);
   EXPECT_GE(o.tracked_visible, 0.97 * o.visible_both);
+}
+
+// A fast jaw opening on the default face: the skin below the mouth slit (y < -42 mm, blended over
+// 4 mm) turns about the hinge axis (x, through y = 2, z = 8 mm, the face's jaw_hinge landmarks) by
+// up to 0.3 rad in 3 frames, holds, and closes in 4 frames; the lower lip then moves up to about
+// 12 mm (14 px) per frame, right next to the still upper lip 10 mm above it.
+DeformationFn JawOpening(const Mesh& rest, int open_at) {
+  return [rest, open_at](int64_t frame, double) {
+    const double u_open = std::clamp((frame - open_at) / 3.0, 0.0, 1.0);
+    const double u_close = std::clamp((frame - open_at - 10) / 4.0, 0.0, 1.0);
+    const double angle_rad = 0.3 * 0.5 * ((1 - std::cos(M_PI * u_open)) - (1 - std::cos(M_PI * u_close)));
+    Deformation d;
+    d.contractions = {angle_rad};
+    d.positions_mm = rest.positions_mm;
+    const Eigen::Vector3f hinge(0, 2, 8);
+    for (Eigen::Vector3f& p : d.positions_mm) {
+      const float w = std::clamp((-42.0f - p.y()) / 4.0f, 0.0f, 1.0f);
+      if (w <= 0) continue;
+      const Eigen::AngleAxisf turn(static_cast<float>(w * angle_rad), Eigen::Vector3f::UnitX());
+      p = hinge + turn * (p - hinge);  // +x rotation: the chin goes down and back
+    }
+    return d;
+  };
+}
+
+TEST(SyntheticSubject, JawOpeningKeepsEveryVisibleMarkerTracked) {
+  const std::string face = std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj";
+  if (!std::filesystem::exists(kLayoutPath) || !std::filesystem::exists(face)) GTEST_SKIP() << "no default face";
+  const Mesh rest = LoadMesh(face, {MeshUnits::kMillimetres});
+  Scenario s;
+  s.subject = std::make_unique<SyntheticSubject>(rest, LoadMarkerLayout(kLayoutPath), SyntheticOptions{},
+                                                 DefaultHeadMotion, JawOpening(rest, 8));
+  s.layout = LoadTrackingLayout(kLayoutPath);
+  // The jaw really moves the lower lip fast: more than the neighbour-limited gate of 0.45 x the
+  // lip-to-lip distance in one frame.
+  const SyntheticFrame f8 = s.subject->Render(8), f9 = s.subject->Render(9);
+  const Eigen::Vector2d lower8 = f8.truth.markers[11].left.pixel;
+  ASSERT_EQ(f8.truth.markers[11].name, "lower_lip");
+  ASSERT_EQ(f8.truth.markers[10].name, "upper_lip");
+  const double step_px = (f9.truth.markers[11].left.pixel - lower8).norm();
+  const double lips_px = (f8.truth.markers[10].left.pixel - lower8).norm();
+  RecordProperty("jaw_step_px", std::to_string(step_px));
+  RecordProperty("lips_px", std::to_string(lips_px));
+  EXPECT_GT(step_px, 0.45 * lips_px);
+  TrackerOptions opt;
+  opt.neutral_frames = 5;
+  opt.filter.kind = FilterKind::kNone;
+  const Outcome o = RunTake(s, s.subject->rig(), 24, opt);
+  RecordProperty("jaw_mean_err_mm", std::to_string(o.mean_err_mm));
+  EXPECT_GT(o.visible_both, 0);
+  EXPECT_EQ(o.tracked_visible, o.visible_both);  // none lost or carried while visible in both views
+  EXPECT_EQ(o.swaps, 0);
+  EXPECT_LE(o.mean_err_mm, 0.3);
 }
 
 }  // namespace

@@ -123,7 +123,8 @@ class MarkerTracker {
  private:
   struct State {
     bool known = false;               // part of an initialised template
-    Eigen::Vector2d pred_left{0, 0}, pred_right{0, 0};
+    Eigen::Vector2d pred_left{0, 0}, pred_right{0, 0};  // search centres for the next frame
+    std::optional<Eigen::Vector2d> last_seen_left, last_seen_right;  // detections in the last frame
     std::optional<Eigen::Vector3d> last_in_camera, last_in_head;
     int carried_run = 0;
     MarkerStatus status = MarkerStatus::kLost;

@@ -84,7 +84,7 @@ struct Performance {
 };
 
 int Run(const std::vector<std::string>& argv) {
-  Args args(argv, {"out", "frames", "neutral-frames", "calib-views", "solver", "seed"}, {"json", "verbose"});
+  Args args(argv, {"out", "frames", "neutral-frames", "calib-views", "solver", "seed", "filter"}, {"json", "verbose"});
   const bool verbose = args.Has("verbose");
   const std::string out_dir = args.Get("out", "facecap_demo");
   const int frames = args.GetInt("frames", 48), neutral_frames = args.GetInt("neutral-frames", 8);
@@ -169,6 +169,7 @@ int Run(const std::vector<std::string>& argv) {
   const MarkerLayout layout = LoadDefaultTrackingLayout();
   TrackerOptions topt;
   topt.neutral_frames = neutral_frames;
+  topt.filter.kind = FilterKindFromName(args.Get("filter", "none"));
   MarkerTracker tracker(rig, layout, ColourPredicate::LoadPresetOrFile("blue"), topt);
   std::vector<TrackedFrame> tracked;
   MarkerCsvWriter csv(out_dir + "/markers.csv", layout.Names());
@@ -183,14 +184,21 @@ int Run(const std::vector<std::string>& argv) {
                 " frames (markers not found?)");
 
   // Tracking errors against the truth: 3D markers (left camera frame) and the head rotation.
-  std::vector<double> marker_err, rot_err_deg;
+  // marker_err: the raw triangulated points (issue 6's accuracy); filtered_err: what the IK gets.
+  std::vector<double> marker_err, filtered_err, rot_err_deg;
+  int visible_both = 0, visible_tracked = 0;
   std::optional<Eigen::Matrix3d> ref_tracked, ref_true;
   for (size_t f = 0; f < take.size(); ++f) {
     const auto& truth = take[f].truth;
     for (size_t i = 0; i < layout.markers.size() && i < truth.markers.size(); ++i) {
       const auto& m = tracked[f].markers[i];
-      if (m.status == MarkerStatus::kTracked && m.point_in_left_mm)
-        marker_err.push_back((*m.point_in_left_mm - truth.markers[i].position_mm).norm());
+      const bool both = truth.markers[i].left.visible && truth.markers[i].right.visible;
+      visible_both += both;
+      visible_tracked += both && m.status == MarkerStatus::kTracked;
+      if (m.status == MarkerStatus::kTracked && m.raw_point_in_left_mm && m.point_in_left_mm) {
+        marker_err.push_back((*m.raw_point_in_left_mm - truth.markers[i].position_mm).norm());
+        filtered_err.push_back((*m.point_in_left_mm - truth.markers[i].position_mm).norm());
+      }
     }
     if (!tracked[f].camera_from_head) continue;
     if (!ref_tracked) {
@@ -261,6 +269,33 @@ int Run(const std::vector<std::string>& argv) {
         }
       std::fprintf(stderr, "frame %zu: %d markers, max marker err %.2f mm, IK %.3f mm, vertex %.3f mm\n", f, n, me,
                    out.ik.rms_residual_mm, vertex_rms.back());
+      // Per marker: status, visibility in the truth (L/R), raw and filtered 3D error.
+      for (size_t i = 0; i < tracked[f].markers.size(); ++i) {
+        const TrackedMarker& m = tracked[f].markers[i];
+        const MarkerTruth& t = take[f].truth.markers[i];
+        const double raw = m.raw_point_in_left_mm ? (*m.raw_point_in_left_mm - t.position_mm).norm() : -1;
+        const double filt = m.point_in_left_mm ? (*m.point_in_left_mm - t.position_mm).norm() : -1;
+        std::fprintf(stderr, "    %-14s %-7s vis %c%c (%.2f %.2f) seen %c%c raw %6.3f filt %6.3f\n",
+                     layout.markers[i].name.c_str(), MarkerStatusName(m.status), t.left.visible ? 'L' : '-',
+                     t.right.visible ? 'R' : '-', t.left.visible_fraction, t.right.visible_fraction,
+                     m.seen_left ? 'L' : '-', m.seen_right ? 'R' : '-', raw, filt);
+        if (m.status != MarkerStatus::kTracked) {
+          // Why not tracked: the nearest candidate to the truth in each view, and where it searched.
+          for (int v = 0; v < 2; ++v) {
+            const auto& cands = v == 0 ? tracked[f].left_candidates : tracked[f].right_candidates;
+            const Eigen::Vector2d truth_px = v == 0 ? t.left.pixel : t.right.pixel;
+            const Eigen::Vector2d pred_px = v == 0 ? *m.left_px : *m.right_px;
+            double best = 1e9;
+            const MarkerCandidate* c = nullptr;
+            for (const auto& k : cands)
+              if ((k.centre_px - truth_px).norm() < best) best = (k.centre_px - truth_px).norm(), c = &k;
+            std::fprintf(stderr, "      %s: truth (%.1f %.1f), search centre %.1f px away; nearest candidate %.2f px "
+                         "from truth (area %.0f, elong %.2f, fill %.2f), %zu candidates\n",
+                         v == 0 ? "left" : "right", truth_px.x(), truth_px.y(), (pred_px - truth_px).norm(), best,
+                         c ? c->area_px : 0.0, c ? c->elongation : 0.0, c ? c->fill : 0.0, cands.size());
+          }
+        }
+      }
     }
     for (int d = 0; d < face_model->DofCount(); ++d) contraction_err.push_back(out.dofs(d) - truth_dofs[d]);
     anim.times_s.push_back(tracked[f].time_s);
@@ -295,6 +330,10 @@ int Run(const std::vector<std::string>& argv) {
       {"calibration", calib_report},
       {"marker_error_mm", Rms(marker_err)},
       {"marker_error_max_mm", marker_err.empty() ? 0.0 : *std::max_element(marker_err.begin(), marker_err.end())},
+      {"marker_error_filtered_mm", Rms(filtered_err)},
+      {"filter", FilterKindName(topt.filter.kind)},
+      {"markers_visible_both", visible_both},
+      {"markers_visible_tracked", visible_tracked},
       {"head_rotation_error_deg", Rms(rot_err_deg)},
       {"correspondences_correct", correct_pairs},
       {"rbf_residual_mm", rbf_summary.final_cost},
@@ -322,8 +361,10 @@ int Run(const std::vector<std::string>& argv) {
               calib_report["views_used"].get<int>(), calibration.summary.rms_px,
               calib_report["baseline_error_mm"].get<double>(), calib_report["focal_error_px"].get<double>(),
               stage_ms["calibrate"].get<double>());
-  std::printf("  track      3D marker error %.3f mm RMS (max %.3f), head rotation error %.3f deg  (%.0f ms)\n",
-              Rms(marker_err), report["marker_error_max_mm"].get<double>(), Rms(rot_err_deg),
+  std::printf("  track      3D marker error %.3f mm RMS raw (max %.3f), %.3f mm filtered (%s); %d/%d visible "
+              "markers tracked; head rotation error %.3f deg  (%.0f ms)\n",
+              Rms(marker_err), report["marker_error_max_mm"].get<double>(), Rms(filtered_err),
+              FilterKindName(topt.filter.kind), visible_tracked, visible_both, Rms(rot_err_deg),
               stage_ms["track"].get<double>());
   std::printf("  map        %d/%zu correspondences as placed, RBF residual %.2g mm  (%.1f ms)\n", correct_pairs,
               marker_specs.size(), rbf_summary.final_cost, stage_ms["map_setup"].get<double>());
