@@ -94,6 +94,7 @@ endif()
 
 if(FACECAP_BUILD_TESTS)
   enable_testing()
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test_tmp)  # FACECAP_TEST_TMP: scratch space for tests
   find_package(GTest REQUIRED)
   include(GoogleTest)
   # One executable and one ctest entry per tests/<module>/<name>_test.cc, named "<module>/<name>".
