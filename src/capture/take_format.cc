@@ -11,7 +11,7 @@
 
 #include "facecap/capture/rig_json.h"
 #include "facecap/core/error.h"
-#include "file_io.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap {
 namespace {
@@ -121,7 +121,7 @@ std::string TakeTruthPath(const std::string& dir, int64_t index) {
 TakeMetadata ReadTakeMetadata(const std::string& dir) {
   const std::string path = TakeMetadataPath(dir);
   if (!std::filesystem::exists(path)) throw Error(path + ": no take metadata (not a take folder?)");
-  const std::string text = capture_internal::ReadFileText(path);
+  const std::string text = ReadFileText(path);
   json j;
   try {
     j = json::parse(text);
@@ -132,7 +132,7 @@ TakeMetadata ReadTakeMetadata(const std::string& dir) {
 }
 
 void WriteTakeMetadata(const std::string& dir, const TakeMetadata& m, bool sync) {
-  capture_internal::WriteFileAtomically(TakeMetadataPath(dir), TakeMetadataToJson(m).dump(2) + "\n",
+  WriteFileAtomically(TakeMetadataPath(dir), TakeMetadataToJson(m).dump(2) + "\n",
                                         sync);
 }
 
@@ -147,7 +147,7 @@ std::vector<TakeTimestamp> ReadTakeTimestamps(const std::string& dir) {
   const std::string path = TakeTimestampsPath(dir);
   std::vector<TakeTimestamp> out;
   if (!std::filesystem::exists(path)) return out;
-  const std::string text = capture_internal::ReadFileText(path);
+  const std::string text = ReadFileText(path);
   size_t pos = 0;
   int line_no = 0;
   while (pos < text.size()) {

@@ -4,7 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "facecap/core/error.h"
-#include "file_io.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap {
 
@@ -69,7 +69,7 @@ std::optional<nlohmann::json> TakeSource::Truth(int64_t index) const {
   const std::string path = TakeTruthPath(dir_, index);
   if (index < 0 || index >= FrameCount() || !std::filesystem::exists(path)) return std::nullopt;
   try {
-    return nlohmann::json::parse(capture_internal::ReadFileText(path));
+    return nlohmann::json::parse(ReadFileText(path));
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(path + ": not valid JSON (" + e.what() + ")");
   }

@@ -9,12 +9,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "facecap/core/error.h"
-#include "file_io.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap {
 namespace fs = std::filesystem;
-using capture_internal::RenameFile;
-using capture_internal::WriteFileBytes;
 
 void TakeWriterOptions::Check() const {
   if (directory.empty()) throw Error("take writer: output directory is empty");

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap {
 namespace {
@@ -239,26 +240,18 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
 
 void SaveObj(const std::vector<Eigen::Vector3f>& positions,
              const std::vector<Eigen::Vector3i>& triangles, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) throw Error(path + ": cannot open for writing (does the folder exist?)");
-  bool ok = std::fprintf(f, "# facecap mesh, millimetres, +Y up, +Z out of the face\n") > 0;
-  for (const auto& p : positions)
-    ok = ok && std::fprintf(f, "v %.6f %.6f %.6f\n", p.x(), p.y(), p.z()) > 0;
-  for (const auto& t : triangles)
-    ok = ok && std::fprintf(f, "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1) > 0;
-  ok = (std::fflush(f) == 0) && ok;
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": write failed (disk full?); the previous file, if any, is untouched");
+  std::string text = "# facecap mesh, millimetres, +Y up, +Z out of the face\n";
+  text.reserve(text.size() + positions.size() * 36 + triangles.size() * 24);
+  char line[96];
+  for (const auto& p : positions) {
+    const int n = std::snprintf(line, sizeof(line), "v %.6f %.6f %.6f\n", p.x(), p.y(), p.z());
+    text.append(line, n);
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot replace the file: " + ec.message());
+  for (const auto& t : triangles) {
+    const int n = std::snprintf(line, sizeof(line), "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    text.append(line, n);
   }
+  WriteFileAtomically(path, text);
 }
 
 void SaveObj(const Mesh& mesh, const std::string& path) { SaveObj(mesh.positions_mm, mesh.triangles, path); }

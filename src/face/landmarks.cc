@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap::face {
 
@@ -61,16 +62,7 @@ void SaveLandmarks(const FaceLandmarks& landmarks, const std::string& frame, con
                  {"vertex", lm.vertex}};
   }
   j["landmarks"] = all;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(path + ": cannot write landmark file");
-    out << j.dump(2) << "\n";
-    if (!out) throw Error(path + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path + ": cannot rename temporary file (" + ec.message() + ")");
+  WriteFileAtomically(path, j.dump(2) + "\n");
 }
 
 }  // namespace facecap::face

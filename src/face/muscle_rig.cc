@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap::face {
 namespace {
@@ -258,16 +259,7 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
 
 void SaveMuscleRig(const MuscleRig& rig, const std::string& path) {
   rig.Validate(path);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(path + ": cannot write muscle rig");
-    out << MuscleRigToJsonText(rig);
-    if (!out) throw Error(path + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path + ": cannot rename temporary file (" + ec.message() + ")");
+  WriteFileAtomically(path, MuscleRigToJsonText(rig));
 }
 
 MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(const Eigen::Vector3f&)>& warp) {

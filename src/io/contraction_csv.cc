@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include <unistd.h>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap::io {
 namespace {
@@ -61,25 +61,7 @@ void WriteContractionCsv(const ContractionCurves& c, const std::string& path) {
     }
     out << '\n';
   }
-  namespace fs = std::filesystem;
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream file(tmp, std::ios::trunc);
-    if (!file) throw Error(path + ": cannot open for writing (does the folder exist?)");
-    file << out.str();
-    file.flush();
-    if (!file) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error(path + ": writing failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(path + ": cannot replace the file (" + ec.message() + ")");
-  }
+  WriteFileAtomically(path, out.str());
 }
 
 ContractionCurves ReadContractionCsv(const std::string& path) {

@@ -15,9 +15,9 @@
 #include <fstream>
 #include <sstream>
 
-#include <unistd.h>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 #include "facecap/core/mesh.h"
 
 namespace facecap::io {
@@ -113,28 +113,6 @@ void Validate(const MeshAnimation& a, const std::string& path) {
   }
 }
 
-void WriteAtomically(const std::string& bytes, const std::string& path) {
-  namespace fs = std::filesystem;
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path + ": cannot open for writing (does the folder exist?)");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error(path + ": writing failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(path + ": cannot replace the file (" + ec.message() + ")");
-  }
-}
 
 }  // namespace
 
@@ -266,7 +244,7 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
   if (!writer.WriteGltfSceneToStream(&model, stream, false, true))
     throw Error(path + ": tinygltf could not serialise the model");
   const std::string bytes = stream.str();
-  WriteAtomically(bytes, path);
+  WriteFileAtomically(path, bytes);
 
   GltfExportReport report;
   report.keyframes = nk;

@@ -6,10 +6,10 @@
 #include <limits>
 #include <sstream>
 
-#include <unistd.h>
 
 #include "facecap/capture/rig_json.h"
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 #include "facecap/tracking/marker_layout.h"
 #include "facecap/tracking/marker_tracker.h"
 
@@ -166,27 +166,8 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
 }
 
 void SaveSetup(const SetupFile& setup, const std::string& path) {
-  namespace fs = std::filesystem;
   const std::string text = SetupToJson(setup).dump(2) + "\n";
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw Error(path + ": cannot open for writing (does the folder exist?)");
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error(path + ": writing failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(path + ": cannot replace the file (" + ec.message() + ")");
-  }
+  WriteFileAtomically(path, text);
 }
 
 SetupFile LoadSetup(const std::string& path) {

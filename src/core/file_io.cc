@@ -1,4 +1,4 @@
-#include "file_io.h"
+#include "facecap/core/file_io.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -11,7 +11,7 @@
 
 #include "facecap/core/error.h"
 
-namespace facecap::capture_internal {
+namespace facecap {
 
 void WriteFileBytes(const std::string& path, const void* bytes, size_t size, bool sync) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -43,10 +43,15 @@ void RenameFile(const std::string& from, const std::string& to) {
   }
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& text, bool sync) {
-  const std::string tmp = path + ".tmp";
-  WriteFileBytes(tmp, text.data(), text.size(), sync);
-  RenameFile(tmp, path);
+void WriteFileAtomically(const std::string& path, const std::string& bytes, bool sync) {
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  try {
+    WriteFileBytes(tmp, bytes.data(), bytes.size(), sync);
+    RenameFile(tmp, path);
+  } catch (const Error& e) {
+    std::remove(tmp.c_str());
+    throw Error(std::string(e.what()) + "; " + path + " is unchanged");
+  }
 }
 
 std::string ReadFileText(const std::string& path) {
@@ -57,4 +62,4 @@ std::string ReadFileText(const std::string& path) {
   return ss.str();
 }
 
-}  // namespace facecap::capture_internal
+}  // namespace facecap
