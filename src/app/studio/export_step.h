@@ -1,16 +1,30 @@
-// The Export step of the studio's workflow: its panel (left column) and its per-frame work.
+// The Export step (issue 7 "Exports"): the recorded performance as contraction curves (CSV), the
+// animated face (glTF 2.0 binary) and the markers (C3D, TRC or the tracker's CSV), each written by
+// a job with progress. A missing folder or a full disk gives a message; the recording stays.
 #pragma once
+
+#include <string>
 
 namespace facecap::app {
 
 struct Studio;
 
-// What the Export step keeps between frames.
-struct ExportStepState {};
+enum ExportKind { kExportCurves = 0, kExportGlb = 1, kExportMarkers = 2, kExportKinds = 3 };
 
-// Draws the step's panel in the workflow column; called only while the step is shown.
+struct ExportStepState {
+  std::string folder = "facecap_export";
+  std::string base_name = "performance";
+  int marker_format = 0;     // 0 C3D, 1 TRC, 2 CSV
+  int max_keyframes = 0;     // .glb: 0 = every frame a key
+  bool running[kExportKinds] = {false, false, false};
+  std::string result[kExportKinds];  // the last outcome, shown beside each button
+  bool ok[kExportKinds] = {false, false, false};
+};
+
 void DrawExportStep(Studio& studio);
-// Called every UI frame whatever step is shown (finishes background work, feeds live data).
 void TickExportStep(Studio& studio);
+
+// The file an export writes, from the folder, the base name and the kind.
+std::string ExportPath(const ExportStepState& state, ExportKind kind);
 
 }  // namespace facecap::app

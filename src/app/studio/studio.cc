@@ -77,6 +77,14 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     else if (a == "--screenshot") o.screenshot_path = value();
     else if (a == "--step") o.step = value();
     else if (a == "--expression") o.expression = value();
+    else if (a == "--markers") o.markers = value();
+    else if (a == "--setup") o.setup_path = value();
+    else if (a == "--perform-frame") {
+      const std::string v = value();
+      o.perform_frame = std::atoi(v.c_str());
+      if (o.perform_frame < 0 || v.empty() || v.find_first_not_of("0123456789") != std::string::npos)
+        throw Error("--perform-frame expects a frame number (0, 1, ...), got '" + v + "'");
+    }
     else if (a == "--frames") {
       const std::string v = value();
       o.frames = std::atoi(v.c_str());
@@ -141,6 +149,13 @@ int RunStudio(const StudioOptions& options) {
 
   studio->face_step.start_expression = options.expression;
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
+  if (!options.markers.empty()) {
+    studio->map.pending_take = options.markers;
+    studio->map.take_path_field = options.markers == "synth" ? "" : options.markers;
+    studio->map.auto_setup = options.setup_path.empty();
+  }
+  if (!options.setup_path.empty()) studio->map.setup_path_field = options.setup_path;
+  studio->perform.start_frame = options.perform_frame;
   if (screenshot) {
     // The picture shows the loaded mesh and its rig: finish the load, then the jobs it starts.
     studio->jobs.WaitAll();
@@ -149,7 +164,8 @@ int RunStudio(const StudioOptions& options) {
   }
 
   int exit_code = 0;
-  int frame = 0;
+  int frame = 0, idle_frames = 0;
+  bool setup_loaded = options.setup_path.empty();
   bool quit = false;
   while (!glfwWindowShouldClose(window) && !quit) {
     glfwPollEvents();
@@ -158,6 +174,13 @@ int RunStudio(const StudioOptions& options) {
     studio->stereo_hooks = {};
     studio->viewport_hooks = {};
     TickSteps(*studio);
+    if (!setup_loaded && !studio->jobs.Busy() && !studio->face.path.empty()) {
+      LoadSetupIntoMap(*studio);  // after the mesh, so the pairs are checked against it
+      setup_loaded = true;
+    }
+    // Screenshots wait for the start-up work (loading, rig, take, mapping) to finish.
+    const bool busy = studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || !setup_loaded;
+    idle_frames = busy ? 0 : idle_frames + 1;
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -188,7 +211,7 @@ int RunStudio(const StudioOptions& options) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++frame;
-    if (screenshot && frame >= options.frames) {
+    if (screenshot && frame >= options.frames && (idle_frames >= 3 || frame >= options.frames + 3000)) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
         std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
       } else {

@@ -13,9 +13,13 @@ struct StudioOptions {
   int width_px = 1600, height_px = 1000;
   std::string step;             // the workflow step shown first (Capture, ..., Export)
   std::string expression;       // an expression to show on the face at start (joy, anger, ...)
+  std::string markers;          // a marker take (CSV, or "synth") for Map/Perform; auto-suggest + RBF fit at start
+  std::string setup_path;       // a setup file to load at start (Map step)
+  int perform_frame = -1;       // >= 0: perform the take at start and show this recorded frame
 };
 
-// Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step).
+// Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step, --expression,
+// --markers FILE|synth, --setup FILE, --perform-frame N).
 // Throws facecap::Error for an unknown option or a malformed value.
 StudioOptions ParseStudioOptions(const std::vector<std::string>& args);
 

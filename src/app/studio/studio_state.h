@@ -27,6 +27,8 @@
 #include "facecap/core/mesh_io.h"
 #include "facecap/core/pick.h"
 
+struct ImDrawList;
+
 namespace facecap::app {
 
 enum class Step { kCapture, kCalibrate, kTrack, kFace, kMap, kPerform, kExport };
@@ -57,6 +59,10 @@ struct ViewportHooks {
   std::function<void(OverlayRenderer&)> overlay;
   std::function<void(const PickHit&)> picked;          // a click on the surface
   std::function<void(const std::optional<PickHit>&)> hovered;  // the mouse over the surface (or not)
+  // 2D drawing over the viewport image (labels); to_screen maps a mesh point (mm) to screen
+  // pixels, nullopt when behind the camera.
+  using ToScreen = std::function<std::optional<Eigen::Vector2f>(const Eigen::Vector3f&)>;
+  std::function<void(ImDrawList*, const ToScreen&)> labels;
 };
 
 // What the central area shows for a step.
@@ -86,8 +92,8 @@ struct Studio {
   CalibrateStepState calibrate;
   TrackStepState track;
   FaceStepState face_step;
-  MapStepState map;
-  PerformStepState perform;
+  MapStepState map;             // also holds the marker take the Perform step plays
+  PerformStepState perform;     // also holds the recorded performance the Export step writes
   ExportStepState export_step;
   // Mesh-open form state.
   std::string mesh_path_field;

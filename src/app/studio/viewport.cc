@@ -92,6 +92,19 @@ void DrawViewport(Studio& studio, float x, float y, float width, float height) {
     const ImVec2 image_min = ImGui::GetCursorScreenPos();
     ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(target.ColourTexture())), size,
                  ImVec2(0, 1), ImVec2(1, 0));
+    if (studio.viewport_hooks.labels) {
+      const Eigen::Matrix4f clip_from_mesh = proj * view;
+      const ViewportHooks::ToScreen to_screen = [&](const Eigen::Vector3f& p) -> std::optional<Eigen::Vector2f> {
+        const Eigen::Vector4f c = clip_from_mesh * Eigen::Vector4f(p.x(), p.y(), p.z(), 1.f);
+        if (c.w() <= 1e-6f) return std::nullopt;
+        return Eigen::Vector2f(image_min.x + (0.5f + 0.5f * c.x() / c.w()) * size.x,
+                               image_min.y + (0.5f - 0.5f * c.y() / c.w()) * size.y);
+      };
+      ImDrawList* draw = ImGui::GetWindowDrawList();
+      draw->PushClipRect(image_min, ImVec2(image_min.x + size.x, image_min.y + size.y), true);
+      studio.viewport_hooks.labels(draw, to_screen);
+      draw->PopClipRect();
+    }
     HandleMouse(studio, image_min, size);
   } else if (!studio.renderer_ok) {
     ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "The 3D viewport is off (see the log).");

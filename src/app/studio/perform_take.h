@@ -1,0 +1,44 @@
+// A take of tracked markers the Map and Perform steps work on when no camera is live: read from a
+// marker CSV written by `facecap track` / `facecap demo`, or made in-process from the virtual
+// subject (the default face performing the six expressions, markers on their layout vertices).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "facecap/face/expressions.h"
+#include "facecap/face/face_model.h"
+
+namespace facecap::app {
+
+struct MarkerTake {
+  std::string source;                        // the file, or "synthetic"
+  std::vector<std::string> names;            // marker labels, file order
+  std::vector<bool> anchors;                 // from the default layout by name (false if absent)
+  double rate_hz = 30.0;
+  std::vector<int64_t> frame_numbers;
+  std::vector<double> times_s;
+  std::vector<std::vector<std::optional<Eigen::Vector3d>>> in_head_mm;  // frames x markers; nullopt = not tracked
+  std::vector<Eigen::Vector3d> neutral_in_head_mm;  // per marker; NaN when never known
+  std::vector<std::vector<double>> true_dofs;       // synthetic takes only: the performance (frames x DOFs)
+
+  int frame_count() const { return static_cast<int>(times_s.size()); }
+  int marker_count() const { return static_cast<int>(names.size()); }
+};
+
+// Reads a tracker CSV (io/marker_csv.h). Head-frame positions of tracked markers become IK input
+// (carried markers too with use_carried); the neutral is position - divergence averaged over the
+// take, else the first head-frame position. Throws facecap::Error naming the file for no rows, no
+// head-frame positions or frames out of order.
+MarkerTake LoadMarkerTake(const std::string& path, bool use_carried = false);
+
+// The virtual subject's take: `neutral_frames` at rest, then `frames` easing through each
+// expression; markers at the default layout's vertices on `face`, in a head frame that differs
+// from the mesh frame by a fixed rigid motion, with Gaussian noise (noise_mm, seeded).
+MarkerTake MakeSyntheticTake(const face::FaceModel& face, const std::vector<face::Expression>& expressions,
+                             int neutral_frames = 8, int frames = 120, double noise_mm = 0.05);
+
+}  // namespace facecap::app

@@ -1,0 +1,83 @@
+#include "app/studio/perform_worker.h"
+
+namespace facecap::app {
+
+PerformWorker::PerformWorker(PerformConfig config) : config_(std::move(config)) {
+  pipeline_ = std::make_unique<perform::PerformancePipeline>(*config_.face, config_.correspondences, config_.rbf,
+                                                             config_.neutral_in_head_mm, config_.options);
+  thread_ = std::thread([this] { Run(); });
+}
+
+PerformWorker::~PerformWorker() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void PerformWorker::Submit(PerformInput input) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (pending_) {
+      ++dropped_;
+      input.reset = input.reset || pending_->reset;
+    }
+    pending_ = std::move(input);
+  }
+  wake_.notify_one();
+}
+
+std::optional<PerformOutput> PerformWorker::TakeLatest() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::optional<PerformOutput> out = std::move(latest_);
+  latest_.reset();
+  return out;
+}
+
+int64_t PerformWorker::processed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return processed_;
+}
+
+int64_t PerformWorker::dropped() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return dropped_;
+}
+
+std::string PerformWorker::TakeError() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string e;
+  e.swap(error_);
+  return e;
+}
+
+void PerformWorker::Run() {
+  for (;;) {
+    PerformInput input;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stop_ || pending_.has_value(); });
+      if (stop_) return;
+      input = std::move(*pending_);
+      pending_.reset();
+    }
+    try {
+      if (input.reset) pipeline_->Reset();
+      PerformOutput out;
+      out.frame = pipeline_->Process(input.markers_in_head_mm, input.index, input.time_s);
+      out.markers_in_head_mm = std::move(input.markers_in_head_mm);
+      out.captured = input.captured;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (latest_) ++dropped_;  // the UI did not show the previous result
+      latest_ = std::move(out);
+      ++processed_;
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      error_ = std::string("frame ") + std::to_string(input.index) + ": " + e.what();
+    }
+  }
+}
+
+}  // namespace facecap::app

@@ -1,0 +1,77 @@
+// The Perform step's worker thread: markers in the head frame -> RBF map -> muscle IK -> deformed
+// face (perform::PerformancePipeline), one frame at a time, off the UI thread. A one-slot mailbox:
+// a frame that arrives while the previous one still waits replaces it and counts as dropped, so
+// the face follows the newest markers instead of falling behind.
+#pragma once
+
+#include <Eigen/Core>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "facecap/face/face_model.h"
+#include "facecap/perform/performance_pipeline.h"
+
+namespace facecap::app {
+
+using PerformClock = std::chrono::steady_clock;
+
+struct PerformInput {
+  int64_t index = 0;
+  double time_s = 0;
+  std::vector<std::optional<Eigen::Vector3d>> markers_in_head_mm;
+  PerformClock::time_point captured;  // when the frame was captured (or emitted by the file)
+  bool reset = false;                 // forget the IK warm start first (a jump in the take)
+};
+
+struct PerformOutput {
+  perform::PerformedFrame frame;
+  std::vector<std::optional<Eigen::Vector3d>> markers_in_head_mm;
+  PerformClock::time_point captured;
+};
+
+// Everything the pipeline is built from; the model is shared with the Face step (read-only).
+struct PerformConfig {
+  std::shared_ptr<const face::FaceModel> face;
+  perform::Correspondences correspondences;
+  perform::Rbf3d rbf;
+  std::vector<Eigen::Vector3d> neutral_in_head_mm;
+  perform::PipelineOptions options;
+};
+
+class PerformWorker {
+ public:
+  // Builds the pipeline (throws facecap::Error from PerformancePipeline for a bad config) and starts the thread.
+  explicit PerformWorker(PerformConfig config);
+  ~PerformWorker();  // stops and joins the thread
+  PerformWorker(const PerformWorker&) = delete;
+  PerformWorker& operator=(const PerformWorker&) = delete;
+
+  void Submit(PerformInput input);              // never blocks
+  std::optional<PerformOutput> TakeLatest();    // the newest result since the last call
+  int64_t processed() const;
+  int64_t dropped() const;
+  std::string TakeError();                      // a frame's error message, once
+  const PerformConfig& config() const { return config_; }
+
+ private:
+  void Run();
+  PerformConfig config_;
+  std::unique_ptr<perform::PerformancePipeline> pipeline_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::optional<PerformInput> pending_;
+  std::optional<PerformOutput> latest_;
+  int64_t processed_ = 0, dropped_ = 0;
+  std::string error_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace facecap::app
