@@ -164,8 +164,20 @@ std::string ExportPath(const ExportStepState& e, ExportKind kind) {
   return (fs::path(e.folder) / file).string();
 }
 
+bool ExportBusy(const Studio& studio) {
+  const ExportStepState& e = studio.export_step;
+  return e.auto_export || e.running[0] || e.running[1] || e.running[2];
+}
+
 void TickExportStep(Studio& studio) {
   ExportStepState& e = studio.export_step;
+  if (e.auto_export && !PerformBusy(studio) && !MapBusy(studio) && !studio.jobs.Busy()) {
+    e.auto_export = false;
+    if (studio.perform.recording && !studio.perform.recording->frames.empty())
+      for (int k = 0; k < kExportKinds; ++k) SubmitExport(studio, static_cast<ExportKind>(k));
+    else
+      studio.log.Warning("export: nothing recorded to export");
+  }
   if (studio.jobs.Busy()) return;
   for (int k = 0; k < kExportKinds; ++k)
     if (e.running[k]) {  // the job threw: its message is in the log and the modal

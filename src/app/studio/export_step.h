@@ -19,11 +19,13 @@ struct ExportStepState {
   bool running[kExportKinds] = {false, false, false};
   std::string result[kExportKinds];  // the last outcome, shown beside each button
   bool ok[kExportKinds] = {false, false, false};
+  bool auto_export = false;  // studio --export DIR: export all once a recording exists
 };
 
 void DrawExportStep(Studio& studio);
 void TickExportStep(Studio& studio);
 
+bool ExportBusy(const Studio& studio);  // start-up exports still pending or running
 // The file an export writes, from the folder, the base name and the kind.
 std::string ExportPath(const ExportStepState& state, ExportKind kind);
 

@@ -79,6 +79,7 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     else if (a == "--expression") o.expression = value();
     else if (a == "--markers") o.markers = value();
     else if (a == "--setup") o.setup_path = value();
+    else if (a == "--export") o.export_folder = value();
     else if (a == "--perform-frame") {
       const std::string v = value();
       o.perform_frame = std::atoi(v.c_str());
@@ -156,6 +157,11 @@ int RunStudio(const StudioOptions& options) {
   }
   if (!options.setup_path.empty()) studio->map.setup_path_field = options.setup_path;
   studio->perform.start_frame = options.perform_frame;
+  if (!options.export_folder.empty()) {
+    studio->export_step.folder = options.export_folder;
+    studio->export_step.auto_export = true;
+    if (studio->perform.start_frame < 0) studio->perform.start_frame = 0;
+  }
   if (screenshot) {
     // The picture shows the loaded mesh and its rig: finish the load, then the jobs it starts.
     studio->jobs.WaitAll();
@@ -179,7 +185,7 @@ int RunStudio(const StudioOptions& options) {
       setup_loaded = true;
     }
     // Screenshots wait for the start-up work (loading, rig, take, mapping) to finish.
-    const bool busy = studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || !setup_loaded;
+    const bool busy = studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || ExportBusy(*studio) || !setup_loaded;
     idle_frames = busy ? 0 : idle_frames + 1;
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
