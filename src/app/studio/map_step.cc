@@ -363,7 +363,7 @@ void DrawSourceSection(Studio& studio) {
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
     ImGui::SetTooltip(live_ok ? "Map the Track step's neutral markers" : "The Track step has not captured a neutral yet");
   if (m.source == MarkerSource::kTake) {
-    ImGui::SetNextItemWidth(-112);
+    ImGui::SetNextItemWidth(-140);
     const bool enter = ImGui::InputTextWithHint("##take", "markers.csv (facecap track)", &m.take_path_field,
                                                 ImGuiInputTextFlags_EnterReturnsTrue);
     ImGui::SameLine();
@@ -379,9 +379,9 @@ void DrawSourceSection(Studio& studio) {
       ImGui::SetTooltip("The virtual subject: this face performing the six expressions,\nmarkers on the default layout, no cameras needed");
     if (m.take) {
       const MarkerTake& t = *m.take;
-      ImGui::TextDisabled("%s: %d markers, %d frames, %.1f s at %.0f Hz",
+      ImGui::TextDisabled("%s: %d markers, %d frames, %.0f Hz",
                           t.source == "synthetic" ? "synthetic" : fs::path(t.source).filename().string().c_str(),
-                          t.marker_count(), t.frame_count(), t.frame_count() / std::max(1.0, t.rate_hz), t.rate_hz);
+                          t.marker_count(), t.frame_count(), t.rate_hz);
     } else if (m.loading_take) {
       ImGui::TextDisabled("Loading...");
     } else {
@@ -461,7 +461,9 @@ void DrawPairsSection(Studio& studio) {
     PairsChanged(m);
   }
   if (m.selected >= 0 && m.selected < static_cast<int>(m.names.size()))
-    ImGui::TextColored(ToImVec(kSelectedColour), "Click the face: the vertex of %s", m.names[m.selected].c_str());
+    ImGui::TextColored(ToImVec(kSelectedColour), m.correspondences.VertexOf(m.selected) ? "Click the face to move %s's vertex"
+                                                                                        : "Click the face: the vertex of %s",
+                       m.names[m.selected].c_str());
 
   if (m.suggesting) ImGui::BeginDisabled();
   if (ImGui::Button(m.suggesting ? "Suggesting..." : "Auto-suggest")) SubmitSuggest(studio);

@@ -147,6 +147,7 @@ void StartRun(Studio& studio) {
 void StopRun(Studio& studio) {
   PerformStepState& p = studio.perform;
   p.running = false;
+  p.draining_frames = 30;
   if (p.recording && p.record)
     studio.log.Info("recorded " + std::to_string(p.recording->frame_count()) + " frames (" +
                     std::to_string(p.recording->duration_s()).substr(0, 4) + " s)");
@@ -249,13 +250,14 @@ void ReceiveResults(Studio& studio) {
   const std::string error = p.worker->TakeError();
   if (!error.empty()) studio.log.Error("performing: " + error);
   auto out = p.worker->TakeLatest();
+  if (p.draining_frames > 0) --p.draining_frames;
   if (!out) return;
   const auto now = PerformClock::now();
   ShowOutput(studio, *out);
   p.latency_ms.push_back(Ms(now - out->captured));
   if (p.latency_ms.size() > 60) p.latency_ms.pop_front();
   p.shown_times.push_back(now);
-  if (p.record && p.running && p.recording) {
+  if (p.record && (p.running || p.draining_frames > 0) && p.recording) {
     p.recording->frames.push_back(ToRecorded(studio, *out));
     p.timeline_frame = p.recording->frame_count() - 1;
     p.shown_recorded = p.timeline_frame;
@@ -314,7 +316,8 @@ void DrawStats(Studio& studio) {
     ImGui::Text("%lld", static_cast<long long>(dropped));
     ImGui::TableNextColumn();
     ImGui::TextDisabled("latency");
-    ImGui::Text("%.1f ms", mean);
+    if (p.latency_ms.empty()) ImGui::TextDisabled("-");
+    else ImGui::Text("%.1f ms", mean);
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("capture (or file frame emitted) -> face on screen; worst %.1f ms", worst);
     ImGui::TableNextColumn();
     ImGui::TextDisabled("UI fps");
@@ -358,12 +361,13 @@ void DrawTimeline(Studio& studio) {
     ShowRecorded(studio, k);
   }
   if (disabled) ImGui::EndDisabled();
-  ImGui::SetNextItemWidth(100);
+  ImGui::SetNextItemWidth(90);
   ImGui::SliderFloat("Speed", &p.speed, 0.1f, 2.f, "%.1fx");
   ImGui::SameLine();
   ImGui::Checkbox("Loop", &p.loop);
   ImGui::SameLine();
-  ImGui::TextDisabled("%d frames, %.1f s", rec.frame_count(), rec.duration_s());
+  ImGui::TextDisabled("%.1f s, IK %.2f mm", rec.duration_s(), ShownFrame(studio)->ik_rms_mm);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%d frames; RMS marker residual after IK at this frame", rec.frame_count());
 }
 
 void DrawExpression(Studio& studio) {
@@ -427,7 +431,7 @@ void DrawCurves(Studio& studio) {
     const float lo = jaw ? -2.f : 0.f;
     const float hi = jaw ? std::max(5.f, *std::max_element(values.begin(), values.end())) : 1.f;
     ImGui::PlotLines(("##c" + std::to_string(d)).c_str(), values.data(), rec.frame_count(), 0, overlay, lo, hi,
-                     ImVec2(-1, 44));
+                     ImVec2(ImGui::GetContentRegionAvail().x, 40));
     // The timeline cursor.
     const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
     const float x = a.x + (b.x - a.x) * (rec.frame_count() > 1 ? static_cast<float>(p.timeline_frame) / (rec.frame_count() - 1) : 0.f);
@@ -441,7 +445,7 @@ void DrawResiduals(Studio& studio) {
   if (studio.perform.running && studio.perform.current) residual = studio.perform.current->frame.residual_mm;
   else if (r) residual = r->residual_mm;
   if (residual.empty()) return;
-  if (!ImGui::CollapsingHeader("IK residual per marker")) return;
+  if (!ImGui::CollapsingHeader("IK residual per marker", ImGuiTreeNodeFlags_DefaultOpen)) return;
   for (size_t i = 0; i < residual.size() && i < studio.map.names.size(); ++i) {
     char text[64];
     if (std::isfinite(residual[i])) std::snprintf(text, sizeof(text), "%.3f mm", residual[i]);
@@ -461,7 +465,10 @@ bool PerformBusy(const Studio& studio) { return studio.perform.start_frame >= 0 
 
 void TickPerformStep(Studio& studio) {
   PerformStepState& p = studio.perform;
-  if (p.processing && !studio.jobs.Busy()) p.processing = false;  // failed (logged)
+  if (p.processing && !studio.jobs.Busy()) {  // failed (logged)
+    p.processing = false;
+    p.start_frame = -1;
+  }
   if (!studio.face_step.model) return;
   if (studio.step == Step::kPerform || p.running) SyncFaceMode(studio);
   // Start-up automation: process the take once the Map step is ready.
@@ -518,11 +525,12 @@ void DrawPerformStep(Studio& studio) {
   ImGui::Separator();
   ImGui::TextColored(kHeading, "Solver");
   if (p.running) ImGui::BeginDisabled();
-  ImGui::RadioButton("Damped least squares", &p.solver, 0);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("All muscles and the jaw at once (bounded Levenberg-Marquardt), warm-started");
-  ImGui::SameLine();
-  ImGui::RadioButton("Jacobian transpose", &p.solver, 1);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("The paper's Algorithm 2, as written (the baseline; many more iterations)");
+  const char* solvers[] = {"Damped least squares (default)", "Jacobian transpose (paper, Alg. 2)"};
+  ImGui::SetNextItemWidth(-1);
+  ImGui::Combo("##solver", &p.solver, solvers, 2);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("DLS: all muscles and the jaw at once (bounded Levenberg-Marquardt), warm-started.\n"
+                      "JT: the paper's Algorithm 2 as written, the baseline; many more iterations.");
   if (ImGui::RadioButton("Geometric", !p.physical)) p.physical = false;
   ImGui::SameLine();
   if (ImGui::RadioButton("Physical (tissue)", p.physical)) p.physical = true;

@@ -27,6 +27,7 @@ struct PerformStepState {
   bool worker_physical = false;
   const void* worker_face = nullptr;
   bool running = false;            // streaming the source through the worker
+  int draining_frames = 0;         // after Stop: UI frames to keep recording the worker's last results
   bool record = true;              // append each performed frame to the recording
   bool loop = false;
   double take_clock_s = 0;         // position in the take while streaming it
