@@ -48,7 +48,9 @@ RecordedFrame ToRecorded(const Studio& studio, const PerformOutput& out) {
   r.residual_mm = out.frame.residual_mm;
   r.ik_rms_mm = out.frame.ik.rms_residual_mm;
   r.ik_iterations = out.frame.ik.iterations;
-  if (studio.face_step.model && !studio.face_step.expressions.empty())
+  if (out.frame.expression)
+    r.expression = *out.frame.expression;
+  else if (studio.face_step.model && !studio.face_step.expressions.empty())
     r.expression = face::EstimateExpression(studio.face_step.model->rig(), studio.face_step.expressions, r.dofs);
   return r;
 }
@@ -106,6 +108,7 @@ bool EnsureWorker(Studio& studio, std::string* why) {
     config.rbf = *m.rbf;
     config.neutral_in_head_mm = m.neutral_in_head_mm;
     config.options = PipelineOptionsFor(p);
+    config.options.expressions = studio.face_step.expressions;
     p.worker = std::make_unique<PerformWorker>(std::move(config));
   } catch (const std::exception& e) {
     *why = e.what();
@@ -137,6 +140,7 @@ void StartRun(Studio& studio) {
   p.take_frame = -1;
   p.last_live_frame = -1;
   p.dropped_at_start = p.worker->dropped();
+  p.first_result_logged = false;
   p.last_tick = PerformClock::now();
   if (p.record) {
     p.recording = NewRecording(studio);
@@ -147,10 +151,19 @@ void StartRun(Studio& studio) {
 void StopRun(Studio& studio) {
   PerformStepState& p = studio.perform;
   p.running = false;
-  p.draining_frames = 30;
-  if (p.recording && p.record)
-    studio.log.Info("recorded " + std::to_string(p.recording->frame_count()) + " frames (" +
-                    std::to_string(p.recording->duration_s()).substr(0, 4) + " s)");
+  p.draining_frames = 30;  // the worker's last frames still arrive; the report follows them
+}
+
+// Reports the recording once the frames still in the worker after Stop have arrived.
+void ReportRecording(Studio& studio) {
+  PerformStepState& p = studio.perform;
+  const int64_t dropped = p.worker ? p.worker->dropped() - p.dropped_at_start : 0;
+  if (p.recording && p.record) {
+    char line[160];
+    std::snprintf(line, sizeof(line), "recorded %d frames (%.2f s), %lld dropped", p.recording->frame_count(),
+                  p.recording->duration_s(), static_cast<long long>(dropped));
+    studio.log.Info(line);
+  }
 }
 
 // The whole take through a fresh pipeline, as fast as it goes, into a new recording.
@@ -167,6 +180,7 @@ void SubmitProcessTake(Studio& studio) {
   const auto rbf = *m.rbf;
   const auto neutral = m.neutral_in_head_mm;
   perform::PipelineOptions options = PipelineOptionsFor(p);
+  options.expressions = studio.face_step.expressions;
   options.deform_full_mesh = false;  // the recording keeps contractions; the face is deformed when shown
   studio.jobs.Submit(
       "Perform the take",
@@ -185,7 +199,7 @@ void SubmitProcessTake(Studio& studio) {
           r.residual_mm = out.frame.residual_mm;
           r.ik_rms_mm = out.frame.ik.rms_residual_mm;
           r.ik_iterations = out.frame.ik.iterations;
-          if (!expressions.empty()) r.expression = face::EstimateExpression(model->rig(), expressions, r.dofs);
+          if (out.frame.expression) r.expression = *out.frame.expression;
           recording->frames.push_back(std::move(r));
           context.progress = static_cast<float>(f + 1) / take->frame_count();
         }
@@ -238,10 +252,12 @@ void FeedWorker(Studio& studio) {
     return;
   }
   if (f == p.take_frame) return;
-  // Frames skipped by a slow UI frame count as dropped by the virtual camera too.
+  // Every camera frame since the last UI frame, in order (the worker drops what it cannot keep up with).
   const bool reset = p.take_frame < 0 || f < p.take_frame;
+  const int first = p.take_frame < 0 ? 0 : (f < p.take_frame ? f : p.take_frame + 1);
+  for (int k = first; k <= f; ++k)
+    p.worker->Submit({take->frame_numbers[k], take->times_s[k], take->in_head_mm[k], now, reset && k == first});
   p.take_frame = f;
-  p.worker->Submit({take->frame_numbers[f], take->times_s[f], take->in_head_mm[f], now, reset});
 }
 
 void ReceiveResults(Studio& studio) {
@@ -249,16 +265,25 @@ void ReceiveResults(Studio& studio) {
   if (!p.worker) return;
   const std::string error = p.worker->TakeError();
   if (!error.empty()) studio.log.Error("performing: " + error);
-  auto out = p.worker->TakeLatest();
-  if (p.draining_frames > 0) --p.draining_frames;
-  if (!out) return;
+  std::vector<PerformOutput> results = p.worker->TakeResults();
+  if (p.record && (p.running || p.draining_frames > 0) && p.recording)
+    for (const PerformOutput& out : results) p.recording->frames.push_back(ToRecorded(studio, out));
+  if (p.draining_frames > 0 && --p.draining_frames == 0) ReportRecording(studio);
+  if (results.empty()) return;
   const auto now = PerformClock::now();
-  ShowOutput(studio, *out);
-  p.latency_ms.push_back(Ms(now - out->captured));
+  for (size_t i = 0; i < results.size(); ++i) p.shown_times.push_back(now);
+  PerformOutput& out = results.back();  // the newest goes on the face
+  ShowOutput(studio, out);
+  if (!p.first_result_logged) {
+    p.first_result_logged = true;
+    char line[140];
+    std::snprintf(line, sizeof(line), "performing: first frame on the face %.1f ms after capture (map %.2f, IK %.2f, deform %.2f ms)",
+                  Ms(now - out.captured), out.frame.timings.map_ms, out.frame.timings.ik_ms, out.frame.timings.deform_ms);
+    studio.log.Info(line);
+  }
+  p.latency_ms.push_back(Ms(now - out.captured));
   if (p.latency_ms.size() > 60) p.latency_ms.pop_front();
-  p.shown_times.push_back(now);
-  if (p.record && (p.running || p.draining_frames > 0) && p.recording) {
-    p.recording->frames.push_back(ToRecorded(studio, *out));
+  if (p.recording && !p.recording->frames.empty()) {
     p.timeline_frame = p.recording->frame_count() - 1;
     p.shown_recorded = p.timeline_frame;
   }
@@ -326,7 +351,9 @@ void DrawStats(Studio& studio) {
   }
   if (p.current) {
     const auto& t = p.current->frame.timings;
-    ImGui::TextDisabled("map %.2f  IK %.2f  deform %.2f ms, %d iterations, %d markers", t.map_ms, t.ik_ms, t.deform_ms,
+    ImGui::TextDisabled("map %.2f  IK %.2f  deform %.2f ms", t.map_ms, t.ik_ms, t.deform_ms);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("the last frame's stages on the worker; IK %d iterations, %d markers used",
                         p.current->frame.ik.iterations, p.current->frame.markers_used);
   }
 }
@@ -373,8 +400,8 @@ void DrawTimeline(Studio& studio) {
 void DrawExpression(Studio& studio) {
   const RecordedFrame* r = ShownFrame(studio);
   face::ExpressionEstimate e;
-  if (studio.perform.running && studio.perform.current && studio.face_step.model && !studio.face_step.expressions.empty())
-    e = face::EstimateExpression(studio.face_step.model->rig(), studio.face_step.expressions, studio.face_step.dofs);
+  if (studio.perform.running && studio.perform.current && studio.perform.current->frame.expression)
+    e = *studio.perform.current->frame.expression;
   else if (r)
     e = r->expression;
   else
@@ -396,7 +423,7 @@ void DrawCurves(Studio& studio) {
   if (!p.recording || p.recording->frames.empty()) return;
   const PerformanceRecording& rec = *p.recording;
   const int dofs = static_cast<int>(rec.dof_names.size());
-  if (static_cast<int>(p.plot_dof.size()) != dofs) {
+  if (static_cast<int>(p.plot_dof.size()) != dofs || !p.plot_chosen) {
     // Start with the four DOFs that move most.
     p.plot_dof.assign(dofs, false);
     std::vector<std::pair<double, int>> range;
@@ -415,7 +442,10 @@ void DrawCurves(Studio& studio) {
   if (ImGui::BeginPopup("dof_pick")) {
     for (int d = 0; d < dofs; ++d) {
       bool on = p.plot_dof[d];
-      if (ImGui::Checkbox(rec.dof_names[d].c_str(), &on)) p.plot_dof[d] = on;
+      if (ImGui::Checkbox(rec.dof_names[d].c_str(), &on)) {
+        p.plot_dof[d] = on;
+        p.plot_chosen = true;
+      }
     }
     ImGui::EndPopup();
   }
@@ -461,7 +491,10 @@ void DrawResiduals(Studio& studio) {
 
 }  // namespace
 
-bool PerformBusy(const Studio& studio) { return studio.perform.start_frame >= 0 || studio.perform.processing; }
+bool PerformBusy(const Studio& studio) {
+  const PerformStepState& p = studio.perform;
+  return p.start_frame >= 0 || p.processing || p.auto_run || (p.auto_running && (p.running || p.draining_frames > 0));
+}
 
 void TickPerformStep(Studio& studio) {
   PerformStepState& p = studio.perform;
@@ -474,6 +507,13 @@ void TickPerformStep(Studio& studio) {
   // Start-up automation: process the take once the Map step is ready.
   if (p.start_frame >= 0 && !p.processing && !MapBusy(studio) && MapReady(studio) && studio.map.take) SubmitProcessTake(studio);
   if (p.start_frame >= 0 && !MapBusy(studio) && !MapReady(studio) && !studio.jobs.Busy()) p.start_frame = -1;
+  if (p.auto_run && !MapBusy(studio) && (studio.map.take || studio.map.source == MarkerSource::kLive)) {
+    p.auto_run = false;
+    StartRun(studio);
+    p.auto_running = p.running;
+  } else if (p.auto_run && !MapBusy(studio) && !studio.jobs.Busy()) {
+    p.auto_run = false;  // nothing to run (logged)
+  }
   if (p.running) {
     std::string why;
     if (!EnsureWorker(studio, &why)) {

@@ -52,6 +52,10 @@ struct PerformStepState {
   std::vector<bool> plot_dof;
   // Start-up automation (studio --perform-frame N): process the take, then show frame N.
   int start_frame = -1;
+  bool auto_run = false;            // studio --perform-run: press Run once the Map step is ready
+  bool auto_running = false;        // the auto run is on until the take ends (screenshot waits for it)
+  bool first_result_logged = false;
+  bool plot_chosen = false;         // the user picked the plotted DOFs (else the four that move most)
 };
 
 void DrawPerformStep(Studio& studio);

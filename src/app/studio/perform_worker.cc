@@ -20,19 +20,20 @@ PerformWorker::~PerformWorker() {
 void PerformWorker::Submit(PerformInput input) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (pending_) {
+    if (pending_.size() >= kMaxPending) {
+      input.reset = input.reset || pending_.front().reset;
+      pending_.pop_front();
       ++dropped_;
-      input.reset = input.reset || pending_->reset;
     }
-    pending_ = std::move(input);
+    pending_.push_back(std::move(input));
   }
   wake_.notify_one();
 }
 
-std::optional<PerformOutput> PerformWorker::TakeLatest() {
+std::vector<PerformOutput> PerformWorker::TakeResults() {
   std::lock_guard<std::mutex> lock(mutex_);
-  std::optional<PerformOutput> out = std::move(latest_);
-  latest_.reset();
+  std::vector<PerformOutput> out;
+  out.swap(results_);
   return out;
 }
 
@@ -58,10 +59,10 @@ void PerformWorker::Run() {
     PerformInput input;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [this] { return stop_ || pending_.has_value(); });
+      wake_.wait(lock, [this] { return stop_ || !pending_.empty(); });
       if (stop_) return;
-      input = std::move(*pending_);
-      pending_.reset();
+      input = std::move(pending_.front());
+      pending_.pop_front();
     }
     try {
       if (input.reset) pipeline_->Reset();
@@ -70,8 +71,11 @@ void PerformWorker::Run() {
       out.markers_in_head_mm = std::move(input.markers_in_head_mm);
       out.captured = input.captured;
       std::lock_guard<std::mutex> lock(mutex_);
-      if (latest_) ++dropped_;  // the UI did not show the previous result
-      latest_ = std::move(out);
+      if (results_.size() >= 1024) {  // the UI stopped collecting: keep the newest
+        results_.erase(results_.begin());
+        ++dropped_;
+      }
+      results_.push_back(std::move(out));
       ++processed_;
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mutex_);

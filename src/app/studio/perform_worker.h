@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -53,8 +54,9 @@ class PerformWorker {
   PerformWorker(const PerformWorker&) = delete;
   PerformWorker& operator=(const PerformWorker&) = delete;
 
+  static constexpr size_t kMaxPending = 4;
   void Submit(PerformInput input);              // never blocks
-  std::optional<PerformOutput> TakeLatest();    // the newest result since the last call
+  std::vector<PerformOutput> TakeResults();     // every result since the last call, oldest first
   int64_t processed() const;
   int64_t dropped() const;
   std::string TakeError();                      // a frame's error message, once
@@ -66,8 +68,8 @@ class PerformWorker {
   std::unique_ptr<perform::PerformancePipeline> pipeline_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  std::optional<PerformInput> pending_;
-  std::optional<PerformOutput> latest_;
+  std::deque<PerformInput> pending_;
+  std::vector<PerformOutput> results_;
   int64_t processed_ = 0, dropped_ = 0;
   std::string error_;
   bool stop_ = false;

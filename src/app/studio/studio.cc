@@ -80,6 +80,7 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     else if (a == "--markers") o.markers = value();
     else if (a == "--setup") o.setup_path = value();
     else if (a == "--export") o.export_folder = value();
+    else if (a == "--perform-run") o.perform_run = true;
     else if (a == "--perform-frame") {
       const std::string v = value();
       o.perform_frame = std::atoi(v.c_str());
@@ -157,6 +158,7 @@ int RunStudio(const StudioOptions& options) {
   }
   if (!options.setup_path.empty()) studio->map.setup_path_field = options.setup_path;
   studio->perform.start_frame = options.perform_frame;
+  studio->perform.auto_run = options.perform_run;
   if (!options.export_folder.empty()) {
     studio->export_step.folder = options.export_folder;
     studio->export_step.auto_export = true;

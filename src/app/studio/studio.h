@@ -16,11 +16,12 @@ struct StudioOptions {
   std::string markers;          // a marker take (CSV, or "synth") for Map/Perform; auto-suggest + RBF fit at start
   std::string setup_path;       // a setup file to load at start (Map step)
   std::string export_folder;    // non-empty: export all (curves, .glb, markers) there once performed
-  int perform_frame = -1;       // >= 0: perform the take at start and show this recorded frame
+  int perform_frame = -1;
+  bool perform_run = false;     // press Run in the Perform step at start (stream the take live)       // >= 0: perform the take at start and show this recorded frame
 };
 
 // Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step, --expression,
-// --markers FILE|synth, --setup FILE, --perform-frame N, --export DIR).
+// --markers FILE|synth, --setup FILE, --perform-frame N, --perform-run, --export DIR).
 // Throws facecap::Error for an unknown option or a malformed value.
 StudioOptions ParseStudioOptions(const std::vector<std::string>& args);
 
