@@ -584,6 +584,14 @@ void TickMapStep(Studio& studio) {
   }
   if (m.source == MarkerSource::kLive && studio.markers.HasNeutral())
     AdoptMarkers(studio, studio.markers.names, studio.markers.anchors, studio.markers.neutral_in_head_mm);
+  // Start-up automation: carry the default rig onto a mesh without one, then once a take and the
+  // rig exist, suggest, accept all and fit.
+  if (m.auto_setup && !m.auto_transfer_tried && !studio.face_step.model && !studio.face_step.building &&
+      !m.transferring_rig && !studio.face.path.empty() && studio.face_step.model_mesh_path == studio.face.path &&
+      !studio.jobs.Busy()) {
+    m.auto_transfer_tried = true;
+    SubmitTransferRig(studio);
+  }
   // Start-up automation: once a take and the rig exist, suggest, accept all and fit.
   if (m.auto_setup && !m.loading_take && !m.suggesting && !m.names.empty() && studio.face_step.model) {
     int suggested = 0;
@@ -596,8 +604,8 @@ void TickMapStep(Studio& studio) {
       m.auto_setup = false;
     }
   }
-  if (m.auto_setup && m.pending_take.empty() && !m.loading_take && !studio.jobs.Busy() && m.names.empty() &&
-      (studio.face_step.model || !studio.face_step.building))
+  if (m.auto_setup && m.pending_take.empty() && !m.loading_take && !m.transferring_rig && !studio.jobs.Busy() &&
+      m.names.empty() && (studio.face_step.model || m.auto_transfer_tried))
     m.auto_setup = false;  // nothing to set up (the take failed to load: logged)
 }
 

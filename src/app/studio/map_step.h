@@ -57,6 +57,7 @@ struct MapStepState {
   int revision = 0;
   // Start-up automation (studio --markers): auto-suggest, accept all and fit once possible.
   bool auto_setup = false;
+  bool auto_transfer_tried = false;  // the automation carries the default rig at most once
   std::string pending_take;  // loaded once the face's rig exists (studio --markers)
   bool show_labels = true;
 };
