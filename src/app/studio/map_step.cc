@@ -537,8 +537,6 @@ void DrawSetupSection(Studio& studio) {
 
 }  // namespace
 
-void LoadSetupIntoMap(Studio& studio) { LoadSetupFile(studio); }
-
 void SubmitLoadTake(Studio& studio, const std::string& path_or_synth) {
   MapStepState& m = studio.map;
   auto take = std::make_shared<MarkerTake>();
@@ -570,7 +568,7 @@ bool MapReady(const Studio& studio) {
 
 bool MapBusy(const Studio& studio) {
   const MapStepState& m = studio.map;
-  return m.auto_setup || !m.pending_take.empty() || m.loading_take || m.suggesting || m.transferring_rig;
+  return m.auto_setup || !m.pending_take.empty() || !m.pending_setup.empty() || m.loading_take || m.suggesting || m.transferring_rig;
 }
 
 void TickMapStep(Studio& studio) {
@@ -581,6 +579,12 @@ void TickMapStep(Studio& studio) {
   if (!m.pending_take.empty() && studio.face_step.model && !m.loading_take) {
     SubmitLoadTake(studio, m.pending_take);
     m.pending_take.clear();
+  }
+  if (!m.pending_setup.empty() && m.pending_take.empty() && !m.loading_take && studio.face_step.model &&
+      !studio.jobs.Busy()) {
+    m.setup_path_field = m.pending_setup;
+    m.pending_setup.clear();
+    LoadSetupFile(studio);
   }
   if (m.source == MarkerSource::kLive && studio.markers.HasNeutral())
     AdoptMarkers(studio, studio.markers.names, studio.markers.anchors, studio.markers.neutral_in_head_mm);

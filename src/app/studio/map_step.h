@@ -58,6 +58,7 @@ struct MapStepState {
   // Start-up automation (studio --markers): auto-suggest, accept all and fit once possible.
   bool auto_setup = false;
   bool auto_transfer_tried = false;  // the automation carries the default rig at most once
+  std::string pending_setup;  // loaded once the rig exists and any pending take is in (studio --setup)
   std::string pending_take;  // loaded once the face's rig exists (studio --markers)
   bool show_labels = true;
 };
@@ -67,8 +68,6 @@ void TickMapStep(Studio& studio);
 
 // Loads a marker take on a worker ("synth" = the virtual subject on the current face).
 void SubmitLoadTake(Studio& studio, const std::string& path_or_synth);
-// Loads map.setup_path_field (correspondences, neutral, RBF, IK options); errors go to the log.
-void LoadSetupIntoMap(Studio& studio);
 // The mapping is ready to perform: at least 4 pairs and a fitted RBF.
 bool MapReady(const Studio& studio);
 // True while the Map step's start-up automation still has work (for the screenshot mode).

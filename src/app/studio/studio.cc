@@ -156,7 +156,10 @@ int RunStudio(const StudioOptions& options) {
     studio->map.take_path_field = options.markers == "synth" ? "" : options.markers;
     studio->map.auto_setup = options.setup_path.empty();
   }
-  if (!options.setup_path.empty()) studio->map.setup_path_field = options.setup_path;
+  if (!options.setup_path.empty()) {
+    studio->map.setup_path_field = options.setup_path;
+    studio->map.pending_setup = options.setup_path;
+  }
   studio->perform.start_frame = options.perform_frame;
   studio->perform.auto_run = options.perform_run;
   if (!options.export_folder.empty()) {
@@ -173,7 +176,6 @@ int RunStudio(const StudioOptions& options) {
 
   int exit_code = 0;
   int frame = 0, idle_frames = 0;
-  bool setup_loaded = options.setup_path.empty();
   bool quit = false;
   while (!glfwWindowShouldClose(window) && !quit) {
     glfwPollEvents();
@@ -182,12 +184,8 @@ int RunStudio(const StudioOptions& options) {
     studio->stereo_hooks = {};
     studio->viewport_hooks = {};
     TickSteps(*studio);
-    if (!setup_loaded && !studio->jobs.Busy() && !studio->face.path.empty()) {
-      LoadSetupIntoMap(*studio);  // after the mesh, so the pairs are checked against it
-      setup_loaded = true;
-    }
     // Screenshots wait for the start-up work (loading, rig, take, mapping) to finish.
-    const bool busy = studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || ExportBusy(*studio) || !setup_loaded;
+    const bool busy = studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || ExportBusy(*studio);
     idle_frames = busy ? 0 : idle_frames + 1;
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
