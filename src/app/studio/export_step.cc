@@ -80,46 +80,53 @@ void SubmitExport(Studio& studio, ExportKind kind) {
   const int format = e.marker_format, max_keys = e.max_keyframes;
   const auto neutral = studio.map.names == rec->marker_names ? studio.map.neutral_in_head_mm : std::vector<Eigen::Vector3d>{};
   auto summary = std::make_shared<std::string>();
+  auto failure = std::make_shared<std::string>();
+  e.failure[kind] = failure;
   e.running[kind] = true;
   e.result[kind].clear();
   studio.jobs.Submit(
       std::string("Export ") + kKindNames[kind] + " to " + fs::path(path).filename().string(),
       [=](JobContext& context) {
-        const fs::path folder = fs::path(path).parent_path();
-        if (!folder.empty() && !fs::is_directory(folder))
-          throw Error(folder.string() + ": the folder does not exist (create it, or choose another); nothing was written");
-        if (kind == kExportCurves) {
-          io::ContractionCurves curves;
-          curves.dof_names = rec->dof_names;
-          for (const auto& f : rec->frames) {
-            curves.times_s.push_back(f.time_s);
-            curves.values.push_back(f.dofs);
+        try {
+          const fs::path folder = fs::path(path).parent_path();
+          if (!folder.empty() && !fs::is_directory(folder))
+            throw Error(folder.string() + ": the folder does not exist (create it, or choose another); nothing was written");
+          if (kind == kExportCurves) {
+            io::ContractionCurves curves;
+            curves.dof_names = rec->dof_names;
+            for (const auto& f : rec->frames) {
+              curves.times_s.push_back(f.time_s);
+              curves.values.push_back(f.dofs);
+            }
+            io::WriteContractionCsv(curves, path);
+            *summary = std::to_string(rec->frame_count()) + " rows x " + std::to_string(rec->dof_names.size()) + " DOFs";
+          } else if (kind == kExportGlb) {
+            if (!model) throw Error("the face has no muscle rig: nothing to animate");
+            io::MeshAnimation anim;
+            anim.name = "facecap_performance";
+            anim.rest_positions_mm = model->rest().positions_mm;
+            anim.triangles = model->rest().triangles;
+            for (int f = 0; f < rec->frame_count() && !context.cancelled; ++f) {
+              anim.times_s.push_back(rec->frames[f].time_s);
+              anim.frames_mm.emplace_back();
+              model->DeformGeometric(rec->frames[f].dofs, &anim.frames_mm.back());
+              context.progress = 0.8f * (f + 1) / rec->frame_count();
+            }
+            io::GltfExportOptions options;
+            options.max_keyframes = max_keys;
+            const io::GltfExportReport report = io::ExportAnimatedGlb(anim, path, options);
+            *summary = std::to_string(report.keyframes) + " keyframes, " + std::to_string(report.vertices) + " vertices";
+          } else {
+            if (format == 0) WriteC3d(path, Trajectories(*rec));
+            else if (format == 1) WriteTrc(path, Trajectories(*rec));
+            else WriteMarkersCsv(*rec, neutral, path);
+            *summary = std::to_string(rec->marker_names.size()) + " markers x " + std::to_string(rec->frame_count()) + " frames (head frame)";
           }
-          io::WriteContractionCsv(curves, path);
-          *summary = std::to_string(rec->frame_count()) + " rows x " + std::to_string(rec->dof_names.size()) + " DOFs";
-        } else if (kind == kExportGlb) {
-          if (!model) throw Error("the face has no muscle rig: nothing to animate");
-          io::MeshAnimation anim;
-          anim.name = "facecap_performance";
-          anim.rest_positions_mm = model->rest().positions_mm;
-          anim.triangles = model->rest().triangles;
-          for (int f = 0; f < rec->frame_count() && !context.cancelled; ++f) {
-            anim.times_s.push_back(rec->frames[f].time_s);
-            anim.frames_mm.emplace_back();
-            model->DeformGeometric(rec->frames[f].dofs, &anim.frames_mm.back());
-            context.progress = 0.8f * (f + 1) / rec->frame_count();
-          }
-          io::GltfExportOptions options;
-          options.max_keyframes = max_keys;
-          const io::GltfExportReport report = io::ExportAnimatedGlb(anim, path, options);
-          *summary = std::to_string(report.keyframes) + " keyframes, " + std::to_string(report.vertices) + " vertices";
-        } else {
-          if (format == 0) WriteC3d(path, Trajectories(*rec));
-          else if (format == 1) WriteTrc(path, Trajectories(*rec));
-          else WriteMarkersCsv(*rec, neutral, path);
-          *summary = std::to_string(rec->marker_names.size()) + " markers x " + std::to_string(rec->frame_count()) + " frames (head frame)";
+          context.progress = 1.f;
+        } catch (const std::exception& error) {
+          *failure = error.what();
+          throw;  // the queue logs it and shows the modal
         }
-        context.progress = 1.f;
       },
       [&studio, kind, path, summary] {
         ExportStepState& s = studio.export_step;
@@ -183,7 +190,8 @@ void TickExportStep(Studio& studio) {
     if (e.running[k]) {  // the job threw: its message is in the log and the modal
       e.running[k] = false;
       e.ok[k] = false;
-      e.result[k] = "failed (see the message); the recording is kept, try again";
+      e.result[k] = (e.failure[k] && !e.failure[k]->empty() ? *e.failure[k] : std::string("failed (see the messages)")) +
+                    ". The recording is kept: fix this and export again.";
     }
 }
 

@@ -3,6 +3,7 @@
 // a job with progress. A missing folder or a full disk gives a message; the recording stays.
 #pragma once
 
+#include <memory>
 #include <string>
 
 namespace facecap::app {
@@ -19,6 +20,7 @@ struct ExportStepState {
   bool running[kExportKinds] = {false, false, false};
   std::string result[kExportKinds];  // the last outcome, shown beside each button
   bool ok[kExportKinds] = {false, false, false};
+  std::shared_ptr<std::string> failure[kExportKinds];  // written by a failing job, shown after it
   bool auto_export = false;  // studio --export DIR: export all once a recording exists
 };
 
