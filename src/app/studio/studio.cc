@@ -5,7 +5,9 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl3.h>
 
+#include <chrono>
 #include <cstdio>
+#include <thread>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -76,6 +78,11 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     if (a == "--mesh") o.mesh_path = value();
     else if (a == "--screenshot") o.screenshot_path = value();
     else if (a == "--step") o.step = value();
+    else if (a == "--track-mask") {
+      o.track_mask = value();
+      if (o.track_mask != "off" && o.track_mask != "overlay" && o.track_mask != "only")
+        throw Error("--track-mask expects off, overlay or only, got '" + o.track_mask + "'");
+    }
     else if (a == "--expression") o.expression = value();
     else if (a == "--markers") o.markers = value();
     else if (a == "--setup") o.setup_path = value();
@@ -86,6 +93,13 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
       o.perform_frame = std::atoi(v.c_str());
       if (o.perform_frame < 0 || v.empty() || v.find_first_not_of("0123456789") != std::string::npos)
         throw Error("--perform-frame expects a frame number (0, 1, ...), got '" + v + "'");
+    }
+    else if (a == "--source") o.source_spec = value();
+    else if (a == "--calibrate-demo") o.calibrate_demo = true;
+    else if (a == "--seconds" || a == "--min-seconds") {
+      const std::string v = value();
+      o.min_seconds = std::atof(v.c_str());
+      if (!(o.min_seconds >= 0 && o.min_seconds <= 600)) throw Error(a + " expects 0..600 seconds, got '" + v + "'");
     }
     else if (a == "--frames") {
       const std::string v = value();
@@ -151,6 +165,8 @@ int RunStudio(const StudioOptions& options) {
 
   studio->face_step.start_expression = options.expression;
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
+  if (options.track_mask == "overlay") studio->track.mask = TrackMaskMode::kOverlay;
+  if (options.track_mask == "only") studio->track.mask = TrackMaskMode::kMaskOnly;
   if (!options.markers.empty()) {
     studio->map.pending_take = options.markers;
     studio->map.take_path_field = options.markers == "synth" ? "" : options.markers;
@@ -173,9 +189,14 @@ int RunStudio(const StudioOptions& options) {
     TickSteps(*studio);
     studio->jobs.WaitAll();
   }
+  studio->calibrate.demo = options.calibrate_demo;
+  if (!options.source_spec.empty()) OpenSourceFromSpec(*studio, options.source_spec);
+  const double start_time_s = glfwGetTime();
 
   int exit_code = 0;
   int frame = 0, idle_frames = 0;
+  const bool perform_startup = !options.markers.empty() || !options.setup_path.empty() || options.perform_frame >= 0 ||
+                               options.perform_run || !options.export_folder.empty();
   bool quit = false;
   while (!glfwWindowShouldClose(window) && !quit) {
     glfwPollEvents();
@@ -185,7 +206,9 @@ int RunStudio(const StudioOptions& options) {
     studio->viewport_hooks = {};
     TickSteps(*studio);
     // Screenshots wait for the start-up work (loading, rig, take, mapping) to finish.
-    const bool busy = studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || ExportBusy(*studio);
+    // Screenshots with Map/Perform/Export start-up work wait for it (take, rig, mapping, performing).
+    const bool busy = perform_startup &&
+                      (studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || ExportBusy(*studio));
     idle_frames = busy ? 0 : idle_frames + 1;
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
@@ -217,7 +240,13 @@ int RunStudio(const StudioOptions& options) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++frame;
-    if (screenshot && frame >= options.frames && (idle_frames >= 3 || frame >= options.frames + 3000)) {
+    // A screenshot waits for --seconds, and with --calibrate-demo for the solve too (at most 180 s),
+    // so a loaded machine gets the same picture, only later.
+    const double elapsed_s = glfwGetTime() - start_time_s;
+    const bool demo_pending = options.calibrate_demo && !studio->calibrate.result && elapsed_s < 180.0;
+    const bool waited = elapsed_s >= options.min_seconds && !demo_pending;
+    if (screenshot && !waited) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // let workers run
+    if (screenshot && frame >= options.frames && waited && (idle_frames >= 3 || frame >= options.frames + 3000)) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
         std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
       } else {
