@@ -568,6 +568,7 @@ bool MapReady(const Studio& studio) {
 
 bool MapBusy(const Studio& studio) {
   const MapStepState& m = studio.map;
+  if (m.auto_await_live && m.names.empty()) return false;  // live: the screenshot does not wait for a neutral
   return m.auto_setup || !m.pending_take.empty() || !m.pending_setup.empty() || m.loading_take || m.suggesting || m.transferring_rig;
 }
 
@@ -585,6 +586,12 @@ void TickMapStep(Studio& studio) {
     m.setup_path_field = m.pending_setup;
     m.pending_setup.clear();
     LoadSetupFile(studio);
+  }
+  // The Track step's first neutral: map it when no take is loaded (the user can switch back).
+  if (m.source == MarkerSource::kTake && !m.take && !m.loading_take && m.pending_take.empty() &&
+      studio.markers.HasNeutral() && m.names.empty()) {
+    m.source = MarkerSource::kLive;
+    studio.log.Info("Map: using the Track step's neutral markers (live)");
   }
   if (m.source == MarkerSource::kLive && studio.markers.HasNeutral())
     AdoptMarkers(studio, studio.markers.names, studio.markers.anchors, studio.markers.neutral_in_head_mm);
@@ -609,7 +616,7 @@ void TickMapStep(Studio& studio) {
     }
   }
   if (m.auto_setup && m.pending_take.empty() && !m.loading_take && !m.transferring_rig && !studio.jobs.Busy() &&
-      m.names.empty() && (studio.face_step.model || m.auto_transfer_tried))
+      m.names.empty() && !m.auto_await_live && (studio.face_step.model || m.auto_transfer_tried))
     m.auto_setup = false;  // nothing to set up (the take failed to load: logged)
 }
 

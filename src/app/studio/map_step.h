@@ -57,7 +57,8 @@ struct MapStepState {
   int revision = 0;
   // Start-up automation (studio --markers): auto-suggest, accept all and fit once possible.
   bool auto_setup = false;
-  bool auto_transfer_tried = false;  // the automation carries the default rig at most once
+  bool auto_transfer_tried = false;
+  bool auto_await_live = false;      // studio --markers live: wait for the Track step's neutral  // the automation carries the default rig at most once
   std::string pending_setup;  // loaded once the rig exists and any pending take is in (studio --setup)
   std::string pending_take;  // loaded once the face's rig exists (studio --markers)
   bool show_labels = true;

@@ -507,11 +507,12 @@ void TickPerformStep(Studio& studio) {
   // Start-up automation: process the take once the Map step is ready.
   if (p.start_frame >= 0 && !p.processing && !MapBusy(studio) && MapReady(studio) && studio.map.take) SubmitProcessTake(studio);
   if (p.start_frame >= 0 && !MapBusy(studio) && !MapReady(studio) && !studio.jobs.Busy()) p.start_frame = -1;
-  if (p.auto_run && !MapBusy(studio) && (studio.map.take || studio.map.source == MarkerSource::kLive)) {
+  if (p.auto_run && !MapBusy(studio) && MapReady(studio) &&
+      (studio.map.take || studio.map.source == MarkerSource::kLive)) {
     p.auto_run = false;
     StartRun(studio);
-    p.auto_running = p.running;
-  } else if (p.auto_run && !MapBusy(studio) && !studio.jobs.Busy()) {
+    p.auto_running = p.running && studio.map.source == MarkerSource::kTake;  // a live run never ends
+  } else if (p.auto_run && !MapBusy(studio) && !studio.jobs.Busy() && !studio.map.auto_await_live) {
     p.auto_run = false;  // nothing to run (logged)
   }
   if (p.running) {

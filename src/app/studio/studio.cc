@@ -168,7 +168,8 @@ int RunStudio(const StudioOptions& options) {
   if (options.track_mask == "overlay") studio->track.mask = TrackMaskMode::kOverlay;
   if (options.track_mask == "only") studio->track.mask = TrackMaskMode::kMaskOnly;
   if (!options.markers.empty()) {
-    studio->map.pending_take = options.markers;
+    if (options.markers == "live") studio->map.auto_await_live = true;  // the Track step's neutral
+    else studio->map.pending_take = options.markers;
     studio->map.take_path_field = options.markers == "synth" ? "" : options.markers;
     studio->map.auto_setup = options.setup_path.empty();
   }

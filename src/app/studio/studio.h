@@ -17,7 +17,8 @@ struct StudioOptions {
   std::string source_spec;      // --source: opened at start (synth[:SEED], synth-target[:SPEC], take:DIR, ...)
   double min_seconds = 0;       // --seconds / --min-seconds: the screenshot waits at least this long
   bool calibrate_demo = false;  // --calibrate-demo: the wizard captures views by itself and solves
-  std::string markers;          // a marker take (CSV, or "synth") for Map/Perform; auto-suggest + RBF fit at start
+  std::string markers;          // a marker take (CSV, "synth", or "live" = the Track step's neutral) for Map and
+                                // Perform; auto-suggest + RBF fit once the markers are there
   std::string setup_path;       // a setup file to load at start (Map step)
   std::string export_folder;    // non-empty: export all (curves, .glb, markers) there once performed
   int perform_frame = -1;       // >= 0: perform the take at start and show this recorded frame
