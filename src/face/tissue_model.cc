@@ -2,12 +2,56 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cmath>
 
 #include "facecap/core/error.h"
 #include "facecap/face/muscle_models.h"
 
 namespace facecap::face {
+namespace {
+
+// Signed volume (x6) of a tetrahedron and its gradient.
+inline float Tet6(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Eigen::Vector3f& p2,
+                  const Eigen::Vector3f& p3) {
+  return (p1 - p0).dot((p2 - p0).cross(p3 - p0));
+}
+inline void AddTet6Gradient(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Eigen::Vector3f& p2,
+                            const Eigen::Vector3f& p3, Eigen::Vector3f* g0, Eigen::Vector3f* g1,
+                            Eigen::Vector3f* g2, Eigen::Vector3f* g3) {
+  const Eigen::Vector3f e1 = p1 - p0, e2 = p2 - p0, e3 = p3 - p0;
+  const Eigen::Vector3f d1 = e2.cross(e3), d2 = e3.cross(e1), d3 = e1.cross(e2);
+  *g1 += d1;
+  *g2 += d2;
+  *g3 += d3;
+  *g0 -= d1 + d2 + d3;
+}
+
+}  // namespace
+
+// The prism (top a b c over bottom A B C) as tetrahedra (A B C a), (B C a b), (C a b c): a
+// polynomial volume, exact for an untwisted prism; positive when the epidermis lies outside.
+double TissueModel::PrismVolume(const Prism& p) const {
+  const int f = static_cast<int>(free_vertices_.size());
+  const Eigen::Vector3f &a = pos_[p.top[0]], &b = pos_[p.top[1]], &c = pos_[p.top[2]];
+  const Eigen::Vector3f &A = pos_[f + p.top[0]], &B = pos_[f + p.top[1]], &C = pos_[f + p.top[2]];
+  return (Tet6(A, B, C, a) + Tet6(B, C, a, b) + Tet6(C, a, b, c)) / 6.0;
+}
+
+// dV/dx of PrismVolume: g[0..2] the top (epidermis) nodes, g[3..5] the bottom (fascia) nodes.
+void TissueModel::PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* g) const {
+  const int f = static_cast<int>(free_vertices_.size());
+  const Eigen::Vector3f &a = pos_[p.top[0]], &b = pos_[p.top[1]], &c = pos_[p.top[2]];
+  const Eigen::Vector3f &A = pos_[f + p.top[0]], &B = pos_[f + p.top[1]], &C = pos_[f + p.top[2]];
+  auto& q = *g;
+  for (auto& v : q) v.setZero();
+  AddTet6Gradient(A, B, C, a, &q[3], &q[4], &q[5], &q[0]);
+  AddTet6Gradient(B, C, a, b, &q[4], &q[5], &q[0], &q[1]);
+  AddTet6Gradient(C, a, b, c, &q[5], &q[0], &q[1], &q[2]);
+  for (auto& v : q) v /= 6.0f;
+}
+
 
 void TissueOptions::Check() const {
   auto positive = [](double v, const char* name) {
@@ -23,6 +67,8 @@ void TissueOptions::Check() const {
   positive(biphasic_factor, "biphasic_factor");
   positive(biphasic_strain, "biphasic_strain");
   if (!(skull_depth_mm > fascia_depth_mm)) throw Error("tissue options: 'skull_depth_mm' must exceed 'fascia_depth_mm'");
+  if (!(k_bend >= 0)) throw Error("tissue options: 'k_bend' must be >= 0");
+  if (!(k_volume >= 0)) throw Error("tissue options: 'k_volume' must be >= 0");
   if (!(k_dermis_shear >= 0)) throw Error("tissue options: 'k_dermis_shear' must be >= 0");
   if (!(muscle_gain >= 0)) throw Error("tissue options: 'muscle_gain' must be >= 0");
   if (!(damping_per_s > 0)) throw Error("tissue options: 'damping_per_s' must be > 0 (so motion settles)");
@@ -64,6 +110,39 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
       add(nb, f + na, options_.k_dermis_shear);
     }
   }
+  // Bending: a spring across each interior edge, between its two triangles' opposite vertices, in
+  // both sheets (resists folding where compressed skin would otherwise buckle).
+  if (options_.k_bend > 0) {
+    std::map<std::pair<int, int>, int> opposite;  // edge (lo, hi) -> first opposite vertex
+    for (const Eigen::Vector3i& t : mesh.triangles)
+      for (int e = 0; e < 3; ++e) {
+        const int a = t[e], b = t[(e + 1) % 3], c = t[(e + 2) % 3];
+        const auto key = std::minmax(a, b);
+        auto [it, inserted] = opposite.emplace(std::make_pair(key.first, key.second), c);
+        if (inserted) continue;
+        const int nc = node_of_vertex[it->second], nd = node_of_vertex[c];
+        if (nc < 0 || nd < 0 || nc == nd || node_of_vertex[a] < 0 || node_of_vertex[b] < 0) continue;
+        add(nc, nd, options_.k_bend);
+        add(f + nc, f + nd, options_.k_bend);
+      }
+  }
+  // Volume preservation: one prism per triangle whose corners are all free.
+  if (options_.k_volume > 0)
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      const int a = node_of_vertex[t[0]], b = node_of_vertex[t[1]], c = node_of_vertex[t[2]];
+      if (a < 0 || b < 0 || c < 0) continue;
+      // kappa = k_volume / |grad V|^2 at rest: the stiffness along the volume gradient is k_volume,
+      // whatever the triangle's size or shape.
+      Prism p{{a, b, c}, 0.0, 0.0f};
+      std::array<Eigen::Vector3f, 6> g;
+      PrismGradient(p, &g);
+      double g2 = 0;
+      for (const auto& gi : g) g2 += gi.squaredNorm();
+      if (!(g2 > 1e-12)) continue;
+      p.k = static_cast<float>(options_.k_volume / g2);
+      p.rest_volume = PrismVolume(p);
+      prisms_.push_back(p);
+    }
   for (int i = 0; i < f; ++i) {
     add(i, f + i, options_.k_dermis);
     skull_springs_.push_back({f + i, i, 0.0f, static_cast<float>(options_.k_fascia_skull)});
@@ -74,6 +153,15 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
   const double stiff = std::max(1.0, options_.biphasic_factor);
   for (const Spring& s : springs_) k_sum[s.a] += s.k * stiff, k_sum[s.b] += s.k * stiff;
   for (const Spring& s : skull_springs_) k_sum[s.a] += s.k;
+  // Volume term: Hessian ~ kappa g g^T (Gauss-Newton part), row sums kappa |g_i| sum_j |g_j|; the
+  // gradients are taken at rest and doubled (areas may grow 4x before the bound is exceeded).
+  for (const Prism& p : prisms_) {
+    std::array<Eigen::Vector3f, 6> g;
+    PrismGradient(p, &g);
+    double sum = 0;
+    for (const auto& gi : g) sum += 2.0 * gi.norm();
+    for (int j = 0; j < 6; ++j) k_sum[j < 3 ? p.top[j] : f + p.top[j - 3]] += p.k * 2.0 * g[j].norm() * sum;
+  }
   const double k_max = *std::max_element(k_sum.begin(), k_sum.end());
   const double omega_max = std::sqrt(2.0 * k_max / options_.node_mass);
   const double dt_limit = options_.safety * 2.0 / omega_max;
@@ -142,7 +230,6 @@ void TissueModel::ComputeForces(std::vector<Eigen::Vector3f>* force) const {
     const float limit = eps * s.rest_length;
     float magnitude = s.k * stretch;
     if (stretch > limit) magnitude = s.k * (limit + stiff * (stretch - limit));
-    else if (stretch < -limit) magnitude = s.k * (-limit + stiff * (stretch + limit));
     return Eigen::Vector3f((magnitude / len) * d);
   };
   for (const Spring& s : springs_) {
@@ -153,6 +240,16 @@ void TissueModel::ComputeForces(std::vector<Eigen::Vector3f>* force) const {
   // Fascia-skull connective tissue: an isotropic (zero-length, linear) anchor spring, so sliding
   // along the skull is resisted as well as lifting off it.
   for (const Spring& s : skull_springs_) (*force)[s.a] += s.k * (skull_[s.b] - pos_[s.a]);
+  // Volume preservation: F = -kappa (V - V0) dV/dx per prism.
+  std::array<Eigen::Vector3f, 6> g;
+  for (const Prism& p : prisms_) {
+    const float scale = -p.k * static_cast<float>(PrismVolume(p) - p.rest_volume);
+    PrismGradient(p, &g);
+    for (int j = 0; j < 3; ++j) {
+      (*force)[p.top[j]] += scale * g[j];
+      (*force)[f + p.top[j]] += scale * g[3 + j];
+    }
+  }
   for (int i = 0; i < f; ++i) (*force)[f + i] += muscle_force_[i];
 }
 
@@ -194,15 +291,17 @@ double TissueModel::ResidualForce() const {
 
 double TissueModel::Energy() const {
   const double eps = options_.biphasic_strain, stiff = options_.biphasic_factor;
-  auto potential = [&](double stretch, double rest, double k) {
-    const double limit = eps * rest, a = std::abs(stretch);
-    if (a <= limit) return 0.5 * k * a * a;
-    return 0.5 * k * limit * limit + k * limit * (a - limit) + 0.5 * k * stiff * (a - limit) * (a - limit);
+  auto potential = [&](double stretch, double rest, double k) {  // integral of the spring force
+    const double limit = eps * rest;
+    if (stretch <= limit) return 0.5 * k * stretch * stretch;
+    const double over = stretch - limit;
+    return 0.5 * k * limit * limit + k * limit * over + 0.5 * k * stiff * over * over;
   };
   double e = 0;
   for (const auto& v : vel_) e += 0.5 * options_.node_mass * v.squaredNorm();
   for (const Spring& s : springs_) e += potential((pos_[s.a] - pos_[s.b]).norm() - s.rest_length, s.rest_length, s.k);
   for (const Spring& s : skull_springs_) e += 0.5 * s.k * (pos_[s.a] - skull_[s.b]).squaredNorm();
+  for (const Prism& p : prisms_) e += 0.5 * p.k * std::pow(PrismVolume(p) - p.rest_volume, 2);
   const int f = static_cast<int>(free_vertices_.size());
   for (int i = 0; i < f; ++i) e -= muscle_force_[i].cast<double>().dot(pos_[f + i].cast<double>());
   return e;

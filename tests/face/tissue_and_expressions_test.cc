@@ -100,11 +100,11 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
     energy = e;
   }
   EXPECT_EQ(growth, 0);
-  // The residual force falls by 40x (the last few percent creep slowly where compressed skin
-  // buckles over the cheek: docs/face.md) and the motion dies down.
-  const TissueSettleSummary settle = tissue.Settle(600, 0.025 * initial_residual);
+  // The residual force falls by 200x (bending springs and the prism volume term hold the
+  // compressed cheek skin; the last 0.5 % still creeps: docs/face.md) and the motion dies down.
+  const TissueSettleSummary settle = tissue.Settle(600, 5e-3 * initial_residual);
   EXPECT_TRUE(settle.converged) << settle.message;
-  EXPECT_LT(settle.final_cost, 0.025 * initial_residual);
+  EXPECT_LT(settle.final_cost, 5e-3 * initial_residual);
   const double ke_settled = tissue.StepFrame().kinetic_energy;
   EXPECT_LT(ke_settled, 0.01 * peak_kinetic);
   // The settled face smiles: the mouth corner moves up by millimetres, like the geometric mode.
@@ -137,6 +137,12 @@ TEST(Tissue, ExtremeContractionsStayFinite) {
   EXPECT_LT(tissue.Energy(), 1e9);
   TissueOptions bad;
   bad.damping_per_s = 0;
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.k_volume = -1;
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.k_bend = std::nan("");
   EXPECT_THROW(TissueModel(Model(), bad), Error);
 }
 

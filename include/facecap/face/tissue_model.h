@@ -3,7 +3,9 @@
 // a fascia node fascia_depth_mm beneath it (along the inward normal) and its skull anchor (fixed;
 // in the jaw's region it rotates with the jaw by the vertex's jaw weight). Springs: epidermis
 // edges, fascia edges, epidermis-fascia (vertical + cross/shear per edge), biphasic (stiffer beyond
-// biphasic_strain); fascia-skull: an isotropic linear anchor (resists sliding and lifting).
+// biphasic_strain, in tension); bending springs across every edge of both sheets (between the
+// edge's two opposite vertices); fascia-skull: an isotropic linear anchor (resists sliding and
+// lifting); a volume-preservation energy per epidermis-fascia prism (Lee et al. 1995, sec. 3.3).
 // Muscles apply forces to fascia nodes: muscle_gain * k_fascia_skull * sum_k c_k D_k, with D_k
 // the geometric unit displacement, so the equilibrium roughly matches the geometric mode.
 // Integrator: semi-implicit (symplectic) Euler with implicit linear drag, substeps chosen from a
@@ -11,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -26,11 +29,13 @@ struct TissueOptions {
   double k_fascia = 20.0;              // per fascia edge
   double k_dermis = 30.0;              // epidermis-fascia vertical
   double k_dermis_shear = 10.0;        // epidermis-fascia cross springs
-  double k_fascia_skull = 20.0;        // fascia-skull vertical
-  double biphasic_strain = 0.15;       // beyond this |strain| a spring is ...
-  double biphasic_factor = 3.0;        // ... this many times stiffer
+  double k_fascia_skull = 20.0;        // fascia-skull anchor
+  double k_bend = 10.0;                // epidermis/fascia springs across each edge (its two opposite vertices)
+  double k_volume = 100.0;             // per epidermis-fascia prism: E = k/2 (V - V0)^2 / |dV0/dx|^2 (0 = off)
+  double biphasic_strain = 0.15;       // beyond this stretch a spring is ...
+  double biphasic_factor = 3.0;        // ... this many times stiffer (tension only: collagen)
   double muscle_gain = 2.0;
-  double damping_per_s = 8.0;          // linear drag on every node's velocity (about critical for the soft modes)
+  double damping_per_s = 4.0;          // linear drag on every node's velocity (about 2 sqrt(lambda_min): docs/face.md)
   double frame_dt_s = 1.0 / 60.0;
   double safety = 0.45;                // fraction of the stability limit dt*omega < 2
   void Check() const;                  // throws facecap::Error naming a field out of range
@@ -80,6 +85,14 @@ class TissueModel {
     int a, b;
     float rest_length, k;
   };
+  // One epidermis-fascia prism (top a b c, bottom a' b' c' = f + a ...), split into three tetrahedra.
+  struct Prism {
+    int top[3];
+    double rest_volume;  // exactly PrismVolume at rest (so rest is an exact equilibrium)
+    float k;             // k_volume / |dV/dx|^2 at rest
+  };
+  double PrismVolume(const Prism& p) const;
+  void PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* g) const;
   void ComputeForces(std::vector<Eigen::Vector3f>* force) const;
   void UpdateSkull();
 
@@ -92,6 +105,7 @@ class TissueModel {
   std::vector<Eigen::Vector3f> skull_rest_, skull_;  // one per free vertex
   std::vector<Spring> springs_;               // between free nodes
   std::vector<Spring> skull_springs_;         // a = fascia node, b = skull index
+  std::vector<Prism> prisms_;                 // volume (layer thickness) preservation
   std::vector<Eigen::Vector3f> muscle_force_; // per fascia node (index f)
   std::vector<Eigen::Vector3f> epidermis_;    // output, per mesh vertex
   std::vector<double> dofs_;
