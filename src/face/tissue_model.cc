@@ -40,7 +40,7 @@ double TissueModel::PrismVolume(const Prism& p) const {
 }
 
 // dV/dx of PrismVolume: g[0..2] the top (epidermis) nodes, g[3..5] the bottom (fascia) nodes.
-void TissueModel::PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* g) const {
+double TissueModel::PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* g) const {
   const int f = static_cast<int>(free_vertices_.size());
   const Eigen::Vector3f &a = pos_[p.top[0]], &b = pos_[p.top[1]], &c = pos_[p.top[2]];
   const Eigen::Vector3f &A = pos_[f + p.top[0]], &B = pos_[f + p.top[1]], &C = pos_[f + p.top[2]];
@@ -50,6 +50,8 @@ void TissueModel::PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* 
   AddTet6Gradient(B, C, a, b, &q[4], &q[5], &q[0], &q[1]);
   AddTet6Gradient(C, a, b, c, &q[5], &q[0], &q[1], &q[2]);
   for (auto& v : q) v /= 6.0f;
+  // e1 . (e2 x e3) of each tetrahedron from its p1 gradient row (same products as PrismVolume).
+  return (Tet6(A, B, C, a) + Tet6(B, C, a, b) + Tet6(C, a, b, c)) / 6.0;
 }
 
 
@@ -111,7 +113,7 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
     }
   }
   // Bending: a spring across each interior edge, between its two triangles' opposite vertices, in
-  // both sheets (resists folding where compressed skin would otherwise buckle).
+  // the epidermis (resists folding where compressed skin would otherwise buckle).
   if (options_.k_bend > 0) {
     std::map<std::pair<int, int>, int> opposite;  // edge (lo, hi) -> first opposite vertex
     for (const Eigen::Vector3i& t : mesh.triangles)
@@ -122,8 +124,7 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
         if (inserted) continue;
         const int nc = node_of_vertex[it->second], nd = node_of_vertex[c];
         if (nc < 0 || nd < 0 || nc == nd || node_of_vertex[a] < 0 || node_of_vertex[b] < 0) continue;
-        add(nc, nd, options_.k_bend);
-        add(f + nc, f + nd, options_.k_bend);
+        add(nc, nd, options_.k_bend);  // (the fascia cannot fold: its skull anchor holds it)
       }
   }
   // Volume preservation: one prism per triangle whose corners are all free.
@@ -184,6 +185,7 @@ void TissueModel::Reset() {
   dofs_ = model_.RestDofs();
   std::fill(muscle_force_.begin(), muscle_force_.end(), Eigen::Vector3f::Zero());
   epidermis_ = mesh.positions_mm;
+  force_valid_ = false;
 }
 
 void TissueModel::SetDofs(const std::vector<double>& dofs) {
@@ -204,6 +206,7 @@ void TissueModel::SetDofs(const std::vector<double>& dofs) {
     }
   }
   UpdateSkull();
+  force_valid_ = false;
 }
 
 void TissueModel::UpdateSkull() {
@@ -243,8 +246,7 @@ void TissueModel::ComputeForces(std::vector<Eigen::Vector3f>* force) const {
   // Volume preservation: F = -kappa (V - V0) dV/dx per prism.
   std::array<Eigen::Vector3f, 6> g;
   for (const Prism& p : prisms_) {
-    const float scale = -p.k * static_cast<float>(PrismVolume(p) - p.rest_volume);
-    PrismGradient(p, &g);
+    const float scale = -p.k * static_cast<float>(PrismGradient(p, &g) - p.rest_volume);
     for (int j = 0; j < 3; ++j) {
       (*force)[p.top[j]] += scale * g[j];
       (*force)[f + p.top[j]] += scale * g[3 + j];
@@ -259,7 +261,8 @@ TissueFrameSummary TissueModel::StepFrame() {
   const float dt = static_cast<float>(dt_), inv_m = static_cast<float>(1.0 / options_.node_mass);
   const float drag = static_cast<float>(1.0 / (1.0 + options_.damping_per_s * dt_));  // implicit drag
   for (int s = 0; s < substeps_; ++s) {
-    ComputeForces(&force_);
+    if (!force_valid_) ComputeForces(&force_);
+    force_valid_ = false;
     for (size_t i = 0; i < pos_.size(); ++i) {
       vel_[i] = (vel_[i] + dt * inv_m * force_[i]) * drag;
       pos_[i] += dt * vel_[i];
@@ -283,7 +286,8 @@ TissueFrameSummary TissueModel::StepFrame() {
 }
 
 double TissueModel::ResidualForce() const {
-  ComputeForces(&force_);
+  if (!force_valid_) ComputeForces(&force_);
+  force_valid_ = true;
   double worst = 0;
   for (const auto& f : force_) worst = std::max(worst, static_cast<double>(f.norm()));
   return worst;

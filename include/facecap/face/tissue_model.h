@@ -92,7 +92,8 @@ class TissueModel {
     float k;             // k_volume / |dV/dx|^2 at rest
   };
   double PrismVolume(const Prism& p) const;
-  void PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* g) const;
+  // dV/dx (g[0..2] top, g[3..5] bottom); returns the volume too.
+  double PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* g) const;
   void ComputeForces(std::vector<Eigen::Vector3f>* force) const;
   void UpdateSkull();
 
@@ -112,6 +113,7 @@ class TissueModel {
   int substeps_ = 1;
   double dt_ = 0.0;
   mutable std::vector<Eigen::Vector3f> force_;
+  mutable bool force_valid_ = false;  // force_ holds the forces at pos_ (reused by the next substep)
 };
 
 }  // namespace facecap::face
