@@ -84,6 +84,16 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
         throw Error("--track-mask expects off, overlay or only, got '" + o.track_mask + "'");
     }
     else if (a == "--expression") o.expression = value();
+    else if (a == "--markers") o.markers = value();
+    else if (a == "--setup") o.setup_path = value();
+    else if (a == "--export") o.export_folder = value();
+    else if (a == "--perform-run") o.perform_run = true;
+    else if (a == "--perform-frame") {
+      const std::string v = value();
+      o.perform_frame = std::atoi(v.c_str());
+      if (o.perform_frame < 0 || v.empty() || v.find_first_not_of("0123456789") != std::string::npos)
+        throw Error("--perform-frame expects a frame number (0, 1, ...), got '" + v + "'");
+    }
     else if (a == "--source") o.source_spec = value();
     else if (a == "--calibrate-demo") o.calibrate_demo = true;
     else if (a == "--seconds" || a == "--min-seconds") {
@@ -157,6 +167,23 @@ int RunStudio(const StudioOptions& options) {
   SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
   if (options.track_mask == "overlay") studio->track.mask = TrackMaskMode::kOverlay;
   if (options.track_mask == "only") studio->track.mask = TrackMaskMode::kMaskOnly;
+  if (!options.markers.empty()) {
+    if (options.markers == "live") studio->map.auto_await_live = true;  // the Track step's neutral
+    else studio->map.pending_take = options.markers;
+    studio->map.take_path_field = options.markers == "synth" ? "" : options.markers;
+    studio->map.auto_setup = options.setup_path.empty();
+  }
+  if (!options.setup_path.empty()) {
+    studio->map.setup_path_field = options.setup_path;
+    studio->map.pending_setup = options.setup_path;
+  }
+  studio->perform.start_frame = options.perform_frame;
+  studio->perform.auto_run = options.perform_run;
+  if (!options.export_folder.empty()) {
+    studio->export_step.folder = options.export_folder;
+    studio->export_step.auto_export = true;
+    if (studio->perform.start_frame < 0) studio->perform.start_frame = 0;
+  }
   if (screenshot) {
     // The picture shows the loaded mesh and its rig: finish the load, then the jobs it starts.
     studio->jobs.WaitAll();
@@ -168,7 +195,9 @@ int RunStudio(const StudioOptions& options) {
   const double start_time_s = glfwGetTime();
 
   int exit_code = 0;
-  int frame = 0;
+  int frame = 0, idle_frames = 0;
+  const bool perform_startup = !options.markers.empty() || !options.setup_path.empty() || options.perform_frame >= 0 ||
+                               options.perform_run || !options.export_folder.empty();
   bool quit = false;
   while (!glfwWindowShouldClose(window) && !quit) {
     glfwPollEvents();
@@ -177,6 +206,11 @@ int RunStudio(const StudioOptions& options) {
     studio->stereo_hooks = {};
     studio->viewport_hooks = {};
     TickSteps(*studio);
+    // Screenshots wait for the start-up work (loading, rig, take, mapping) to finish.
+    // Screenshots with Map/Perform/Export start-up work wait for it (take, rig, mapping, performing).
+    const bool busy = perform_startup &&
+                      (studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || ExportBusy(*studio));
+    idle_frames = busy ? 0 : idle_frames + 1;
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -213,7 +247,7 @@ int RunStudio(const StudioOptions& options) {
     const bool demo_pending = options.calibrate_demo && !studio->calibrate.result && elapsed_s < 180.0;
     const bool waited = elapsed_s >= options.min_seconds && !demo_pending;
     if (screenshot && !waited) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // let workers run
-    if (screenshot && frame >= options.frames && waited) {
+    if (screenshot && frame >= options.frames && waited && (idle_frames >= 3 || frame >= options.frames + 3000)) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
         std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
       } else {

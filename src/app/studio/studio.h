@@ -17,10 +17,17 @@ struct StudioOptions {
   std::string source_spec;      // --source: opened at start (synth[:SEED], synth-target[:SPEC], take:DIR, ...)
   double min_seconds = 0;       // --seconds / --min-seconds: the screenshot waits at least this long
   bool calibrate_demo = false;  // --calibrate-demo: the wizard captures views by itself and solves
+  std::string markers;          // a marker take (CSV, "synth", or "live" = the Track step's neutral) for Map and
+                                // Perform; auto-suggest + RBF fit once the markers are there
+  std::string setup_path;       // a setup file to load at start (Map step)
+  std::string export_folder;    // non-empty: export all (curves, .glb, markers) there once performed
+  int perform_frame = -1;       // >= 0: perform the take at start and show this recorded frame
+  bool perform_run = false;     // press Run in the Perform step at start (stream the take live)
 };
 
 // Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step, --expression,
-// --source SPEC, --seconds S (or --min-seconds S), --calibrate-demo, --track-mask MODE).
+// --source SPEC, --seconds S (or --min-seconds S), --calibrate-demo, --track-mask MODE,
+// --markers FILE|synth, --setup FILE, --perform-frame N, --perform-run, --export DIR).
 // Throws facecap::Error for an unknown option or a malformed value.
 StudioOptions ParseStudioOptions(const std::vector<std::string>& args);
 
