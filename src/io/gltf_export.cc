@@ -361,16 +361,19 @@ std::vector<Eigen::Vector3f> GlbAnimation::PositionsAt(double time_s) const {
   const size_t nt = target_offsets_mm.size();
   if (key_times_s.empty() || nt == 0) return p;
   // Interval and blend factor, clamped to the key range.
+  // Key times are stored as float (glTF): compare in float too, or a time just below the last key
+  // in double would find no key after it.
+  const float t_s = static_cast<float>(time_s);
   size_t k0 = 0, k1 = 0;
   float a = 0.f;
-  if (time_s <= key_times_s.front()) {
+  if (t_s <= key_times_s.front()) {
     k0 = k1 = 0;
-  } else if (time_s >= key_times_s.back()) {
+  } else if (t_s >= key_times_s.back()) {
     k0 = k1 = key_times_s.size() - 1;
   } else {
-    k1 = std::upper_bound(key_times_s.begin(), key_times_s.end(), static_cast<float>(time_s)) - key_times_s.begin();
+    k1 = std::upper_bound(key_times_s.begin(), key_times_s.end(), t_s) - key_times_s.begin();
     k0 = k1 - 1;
-    a = static_cast<float>((time_s - key_times_s[k0]) / (key_times_s[k1] - key_times_s[k0]));
+    a = (t_s - key_times_s[k0]) / (key_times_s[k1] - key_times_s[k0]);
     if (interpolation == "STEP") a = 0.f;
   }
   for (size_t t = 0; t < nt; ++t) {
