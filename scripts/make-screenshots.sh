@@ -17,6 +17,6 @@ run 1-capture --step Capture --source synth --seconds 3 --frames 10
 run 2-calibrate --step Calibrate --source synth-target --calibrate-demo --seconds 20 --frames 10
 run 3-track --step Track --source synth --seconds 7 --frames 20
 run 4-face --step Face --expression joy
-run 5-map --step Map ${MAP_ARGS:-}
-run 6-perform --step Perform ${PERFORM_ARGS:-}
-run 7-export --step Export ${EXPORT_ARGS:-}
+run 5-map --step Map --markers synth
+run 6-perform --step Perform --markers synth --perform-frame 18
+run 7-export --step Export --markers synth --export "${TMPDIR:-/tmp}/facecap-export"
