@@ -16,8 +16,20 @@ void PrintHelp() {
   std::printf(
       "facecap: stereo webcam face performance capture\n\n"
       "Usage:\n"
-      "  facecap [--mesh FILE] [--screenshot OUT.png [--frames N] [--size WxH]]   the studio\n"
+      "  facecap [studio options]             the studio\n"
       "  facecap <command> [options]          a command-line tool; facecap <command> --help\n\n"
+      "Studio options:\n"
+      "  --mesh FILE             open this mesh instead of the default face\n"
+      "  --step NAME             start at Capture, Calibrate, Track, Face, Map, Perform or Export\n"
+      "  --source SPEC           open a source: synth[:SEED], synth-occluded, synth-target[:TARGET],\n"
+      "                          uvc:0,1, dc1394[:GUID,GUID], take:DIR, files:LEFT,RIGHT\n"
+      "  --markers FILE|synth|live   marker take for the Map and Perform steps\n"
+      "  --setup FILE            load a setup file (rig, colours, template, mapping, IK settings)\n"
+      "  --expression NAME       show an expression on the face (joy, sadness, anger, fear, ...)\n"
+      "  --calibrate-demo        the calibration wizard captures views by itself and solves\n"
+      "  --perform-frame N, --perform-run, --export DIR, --track-mask off|overlay|only\n"
+      "  --screenshot OUT.png [--frames N] [--seconds S] [--size WxH]\n"
+      "                          render, write the window to a PNG and exit (works under xvfb-run)\n\n"
       "Commands:\n");
   for (const auto& [name, command] : facecap::app::CommandRegistry())
     std::printf("  %-14s %s\n", name.c_str(), command.summary.c_str());
