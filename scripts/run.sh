@@ -10,9 +10,7 @@ if [ -n "${DISPLAY:-}" ] && [ -z "${CI:-}" ]; then
   exec ./build/facecap --step Perform --markers synth --perform-run "$@"
 fi
 echo "facecap: no display: running headless, outputs in $(pwd)/out"
-if ./build/facecap --help | grep -q '^  demo '; then
-  ./build/facecap demo --out out/demo
-fi
+./build/facecap demo --out out/demo
 xvfb-run -a -s "-screen 0 1920x1080x24" ./build/facecap --screenshot out/studio.png --size 1600x1000 \
   --step Perform --markers synth --perform-frame 18
 echo "facecap: the demo's outputs: out/demo (anim.glb, curves.csv, markers.csv, setup.json, report.json);"
