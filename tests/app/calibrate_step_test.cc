@@ -15,8 +15,12 @@ namespace {
 
 using testing::RunFacecap;
 using testing::ScratchDir;
+using testing::CountViewportPixelsNear;
+using testing::IsSkin;
+using testing::kBottomStripPx;
+using testing::kLeftColumnPx;
+using testing::NoStudio;
 
-constexpr int kLeftColumnPx = 340, kBottomStripPx = 170;
 
 // The overlay's point colour (calibrate_overlay.cc: IM_COL32(40, 255, 120)), BGR in the picture.
 int CountDetectionColour(const cv::Mat& shot, const cv::Rect& rect) {
@@ -27,10 +31,6 @@ int CountDetectionColour(const cv::Mat& shot, const cv::Rect& rect) {
       n += std::abs(p[0] - 120) < 45 && p[1] > 200 && p[2] < 100;
     }
   return n;
-}
-
-bool NoStudio(const testing::RunResult& run) {
-  return run.exit_code == 2 && run.output.find("no studio") != std::string::npos;
 }
 
 TEST(CalibrateStep, LiveDetectionIsDrawnOverBothPreviews) {

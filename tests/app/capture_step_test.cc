@@ -12,14 +12,11 @@ namespace {
 
 using testing::RunFacecap;
 using testing::ScratchDir;
-
-// src/app/studio/studio.cc: a 340 px workflow column, a 170 px message strip at the bottom.
-constexpr int kLeftColumnPx = 340, kBottomStripPx = 170;
-
-bool IsSkin(const cv::Vec3b& bgr) {
-  const int b = bgr[0], g = bgr[1], r = bgr[2];
-  return r > 110 && r > g + 12 && g > b + 4;
-}
+using testing::CountViewportPixelsNear;
+using testing::IsSkin;
+using testing::kBottomStripPx;
+using testing::kLeftColumnPx;
+using testing::NoStudio;
 
 // Share of skin pixels in a rectangle of the screenshot.
 double SkinFraction(const cv::Mat& shot, const cv::Rect& rect) {
@@ -27,10 +24,6 @@ double SkinFraction(const cv::Mat& shot, const cv::Rect& rect) {
   for (int y = rect.y; y < rect.br().y; ++y)
     for (int x = rect.x; x < rect.br().x; ++x) skin += IsSkin(shot.at<cv::Vec3b>(y, x));
   return static_cast<double>(skin) / rect.area();
-}
-
-bool NoStudio(const testing::RunResult& run) {
-  return run.exit_code == 2 && run.output.find("no studio") != std::string::npos;
 }
 
 TEST(CaptureStep, TheSyntheticSubjectShowsInBothCameraPreviews) {

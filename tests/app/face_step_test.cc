@@ -12,19 +12,11 @@ namespace {
 
 using testing::RunFacecap;
 using testing::ScratchDir;
-
-// Counts pixels of the viewport (right of the 340 px column, above the 170 px strip) near a colour.
-int CountNear(const cv::Mat& shot, const cv::Vec3b& bgr, int tolerance) {
-  int n = 0;
-  for (int y = 60; y < shot.rows - 170; ++y)
-    for (int x = 350; x < shot.cols; ++x) {
-      const cv::Vec3b p = shot.at<cv::Vec3b>(y, x);
-      if (std::abs(p[0] - bgr[0]) <= tolerance && std::abs(p[1] - bgr[1]) <= tolerance &&
-          std::abs(p[2] - bgr[2]) <= tolerance)
-        ++n;
-    }
-  return n;
-}
+using testing::CountViewportPixelsNear;
+using testing::IsSkin;
+using testing::kBottomStripPx;
+using testing::kLeftColumnPx;
+using testing::NoStudio;
 
 TEST(FaceStep, ShowsTheMuscleOverlayAndAnExpressionChangesTheFace) {
   const std::string dir = ScratchDir("face_step");
@@ -40,8 +32,8 @@ TEST(FaceStep, ShowsTheMuscleOverlayAndAnExpressionChangesTheFace) {
   ASSERT_FALSE(a.empty());
   ASSERT_FALSE(b.empty());
   // Linear muscles are drawn red (0.95, 0.35, 0.30), sphincters blue (0.35, 0.75, 1.0).
-  EXPECT_GT(CountNear(a, cv::Vec3b(77, 89, 242), 40), 300) << "no linear muscle arrows";
-  EXPECT_GT(CountNear(a, cv::Vec3b(255, 191, 89), 40), 300) << "no sphincter ellipses";
+  EXPECT_GT(CountViewportPixelsNear(a, cv::Vec3b(77, 89, 242), 40), 300) << "no linear muscle arrows";
+  EXPECT_GT(CountViewportPixelsNear(a, cv::Vec3b(255, 191, 89), 40), 300) << "no sphincter ellipses";
   // The expression moves the face: many viewport pixels differ between the two pictures.
   cv::Mat diff;
   cv::absdiff(a(cv::Rect(350, 60, 840, 560)), b(cv::Rect(350, 60, 840, 560)), diff);

@@ -12,19 +12,11 @@ namespace {
 
 using testing::RunFacecap;
 using testing::ScratchDir;
-
-// Viewport pixels (right of the 340 px column, above the 170 px strip) near a colour.
-int CountNear(const cv::Mat& shot, const cv::Vec3b& bgr, int tolerance) {
-  int n = 0;
-  for (int y = 60; y < shot.rows - 170; ++y)
-    for (int x = 350; x < shot.cols; ++x) {
-      const cv::Vec3b p = shot.at<cv::Vec3b>(y, x);
-      if (std::abs(p[0] - bgr[0]) <= tolerance && std::abs(p[1] - bgr[1]) <= tolerance &&
-          std::abs(p[2] - bgr[2]) <= tolerance)
-        ++n;
-    }
-  return n;
-}
+using testing::CountViewportPixelsNear;
+using testing::IsSkin;
+using testing::kBottomStripPx;
+using testing::kLeftColumnPx;
+using testing::NoStudio;
 
 TEST(MapStep, AutoSuggestsAcceptsFitsAndDrawsThePairs) {
   const std::string dir = ScratchDir("map_step");
@@ -37,9 +29,9 @@ TEST(MapStep, AutoSuggestsAcceptsFitsAndDrawsThePairs) {
   const cv::Mat shot = cv::imread(dir + "/map.png");
   ASSERT_FALSE(shot.empty());
   // Accepted pairs are drawn green (0.25, 0.9, 0.45): marker points, lines and vertex dots, and labels.
-  EXPECT_GT(CountNear(shot, cv::Vec3b(115, 230, 64), 45), 400) << "no accepted pairs drawn";
+  EXPECT_GT(CountViewportPixelsNear(shot, cv::Vec3b(115, 230, 64), 45), 400) << "no accepted pairs drawn";
   // None is left in the "proposed" orange (1.0, 0.55, 0.15) after accepting all.
-  EXPECT_LT(CountNear(shot, cv::Vec3b(38, 140, 255), 25), 60);
+  EXPECT_LT(CountViewportPixelsNear(shot, cv::Vec3b(38, 140, 255), 25), 60);
 }
 
 TEST(MapStep, WithoutMarkersShowsNoPairs) {
@@ -49,7 +41,7 @@ TEST(MapStep, WithoutMarkersShowsNoPairs) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const cv::Mat shot = cv::imread(dir + "/map.png");
   ASSERT_FALSE(shot.empty());
-  EXPECT_LT(CountNear(shot, cv::Vec3b(115, 230, 64), 30), 50);
+  EXPECT_LT(CountViewportPixelsNear(shot, cv::Vec3b(115, 230, 64), 30), 50);
 }
 
 TEST(MapStep, AMissingMarkerFileIsReportedNotFatal) {

@@ -11,15 +11,11 @@ namespace {
 
 using testing::RunFacecap;
 using testing::ScratchDir;
-
-// The layout's fixed geometry (src/app/studio/studio.cc): a 340 px workflow column on the left,
-// a 170 px message strip at the bottom, the viewport in between.
-constexpr int kLeftColumnPx = 340, kBottomStripPx = 170;
-
-bool IsSkin(const cv::Vec3b& bgr) {
-  const int b = bgr[0], g = bgr[1], r = bgr[2];
-  return r > 110 && r > g + 12 && g > b + 4;
-}
+using testing::CountViewportPixelsNear;
+using testing::IsSkin;
+using testing::kBottomStripPx;
+using testing::kLeftColumnPx;
+using testing::NoStudio;
 
 TEST(StudioScreenshot, ShowsTheDefaultFaceInTheViewportAndThePanels) {
   const std::string dir = ScratchDir("studio_screenshot");

@@ -17,7 +17,9 @@ using testing::ScratchDir;
 
 // The studio's fixed layout (src/app/studio/studio.cc) at 1600x1000: a 340 px workflow column, a
 // 170 px message strip, and for the Track step the cameras above the viewport (half each).
-constexpr int kWidth = 1600, kHeight = 1000, kLeftColumnPx = 340, kBottomStripPx = 170;
+constexpr int kWidth = 1600, kHeight = 1000;
+using testing::kBottomStripPx;
+using testing::kLeftColumnPx;
 
 // Pixels within `tol` of an overlay colour (given as RGB, as in src/app/studio/track_ui.h).
 int CountColour(const cv::Mat& shot, const cv::Rect& area, int r, int g, int b, int tol) {
