@@ -12,7 +12,6 @@ namespace {
 
 using testing::RunFacecap;
 using testing::ScratchDir;
-using testing::CountViewportPixelsNear;
 using testing::IsSkin;
 using testing::kBottomStripPx;
 using testing::kLeftColumnPx;

@@ -12,6 +12,7 @@
 namespace facecap {
 namespace {
 
+using testing::NoStudio;
 using testing::RunFacecap;
 using testing::ScratchDir;
 
@@ -20,7 +21,7 @@ TEST(ExportStep, WritesCurvesGlbAndMarkers) {
   const auto run = RunFacecap("--screenshot " + dir + "/export.png --size 1200x800 --step Export --markers synth --export " +
                                   dir + "/out",
                               dir + "/log.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP();
+  if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   // The folder does not exist yet: the exports say so and write nothing.
   EXPECT_NE(run.output.find("the folder does not exist"), std::string::npos) << run.output;

@@ -13,16 +13,13 @@ namespace {
 using testing::RunFacecap;
 using testing::ScratchDir;
 using testing::CountViewportPixelsNear;
-using testing::IsSkin;
-using testing::kBottomStripPx;
-using testing::kLeftColumnPx;
 using testing::NoStudio;
 
 TEST(FaceStep, ShowsTheMuscleOverlayAndAnExpressionChangesTheFace) {
   const std::string dir = ScratchDir("face_step");
   const auto neutral = RunFacecap("--screenshot " + dir + "/neutral.png --size 1200x800 --step Face",
                                   dir + "/neutral.txt", true);
-  if (neutral.exit_code == 2 && neutral.output.find("no studio") != std::string::npos) GTEST_SKIP();
+  if (NoStudio(neutral)) GTEST_SKIP();
   ASSERT_EQ(neutral.exit_code, 0) << neutral.output;
   EXPECT_NE(neutral.output.find("17 muscles and a jaw"), std::string::npos) << neutral.output;
   const auto joy = RunFacecap("--screenshot " + dir + "/joy.png --size 1200x800 --step Face --expression surprise",

@@ -13,16 +13,13 @@ namespace {
 using testing::RunFacecap;
 using testing::ScratchDir;
 using testing::CountViewportPixelsNear;
-using testing::IsSkin;
-using testing::kBottomStripPx;
-using testing::kLeftColumnPx;
 using testing::NoStudio;
 
 TEST(MapStep, AutoSuggestsAcceptsFitsAndDrawsThePairs) {
   const std::string dir = ScratchDir("map_step");
   const auto run = RunFacecap("--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers synth",
                               dir + "/map.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP();
+  if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("auto-suggest: 12 of 12 markers proposed"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("RBF (biharmonic): 12 centres"), std::string::npos) << run.output;
@@ -37,7 +34,7 @@ TEST(MapStep, AutoSuggestsAcceptsFitsAndDrawsThePairs) {
 TEST(MapStep, WithoutMarkersShowsNoPairs) {
   const std::string dir = ScratchDir("map_step_empty");
   const auto run = RunFacecap("--screenshot " + dir + "/map.png --size 1200x800 --step Map", dir + "/map.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP();
+  if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const cv::Mat shot = cv::imread(dir + "/map.png");
   ASSERT_FALSE(shot.empty());
@@ -49,7 +46,7 @@ TEST(MapStep, AMissingMarkerFileIsReportedNotFatal) {
   const auto run = RunFacecap("--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers " + dir +
                                   "/no_such_markers.csv",
                               dir + "/map.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP();
+  if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("no_such_markers.csv"), std::string::npos) << run.output;
 }

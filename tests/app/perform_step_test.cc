@@ -12,6 +12,7 @@
 namespace facecap {
 namespace {
 
+using testing::NoStudio;
 using testing::RunFacecap;
 using testing::ScratchDir;
 
@@ -19,7 +20,7 @@ TEST(PerformStep, APlayedPerformanceMovesTheFace) {
   const std::string dir = ScratchDir("perform_step");
   const std::string common = " --size 1200x800 --step Perform --markers synth --perform-frame ";
   const auto neutral = RunFacecap("--screenshot " + dir + "/f2.png" + common + "2", dir + "/f2.txt", true);
-  if (neutral.exit_code == 2 && neutral.output.find("no studio") != std::string::npos) GTEST_SKIP();
+  if (NoStudio(neutral)) GTEST_SKIP();
   ASSERT_EQ(neutral.exit_code, 0) << neutral.output;
   // 8 neutral + 120 performed frames, solved to a small residual (synthetic markers, 0.05 mm noise).
   std::smatch m;
@@ -53,7 +54,7 @@ TEST(PerformStep, RunStreamsTheTakeThroughTheWorkerAndRecordsEveryFrame) {
   const std::string dir = testing::ScratchDir("perform_step_run");
   const auto run = testing::RunFacecap("--screenshot " + dir + "/run.png --size 1200x800 --step Perform --markers synth --perform-run",
                                        dir + "/run.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP();
+  if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("performing: first frame on the face"), std::string::npos) << run.output;
   // The virtual camera plays all 128 frames at 30 Hz: each is recorded or counted as dropped.

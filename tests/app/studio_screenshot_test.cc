@@ -11,7 +11,6 @@ namespace {
 
 using testing::RunFacecap;
 using testing::ScratchDir;
-using testing::CountViewportPixelsNear;
 using testing::IsSkin;
 using testing::kBottomStripPx;
 using testing::kLeftColumnPx;
@@ -21,7 +20,7 @@ TEST(StudioScreenshot, ShowsTheDefaultFaceInTheViewportAndThePanels) {
   const std::string dir = ScratchDir("studio_screenshot");
   const auto run = RunFacecap("--screenshot " + dir + "/studio.png --size 1200x800 --frames 3",
                               dir + "/log.txt", /*needs_display=*/true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos)
+  if (NoStudio(run))
     GTEST_SKIP() << "built without the studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("screenshot written"), std::string::npos) << run.output;
@@ -61,7 +60,7 @@ TEST(StudioScreenshot, AMissingMeshIsReportedAndTheStudioStillRuns) {
   const std::string dir = ScratchDir("studio_missing_mesh");
   const auto run = RunFacecap("--mesh " + dir + "/nope.obj --screenshot " + dir + "/s.png --size 800x600",
                               dir + "/log.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP();
+  if (NoStudio(run)) GTEST_SKIP();
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("nope.obj: no such file"), std::string::npos) << run.output;
   EXPECT_FALSE(cv::imread(dir + "/s.png").empty());

@@ -12,6 +12,7 @@
 namespace facecap {
 namespace {
 
+using testing::NoStudio;
 using testing::RunFacecap;
 using testing::ScratchDir;
 
@@ -52,7 +53,7 @@ TEST(TrackStep, SyntheticSubjectIsTrackedAndLabelledInBothViewsAndTheViewport) {
   const auto run = RunFacecap("--source synth --step Track --screenshot " + png +
                                   " --size 1600x1000 --frames 20 --min-seconds 7",
                               dir + "/log.txt", /*needs_display=*/true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP() << "no studio";
+  if (NoStudio(run)) GTEST_SKIP() << "no studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const cv::Mat shot = cv::imread(png);
   ASSERT_EQ(shot.cols, kWidth);
@@ -98,7 +99,7 @@ TEST(TrackStep, TheColourMaskShowsTheStickersOnly) {
   const auto run = RunFacecap("--source synth --step Track --track-mask only --screenshot " + png +
                                   " --size 1600x1000 --frames 20 --min-seconds 4",
                               dir + "/log.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP() << "no studio";
+  if (NoStudio(run)) GTEST_SKIP() << "no studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const cv::Mat shot = cv::imread(png);
   ASSERT_EQ(shot.cols, kWidth);
@@ -120,7 +121,7 @@ TEST(TrackStep, WithoutASourceThePanelSaysSoAndNothingIsDrawn) {
   const std::string dir = ScratchDir("track_step_nosource");
   const std::string png = dir + "/track.png";
   const auto run = RunFacecap("--step Track --screenshot " + png + " --size 1600x1000 --frames 3", dir + "/log.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP() << "no studio";
+  if (NoStudio(run)) GTEST_SKIP() << "no studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const cv::Mat shot = cv::imread(png);
   ASSERT_FALSE(shot.empty());
@@ -133,7 +134,7 @@ TEST(TrackStep, ABadSourceIsReportedAndTheStudioStillRuns) {
   const auto run = RunFacecap("--source take:" + dir + "/missing --step Track --screenshot " + dir +
                                   "/s.png --size 800x600 --frames 3",
                               dir + "/log.txt", true);
-  if (run.exit_code == 2 && run.output.find("no studio") != std::string::npos) GTEST_SKIP() << "no studio";
+  if (NoStudio(run)) GTEST_SKIP() << "no studio";
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("not a take folder"), std::string::npos) << run.output;
   EXPECT_FALSE(cv::imread(dir + "/s.png").empty());
