@@ -164,11 +164,7 @@ SourceStatus Dc1394StereoSource::Open() {
 SourceStatus Dc1394StereoSource::Start() {
   if (!handles_) return SourceStatus::Make(Code::kNotOpen, "dc1394: Start before a successful Open");
   if (running_) return SourceStatus::Ok();
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    pairer_ = std::make_unique<FramePairer>(0.5 / options_.rate_hz);
-    gone_message_.clear();
-  }
+  pairs_.Reset(0.5 / options_.rate_hz);
   // Back-to-back transmission start: both cameras then run on the bus's shared cycle clock.
   for (int s = 0; s < 2; ++s) {
     if (dc1394_video_set_transmission(handles_->cams[s], DC1394_ON) != DC1394_SUCCESS) {
@@ -187,17 +183,13 @@ void Dc1394StereoSource::Grab(int side) {
   while (running_) {
     dc1394video_frame_t* frame = nullptr;
     if (dc1394_capture_dequeue(cam, DC1394_CAPTURE_POLICY_POLL, &frame) != DC1394_SUCCESS) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      gone_message_ = std::string(side == 0 ? "left" : "right") + " IIDC camera stopped (capture error)";
-      ready_.notify_all();
+      pairs_.MarkGone(std::string(side == 0 ? "left" : "right") + " IIDC camera stopped (capture error)");
       return;
     }
     if (!frame) {
       if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last).count() > options_.timeout_s) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        gone_message_ = std::string(side == 0 ? "left" : "right") + " IIDC camera sent no frame for " +
-                        std::to_string(options_.timeout_s) + " s";
-        ready_.notify_all();
+        pairs_.MarkGone(std::string(side == 0 ? "left" : "right") + " IIDC camera sent no frame for " +
+                        std::to_string(options_.timeout_s) + " s");
         return;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -213,29 +205,13 @@ void Dc1394StereoSource::Grab(int side) {
     }
     const double t_s = static_cast<double>(frame->timestamp) * 1e-6;  // host time of DMA completion
     dc1394_capture_enqueue(cam, frame);
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (side == 0) pairer_->PushLeft(t_s, bgr.clone()); else pairer_->PushRight(t_s, bgr.clone());
-    ready_.notify_all();
+    pairs_.Push(side, t_s, bgr.clone());
   }
 }
 
 SourceStatus Dc1394StereoSource::Read(StereoFrame* frame, double timeout_s) {
   if (!handles_ || !running_) return SourceStatus::Make(Code::kNotOpen, "dc1394: Read before Start");
-  std::unique_lock<std::mutex> lock(mutex_);
-  std::optional<StereoFrame> pair;
-  ready_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
-    if (!gone_message_.empty()) return true;
-    pair = pairer_->Pop();
-    return pair.has_value();
-  });
-  if (pair) {
-    *frame = std::move(*pair);
-    ++counters_.frames_delivered;
-    counters_.last_skew_s = frame->SkewS();
-    return SourceStatus::Ok();
-  }
-  if (!gone_message_.empty()) return SourceStatus::Make(Code::kCameraGone, gone_message_);
-  return SourceStatus::Make(Code::kTimeout, "dc1394: no stereo pair within " + std::to_string(timeout_s) + " s");
+  return pairs_.Read(frame, timeout_s, "dc1394");
 }
 
 SourceStatus Dc1394StereoSource::Stop() {
@@ -260,10 +236,7 @@ SourceInfo Dc1394StereoSource::Info() const {
 }
 
 SourceCounters Dc1394StereoSource::Counters() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  SourceCounters c = counters_;
-  if (pairer_) c.frames_dropped = pairer_->dropped_left() + pairer_->dropped_right();
-  return c;
+  return pairs_.Counters();
 }
 
 }  // namespace facecap

@@ -1,13 +1,13 @@
 #include "facecap/capture/marker_layout.h"
 
+#include <cstdio>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 #include "facecap/core/pick.h"
 
 namespace facecap {
@@ -59,15 +59,7 @@ Eigen::Vector3d ParseMarkerColour(const std::string& text, const std::string& wh
               "' (expected blue, green, red, yellow, white, black, #RRGGBB or [r, g, b])");
 }
 
-std::vector<MarkerSpec> LoadMarkerLayout(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the marker layout");
-  json j;
-  try {
-    in >> j;
-  } catch (const json::parse_error& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
+std::vector<MarkerSpec> MarkerSpecsFromJson(const json& j, const std::string& path) {
   if (!j.is_object() || !j.contains("markers") || !j["markers"].is_array()) {
     throw Error(path + ": expected an object with a 'markers' array");
   }
@@ -92,7 +84,10 @@ std::vector<MarkerSpec> LoadMarkerLayout(const std::string& path) {
         throw Error(where + ".anchor must be true/false or a landmark name");
       }
     }
-    if (m.contains("colour")) spec.colour_bgr = ColourFromJson(m["colour"], where + ".colour");
+    if (m.contains("colour")) {
+      spec.colour_bgr = ColourFromJson(m["colour"], where + ".colour");
+      spec.colour = m["colour"].is_string() ? m["colour"].get<std::string>() : m["colour"].dump();
+    }
     if (!m.contains("position_mm") || !m["position_mm"].is_array() || m["position_mm"].size() != 3) {
       throw Error(where + ".position_mm must be 3 numbers");
     }
@@ -105,6 +100,10 @@ std::vector<MarkerSpec> LoadMarkerLayout(const std::string& path) {
   }
   if (markers.empty()) throw Error(path + ": the 'markers' array is empty");
   return markers;
+}
+
+std::vector<MarkerSpec> LoadMarkerLayout(const std::string& path) {
+  return MarkerSpecsFromJson(ReadJsonFile(path, "marker layout"), path);
 }
 
 double SnapMarkersToMesh(const Mesh& mesh, std::vector<MarkerSpec>* markers) {

@@ -231,7 +231,6 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
   truth.left_from_mesh = left_from_rest_ * (head_motion_ ? head_motion_(index, time_s) : Rigid3d{});
 
   // Occluder plane in the centre frame, in front of the face, moving along +x.
-  const Rigid3d centre_from_left = rig_.left_from_centre.Inverse();
   const OccluderOptions& occ = o.occluder;
   const bool occluder_on = occ.enabled && index >= occ.first_frame && index <= occ.last_frame;
   truth.occluder_present = occluder_on;

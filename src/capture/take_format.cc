@@ -11,6 +11,7 @@
 
 #include "facecap/capture/rig_json.h"
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
 
 namespace facecap {
@@ -121,14 +122,7 @@ std::string TakeTruthPath(const std::string& dir, int64_t index) {
 TakeMetadata ReadTakeMetadata(const std::string& dir) {
   const std::string path = TakeMetadataPath(dir);
   if (!std::filesystem::exists(path)) throw Error(path + ": no take metadata (not a take folder?)");
-  const std::string text = ReadFileText(path);
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
-  return TakeMetadataFromJson(j, path);
+  return TakeMetadataFromJson(ReadJsonFile(path, "take metadata"), path);
 }
 
 void WriteTakeMetadata(const std::string& dir, const TakeMetadata& m, bool sync) {

@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
 
 namespace facecap {
@@ -68,11 +69,7 @@ SourceStatus TakeSource::LoadFrame(int64_t index, StereoFrame* frame) {
 std::optional<nlohmann::json> TakeSource::Truth(int64_t index) const {
   const std::string path = TakeTruthPath(dir_, index);
   if (index < 0 || index >= FrameCount() || !std::filesystem::exists(path)) return std::nullopt;
-  try {
-    return nlohmann::json::parse(ReadFileText(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
+  return ReadJsonFile(path, "frame truth");
 }
 
 }  // namespace facecap

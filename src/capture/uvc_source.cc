@@ -97,12 +97,7 @@ SourceStatus UvcStereoSource::Open() {
 SourceStatus UvcStereoSource::Start() {
   if (!open_) return SourceStatus::Make(Code::kNotOpen, "uvc: Start before a successful Open");
   if (running_) return SourceStatus::Ok();
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    pairer_ = std::make_unique<FramePairer>(0.5 / rate_hz_);
-    gone_message_.clear();
-    last_frame_[0] = last_frame_[1] = Clock::now();
-  }
+  pairs_.Reset(0.5 / rate_hz_);
   running_ = true;
   for (int s = 0; s < 2; ++s) grabbers_[s] = std::thread(&UvcStereoSource::Grab, this, s);
   return SourceStatus::Ok();
@@ -110,18 +105,18 @@ SourceStatus UvcStereoSource::Start() {
 
 void UvcStereoSource::Grab(int side) {
   cv::Mat image;
+  auto last_frame = Clock::now();
   while (running_) {
     if (!cams_[side].read(image) || image.empty()) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (std::chrono::duration<double>(Clock::now() - last_frame_[side]).count() > options_.gone_after_s) {
-        gone_message_ = std::string(side == 0 ? "left" : "right") + " camera (/dev/video" +
+      if (std::chrono::duration<double>(Clock::now() - last_frame).count() > options_.gone_after_s) {
+        pairs_.MarkGone(std::string(side == 0 ? "left" : "right") + " camera (/dev/video" +
                         std::to_string(side == 0 ? options_.left_device : options_.right_device) +
-                        ") stopped delivering frames";
-        ready_.notify_all();
+                        ") stopped delivering frames");
         return;
       }
       continue;
     }
+    last_frame = Clock::now();
     // V4L2 buffer timestamps are CLOCK_MONOTONIC, like steady_clock; fall back to arrival time.
     const double pos_ms = cams_[side].get(cv::CAP_PROP_POS_MSEC);
     const double now_s = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
@@ -130,10 +125,7 @@ void UvcStereoSource::Grab(int side) {
     if (image.type() == CV_8UC3) bgr = image.clone();
     else if (image.type() == CV_8UC1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
     else continue;
-    std::lock_guard<std::mutex> lock(mutex_);
-    last_frame_[side] = Clock::now();
-    if (side == 0) pairer_->PushLeft(t_s, bgr); else pairer_->PushRight(t_s, bgr);
-    ready_.notify_all();
+    pairs_.Push(side, t_s, std::move(bgr));
   }
 }
 
@@ -141,22 +133,7 @@ SourceStatus UvcStereoSource::Read(StereoFrame* frame, double timeout_s) {
   if (!open_ || !running_) {
     return SourceStatus::Make(Code::kNotOpen, "uvc: Read before Start");
   }
-  std::unique_lock<std::mutex> lock(mutex_);
-  std::optional<StereoFrame> pair;
-  const bool got = ready_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
-    if (!gone_message_.empty()) return true;
-    pair = pairer_->Pop();
-    return pair.has_value();
-  });
-  if (pair) {
-    *frame = std::move(*pair);
-    ++counters_.frames_delivered;
-    counters_.last_skew_s = frame->SkewS();
-    return SourceStatus::Ok();
-  }
-  if (!gone_message_.empty()) return SourceStatus::Make(Code::kCameraGone, gone_message_);
-  (void)got;
-  return SourceStatus::Make(Code::kTimeout, "uvc: no stereo pair within " + std::to_string(timeout_s) + " s");
+  return pairs_.Read(frame, timeout_s, "uvc");
 }
 
 SourceStatus UvcStereoSource::Stop() {
@@ -179,10 +156,7 @@ SourceInfo UvcStereoSource::Info() const {
 }
 
 SourceCounters UvcStereoSource::Counters() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  SourceCounters c = counters_;
-  if (pairer_) c.frames_dropped = pairer_->dropped_left() + pairer_->dropped_right();
-  return c;
+  return pairs_.Counters();
 }
 
 }  // namespace facecap

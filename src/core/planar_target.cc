@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap {
 namespace {
@@ -114,14 +115,7 @@ PlanarTarget LoadCircles30(const std::string& layout_json_path) {
   const std::string path = layout_json_path.empty()
                                ? std::string(FACECAP_ASSETS_DIR) + "/targets/circles30.json"
                                : layout_json_path;
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the circles30 target layout");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw Error(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  const nlohmann::json j = ReadJsonFile(path, "circles30 target layout");
   auto number = [&](const char* key) {
     if (!j.contains(key) || !j[key].is_number())
       throw Error(path + ": field '" + key + "' is missing or not a number");

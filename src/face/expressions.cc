@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap::face {
 namespace {
@@ -33,14 +34,7 @@ std::vector<double> Direction(const MuscleRig& rig, const Expression& e) {
 }  // namespace
 
 std::vector<Expression> LoadExpressions(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open expression file");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = ReadJsonFile(path, "expression file");
   if (!j.contains("expressions") || !j["expressions"].is_array()) throw Error(path + ": missing array 'expressions'");
   std::vector<Expression> out;
   for (const auto& ej : j["expressions"]) {

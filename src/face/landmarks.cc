@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
 
 namespace facecap::face {
@@ -17,14 +18,7 @@ const Landmark& FaceLandmarks::Get(const std::string& name) const {
 }
 
 FaceLandmarks LoadLandmarks(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open landmark file");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = ReadJsonFile(path, "landmark file");
   if (!j.is_object() || !j.contains("landmarks") || !j["landmarks"].is_object())
     throw Error(path + ": missing object 'landmarks'");
   if (j.contains("units") && j["units"] != "mm")

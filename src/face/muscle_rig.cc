@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
 
 namespace facecap::face {
@@ -116,13 +117,9 @@ void MuscleRig::Validate(const std::string& source) const {
     if (!(s.radius_mm > 0)) throw Error(source + ": static sphere '" + s.name + "': field 'radius_mm' must be > 0");
 }
 
-MuscleRig MuscleRigFromJsonText(const std::string& text, const std::string& source) {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const std::exception& e) {
-    throw Error(source + ": not valid JSON (" + e.what() + ")");
-  }
+namespace {
+
+MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
   if (!j.is_object()) throw Error(source + ": the rig must be a JSON object");
   if (j.contains("units") && j["units"] != "mm") throw Error(source + ": field 'units' must be \"mm\"");
   MuscleRig rig;
@@ -204,12 +201,14 @@ MuscleRig MuscleRigFromJsonText(const std::string& text, const std::string& sour
   return rig;
 }
 
+}  // namespace
+
+MuscleRig MuscleRigFromJsonText(const std::string& text, const std::string& source) {
+  return MuscleRigFromJson(ParseJsonText(text, source), source);
+}
+
 MuscleRig LoadMuscleRig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open muscle rig");
-  std::stringstream text;
-  text << in.rdbuf();
-  return MuscleRigFromJsonText(text.str(), path);
+  return MuscleRigFromJson(ReadJsonFile(path, "muscle rig"), path);
 }
 
 std::string MuscleRigToJsonText(const MuscleRig& rig) {

@@ -9,6 +9,7 @@
 
 #include "facecap/capture/rig_json.h"
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
 #include "facecap/tracking/marker_layout.h"
 #include "facecap/tracking/marker_tracker.h"
@@ -171,17 +172,7 @@ void SaveSetup(const SetupFile& setup, const std::string& path) {
 }
 
 SetupFile LoadSetup(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the setup file");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  json j;
-  try {
-    j = json::parse(buf.str());
-  } catch (const json::parse_error& e) {
-    throw Error(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  }
-  return SetupFromJson(j, path);
+  return SetupFromJson(ReadJsonFile(path, "setup file"), path);
 }
 
 std::string ResolveSetupPath(const std::string& setup_path, const std::string& relative) {

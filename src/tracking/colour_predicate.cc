@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap {
 namespace {
@@ -255,15 +256,7 @@ void ColourPredicate::Save(const std::string& path) const {
 }
 
 ColourPredicate ColourPredicate::Load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open colour predicate");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
-  return FromJson(j, path);
+  return FromJson(ReadJsonFile(path, "colour predicate"), path);
 }
 
 ColourPredicate ColourPredicate::LoadPresetOrFile(const std::string& name_or_path) {

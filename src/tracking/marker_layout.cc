@@ -1,11 +1,12 @@
 #include "facecap/tracking/marker_layout.h"
 
 #include <Eigen/Dense>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "facecap/capture/marker_layout.h"
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap {
 
@@ -53,38 +54,15 @@ void MarkerLayout::Validate(const std::string& source) const {
 }
 
 MarkerLayout MarkerLayoutFromJson(const nlohmann::json& j, const std::string& source) {
-  if (!j.is_object()) throw Error(source + ": a marker layout must be a JSON object");
   MarkerLayout layout;
-  layout.name = j.value("name", "");
-  if (!j.contains("markers") || !j["markers"].is_array())
-    throw Error(source + ": missing \"markers\" array");
-  int index = 0;
-  for (const auto& m : j["markers"]) {
-    const std::string where = source + ": markers[" + std::to_string(index++) + "]";
-    if (!m.is_object()) throw Error(where + " is not an object");
-    LayoutMarker lm;
-    if (!m.contains("name") || !m["name"].is_string()) throw Error(where + " has no \"name\" string");
-    lm.name = m["name"].get<std::string>();
-    if (m.contains("anchor")) {
-      // true/false marks head anchors; a string (the landmark a marker was placed from, in the
-      // capture module's files) is informative only.
-      if (m["anchor"].is_boolean()) lm.anchor = m["anchor"].get<bool>();
-      else if (!m["anchor"].is_string())
-        throw Error(where + " (" + lm.name + "): \"anchor\" must be true or false");
-    }
-    if (m.contains("colour")) {
-      if (!m["colour"].is_string()) throw Error(where + " (" + lm.name + "): \"colour\" must be a string");
-      lm.colour = m["colour"].get<std::string>();
-    }
-    if (!m.contains("position_mm") || !m["position_mm"].is_array() || m["position_mm"].size() != 3)
-      throw Error(where + " (" + lm.name + "): \"position_mm\" must be [x, y, z]");
-    for (int k = 0; k < 3; ++k) {
-      if (!m["position_mm"][k].is_number())
-        throw Error(where + " (" + lm.name + "): \"position_mm\" must hold numbers");
-      lm.position_mm[k] = m["position_mm"][k].get<double>();
-    }
-    layout.markers.push_back(lm);
+  if (j.is_object() && j.contains("name")) {
+    if (!j["name"].is_string()) throw Error(source + ": field 'name' must be a string");
+    layout.name = j["name"].get<std::string>();
   }
+  // capture's reader parses the markers; "anchor": "<landmark>" (where a marker was placed from) is
+  // informative only, true marks the head-frame anchors.
+  for (const MarkerSpec& spec : MarkerSpecsFromJson(j, source))
+    layout.markers.push_back({spec.name, spec.is_anchor, spec.colour, spec.position_mm});
   layout.Validate(source);
   return layout;
 }
@@ -102,15 +80,7 @@ nlohmann::json MarkerLayoutToJson(const MarkerLayout& layout) {
 }
 
 MarkerLayout LoadTrackingLayout(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open marker layout");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
-  return MarkerLayoutFromJson(j, path);
+  return MarkerLayoutFromJson(ReadJsonFile(path, "marker layout"), path);
 }
 
 MarkerLayout LoadDefaultTrackingLayout() {

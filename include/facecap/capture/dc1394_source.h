@@ -6,15 +6,13 @@
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "facecap/capture/frame_pairing.h"
+#include "facecap/capture/live_pair_queue.h"
 #include "facecap/capture/iidc_format.h"
 #include "facecap/capture/stereo_source.h"
 
@@ -68,10 +66,7 @@ class Dc1394StereoSource : public StereoSource {
   std::string description_;
   std::atomic<bool> running_{false};
   std::thread grabbers_[2];
-  mutable std::mutex mutex_;
-  std::condition_variable ready_;
-  std::unique_ptr<FramePairer> pairer_;
-  std::string gone_message_;
+  LivePairQueue pairs_;
 };
 
 }  // namespace facecap

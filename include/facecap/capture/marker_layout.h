@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct MarkerSpec {
   std::string name;
   std::string anchor;                       // landmark it was placed from, when "anchor" is a name
   bool is_anchor = false;                   // "anchor": true = a rigid marker (head-pose reference)
+  std::string colour = "blue";              // as written in the file (a name, "#RRGGBB" or "[r, g, b]")
   Eigen::Vector3d colour_bgr{200, 90, 25};  // printed sticker colour, 0..255 reflectance
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  // mesh frame, before snapping
   int vertex = -1;                          // mesh vertex it sits on, after SnapMarkersToMesh
@@ -27,8 +29,11 @@ struct MarkerSpec {
 // Parses a colour as described above; throws facecap::Error naming `where` when malformed.
 Eigen::Vector3d ParseMarkerColour(const std::string& text_or_json, const std::string& where);
 
-// Loads a layout file. Throws facecap::Error naming the file, marker index and field
+// Parses a layout's JSON: the one reader of the format (tracking's MarkerLayout is built on it).
+// Throws facecap::Error naming `source`, the marker index and field
 // ("default_12.json: markers[3].position_mm must be 3 numbers"), or duplicate names.
+std::vector<MarkerSpec> MarkerSpecsFromJson(const nlohmann::json& layout, const std::string& source);
+// Reads and parses a layout file, with the errors above (or the file's JSON error).
 std::vector<MarkerSpec> LoadMarkerLayout(const std::string& path);
 // Sets each marker's vertex to the mesh vertex nearest its position_mm and returns the largest
 // snapping distance (mm). Throws facecap::Error for an empty mesh.

@@ -5,15 +5,13 @@
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
 #include <memory>
-#include <mutex>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "facecap/capture/frame_pairing.h"
+#include "facecap/capture/live_pair_queue.h"
 #include "facecap/capture/stereo_source.h"
 
 namespace facecap {
@@ -68,11 +66,7 @@ class UvcStereoSource : public StereoSource {
   bool open_ = false;
   std::atomic<bool> running_{false};
   std::thread grabbers_[2];
-  mutable std::mutex mutex_;
-  std::condition_variable ready_;
-  std::unique_ptr<FramePairer> pairer_;
-  std::string gone_message_;
-  std::chrono::steady_clock::time_point last_frame_[2];
+  LivePairQueue pairs_;
 };
 
 }  // namespace facecap

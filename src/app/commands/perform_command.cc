@@ -8,6 +8,7 @@
 
 #include "app/command.h"
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/io/contraction_csv.h"
 #include "facecap/io/gltf_export.h"
@@ -197,14 +198,7 @@ int Run(const std::vector<std::string>& argv) {
     corr = ForLabels(setup.correspondences, take.labels, setup_path);
     corr_source = "setup";
   } else if (corr_arg != "auto") {
-    std::ifstream in(corr_arg);
-    if (!in) throw Error(corr_arg + ": cannot open the correspondences file");
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw Error(corr_arg + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-    }
+    const nlohmann::json j = ReadJsonFile(corr_arg, "correspondences file");
     corr = ForLabels(Correspondences::FromJson(j.contains("correspondences") ? j["correspondences"] : j, corr_arg),
                      take.labels, corr_arg);
     corr_source = corr_arg;

@@ -1,0 +1,33 @@
+#include "facecap/core/json_file.h"
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "facecap/core/error.h"
+
+namespace facecap {
+
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 12: ..."
+    std::string reason = e.what();
+    const size_t colon = reason.find("parse error");
+    if (colon != std::string::npos) reason = reason.substr(colon);
+    throw Error(source + ": not valid JSON at byte " + std::to_string(e.byte) + " (" + reason + ")");
+  }
+}
+
+nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the " + what + " (" + std::strerror(errno) + ")");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw Error(path + ": read failed for the " + what);
+  return ParseJsonText(text.str(), path);
+}
+
+}  // namespace facecap
