@@ -29,6 +29,15 @@ std::vector<std::string> MarkerLayout::Names() const {
   return out;
 }
 
+std::vector<bool> MarkerLayout::AnchorFlags(const std::vector<std::string>& marker_names) const {
+  std::vector<bool> flags;
+  for (const std::string& name : marker_names) {
+    const std::optional<int> k = IndexOf(name);
+    flags.push_back(k && markers[*k].anchor);
+  }
+  return flags;
+}
+
 void MarkerLayout::Validate(const std::string& source) const {
   if (markers.size() < 3) throw Error(source + ": a layout needs at least 3 markers");
   std::set<std::string> seen;

@@ -145,6 +145,12 @@ TEST(MarkerLayoutFile, ParsesValidatesAndRoundTrips) {
   EXPECT_EQ(back.AnchorIndices(), layout.AnchorIndices());
   EXPECT_EQ(*back.IndexOf("chin"), 11);
   EXPECT_FALSE(back.IndexOf("nope"));
+  // Anchor flags by name: the layout's anchors true, its other markers and unknown names false.
+  const std::vector<int> anchor_indices = layout.AnchorIndices();
+  const std::string anchor = layout.markers[anchor_indices[0]].name;
+  const std::string plain = layout.markers[anchor_indices[0] == 0 ? 1 : 0].name;
+  EXPECT_EQ(back.AnchorFlags({anchor, plain, "nope", anchor}), (std::vector<bool>{true, false, false, true}));
+  EXPECT_TRUE(back.AnchorFlags({}).empty());
   auto bad = j;
   bad["markers"][1]["name"] = "forehead";
   EXPECT_THROW(MarkerLayoutFromJson(bad, "l.json"), Error);

@@ -27,6 +27,8 @@ struct MarkerLayout {
   std::vector<int> AnchorIndices() const;
   std::optional<int> IndexOf(const std::string& marker_name) const;
   std::vector<std::string> Names() const;
+  // For each name, whether the layout has it as an anchor (names it lacks: false).
+  std::vector<bool> AnchorFlags(const std::vector<std::string>& marker_names) const;
   // Throws facecap::Error (prefixed by `source`) for duplicate or empty names, fewer than 3
   // markers, fewer than 3 anchors, or anchors that are (nearly) collinear.
   void Validate(const std::string& source) const;

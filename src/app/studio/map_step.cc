@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "app/studio/perform_take.h"
 #include "app/studio/studio_state.h"
 #include "facecap/core/error.h"
 #include "facecap/face/muscle_rig.h"
@@ -319,13 +320,7 @@ void LoadSetupFile(Studio& studio) {
     if (names.empty()) throw Error(m.setup_path_field + ": no correspondences to map");
     std::vector<Eigen::Vector3d> neutral = setup.neutral_in_head_mm;
     if (neutral.size() != names.size()) neutral.assign(names.size(), Eigen::Vector3d::Constant(std::nan("")));
-    std::vector<bool> anchors(names.size(), false);
-    try {
-      const MarkerLayout layout = LoadDefaultTrackingLayout();
-      for (size_t i = 0; i < names.size(); ++i)
-        if (const auto k = layout.IndexOf(names[i])) anchors[i] = layout.markers[*k].anchor;
-    } catch (const std::exception&) {
-    }
+    const std::vector<bool> anchors = DefaultLayoutAnchorFlags(names);
     m.names.clear();  // take the setup's pairs as they are
     AdoptMarkers(studio, names, anchors, neutral);
     m.correspondences = setup.correspondences;

@@ -13,21 +13,14 @@
 #include "facecap/tracking/marker_layout.h"
 
 namespace facecap::app {
-namespace {
 
-std::vector<bool> AnchorsByName(const std::vector<std::string>& names) {
-  std::vector<bool> anchors(names.size(), false);
+std::vector<bool> DefaultLayoutAnchorFlags(const std::vector<std::string>& names) {
   try {
-    const MarkerLayout layout = LoadDefaultTrackingLayout();
-    for (size_t i = 0; i < names.size(); ++i)
-      if (const auto k = layout.IndexOf(names[i])) anchors[i] = layout.markers[*k].anchor;
+    return LoadDefaultTrackingLayout().AnchorFlags(names);
   } catch (const std::exception&) {
-    // No layout: no anchors; auto-suggest will say so.
+    return std::vector<bool>(names.size(), false);
   }
-  return anchors;
 }
-
-}  // namespace
 
 MarkerTake LoadMarkerTake(const std::string& path, bool use_carried) {
   const std::vector<MarkerCsvRow> rows = ReadMarkerCsv(path);
@@ -83,7 +76,7 @@ MarkerTake LoadMarkerTake(const std::string& path, bool use_carried) {
         break;
       }
   }
-  take.anchors = AnchorsByName(take.names);
+  take.anchors = DefaultLayoutAnchorFlags(take.names);
   return take;
 }
 
@@ -95,7 +88,7 @@ MarkerTake MakeSyntheticTake(const face::FaceModel& face, const std::vector<face
   MarkerTake take;
   take.source = "synthetic";
   for (const auto& s : specs) take.names.push_back(s.name);
-  take.anchors = AnchorsByName(take.names);
+  take.anchors = DefaultLayoutAnchorFlags(take.names);
   // head_from_mesh: the head frame the tracker builds from the anchors is not the mesh frame.
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.12, Eigen::Vector3d::UnitX()) *
                              Eigen::AngleAxisd(-0.08, Eigen::Vector3d::UnitY())).toRotationMatrix();

@@ -29,6 +29,10 @@ struct MarkerTake {
   int marker_count() const { return static_cast<int>(names.size()); }
 };
 
+// Which of `names` the default marker layout has as anchors; none when the layout cannot be read
+// (auto-suggest then says it needs anchors).
+std::vector<bool> DefaultLayoutAnchorFlags(const std::vector<std::string>& names);
+
 // Reads a tracker CSV (io/marker_csv.h). Head-frame positions of tracked markers become IK input
 // (carried markers too with use_carried); the neutral is position - divergence averaged over the
 // take, else the first head-frame position. Throws facecap::Error naming the file for no rows, no
