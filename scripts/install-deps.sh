@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages facecap needs to build, run and test. Idempotent: it only calls
 # apt-get when a package is missing, and runs `apt-get update` at most once.
+# --test-tools adds what only the tests use: Blender (and the numpy its glTF importer needs), to
+# check that Blender imports and plays facecap's .glb exports.
 set -euo pipefail
 
 PACKAGES=(
@@ -10,6 +12,9 @@ PACKAGES=(
   libtinygltf-dev libstb-dev ccache
   xvfb xauth libgl1-mesa-dri libgl-dev
 )
+if [ "${1:-}" = "--test-tools" ]; then
+  PACKAGES+=(blender python3-numpy)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

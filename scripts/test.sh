@@ -3,6 +3,7 @@
 # so neither can rot), and runs every test with ctest under Xvfb (the GUI tests need a display).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh --test-tools
 bash scripts/build.sh -DFACECAP_BUILD_TESTS=ON -DFACECAP_BUILD_BENCH=ON
 export LIBGL_ALWAYS_SOFTWARE=1
 xvfb-run -a -s "-screen 0 1920x1080x24" ctest --test-dir build --output-on-failure -j2 "$@"
