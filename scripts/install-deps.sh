@@ -2,7 +2,8 @@
 # Installs the Debian packages facecap needs to build, run and test. Idempotent: it only calls
 # apt-get when a package is missing, and runs `apt-get update` at most once.
 # --test-tools adds what only the tests use: Blender (and the numpy its glTF importer needs), to
-# check that Blender imports and plays facecap's .glb exports.
+# check that Blender imports and plays facecap's .glb exports, and xdotool, whose X events drive
+# the studio's mouse interactions under Xvfb.
 set -euo pipefail
 
 PACKAGES=(
@@ -13,7 +14,7 @@ PACKAGES=(
   xvfb xauth libgl1-mesa-dri libgl-dev
 )
 if [ "${1:-}" = "--test-tools" ]; then
-  PACKAGES+=(blender python3-numpy)
+  PACKAGES+=(blender python3-numpy xdotool)
 fi
 
 missing=()

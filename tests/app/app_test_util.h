@@ -5,9 +5,11 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <vector>
 
 namespace facecap::testing {
 
@@ -23,6 +25,58 @@ inline RunResult RunFacecap(const std::string& args, const std::string& log_path
     prefix = "xvfb-run -a -s '-screen 0 1920x1080x24' ";
   const std::string command = prefix + "'" + FACECAP_EXE + "' " + args + " > '" + log_path + "' 2>&1";
   const int status = std::system(command.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.output = ss.str();
+  return r;
+}
+
+// A real mouse action on the studio window (X events through xdotool, as a user's hand makes
+// them): once the studio's log shows `after_log` (empty: at once), press button 1 at window pixel
+// (x, y); with drag_to, move there with the button held (a brush stroke), then release.
+struct MouseAction {
+  std::string after_log;
+  int x = 0, y = 0;
+  std::optional<cv::Point> drag_to;
+};
+
+// True when xdotool (Debian's package, installed by scripts/install-deps.sh --test-tools) is here.
+inline bool HaveXdotool() { return std::system("command -v xdotool > /dev/null 2>&1") == 0; }
+
+// Runs the studio (`facecap ARGS`, which must keep it open long enough: --seconds) under Xvfb and
+// performs `actions` on its window in order, each waiting at most 60 s for its log line.
+inline RunResult RunStudioWithMouse(const std::string& args, const std::vector<MouseAction>& actions,
+                                    const std::string& log_path) {
+  const std::string script_path = log_path + ".sh";
+  std::ofstream script(script_path);
+  script << "'" << FACECAP_EXE << "' " << args << " > '" << log_path << "' 2>&1 &\n"
+         << "pid=$!\n"
+         << "wid=$(timeout 60 xdotool search --sync --onlyvisible --name 'facecap studio' | tail -1)\n"
+         << "[ -n \"$wid\" ] || { wait $pid; exit $?; }\n";
+  for (const MouseAction& a : actions) {
+    if (!a.after_log.empty())
+      script << "for i in $(seq 300); do grep -qF '" << a.after_log << "' '" << log_path
+             << "' && break; kill -0 $pid 2>/dev/null || break; sleep 0.2; done\n";
+    // GLFW's first window id can be a short-lived one: look the window up again for each action.
+    script << "wid=$(xdotool search --onlyvisible --name 'facecap studio' | tail -1)\n"
+           << "xdotool mousemove --window $wid " << a.x << " " << a.y << "; sleep 0.3\n"
+           << "xdotool mousedown 1; sleep 0.2\n";
+    if (a.drag_to) {
+      for (int k = 1; k <= 8; ++k) {
+        const int x = a.x + (a.drag_to->x - a.x) * k / 8, y = a.y + (a.drag_to->y - a.y) * k / 8;
+        script << "xdotool mousemove --window $wid " << x << " " << y << "; sleep 0.1\n";
+      }
+    }
+    script << "xdotool mouseup 1; sleep 0.3\n";
+  }
+  script << "wait $pid\n";
+  script.close();
+  std::string prefix;
+  if (std::getenv("DISPLAY") == nullptr) prefix = "xvfb-run -a -s '-screen 0 1920x1080x24' ";
+  const int status = std::system((prefix + "bash '" + script_path + "'").c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   std::ifstream in(log_path);

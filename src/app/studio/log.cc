@@ -12,9 +12,11 @@ void Log::Add(LogLevel level, const std::string& text) {
   std::lock_guard<std::mutex> lock(mutex_);
   entries_.push_back({level, stamp, text});
   if (level == LogLevel::kError) pending_errors_.push_back(text);
-  std::fprintf(level == LogLevel::kInfo ? stdout : stderr, "[%s] %s%s\n", stamp,
+  FILE* out = level == LogLevel::kInfo ? stdout : stderr;
+  std::fprintf(out, "[%s] %s%s\n", stamp,
                level == LogLevel::kError ? "error: " : level == LogLevel::kWarning ? "warning: " : "",
                text.c_str());
+  std::fflush(out);  // a line at a time, also into a pipe or a file (tee, tests that watch the log)
 }
 
 std::vector<LogEntry> Log::Snapshot() const {

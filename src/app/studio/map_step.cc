@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -194,6 +195,10 @@ void AssignVertex(Studio& studio, const PickHit& hit) {
   const int marker = m.selected;
   const auto previous = m.correspondences.Set(marker, hit.vertex);
   m.pair_state[marker] = PairState::kManual;
+  const Eigen::Vector3f& at = studio.face.positions_mm[hit.vertex];
+  char where[96];
+  std::snprintf(where, sizeof where, " at (%.1f, %.1f, %.1f) mm", at.x(), at.y(), at.z());
+  studio.log.Info("Map: " + m.names[marker] + " -> vertex " + std::to_string(hit.vertex) + where + " (clicked)");
   if (previous) {
     m.pair_state[*previous] = PairState::kNone;
     studio.log.Warning("vertex " + std::to_string(hit.vertex) + " belonged to " + m.names[*previous] +
