@@ -8,6 +8,7 @@
 
 #include "facecap/core/error.h"
 #include "facecap/face/muscle_models.h"
+#include "tissue_spring_law.h"
 
 namespace facecap::face {
 namespace {
@@ -32,18 +33,19 @@ inline void AddTet6Gradient(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1
 
 // The prism (top a b c over bottom A B C) as tetrahedra (A B C a), (B C a b), (C a b c): a
 // polynomial volume, exact for an untwisted prism; positive when the epidermis lies outside.
-double TissueModel::PrismVolume(const Prism& p) const {
+double TissueModel::PrismVolume(const std::vector<Eigen::Vector3f>& x, const Prism& p) const {
   const int f = static_cast<int>(free_vertices_.size());
-  const Eigen::Vector3f &a = pos_[p.top[0]], &b = pos_[p.top[1]], &c = pos_[p.top[2]];
-  const Eigen::Vector3f &A = pos_[f + p.top[0]], &B = pos_[f + p.top[1]], &C = pos_[f + p.top[2]];
+  const Eigen::Vector3f &a = x[p.top[0]], &b = x[p.top[1]], &c = x[p.top[2]];
+  const Eigen::Vector3f &A = x[f + p.top[0]], &B = x[f + p.top[1]], &C = x[f + p.top[2]];
   return (Tet6(A, B, C, a) + Tet6(B, C, a, b) + Tet6(C, a, b, c)) / 6.0;
 }
 
 // dV/dx of PrismVolume: g[0..2] the top (epidermis) nodes, g[3..5] the bottom (fascia) nodes.
-double TissueModel::PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* g) const {
+double TissueModel::PrismGradient(const std::vector<Eigen::Vector3f>& x, const Prism& p,
+                                  std::array<Eigen::Vector3f, 6>* g) const {
   const int f = static_cast<int>(free_vertices_.size());
-  const Eigen::Vector3f &a = pos_[p.top[0]], &b = pos_[p.top[1]], &c = pos_[p.top[2]];
-  const Eigen::Vector3f &A = pos_[f + p.top[0]], &B = pos_[f + p.top[1]], &C = pos_[f + p.top[2]];
+  const Eigen::Vector3f &a = x[p.top[0]], &b = x[p.top[1]], &c = x[p.top[2]];
+  const Eigen::Vector3f &A = x[f + p.top[0]], &B = x[f + p.top[1]], &C = x[f + p.top[2]];
   auto& q = *g;
   for (auto& v : q) v.setZero();
   AddTet6Gradient(A, B, C, a, &q[3], &q[4], &q[5], &q[0]);
@@ -75,6 +77,15 @@ void TissueOptions::Check() const {
   if (!(muscle_gain >= 0)) throw Error("tissue options: 'muscle_gain' must be >= 0");
   if (!(damping_per_s > 0)) throw Error("tissue options: 'damping_per_s' must be > 0 (so motion settles)");
   if (!(safety > 0 && safety < 1)) throw Error("tissue options: 'safety' must be in (0, 1)");
+  if (!(compression_yield >= 0 && compression_yield < 1e3))
+    throw Error("tissue options: 'compression_yield' must be >= 0");
+  if (settle_after_frames < 0) throw Error("tissue options: 'settle_after_frames' must be >= 0");
+  if (settle_work_per_frame < 1) throw Error("tissue options: 'settle_work_per_frame' must be >= 1");
+  if (settle_cg_iterations < 1) throw Error("tissue options: 'settle_cg_iterations' must be >= 1");
+  if (!(settle_tolerance > 0)) throw Error("tissue options: 'settle_tolerance' must be > 0");
+  if (!(settle_cg_tolerance > 0 && settle_cg_tolerance < 1))
+    throw Error("tissue options: 'settle_cg_tolerance' must be in (0, 1)");
+  if (!(settle_max_step_mm > 0)) throw Error("tissue options: 'settle_max_step_mm' must be > 0");
 }
 
 TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) : model_(model), options_(options) {
@@ -99,17 +110,20 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
     skull_rest_[i] = pos_[f + i];
   }
   skull_ = skull_rest_;
-  auto add = [&](int a, int b, double k) {
-    springs_.push_back({a, b, (pos_[a] - pos_[b]).norm(), static_cast<float>(k)});
+  // yield: the compression yield length as a fraction of the rest length (0: linear compression).
+  auto add = [&](int a, int b, double k, double yield = 0.0) {
+    const float rest = (pos_[a] - pos_[b]).norm();
+    springs_.push_back({a, b, rest, static_cast<float>(k), static_cast<float>(yield) * rest});
   };
+  const double sheet_yield = options_.compression_yield;
   for (const auto& [a, b] : UniqueEdges(mesh.triangles)) {
     const int na = node_of_vertex[a], nb = node_of_vertex[b];
     if (na < 0 || nb < 0) continue;
-    add(na, nb, options_.k_epidermis);
-    add(f + na, f + nb, options_.k_fascia);
+    add(na, nb, options_.k_epidermis, sheet_yield);
+    add(f + na, f + nb, options_.k_fascia, sheet_yield);
     if (options_.k_dermis_shear > 0) {
-      add(na, f + nb, options_.k_dermis_shear);
-      add(nb, f + na, options_.k_dermis_shear);
+      add(na, f + nb, options_.k_dermis_shear, sheet_yield);
+      add(nb, f + na, options_.k_dermis_shear, sheet_yield);
     }
   }
   // Bending: a spring across each interior edge, between its two triangles' opposite vertices, in
@@ -136,17 +150,17 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
       // whatever the triangle's size or shape.
       Prism p{{a, b, c}, 0.0, 0.0f};
       std::array<Eigen::Vector3f, 6> g;
-      PrismGradient(p, &g);
+      PrismGradient(pos_, p, &g);
       double g2 = 0;
       for (const auto& gi : g) g2 += gi.squaredNorm();
       if (!(g2 > 1e-12)) continue;
       p.k = static_cast<float>(options_.k_volume / g2);
-      p.rest_volume = PrismVolume(p);
+      p.rest_volume = PrismVolume(pos_, p);
       prisms_.push_back(p);
     }
   for (int i = 0; i < f; ++i) {
     add(i, f + i, options_.k_dermis);
-    skull_springs_.push_back({f + i, i, 0.0f, static_cast<float>(options_.k_fascia_skull)});
+    skull_springs_.push_back({f + i, i, 0.0f, static_cast<float>(options_.k_fascia_skull), 0.0f});
   }
   // Stability: symplectic Euler needs dt < 2 / omega_max; omega_max^2 <= max_i 2 sum_j k_ij / m
   // (Gershgorin on the stiffness matrix), with every spring at its stiffened (biphasic) value.
@@ -158,7 +172,7 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
   // gradients are taken at rest and doubled (areas may grow 4x before the bound is exceeded).
   for (const Prism& p : prisms_) {
     std::array<Eigen::Vector3f, 6> g;
-    PrismGradient(p, &g);
+    PrismGradient(pos_, p, &g);
     double sum = 0;
     for (const auto& gi : g) sum += 2.0 * gi.norm();
     for (int j = 0; j < 6; ++j) k_sum[j < 3 ? p.top[j] : f + p.top[j - 3]] += p.k * 2.0 * g[j].norm() * sum;
@@ -186,10 +200,16 @@ void TissueModel::Reset() {
   std::fill(muscle_force_.begin(), muscle_force_.end(), Eigen::Vector3f::Zero());
   epidermis_ = mesh.positions_mm;
   force_valid_ = false;
+  settle_.phase = SettlePhase::kOff;
+  held_frames_ = 0;
 }
 
 void TissueModel::SetDofs(const std::vector<double>& dofs) {
-  dofs_ = model_.ClampDofs(dofs);
+  std::vector<double> clamped = model_.ClampDofs(dofs);
+  if (clamped == dofs_) return;  // still held: the loads, and the settle's progress, stand
+  dofs_ = std::move(clamped);
+  held_frames_ = 0;
+  settle_.phase = SettlePhase::kOff;
   const int f = static_cast<int>(free_vertices_.size());
   std::fill(muscle_force_.begin(), muscle_force_.end(), Eigen::Vector3f::Zero());
   std::vector<int> node_of_vertex_lookup;  // vertex -> free index
@@ -220,33 +240,29 @@ void TissueModel::UpdateSkull() {
   }
 }
 
-void TissueModel::ComputeForces(std::vector<Eigen::Vector3f>* force) const {
+void TissueModel::ComputeForces(const std::vector<Eigen::Vector3f>& x, std::vector<Eigen::Vector3f>* force) const {
   const int f = static_cast<int>(free_vertices_.size());
-  force->assign(pos_.size(), Eigen::Vector3f::Zero());
+  force->assign(x.size(), Eigen::Vector3f::Zero());
   const float eps = static_cast<float>(options_.biphasic_strain), stiff = static_cast<float>(options_.biphasic_factor);
   auto spring_force = [&](const Eigen::Vector3f& pa, const Eigen::Vector3f& pb, const Spring& s) {
     const Eigen::Vector3f d = pb - pa;
     const float len = d.norm();
     if (len <= 1e-9f) return Eigen::Vector3f(Eigen::Vector3f::Zero());
-    const float stretch = len - s.rest_length;
-    // Biphasic (Lee et al. 1995): stiffer once the strain passes eps (continuous force).
-    const float limit = eps * s.rest_length;
-    float magnitude = s.k * stretch;
-    if (stretch > limit) magnitude = s.k * (limit + stiff * (stretch - limit));
+    const float magnitude = internal::SpringLaw(len - s.rest_length, s.rest_length, s.k, eps, stiff, s.yield).magnitude;
     return Eigen::Vector3f((magnitude / len) * d);
   };
   for (const Spring& s : springs_) {
-    const Eigen::Vector3f fa = spring_force(pos_[s.a], pos_[s.b], s);
+    const Eigen::Vector3f fa = spring_force(x[s.a], x[s.b], s);
     (*force)[s.a] += fa;
     (*force)[s.b] -= fa;
   }
   // Fascia-skull connective tissue: an isotropic (zero-length, linear) anchor spring, so sliding
   // along the skull is resisted as well as lifting off it.
-  for (const Spring& s : skull_springs_) (*force)[s.a] += s.k * (skull_[s.b] - pos_[s.a]);
+  for (const Spring& s : skull_springs_) (*force)[s.a] += s.k * (skull_[s.b] - x[s.a]);
   // Volume preservation: F = -kappa (V - V0) dV/dx per prism.
   std::array<Eigen::Vector3f, 6> g;
   for (const Prism& p : prisms_) {
-    const float scale = -p.k * static_cast<float>(PrismGradient(p, &g) - p.rest_volume);
+    const float scale = -p.k * static_cast<float>(PrismGradient(x, p, &g) - p.rest_volume);
     for (int j = 0; j < 3; ++j) {
       (*force)[p.top[j]] += scale * g[j];
       (*force)[f + p.top[j]] += scale * g[3 + j];
@@ -257,27 +273,14 @@ void TissueModel::ComputeForces(std::vector<Eigen::Vector3f>* force) const {
 
 TissueFrameSummary TissueModel::StepFrame() {
   TissueFrameSummary summary;
-  const std::vector<Eigen::Vector3f> saved_pos = pos_, saved_vel = vel_;
-  const float dt = static_cast<float>(dt_), inv_m = static_cast<float>(1.0 / options_.node_mass);
-  const float drag = static_cast<float>(1.0 / (1.0 + options_.damping_per_s * dt_));  // implicit drag
-  for (int s = 0; s < substeps_; ++s) {
-    if (!force_valid_) ComputeForces(&force_);
-    force_valid_ = false;
-    for (size_t i = 0; i < pos_.size(); ++i) {
-      vel_[i] = (vel_[i] + dt * inv_m * force_[i]) * drag;
-      pos_[i] += dt * vel_[i];
-    }
+  if (options_.settle_after_frames > 0 && held_frames_ >= options_.settle_after_frames) {
+    SettleWork(options_.settle_work_per_frame, options_.settle_tolerance);
+    force_valid_ = true;  // the settle leaves force_ at pos_
+    summary.settling = true;
+  } else {
+    DynamicSubsteps(&summary);
   }
-  summary.substeps = substeps_;
-  bool finite = true;
-  for (size_t i = 0; i < pos_.size() && finite; ++i) finite = pos_[i].allFinite() && vel_[i].allFinite();
-  if (!finite) {  // never expected within the stability bound; keep the last good state
-    pos_ = saved_pos;
-    vel_ = saved_vel;
-    std::fill(vel_.begin(), vel_.end(), Eigen::Vector3f::Zero());
-    summary.finite = false;
-  }
-  for (size_t i = 0; i < free_vertices_.size(); ++i) epidermis_[free_vertices_[i]] = pos_[i];
+  held_frames_ = std::min(held_frames_ + 1, 1 << 30);
   summary.residual_force = ResidualForce();
   double ke = 0;
   for (const auto& v : vel_) ke += 0.5 * options_.node_mass * v.squaredNorm();
@@ -285,29 +288,60 @@ TissueFrameSummary TissueModel::StepFrame() {
   return summary;
 }
 
+void TissueModel::DynamicSubsteps(TissueFrameSummary* summary) {
+  const std::vector<Eigen::Vector3f> saved_pos = pos_;
+  const float dt = static_cast<float>(dt_), inv_m = static_cast<float>(1.0 / options_.node_mass);
+  const float drag = static_cast<float>(1.0 / (1.0 + options_.damping_per_s * dt_));  // implicit drag
+  for (int s = 0; s < substeps_; ++s) {
+    if (!force_valid_) ComputeForces(pos_, &force_);
+    force_valid_ = false;
+    for (size_t i = 0; i < pos_.size(); ++i) {
+      vel_[i] = (vel_[i] + dt * inv_m * force_[i]) * drag;
+      pos_[i] += dt * vel_[i];
+    }
+  }
+  summary->substeps = substeps_;
+  bool finite = true;
+  for (size_t i = 0; i < pos_.size() && finite; ++i) finite = pos_[i].allFinite() && vel_[i].allFinite();
+  if (!finite) {  // never expected within the stability bound; keep the last good state
+    pos_ = saved_pos;
+    std::fill(vel_.begin(), vel_.end(), Eigen::Vector3f::Zero());
+    summary->finite = false;
+  }
+  for (size_t i = 0; i < free_vertices_.size(); ++i) epidermis_[free_vertices_[i]] = pos_[i];
+}
+
 double TissueModel::ResidualForce() const {
-  if (!force_valid_) ComputeForces(&force_);
+  if (!force_valid_) ComputeForces(pos_, &force_);
   force_valid_ = true;
   double worst = 0;
   for (const auto& f : force_) worst = std::max(worst, static_cast<double>(f.norm()));
   return worst;
 }
 
-double TissueModel::Energy() const {
+double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const {
   const double eps = options_.biphasic_strain, stiff = options_.biphasic_factor;
-  auto potential = [&](double stretch, double rest, double k) {  // integral of the spring force
-    const double limit = eps * rest;
-    if (stretch <= limit) return 0.5 * k * stretch * stretch;
-    const double over = stretch - limit;
-    return 0.5 * k * limit * limit + k * limit * over + 0.5 * k * stiff * over * over;
-  };
+  // Lengths and volumes in double (the line search of the static settle compares nearby values).
+  auto at = [&](int n) { return x[n].cast<double>(); };
   double e = 0;
-  for (const auto& v : vel_) e += 0.5 * options_.node_mass * v.squaredNorm();
-  for (const Spring& s : springs_) e += potential((pos_[s.a] - pos_[s.b]).norm() - s.rest_length, s.rest_length, s.k);
-  for (const Spring& s : skull_springs_) e += 0.5 * s.k * (pos_[s.a] - skull_[s.b]).squaredNorm();
-  for (const Prism& p : prisms_) e += 0.5 * p.k * std::pow(PrismVolume(p) - p.rest_volume, 2);
+  for (const Spring& s : springs_) e += internal::SpringPotential((at(s.a) - at(s.b)).norm() - s.rest_length, s.rest_length, s.k, eps, stiff, s.yield);
+  for (const Spring& s : skull_springs_) e += 0.5 * s.k * (at(s.a) - skull_[s.b].cast<double>()).squaredNorm();
   const int f = static_cast<int>(free_vertices_.size());
-  for (int i = 0; i < f; ++i) e -= muscle_force_[i].cast<double>().dot(pos_[f + i].cast<double>());
+  auto tet6 = [](const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                 const Eigen::Vector3d& p3) { return (p1 - p0).dot((p2 - p0).cross(p3 - p0)); };
+  for (const Prism& p : prisms_) {
+    const Eigen::Vector3d a = at(p.top[0]), b = at(p.top[1]), c = at(p.top[2]);
+    const Eigen::Vector3d A = at(f + p.top[0]), B = at(f + p.top[1]), C = at(f + p.top[2]);
+    const double v = (tet6(A, B, C, a) + tet6(B, C, a, b) + tet6(C, a, b, c)) / 6.0;
+    e += 0.5 * p.k * (v - p.rest_volume) * (v - p.rest_volume);
+  }
+  for (int i = 0; i < f; ++i) e -= muscle_force_[i].cast<double>().dot(at(f + i));
+  return e;
+}
+
+double TissueModel::Energy() const {
+  double e = PotentialEnergy(pos_);
+  for (const auto& v : vel_) e += 0.5 * options_.node_mass * v.squaredNorm();
   return e;
 }
 

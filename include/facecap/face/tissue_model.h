@@ -9,7 +9,10 @@
 // Muscles apply forces to fascia nodes: muscle_gain * k_fascia_skull * sum_k c_k D_k, with D_k
 // the geometric unit displacement, so the equilibrium roughly matches the geometric mode.
 // Integrator: semi-implicit (symplectic) Euler with implicit linear drag, substeps chosen from a
-// Gershgorin bound on the stiffest node so dt * omega_max <= safety * 2 (docs/face.md).
+// Gershgorin bound on the stiffest node so dt * omega_max <= safety * 2 (docs/face.md). Once the
+// DOFs have been held for settle_after_frames frames, a static settle takes over: Newton-CG on
+// the potential energy (tissue_settle.cc), a bounded amount of work per frame, until the residual
+// force is below settle_tolerance; any change of the DOFs returns to the dynamic integrator.
 #pragma once
 
 #include <Eigen/Core>
@@ -34,10 +37,18 @@ struct TissueOptions {
   double k_volume = 100.0;             // per epidermis-fascia prism: E = k/2 (V - V0)^2 / |dV0/dx|^2 (0 = off)
   double biphasic_strain = 0.15;       // beyond this stretch a spring is ...
   double biphasic_factor = 3.0;        // ... this many times stiffer (tension only: collagen)
+  double compression_yield = 0.1;      // sheet springs saturate in compression at k * this * rest (0 = linear)
   double muscle_gain = 2.0;
   double damping_per_s = 4.0;          // linear drag on every node's velocity (about 2 sqrt(lambda_min): docs/face.md)
   double frame_dt_s = 1.0 / 60.0;
   double safety = 0.45;                // fraction of the stability limit dt*omega < 2
+  // Static settle (tissue_settle.cc), once the DOFs are held:
+  int settle_after_frames = 45;        // frames of unchanged DOFs before it starts (0 = never: dynamics only)
+  int settle_work_per_frame = 2;       // passes (Hessian products, force/energy evaluations) per frame
+  double settle_tolerance = 0.01;      // residual force (max-norm) at which it stops
+  int settle_cg_iterations = 300;      // conjugate-gradient iterations per Newton step, at most
+  double settle_cg_tolerance = 0.01;   // relative (L2) residual that ends a Newton step's CG solve
+  double settle_max_step_mm = 1.0;     // initial trust radius: largest node move of a Newton step (adapts 1/64..16x)
   void Check() const;                  // throws facecap::Error naming a field out of range
 };
 
@@ -47,6 +58,7 @@ struct TissueFrameSummary {
   double residual_force = 0.0;  // max |net force| over free nodes at the end of the frame
   double kinetic_energy = 0.0;
   bool finite = true;           // false: a non-finite state was rolled back (never expected)
+  bool settling = false;        // the static settle ran this frame (held DOFs; velocities zero)
 };
 
 // Settling to equilibrium (an iterative solve).
@@ -70,6 +82,9 @@ class TissueModel {
   TissueSettleSummary Settle(int max_frames, double residual_tolerance);
   // Back to rest, at rest.
   void Reset();
+  // The static equilibrium for the held DOFs at once (Newton-CG without a per-frame budget, at most
+  // max_newton_steps steps), from the current state; velocities are zeroed. iterations = Newton steps.
+  TissueSettleSummary SolveStatic(int max_newton_steps, double residual_tolerance);
 
   // Epidermis positions = the mesh's vertex positions (static vertices stay at rest).
   const std::vector<Eigen::Vector3f>& positions_mm() const { return epidermis_; }
@@ -84,6 +99,7 @@ class TissueModel {
   struct Spring {
     int a, b;
     float rest_length, k;
+    float yield;  // compression yield length (mm; 0 = linear in compression): tissue_spring_law.h
   };
   // One epidermis-fascia prism (top a b c, bottom a' b' c' = f + a ...), split into three tetrahedra.
   struct Prism {
@@ -91,11 +107,34 @@ class TissueModel {
     double rest_volume;  // exactly PrismVolume at rest (so rest is an exact equilibrium)
     float k;             // k_volume / |dV/dx|^2 at rest
   };
-  double PrismVolume(const Prism& p) const;
-  // dV/dx (g[0..2] top, g[3..5] bottom); returns the volume too.
-  double PrismGradient(const Prism& p, std::array<Eigen::Vector3f, 6>* g) const;
-  void ComputeForces(std::vector<Eigen::Vector3f>* force) const;
+  double PrismVolume(const std::vector<Eigen::Vector3f>& x, const Prism& p) const;
+  // dV/dx at node positions x (g[0..2] top, g[3..5] bottom); returns the volume too.
+  double PrismGradient(const std::vector<Eigen::Vector3f>& x, const Prism& p, std::array<Eigen::Vector3f, 6>* g) const;
+  // Net force on every free node at node positions x (= -dU/dx).
+  void ComputeForces(const std::vector<Eigen::Vector3f>& x, std::vector<Eigen::Vector3f>* force) const;
   void UpdateSkull();
+  // Potential energy U at node positions x (double): springs + anchors + prisms - muscle work.
+  double PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const;
+  // Static settle (tissue_settle.cc): the projected Hessian of U at pos_ and its block-Jacobi inverse.
+  struct SpringCurvature {
+    Eigen::Vector3f dir;  // unit, a -> b
+    float along, across;  // H = across I + (along - across) dir dir^T
+  };
+  void Linearize();
+  void ApplyHessian(const std::vector<Eigen::Vector3f>& v, std::vector<Eigen::Vector3f>* out) const;
+  // One budgeted slice of the settle: spends up to `work` passes; returns the passes spent.
+  int SettleWork(int work, double tolerance);
+  void DynamicSubsteps(TissueFrameSummary* summary);
+  // The settle's Newton-CG state, carried across frames.
+  enum class SettlePhase { kOff, kNewtonStep, kConjugateGradient, kLineSearch, kDone };
+  struct SettleState {
+    SettlePhase phase = SettlePhase::kOff;
+    std::vector<Eigen::Vector3f> step, r, z, p, q, trial, trial_force;
+    double energy = 0;                       // U at pos_
+    double rz = 0, r0 = 0, previous_r0 = 0, eta = 0.5;  // CG
+    double radius = 1, slope = 0, curvature = 0, alpha = 1;  // trust region (mm) and line search
+    int cg = 0, halvings = 0, newton_steps = 0;
+  };
 
   const FaceModel& model_;
   TissueOptions options_;
@@ -114,6 +153,12 @@ class TissueModel {
   double dt_ = 0.0;
   mutable std::vector<Eigen::Vector3f> force_;
   mutable bool force_valid_ = false;  // force_ holds the forces at pos_ (reused by the next substep)
+  std::vector<SpringCurvature> curvature_;                 // per spring, at the linearisation point
+  std::vector<std::array<Eigen::Vector3f, 6>> prism_gradient_;  // per prism, dV/dx there
+  std::vector<float> prism_excess_;                        // per prism, V - V0 there
+  SettleState settle_;
+  int held_frames_ = 0;  // frames stepped since the DOFs last changed
+  std::vector<Eigen::Matrix3f> block_inverse_;             // per node, inverse 3x3 diagonal block
 };
 
 }  // namespace facecap::face
