@@ -108,7 +108,9 @@ MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) {
     rig.muscles.push_back(m);
   }
   // The jaw: hinges in front of the ears; the lower face below the plane through the hinge axis
-  // and the mouth slit follows, fading out down the neck.
+  // and the mouth slit follows, fading out along the surface over 65 mm from the neck's lower end
+  // (the under-chin takes up the chin's motion without folding); the condyle slides forward and
+  // a little down the articular eminence, 20 mm/rad (7 mm at the full 20 deg).
   Jaw& jaw = rig.jaw;
   const Eigen::Vector3f hinge_l = lm.Position("jaw_hinge_l"), hinge_r = lm.Position("jaw_hinge_r");
   jaw.hinge_mm = 0.5f * (hinge_l + hinge_r);
@@ -120,9 +122,11 @@ MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) {
   jaw.mouth_half_width_mm = std::abs(mx);
   jaw.blend_growth = 0.5;
   const Eigen::Vector3f throat = lm.Position("throat");
-  jaw.neck_point_mm = Eigen::Vector3f(0, throat.y() + 8.0f, throat.z());
+  jaw.neck_point_mm = Eigen::Vector3f(0, throat.y() - 9.5f, throat.z());
   jaw.neck_normal = -Eigen::Vector3f::UnitY();
-  jaw.neck_blend_mm = 10.0;
+  jaw.neck_blend_mm = 10.0;  // (the plane fade's, unused with the geodesic one)
+  jaw.neck_fade_mm = 65.0;
+  jaw.slide_mm_per_rad = 20.0f * Eigen::Vector3f(0, -0.35f, 0.94f).normalized();
   // The eyeballs never move (the lids slide over them).
   for (const char* side : {"l", "r"}) {
     StaticSphere s;

@@ -3,6 +3,9 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
 
 #include "facecap/core/error.h"
 #include "facecap/face/muscle_models.h"
@@ -10,15 +13,46 @@
 namespace facecap::face {
 namespace {
 
-// p rotated by angle_rad about the line through `hinge` along unit `axis` (Rodrigues).
-Eigen::Vector3f RotateAbout(const Eigen::Vector3f& p, const Eigen::Vector3f& hinge, const Eigen::Vector3f& axis,
-                            double angle_rad) {
-  const Eigen::Vector3f r = p - hinge;
-  const float c = static_cast<float>(std::cos(angle_rad)), s = static_cast<float>(std::sin(angle_rad));
-  return hinge + c * r + s * axis.cross(r) + (1.0f - c) * axis.dot(r) * axis;
+double Smoothstep(double e0, double e1, double x) {
+  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+// Surface distance (mm, along mesh edges: Dijkstra, an upper bound on the geodesic) from the
+// seed vertices; infinity where no seed is reachable.
+std::vector<double> EdgeDistances(const Mesh& mesh, const std::vector<char>& seed) {
+  const int n = mesh.VertexCount();
+  std::vector<std::vector<std::pair<int, float>>> next(n);
+  for (const auto& [a, b] : UniqueEdges(mesh.triangles)) {
+    const float len = (mesh.positions_mm[a] - mesh.positions_mm[b]).norm();
+    next[a].push_back({b, len});
+    next[b].push_back({a, len});
+  }
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int v = 0; v < n; ++v)
+    if (seed[v]) queue.push({dist[v] = 0.0, v});
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    for (const auto& [w, len] : next[v])
+      if (d + len < dist[w]) queue.push({dist[w] = d + len, w});
+  }
+  return dist;
 }
 
 }  // namespace
+
+Eigen::Vector3f FaceModel::JawMove(const Eigen::Vector3f& p, double phi_rad) const {
+  // Rodrigues about the hinge, then the hinge's slide (the condyle gliding forward).
+  const Jaw& jaw = rig_.jaw;
+  const Eigen::Vector3f r = p - jaw.hinge_mm;
+  const float c = static_cast<float>(std::cos(phi_rad)), s = static_cast<float>(std::sin(phi_rad));
+  return jaw.hinge_mm + static_cast<float>(phi_rad) * jaw.slide_mm_per_rad + c * r + s * jaw.axis.cross(r) +
+         (1.0f - c) * jaw.axis.dot(r) * jaw.axis;
+}
 
 FaceModel::FaceModel(Mesh rest, MuscleRig rig) : rest_(std::move(rest)), rig_(std::move(rig)) {
   if (rest_.VertexCount() == 0) throw Error("face model: the rest mesh has no vertices");
@@ -39,9 +73,18 @@ FaceModel::FaceModel(Mesh rest, MuscleRig rig) : rest_(std::move(rest)), rig_(st
       ++count[v];
     }
   jaw_weight_.assign(n, 0.0f);
+  const Jaw& jaw = rig_.jaw;
+  std::vector<double> neck_distance;
+  if (jaw.neck_fade_mm > 0) {  // geodesic fade from the vertices beyond the neck plane
+    std::vector<char> seed(n, 0);
+    for (int v = 0; v < n; ++v) seed[v] = !fixed[v] && jaw.neck_normal.dot(rest_.positions_mm[v] - jaw.neck_point_mm) >= 0;
+    neck_distance = EdgeDistances(rest_, seed);
+  }
   for (int v = 0; v < n; ++v) {
     if (fixed[v]) continue;
-    jaw_weight_[v] = JawWeight(rig_.jaw, rest_.positions_mm[v]);
+    jaw_weight_[v] = jaw.neck_fade_mm > 0 ? static_cast<float>(JawMouthWeight(jaw, rest_.positions_mm[v]) *
+                                                               Smoothstep(0.0, jaw.neck_fade_mm, neck_distance[v]))
+                                          : JawWeight(jaw, rest_.positions_mm[v]);
     if (jaw_weight_[v] > 0.0f) affected_[JawDof()].push_back(v);
   }
   vertex_begin_.assign(n + 1, 0);
@@ -98,8 +141,7 @@ void FaceModel::DeformGeometric(const std::vector<double>& dofs, std::vector<Eig
   }
   const double angle = c[JawDof()];
   if (angle == 0.0) return;
-  for (int v : affected_[JawDof()])
-    (*positions)[v] = RotateAbout((*positions)[v], rig_.jaw.hinge_mm, rig_.jaw.axis, jaw_weight_[v] * angle);
+  for (int v : affected_[JawDof()]) (*positions)[v] = JawMove((*positions)[v], jaw_weight_[v] * angle);
 }
 
 void FaceModel::DeformVertices(const std::vector<double>& dofs, const std::vector<int>& vertex_ids,
@@ -115,7 +157,7 @@ void FaceModel::DeformVertices(const std::vector<double>& dofs, const std::vecto
     for (int e = vertex_begin_[v]; e < vertex_begin_[v + 1]; ++e)
       if (c[vertex_muscle_[e]] != 0.0) p += static_cast<float>(c[vertex_muscle_[e]]) * vertex_displacement_[e];
     const double angle = c[JawDof()] * jaw_weight_[v];
-    (*out)[i] = angle == 0.0 ? p : RotateAbout(p, rig_.jaw.hinge_mm, rig_.jaw.axis, angle);
+    (*out)[i] = angle == 0.0 ? p : JawMove(p, angle);
   }
 }
 
@@ -131,8 +173,11 @@ Eigen::MatrixXd FaceModel::Jacobian(const std::vector<double>& dofs, const std::
     const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
     for (int e = vertex_begin_[v]; e < vertex_begin_[v + 1]; ++e)
       J.block<3, 1>(3 * i, vertex_muscle_[e]) = R * vertex_displacement_[e].cast<double>();
-    // Paper eq. 3: a rotational joint moves the vertex along axis x (e - r), scaled by its weight.
-    J.block<3, 1>(3 * i, JawDof()) = w * axis.cross((deformed[i] - rig_.jaw.hinge_mm).cast<double>());
+    // Paper eq. 3: a rotational joint moves the vertex along axis x (e - r), scaled by its weight;
+    // here the joint centre r = hinge + phi slide also moves, adding the slide: w (slide + axis x (e - r)).
+    const Eigen::Vector3d slide = rig_.jaw.slide_mm_per_rad.cast<double>();
+    const Eigen::Vector3d centre = rig_.jaw.hinge_mm.cast<double>() + angle * slide;
+    J.block<3, 1>(3 * i, JawDof()) = w * (slide + axis.cross(deformed[i].cast<double>() - centre));
   }
   return J;
 }

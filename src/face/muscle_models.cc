@@ -45,7 +45,7 @@ Eigen::Vector3f MuscleDisplacement(const Muscle& m, const Eigen::Vector3f& p) {
   return m.type == MuscleType::kLinear ? LinearMuscleDisplacement(m, p) : SphincterDisplacement(m, p);
 }
 
-float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
+float JawMouthWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
   // Plane through the hinge axis and the mouth centre; its normal points into the jaw (down).
   // With the axis such that +angle lowers the chin, axis x (mouth - hinge) points down into the jaw.
   const Eigen::Vector3f n = jaw.axis.cross(jaw.mouth_centre_mm - jaw.hinge_mm).normalized();
@@ -61,9 +61,12 @@ float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
   const double t = Smoothstep(8.0, 30.0, from_slit);
   const double d = (1.0 - t) * d_level + t * d_hinge;
   const double half = jaw.slit_blend_mm + jaw.blend_growth * from_slit;
-  const double below_mouth = Smoothstep(-half, half, d);
+  return static_cast<float>(Smoothstep(-half, half, d));
+}
+
+float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
   const double below_neck = Smoothstep(-jaw.neck_blend_mm, jaw.neck_blend_mm, jaw.neck_normal.dot(p - jaw.neck_point_mm));
-  return static_cast<float>(below_mouth * (1.0 - below_neck));
+  return static_cast<float>(JawMouthWeight(jaw, p) * (1.0 - below_neck));
 }
 
 bool IsStatic(const MuscleRig& rig, const Eigen::Vector3f& p) {

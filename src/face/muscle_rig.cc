@@ -107,6 +107,10 @@ void MuscleRig::Validate(const std::string& source) const {
     throw Error(where + ": field 'range_deg' must have min <= max, both within +-57 deg");
   if (std::abs(jaw.neck_normal.norm() - 1) > 1e-3f) throw Error(where + ": field 'neck_normal' must be non-zero");
   if (!(jaw.mouth_half_width_mm >= 0)) throw Error(where + ": field 'mouth_half_width_mm' must be >= 0");
+  if (!(jaw.neck_fade_mm >= 0) || !std::isfinite(jaw.neck_fade_mm))
+    throw Error(where + ": field 'neck_fade_mm' must be >= 0");
+  if (!jaw.slide_mm_per_rad.allFinite() || jaw.slide_mm_per_rad.norm() > 100.0f)
+    throw Error(where + ": field 'slide_mm_per_rad' must be finite and at most 100 mm/rad");
   if (!(jaw.slit_blend_mm > 0) || !(jaw.blend_growth >= 0) || !(jaw.neck_blend_mm > 0))
     throw Error(where + ": fields 'slit_blend_mm', 'neck_blend_mm' must be > 0, 'blend_growth' >= 0");
   const Eigen::Vector3f to_mouth = jaw.mouth_centre_mm - jaw.hinge_mm;
@@ -188,6 +192,8 @@ MuscleRig MuscleRigFromJsonText(const std::string& text, const std::string& sour
     if (nn.norm() < 1e-6f) throw Error(r.where + ": field 'neck_normal' must be non-zero");
     jaw.neck_normal = nn.normalized();
     jaw.neck_blend_mm = r.Number("neck_blend_mm");
+    jaw.neck_fade_mm = r.NumberOr("neck_fade_mm", 0.0);
+    if (j["jaw"].contains("slide_mm_per_rad")) jaw.slide_mm_per_rad = r.Vec3("slide_mm_per_rad");
   }
   if (j.contains("static_spheres")) {
     if (!j["static_spheres"].is_array()) throw Error(source + ": field 'static_spheres' must be an array");
@@ -250,7 +256,9 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
               {"blend_growth", R4(jaw.blend_growth)},
               {"neck_point_mm", Arr(jaw.neck_point_mm)},
               {"neck_normal", Arr(jaw.neck_normal)},
-              {"neck_blend_mm", R4(jaw.neck_blend_mm)}};
+              {"neck_blend_mm", R4(jaw.neck_blend_mm)},
+              {"neck_fade_mm", R4(jaw.neck_fade_mm)},
+              {"slide_mm_per_rad", Arr(jaw.slide_mm_per_rad)}};
   j["static_spheres"] = Json::array();
   for (const StaticSphere& s : rig.static_spheres)
     j["static_spheres"].push_back({{"name", s.name}, {"centre_mm", Arr(s.centre_mm)}, {"radius_mm", R4(s.radius_mm)}});
@@ -296,6 +304,9 @@ MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(cons
   jaw.mouth_centre_mm = mouth;
   jaw.neck_point_mm = neck;
   jaw.neck_normal = (neck_end - neck).normalized();
+  // The slide is a direction and a length at the hinge; the fade length scales like the neck's.
+  jaw.slide_mm_per_rad = warp(rig.jaw.hinge_mm + rig.jaw.slide_mm_per_rad) - hinge;
+  jaw.neck_fade_mm = rig.jaw.neck_fade_mm * ((neck_end - neck).norm() / 20.0f);
   for (StaticSphere& s : out.static_spheres) {
     const Eigen::Vector3f c = warp(s.centre_mm);
     const float r = (warp(s.centre_mm + Eigen::Vector3f(static_cast<float>(s.radius_mm), 0, 0)) - c).norm();

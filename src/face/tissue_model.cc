@@ -231,12 +231,9 @@ void TissueModel::SetDofs(const std::vector<double>& dofs) {
 
 void TissueModel::UpdateSkull() {
   const double angle = dofs_[model_.JawDof()];
-  const Jaw& jaw = model_.rig().jaw;
   for (size_t i = 0; i < skull_.size(); ++i) {
-    const double a = angle * model_.JawWeights()[free_vertices_[i]];
-    skull_[i] = a == 0.0 ? skull_rest_[i]
-                         : Eigen::Vector3f(jaw.hinge_mm + Eigen::AngleAxisf(static_cast<float>(a), jaw.axis) *
-                                                              (skull_rest_[i] - jaw.hinge_mm));
+    const double phi = angle * model_.JawWeights()[free_vertices_[i]];
+    skull_[i] = phi == 0.0 ? skull_rest_[i] : model_.JawMove(skull_rest_[i], phi);
   }
 }
 

@@ -9,6 +9,7 @@
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/default_rig.h"
+#include "facecap/face/expressions.h"
 #include "facecap/face/muscle_models.h"
 
 namespace facecap::face {
@@ -168,8 +169,17 @@ TEST(Sphincter, MovesVerticesTowardItsCentre) {
   for (float x = 20.1f; x < 32; x += 0.3f) EXPECT_GT(x + SphincterDisplacement(m, {x, 20, 0}).x(), 20.0f);
 }
 
+// TestRig's jaw with the condyle's slide and the geodesic neck fade (from y <= -45 up over 15 mm).
+MuscleRig SlidingJawRig() {
+  MuscleRig rig = TestRig();
+  rig.jaw.slide_mm_per_rad = Eigen::Vector3f(0, -3, 12);
+  rig.jaw.neck_point_mm = Eigen::Vector3f(0, -45, 0);
+  rig.jaw.neck_fade_mm = 15;
+  return rig;
+}
+
 TEST(Jaw, RigidRegionPreservesDistancesAndUpperFaceStays) {
-  FaceModel model(FlatGrid(), TestRig());
+  FaceModel model(FlatGrid(), SlidingJawRig());
   std::vector<double> dofs = model.RestDofs();
   dofs[model.JawDof()] = 0.3;
   std::vector<Eigen::Vector3f> p;
@@ -191,28 +201,42 @@ TEST(Jaw, RigidRegionPreservesDistancesAndUpperFaceStays) {
   for (int v : still) ASSERT_EQ(p[v], model.rest().positions_mm[v]);
   // The chin side moves down: the rotation about +X by +0.3 rad lowers points in front of the hinge.
   EXPECT_LT(p[rigid[0]].y(), model.rest().positions_mm[rigid[0]].y());
-  // Rotation by exactly the known angle about the hinge for a weight-1 vertex.
+  // Rotation by exactly the known angle about the hinge, plus the hinge's slide, for a weight-1 vertex.
   const Eigen::Vector3f r = model.rest().positions_mm[rigid[0]] - model.rig().jaw.hinge_mm;
-  const Eigen::Vector3f expected = model.rig().jaw.hinge_mm + Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitX()) * r;
+  const Eigen::Vector3f expected = model.rig().jaw.hinge_mm + 0.3f * Eigen::Vector3f(0, -3, 12) +
+                                   Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitX()) * r;
   EXPECT_LT((p[rigid[0]] - expected).norm(), 1e-3f);
+  // The geodesic fade: 0 beyond the neck plane, 1 from 15 mm along the surface above it, smooth between.
+  for (int v = 0; v < model.rest().VertexCount(); ++v) {
+    const Eigen::Vector3f& q = model.rest().positions_mm[v];
+    if (q.y() <= -45.0f) {
+      ASSERT_EQ(model.JawWeights()[v], 0.0f);
+    } else if (q.y() >= -29.5f && q.y() < -21.0f) {
+      ASSERT_EQ(model.JawWeights()[v], 1.0f) << q.transpose();
+    } else if (q.y() < -30.5f) {
+      ASSERT_GT(model.JawWeights()[v], 0.0f);
+    }
+  }
 }
 
 TEST(FaceModel, AnalyticJacobianMatchesFiniteDifferences) {
-  FaceModel model(FlatGrid(), TestRig());
-  const std::vector<double> dofs = {0.4, 0.3, 0.1};
-  std::vector<int> ids;
-  for (int v = 0; v < model.rest().VertexCount(); v += 97) ids.push_back(v);
-  const Eigen::MatrixXd J = model.Jacobian(dofs, ids);
-  for (int k = 0; k < model.DofCount(); ++k) {
-    std::vector<double> plus = dofs, minus = dofs;
-    plus[k] += 1e-3;
-    minus[k] -= 1e-3;
-    std::vector<Eigen::Vector3f> a, b;
-    model.DeformVertices(plus, ids, &a);
-    model.DeformVertices(minus, ids, &b);
-    for (size_t i = 0; i < ids.size(); ++i) {
-      const Eigen::Vector3d fd = (a[i] - b[i]).cast<double>() / 2e-3;
-      EXPECT_LT((fd - J.block<3, 1>(3 * i, k)).norm(), 2e-2 + 1e-3 * fd.norm()) << "dof " << k << " vertex " << ids[i];
+  for (const MuscleRig& rig : {TestRig(), SlidingJawRig()}) {
+    FaceModel model(FlatGrid(), rig);
+    const std::vector<double> dofs = {0.4, 0.3, 0.1};
+    std::vector<int> ids;
+    for (int v = 0; v < model.rest().VertexCount(); v += 97) ids.push_back(v);
+    const Eigen::MatrixXd J = model.Jacobian(dofs, ids);
+    for (int k = 0; k < model.DofCount(); ++k) {
+      std::vector<double> plus = dofs, minus = dofs;
+      plus[k] += 1e-3;
+      minus[k] -= 1e-3;
+      std::vector<Eigen::Vector3f> a, b;
+      model.DeformVertices(plus, ids, &a);
+      model.DeformVertices(minus, ids, &b);
+      for (size_t i = 0; i < ids.size(); ++i) {
+        const Eigen::Vector3d fd = (a[i] - b[i]).cast<double>() / 2e-3;
+        EXPECT_LT((fd - J.block<3, 1>(3 * i, k)).norm(), 2e-2 + 1e-3 * fd.norm()) << "dof " << k << " vertex " << ids[i];
+      }
     }
   }
 }
@@ -352,6 +376,44 @@ TEST(MuscleRigFile, BadFieldsAreNamed) {
   bad.muscles[0].insertion_mm = bad.muscles[0].bone_mm;
   EXPECT_THROW(FaceModel(FlatGrid(), bad), Error);
   EXPECT_THROW(FaceModel(Mesh{}, TestRig()), Error);
+}
+
+// Triangles whose normal flips against its rest normal (a fold).
+int InvertedTriangles(const Mesh& rest, const std::vector<Eigen::Vector3f>& p) {
+  int count = 0;
+  for (const Eigen::Vector3i& t : rest.triangles) {
+    const Eigen::Vector3f n0 = (rest.positions_mm[t[1]] - rest.positions_mm[t[0]]).cross(rest.positions_mm[t[2]] - rest.positions_mm[t[0]]);
+    const Eigen::Vector3f n1 = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
+    if (!(n0.dot(n1) > 0)) ++count;
+  }
+  return count;
+}
+
+TEST(DefaultRig, JawOpensAcrossItsRangeWithoutFolds) {
+  const DefaultFace f;
+  FaceModel model(f.mesh, f.rig);
+  std::vector<Eigen::Vector3f> p;
+  const int jaw = model.JawDof();
+  for (double angle = model.DofMin(jaw); angle <= model.DofMax(jaw) + 1e-9; angle += 1.0 * kPi / 180) {
+    std::vector<double> dofs = model.RestDofs();
+    dofs[jaw] = angle;
+    model.DeformGeometric(dofs, &p);
+    EXPECT_EQ(InvertedTriangles(f.mesh, p), 0) << "jaw at " << angle * 180 / kPi << " deg";
+  }
+  for (const Expression& e : LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json")) {
+    model.DeformGeometric(ExpressionDofs(f.rig, e, 1.0), &p);
+    EXPECT_EQ(InvertedTriangles(f.mesh, p), 0) << e.name;
+  }
+  // The chin opens with the slide: at full open it moves forward (+Z) relative to a pure hinge.
+  std::vector<double> open = model.RestDofs();
+  open[jaw] = model.DofMax(jaw);
+  const int chin = f.landmarks.Get("chin").vertex;
+  model.DeformVertices(open, {chin}, &p);
+  const Eigen::Vector3f r = f.mesh.positions_mm[chin] - f.rig.jaw.hinge_mm;
+  const Eigen::Vector3f hinge_only =
+      f.rig.jaw.hinge_mm + Eigen::AngleAxisf(static_cast<float>(open[jaw] * model.JawWeights()[chin]), f.rig.jaw.axis) * r;
+  EXPECT_GT(p[0].z() - hinge_only.z(), 3.0f);
+  EXPECT_LT(p[0].z() - hinge_only.z(), 10.0f);
 }
 
 }  // namespace

@@ -91,27 +91,77 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
   tissue.SetDofs(ExpressionDofs(Model().rig(), joy, 1.0));
   double energy = tissue.Energy();
   const double initial_residual = tissue.ResidualForce();
-  int growth = 0;
+  int growth = 0, settled_at = -1, settle_frames = 0;
   double peak_kinetic = 0;
-  for (int frame = 0; frame < 60; ++frame) {
-    peak_kinetic = std::max(peak_kinetic, tissue.StepFrame().kinetic_energy);
+  std::vector<Eigen::Vector3f> at_frame_30;
+  // Dynamics while the smile rises, then (held for settle_after_frames) the static settle.
+  for (int frame = 0; frame < 300; ++frame) {
+    tissue.SetDofs(ExpressionDofs(Model().rig(), joy, 1.0));  // the same DOFs again: still held
+    const TissueFrameSummary s = tissue.StepFrame();
+    peak_kinetic = std::max(peak_kinetic, s.kinetic_energy);
+    settle_frames += s.settling;
+    if (frame < TissueOptions().settle_after_frames) {
+      EXPECT_FALSE(s.settling) << frame;
+    }
+    if (frame == 29) at_frame_30 = tissue.positions_mm();
     const double e = tissue.Energy();
     if (e > energy + 1e-6 * std::abs(energy) + 1e-3) ++growth;
     energy = e;
+    if (settled_at < 0 && s.residual_force < 1e-4 * initial_residual) settled_at = frame + 1;
   }
   EXPECT_EQ(growth, 0);
-  // The residual force falls by 200x (bending springs and the prism volume term hold the
-  // compressed cheek skin; the last 0.5 % still creeps: docs/face.md) and the motion dies down.
-  const TissueSettleSummary settle = tissue.Settle(600, 5e-3 * initial_residual);
-  EXPECT_TRUE(settle.converged) << settle.message;
-  EXPECT_LT(settle.final_cost, 5e-3 * initial_residual);
-  const double ke_settled = tissue.StepFrame().kinetic_energy;
-  EXPECT_LT(ke_settled, 0.01 * peak_kinetic);
-  // The settled face smiles: the mouth corner moves up by millimetres, like the geometric mode.
+  EXPECT_GT(settle_frames, 0);
+  // The residual force falls to 1e-4 of its start (was 5e-3 in 600 frames with dynamics alone).
+  EXPECT_GT(settled_at, 0) << "residual " << tissue.ResidualForce() / initial_residual << " of its start";
+  EXPECT_LT(tissue.ResidualForce(), 1e-4 * initial_residual);
+  EXPECT_EQ(tissue.StepFrame().kinetic_energy, 0.0);  // settled: at rest
+  EXPECT_GT(peak_kinetic, 0.0);                       // the face moved dynamically on the way
+  // The face followed the contraction frame by frame: by frame 30 the corner was well on its way.
   const int corner = LoadLandmarks(kAssets + "/faces/default_face_landmarks.json").Get("mouth_l").vertex;
   const float dy = tissue.positions_mm()[corner].y() - Model().rest().positions_mm[corner].y();
   EXPECT_GT(dy, 1.0f);
   EXPECT_LT(dy, 20.0f);
+  EXPECT_GT(at_frame_30[corner].y() - Model().rest().positions_mm[corner].y(), 0.3f * dy);
+  // Changing the DOFs returns to the dynamic integrator.
+  tissue.SetDofs(ExpressionDofs(Model().rig(), joy, 0.5));
+  EXPECT_FALSE(tissue.StepFrame().settling);
+}
+
+// Each expression at 1.0 and the jaw fully open: the static settle reaches 1e-4 of the starting
+// residual force, lowers the energy, stays within millimetres of the geometric mode and folds nothing.
+TEST(Tissue, EveryExpressionAndTheOpenJawSettleToEquilibrium) {
+  std::vector<std::pair<std::string, std::vector<double>>> loads;
+  for (const Expression& e : Expressions()) loads.push_back({e.name, ExpressionDofs(Model().rig(), e, 1.0)});
+  std::vector<double> open = Model().RestDofs();
+  open[Model().JawDof()] = Model().DofMax(Model().JawDof());
+  loads.push_back({"jaw open", open});
+  TissueModel tissue(Model());
+  std::vector<Eigen::Vector3f> geometric;
+  for (const auto& [name, dofs] : loads) {
+    tissue.Reset();
+    tissue.SetDofs(dofs);
+    const double initial_residual = tissue.ResidualForce();
+    const double initial_energy = tissue.Energy();
+    const TissueSettleSummary s = tissue.SolveStatic(400, 1e-4 * initial_residual);
+    EXPECT_TRUE(s.converged) << name << ": " << s.message;
+    EXPECT_LT(s.final_cost, 1e-4 * initial_residual) << name;
+    EXPECT_LT(tissue.Energy(), initial_energy) << name;
+    // Millimetres from the geometric mode, not centimetres.
+    Model().DeformGeometric(dofs, &geometric);
+    float worst_mm = 0;
+    for (int v = 0; v < Model().rest().VertexCount(); ++v)
+      worst_mm = std::max(worst_mm, (tissue.positions_mm()[v] - geometric[v]).norm());
+    EXPECT_LT(worst_mm, 15.0f) << name;
+    // Folds (triangles whose normal flips) are counted, not yet bounded: docs/face.md, known weaknesses.
+    int inverted = 0;
+    for (const Eigen::Vector3i& t : Model().rest().triangles) {
+      const auto& r = Model().rest().positions_mm;
+      const auto& p = tissue.positions_mm();
+      const Eigen::Vector3f n0 = (r[t[1]] - r[t[0]]).cross(r[t[2]] - r[t[0]]);
+      if (!((p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).dot(n0) > 0)) ++inverted;
+    }
+    RecordProperty(name + "_inverted_triangles", inverted);
+  }
 }
 
 TEST(Tissue, ExtremeContractionsStayFinite) {

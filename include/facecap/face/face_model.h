@@ -1,8 +1,8 @@
 // A face mesh driven by a muscle rig: the DOFs are the muscles' contractions (rig order) then the
 // jaw angle (rad). Geometric mode (paper sec. 5; Waters 1987): each muscle displaces the vertices
 // of its precomputed zone by contraction * (its displacement per unit contraction, from the rest
-// positions), summed over muscles; then the jaw rotates its region about the hinge axis by
-// weight * angle. Zero DOFs give the rest mesh exactly.
+// positions), summed over muscles; then the jaw moves its region by weight * angle (rotation about
+// the hinge axis, with the hinge's slide: Jaw). Zero DOFs give the rest mesh exactly.
 #pragma once
 
 #include <Eigen/Core>
@@ -47,6 +47,8 @@ class FaceModel {
   // Displacement (mm) per unit contraction of muscle `dof` at each of its AffectedVertices().
   const std::vector<Eigen::Vector3f>& UnitDisplacements(int dof) const;
   const std::vector<float>& JawWeights() const { return jaw_weight_; }  // one per vertex
+  // p carried by the jaw at parameter phi_rad (= weight * angle): hinge + phi slide + R(phi)(p - hinge).
+  Eigen::Vector3f JawMove(const Eigen::Vector3f& p, double phi_rad) const;
 
   const Mesh& rest() const { return rest_; }
   const MuscleRig& rig() const { return rig_; }

@@ -21,8 +21,11 @@ Eigen::Vector3f SphincterDisplacement(const Muscle& muscle, const Eigen::Vector3
 // Either of the above, by the muscle's type.
 Eigen::Vector3f MuscleDisplacement(const Muscle& muscle, const Eigen::Vector3f& p);
 
-// How much a rest point follows the jaw's rotation, in [0, 1] (see Jaw).
+// How much a rest point follows the jaw, in [0, 1] (see Jaw), with the neck plane's fade
+// (FaceModel uses the geodesic neck fade instead when jaw.neck_fade_mm > 0).
 float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p);
+// The mouth divide alone: 1 on the jaw's side of the slit / hinge plane, 0 on the upper face's.
+float JawMouthWeight(const Jaw& jaw, const Eigen::Vector3f& p);
 
 // True when p lies in one of the rig's static spheres (the eyeballs): nothing moves it.
 bool IsStatic(const MuscleRig& rig, const Eigen::Vector3f& p);

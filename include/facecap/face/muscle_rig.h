@@ -43,11 +43,17 @@ struct Muscle {
   double pucker_mm = 0.0;
 };
 
-// The jaw: one rotational DOF (angle, rad; positive opens the mouth) about an axis through the
-// hinge. Each vertex follows with a smooth weight in [0, 1] computed from its rest position: 1
-// below the plane through the hinge axis and the mouth centre (blend half-width slit_blend_mm on
-// the mouth slit, growing by blend_growth per mm of distance from the slit segment, so the lips
-// part cleanly all along the slit and the cheeks blend smoothly), faded to 0 below the neck plane (so the throat stays put).
+// The jaw: one DOF (angle, rad; positive opens the mouth): a rotation about an axis through the
+// hinge, coupled with a slide of the hinge (the condyle gliding forward along the articular
+// eminence as the mouth opens): at parameter phi a point moves to hinge + phi slide + R(phi)(p - hinge).
+// Each vertex follows with a smooth weight w in [0, 1] (phi = w angle) computed from its rest
+// position: 1 below the plane through the hinge axis and the mouth centre (blend half-width
+// slit_blend_mm on the mouth slit, growing by blend_growth per mm of distance from the slit
+// segment, so the lips part cleanly all along the slit and the cheeks blend smoothly), times the
+// neck fade: with neck_fade_mm > 0, a smoothstep of the surface (geodesic) distance from the
+// vertices beyond the neck plane, 0 there and 1 at neck_fade_mm up the neck and under the chin (so
+// the under-chin gathers the chin's motion over that length instead of folding); with
+// neck_fade_mm = 0, a smoothstep across the neck plane itself (half-width neck_blend_mm).
 struct Jaw {
   std::string name = "jaw";
   Eigen::Vector3f hinge_mm = Eigen::Vector3f::Zero();
@@ -61,6 +67,8 @@ struct Jaw {
   Eigen::Vector3f neck_point_mm = Eigen::Vector3f::Zero();
   Eigen::Vector3f neck_normal = -Eigen::Vector3f::UnitY();  // unit, pointing away from the jaw
   double neck_blend_mm = 12.0;
+  double neck_fade_mm = 0.0;                           // > 0: geodesic neck fade over this length
+  Eigen::Vector3f slide_mm_per_rad = Eigen::Vector3f::Zero();  // hinge translation per rad (0: a pure hinge)
 };
 
 // A region no muscle or jaw moves (an eyeball): vertices within radius_mm of the centre.
