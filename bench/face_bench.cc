@@ -1,6 +1,8 @@
 // Face animation costs: one geometric frame of the default face, one 60 Hz tissue frame.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
@@ -45,14 +47,42 @@ void BM_DeformTwelveVertices(benchmark::State& state) {
 }
 BENCHMARK(BM_DeformTwelveVertices)->Unit(benchmark::kMicrosecond);
 
+// A live frame: the DOFs change every frame (a performance), so the dynamic integrator runs.
 void BM_TissueFrame60Hz(benchmark::State& state) {
   face::TissueModel tissue(Model());
-  tissue.SetDofs(Joy());
-  for (auto _ : state) benchmark::DoNotOptimize(tissue.StepFrame().residual_force);
+  const std::vector<double> joy = Joy();
+  int frame = 0;
+  for (auto _ : state) {
+    std::vector<double> dofs = joy;
+    for (double& d : dofs) d *= 0.8 + 0.2 * std::sin(0.1 * frame);
+    ++frame;
+    tissue.SetDofs(dofs);
+    benchmark::DoNotOptimize(tissue.StepFrame().residual_force);
+  }
   state.counters["substeps"] = tissue.SubstepsPerFrame();
   state.counters["nodes"] = tissue.NodeCount();
   state.counters["springs"] = tissue.SpringCount();
 }
 BENCHMARK(BM_TissueFrame60Hz)->Unit(benchmark::kMillisecond);
+
+// A held frame during the static settle (joy held past settle_after_frames, not yet settled).
+void BM_TissueSettleFrame60Hz(benchmark::State& state) {
+  face::TissueModel tissue(Model());
+  auto restart = [&] {
+    tissue.Reset();
+    tissue.SetDofs(Joy());
+    for (int k = 0; k < face::TissueOptions().settle_after_frames; ++k) tissue.StepFrame();
+  };
+  restart();
+  for (auto _ : state) {
+    const face::TissueFrameSummary s = tissue.StepFrame();
+    if (s.residual_force < face::TissueOptions().settle_tolerance) {
+      state.PauseTiming();
+      restart();
+      state.ResumeTiming();
+    }
+  }
+}
+BENCHMARK(BM_TissueSettleFrame60Hz)->Unit(benchmark::kMillisecond)->Iterations(100);
 
 }  // namespace

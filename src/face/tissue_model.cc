@@ -319,7 +319,7 @@ double TissueModel::ResidualForce() const {
 double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const {
   const double eps = options_.biphasic_strain, stiff = options_.biphasic_factor;
   // Lengths and volumes in double (the line search of the static settle compares nearby values).
-  auto at = [&](int n) { return x[n].cast<double>(); };
+  auto at = [&](int n) -> Eigen::Vector3d { return x[n].cast<double>(); };
   double e = 0;
   for (const Spring& s : springs_) e += internal::SpringPotential((at(s.a) - at(s.b)).norm() - s.rest_length, s.rest_length, s.k, eps, stiff, s.yield);
   for (const Spring& s : skull_springs_) e += 0.5 * s.k * (at(s.a) - skull_[s.b].cast<double>()).squaredNorm();
