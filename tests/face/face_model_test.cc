@@ -155,7 +155,7 @@ TEST(FaceModel, ZeroContractionIsRestExactlyAndClamps) {
 
 TEST(Sphincter, MovesVerticesTowardItsCentre) {
   const Muscle m = TestRig().muscles[1];
-  for (const Eigen::Vector3f q : {Eigen::Vector3f(26, 20, 0), Eigen::Vector3f(20, 24, 0), Eigen::Vector3f(16, 17, 0)}) {
+  for (const Eigen::Vector3f& q : {Eigen::Vector3f(26, 20, 0), Eigen::Vector3f(20, 24, 0), Eigen::Vector3f(16, 17, 0)}) {
     const Eigen::Vector3f d = SphincterDisplacement(m, q);
     const Eigen::Vector3f in_plane(d.x(), d.y(), 0);
     EXPECT_GT(in_plane.normalized().dot((m.centre_mm - q).normalized()), 0.999f);
