@@ -38,8 +38,13 @@ TEST(FaceIk, AdapterJacobianMatchesFiniteDifferences) {
     if (xb(d) < model.Dof(d).lower || xa(d) > model.Dof(d).upper) continue;  // stay inside the clamp
     model.DeformVertices(xa, f.marker_vertices, &a);
     model.DeformVertices(xb, f.marker_vertices, &b);
-    for (size_t j = 0; j < a.size(); ++j)
-      EXPECT_LT(((a[j] - b[j]) / 2e-2 - J.block<3, 1>(3 * j, d)).norm(), 2e-3) << "dof " << d << " marker " << j;
+    // Central differences err by h^2/6 |d3p/dx3|: ~2e-3 mm/rad for the jaw's ~110 mm lever (and
+    // its forward slide), far less for the muscles; the bound grows with the column's size.
+    for (size_t j = 0; j < a.size(); ++j) {
+      const Eigen::Vector3d analytic = J.block<3, 1>(3 * j, d);
+      EXPECT_LT(((a[j] - b[j]) / 2e-2 - analytic).norm(), 2e-3 + 2e-5 * analytic.norm())
+          << "dof " << d << " marker " << j;
+    }
   }
   EXPECT_EQ(model.Dof(f.model->JawDof()).kind, DofKind::kJaw);
 }
