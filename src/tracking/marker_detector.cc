@@ -115,6 +115,7 @@ void DetectionOptions::Check() const {
   if (!(min_area_px >= 1 && max_area_px > min_area_px))
     throw Error("detection: need 1 <= min_area_px < max_area_px");
   if (!(max_elongation >= 1)) throw Error("detection: max_elongation must be >= 1");
+  if (!(min_coreless_elongation >= 1)) throw Error("detection: min_coreless_elongation must be >= 1");
   if (!(min_fill >= 0 && min_fill <= 1)) throw Error("detection: min_fill must be in [0, 1]");
   if (!(merge_distance_px >= 0)) throw Error("detection: merge_distance_px must be >= 0");
   if (!(merge_max_elongation >= 1)) throw Error("detection: merge_max_elongation must be >= 1");
@@ -189,8 +190,8 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
   for (int i = 0; i < n; ++i) {
     const int* b = &bounds_[5 * static_cast<size_t>(i)];
     const double area_estimate = static_cast<double>(b[4]) * s * s;
-    // A speck one coarse pixel wide may still be a real (thin, grazing) marker; the fine stage gates.
-    if (area_estimate < 0.3 * options_.min_area_px) continue;
+    // No lower bound: one predicate-positive pixel may be a sticker seen edge-on whose rim (a
+    // marker/skin mix the predicate rejects) carries most of its weighted area; the fine stage gates.
     if (area_estimate > 3.0 * options_.max_area_px) continue;
     cv::Rect w(area.x + b[0] * s - pad, area.y + b[1] * s - pad, (b[2] - b[0] + 1) * s + 2 * pad,
                (b[3] - b[1] + 1) * s + 2 * pad);
@@ -389,8 +390,8 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       continue;
     }
     if (c.n > options_.max_area_px) continue;
-    // A 3x3-majority core (the median filter, Algorithm 1 line 3) marks a solid blob; without one
-    // the component must make up for it with twice the minimum (weighted) area below.
+    // A 3x3-majority core (the median filter, Algorithm 1 line 3) marks a solid blob; a compact
+    // component without one must make up for it with twice the minimum (weighted) area below.
     const bool has_core = !options_.median_filter || c.core;
 
     // Sub-pixel centroid. Interior pixels (the component eroded by one) weigh 1 (kContrast) or
@@ -536,7 +537,7 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     if (sw <= 0) continue;
     // Gating on the weighted area and shape (second moments with a pixel's own 1/12 px^2).
     const double area = sw;
-    if (area < (has_core ? 1.0 : 2.0) * options_.min_area_px || area > options_.max_area_px) continue;
+    if (area > options_.max_area_px) continue;
     const double mx = swx / sw, my = swy / sw;
     const double cxx = swxx / sw - mx * mx + 1.0 / 12, cyy = swyy / sw - my * my + 1.0 / 12;
     const double cxy = swxy / sw - mx * my;
@@ -545,6 +546,12 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     const double l1 = tr / 2 + disc, l2 = std::max(1e-6, tr / 2 - disc);
     const double elongation = std::sqrt(l1 / l2);
     const double fill = area / (4 * M_PI * std::sqrt(l1 * l2));
+    // A component with no median core is thinner than 2 px or smaller than 2x3 px: a speck when
+    // it is compact, a sticker seen edge-on when it is a short line (a disc tilted by theta is an
+    // ellipse of elongation 1/cos(theta); the synthetic subject's eye_outer_r at ~80 deg is one
+    // predicate-positive column, weighted area 9-10 px). Compact core-less blobs need twice the area.
+    const bool speck_like = !has_core && elongation < options_.min_coreless_elongation;
+    if (area < (speck_like ? 2.0 : 1.0) * options_.min_area_px) continue;
     if (elongation > options_.max_elongation || fill < options_.min_fill) continue;
     MarkerCandidate m;
     m.centre_px = Eigen::Vector2d(swx / sw, swy / sw);

@@ -43,6 +43,7 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["min_area_px"] = detection.min_area_px;
   j["max_area_px"] = detection.max_area_px;
   j["max_elongation"] = detection.max_elongation;
+  j["min_coreless_elongation"] = detection.min_coreless_elongation;
   j["min_fill"] = detection.min_fill;
   j["merge_distance_px"] = detection.merge_distance_px;
   j["centroid"] = detection.weighting == CentroidWeighting::kContrast ? "contrast" : "predicate";
@@ -71,6 +72,7 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.detection.min_area_px = j.value("min_area_px", o.detection.min_area_px);
     o.detection.max_area_px = j.value("max_area_px", o.detection.max_area_px);
     o.detection.max_elongation = j.value("max_elongation", o.detection.max_elongation);
+    o.detection.min_coreless_elongation = j.value("min_coreless_elongation", o.detection.min_coreless_elongation);
     o.detection.min_fill = j.value("min_fill", o.detection.min_fill);
     o.detection.merge_distance_px = j.value("merge_distance_px", o.detection.merge_distance_px);
     const std::string centroid = j.value("centroid", std::string("contrast"));

@@ -112,6 +112,42 @@ TEST(MarkerDetector, MergesASplitStickerAndGatesSpecksAndHair) {
   EXPECT_GE(DetectMarkers(img, Blue(), no_median).size(), 3u);  // without gating, junk gets through
 }
 
+// A sticker seen at a grazing angle (synthetic subject: eye_outer_r in the right view is ~1.5 px
+// wide and 8 px tall, no pixel with a 3x3 majority around it) is still a marker: the median
+// filter must not be what gates it out, while a 2 px speck and a hair still are.
+TEST(MarkerDetector, GrazingStickerWithoutAMedianCoreIsFound) {
+  cv::Mat img = testing::SkinBackground(320, 240, 2.0, 13);
+  const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
+  // Tilted 80, 78 and 76 deg: 1.0-1.5 px wide, 6-7 px tall, one predicate-positive column.
+  const std::vector<Disc> grazing = {{{80.0, 60.6}, 3.6, blue, 0.16},
+                                     {{160.1, 120.2}, 3.2, blue, 0.2},
+                                     {{240.2, 180.4}, 3.0, blue, 0.25}};
+  for (const Disc& d : grazing) testing::DrawDisc(&img, d);
+  testing::DrawDisc(&img, {{280.4, 100.3}, 1.6, blue});  // a round speck 3 px across: no median core
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 0.6);  // the optical blur of the virtual subject's cameras
+  img.at<cv::Vec3b>(30, 250) = blue;  // a 2 px speck
+  img.at<cv::Vec3b>(30, 251) = blue;
+  cv::line(img, cv::Point(20, 200), cv::Point(90, 215), cv::Scalar(blue), 1);  // a hair
+  for (int step : {1, 2}) {
+    DetectionOptions opt;
+    opt.search_step = step;
+    const auto found = DetectMarkers(img, Blue(), opt);
+    EXPECT_EQ(found.size(), grazing.size()) << "search_step " << step;
+    for (const Disc& d : grazing) {
+      const MarkerCandidate* m = Nearest(found, d.centre_px);
+      ASSERT_NE(m, nullptr);
+      EXPECT_LT((m->centre_px - d.centre_px).norm(), 0.15) << "search_step " << step;
+      // The weighted area is the projected (foreshortened) area, anti-aliased rim included.
+      EXPECT_NEAR(m->area_px, M_PI * d.radius_px * d.radius_px * d.width_scale, 4.0);
+      EXPECT_LT(m->area_px, 2 * opt.min_area_px);  // the old gate for core-less blobs dropped these
+    }
+  }
+  // Without the shape test a core-less blob needs only min_area_px: the round speck gets through.
+  DetectionOptions no_shape_test;
+  no_shape_test.min_coreless_elongation = 1;
+  EXPECT_EQ(DetectMarkers(img, Blue(), no_shape_test).size(), grazing.size() + 1);
+}
+
 TEST(MarkerDetector, RegionsFindTheSameCentroidsAsTheFullImage) {
   cv::Mat img = testing::SkinBackground(640, 480, 3.0, 21);
   const auto discs = RandomDiscs(12, 4.0, 6.0, 22);

@@ -16,6 +16,7 @@ struct Disc {
   Eigen::Vector2d centre_px;
   double radius_px;
   cv::Vec3b bgr;
+  double width_scale = 1;  // x semi-axis = width_scale * radius_px: a disc foreshortened (cos of its tilt)
 };
 
 // Skin background (BGR ~ (120,150,205)) with a horizontal shading ramp and Gaussian noise.
@@ -34,7 +35,7 @@ inline cv::Mat SkinBackground(int width, int height, double noise_sigma, uint32_
   return img;
 }
 
-// Draws a disc with 8x8 supersampled coverage blended over the existing pixels.
+// Draws a disc (an ellipse when width_scale < 1) with 8x8 supersampled coverage blended over the existing pixels.
 inline void DrawDisc(cv::Mat* img, const Disc& d) {
   const int x0 = std::max(0, static_cast<int>(std::floor(d.centre_px.x() - d.radius_px - 1)));
   const int x1 = std::min(img->cols - 1, static_cast<int>(std::ceil(d.centre_px.x() + d.radius_px + 1)));
@@ -47,7 +48,7 @@ inline void DrawDisc(cv::Mat* img, const Disc& d) {
       for (int sy = 0; sy < ss; ++sy)
         for (int sx = 0; sx < ss; ++sx) {
           const double px = x - 0.5 + (sx + 0.5) / ss, py = y - 0.5 + (sy + 0.5) / ss;
-          inside += std::hypot(px - d.centre_px.x(), py - d.centre_px.y()) <= d.radius_px;
+          inside += std::hypot((px - d.centre_px.x()) / d.width_scale, py - d.centre_px.y()) <= d.radius_px;
         }
       if (!inside) continue;
       const double a = static_cast<double>(inside) / (ss * ss);

@@ -75,18 +75,27 @@ struct Outcome {
   double aligned_err_mm = 0;  // after a per-frame rigid fit to the truth (shape error)
   double mean_err_mm = 0, max_rot_err_deg = 0, max_anchor_div_mm = 0;
   int visible_both = 0, tracked_visible = 0, swaps = 0, hidden = 0, hidden_carried = 0, hidden_tracked = 0;
+  int frames = 0, slide_warnings = 0;
+  std::vector<int> marker_tracked, marker_visible_both;  // per marker: tracked while visible in both, visible in both
 };
 
-Outcome RunTake(const Scenario& s, const StereoRig& rig, int frames, TrackerOptions opt) {
+Outcome RunTake(const Scenario& s, const StereoRig& rig, int frames, TrackerOptions opt, int first_frame = 0) {
   MarkerTracker tracker(rig, s.layout, TrainPresetPredicate(StickerColour::kBlue), opt);
   Outcome o;
   double sum = 0, aligned_sum = 0;
   int n = 0, aligned_n = 0;
   std::optional<Eigen::Matrix3d> est0, tru0;
-  for (int f = 0; f < frames; ++f) {
+  o.marker_tracked.assign(s.layout.size(), 0);
+  o.marker_visible_both.assign(s.layout.size(), 0);
+  for (int f = first_frame; f < first_frame + frames; ++f) {
     const SyntheticFrame sf = s.subject->Render(f);
     const TrackedFrame out = tracker.Process(sf.frame);
     if (!out.template_initialised) continue;
+    ++o.frames;
+    for (const std::string& w : out.warnings) {
+      o.slide_warnings += w.find("slides") != std::string::npos;
+      std::printf("frame %d: %s\n", f, w.c_str());
+    }
     // Truth markers by name (the subject's order is the layout file's too).
     for (int i = 0; i < s.layout.size(); ++i) {
       const MarkerTruth& t = sf.truth.markers[i];
@@ -94,6 +103,11 @@ Outcome RunTake(const Scenario& s, const StereoRig& rig, int frames, TrackerOpti
       const TrackedMarker& m = out.markers[i];
       const bool both = t.left.visible && t.right.visible;
       o.visible_both += both;
+      o.marker_visible_both[i] += both;
+      o.marker_tracked[i] += both && m.status == MarkerStatus::kTracked;
+      if (both && m.status != MarkerStatus::kTracked)
+        std::printf("frame %d: %s visible in both views (%.2f %.2f) but %s\n", f, t.name.c_str(),
+                    t.left.visible_fraction, t.right.visible_fraction, MarkerStatusName(m.status));
       if (both && m.status == MarkerStatus::kTracked) {
         ++o.tracked_visible;
         sum += (*m.raw_point_in_left_mm - t.position_mm).norm();
@@ -227,6 +241,33 @@ TEST(SyntheticSubject, JawOpeningKeepsEveryVisibleMarkerTracked) {
   EXPECT_EQ(o.tracked_visible, o.visible_both);  // none lost or carried while visible in both views
   EXPECT_EQ(o.swaps, 0);
   EXPECT_LE(o.mean_err_mm, 0.3);
+}
+
+// The head turns so that eye_outer_r faces the right camera at ~80 deg (frames ~84-97 of the
+// default motion): at most one predicate-positive column, no 3x3-majority core, weighted area
+// 8-10 px. It was carried in 9 of 120 frames of `facecap synth` (7.5 % gap) while visible; a
+// short line is a sticker seen edge-on, so it is kept (DetectionOptions::min_coreless_elongation),
+// and a single positive pixel still gets a fine window (its rim carries the weighted area).
+TEST(SyntheticSubject, GrazingMarkerStaysTracked) {
+  if (!std::filesystem::exists(kLayoutPath)) GTEST_SKIP() << "no " << kLayoutPath;
+  const Scenario s = MakeScenario(false);
+  TrackerOptions opt;
+  opt.neutral_frames = 5;
+  opt.filter.kind = FilterKind::kNone;
+  const Outcome o = RunTake(s, s.subject->rig(), 36, opt, 66);
+  int k = 0;
+  while (k < s.layout.size() && s.layout.markers[k].name != "eye_outer_r") ++k;
+  ASSERT_LT(k, s.layout.size());
+  RecordProperty("eye_outer_r_tracked", std::to_string(o.marker_tracked[k]));
+  RecordProperty("eye_outer_r_visible_both", std::to_string(o.marker_visible_both[k]));
+  EXPECT_GE(o.marker_visible_both[k], 30);
+  // 32 of 33 (was 25 of 33 when core-less blobs needed twice the area). The one left (frame 87):
+  // no pixel of the sticker passes the blue preset, its ~2 px are a dull mix with shaded skin.
+  EXPECT_GE(o.marker_tracked[k], o.marker_visible_both[k] - 1);
+  EXPECT_GE(o.tracked_visible, o.visible_both - 1);
+  EXPECT_EQ(o.swaps, 0);
+  EXPECT_LE(o.mean_err_mm, 0.3);
+  EXPECT_EQ(o.slide_warnings, 0);
 }
 
 }  // namespace

@@ -39,6 +39,8 @@ struct DetectionOptions {
   double min_area_px = 5;          // gating: specks below this are dropped
   double max_area_px = 4000;
   double max_elongation = 5.0;     // hair and edges are long and thin (a disc seen at 78 deg: 5)
+  double min_coreless_elongation = 1.5;  // no 3x3-majority core: a line this elongated is a sticker
+                                         // seen edge-on (min_area_px); rounder, a speck (2 x min_area_px)
   double min_fill = 0.45;          // ragged or hollow shapes are not stickers
   double merge_distance_px = 4.0;  // components whose boxes are this close merge (split stickers) ...
   double merge_max_elongation = 1.6;  // ... when their union is still this round
