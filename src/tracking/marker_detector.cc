@@ -4,16 +4,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <optional>
 
 #include "facecap/core/error.h"
 
 namespace facecap {
 namespace {
 
-struct Run {
-  int y, x0, x1;  // inclusive
-  int label;
-};
+int FloorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+int CeilDiv(int a, int b) { return -FloorDiv(-a, b); }
 
 int Find(std::vector<int>& parent, int i) {
   while (parent[i] != i) {
@@ -27,55 +27,6 @@ void Unite(std::vector<int>& parent, int a, int b) {
   a = Find(parent, a);
   b = Find(parent, b);
   if (a != b) parent[std::max(a, b)] = std::min(a, b);
-}
-
-// Row-run connected components (8-connectivity) of a binary w x h mask (non-zero = set).
-// Fills `runs` with labels already resolved to their roots (0..n-1, compact); returns n.
-int LabelRuns(const uint8_t* mask, int w, int h, std::vector<Run>* runs, std::vector<int>* parent) {
-  runs->clear();
-  parent->clear();
-  size_t prev_begin = 0, prev_end = 0;
-  for (int y = 0; y < h; ++y) {
-    const uint8_t* row = mask + static_cast<size_t>(y) * w;
-    const size_t cur_begin = runs->size();
-    int x = 0;
-    while (x < w) {
-      // Skip zeros eight at a time.
-      while (x + 8 <= w) {
-        uint64_t word;
-        std::memcpy(&word, row + x, 8);
-        if (word) break;
-        x += 8;
-      }
-      while (x < w && !row[x]) ++x;
-      if (x >= w) break;
-      const int x0 = x;
-      while (x < w && row[x]) ++x;
-      const int label = static_cast<int>(parent->size());
-      parent->push_back(label);
-      runs->push_back({y, x0, x - 1, label});
-    }
-    const size_t cur_end = runs->size();
-    // Join with overlapping runs of the previous row (8-connected: touching diagonally counts).
-    size_t p = prev_begin;
-    for (size_t c = cur_begin; c < cur_end; ++c) {
-      Run& cr = (*runs)[c];
-      while (p < prev_end && (*runs)[p].x1 < cr.x0 - 1) ++p;
-      for (size_t q = p; q < prev_end && (*runs)[q].x0 <= cr.x1 + 1; ++q)
-        Unite(*parent, cr.label, (*runs)[q].label);
-    }
-    prev_begin = cur_begin;
-    prev_end = cur_end;
-  }
-  // Compact root labels.
-  std::vector<int> compact(parent->size(), -1);
-  int n = 0;
-  for (Run& r : *runs) {
-    const int root = Find(*parent, r.label);
-    if (compact[root] < 0) compact[root] = n++;
-    r.label = compact[root];
-  }
-  return n;
 }
 
 bool BoxesWithin(const cv::Rect& a, const cv::Rect& b, double gap) {
@@ -100,18 +51,88 @@ void MergeOverlapping(std::vector<cv::Rect>* rects) {
   }
 }
 
+inline bool Bit(const uint64_t* row, int x) { return (row[x >> 6] >> (x & 63)) & 1; }
+
+// Row r shifted by `k` pixels towards +x (k > 0) or -x (k < 0), word by word, zeros shifted in.
+inline uint64_t ShiftedWord(const uint64_t* row, int words, int i, int k) {
+  if (k == 0) return row[i];
+  if (k > 0) {
+    const uint64_t lo = i > 0 ? row[i - 1] >> (64 - k) : 0;
+    return (row[i] << k) | lo;
+  }
+  const uint64_t hi = i + 1 < words ? row[i + 1] << (64 + k) : 0;
+  return (row[i] >> -k) | hi;
+}
+
 }  // namespace
 
-struct MarkerDetector::Component {
-  double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;  // window coordinates, inclusive
-  int parent = -1;                                    // merged into (component merging)
-  bool core = false;                                  // holds a pixel surviving the median
-};
+// Row runs of set bits (8-connected components by union-find over overlapping runs of
+// consecutive rows). Labels are resolved to compact roots 0..n-1; returns n.
+int MarkerDetector::LabelBitRuns(const uint64_t* bits, int words, int h, std::vector<Run>* runs,
+                                 std::vector<int>* parent, std::vector<int>* compact) {
+  runs->clear();
+  parent->clear();
+  size_t prev_begin = 0, prev_end = 0;
+  for (int y = 0; y < h; ++y) {
+    const uint64_t* row = bits + static_cast<size_t>(y) * words;
+    const size_t cur_begin = runs->size();
+    bool open = false;
+    int start = 0;
+    for (int i = 0; i < words; ++i) {
+      const uint64_t v = row[i];
+      if (!open && v == 0) continue;
+      if (open && v == ~uint64_t{0}) continue;
+      int pos = 0;
+      while (pos < 64) {
+        if (!open) {
+          const uint64_t rest = v >> pos;
+          if (!rest) break;
+          pos += __builtin_ctzll(rest);
+          start = 64 * i + pos;
+          open = true;
+        } else {
+          const uint64_t rest = ~v >> pos;
+          if (!rest) break;
+          pos += __builtin_ctzll(rest);
+          const int label = static_cast<int>(parent->size());
+          parent->push_back(label);
+          runs->push_back({y, start, 64 * i + pos - 1, label});
+          open = false;
+        }
+      }
+    }
+    if (open) {
+      const int label = static_cast<int>(parent->size());
+      parent->push_back(label);
+      runs->push_back({y, start, 64 * words - 1, label});
+    }
+    const size_t cur_end = runs->size();
+    // Join with overlapping runs of the previous row (8-connected: touching diagonally counts).
+    size_t p = prev_begin;
+    for (size_t c = cur_begin; c < cur_end; ++c) {
+      Run& cr = (*runs)[c];
+      while (p < prev_end && (*runs)[p].x1 < cr.x0 - 1) ++p;
+      for (size_t q = p; q < prev_end && (*runs)[q].x0 <= cr.x1 + 1; ++q)
+        Unite(*parent, cr.label, (*runs)[q].label);
+    }
+    prev_begin = cur_begin;
+    prev_end = cur_end;
+  }
+  compact->assign(parent->size(), -1);
+  int n = 0;
+  for (Run& r : *runs) {
+    const int root = Find(*parent, r.label);
+    if ((*compact)[root] < 0) (*compact)[root] = n++;
+    r.label = (*compact)[root];
+  }
+  return n;
+}
 
 void DetectionOptions::Check() const {
   if (search_step < 1 || search_step > 4) throw Error("detection: search_step must be 1..4");
   if (region_step < 1 || region_step > 4) throw Error("detection: region_step must be 1..4");
+  if (region_dense_half_px < 0 || region_dense_half_px > 64)
+    throw Error("detection: region_dense_half_px must be 0..64");
   if (!(min_area_px >= 1 && max_area_px > min_area_px))
     throw Error("detection: need 1 <= min_area_px < max_area_px");
   if (!(max_elongation >= 1)) throw Error("detection: max_elongation must be >= 1");
@@ -133,47 +154,48 @@ static void CheckInputs(const cv::Mat& bgr, const ColourPredicate& predicate) {
 
 void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas,
                                    int s, std::vector<cv::Rect>* windows) {
-  // One coarse grid (every s-th pixel of every s-th row, from the image origin) over the union
-  // of the areas; a cell shared by overlapping areas is evaluated once.
+  // The search lattice, anchored at the image origin so overlapping areas share its points:
+  // rows y = s * cy; columns x = cs * k + offset(cy), cs = 2s and offset s on odd lattice rows
+  // (a brick pattern: every s x 2s and 2s x s rectangle of the image holds a point); s = 1 is
+  // every pixel. A point shared by overlapping areas sets the same bit twice.
+  const int cs = s == 1 ? 1 : 2 * s;
+  auto offset = [&](int cy) { return s == 1 ? 0 : (cy & 1) * s; };
   int gx0 = 1 << 30, gy0 = 1 << 30, gx1 = -1, gy1 = -1;
   for (const cv::Rect& r : areas) {
-    gx0 = std::min(gx0, (r.x + s - 1) / s);
-    gy0 = std::min(gy0, (r.y + s - 1) / s);
-    gx1 = std::max(gx1, (r.x + r.width - 1) / s);
-    gy1 = std::max(gy1, (r.y + r.height - 1) / s);
+    gx0 = std::min(gx0, r.x);
+    gy0 = std::min(gy0, r.y);
+    gx1 = std::max(gx1, r.x + r.width - 1);
+    gy1 = std::max(gy1, r.y + r.height - 1);
   }
-  if (gx1 < gx0 || gy1 < gy0) return;
-  const int cw = gx1 - gx0 + 1, ch = gy1 - gy0 + 1;
-  const size_t cells = static_cast<size_t>(cw) * ch;
-  coarse_row_.resize(cells);
-  const bool single = areas.size() == 1;
-  if (!single) {
-    std::fill(coarse_row_.begin(), coarse_row_.end(), 0);
-    visited_.assign(cells, 0);
-  }
-  const int step = 3 * s;
+  const int k0 = std::max(0, FloorDiv(gx0 - s, cs)), k1 = FloorDiv(gx1, cs);
+  const int cy0 = CeilDiv(gy0, s), cy1 = FloorDiv(gy1, s);
+  if (k1 < k0 || cy1 < cy0) return;
+  const int cw = k1 - k0 + 1, ch = cy1 - cy0 + 1;
+  const int words = (cw + 63) / 64;
+  coarse_bits_.assign(static_cast<size_t>(words) * ch, 0);
+  const size_t pixel_step = 3 * static_cast<size_t>(cs);
   for (const cv::Rect& r : areas) {
-    const int ax0 = (r.x + s - 1) / s, ay0 = (r.y + s - 1) / s;
-    const int ax1 = (r.x + r.width - 1) / s, ay1 = (r.y + r.height - 1) / s;
-    for (int cy = ay0; cy <= ay1; ++cy) {
-      const uint8_t* p = bgr.ptr<uint8_t>(cy * s) + 3 * s * ax0;
-      const size_t o = static_cast<size_t>(cy - gy0) * cw - gx0;
-      uint8_t* m = coarse_row_.data() + o;
-      if (single) {
-        for (int cx = ax0; cx <= ax1; ++cx, p += step) m[cx] = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
-      } else {
-        uint8_t* v = visited_.data() + o;
-        for (int cx = ax0; cx <= ax1; ++cx, p += step) {
-          if (v[cx]) continue;
-          v[cx] = 1;
-          m[cx] = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
-        }
+    const int ry0 = CeilDiv(r.y, s), ry1 = FloorDiv(r.y + r.height - 1, s);
+    for (int cy = ry0; cy <= ry1; ++cy) {
+      const int o = offset(cy);
+      const int a0 = CeilDiv(r.x - o, cs), a1 = FloorDiv(r.x + r.width - 1 - o, cs);
+      if (a1 < a0) continue;
+      const uint8_t* p = bgr.ptr<uint8_t>(cy * s) + 3 * (static_cast<size_t>(a0) * cs + o);
+      uint64_t* row = coarse_bits_.data() + static_cast<size_t>(cy - cy0) * words;
+      // One packed-pixel table load per lattice point; bits gathered a word at a time.
+      int k = a0 - k0;
+      const int kend = a1 - k0;
+      while (k <= kend) {
+        const int wi = k >> 6;
+        const int stop = std::min(kend, 64 * wi + 63);
+        uint64_t word = 0;
+        for (; k <= stop; ++k, p += pixel_step)
+          word |= static_cast<uint64_t>(lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0) << (k & 63);
+        row[wi] |= word;
       }
     }
   }
-  const cv::Rect area(gx0 * s, gy0 * s, cw * s, ch * s);
-  std::vector<Run> runs_;
-  const int n = LabelRuns(coarse_row_.data(), cw, ch, &runs_, &parent_);
+  const int n = LabelBitRuns(coarse_bits_.data(), words, ch, &runs_, &parent_, &compact_);
   if (n == 0) return;
   bounds_.assign(5 * static_cast<size_t>(n), 0);
   for (int i = 0; i < n; ++i) bounds_[5 * i] = 1 << 30, bounds_[5 * i + 1] = 1 << 30, bounds_[5 * i + 2] = -1, bounds_[5 * i + 3] = -1;
@@ -186,16 +208,38 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
     b[4] += r.x1 - r.x0 + 1;
   }
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
-  const int pad = s + options_.window_margin_px;
+  // A window holds the lattice cells around its points: one column spacing and one row spacing
+  // beyond them, plus the margin.
+  const int pad_x = cs + options_.window_margin_px, pad_y = s + options_.window_margin_px;
   for (int i = 0; i < n; ++i) {
     const int* b = &bounds_[5 * static_cast<size_t>(i)];
-    const double area_estimate = static_cast<double>(b[4]) * s * s;
+    const double area_estimate = static_cast<double>(b[4]) * s * cs;
     // No lower bound: one predicate-positive pixel may be a sticker seen edge-on whose rim (a
     // marker/skin mix the predicate rejects) carries most of its weighted area; the fine stage gates.
     if (area_estimate > 3.0 * options_.max_area_px) continue;
-    cv::Rect w(area.x + b[0] * s - pad, area.y + b[1] * s - pad, (b[2] - b[0] + 1) * s + 2 * pad,
-               (b[3] - b[1] + 1) * s + 2 * pad);
-    w &= image;
+    const int x0 = (b[0] + k0) * cs - pad_x, x1 = (b[2] + k0) * cs + (s == 1 ? 0 : s) + pad_x;
+    const int y0 = (b[1] + cy0) * s - pad_y, y1 = (b[3] + cy0) * s + pad_y;
+    const cv::Rect w = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & image;
+    if (w.area() > 0) windows->push_back(w);
+  }
+}
+
+void MarkerDetector::DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& cores,
+                                  std::vector<cv::Rect>* windows) {
+  const cv::Rect image(0, 0, bgr.cols, bgr.rows);
+  const int pad = options_.window_margin_px + 1;
+  for (const cv::Rect& c : cores) {
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+    for (int y = c.y; y < c.y + c.height; ++y) {
+      const uint8_t* p = bgr.ptr<uint8_t>(y) + 3 * c.x;
+      for (int x = c.x; x < c.x + c.width; ++x, p += 3)
+        if (lut[ColourPredicate::LutIndex(p[0], p[1], p[2])]) {
+          x0 = std::min(x0, x), x1 = std::max(x1, x);
+          y0 = std::min(y0, y), y1 = std::max(y1, y);
+        }
+    }
+    if (x1 < 0) continue;
+    const cv::Rect w = cv::Rect(x0 - pad, y0 - pad, x1 - x0 + 1 + 2 * pad, y1 - y0 + 1 + 2 * pad) & image;
     if (w.area() > 0) windows->push_back(w);
   }
 }
@@ -203,11 +247,11 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
 std::vector<MarkerCandidate> MarkerDetector::Detect(const cv::Mat& bgr,
                                                     const ColourPredicate& predicate) {
   CheckInputs(bgr, predicate);
-  std::vector<cv::Rect> windows;
-  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, &windows);
-  MergeOverlapping(&windows);
+  windows_.clear();
+  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, &windows_);
+  MergeOverlapping(&windows_);
   std::vector<MarkerCandidate> out;
-  for (const cv::Rect& w : windows) DetectInWindow(bgr, predicate.Lut(), w, 0, &out);
+  for (const cv::Rect& w : windows_) DetectInWindow(bgr, predicate.Lut(), w, 0, &out);
   return out;
 }
 
@@ -216,17 +260,27 @@ std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
                                                              const std::vector<cv::Rect>& regions) {
   CheckInputs(bgr, predicate);
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
-  // The coarse search runs in each region; the fine stage in small windows around what it found
-  // (a blob seen from two regions gives one window after merging).
-  std::vector<cv::Rect> areas, windows;
+  // The lattice search runs in each region and every pixel is tested in its centre (where the
+  // marker is predicted: a sticker seen edge-on may hold a single predicate-positive pixel); the
+  // fine stage runs in small windows around what they found (a blob seen from two regions gives
+  // one window after merging).
+  std::vector<cv::Rect> areas, cores;
+  const int d = options_.region_dense_half_px;
   for (const cv::Rect& r : regions) {
     const cv::Rect clipped = r & image;
-    if (clipped.width >= 3 && clipped.height >= 3) areas.push_back(clipped);
+    if (clipped.width < 3 || clipped.height < 3) continue;
+    areas.push_back(clipped);
+    if (options_.region_step > 1 && d > 0) {
+      const cv::Rect core = cv::Rect(r.x + r.width / 2 - d, r.y + r.height / 2 - d, 2 * d + 1, 2 * d + 1) & clipped;
+      if (core.area() > 0) cores.push_back(core);
+    }
   }
-  if (!areas.empty()) CoarseWindows(bgr, predicate.Lut(), areas, options_.region_step, &windows);
-  MergeOverlapping(&windows);
+  windows_.clear();
+  if (!areas.empty()) CoarseWindows(bgr, predicate.Lut(), areas, options_.region_step, &windows_);
+  DenseWindows(bgr, predicate.Lut(), cores, &windows_);
+  MergeOverlapping(&windows_);
   std::vector<MarkerCandidate> found, out;
-  for (const cv::Rect& w : windows) DetectInWindow(bgr, predicate.Lut(), w, 0, &found);
+  for (const cv::Rect& w : windows_) DetectInWindow(bgr, predicate.Lut(), w, 0, &found);
   for (const MarkerCandidate& m : found) {
     bool dup = false;
     for (const MarkerCandidate& o : out) dup |= (o.centre_px - m.centre_px).squaredNorm() < 1.0;
@@ -238,76 +292,64 @@ std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
 void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& win,
                                     int depth, std::vector<MarkerCandidate>* out) {
   const bool regrow = depth == 0;
-  Scratch& scratch = scratch_[depth];
-  std::vector<uint8_t>& score_ = scratch.score;
-  std::vector<uint8_t>& binary_ = scratch.binary;
-  std::vector<uint8_t>& filtered_ = scratch.filtered;
-  std::vector<uint8_t>& dilated_ = scratch.dilated;
-  std::vector<uint8_t>& eroded_ = scratch.eroded;
-  std::vector<int>& parent_ = scratch.parent;
+  Scratch& sc = scratch_[depth];
   const int w = win.width, h = win.height;
-  const size_t size = static_cast<size_t>(w) * h;
-  score_.resize(size);
-  binary_.resize(size);
-  filtered_.resize(size);
-  dilated_.resize(size);
-  eroded_.resize(size);
+  const int words = (w + 63) / 64;
+  const size_t nwords = static_cast<size_t>(words) * h;
+  sc.score.resize(static_cast<size_t>(w) * h);
+  sc.bits.assign(nwords, 0);
+  sc.dilated.resize(nwords);
+  sc.eroded.resize(nwords);
+  // Predicate scores and the binary mask (one bit per pixel) of the window.
   for (int y = 0; y < h; ++y) {
     const uint8_t* p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
-    uint8_t* sc = score_.data() + static_cast<size_t>(y) * w;
-    uint8_t* b = binary_.data() + static_cast<size_t>(y) * w;
+    uint8_t* s = sc.score.data() + static_cast<size_t>(y) * w;
+    uint64_t* b = sc.bits.data() + static_cast<size_t>(y) * words;
     for (int x = 0; x < w; ++x, p += 3) {
-      sc[x] = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
-      b[x] = sc[x] != 0;
+      s[x] = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
+      b[x >> 6] |= static_cast<uint64_t>(s[x] != 0) << (x & 63);
     }
   }
-  std::vector<uint8_t>& pad = scratch.tmp;  // one row with two zero pixels on either side
-  pad.assign(static_cast<size_t>(w) + 4, 0);
-  uint8_t* padded = pad.data() + 2;
-  if (options_.median_filter) {
-    // 3x3 median of a binary mask = majority (>= 5 of 9); outside the window counts as 0.
-    for (int y = 0; y < h; ++y) {
-      const uint8_t* mid = &binary_[y * static_cast<size_t>(w)];
-      const uint8_t* up = y > 0 ? mid - w : nullptr;
-      const uint8_t* dn = y + 1 < h ? mid + w : nullptr;
-      for (int x = 0; x < w; ++x) padded[x] = mid[x] + (up ? up[x] : 0) + (dn ? dn[x] : 0);
-      uint8_t* f = &filtered_[y * static_cast<size_t>(w)];
-      for (int x = 0; x < w; ++x) f[x] = (padded[x - 1] + padded[x] + padded[x + 1]) >= 5;
-    }
-  } else {
-    filtered_ = binary_;
-  }
-  // The raw mask dilated by two pixels (separable max): the rim searched around each component.
-  for (int y = 0; y < h; ++y) {
-    uint8_t* d = &dilated_[static_cast<size_t>(y) * w];
-    std::fill(d, d + w, 0);
-    for (int k = std::max(0, y - 2); k <= std::min(h - 1, y + 2); ++k) {
-      const uint8_t* b = &binary_[static_cast<size_t>(k) * w];
-      for (int x = 0; x < w; ++x) d[x] |= b[x];
-    }
-    std::copy(d, d + w, padded);
-    for (int x = 0; x < w; ++x) d[x] = padded[x - 2] | padded[x - 1] | padded[x] | padded[x + 1] | padded[x + 2];
-  }
+  auto bits_row = [&](const std::vector<uint64_t>& v, int y) { return v.data() + static_cast<size_t>(y) * words; };
+  // The raw mask dilated by two pixels (a 5x5 square): the rim searched around each component.
   // Interior pixels: set with all four neighbours set (the mask eroded by a cross).
-  for (int y = 0; y < h; ++y) {
-    const uint8_t* b = &binary_[static_cast<size_t>(y) * w];
-    uint8_t* e = &eroded_[static_cast<size_t>(y) * w];
-    if (y == 0 || y == h - 1) {
-      std::fill(e, e + w, 0);
-      continue;
+  {
+    std::vector<uint64_t>& hor = sc.tmp;
+    hor.resize(nwords);
+    for (int y = 0; y < h; ++y) {
+      const uint64_t* b = bits_row(sc.bits, y);
+      uint64_t* o = hor.data() + static_cast<size_t>(y) * words;
+      for (int i = 0; i < words; ++i)
+        o[i] = b[i] | ShiftedWord(b, words, i, 1) | ShiftedWord(b, words, i, 2) | ShiftedWord(b, words, i, -1) |
+               ShiftedWord(b, words, i, -2);
     }
-    const uint8_t* up = b - w;
-    const uint8_t* dn = b + w;
-    e[0] = e[w - 1] = 0;
-    for (int x = 1; x < w - 1; ++x) e[x] = b[x] & b[x - 1] & b[x + 1] & up[x] & dn[x];
+    const uint64_t last_mask = (w & 63) ? (uint64_t{1} << (w & 63)) - 1 : ~uint64_t{0};
+    for (int y = 0; y < h; ++y) {
+      uint64_t* d = sc.dilated.data() + static_cast<size_t>(y) * words;
+      std::fill(d, d + words, 0);
+      for (int k = std::max(0, y - 2); k <= std::min(h - 1, y + 2); ++k) {
+        const uint64_t* o = hor.data() + static_cast<size_t>(k) * words;
+        for (int i = 0; i < words; ++i) d[i] |= o[i];
+      }
+      d[words - 1] &= last_mask;
+      uint64_t* e = sc.eroded.data() + static_cast<size_t>(y) * words;
+      if (y == 0 || y == h - 1) {
+        std::fill(e, e + words, 0);
+        continue;
+      }
+      const uint64_t* b = bits_row(sc.bits, y);
+      const uint64_t* up = bits_row(sc.bits, y - 1);
+      const uint64_t* dn = bits_row(sc.bits, y + 1);
+      for (int i = 0; i < words; ++i)
+        e[i] = b[i] & ShiftedWord(b, words, i, 1) & ShiftedWord(b, words, i, -1) & up[i] & dn[i];
+    }
   }
-  // Components of the raw mask; the median-filtered mask decides which of them are specks.
-  std::vector<Run> runs;
-  const int n = LabelRuns(binary_.data(), w, h, &runs, &parent_);
+  // Components of the raw mask.
+  const int n = LabelBitRuns(sc.bits.data(), words, h, &sc.runs, &sc.parent, &sc.compact);
   if (n == 0) return;
-  std::vector<Component> comps(n);
-  for (size_t i = 0; i < runs.size(); ++i) {
-    const Run& r = runs[i];
+  std::vector<Component>& comps = sc.comps;
+  comps.assign(n, Component{});
+  for (const Run& r : sc.runs) {
     Component& c = comps[r.label];
     const double len = r.x1 - r.x0 + 1;
     const double sum_x = len * (r.x0 + r.x1) / 2.0;
@@ -324,12 +366,10 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     c.x1 = std::max(c.x1, r.x1);
     c.y0 = std::min(c.y0, r.y);
     c.y1 = std::max(c.y1, r.y);
-    if (!c.core)
-      for (int x = r.x0; x <= r.x1; ++x)
-        if (filtered_[static_cast<size_t>(r.y) * w + x]) {
-          c.core = true;
-          break;
-        }
+    const uint8_t* s = sc.score.data() + static_cast<size_t>(r.y) * w;
+    int score = 0;
+    for (int x = r.x0; x <= r.x1; ++x) score += s[x];
+    c.score += score;
   }
   // Merge nearby components of the same colour (Algorithm 1, line 5): a sticker split by a
   // highlight or a crease becomes one candidate again. Two neighbouring stickers stay apart: a
@@ -347,6 +387,7 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
           if (b.n <= 0 || !BoxesWithin(box(a), box(b), options_.merge_distance_px)) continue;
           Component u = a;
           u.n += b.n; u.sx += b.sx; u.sy += b.sy; u.sxx += b.sxx; u.syy += b.syy; u.sxy += b.sxy;
+          u.score += b.score;
           if (u.n > options_.max_area_px) continue;
           const double mx = u.sx / u.n, my = u.sy / u.n;
           const double cxx = u.sxx / u.n - mx * mx + 1.0 / 12, cyy = u.syy / u.n - my * my + 1.0 / 12;
@@ -357,17 +398,43 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
           if (el > options_.merge_max_elongation) continue;
           u.x0 = std::min(a.x0, b.x0); u.x1 = std::max(a.x1, b.x1);
           u.y0 = std::min(a.y0, b.y0); u.y1 = std::max(a.y1, b.y1);
-          u.core = a.core || b.core;
-          a = std::move(u);
+          a = u;
           b.n = 0;
+          b.merged_into = i;
           merged = true;
         }
       }
     }
   }
+  // The 3x3 median (binary majority: >= 5 of 9 set, outside the window 0) of Algorithm 1 line 3,
+  // evaluated only where it decides something: does component `ci` (with what merged into it)
+  // hold a pixel that survives it?
+  auto has_median_core = [&](int ci) {
+    auto root = [&](int k) {
+      while (comps[k].merged_into >= 0) k = comps[k].merged_into;
+      return k;
+    };
+    for (const Run& r : sc.runs) {
+      if (root(r.label) != ci) continue;
+      const uint64_t* up = r.y > 0 ? bits_row(sc.bits, r.y - 1) : nullptr;
+      const uint64_t* mid = bits_row(sc.bits, r.y);
+      const uint64_t* dn = r.y + 1 < h ? bits_row(sc.bits, r.y + 1) : nullptr;
+      for (int x = r.x0; x <= r.x1; ++x) {
+        int count = 0;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx;
+          if (xx < 0 || xx >= w) continue;
+          count += Bit(mid, xx) + (up ? Bit(up, xx) : 0) + (dn ? Bit(dn, xx) : 0);
+        }
+        if (count >= 5) return true;
+      }
+    }
+    return false;
+  };
 
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
-  for (Component& c : comps) {
+  for (int ci = 0; ci < n; ++ci) {
+    const Component& c = comps[ci];
     if (c.n <= 0) continue;
     // A component cut by the window's edge (not the image's) gets a second look in a larger window.
     const bool cut = (c.x0 == 0 && win.x > 0) || (c.y0 == 0 && win.y > 0) ||
@@ -378,10 +445,10 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
                       c.y1 - c.y0 + 1 + 2 * grow);
       bigger &= image;
       // The grown window re-finds this component; drop candidates it would duplicate later.
-      std::vector<MarkerCandidate> again;
-      DetectInWindow(bgr, lut, bigger, depth + 1, &again);
+      again_.clear();
+      DetectInWindow(bgr, lut, bigger, depth + 1, &again_);
       const Eigen::Vector2d own((c.sx / c.n) + win.x, (c.sy / c.n) + win.y);
-      for (const MarkerCandidate& m : again) {
+      for (const MarkerCandidate& m : again_) {
         if ((m.centre_px - own).norm() > 0.5 * grow + 2) continue;  // only this component's
         bool dup = false;
         for (const MarkerCandidate& o : *out) dup |= (o.centre_px - m.centre_px).norm() < 1.0;
@@ -390,26 +457,22 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       continue;
     }
     if (c.n > options_.max_area_px) continue;
-    // A 3x3-majority core (the median filter, Algorithm 1 line 3) marks a solid blob; a compact
-    // component without one must make up for it with twice the minimum (weighted) area below.
-    const bool has_core = !options_.median_filter || c.core;
+    if (auto m = Measure(bgr, lut, win, sc, c, [&] { return !options_.median_filter || has_median_core(ci); }))
+      out->push_back(*m);
+  }
+}
 
-    // Sub-pixel centroid. Interior pixels (the component eroded by one) weigh 1 (kContrast) or
-    // their score (kPredicate); rim pixels, out to two pixels beyond the component (anti-aliasing
-    // and optical blur), weigh by how much marker colour they hold.
-    const int rim = 2;
-    const int bx0 = std::max(0, win.x + c.x0 - rim), by0 = std::max(0, win.y + c.y0 - rim);
-    const int bx1 = std::min(bgr.cols - 1, win.x + c.x1 + rim), by1 = std::min(bgr.rows - 1, win.y + c.y1 + rim);
-    auto interior = [&](int ix, int iy) -> bool {
-      const int x = ix - win.x, y = iy - win.y;
-      return x >= 0 && y >= 0 && x < w && y < h && eroded_[static_cast<size_t>(y) * w + x];
-    };
-    double score_sum = 0;
-    for (int y = c.y0; y <= c.y1; ++y) {
-      const size_t o = static_cast<size_t>(y) * w;
-      for (int x = c.x0; x <= c.x1; ++x) score_sum += binary_[o + x] ? score_[o + x] : 0;
-    }
-
+std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& win,
+                                                       const Scratch& sc, const Component& c,
+                                                       const std::function<bool()>& has_core) {
+  const int w = win.width, h = win.height;
+  const int words = (w + 63) / 64;
+  // Sub-pixel centroid. Interior pixels (the component eroded by one) weigh 1 (kContrast) or
+  // their score (kPredicate); rim pixels, out to two pixels beyond the component (anti-aliasing
+  // and optical blur), weigh by how much marker colour they hold.
+  const int rim = 2;
+  const int bx0 = std::max(0, win.x + c.x0 - rim), by0 = std::max(0, win.y + c.y0 - rim);
+  const int bx1 = std::min(bgr.cols - 1, win.x + c.x1 + rim), by1 = std::min(bgr.rows - 1, win.y + c.y1 + rim);
     bool contrast = options_.weighting == CentroidWeighting::kContrast;
     Eigen::Vector3d bg(0, 0, 0), fg(0, 0, 0);
     Eigen::Matrix3d bg_plane = Eigen::Matrix3d::Zero();  // rows: b0, bx, by; columns: B, G, R
@@ -469,13 +532,13 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       bg = bg_plane.row(0).transpose();
       int nf = 0;
       for (int pass = 0; pass < 2 && nf == 0; ++pass) {
-        const std::vector<uint8_t>& mask = pass == 0 ? eroded_ : binary_;
+        const std::vector<uint64_t>& mask = pass == 0 ? sc.eroded : sc.bits;
         double f0 = 0, f1 = 0, f2 = 0;
         for (int y = c.y0; y <= c.y1; ++y) {
-          const uint8_t* mrow = &mask[static_cast<size_t>(y) * w];
+          const uint64_t* mrow = mask.data() + static_cast<size_t>(y) * words;
           const uint8_t* p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
           for (int x = c.x0; x <= c.x1; ++x)
-            if (mrow[x]) f0 += p[3 * x], f1 += p[3 * x + 1], f2 += p[3 * x + 2], ++nf;
+            if (Bit(mrow, x)) f0 += p[3 * x], f1 += p[3 * x + 1], f2 += p[3 * x + 2], ++nf;
         }
         fg = Eigen::Vector3d(f0, f1, f2);
       }
@@ -487,81 +550,89 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
       }
     }
     const Eigen::Vector3d d = fg - bg;
-    const double d2 = d.squaredNorm();
-    const double inv_d2 = contrast ? 1.0 / d2 : 0.0;
-    const double max_mix_residual = 12.0 + 0.2 * std::sqrt(d2);
-    const double max_e2 = max_mix_residual * max_mix_residual;
-    double sw = 0, swx = 0, swy = 0, swxx = 0, swyy = 0, swxy = 0;
-    for (int iy = by0; iy <= by1; ++iy) {
-      const int y = iy - win.y;
-      if (y < 0 || y >= h) continue;
-      const uint8_t* dil = &dilated_[static_cast<size_t>(y) * w];
-      const uint8_t* row = bgr.ptr<uint8_t>(iy);
-      // Background plane along this row: bg(ix) = row_bg + ix * step_bg.
-      double row_bg[3], step_bg[3];
-      for (int k = 0; k < 3; ++k) {
-        step_bg[k] = bg_plane(1, k);
-        row_bg[k] = bg_plane(0, k) - bg_plane(1, k) * bg_cx + bg_plane(2, k) * (iy - bg_cy);
-      }
-      for (int ix = bx0; ix <= bx1; ++ix) {
-        const int x = ix - win.x;
-        if (x < 0 || x >= w || !dil[x]) continue;
-        const uint8_t* p = row + 3 * ix;
-        double wgt;
-        if (contrast) {
-          if (interior(ix, iy)) {
-            wgt = 1.0;
-          } else {
-            // c = bg + a d + e: a mix of marker and background has a small e; a dark crease, a
-            // shadow or hair next to the sticker does not, and weighs nothing.
-            const double c0 = p[0] - (row_bg[0] + step_bg[0] * ix);
-            const double c1 = p[1] - (row_bg[1] + step_bg[1] * ix);
-            const double c2 = p[2] - (row_bg[2] + step_bg[2] * ix);
-            const double dot = c0 * d[0] + c1 * d[1] + c2 * d[2];
-            const double a = dot * inv_d2;
-            const double e2 = c0 * c0 + c1 * c1 + c2 * c2 - a * dot;
-            wgt = (a < 0.05 || e2 > max_e2) ? 0.0 : std::min(1.0, a);
-          }
-        } else {
-          wgt = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] / 255.0;
-        }
-        if (wgt == 0.0) continue;
-        sw += wgt;
-        swx += wgt * ix;
-        swy += wgt * iy;
-        swxx += wgt * ix * ix;
-        swyy += wgt * iy * iy;
-        swxy += wgt * ix * iy;
-      }
+  const double d2 = d.squaredNorm();
+  const double inv_d2 = contrast ? 1.0 / d2 : 0.0;
+  const double max_mix_residual = 12.0 + 0.2 * std::sqrt(d2);
+  const double max_e2 = max_mix_residual * max_mix_residual;
+  double sw = 0, swx = 0, swy = 0, swxx = 0, swyy = 0, swxy = 0;
+  // The weighted box clipped to the window (the dilated mask is zero outside it).
+  const int wx0 = std::max(bx0, win.x), wx1 = std::min(bx1, win.x + w - 1);
+  for (int iy = std::max(by0, win.y); iy <= std::min(by1, win.y + h - 1); ++iy) {
+    const int y = iy - win.y;
+    const uint64_t* dil = sc.dilated.data() + static_cast<size_t>(y) * words;
+    const uint64_t* ero = sc.eroded.data() + static_cast<size_t>(y) * words;
+    const uint8_t* row = bgr.ptr<uint8_t>(iy);
+    // Background plane along this row: bg(ix) = row_bg + ix * step_bg.
+    double row_bg[3], step_bg[3];
+    for (int k = 0; k < 3; ++k) {
+      step_bg[k] = bg_plane(1, k);
+      row_bg[k] = bg_plane(0, k) - bg_plane(1, k) * bg_cx + bg_plane(2, k) * (iy - bg_cy);
     }
-    if (sw <= 0) continue;
-    // Gating on the weighted area and shape (second moments with a pixel's own 1/12 px^2).
-    const double area = sw;
-    if (area > options_.max_area_px) continue;
-    const double mx = swx / sw, my = swy / sw;
-    const double cxx = swxx / sw - mx * mx + 1.0 / 12, cyy = swyy / sw - my * my + 1.0 / 12;
-    const double cxy = swxy / sw - mx * my;
-    const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
-    const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
-    const double l1 = tr / 2 + disc, l2 = std::max(1e-6, tr / 2 - disc);
-    const double elongation = std::sqrt(l1 / l2);
-    const double fill = area / (4 * M_PI * std::sqrt(l1 * l2));
-    // A component with no median core is thinner than 2 px or smaller than 2x3 px: a speck when
-    // it is compact, a sticker seen edge-on when it is a short line (a disc tilted by theta is an
-    // ellipse of elongation 1/cos(theta); the synthetic subject's eye_outer_r at ~80 deg is one
-    // predicate-positive column, weighted area 9-10 px). Compact core-less blobs need twice the area.
-    const bool speck_like = !has_core && elongation < options_.min_coreless_elongation;
-    if (area < (speck_like ? 2.0 : 1.0) * options_.min_area_px) continue;
-    if (elongation > options_.max_elongation || fill < options_.min_fill) continue;
-    MarkerCandidate m;
-    m.centre_px = Eigen::Vector2d(swx / sw, swy / sw);
-    m.area_px = area;
-    m.elongation = elongation;
-    m.fill = fill;
-    m.mean_score = score_sum / c.n;
-    m.box = cv::Rect(win.x + c.x0, win.y + c.y0, c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
-    out->push_back(m);
+    double rw = 0, rwx = 0, rwxx = 0;
+    for (int ix = wx0; ix <= wx1; ++ix) {
+      const int x = ix - win.x;
+      if (!Bit(dil, x)) continue;
+      const uint8_t* p = row + 3 * ix;
+      double wgt;
+      if (contrast) {
+        if (Bit(ero, x)) {
+          wgt = 1.0;
+        } else {
+          // c = bg + a d + e: a mix of marker and background has a small e; a dark crease, a
+          // shadow or hair next to the sticker does not, and weighs nothing.
+          const double c0 = p[0] - (row_bg[0] + step_bg[0] * ix);
+          const double c1 = p[1] - (row_bg[1] + step_bg[1] * ix);
+          const double c2 = p[2] - (row_bg[2] + step_bg[2] * ix);
+          const double dot = c0 * d[0] + c1 * d[1] + c2 * d[2];
+          const double a = dot * inv_d2;
+          const double e2 = c0 * c0 + c1 * c1 + c2 * c2 - a * dot;
+          wgt = (a < 0.05 || e2 > max_e2) ? 0.0 : std::min(1.0, a);
+        }
+      } else {
+        wgt = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] / 255.0;
+      }
+      if (wgt == 0.0) continue;
+      rw += wgt;
+      rwx += wgt * ix;
+      rwxx += wgt * ix * ix;
+    }
+    sw += rw;
+    swx += rwx;
+    swy += rw * iy;
+    swxx += rwxx;
+    swyy += rw * iy * iy;
+    swxy += rwx * iy;
   }
+  if (sw <= 0) return std::nullopt;
+  // Gating on the weighted area and shape (second moments with a pixel's own 1/12 px^2).
+  const double area = sw;
+  if (area > options_.max_area_px) return std::nullopt;
+  const double mx = swx / sw, my = swy / sw;
+  const double cxx = swxx / sw - mx * mx + 1.0 / 12, cyy = swyy / sw - my * my + 1.0 / 12;
+  const double cxy = swxy / sw - mx * my;
+  const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+  const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  const double l1 = tr / 2 + disc, l2 = std::max(1e-6, tr / 2 - disc);
+  const double elongation = std::sqrt(l1 / l2);
+  const double fill = area / (4 * M_PI * std::sqrt(l1 * l2));
+  if (area < options_.min_area_px) return std::nullopt;
+  if (elongation > options_.max_elongation || fill < options_.min_fill) return std::nullopt;
+  // A 3x3-majority core (the median filter, Algorithm 1 line 3) marks a solid blob. A component
+  // without one is thinner than 2 px or smaller than 2x3 px: a speck when it is compact, a sticker
+  // seen edge-on when it is a short line (a disc tilted by theta is an ellipse of elongation
+  // 1/cos(theta); the synthetic subject's eye_outer_r at ~80 deg is one predicate-positive column,
+  // weighted area 8-10 px). A compact core-less blob needs twice the minimum area. The median only
+  // decides this, so it is evaluated only here, for small round blobs.
+  if (area < 2.0 * options_.min_area_px && elongation < options_.min_coreless_elongation && !has_core())
+    return std::nullopt;
+  MarkerCandidate m;
+  m.centre_px = Eigen::Vector2d(mx, my);
+  m.area_px = area;
+  m.elongation = elongation;
+  m.fill = fill;
+  m.mean_score = c.score / c.n;
+  m.box = cv::Rect(win.x + c.x0, win.y + c.y0, c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
+  return m;
 }
 
 std::vector<MarkerCandidate> DetectMarkers(const cv::Mat& bgr, const ColourPredicate& predicate,

@@ -2,14 +2,17 @@
 // ColourPredicate, 3x3 median filter, connected components, merging of nearby components,
 // sub-pixel centroids, gating by area and shape.
 //
-// Speed (bench/tracking_bench.cc): the full-image search evaluates the packed-pixel table on every
-// `search_step`-th pixel of every `search_step`-th row, finds coarse components by row runs, and
-// refines each one at full resolution in a small window; the region-only search (template
-// initialised) runs only the full-resolution stage in windows around the predicted markers.
+// Speed (bench/tracking_bench.cc): the search evaluates the packed-pixel table on a sparse lattice
+// (1/8 of the pixels at step 2), finds lattice components by row runs of bits, and refines each one
+// at full resolution in a small window (bit masks; the median is evaluated only where it decides a
+// gate). The region-only search (template initialised) runs the lattice inside windows around the
+// predicted markers and tests every pixel near each prediction.
 #pragma once
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "facecap/tracking/colour_predicate.h"
@@ -33,8 +36,11 @@ enum class CentroidWeighting {
 
 // Options for MarkerDetector.
 struct DetectionOptions {
-  int search_step = 2;             // full-image search stride (1..4); 3 is faster, may miss grazing markers
-  int region_step = 1;             // stride in the windows around template markers (1: thin, grazing ones)
+  int search_step = 2;             // full-image lattice step s (1..4): rows every s, columns every 2s,
+                                   // odd rows shifted by s (every s x 2s and 2s x s rectangle holds a point)
+  int region_step = 2;             // lattice step in the windows around template markers ...
+  int region_dense_half_px = 6;    // ... and every pixel within this many px of each window's centre
+                                   // (the predicted marker; one positive pixel of a grazing sticker)
   bool median_filter = true;       // 3x3 median (majority) on the binary mask
   double min_area_px = 5;          // gating: specks below this are dropped
   double max_area_px = 4000;
@@ -64,22 +70,45 @@ class MarkerDetector {
   const DetectionOptions& options() const { return options_; }
 
  private:
-  struct Component;
-  // Coarse search of `area` (every search_step-th pixel and row); appends fine windows.
-  void CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas, int step,
+  struct Component {  // a connected component of a window's mask: pixel moments, score sum, box
+    double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, score = 0;
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;  // window coordinates, inclusive
+    int merged_into = -1;                               // component merging: the survivor's index
+  };
+  struct Run {
+    int y, x0, x1;  // inclusive
+    int label;
+  };
+  struct Scratch {  // one per window depth, kept between calls (no allocation per frame)
+    std::vector<uint8_t> score;                          // predicate scores, w x h
+    std::vector<uint64_t> bits, dilated, eroded, tmp;    // masks, one bit per pixel, rows of words
+    std::vector<Run> runs;
+    std::vector<int> parent, compact;
+    std::vector<Component> comps;
+  };
+  static int LabelBitRuns(const uint64_t* bits, int words, int h, std::vector<Run>* runs, std::vector<int>* parent,
+                          std::vector<int>* compact);
+  // Lattice search of `areas` at step s; appends fine windows around what it finds.
+  void CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas, int s,
                      std::vector<cv::Rect>* windows);
+  // Every pixel of `cores`; appends a fine window around the predicate-positive pixels of each.
+  void DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& cores,
+                    std::vector<cv::Rect>* windows);
   // depth 0: a search window; depth 1: a window regrown around a component cut by its edge.
   void DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& window, int depth,
                       std::vector<MarkerCandidate>* out);
+  // Centroid, weighted area and shape of one component of a window; nullopt when gated out.
+  std::optional<MarkerCandidate> Measure(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& window,
+                                         const Scratch& scratch, const Component& c,
+                                         const std::function<bool()>& has_core);
 
-  struct Scratch {
-    std::vector<uint8_t> score, binary, filtered, dilated, eroded, tmp;
-    std::vector<int> parent;
-  };
   DetectionOptions options_;
-  std::vector<uint8_t> coarse_row_, visited_;
-  std::vector<int> parent_;  // coarse stage
-  std::vector<int> bounds_;  // coarse components: x0 y0 x1 y1 count
+  std::vector<uint64_t> coarse_bits_;  // lattice stage
+  std::vector<Run> runs_;
+  std::vector<int> parent_, compact_;
+  std::vector<int> bounds_;  // lattice components: x0 y0 x1 y1 count
+  std::vector<cv::Rect> windows_;
+  std::vector<MarkerCandidate> again_;
   Scratch scratch_[2];
   struct RingPixel {
     float x, y;  // relative to the box centre
