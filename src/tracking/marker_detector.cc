@@ -37,18 +37,30 @@ bool BoxesWithin(const cv::Rect& a, const cv::Rect& b, double gap) {
 
 // Merges overlapping rectangles until none overlap.
 void MergeOverlapping(std::vector<cv::Rect>* rects) {
+  std::vector<cv::Rect>& r = *rects;
   bool changed = true;
   while (changed) {
     changed = false;
-    for (size_t i = 0; i < rects->size() && !changed; ++i)
-      for (size_t j = i + 1; j < rects->size(); ++j)
-        if (((*rects)[i] & (*rects)[j]).area() > 0) {
-          (*rects)[i] |= (*rects)[j];
-          rects->erase(rects->begin() + j);
+    for (size_t i = 0; i < r.size(); ++i)
+      for (size_t j = i + 1; j < r.size();) {
+        if ((r[i] & r[j]).area() > 0) {
+          r[i] |= r[j];
+          r[j] = r.back();
+          r.pop_back();
           changed = true;
-          break;
+        } else {
+          ++j;
         }
+      }
   }
+}
+
+// ColourPredicate::LutIndex of the BGR pixel at p, from one unaligned 32-bit load (p[3] must be readable).
+inline int PackedIndex(const uint8_t* p) {
+  uint32_t v;
+  std::memcpy(&v, p, 4);
+  if constexpr (__BYTE_ORDER__ == __ORDER_BIG_ENDIAN__) v = __builtin_bswap32(v);
+  return static_cast<int>(((v << 7) & 0x7C00u) | ((v >> 6) & 0x03E0u) | ((v >> 19) & 0x001Fu));
 }
 
 inline bool Bit(const uint64_t* row, int x) { return (row[x >> 6] >> (x & 63)) & 1; }
@@ -62,6 +74,27 @@ inline uint64_t ShiftedWord(const uint64_t* row, int words, int i, int k) {
   }
   const uint64_t hi = i + 1 < words ? row[i + 1] << (64 + k) : 0;
   return (row[i] >> -k) | hi;
+}
+
+// Predicate scores (w x h bytes) and mask bits (rows of (w + 63) / 64 words) of `win` in `bgr`.
+void ScoreAndMask(const cv::Mat& bgr, const uint8_t* __restrict lut, const cv::Rect& win, uint8_t* __restrict score,
+                  uint64_t* __restrict bits) {
+  const int w = win.width, h = win.height, words = (w + 63) / 64;
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* __restrict p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
+    uint8_t* __restrict s = score + static_cast<size_t>(y) * w;
+    uint64_t* __restrict b = bits + static_cast<size_t>(y) * words;
+    for (int x0 = 0; x0 < w; x0 += 64) {
+      const int n = std::min(64, w - x0);
+      uint64_t word = 0;
+      for (int i = 0; i < n; ++i, p += 3) {
+        const uint8_t v = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
+        s[x0 + i] = v;
+        word |= static_cast<uint64_t>(v != 0) << i;
+      }
+      b[x0 >> 6] = word;
+    }
+  }
 }
 
 }  // namespace
@@ -182,15 +215,22 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
       if (a1 < a0) continue;
       const uint8_t* p = bgr.ptr<uint8_t>(cy * s) + 3 * (static_cast<size_t>(a0) * cs + o);
       uint64_t* row = coarse_bits_.data() + static_cast<size_t>(cy - cy0) * words;
-      // One packed-pixel table load per lattice point; bits gathered a word at a time.
+      // One packed-pixel table load per lattice point (the pixel read as one 32-bit word; not the
+      // image's very last pixel, whose fourth byte may lie beyond the buffer); bits gathered a
+      // word at a time.
       int k = a0 - k0;
-      const int kend = a1 - k0;
+      int kend = a1 - k0;
+      const bool last_pixel = cy * s == bgr.rows - 1 && a1 * cs + o == bgr.cols - 1;
+      if (last_pixel) {
+        const uint8_t* q = bgr.ptr<uint8_t>(bgr.rows - 1) + 3 * (bgr.cols - 1);
+        if (lut[ColourPredicate::LutIndex(q[0], q[1], q[2])]) row[kend >> 6] |= uint64_t{1} << (kend & 63);
+        --kend;
+      }
       while (k <= kend) {
         const int wi = k >> 6;
         const int stop = std::min(kend, 64 * wi + 63);
         uint64_t word = 0;
-        for (; k <= stop; ++k, p += pixel_step)
-          word |= static_cast<uint64_t>(lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0) << (k & 63);
+        for (; k <= stop; ++k, p += pixel_step) word |= static_cast<uint64_t>(lut[PackedIndex(p)] != 0) << (k & 63);
         row[wi] |= word;
       }
     }
@@ -297,19 +337,11 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
   const int words = (w + 63) / 64;
   const size_t nwords = static_cast<size_t>(words) * h;
   sc.score.resize(static_cast<size_t>(w) * h);
-  sc.bits.assign(nwords, 0);
+  sc.bits.resize(nwords);
   sc.dilated.resize(nwords);
   sc.eroded.resize(nwords);
   // Predicate scores and the binary mask (one bit per pixel) of the window.
-  for (int y = 0; y < h; ++y) {
-    const uint8_t* p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
-    uint8_t* s = sc.score.data() + static_cast<size_t>(y) * w;
-    uint64_t* b = sc.bits.data() + static_cast<size_t>(y) * words;
-    for (int x = 0; x < w; ++x, p += 3) {
-      s[x] = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
-      b[x >> 6] |= static_cast<uint64_t>(s[x] != 0) << (x & 63);
-    }
-  }
+  ScoreAndMask(bgr, lut, win, sc.score.data(), sc.bits.data());
   auto bits_row = [&](const std::vector<uint64_t>& v, int y) { return v.data() + static_cast<size_t>(y) * words; };
   // The raw mask dilated by two pixels (a 5x5 square): the rim searched around each component.
   // Interior pixels: set with all four neighbours set (the mask eroded by a cross).
@@ -326,10 +358,11 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     const uint64_t last_mask = (w & 63) ? (uint64_t{1} << (w & 63)) - 1 : ~uint64_t{0};
     for (int y = 0; y < h; ++y) {
       uint64_t* d = sc.dilated.data() + static_cast<size_t>(y) * words;
-      std::fill(d, d + words, 0);
-      for (int k = std::max(0, y - 2); k <= std::min(h - 1, y + 2); ++k) {
-        const uint64_t* o = hor.data() + static_cast<size_t>(k) * words;
-        for (int i = 0; i < words; ++i) d[i] |= o[i];
+      const int k0 = std::max(0, y - 2), k1 = std::min(h - 1, y + 2);
+      for (int i = 0; i < words; ++i) {
+        uint64_t v = 0;
+        for (int k = k0; k <= k1; ++k) v |= hor[static_cast<size_t>(k) * words + i];
+        d[i] = v;
       }
       d[words - 1] &= last_mask;
       uint64_t* e = sc.eroded.data() + static_cast<size_t>(y) * words;
@@ -486,46 +519,62 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
       // Two passes: the second drops ring pixels far from the first plane (a dark crease, the
       // edge of the face, a neighbouring sticker's rim), so they do not tilt the plane.
       // The ring's pixels (border of the box, inside the image, rejected by the predicate).
-      ring_.clear();
+      Ring& ring = ring_;
+      ring.Clear();
       auto add = [&](int ix, int iy) {
         if (ix < 0 || iy < 0 || ix >= bgr.cols || iy >= bgr.rows) return;
         const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
-        if (!lut[ColourPredicate::LutIndex(p[0], p[1], p[2])])
-          ring_.push_back({static_cast<float>(ix - cx), static_cast<float>(iy - cy), p[0], p[1], p[2]});
+        const int x = ix - win.x, y = iy - win.y;
+        const bool accepted = x >= 0 && y >= 0 && x < w && y < h ? sc.score[static_cast<size_t>(y) * w + x] != 0
+                                                                 : lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0;
+        if (!accepted) ring.Add(static_cast<float>(ix - cx), static_cast<float>(iy - cy), p);
       };
       for (int ix = rx0; ix <= rx1; ++ix) add(ix, ry0), add(ix, ry1);
       for (int iy = ry0 + 1; iy < ry1; ++iy) add(rx0, iy), add(rx1, iy);
+      const int nr = static_cast<int>(ring.x.size());
       int nb = 0;
+      float plane[3][3];  // [channel][b0, bx, by] of the first pass
       for (int pass = 0; pass < 2; ++pass) {
         // Normal equations of [1 x y] b = colour, accumulated in scalars.
-        double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sc[3] = {0, 0, 0}, sxc[3] = {0, 0, 0},
+        double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sc3[3] = {0, 0, 0}, sxc[3] = {0, 0, 0},
                syc[3] = {0, 0, 0};
-        const Eigen::Matrix3d previous = bg_plane;
         nb = 0;
-        for (const RingPixel& r : ring_) {
-          if (pass == 1) {
-            double e2 = 0;
-            for (int k = 0; k < 3; ++k) {
-              const double e = r.c[k] - (previous(0, k) + previous(1, k) * r.x + previous(2, k) * r.y);
-              e2 += e * e;
-            }
-            if (e2 > 400.0) continue;  // 20 grey levels from the first plane
-          }
-          s1 += 1, sx += r.x, sy += r.y, sxx += r.x * r.x, sxy += r.x * r.y, syy += r.y * r.y;
-          for (int k = 0; k < 3; ++k) sc[k] += r.c[k], sxc[k] += r.x * r.c[k], syc[k] += r.y * r.c[k];
+        for (int i = 0; i < nr; ++i) {
+          const float x = ring.x[i], y = ring.y[i];
+          const float c0 = ring.c[0][i], c1 = ring.c[1][i], c2 = ring.c[2][i];
+          if (pass == 1 && ring.outlier[i]) continue;
+          s1 += 1, sx += x, sy += y, sxx += x * x, sxy += x * y, syy += y * y;
+          sc3[0] += c0, sc3[1] += c1, sc3[2] += c2;
+          sxc[0] += x * c0, sxc[1] += x * c1, sxc[2] += x * c2;
+          syc[0] += y * c0, syc[1] += y * c1, syc[2] += y * c2;
           ++nb;
         }
         if (nb == 0) break;
         Eigen::Matrix3d A;
         A << s1, sx, sy, sx, sxx, sxy, sy, sxy, syy;
         Eigen::Matrix3d B;
-        for (int k = 0; k < 3; ++k) B(0, k) = sc[k], B(1, k) = sxc[k], B(2, k) = syc[k];
+        for (int k = 0; k < 3; ++k) B(0, k) = sc3[k], B(1, k) = sxc[k], B(2, k) = syc[k];
         if (nb >= 8 && std::abs(A.determinant()) > 1e-6) {
           bg_plane = A.inverse() * B;
         } else {
           bg_plane.setZero();
-          for (int k = 0; k < 3; ++k) bg_plane(0, k) = sc[k] / s1;
+          for (int k = 0; k < 3; ++k) bg_plane(0, k) = sc3[k] / s1;
         }
+        if (pass == 1) break;
+        // Ring pixels more than 20 grey levels from the first plane; none: the second pass is the first.
+        for (int k = 0; k < 3; ++k)
+          for (int j = 0; j < 3; ++j) plane[k][j] = static_cast<float>(bg_plane(j, k));
+        ring.outlier.resize(nr);
+        int outliers = 0;
+        for (int i = 0; i < nr; ++i) {
+          const float x = ring.x[i], y = ring.y[i];
+          const float e0 = ring.c[0][i] - (plane[0][0] + plane[0][1] * x + plane[0][2] * y);
+          const float e1 = ring.c[1][i] - (plane[1][0] + plane[1][1] * x + plane[1][2] * y);
+          const float e2 = ring.c[2][i] - (plane[2][0] + plane[2][1] * x + plane[2][2] * y);
+          ring.outlier[i] = e0 * e0 + e1 * e1 + e2 * e2 > 400.0f;
+          outliers += ring.outlier[i];
+        }
+        if (outliers == 0) break;
       }
       bg_cx = cx;
       bg_cy = cy;

@@ -110,11 +110,16 @@ class MarkerDetector {
   std::vector<cv::Rect> windows_;
   std::vector<MarkerCandidate> again_;
   Scratch scratch_[2];
-  struct RingPixel {
-    float x, y;  // relative to the box centre
-    uint8_t c[3];
+  struct Ring {  // background pixels around a component: position relative to the box centre, BGR
+    std::vector<float> x, y, c[3];
+    std::vector<uint8_t> outlier;  // far from the first plane fit
+    void Clear() { x.clear(), y.clear(), c[0].clear(), c[1].clear(), c[2].clear(); }
+    void Add(float px, float py, const uint8_t* bgr) {
+      x.push_back(px), y.push_back(py);
+      for (int k = 0; k < 3; ++k) c[k].push_back(bgr[k]);
+    }
   };
-  std::vector<RingPixel> ring_;
+  Ring ring_;
 };
 
 // One-shot helpers around MarkerDetector.
