@@ -76,24 +76,23 @@ inline uint64_t ShiftedWord(const uint64_t* row, int words, int i, int k) {
   return (row[i] >> -k) | hi;
 }
 
-// Predicate scores (w x h bytes) and mask bits (rows of (w + 63) / 64 words) of `win` in `bgr`.
-void ScoreAndMask(const cv::Mat& bgr, const uint8_t* __restrict lut, const cv::Rect& win, uint8_t* __restrict score,
-                  uint64_t* __restrict bits) {
+// Predicate mask bits (rows of (w + 63) / 64 words) of `win` in `bgr`: one table load per pixel,
+// read as a 32-bit word except the image's very last pixel.
+void PredicateMask(const cv::Mat& bgr, const uint8_t* __restrict lut, const cv::Rect& win, uint64_t* __restrict bits) {
   const int w = win.width, h = win.height, words = (w + 63) / 64;
   for (int y = 0; y < h; ++y) {
     const uint8_t* __restrict p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
-    uint8_t* __restrict s = score + static_cast<size_t>(y) * w;
     uint64_t* __restrict b = bits + static_cast<size_t>(y) * words;
+    const bool last_row = win.y + y == bgr.rows - 1 && win.x + w == bgr.cols;
+    const int safe_w = last_row ? w - 1 : w;
     for (int x0 = 0; x0 < w; x0 += 64) {
-      const int n = std::min(64, w - x0);
+      const int n = std::min(64, safe_w - x0);
       uint64_t word = 0;
-      for (int i = 0; i < n; ++i, p += 3) {
-        const uint8_t v = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
-        s[x0 + i] = v;
-        word |= static_cast<uint64_t>(v != 0) << i;
-      }
+      for (int i = 0; i < n; ++i, p += 3) word |= static_cast<uint64_t>(lut[PackedIndex(p)] != 0) << i;
       b[x0 >> 6] = word;
     }
+    if (last_row) b[(w - 1) >> 6] |= static_cast<uint64_t>(lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0)
+                                     << ((w - 1) & 63);
   }
 }
 
@@ -272,8 +271,9 @@ void MarkerDetector::DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const 
     int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
     for (int y = c.y; y < c.y + c.height; ++y) {
       const uint8_t* p = bgr.ptr<uint8_t>(y) + 3 * c.x;
+      const bool last_row = y == bgr.rows - 1;
       for (int x = c.x; x < c.x + c.width; ++x, p += 3)
-        if (lut[ColourPredicate::LutIndex(p[0], p[1], p[2])]) {
+        if (lut[last_row ? ColourPredicate::LutIndex(p[0], p[1], p[2]) : PackedIndex(p)]) {
           x0 = std::min(x0, x), x1 = std::max(x1, x);
           y0 = std::min(y0, y), y1 = std::max(y1, y);
         }
@@ -336,12 +336,11 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
   const int w = win.width, h = win.height;
   const int words = (w + 63) / 64;
   const size_t nwords = static_cast<size_t>(words) * h;
-  sc.score.resize(static_cast<size_t>(w) * h);
   sc.bits.resize(nwords);
   sc.dilated.resize(nwords);
   sc.eroded.resize(nwords);
   // Predicate scores and the binary mask (one bit per pixel) of the window.
-  ScoreAndMask(bgr, lut, win, sc.score.data(), sc.bits.data());
+  PredicateMask(bgr, lut, win, sc.bits.data());
   auto bits_row = [&](const std::vector<uint64_t>& v, int y) { return v.data() + static_cast<size_t>(y) * words; };
   // The raw mask dilated by two pixels (a 5x5 square): the rim searched around each component.
   // Interior pixels: set with all four neighbours set (the mask eroded by a cross).
@@ -399,9 +398,9 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     c.x1 = std::max(c.x1, r.x1);
     c.y0 = std::min(c.y0, r.y);
     c.y1 = std::max(c.y1, r.y);
-    const uint8_t* s = sc.score.data() + static_cast<size_t>(r.y) * w;
+    const uint8_t* p = bgr.ptr<uint8_t>(win.y + r.y) + 3 * (win.x + r.x0);
     int score = 0;
-    for (int x = r.x0; x <= r.x1; ++x) score += s[x];
+    for (int x = r.x0; x <= r.x1; ++x, p += 3) score += lut[ColourPredicate::LutIndex(p[0], p[1], p[2])];
     c.score += score;
   }
   // Merge nearby components of the same colour (Algorithm 1, line 5): a sticker split by a
@@ -525,7 +524,7 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
         if (ix < 0 || iy < 0 || ix >= bgr.cols || iy >= bgr.rows) return;
         const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
         const int x = ix - win.x, y = iy - win.y;
-        const bool accepted = x >= 0 && y >= 0 && x < w && y < h ? sc.score[static_cast<size_t>(y) * w + x] != 0
+        const bool accepted = x >= 0 && y >= 0 && x < w && y < h ? Bit(sc.bits.data() + static_cast<size_t>(y) * words, x)
                                                                  : lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0;
         if (!accepted) ring.Add(static_cast<float>(ix - cx), static_cast<float>(iy - cy), p);
       };

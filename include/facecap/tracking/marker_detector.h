@@ -80,7 +80,6 @@ class MarkerDetector {
     int label;
   };
   struct Scratch {  // one per window depth, kept between calls (no allocation per frame)
-    std::vector<uint8_t> score;                          // predicate scores, w x h
     std::vector<uint64_t> bits, dilated, eroded, tmp;    // masks, one bit per pixel, rows of words
     std::vector<Run> runs;
     std::vector<int> parent, compact;
