@@ -185,13 +185,18 @@ static void CheckInputs(const cv::Mat& bgr, const ColourPredicate& predicate) {
 }
 
 void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas,
-                                   int s, std::vector<cv::Rect>* windows) {
-  // The search lattice, anchored at the image origin so overlapping areas share its points:
-  // rows y = s * cy; columns x = cs * k + offset(cy), cs = 2s and offset s on odd lattice rows
-  // (a brick pattern: every s x 2s and 2s x s rectangle of the image holds a point); s = 1 is
-  // every pixel. A point shared by overlapping areas sets the same bit twice.
-  const int cs = s == 1 ? 1 : 2 * s;
-  auto offset = [&](int cy) { return s == 1 ? 0 : (cy & 1) * s; };
+                                   int s, bool tall, std::vector<cv::Rect>* windows) {
+  // The search lattice, anchored at the image origin so overlapping areas share its points: rows
+  // y = rs * cy, columns x = cs * k + offset(cy), odd lattice rows shifted by half a column step.
+  // Both patterns test 1/(2 s^2) of the pixels: the brick (rs = s, cs = 2s) holds a point in every
+  // s x 2s and 2s x s rectangle (thin markers of either orientation); the tall one (rs = 2s, cs = s)
+  // in every s x 2s rectangle (at s = 2 also every 1 x 8 column) but reads only every 2s-th row
+  // of the image (the regions, where each prediction is also searched densely). s = 1 is every
+  // pixel. A point shared by overlapping areas sets the same bit twice.
+  const int rs = s == 1 || !tall ? s : 2 * s;
+  const int cs = s == 1 ? 1 : tall ? s : 2 * s;
+  const int shift = s == 1 ? 0 : tall ? s / 2 : s;
+  auto offset = [&](int cy) { return (cy & 1) * shift; };
   int gx0 = 1 << 30, gy0 = 1 << 30, gx1 = -1, gy1 = -1;
   for (const cv::Rect& r : areas) {
     gx0 = std::min(gx0, r.x);
@@ -199,27 +204,27 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
     gx1 = std::max(gx1, r.x + r.width - 1);
     gy1 = std::max(gy1, r.y + r.height - 1);
   }
-  const int k0 = std::max(0, FloorDiv(gx0 - s, cs)), k1 = FloorDiv(gx1, cs);
-  const int cy0 = CeilDiv(gy0, s), cy1 = FloorDiv(gy1, s);
+  const int k0 = std::max(0, FloorDiv(gx0 - shift, cs)), k1 = FloorDiv(gx1, cs);
+  const int cy0 = CeilDiv(gy0, rs), cy1 = FloorDiv(gy1, rs);
   if (k1 < k0 || cy1 < cy0) return;
   const int cw = k1 - k0 + 1, ch = cy1 - cy0 + 1;
   const int words = (cw + 63) / 64;
   coarse_bits_.assign(static_cast<size_t>(words) * ch, 0);
   const size_t pixel_step = 3 * static_cast<size_t>(cs);
   for (const cv::Rect& r : areas) {
-    const int ry0 = CeilDiv(r.y, s), ry1 = FloorDiv(r.y + r.height - 1, s);
+    const int ry0 = CeilDiv(r.y, rs), ry1 = FloorDiv(r.y + r.height - 1, rs);
     for (int cy = ry0; cy <= ry1; ++cy) {
       const int o = offset(cy);
       const int a0 = CeilDiv(r.x - o, cs), a1 = FloorDiv(r.x + r.width - 1 - o, cs);
       if (a1 < a0) continue;
-      const uint8_t* p = bgr.ptr<uint8_t>(cy * s) + 3 * (static_cast<size_t>(a0) * cs + o);
+      const uint8_t* p = bgr.ptr<uint8_t>(cy * rs) + 3 * (static_cast<size_t>(a0) * cs + o);
       uint64_t* row = coarse_bits_.data() + static_cast<size_t>(cy - cy0) * words;
       // One packed-pixel table load per lattice point (the pixel read as one 32-bit word; not the
       // image's very last pixel, whose fourth byte may lie beyond the buffer); bits gathered a
       // word at a time.
       int k = a0 - k0;
       int kend = a1 - k0;
-      const bool last_pixel = cy * s == bgr.rows - 1 && a1 * cs + o == bgr.cols - 1;
+      const bool last_pixel = cy * rs == bgr.rows - 1 && a1 * cs + o == bgr.cols - 1;
       if (last_pixel) {
         const uint8_t* q = bgr.ptr<uint8_t>(bgr.rows - 1) + 3 * (bgr.cols - 1);
         if (lut[ColourPredicate::LutIndex(q[0], q[1], q[2])]) row[kend >> 6] |= uint64_t{1} << (kend & 63);
@@ -249,15 +254,15 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
   // A window holds the lattice cells around its points: one column spacing and one row spacing
   // beyond them, plus the margin.
-  const int pad_x = cs + options_.window_margin_px, pad_y = s + options_.window_margin_px;
+  const int pad_x = cs + options_.window_margin_px, pad_y = rs + options_.window_margin_px;
   for (int i = 0; i < n; ++i) {
     const int* b = &bounds_[5 * static_cast<size_t>(i)];
-    const double area_estimate = static_cast<double>(b[4]) * s * cs;
+    const double area_estimate = static_cast<double>(b[4]) * rs * cs;
     // No lower bound: one predicate-positive pixel may be a sticker seen edge-on whose rim (a
     // marker/skin mix the predicate rejects) carries most of its weighted area; the fine stage gates.
     if (area_estimate > 3.0 * options_.max_area_px) continue;
-    const int x0 = (b[0] + k0) * cs - pad_x, x1 = (b[2] + k0) * cs + (s == 1 ? 0 : s) + pad_x;
-    const int y0 = (b[1] + cy0) * s - pad_y, y1 = (b[3] + cy0) * s + pad_y;
+    const int x0 = (b[0] + k0) * cs - pad_x, x1 = (b[2] + k0) * cs + shift + pad_x;
+    const int y0 = (b[1] + cy0) * rs - pad_y, y1 = (b[3] + cy0) * rs + pad_y;
     const cv::Rect w = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & image;
     if (w.area() > 0) windows->push_back(w);
   }
@@ -288,7 +293,7 @@ std::vector<MarkerCandidate> MarkerDetector::Detect(const cv::Mat& bgr,
                                                     const ColourPredicate& predicate) {
   CheckInputs(bgr, predicate);
   windows_.clear();
-  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, &windows_);
+  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, false, &windows_);
   MergeOverlapping(&windows_);
   std::vector<MarkerCandidate> out;
   for (const cv::Rect& w : windows_) DetectInWindow(bgr, predicate.Lut(), w, 0, &out);
@@ -316,7 +321,7 @@ std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
     }
   }
   windows_.clear();
-  if (!areas.empty()) CoarseWindows(bgr, predicate.Lut(), areas, options_.region_step, &windows_);
+  if (!areas.empty()) CoarseWindows(bgr, predicate.Lut(), areas, options_.region_step, true, &windows_);
   DenseWindows(bgr, predicate.Lut(), cores, &windows_);
   MergeOverlapping(&windows_);
   std::vector<MarkerCandidate> found, out;

@@ -148,6 +148,29 @@ TEST(MarkerDetector, GrazingStickerWithoutAMedianCoreIsFound) {
   EXPECT_EQ(DetectMarkers(img, Blue(), no_shape_test).size(), grazing.size() + 1);
 }
 
+// In regions the lattice (rows every 4, columns every 2) may step over a short sticker seen edge-on;
+// every pixel near each region's centre (the predicted marker) is tested, so it is found there.
+TEST(MarkerDetector, RegionCentresAreSearchedDensely) {
+  cv::Mat img = testing::SkinBackground(320, 240, 2.0, 14);
+  const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
+  const std::vector<Disc> grazing = {{{81.0, 61.0}, 3.4, blue, 0.2}, {{161.0, 122.0}, 3.4, blue, 0.2},
+                                     {{201.0, 183.0}, 3.4, blue, 0.2}, {{61.0, 181.0}, 3.4, blue, 0.2}};
+  for (const Disc& d : grazing) testing::DrawDisc(&img, d);
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 0.6);
+  std::vector<cv::Rect> regions;
+  for (const Disc& d : grazing)
+    regions.emplace_back(static_cast<int>(d.centre_px.x()) - 24, static_cast<int>(d.centre_px.y()) - 24, 49, 49);
+  DetectionOptions lattice_only;
+  lattice_only.region_dense_half_px = 0;
+  MarkerDetector dense, sparse(lattice_only);
+  const auto with_core = dense.DetectInRegions(img, Blue(), regions);
+  const auto without = sparse.DetectInRegions(img, Blue(), regions);
+  RecordProperty("found_without_dense_centres", std::to_string(without.size()));
+  EXPECT_EQ(with_core.size(), grazing.size());
+  EXPECT_LT(without.size(), grazing.size());
+  for (const Disc& d : grazing) EXPECT_LT((Nearest(with_core, d.centre_px)->centre_px - d.centre_px).norm(), 0.35);
+}
+
 TEST(MarkerDetector, RegionsFindTheSameCentroidsAsTheFullImage) {
   cv::Mat img = testing::SkinBackground(640, 480, 3.0, 21);
   const auto discs = RandomDiscs(12, 4.0, 6.0, 22);

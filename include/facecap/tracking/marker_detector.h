@@ -38,7 +38,8 @@ enum class CentroidWeighting {
 struct DetectionOptions {
   int search_step = 2;             // full-image lattice step s (1..4): rows every s, columns every 2s,
                                    // odd rows shifted by s (every s x 2s and 2s x s rectangle holds a point)
-  int region_step = 2;             // lattice step in the windows around template markers ...
+  int region_step = 2;             // lattice step in the windows around template markers (rows every
+                                   // 2s, columns every s, odd rows shifted by s/2) ...
   int region_dense_half_px = 6;    // ... and every pixel within this many px of each window's centre
                                    // (the predicted marker; one positive pixel of a grazing sticker)
   bool median_filter = true;       // 3x3 median (majority) on the binary mask
@@ -87,9 +88,9 @@ class MarkerDetector {
   };
   static int LabelBitRuns(const uint64_t* bits, int words, int h, std::vector<Run>* runs, std::vector<int>* parent,
                           std::vector<int>* compact);
-  // Lattice search of `areas` at step s; appends fine windows around what it finds.
+  // Lattice search of `areas` at step s (brick or tall pattern); appends fine windows around what it finds.
   void CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas, int s,
-                     std::vector<cv::Rect>* windows);
+                     bool tall, std::vector<cv::Rect>* windows);
   // Every pixel of `cores`; appends a fine window around the predicate-positive pixels of each.
   void DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& cores,
                     std::vector<cv::Rect>* windows);
