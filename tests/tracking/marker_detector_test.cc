@@ -191,6 +191,35 @@ TEST(MarkerDetector, RegionsFindTheSameCentroidsAsTheFullImage) {
   EXPECT_TRUE(det.DetectInRegions(img, Blue(), {cv::Rect(5, 5, 10, 10), cv::Rect(-50, -50, 20, 20)}).empty());
 }
 
+// Stickers cut by the image's edges and corners (the last pixel of the buffer is marker colour:
+// the 32-bit pixel reads must stop short of it) are found with centres inside the image.
+TEST(MarkerDetector, StickersAtTheImageCorners) {
+  cv::Mat img = testing::SkinBackground(160, 120, 2.0, 15);
+  const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
+  const std::vector<Disc> corners = {{{157.0, 117.0}, 5.0, blue}, {{2.0, 2.0}, 5.0, blue},
+                                     {{157.0, 2.0}, 5.0, blue}, {{2.0, 117.0}, 5.0, blue}};
+  for (const Disc& d : corners) testing::DrawDisc(&img, d);
+  ASSERT_TRUE(Blue().Accepts(img.at<cv::Vec3b>(119, 159)));
+  std::vector<cv::Rect> regions;
+  for (const Disc& d : corners)
+    regions.emplace_back(static_cast<int>(d.centre_px.x()) - 24, static_cast<int>(d.centre_px.y()) - 24, 49, 49);
+  for (int step : {1, 2, 3}) {
+    DetectionOptions opt;
+    opt.search_step = opt.region_step = step;
+    MarkerDetector det(opt);
+    for (const auto& found : {det.Detect(img, Blue()), det.DetectInRegions(img, Blue(), regions)}) {
+      EXPECT_EQ(found.size(), corners.size()) << "step " << step;
+      for (const MarkerCandidate& m : found) {
+        EXPECT_TRUE(m.centre_px.x() >= 0 && m.centre_px.y() >= 0 && m.centre_px.x() < 160 && m.centre_px.y() < 120);
+        // Cut to about a quarter disc: the centroid lies in the visible part, within a radius.
+        double nearest = 1e9;
+        for (const Disc& d : corners) nearest = std::min(nearest, (m.centre_px - d.centre_px).norm());
+        EXPECT_LT(nearest, 5.0);
+      }
+    }
+  }
+}
+
 TEST(MarkerDetector, EmptySceneAndBadInput) {
   const cv::Mat img = testing::SkinBackground(160, 120, 4.0, 5);
   EXPECT_TRUE(DetectMarkers(img, Blue()).empty());
