@@ -185,7 +185,8 @@ static void CheckInputs(const cv::Mat& bgr, const ColourPredicate& predicate) {
 }
 
 void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas,
-                                   int s, bool tall, std::vector<cv::Rect>* windows) {
+                                   int s, bool tall, const std::vector<cv::Rect>& searched,
+                                   std::vector<cv::Rect>* windows) {
   // The search lattice, anchored at the image origin so overlapping areas share its points: rows
   // y = rs * cy, columns x = cs * k + offset(cy), odd lattice rows shifted by half a column step.
   // Both patterns test 1/(2 s^2) of the pixels: the brick (rs = s, cs = 2s) holds a point in every
@@ -261,15 +262,19 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
     // No lower bound: one predicate-positive pixel may be a sticker seen edge-on whose rim (a
     // marker/skin mix the predicate rejects) carries most of its weighted area; the fine stage gates.
     if (area_estimate > 3.0 * options_.max_area_px) continue;
-    const int x0 = (b[0] + k0) * cs - pad_x, x1 = (b[2] + k0) * cs + shift + pad_x;
-    const int y0 = (b[1] + cy0) * rs - pad_y, y1 = (b[3] + cy0) * rs + pad_y;
-    const cv::Rect w = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & image;
+    const cv::Rect points((b[0] + k0) * cs, (b[1] + cy0) * rs, (b[2] - b[0]) * cs + shift + 1, (b[3] - b[1]) * rs + 1);
+    // Lattice points all inside a densely searched area: its window already holds them.
+    bool seen = false;
+    for (const cv::Rect& d : searched) seen |= (points & d) == points;
+    if (seen) continue;
+    const cv::Rect w = cv::Rect(points.x - pad_x, points.y - pad_y, points.width + 2 * pad_x, points.height + 2 * pad_y) & image;
     if (w.area() > 0) windows->push_back(w);
   }
 }
 
 void MarkerDetector::DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& cores,
-                                  std::vector<cv::Rect>* windows) {
+                                  std::vector<cv::Rect>* windows, std::vector<cv::Rect>* searched) {
+  searched->clear();
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
   const int pad = options_.window_margin_px + 1;
   for (const cv::Rect& c : cores) {
@@ -283,6 +288,7 @@ void MarkerDetector::DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const 
           y0 = std::min(y0, y), y1 = std::max(y1, y);
         }
     }
+    searched->push_back(c);  // every positive pixel of c lies in the window below (or there are none)
     if (x1 < 0) continue;
     const cv::Rect w = cv::Rect(x0 - pad, y0 - pad, x1 - x0 + 1 + 2 * pad, y1 - y0 + 1 + 2 * pad) & image;
     if (w.area() > 0) windows->push_back(w);
@@ -293,7 +299,8 @@ std::vector<MarkerCandidate> MarkerDetector::Detect(const cv::Mat& bgr,
                                                     const ColourPredicate& predicate) {
   CheckInputs(bgr, predicate);
   windows_.clear();
-  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, false, &windows_);
+  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, false, {},
+                &windows_);
   MergeOverlapping(&windows_);
   std::vector<MarkerCandidate> out;
   for (const cv::Rect& w : windows_) DetectInWindow(bgr, predicate.Lut(), w, 0, &out);
@@ -321,8 +328,8 @@ std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
     }
   }
   windows_.clear();
-  if (!areas.empty()) CoarseWindows(bgr, predicate.Lut(), areas, options_.region_step, true, &windows_);
-  DenseWindows(bgr, predicate.Lut(), cores, &windows_);
+  DenseWindows(bgr, predicate.Lut(), cores, &windows_, &searched_);
+  if (!areas.empty()) CoarseWindows(bgr, predicate.Lut(), areas, options_.region_step, true, searched_, &windows_);
   MergeOverlapping(&windows_);
   std::vector<MarkerCandidate> found, out;
   for (const cv::Rect& w : windows_) DetectInWindow(bgr, predicate.Lut(), w, 0, &found);

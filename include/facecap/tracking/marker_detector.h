@@ -88,12 +88,14 @@ class MarkerDetector {
   };
   static int LabelBitRuns(const uint64_t* bits, int words, int h, std::vector<Run>* runs, std::vector<int>* parent,
                           std::vector<int>* compact);
-  // Lattice search of `areas` at step s (brick or tall pattern); appends fine windows around what it finds.
+  // Lattice search of `areas` at step s (brick or tall pattern); appends fine windows around what
+  // it finds, except lattice components lying wholly inside a `searched` (densely tested) rectangle.
   void CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas, int s,
-                     bool tall, std::vector<cv::Rect>* windows);
-  // Every pixel of `cores`; appends a fine window around the predicate-positive pixels of each.
+                     bool tall, const std::vector<cv::Rect>& searched, std::vector<cv::Rect>* windows);
+  // Every pixel of `cores`; appends a fine window around the predicate-positive pixels of each, and
+  // lists the cores in `searched`.
   void DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& cores,
-                    std::vector<cv::Rect>* windows);
+                    std::vector<cv::Rect>* windows, std::vector<cv::Rect>* searched);
   // depth 0: a search window; depth 1: a window regrown around a component cut by its edge.
   void DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& window, int depth,
                       std::vector<MarkerCandidate>* out);
@@ -107,7 +109,7 @@ class MarkerDetector {
   std::vector<Run> runs_;
   std::vector<int> parent_, compact_;
   std::vector<int> bounds_;  // lattice components: x0 y0 x1 y1 count
-  std::vector<cv::Rect> windows_;
+  std::vector<cv::Rect> windows_, searched_;
   std::vector<MarkerCandidate> again_;
   Scratch scratch_[2];
   struct Ring {  // background pixels around a component: position relative to the box centre, BGR
