@@ -39,6 +39,8 @@ void TrackerOptions::Check() const {
 nlohmann::json TrackerOptions::ToJson() const {
   nlohmann::json j;
   j["search_step"] = detection.search_step;
+  j["region_step"] = detection.region_step;
+  j["region_dense_half_px"] = detection.region_dense_half_px;
   j["median_filter"] = detection.median_filter;
   j["min_area_px"] = detection.min_area_px;
   j["max_area_px"] = detection.max_area_px;
@@ -68,6 +70,8 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
   TrackerOptions o;
   try {
     o.detection.search_step = j.value("search_step", o.detection.search_step);
+    o.detection.region_step = j.value("region_step", o.detection.region_step);
+    o.detection.region_dense_half_px = j.value("region_dense_half_px", o.detection.region_dense_half_px);
     o.detection.median_filter = j.value("median_filter", o.detection.median_filter);
     o.detection.min_area_px = j.value("min_area_px", o.detection.min_area_px);
     o.detection.max_area_px = j.value("max_area_px", o.detection.max_area_px);

@@ -161,7 +161,13 @@ TEST(MarkerTracker, BadInputAndOptions) {
   o.filter.kind = FilterKind::kOneEuro;
   o.head.method = HeadFrameMethod::kPaperAnchors;
   o.max_jump_px = 33;
+  o.detection.region_step = 3;
+  o.detection.region_dense_half_px = 9;
+  o.detection.min_coreless_elongation = 2.5;
   const TrackerOptions back = TrackerOptions::FromJson(o.ToJson(), "setup.json");
+  EXPECT_EQ(back.detection.region_step, 3);
+  EXPECT_EQ(back.detection.region_dense_half_px, 9);
+  EXPECT_DOUBLE_EQ(back.detection.min_coreless_elongation, 2.5);
   EXPECT_EQ(back.filter.kind, FilterKind::kOneEuro);
   EXPECT_EQ(back.head.method, HeadFrameMethod::kPaperAnchors);
   EXPECT_DOUBLE_EQ(back.max_jump_px, 33);

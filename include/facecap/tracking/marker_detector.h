@@ -22,7 +22,7 @@ namespace facecap {
 // One candidate marker. Pixel convention: pixel (x, y) is centred at integer (x, y) (OpenCV's).
 struct MarkerCandidate {
   Eigen::Vector2d centre_px{0, 0};  // sub-pixel centroid in the (distorted) image
-  double area_px = 0;               // pixels in the component after the median filter
+  double area_px = 0;               // weighted area, px: interior pixels 1, rim pixels their marker fraction
   double elongation = 1;            // sqrt(lambda_max / lambda_min) of the second moments
   double fill = 1;                  // area / area of the moment ellipse (1 for a filled disc)
   double mean_score = 0;            // mean predicate score of its pixels, 0..255
@@ -36,8 +36,9 @@ enum class CentroidWeighting {
 
 // Options for MarkerDetector.
 struct DetectionOptions {
-  int search_step = 2;             // full-image lattice step s (1..4): rows every s, columns every 2s,
-                                   // odd rows shifted by s (every s x 2s and 2s x s rectangle holds a point)
+  int search_step = 2;             // full-image lattice step s (1..4; 1 = every pixel): rows every s,
+                                   // columns every 2s, odd rows shifted by s (every s x 2s and 2s x s
+                                   // rectangle holds a point); 3 is faster but steps over 2 px stickers
   int region_step = 2;             // lattice step in the windows around template markers (rows every
                                    // 2s, columns every s, odd rows shifted by s/2) ...
   int region_dense_half_px = 6;    // ... and every pixel within this many px of each window's centre
