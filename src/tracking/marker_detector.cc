@@ -316,7 +316,10 @@ std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
   // marker is predicted: a sticker seen edge-on may hold a single predicate-positive pixel); the
   // fine stage runs in small windows around what they found (a blob seen from two regions gives
   // one window after merging).
-  std::vector<cv::Rect> areas, cores;
+  std::vector<cv::Rect>& areas = areas_;
+  std::vector<cv::Rect>& cores = cores_;
+  areas.clear();
+  cores.clear();
   const int d = options_.region_dense_half_px;
   for (const cv::Rect& r : regions) {
     const cv::Rect clipped = r & image;
@@ -331,9 +334,10 @@ std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
   DenseWindows(bgr, predicate.Lut(), cores, &windows_, &searched_);
   if (!areas.empty()) CoarseWindows(bgr, predicate.Lut(), areas, options_.region_step, true, searched_, &windows_);
   MergeOverlapping(&windows_);
-  std::vector<MarkerCandidate> found, out;
-  for (const cv::Rect& w : windows_) DetectInWindow(bgr, predicate.Lut(), w, 0, &found);
-  for (const MarkerCandidate& m : found) {
+  found_.clear();
+  for (const cv::Rect& w : windows_) DetectInWindow(bgr, predicate.Lut(), w, 0, &found_);
+  std::vector<MarkerCandidate> out;
+  for (const MarkerCandidate& m : found_) {
     bool dup = false;
     for (const MarkerCandidate& o : out) dup |= (o.centre_px - m.centre_px).squaredNorm() < 1.0;
     if (!dup) out.push_back(m);

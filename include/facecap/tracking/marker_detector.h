@@ -64,8 +64,9 @@ class MarkerDetector {
 
   // Whole image (BGR, CV_8UC3). Throws facecap::Error on a wrong image type or an untrained predicate.
   std::vector<MarkerCandidate> Detect(const cv::Mat& bgr, const ColourPredicate& predicate);
-  // Only inside `regions` (clipped to the image; overlapping regions are merged first). A
-  // component cut by a region's edge is re-examined in a grown window so its centroid is whole.
+  // Only inside `regions` (clipped to the image; overlapping regions share the lattice, a blob seen
+  // from two gives one candidate), every pixel tested within region_dense_half_px of each region's
+  // centre. A component cut by a region's edge is re-examined in a grown window so its centroid is whole.
   std::vector<MarkerCandidate> DetectInRegions(const cv::Mat& bgr, const ColourPredicate& predicate,
                                                const std::vector<cv::Rect>& regions);
 
@@ -110,8 +111,8 @@ class MarkerDetector {
   std::vector<Run> runs_;
   std::vector<int> parent_, compact_;
   std::vector<int> bounds_;  // lattice components: x0 y0 x1 y1 count
-  std::vector<cv::Rect> windows_, searched_;
-  std::vector<MarkerCandidate> again_;
+  std::vector<cv::Rect> windows_, searched_, areas_, cores_;
+  std::vector<MarkerCandidate> again_, found_;
   Scratch scratch_[2];
   struct Ring {  // background pixels around a component: position relative to the box centre, BGR
     std::vector<float> x, y, c[3];
