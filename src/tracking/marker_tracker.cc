@@ -39,10 +39,13 @@ void TrackerOptions::Check() const {
 nlohmann::json TrackerOptions::ToJson() const {
   nlohmann::json j;
   j["search_step"] = detection.search_step;
+  j["region_step"] = detection.region_step;
+  j["region_dense_half_px"] = detection.region_dense_half_px;
   j["median_filter"] = detection.median_filter;
   j["min_area_px"] = detection.min_area_px;
   j["max_area_px"] = detection.max_area_px;
   j["max_elongation"] = detection.max_elongation;
+  j["min_coreless_elongation"] = detection.min_coreless_elongation;
   j["min_fill"] = detection.min_fill;
   j["merge_distance_px"] = detection.merge_distance_px;
   j["centroid"] = detection.weighting == CentroidWeighting::kContrast ? "contrast" : "predicate";
@@ -67,10 +70,13 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
   TrackerOptions o;
   try {
     o.detection.search_step = j.value("search_step", o.detection.search_step);
+    o.detection.region_step = j.value("region_step", o.detection.region_step);
+    o.detection.region_dense_half_px = j.value("region_dense_half_px", o.detection.region_dense_half_px);
     o.detection.median_filter = j.value("median_filter", o.detection.median_filter);
     o.detection.min_area_px = j.value("min_area_px", o.detection.min_area_px);
     o.detection.max_area_px = j.value("max_area_px", o.detection.max_area_px);
     o.detection.max_elongation = j.value("max_elongation", o.detection.max_elongation);
+    o.detection.min_coreless_elongation = j.value("min_coreless_elongation", o.detection.min_coreless_elongation);
     o.detection.min_fill = j.value("min_fill", o.detection.min_fill);
     o.detection.merge_distance_px = j.value("merge_distance_px", o.detection.merge_distance_px);
     const std::string centroid = j.value("centroid", std::string("contrast"));

@@ -112,6 +112,65 @@ TEST(MarkerDetector, MergesASplitStickerAndGatesSpecksAndHair) {
   EXPECT_GE(DetectMarkers(img, Blue(), no_median).size(), 3u);  // without gating, junk gets through
 }
 
+// A sticker seen at a grazing angle (synthetic subject: eye_outer_r in the right view is ~1.5 px
+// wide and 8 px tall, no pixel with a 3x3 majority around it) is still a marker: the median
+// filter must not be what gates it out, while a 2 px speck and a hair still are.
+TEST(MarkerDetector, GrazingStickerWithoutAMedianCoreIsFound) {
+  cv::Mat img = testing::SkinBackground(320, 240, 2.0, 13);
+  const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
+  // Tilted 80, 78 and 76 deg: 1.0-1.5 px wide, 6-7 px tall, one predicate-positive column.
+  const std::vector<Disc> grazing = {{{80.0, 60.6}, 3.6, blue, 0.16},
+                                     {{160.1, 120.2}, 3.2, blue, 0.2},
+                                     {{240.2, 180.4}, 3.0, blue, 0.25}};
+  for (const Disc& d : grazing) testing::DrawDisc(&img, d);
+  testing::DrawDisc(&img, {{280.4, 100.3}, 1.6, blue});  // a round speck 3 px across: no median core
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 0.6);  // the optical blur of the virtual subject's cameras
+  img.at<cv::Vec3b>(30, 250) = blue;  // a 2 px speck
+  img.at<cv::Vec3b>(30, 251) = blue;
+  cv::line(img, cv::Point(20, 200), cv::Point(90, 215), cv::Scalar(blue), 1);  // a hair
+  for (int step : {1, 2}) {
+    DetectionOptions opt;
+    opt.search_step = step;
+    const auto found = DetectMarkers(img, Blue(), opt);
+    EXPECT_EQ(found.size(), grazing.size()) << "search_step " << step;
+    for (const Disc& d : grazing) {
+      const MarkerCandidate* m = Nearest(found, d.centre_px);
+      ASSERT_NE(m, nullptr);
+      EXPECT_LT((m->centre_px - d.centre_px).norm(), 0.15) << "search_step " << step;
+      // The weighted area is the projected (foreshortened) area, anti-aliased rim included.
+      EXPECT_NEAR(m->area_px, M_PI * d.radius_px * d.radius_px * d.width_scale, 4.0);
+      EXPECT_LT(m->area_px, 2 * opt.min_area_px);  // the old gate for core-less blobs dropped these
+    }
+  }
+  // Without the shape test a core-less blob needs only min_area_px: the round speck gets through.
+  DetectionOptions no_shape_test;
+  no_shape_test.min_coreless_elongation = 1;
+  EXPECT_EQ(DetectMarkers(img, Blue(), no_shape_test).size(), grazing.size() + 1);
+}
+
+// In regions the lattice (rows every 4, columns every 2) may step over a short sticker seen edge-on;
+// every pixel near each region's centre (the predicted marker) is tested, so it is found there.
+TEST(MarkerDetector, RegionCentresAreSearchedDensely) {
+  cv::Mat img = testing::SkinBackground(320, 240, 2.0, 14);
+  const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
+  const std::vector<Disc> grazing = {{{81.0, 61.0}, 3.4, blue, 0.2}, {{161.0, 122.0}, 3.4, blue, 0.2},
+                                     {{201.0, 183.0}, 3.4, blue, 0.2}, {{61.0, 181.0}, 3.4, blue, 0.2}};
+  for (const Disc& d : grazing) testing::DrawDisc(&img, d);
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 0.6);
+  std::vector<cv::Rect> regions;
+  for (const Disc& d : grazing)
+    regions.emplace_back(static_cast<int>(d.centre_px.x()) - 24, static_cast<int>(d.centre_px.y()) - 24, 49, 49);
+  DetectionOptions lattice_only;
+  lattice_only.region_dense_half_px = 0;
+  MarkerDetector dense, sparse(lattice_only);
+  const auto with_core = dense.DetectInRegions(img, Blue(), regions);
+  const auto without = sparse.DetectInRegions(img, Blue(), regions);
+  RecordProperty("found_without_dense_centres", std::to_string(without.size()));
+  EXPECT_EQ(with_core.size(), grazing.size());
+  EXPECT_LT(without.size(), grazing.size());
+  for (const Disc& d : grazing) EXPECT_LT((Nearest(with_core, d.centre_px)->centre_px - d.centre_px).norm(), 0.35);
+}
+
 TEST(MarkerDetector, RegionsFindTheSameCentroidsAsTheFullImage) {
   cv::Mat img = testing::SkinBackground(640, 480, 3.0, 21);
   const auto discs = RandomDiscs(12, 4.0, 6.0, 22);
@@ -130,6 +189,35 @@ TEST(MarkerDetector, RegionsFindTheSameCentroidsAsTheFullImage) {
   }
   // Regions with nothing in them, or fully outside the image, give nothing.
   EXPECT_TRUE(det.DetectInRegions(img, Blue(), {cv::Rect(5, 5, 10, 10), cv::Rect(-50, -50, 20, 20)}).empty());
+}
+
+// Stickers cut by the image's edges and corners (the last pixel of the buffer is marker colour:
+// the 32-bit pixel reads must stop short of it) are found with centres inside the image.
+TEST(MarkerDetector, StickersAtTheImageCorners) {
+  cv::Mat img = testing::SkinBackground(160, 120, 2.0, 15);
+  const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
+  const std::vector<Disc> corners = {{{157.0, 117.0}, 5.0, blue}, {{2.0, 2.0}, 5.0, blue},
+                                     {{157.0, 2.0}, 5.0, blue}, {{2.0, 117.0}, 5.0, blue}};
+  for (const Disc& d : corners) testing::DrawDisc(&img, d);
+  ASSERT_TRUE(Blue().Accepts(img.at<cv::Vec3b>(119, 159)));
+  std::vector<cv::Rect> regions;
+  for (const Disc& d : corners)
+    regions.emplace_back(static_cast<int>(d.centre_px.x()) - 24, static_cast<int>(d.centre_px.y()) - 24, 49, 49);
+  for (int step : {1, 2, 3}) {
+    DetectionOptions opt;
+    opt.search_step = opt.region_step = step;
+    MarkerDetector det(opt);
+    for (const auto& found : {det.Detect(img, Blue()), det.DetectInRegions(img, Blue(), regions)}) {
+      EXPECT_EQ(found.size(), corners.size()) << "step " << step;
+      for (const MarkerCandidate& m : found) {
+        EXPECT_TRUE(m.centre_px.x() >= 0 && m.centre_px.y() >= 0 && m.centre_px.x() < 160 && m.centre_px.y() < 120);
+        // Cut to about a quarter disc: the centroid lies in the visible part, within a radius.
+        double nearest = 1e9;
+        for (const Disc& d : corners) nearest = std::min(nearest, (m.centre_px - d.centre_px).norm());
+        EXPECT_LT(nearest, 5.0);
+      }
+    }
+  }
 }
 
 TEST(MarkerDetector, EmptySceneAndBadInput) {
