@@ -6,6 +6,7 @@
 
 #include "facecap/core/error.h"
 #include "facecap/core/pick.h"
+#include "facecap/perform/static_sphere_fit.h"
 
 namespace facecap::perform {
 
@@ -117,6 +118,7 @@ face::MuscleRig TransferRigToMesh(const face::MuscleRig& rig, const Mesh& source
   options.smoothing = 0.01;  // the two faces' features never agree exactly
   face::MuscleRig out = TransferRig(rig, p.source_mm, p.target_mm, options);
   out.name = rig.name + " (transferred)";
+  FitStaticSpheresToMesh(&out, target);  // pin the target's own eyeballs, never its skin
   if (pairs) *pairs = std::move(p);
   return out;
 }

@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,6 +9,7 @@
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/face_model.h"
+#include "facecap/face/muscle_models.h"
 #include "facecap/perform/face_loading.h"
 
 namespace facecap::perform {
@@ -34,20 +34,16 @@ std::vector<std::pair<std::string, std::vector<double>>> SixExpressions(const fa
   return out;
 }
 
-// Counts triangles whose normal turned by more than 90 degrees from rest (inverted); expects no NaN.
-int CheckDeformation(const Mesh& rest, const std::vector<Eigen::Vector3f>& p, const std::string& what) {
-  int inverted = 0, nan = 0;
+// Triangles whose normal turned by more than 90 degrees from rest (inverted); expects no NaN.
+std::vector<int> InvertedTriangles(const Mesh& rest, const std::vector<Eigen::Vector3f>& p, const std::string& what) {
+  std::vector<int> inverted;
+  int nan = 0;
   for (const auto& v : p) nan += !v.allFinite();
-  for (const auto& t : rest.triangles) {
+  for (int i = 0; i < rest.TriangleCount(); ++i) {
+    const auto& t = rest.triangles[i];
     const Eigen::Vector3f n0 = (rest.positions_mm[t(1)] - rest.positions_mm[t(0)]).cross(rest.positions_mm[t(2)] - rest.positions_mm[t(0)]);
     const Eigen::Vector3f n1 = (p[t(1)] - p[t(0)]).cross(p[t(2)] - p[t(0)]);
-    if (n0.norm() > 1e-9f && n0.dot(n1) <= 0.f) {
-      ++inverted;
-      if (std::getenv("FACECAP_DEBUG_INVERTED"))
-        std::printf("%s: inverted tri at (%.1f %.1f %.1f) area %.3f -> %.3f, moved %.2f mm\n", what.c_str(),
-                    rest.positions_mm[t(0)].x(), rest.positions_mm[t(0)].y(), rest.positions_mm[t(0)].z(), 0.5 * n0.norm(),
-                    0.5 * n1.norm(), (p[t(0)] - rest.positions_mm[t(0)]).norm());
-    }
+    if (n0.norm() > 1e-9f && n0.dot(n1) <= 0.f) inverted.push_back(i);
   }
   EXPECT_EQ(nan, 0) << what;
   return inverted;
@@ -89,7 +85,7 @@ TEST(RigTransfer, OntoAScaledShiftedFaceTheRigFollowsTheSimilarity) {
   }
 }
 
-TEST(RigTransfer, IctFaceMakesTheSixExpressionsWithoutNanAndAlmostNoFolds) {
+TEST(RigTransfer, IctFaceMakesTheSixExpressionsWithoutNanOrFolds) {
   const std::string path = std::string(FACECAP_SHARED_DIR) + "/meshes/ict_neutral.obj";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is not present";
   const Mesh ict = LoadMesh(path);  // centimetres, detected and scaled to mm
@@ -102,15 +98,34 @@ TEST(RigTransfer, IctFaceMakesTheSixExpressionsWithoutNanAndAlmostNoFolds) {
   int moving = 0;
   for (int d = 0; d < model.DofCount(); ++d) moving += !model.AffectedVertices(d).empty();
   EXPECT_EQ(moving, model.DofCount());  // every muscle and the jaw found skin to move
+  // ICT has no eyeballs: the fitted static spheres pin none of its skin (warped blindly they
+  // pinned 455 eyelid and crease vertices, and the sheared creases folded in joy and anger).
+  int pinned = 0;
+  for (const auto& p : ict.positions_mm) pinned += face::IsStatic(moved, p);
+  EXPECT_EQ(pinned, 0);
+  const std::vector<float>& jaw_weight = model.JawWeights();
   for (const auto& [name, dofs] : SixExpressions(moved)) {
     std::vector<Eigen::Vector3f> p;
     model.DeformGeometric(dofs, &p);
-    // Known limit (docs/perform.md): a few sliver triangles fold, at ICT's eyelid creases (joy,
-    // anger: < 1 mm of motion) and under the chin with the jaw open 0.3 rad (surprise; the default
-    // face folds there too). Bound them to a tiny fraction of the mesh and print the count.
-    const int inverted = CheckDeformation(ict, p, name);
-    std::printf("%-9s inverted triangles: %d of %d\n", name.c_str(), inverted, ict.TriangleCount());
-    EXPECT_LE(inverted, ict.TriangleCount() / 1000) << name;
+    // Folds are split by where they are: in the jaw's neck blend (a vertex with a jaw weight
+    // strictly between 0 and 1, jaw open) or anywhere else.
+    int in_jaw_blend = 0, elsewhere = 0;
+    for (int i : InvertedTriangles(ict, p, name)) {
+      const auto& t = ict.triangles[i];
+      bool blend = false;
+      for (int k = 0; k < 3; ++k) blend = blend || (jaw_weight[t(k)] > 0.f && jaw_weight[t(k)] < 1.f);
+      (blend && dofs.back() > 0 ? in_jaw_blend : elsewhere)++;
+      std::printf("  %s: inverted triangle %d (%s) at (%.1f %.1f %.1f) mm, jaw weights %.2f %.2f %.2f\n", name.c_str(), i,
+                  blend ? "jaw blend" : "elsewhere", ict.positions_mm[t(0)].x(), ict.positions_mm[t(0)].y(),
+                  ict.positions_mm[t(0)].z(), jaw_weight[t(0)], jaw_weight[t(1)], jaw_weight[t(2)]);
+    }
+    std::printf("%-9s inverted triangles: %d elsewhere, %d in the jaw's neck blend, of %d\n", name.c_str(), elsewhere,
+                in_jaw_blend, ict.TriangleCount());
+    EXPECT_EQ(elsewhere, 0) << name;
+    // Known limit, not the transfer's (docs/perform.md): with the jaw open 0.3 rad (surprise) the
+    // face model's jaw/neck blend shears ~30 mm of motion across a 20 mm band under the chin and
+    // folds 3 triangles there (the default face folds there too). Make this 0 when the blend is fixed.
+    EXPECT_LE(in_jaw_blend, 3) << name;
     double max_move = 0;
     for (size_t i = 0; i < p.size(); ++i) max_move = std::max(max_move, static_cast<double>((p[i] - ict.positions_mm[i]).norm()));
     EXPECT_GT(max_move, 1.0) << name;  // the expression does something

@@ -40,7 +40,8 @@ face::MuscleRig TransferRig(const face::MuscleRig& rig, const std::vector<Eigen:
                             const std::vector<Eigen::Vector3d>& target_mm, const RbfOptions& options = {},
                             RbfFitSummary* summary = nullptr);
 
-// FindLandmarkPairs + TransferRig, with a little smoothing (the two faces' features never agree exactly).
+// FindLandmarkPairs + TransferRig, with a little smoothing (the two faces' features never agree
+// exactly), then the static spheres fitted to the target (FitStaticSpheresToMesh).
 face::MuscleRig TransferRigToMesh(const face::MuscleRig& rig, const Mesh& source, const Mesh& target,
                                   LandmarkPairs* pairs = nullptr);
 
