@@ -1,6 +1,7 @@
 #include "facecap/perform/muscle_ik.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -33,6 +34,11 @@ bool IkOptions::IsValid(std::string* error) const {
   if (!(temporal_weight >= 0)) return fail("temporal_weight must be >= 0");
   if (!(finite_difference_step > 0) || !(finite_difference_step < 0.1))
     return fail("finite_difference_step must be in (0, 0.1)");
+  if (!(head_rotation_prior >= 0) || !(head_shift_prior >= 0)) return fail("the head-frame priors must be >= 0");
+  if (!(refine_head_frame_above_mm >= 0)) return fail("refine_head_frame_above_mm must be >= 0");
+  if (!(max_head_rotation_rad >= 0) || !(max_head_rotation_rad <= 1) || !(max_head_shift_mm >= 0) ||
+      !std::isfinite(max_head_shift_mm))
+    return fail("max_head_rotation_rad must be in [0, 1] and max_head_shift_mm finite and >= 0");
   return true;
 }
 
@@ -47,7 +53,13 @@ nlohmann::json IkOptions::ToJson() const {
           {"temporal_weight", temporal_weight},
           {"analytic_jacobian", analytic_jacobian},
           {"finite_difference_step", finite_difference_step},
-          {"warm_start", warm_start}};
+          {"warm_start", warm_start},
+          {"refine_head_frame", refine_head_frame},
+          {"head_rotation_prior", head_rotation_prior},
+          {"head_shift_prior", head_shift_prior},
+          {"refine_head_frame_above_mm", refine_head_frame_above_mm},
+          {"max_head_rotation_rad", max_head_rotation_rad},
+          {"max_head_shift_mm", max_head_shift_mm}};
 }
 
 IkOptions IkOptions::FromJson(const nlohmann::json& j, const std::string& where) {
@@ -84,10 +96,18 @@ IkOptions IkOptions::FromJson(const nlohmann::json& j, const std::string& where)
   boolean("analytic_jacobian", &o.analytic_jacobian);
   num("finite_difference_step", &o.finite_difference_step);
   boolean("warm_start", &o.warm_start);
+  boolean("refine_head_frame", &o.refine_head_frame);
+  num("head_rotation_prior", &o.head_rotation_prior);
+  num("head_shift_prior", &o.head_shift_prior);
+  num("refine_head_frame_above_mm", &o.refine_head_frame_above_mm);
+  num("max_head_rotation_rad", &o.max_head_rotation_rad);
+  num("max_head_shift_mm", &o.max_head_shift_mm);
   std::string why;
   if (!o.IsValid(&why)) throw Error(where + ": " + why);
   return o;
 }
+
+double IkSummary::HeadRotationDeg() const { return head_rotation_rad.norm() * 180.0 / M_PI; }
 
 namespace {
 
@@ -96,13 +116,14 @@ struct Evaluator {
   const IkProblem& problem;
   std::vector<double> w;  // per marker weight
   int evaluations = 0;
+  std::vector<Eigen::Vector3d> targets;  // problem.targets_mm, or their head-frame correction
 
   // Residuals per marker (e - g) at x.
   void Residuals(const Eigen::VectorXd& x, std::vector<Eigen::Vector3d>* e, std::vector<Eigen::Vector3d>* r) {
     model.DeformVertices(x, problem.vertices, e);
     ++evaluations;
     r->resize(e->size());
-    for (size_t j = 0; j < e->size(); ++j) (*r)[j] = (*e)[j] - problem.targets_mm[j];
+    for (size_t j = 0; j < e->size(); ++j) (*r)[j] = (*e)[j] - targets[j];
   }
   double RmsOf(const std::vector<Eigen::Vector3d>& r) const {
     double sum = 0, wsum = 0;
@@ -222,65 +243,123 @@ IkSummary SolveJacobianTranspose(Evaluator& ev, const IkOptions& o, Eigen::Vecto
   }
   if (s.message.empty()) s.message = "stopped at the iteration limit";
   s.final_cost = ev.DataCost(r);
+  s.targets_mm = p.targets_mm;
   Finish(ev, r, *x, lo, hi, &s);
   return s;
 }
 
-// Projected Levenberg-Marquardt on the box lo <= x <= hi.
+// The targets with the head-frame correction z = (rotation vector, shift): pivot + R (g - pivot) + t.
+void CorrectTargets(const std::vector<Eigen::Vector3d>& g, const Eigen::Vector3d& pivot, const Eigen::Matrix<double, 6, 1>& z,
+                    std::vector<Eigen::Vector3d>* out) {
+  const Eigen::Vector3d omega = z.head<3>();
+  const double angle = omega.norm();
+  const Eigen::Matrix3d R =
+      angle > 0 ? Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  out->resize(g.size());
+  for (size_t j = 0; j < g.size(); ++j) (*out)[j] = pivot + R * (g[j] - pivot) + z.tail<3>();
+}
+
+// Projected Levenberg-Marquardt on the box lo <= x <= hi, over the DOFs and (refine_head_frame)
+// the head-frame correction z: y = [x; z].
 IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::VectorXd* x,
                                   const Eigen::VectorXd* previous) {
   const IkModel& model = ev.model;
   const auto& p = ev.problem;
   const int m = static_cast<int>(p.vertices.size());
   const int n = model.DofCount();
-  const Eigen::VectorXd lo = model.LowerBounds(), hi = model.UpperBounds();
-  *x = x->cwiseMax(lo).cwiseMin(hi);
+  int used = 0;
+  for (int j = 0; j < m; ++j) used += ev.w[j] > 0;
+  // A rigid correction needs three markers off a line; with fewer it would only absorb the data.
+  const bool rigid = o.refine_head_frame && used >= 4 && (o.max_head_rotation_rad > 0 || o.max_head_shift_mm > 0);
+  const int nz = rigid ? 6 : 0, ny = n + nz;
+  Eigen::VectorXd lo(ny), hi(ny);
+  lo.head(n) = model.LowerBounds();
+  hi.head(n) = model.UpperBounds();
+  if (rigid) {
+    lo.segment<3>(n).setConstant(-o.max_head_rotation_rad);
+    hi.segment<3>(n).setConstant(o.max_head_rotation_rad);
+    lo.tail<3>().setConstant(-o.max_head_shift_mm);
+    hi.tail<3>().setConstant(o.max_head_shift_mm);
+  }
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+  double wsum = 0;
+  for (int j = 0; j < m; ++j)
+    if (ev.w[j] > 0) pivot += ev.w[j] * p.targets_mm[j], wsum += ev.w[j];
+  if (wsum > 0) pivot /= wsum;
+  Eigen::VectorXd y(ny);
+  y.head(n) = x->cwiseMax(lo.head(n)).cwiseMin(hi.head(n));
+  if (rigid) y.tail(nz).setZero();
+  auto z_of = [&](const Eigen::VectorXd& yy) {
+    Eigen::Matrix<double, 6, 1> z = Eigen::Matrix<double, 6, 1>::Zero();
+    if (rigid) z = yy.tail<6>();
+    return z;
+  };
+  auto set_targets = [&](const Eigen::VectorXd& yy) {
+    if (rigid) CorrectTargets(p.targets_mm, pivot, z_of(yy), &ev.targets);
+    else ev.targets = p.targets_mm;
+  };
   const double wt = previous ? o.temporal_weight : 0.0;
-
-  auto total_cost = [&](const std::vector<Eigen::Vector3d>& r, const Eigen::VectorXd& xx) {
+  auto total_cost = [&](const std::vector<Eigen::Vector3d>& r, const Eigen::VectorXd& yy) {
     double c = ev.DataCost(r);
-    if (wt > 0) c += 0.5 * wt * (xx - *previous).squaredNorm();
+    if (wt > 0) c += 0.5 * wt * (yy.head(n) - *previous).squaredNorm();
+    if (rigid) c += 0.5 * (o.head_rotation_prior * yy.segment<3>(n).squaredNorm() + o.head_shift_prior * yy.tail<3>().squaredNorm());
     return c;
   };
-
   IkSummary s;
   std::vector<Eigen::Vector3d> e, r;
-  ev.Residuals(*x, &e, &r);
-  double cost = total_cost(r, *x);
+  set_targets(y);
+  ev.Residuals(y.head(n), &e, &r);
+  double cost = total_cost(r, y);
   double rms = ev.RmsOf(r);
   s.rms_history_mm.push_back(rms);
   double lambda = o.initial_damping;
-  Eigen::MatrixXd J(3 * m, n);
-  std::vector<Eigen::Vector3d> ep, em, rp;
-  Eigen::VectorXd xp;
-
+  Eigen::MatrixXd J(3 * m, ny);
+  Eigen::MatrixXd Jx(3 * m, n);
+  std::vector<Eigen::Vector3d> ep, em, rp, gp, gm;
+  Eigen::VectorXd yp;
   for (int it = 0; it < o.max_iterations; ++it) {
     if (rms <= o.target_rms_mm) {
       s.converged = true;
       s.message = "reached the target residual";
       break;
     }
+    const Eigen::VectorXd xk = y.head(n);
     // Jacobian over the marker vertices only.
-    bool analytic = o.analytic_jacobian && model.VertexJacobian(*x, p.vertices, &J);
+    bool analytic = o.analytic_jacobian && model.VertexJacobian(xk, p.vertices, &Jx);
     if (analytic) {
       ++ev.evaluations;
     } else {
-      J.resize(3 * m, n);
+      Jx.resize(3 * m, n);
       for (int d = 0; d < n; ++d) {
         const double h = o.finite_difference_step * std::max(1.0, hi(d) - lo(d));
-        Eigen::VectorXd xa = *x, xb = *x;
-        xa(d) = std::min(hi(d), (*x)(d) + h);
-        xb(d) = std::max(lo(d), (*x)(d) - h);
+        Eigen::VectorXd xa = xk, xb = xk;
+        xa(d) = std::min(hi(d), xk(d) + h);
+        xb(d) = std::max(lo(d), xk(d) - h);
         model.DeformVertices(xa, p.vertices, &ep);
         model.DeformVertices(xb, p.vertices, &em);
         ev.evaluations += 2;
         const double span = xa(d) - xb(d);
-        for (int j = 0; j < m; ++j) J.block<3, 1>(3 * j, d) = (ep[j] - em[j]) / span;
+        for (int j = 0; j < m; ++j) Jx.block<3, 1>(3 * j, d) = (ep[j] - em[j]) / span;
       }
     }
-    // Normal equations with weights and the temporal term.
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    J.leftCols(n) = Jx;
+    if (rigid) {
+      // r = e - (pivot + R (g - pivot) + t): dr/dt = -I; dr/d(omega) by central differences (no model call).
+      const Eigen::Matrix<double, 6, 1> z = z_of(y);
+      for (int k = 0; k < 3; ++k) {
+        const double h = 1e-6;
+        Eigen::Matrix<double, 6, 1> za = z, zb = z;
+        za(k) += h;
+        zb(k) -= h;
+        CorrectTargets(p.targets_mm, pivot, za, &gp);
+        CorrectTargets(p.targets_mm, pivot, zb, &gm);
+        for (int j = 0; j < m; ++j) J.block<3, 1>(3 * j, n + k) = -(gp[j] - gm[j]) / (2 * h);
+      }
+      for (int j = 0; j < m; ++j) J.block<3, 3>(3 * j, n + 3) = -Eigen::Matrix3d::Identity();
+    }
+    // Normal equations with weights, the temporal term and the head-frame prior.
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(ny, ny);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(ny);
     for (int j = 0; j < m; ++j) {
       if (ev.w[j] <= 0) continue;
       const auto Jj = J.middleRows<3>(3 * j);
@@ -288,14 +367,20 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
       g.noalias() += ev.w[j] * Jj.transpose() * r[j];
     }
     if (wt > 0) {
-      H.diagonal().array() += wt;
-      g += wt * (*x - *previous);
+      H.diagonal().head(n).array() += wt;
+      g.head(n) += wt * (xk - *previous);
+    }
+    if (rigid) {
+      H.diagonal().segment<3>(n).array() += o.head_rotation_prior;
+      H.diagonal().tail<3>().array() += o.head_shift_prior;
+      g.segment<3>(n) += o.head_rotation_prior * y.segment<3>(n);
+      g.tail<3>() += o.head_shift_prior * y.tail<3>();
     }
     // Free variables: not pinned at a bound by a gradient pushing outwards.
     std::vector<int> free_dofs;
-    for (int d = 0; d < n; ++d) {
-      const bool at_lo = (*x)(d) <= lo(d) + 1e-12 && g(d) > 0;
-      const bool at_hi = (*x)(d) >= hi(d) - 1e-12 && g(d) < 0;
+    for (int d = 0; d < ny; ++d) {
+      const bool at_lo = y(d) <= lo(d) + 1e-12 && g(d) > 0;
+      const bool at_hi = y(d) >= hi(d) - 1e-12 && g(d) < 0;
       if (!at_lo && !at_hi) free_dofs.push_back(d);
     }
     if (free_dofs.empty() || g.norm() < 1e-12) {
@@ -316,13 +401,14 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
       Eigen::MatrixXd A = Hf;
       for (int a = 0; a < nf; ++a) A(a, a) += lambda * std::max(Hf(a, a), diag_floor) + diag_floor;
       const Eigen::VectorXd step = A.ldlt().solve(-gf);
-      xp = *x;
-      for (int a = 0; a < nf; ++a) xp(free_dofs[a]) += step(a);
-      xp = xp.cwiseMax(lo).cwiseMin(hi);
-      ev.Residuals(xp, &ep, &rp);
-      const double new_cost = total_cost(rp, xp);
+      yp = y;
+      for (int a = 0; a < nf; ++a) yp(free_dofs[a]) += step(a);
+      yp = yp.cwiseMax(lo).cwiseMin(hi);
+      set_targets(yp);
+      ev.Residuals(yp.head(n), &ep, &rp);
+      const double new_cost = total_cost(rp, yp);
       if (new_cost < cost) {
-        *x = xp;
+        y = yp;
         e.swap(ep);
         r.swap(rp);
         const double old_cost = cost;
@@ -343,6 +429,7 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
       lambda *= 4.0;
     }
     if (!accepted) {
+      set_targets(y);
       s.iterations = it + 1;
       s.rms_history_mm.push_back(rms);
       s.converged = true;
@@ -353,10 +440,17 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
   }
   if (s.message.empty()) s.message = s.converged ? "converged" : "stopped at the iteration limit";
   s.final_cost = cost;
-  Finish(ev, r, *x, lo, hi, &s);
+  *x = y.head(n);
+  if (rigid) {
+    s.head_rotation_rad = y.segment<3>(n);
+    s.head_shift_mm = y.tail<3>();
+    s.head_pivot_mm = pivot;
+  }
+  set_targets(y);
+  s.targets_mm = ev.targets;
+  Finish(ev, r, *x, lo.head(n), hi.head(n), &s);
   return s;
 }
-
 }  // namespace
 
 IkSummary SolveMuscleIk(const IkModel& model, const IkProblem& problem, const IkOptions& options,
@@ -366,7 +460,7 @@ IkSummary SolveMuscleIk(const IkModel& model, const IkProblem& problem, const Ik
   if (previous && previous->size() != model.DofCount())
     throw Error("IK: the previous frame has " + std::to_string(previous->size()) + " DOFs, the model " +
                 std::to_string(model.DofCount()));
-  Evaluator ev{model, problem, {}, 0};
+  Evaluator ev{model, problem, {}, 0, problem.targets_mm};
   ev.w = problem.weights.empty() ? std::vector<double>(problem.vertices.size(), 1.0) : problem.weights;
   if (problem.vertices.empty()) {
     IkSummary s;
@@ -375,9 +469,18 @@ IkSummary SolveMuscleIk(const IkModel& model, const IkProblem& problem, const Ik
     return s;
   }
   *dofs = dofs->cwiseMax(model.LowerBounds()).cwiseMin(model.UpperBounds());
-  return options.solver == IkSolverKind::kJacobianTranspose
-             ? SolveJacobianTranspose(ev, options, dofs)
-             : SolveDampedLeastSquares(ev, options, dofs, previous);
+  if (options.solver == IkSolverKind::kJacobianTranspose) return SolveJacobianTranspose(ev, options, dofs);
+  if (!options.refine_head_frame || !(options.refine_head_frame_above_mm > 0))
+    return SolveDampedLeastSquares(ev, options, dofs, previous);
+  // The head frame is refined only when the contractions alone leave more than the threshold.
+  IkOptions fixed_frame = options;
+  fixed_frame.refine_head_frame = false;
+  IkSummary first = SolveDampedLeastSquares(ev, fixed_frame, dofs, previous);
+  if (first.rms_residual_mm <= options.refine_head_frame_above_mm) return first;
+  IkSummary second = SolveDampedLeastSquares(ev, options, dofs, previous);
+  second.iterations += first.iterations;
+  second.rms_history_mm.insert(second.rms_history_mm.begin(), first.rms_history_mm.begin(), first.rms_history_mm.end());
+  return second;
 }
 
 MuscleIk::MuscleIk(const IkModel& model, IkOptions options)

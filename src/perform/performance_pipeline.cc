@@ -105,6 +105,8 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
   out.ik = ik_.Solve(problem);
   out.dofs = ik_.dofs();
   for (size_t k = 0; k < which.size() && k < out.ik.residual_mm.size(); ++k) out.residual_mm[which[k]] = out.ik.residual_mm[k];
+  // The targets the solution fits: with the head frame refined, the corrected ones.
+  for (size_t k = 0; k < which.size() && k < out.ik.targets_mm.size(); ++k) out.targets_mm[which[k]] = out.ik.targets_mm[k];
   out.timings.ik_ms = MsSince(t1);
 
   const auto t2 = std::chrono::steady_clock::now();

@@ -3,6 +3,8 @@
 // solver's final residual in >= 10x fewer iterations.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <fstream>
 #include <random>
 
@@ -86,6 +88,103 @@ TEST(FaceIk, DlsReachesTheJtResidualInTenTimesFewerIterations) {
   ASSERT_GT(dls_iters, 0);
   EXPECT_LT(sj.rms_residual_mm, 0.5 * sj.rms_history_mm.front());
   EXPECT_GE(sj.iterations, 10 * dls_iters);
+}
+
+// The targets turned and shifted about their centroid, as a head frame that is off would.
+std::vector<Eigen::Vector3d> Misframed(const std::vector<Eigen::Vector3d>& g, const Eigen::Vector3d& rotation_rad,
+                                       const Eigen::Vector3d& shift_mm) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : g) c += p;
+  c /= static_cast<double>(g.size());
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(rotation_rad.norm(), rotation_rad.normalized()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : g) out.push_back(c + R * (p - c) + shift_mm);
+  return out;
+}
+
+TEST(FaceIk, RefinesAHeadFrameThatIsOff) {
+  const auto& f = Face();
+  const FaceIkModel model(*f.model);
+  const Eigen::Vector3d rotation(0.04, -0.02, 0.01);  // 2.6 deg
+  const Eigen::Vector3d shift(1.0, -1.5, 0.5);         // 1.9 mm
+  IkOptions off;
+  off.refine_head_frame = false;
+  IkOptions exact;  // no prior: the frame is free within its bounds
+  exact.head_rotation_prior = exact.head_shift_prior = 0;
+  exact.max_iterations = 100;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const Eigen::VectorXd truth = TrueDofs(*f.model, seed);
+    IkProblem p;
+    p.vertices = f.marker_vertices;
+    std::vector<Eigen::Vector3d> on_face;
+    model.DeformVertices(truth, p.vertices, &on_face);
+    p.targets_mm = Misframed(on_face, rotation, shift);
+    Eigen::VectorXd x_off = model.RestDofs(), x_on = model.RestDofs(), x_prior = model.RestDofs();
+    const IkSummary s_off = SolveMuscleIk(model, p, off, &x_off);
+    const IkSummary s_on = SolveMuscleIk(model, p, exact, &x_on);
+    const IkSummary s_prior = SolveMuscleIk(model, p, {}, &x_prior);  // the defaults: gated, with priors
+    std::printf("seed %u: fixed frame %.3f mm (vertex %.3f); refined %.4f mm (vertex %.3f, %.2f deg); "
+                "default priors %.3f mm (vertex %.3f, %.2f deg)\n",
+                seed, s_off.rms_residual_mm, VertexRms(*f.model, x_off, truth), s_on.rms_residual_mm,
+                VertexRms(*f.model, x_on, truth), s_on.HeadRotationDeg(), s_prior.rms_residual_mm,
+                VertexRms(*f.model, x_prior, truth), s_prior.HeadRotationDeg());
+    EXPECT_GT(s_off.rms_residual_mm, 0.5);
+    EXPECT_EQ(s_off.HeadRotationDeg(), 0.0);
+    // Without a prior the correction is the inverse of the misframing, and the face is recovered.
+    EXPECT_LT(s_on.rms_residual_mm, 0.02);
+    EXPECT_LT(VertexRms(*f.model, x_on, truth), 0.1);
+    EXPECT_NEAR(s_on.HeadRotationDeg(), rotation.norm() * 180 / M_PI, 0.1);
+    // The corrected targets lie back on the true face.
+    for (size_t j = 0; j < on_face.size(); ++j) EXPECT_LT((s_on.targets_mm[j] - on_face[j]).norm(), 0.05);
+    // With the default priors: most of the way.
+    EXPECT_LT(s_prior.rms_residual_mm, 0.5 * s_off.rms_residual_mm);
+    EXPECT_LT(VertexRms(*f.model, x_prior, truth), VertexRms(*f.model, x_off, truth));
+  }
+}
+
+TEST(FaceIk, ExactTargetsLeaveTheHeadFrameAlone) {
+  const auto& f = Face();
+  const FaceIkModel model(*f.model);
+  IkOptions always;
+  always.refine_head_frame_above_mm = 0;  // refine every frame
+  const Eigen::VectorXd truth = TrueDofs(*f.model, 4);
+  IkProblem p;
+  p.vertices = f.marker_vertices;
+  model.DeformVertices(truth, p.vertices, &p.targets_mm);
+  Eigen::VectorXd x = model.RestDofs();
+  const IkSummary s = SolveMuscleIk(model, p, always, &x);
+  EXPECT_LT(s.rms_residual_mm, 1e-3);
+  EXPECT_LT(s.HeadRotationDeg(), 0.01);
+  EXPECT_LT(s.head_shift_mm.norm(), 0.01);
+  // Three markers cannot hold a rigid correction and the contractions both: it stays off.
+  IkProblem three = p;
+  three.vertices.resize(3);
+  three.targets_mm = Misframed(std::vector<Eigen::Vector3d>(p.targets_mm.begin(), p.targets_mm.begin() + 3),
+                               Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d::Zero());
+  x = model.RestDofs();
+  EXPECT_EQ(SolveMuscleIk(model, three, always, &x).HeadRotationDeg(), 0.0);
+}
+
+TEST(FaceIk, HeadFrameOptionsAreChecked) {
+  IkOptions o;
+  std::string why;
+  o.head_rotation_prior = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = {};
+  o.max_head_rotation_rad = 2;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = {};
+  o.refine_head_frame_above_mm = -0.1;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = {};
+  o.refine_head_frame = false;
+  o.head_shift_prior = 3;
+  const IkOptions back = IkOptions::FromJson(o.ToJson(), "ik");
+  EXPECT_FALSE(back.refine_head_frame);
+  EXPECT_EQ(back.head_shift_prior, 3);
+  EXPECT_THROW(IkOptions::FromJson({{"head_rotation_prior", "strong"}}, "ik"), Error);
+  // A setup file written before these fields existed keeps the defaults.
+  EXPECT_TRUE(IkOptions::FromJson(nlohmann::json::object(), "ik").refine_head_frame);
 }
 
 }  // namespace

@@ -11,6 +11,12 @@
 //   with box constraints (a projected step on the free variables), analytic Jacobian when the
 //   model has one else central finite differences, over the marker vertices only; warm start from
 //   the previous frame and a small temporal term w_t |phi - phi_prev|^2.
+//   Optionally (the default) the same solve refines the head frame: the targets g_j are taken
+//   as c + R(omega) (g_j - c) + t (c: their centroid, omega a rotation vector, t a shift, mesh
+//   frame), with 6 more unknowns under a weak prior 0.5 (mu_r |omega|^2 + mu_t |t|^2). The head
+//   frame comes from the anchor markers, whose skin moves with some expressions: at the demo's
+//   peak surprise the tracker's head pose is 3.2 deg off and no contraction can explain that.
+//   It runs only when the contractions alone leave a residual above refine_head_frame_above_mm.
 #pragma once
 
 #include <Eigen/Core>
@@ -42,6 +48,17 @@ struct IkOptions {
   bool analytic_jacobian = true;     // use the model's derivative when it has one
   double finite_difference_step = 1e-5;  // DOF units
   bool warm_start = true;            // MuscleIk: start from the previous frame's solution
+  // DLS: refine the head frame (a small rigid correction of the targets, see above). The priors
+  // are the MAP weights sigma_marker^2 / sigma^2 for a marker noise of 0.3 mm and a head-frame
+  // error of sigma = 1 deg (rotation) and 0.4 mm (shift); the refinement runs only when the
+  // contractions alone leave more than the tracking's accuracy (0.3 mm RMS), so a well-explained
+  // frame keeps its 18 unknowns (with 12 markers the extra 6 would also fit noise).
+  bool refine_head_frame = true;
+  double head_rotation_prior = 300.0;       // mu_r, mm^2 per rad^2
+  double head_shift_prior = 0.5;            // mu_t, mm^2 per mm^2
+  double refine_head_frame_above_mm = 0.3;  // refine only above this fixed-frame RMS (0: always)
+  double max_head_rotation_rad = 0.1;    // bounds of the correction
+  double max_head_shift_mm = 10.0;
 
   bool IsValid(std::string* error) const;
   nlohmann::json ToJson() const;
@@ -69,6 +86,13 @@ struct IkSummary {
   std::vector<double> rms_history_mm;   // RMS after each iteration (index 0 = the start)
   int model_evaluations = 0;            // calls of DeformVertices / VertexJacobian
   int active_bounds = 0;                // DOFs at a bound at the end
+  // The head-frame correction (refine_head_frame): targets used = pivot + R(rotation) (g - pivot)
+  // + shift, mesh frame; zero when not refined. residual_mm is against the corrected targets.
+  Eigen::Vector3d head_rotation_rad = Eigen::Vector3d::Zero();  // rotation vector
+  Eigen::Vector3d head_shift_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d head_pivot_mm = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> targets_mm;  // the targets the solution fits (corrected), per marker
+  double HeadRotationDeg() const;           // |rotation| in degrees
 };
 
 // Solves from `dofs` (in: the start, out: the solution). `previous` (optional) is the previous
