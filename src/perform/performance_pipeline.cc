@@ -74,7 +74,7 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
 }
 
 PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eigen::Vector3d>>& markers,
-                                            int64_t index, double time_s) {
+                                            int64_t index, double time_s, double capture_time_s) {
   if (static_cast<int>(markers.size()) != marker_count())
     throw Error("pipeline: frame " + std::to_string(index) + " has " + std::to_string(markers.size()) +
                 " markers, the setup has " + std::to_string(marker_count()));
@@ -82,6 +82,7 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
   PerformedFrame out;
   out.index = index;
   out.time_s = time_s;
+  out.capture_time_s = capture_time_s;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   out.targets_mm.assign(markers.size(), Eigen::Vector3d::Constant(nan));
   out.residual_mm.assign(markers.size(), nan);

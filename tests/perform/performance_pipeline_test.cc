@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <Eigen/Geometry>
 #include <random>
 
@@ -144,6 +146,12 @@ TEST(PerformancePipeline, EstimatesTheExpressionPerformed) {
   PerformancePipeline plain(*f.model, s.correspondences, s.rbf, s.neutral_in_head);
   std::vector<std::optional<Eigen::Vector3d>> none(f.marker_vertices.size());
   EXPECT_FALSE(plain.Process(none).expression.has_value());
+  // The capture timestamp rides along for the latency; unknown by default.
+  EXPECT_TRUE(std::isnan(plain.Process(none).capture_time_s));
+  const PerformedFrame stamped = plain.Process(none, 12, 0.4, 1234.5);
+  EXPECT_EQ(stamped.index, 12);
+  EXPECT_DOUBLE_EQ(stamped.time_s, 0.4);
+  EXPECT_DOUBLE_EQ(stamped.capture_time_s, 1234.5);
 }
 
 TEST(PerformancePipeline, MarkersInHeadKeepsTrackedAndOptionallyCarried) {

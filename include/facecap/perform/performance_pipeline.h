@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -58,6 +59,7 @@ struct StageTimings {
 struct PerformedFrame {
   int64_t index = 0;
   double time_s = 0;
+  double capture_time_s = std::numeric_limits<double>::quiet_NaN();  // host steady clock (frame_latency.h); NaN unknown
   Eigen::VectorXd dofs;                    // muscle contractions, then the jaw angle (rad)
   std::vector<Eigen::Vector3f> positions_mm;  // the deformed mesh (empty unless deform_full_mesh)
   std::vector<Eigen::Vector3d> targets_mm; // per marker, IK target in mesh space (NaN if unused)
@@ -76,10 +78,12 @@ class PerformancePipeline {
   PerformancePipeline(const face::FaceModel& face, Correspondences correspondences, Rbf3d marker_to_mesh,
                       std::vector<Eigen::Vector3d> neutral_in_head_mm, PipelineOptions options = {});
 
-  // One frame: markers in the head frame (layout order; nullopt or NaN = not tracked). Throws
-  // facecap::Error for the wrong number of markers.
+  // One frame: markers in the head frame (layout order; nullopt or NaN = not tracked), the frame's
+  // index and time on the source's clock, and its capture time on the host's steady clock (kept in
+  // the result for the capture -> display latency). Throws facecap::Error for the wrong number of markers.
   PerformedFrame Process(const std::vector<std::optional<Eigen::Vector3d>>& markers_in_head_mm,
-                         int64_t index = 0, double time_s = 0.0);
+                         int64_t index = 0, double time_s = 0.0,
+                         double capture_time_s = std::numeric_limits<double>::quiet_NaN());
   void Reset();  // forget the previous frame (IK warm start)
 
   int marker_count() const { return static_cast<int>(neutral_in_head_mm_.size()); }
