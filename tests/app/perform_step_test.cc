@@ -59,10 +59,14 @@ TEST(PerformStep, RunStreamsTheTakeThroughTheWorkerAndRecordsEveryFrame) {
   EXPECT_NE(run.output.find("performing: first frame on the face"), std::string::npos) << run.output;
   // The virtual camera plays all 128 frames at 30 Hz: each is recorded or counted as dropped.
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(run.output, m, std::regex("recorded ([0-9]+) frames \\([0-9.]+ s\\), ([0-9]+) dropped")))
+  ASSERT_TRUE(std::regex_search(run.output, m, std::regex("recorded ([0-9]+) frames \\([0-9.]+ s\\), ([0-9]+) dropped; "
+                                                          "capture -> display latency median ([0-9.]+) ms, worst ([0-9.]+) ms")))
       << run.output;
   EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[2]), 128) << run.output;
   EXPECT_GT(std::stoi(m[1]), 100) << run.output;
+  // Each shown frame's latency from its emission by the take to the face on screen: a few UI frames.
+  EXPECT_LE(std::stod(m[3]), std::stod(m[4]));
+  EXPECT_LT(std::stod(m[3]), 500.0) << run.output;
   EXPECT_EQ(run.output.find("error"), std::string::npos) << run.output;
 }
 

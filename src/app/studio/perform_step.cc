@@ -17,8 +17,6 @@ namespace fs = std::filesystem;
 const ImVec4 kHeading(0.6f, 0.8f, 1.f, 1.f);
 const Eigen::Vector4f kTargetColour(0.2f, 0.85f, 1.f, 1.f);
 
-double Ms(PerformClock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
-
 perform::PipelineOptions PipelineOptionsFor(const PerformStepState& p) {
   perform::PipelineOptions o;
   o.ik.solver = p.solver == 1 ? perform::IkSolverKind::kJacobianTranspose : perform::IkSolverKind::kDampedLeastSquares;
@@ -140,6 +138,7 @@ void StartRun(Studio& studio) {
   p.take_frame = -1;
   p.last_live_frame = -1;
   p.dropped_at_start = p.worker->dropped();
+  p.latency.Clear();
   p.first_result_logged = false;
   p.last_tick = PerformClock::now();
   if (p.record) {
@@ -159,9 +158,10 @@ void ReportRecording(Studio& studio) {
   PerformStepState& p = studio.perform;
   const int64_t dropped = p.worker ? p.worker->dropped() - p.dropped_at_start : 0;
   if (p.recording && p.record) {
-    char line[160];
-    std::snprintf(line, sizeof(line), "recorded %d frames (%.2f s), %lld dropped", p.recording->frame_count(),
-                  p.recording->duration_s(), static_cast<long long>(dropped));
+    char line[220];
+    std::snprintf(line, sizeof(line), "recorded %d frames (%.2f s), %lld dropped; capture -> display latency median %.1f ms, "
+                  "worst %.1f ms (last %zu shown)", p.recording->frame_count(), p.recording->duration_s(),
+                  static_cast<long long>(dropped), p.latency.MedianMs(), p.latency.WorstMs(), p.latency.size());
     studio.log.Info(line);
   }
 }
@@ -232,8 +232,9 @@ void FeedWorker(Studio& studio) {
     if (tm.frame_index == p.last_live_frame || tm.frame_index < 0) return;
     p.last_live_frame = tm.frame_index;
     if (tm.in_head_mm.size() != studio.map.names.size()) return;
-    // TrackedMarkers carries no capture clock: the frame counts as captured when it is published.
-    p.worker->Submit({tm.frame_index, tm.time_s, tm.in_head_mm, now, false});
+    // The camera frame's capture time (host clock); unknown (no source clock seen): now.
+    const double captured_s = std::isfinite(tm.capture_time_s) ? tm.capture_time_s : perform::SteadyClockNowS();
+    p.worker->Submit({tm.frame_index, tm.time_s, tm.in_head_mm, captured_s, false});
     return;
   }
   const auto& take = studio.map.take;
@@ -256,7 +257,8 @@ void FeedWorker(Studio& studio) {
   const bool reset = p.take_frame < 0 || f < p.take_frame;
   const int first = p.take_frame < 0 ? 0 : (f < p.take_frame ? f : p.take_frame + 1);
   for (int k = first; k <= f; ++k)
-    p.worker->Submit({take->frame_numbers[k], take->times_s[k], take->in_head_mm[k], now, reset && k == first});
+    p.worker->Submit({take->frame_numbers[k], take->times_s[k], take->in_head_mm[k], perform::SteadyClockNowS(),
+                      reset && k == first});  // a marker take's frame is "captured" when it is emitted
   p.take_frame = f;
 }
 
@@ -274,15 +276,16 @@ void ReceiveResults(Studio& studio) {
   for (size_t i = 0; i < results.size(); ++i) p.shown_times.push_back(now);
   PerformOutput& out = results.back();  // the newest goes on the face
   ShowOutput(studio, out);
+  // Capture -> display: the face drawn this UI frame shows it.
+  const double latency_ms = 1e3 * (perform::SteadyClockNowS() - out.frame.capture_time_s);
   if (!p.first_result_logged) {
     p.first_result_logged = true;
     char line[140];
     std::snprintf(line, sizeof(line), "performing: first frame on the face %.1f ms after capture (map %.2f, IK %.2f, deform %.2f ms)",
-                  Ms(now - out.captured), out.frame.timings.map_ms, out.frame.timings.ik_ms, out.frame.timings.deform_ms);
+                  latency_ms, out.frame.timings.map_ms, out.frame.timings.ik_ms, out.frame.timings.deform_ms);
     studio.log.Info(line);
   }
-  p.latency_ms.push_back(Ms(now - out.captured));
-  if (p.latency_ms.size() > 60) p.latency_ms.pop_front();
+  p.latency.Add(latency_ms);
   if (p.recording && !p.recording->frames.empty()) {
     p.timeline_frame = p.recording->frame_count() - 1;
     p.shown_recorded = p.timeline_frame;
@@ -328,9 +331,6 @@ void DrawStats(Studio& studio) {
   const auto now = PerformClock::now();
   while (!p.shown_times.empty() && now - p.shown_times.front() > std::chrono::seconds(1)) p.shown_times.pop_front();
   p.fps = static_cast<double>(p.shown_times.size());
-  double mean = 0, worst = 0;
-  for (double l : p.latency_ms) mean += l, worst = std::max(worst, l);
-  if (!p.latency_ms.empty()) mean /= p.latency_ms.size();
   const int64_t dropped = p.worker ? p.worker->dropped() - p.dropped_at_start : 0;
   if (ImGui::BeginTable("stats", 4, ImGuiTableFlags_BordersInnerV)) {
     ImGui::TableNextColumn();
@@ -341,9 +341,14 @@ void DrawStats(Studio& studio) {
     ImGui::Text("%lld", static_cast<long long>(dropped));
     ImGui::TableNextColumn();
     ImGui::TextDisabled("latency");
-    if (p.latency_ms.empty()) ImGui::TextDisabled("-");
-    else ImGui::Text("%.1f ms", mean);
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("capture (or file frame emitted) -> face on screen; worst %.1f ms", worst);
+    if (p.latency.empty()) ImGui::TextDisabled("-");
+    else ImGui::Text("%.1f ms (worst %.1f)", p.latency.MedianMs(), p.latency.WorstMs());
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("capture timestamp -> face on screen, median and worst of the last %zu shown frames%s", p.latency.size(),
+                        studio.map.source == MarkerSource::kLive
+                            ? (studio.preview.clock.SourceIsHostClock() ? " (the camera stamps on the host clock)"
+                                                                        : " (the source's clock mapped by its soonest frame)")
+                            : " (a marker take: from when its frame is emitted)");
     ImGui::TableNextColumn();
     ImGui::TextDisabled("UI fps");
     ImGui::Text("%.0f", ImGui::GetIO().Framerate);

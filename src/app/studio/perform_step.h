@@ -12,6 +12,7 @@
 
 #include "app/studio/perform_recording.h"
 #include "app/studio/perform_worker.h"
+#include "facecap/perform/frame_latency.h"
 
 namespace facecap::app {
 
@@ -36,7 +37,7 @@ struct PerformStepState {
   PerformClock::time_point last_tick;
   // Statistics.
   std::deque<PerformClock::time_point> shown_times;  // the last second of shown results
-  std::deque<double> latency_ms;                     // recent capture -> display latencies
+  perform::LatencyWindow latency{120};               // capture -> display, the last 120 shown frames
   double fps = 0;
   int64_t dropped_at_start = 0;
   std::optional<PerformOutput> current;              // the newest result shown

@@ -67,9 +67,8 @@ void PerformWorker::Run() {
     try {
       if (input.reset) pipeline_->Reset();
       PerformOutput out;
-      out.frame = pipeline_->Process(input.markers_in_head_mm, input.index, input.time_s);
+      out.frame = pipeline_->Process(input.markers_in_head_mm, input.index, input.time_s, input.capture_time_s);
       out.markers_in_head_mm = std::move(input.markers_in_head_mm);
-      out.captured = input.captured;
       std::lock_guard<std::mutex> lock(mutex_);
       if (results_.size() >= 1024) {  // the UI stopped collecting: keep the newest
         results_.erase(results_.begin());

@@ -27,14 +27,13 @@ struct PerformInput {
   int64_t index = 0;
   double time_s = 0;
   std::vector<std::optional<Eigen::Vector3d>> markers_in_head_mm;
-  PerformClock::time_point captured;  // when the frame was captured (or emitted by the file)
+  double capture_time_s = 0;          // capture time on the host's steady clock (perform/frame_latency.h)
   bool reset = false;                 // forget the IK warm start first (a jump in the take)
 };
 
 struct PerformOutput {
   perform::PerformedFrame frame;
   std::vector<std::optional<Eigen::Vector3d>> markers_in_head_mm;
-  PerformClock::time_point captured;
 };
 
 // Everything the pipeline is built from; the model is shared with the Face step (read-only).

@@ -55,6 +55,7 @@ void DrawStereoView(Studio& studio, float x, float y, float width, float height)
 void PumpPreviewFrames(Studio& studio) {
   if (!studio.source) return;
   if (studio.source->LatestFrame(&studio.preview.frame, &studio.preview.last_index)) {
+    studio.preview.clock.Observe(studio.preview.frame.left_time_s, perform::SteadyClockNowS());
     studio.preview.left.Upload(studio.preview.frame.left);
     studio.preview.right.Upload(studio.preview.frame.right);
     studio.preview.frame_is_new = true;

@@ -27,6 +27,7 @@
 #include "facecap/core/mesh.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/core/pick.h"
+#include "facecap/perform/frame_latency.h"
 
 struct ImDrawList;
 
@@ -52,6 +53,7 @@ struct StereoPreview {
   StereoFrame frame;           // the pixels, for steps that process them
   int64_t last_index = -1;
   bool frame_is_new = false;   // set when a frame arrives; steps that consume frames clear it
+  perform::CaptureClock clock; // the source's timestamps on the host's steady clock (latency)
   ImageTexture left, right;
 };
 

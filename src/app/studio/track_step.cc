@@ -124,7 +124,8 @@ void PublishMarkers(Studio& studio, const TrackSnapshot& s) {
     for (const LayoutMarker& m : t.layout.markers) out.anchors.push_back(m.anchor);
   }
   out.frame_index = s.result.index;
-  out.time_s = s.result.time_s;
+  out.time_s = s.result.time_s;  // the left image's capture timestamp (TrackedFrame::time_s)
+  out.capture_time_s = studio.preview.clock.ToHost(s.result.time_s);
   out.in_camera_mm.assign(s.result.markers.size(), std::nullopt);
   out.in_head_mm.assign(s.result.markers.size(), std::nullopt);
   for (size_t i = 0; i < s.result.markers.size(); ++i) {
