@@ -342,7 +342,7 @@ void DrawStats(Studio& studio) {
     ImGui::TableNextColumn();
     ImGui::TextDisabled("latency");
     if (p.latency.empty()) ImGui::TextDisabled("-");
-    else ImGui::Text("%.1f ms (worst %.1f)", p.latency.MedianMs(), p.latency.WorstMs());
+    else ImGui::Text("%.1f ms", p.latency.MedianMs());
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("capture timestamp -> face on screen, median and worst of the last %zu shown frames%s", p.latency.size(),
                         studio.map.source == MarkerSource::kLive
@@ -353,6 +353,11 @@ void DrawStats(Studio& studio) {
     ImGui::TextDisabled("UI fps");
     ImGui::Text("%.0f", ImGui::GetIO().Framerate);
     ImGui::EndTable();
+  }
+  if (!p.latency.empty()) {
+    ImGui::TextDisabled("latency median %.1f, worst %.1f ms", p.latency.MedianMs(), p.latency.WorstMs());
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("capture timestamp -> face on screen, over the last %zu shown frames", p.latency.size());
   }
   if (p.current) {
     const auto& t = p.current->frame.timings;
