@@ -29,12 +29,14 @@ std::vector<int> ConnectedParts(const Mesh& mesh, int* parts) {
     while (parent[v] != v) v = parent[v] = parent[parent[v]];
     return v;
   };
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      if (t(k) < 0 || t(k) >= n) throw Error("connected parts: a triangle names vertex " + std::to_string(t(k)) +
-                                             " of a mesh with " + std::to_string(n));
-      parent[find(t(k))] = find(t((k + 1) % 3));
-    }
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    for (int k = 0; k < 3; ++k)
+      if (t(k) < 0 || t(k) >= n)
+        throw Error("connected parts: triangle " + std::to_string(i) + " names vertex " + std::to_string(t(k)) +
+                    " of a mesh with " + std::to_string(n) + " vertices");
+    for (int k = 0; k < 3; ++k) parent[find(t(k))] = find(t((k + 1) % 3));
+  }
   std::vector<int> label(n, -1), id_of_root(n, -1);
   int count = 0;
   for (int v = 0; v < n; ++v) {
