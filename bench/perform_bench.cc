@@ -130,6 +130,43 @@ void BM_IkWarmFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_IkWarmFrame)->Unit(benchmark::kMicrosecond);
 
+// The same warm frames with the head frame off by 2.6 deg and 1.9 mm (a tracker's head pose with a
+// sliding anchor): the fixed-frame solve leaves > 0.3 mm, so the DLS refines the frame too
+// (arg 1; arg 0: refinement off, for the cost of the second solve).
+void BM_IkMisframedWarmFrame(benchmark::State& state) {
+  const FaceScene& s = FaceScene::Get();
+  const FaceIkModel model(*s.model);
+  IkOptions options;
+  options.refine_head_frame = state.range(0) != 0;
+  MuscleIk ik(model, options);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.0458, Eigen::Vector3d(0.87, -0.44, 0.22).normalized()).toRotationMatrix();
+  const Eigen::Vector3d shift(1.0, -1.5, 0.5);
+  std::vector<IkProblem> frames(60);
+  for (int f = 0; f < 60; ++f) {
+    const double w = 0.5 - 0.5 * std::cos(2 * M_PI * f / 60.0);
+    std::vector<double> d = s.truth;
+    for (double& v : d) v *= w;
+    frames[f].vertices = s.markers;
+    model.DeformVertices(ToEigen(d), s.markers, &frames[f].targets_mm);
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& g : frames[f].targets_mm) c += g;
+    c /= static_cast<double>(frames[f].targets_mm.size());
+    for (auto& g : frames[f].targets_mm) g = c + R * (g - c) + shift;
+  }
+  size_t f = 0;
+  double iterations = 0, rms = 0;
+  int64_t n = 0;
+  for (auto _ : state) {
+    const IkSummary sum = ik.Solve(frames[f++ % frames.size()]);
+    iterations += sum.iterations;
+    rms += sum.rms_residual_mm;
+    ++n;
+  }
+  state.counters["iterations"] = iterations / std::max<int64_t>(n, 1);
+  state.counters["residual_mm"] = rms / std::max<int64_t>(n, 1);
+}
+BENCHMARK(BM_IkMisframedWarmFrame)->Arg(0)->Arg(1)->ArgName("refine")->Unit(benchmark::kMicrosecond);
+
 // The whole per-frame pipeline from a decoded stereo pair to a deformed mesh, on the synthetic
 // subject (true rig; the tracker initialised and the neutral captured beforehand).
 void BM_PipelineFromStereoPair(benchmark::State& state) {
