@@ -79,7 +79,7 @@ struct IkProblem {
 struct IkSummary {
   bool converged = false;
   int iterations = 0;
-  double final_cost = 0.0;              // 0.5 * sum w |e - g|^2 (+ temporal term), mm^2
+  double final_cost = 0.0;              // 0.5 * sum w |e - g|^2 (+ temporal term, + head-frame prior), mm^2
   std::string message;
   double rms_residual_mm = 0.0;         // over the weighted markers
   std::vector<double> residual_mm;      // per marker |e - g| at the solution (NaN when weight 0)
