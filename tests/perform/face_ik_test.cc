@@ -40,8 +40,12 @@ TEST(FaceIk, AdapterJacobianMatchesFiniteDifferences) {
     if (xb(d) < model.Dof(d).lower || xa(d) > model.Dof(d).upper) continue;  // stay inside the clamp
     model.DeformVertices(xa, f.marker_vertices, &a);
     model.DeformVertices(xb, f.marker_vertices, &b);
-    for (size_t j = 0; j < a.size(); ++j)
-      EXPECT_LT(((a[j] - b[j]) / 2e-2 - J.block<3, 1>(3 * j, d)).norm(), 2e-3) << "dof " << d << " marker " << j;
+    // Central differences err by O(h^2 |e'''|): for the jaw (a rotation about a hinge ~100 mm away,
+    // with its slide) that is ~1e-4 of the column itself, hence the relative part.
+    for (size_t j = 0; j < a.size(); ++j) {
+      const Eigen::Vector3d column = J.block<3, 1>(3 * j, d);
+      EXPECT_LT(((a[j] - b[j]) / 2e-2 - column).norm(), 2e-3 + 1e-4 * column.norm()) << "dof " << d << " marker " << j;
+    }
   }
   EXPECT_EQ(model.Dof(f.model->JawDof()).kind, DofKind::kJaw);
 }
