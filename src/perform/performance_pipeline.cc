@@ -74,7 +74,7 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
 }
 
 PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eigen::Vector3d>>& markers,
-                                            int64_t index, double time_s) {
+                                            int64_t index, double time_s, double capture_time_s) {
   if (static_cast<int>(markers.size()) != marker_count())
     throw Error("pipeline: frame " + std::to_string(index) + " has " + std::to_string(markers.size()) +
                 " markers, the setup has " + std::to_string(marker_count()));
@@ -82,6 +82,7 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
   PerformedFrame out;
   out.index = index;
   out.time_s = time_s;
+  out.capture_time_s = capture_time_s;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   out.targets_mm.assign(markers.size(), Eigen::Vector3d::Constant(nan));
   out.residual_mm.assign(markers.size(), nan);
@@ -105,6 +106,8 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
   out.ik = ik_.Solve(problem);
   out.dofs = ik_.dofs();
   for (size_t k = 0; k < which.size() && k < out.ik.residual_mm.size(); ++k) out.residual_mm[which[k]] = out.ik.residual_mm[k];
+  // The targets the solution fits: with the head frame refined, the corrected ones.
+  for (size_t k = 0; k < which.size() && k < out.ik.targets_mm.size(); ++k) out.targets_mm[which[k]] = out.ik.targets_mm[k];
   out.timings.ik_ms = MsSince(t1);
 
   const auto t2 = std::chrono::steady_clock::now();
