@@ -98,7 +98,9 @@ TEST(MuscleIk, BoundsHoldAndUnreachableTargetsLeaveAResidual) {
     EXPECT_GE(x(7), -0.05 - 1e-12);
     EXPECT_GE(s.active_bounds, 1) << IkSolverName(kind);
     EXPECT_GT(s.rms_residual_mm, 0.05) << IkSolverName(kind);
-    if (kind == IkSolverKind::kDampedLeastSquares) EXPECT_NEAR(x(0), 1.0, 1e-9);
+    if (kind == IkSolverKind::kDampedLeastSquares) {
+      EXPECT_NEAR(x(0), 1.0, 1e-9);
+    }
   }
 }
 
@@ -118,7 +120,9 @@ TEST(MuscleIk, MissingMarkersAreIgnoredAndWarmStartTracksAPerformance) {
       p.targets_mm[8] = Eigen::Vector3d::Constant(std::nan(""));
     }
     const IkSummary s = ik.Solve(p);
-    if (f % 5 == 3) EXPECT_TRUE(std::isnan(s.residual_mm[8]));
+    if (f % 5 == 3) {
+      EXPECT_TRUE(std::isnan(s.residual_mm[8]));
+    }
     worst = std::max(worst, s.rms_residual_mm);
     if (f > 0) total_iters += s.iterations;
   }
