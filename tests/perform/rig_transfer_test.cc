@@ -107,29 +107,27 @@ TEST(RigTransfer, IctFaceMakesTheSixExpressionsWithoutNanOrFolds) {
   for (const auto& [name, dofs] : SixExpressions(moved)) {
     std::vector<Eigen::Vector3f> p;
     model.DeformGeometric(dofs, &p);
-    // Folds are split by where they are: in the jaw's neck blend (a vertex with a jaw weight
-    // strictly between 0 and 1, jaw open) or anywhere else.
-    int in_jaw_blend = 0, elsewhere = 0;
-    for (int i : InvertedTriangles(ict, p, name)) {
+    const std::vector<int> folds = InvertedTriangles(ict, p, name);
+    for (int i : folds) {
       const auto& t = ict.triangles[i];
-      bool blend = false;
-      for (int k = 0; k < 3; ++k) blend = blend || (jaw_weight[t(k)] > 0.f && jaw_weight[t(k)] < 1.f);
-      (blend && dofs.back() > 0 ? in_jaw_blend : elsewhere)++;
-      std::printf("  %s: inverted triangle %d (%s) at (%.1f %.1f %.1f) mm, jaw weights %.2f %.2f %.2f\n", name.c_str(), i,
-                  blend ? "jaw blend" : "elsewhere", ict.positions_mm[t(0)].x(), ict.positions_mm[t(0)].y(),
-                  ict.positions_mm[t(0)].z(), jaw_weight[t(0)], jaw_weight[t(1)], jaw_weight[t(2)]);
+      std::printf("  %s: inverted triangle %d at (%.1f %.1f %.1f) mm, jaw weights %.2f %.2f %.2f\n", name.c_str(), i,
+                  ict.positions_mm[t(0)].x(), ict.positions_mm[t(0)].y(), ict.positions_mm[t(0)].z(),
+                  jaw_weight[t(0)], jaw_weight[t(1)], jaw_weight[t(2)]);
     }
-    std::printf("%-9s inverted triangles: %d elsewhere, %d in the jaw's neck blend, of %d\n", name.c_str(), elsewhere,
-                in_jaw_blend, ict.TriangleCount());
-    EXPECT_EQ(elsewhere, 0) << name;
-    // Known limit, not the transfer's (docs/perform.md): with the jaw open 0.3 rad (surprise) the
-    // face model's jaw/neck blend shears ~30 mm of motion across a 20 mm band under the chin and
-    // folds 3 triangles there (the default face folds there too). Make this 0 when the blend is fixed.
-    EXPECT_LE(in_jaw_blend, 3) << name;
+    std::printf("%-9s inverted triangles: %zu of %d\n", name.c_str(), folds.size(), ict.TriangleCount());
+    EXPECT_TRUE(folds.empty()) << name;
     double max_move = 0;
     for (size_t i = 0; i < p.size(); ++i) max_move = std::max(max_move, static_cast<double>((p[i] - ict.positions_mm[i]).norm()));
     EXPECT_GT(max_move, 1.0) << name;  // the expression does something
     EXPECT_LT(max_move, 40.0) << name;
+  }
+  // The jaw alone across its whole range.
+  for (int step = 1; step <= 4; ++step) {
+    std::vector<double> dofs(model.DofCount(), 0.0);
+    dofs[model.JawDof()] = model.DofMax(model.JawDof()) * step / 4;
+    std::vector<Eigen::Vector3f> p;
+    model.DeformGeometric(dofs, &p);
+    EXPECT_TRUE(InvertedTriangles(ict, p, "jaw").empty()) << "jaw at " << dofs.back() << " rad";
   }
 }
 
