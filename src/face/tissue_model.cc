@@ -93,13 +93,16 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
   const Mesh& mesh = model.rest();
   vertex_count_ = mesh.VertexCount();
   const std::vector<Eigen::Vector3f> normals = ComputeVertexNormals(mesh);
-  std::vector<int> node_of_vertex(vertex_count_, -1);
+  node_of_vertex_.assign(vertex_count_, -1);
+  const std::vector<int>& node_of_vertex = node_of_vertex_;
   for (int v = 0; v < vertex_count_; ++v)
     if (!IsStatic(model.rig(), mesh.positions_mm[v])) {
-      node_of_vertex[v] = static_cast<int>(free_vertices_.size());
+      node_of_vertex_[v] = static_cast<int>(free_vertices_.size());
       free_vertices_.push_back(v);
     }
   const int f = static_cast<int>(free_vertices_.size());
+  for (int i = 0; i < f; ++i)
+    if (model.JawWeights()[free_vertices_[i]] != 0.0f) jaw_skull_.push_back(i);
   pos_.resize(2 * f);
   skull_rest_.resize(f);
   for (int i = 0; i < f; ++i) {
@@ -207,33 +210,38 @@ void TissueModel::Reset() {
 void TissueModel::SetDofs(const std::vector<double>& dofs) {
   std::vector<double> clamped = model_.ClampDofs(dofs);
   if (clamped == dofs_) return;  // still held: the loads, and the settle's progress, stand
+  const bool jaw_moved = clamped[model_.JawDof()] != dofs_[model_.JawDof()];
   dofs_ = std::move(clamped);
   held_frames_ = 0;
   settle_.phase = SettlePhase::kOff;
+  // The muscle and anchor forces are affine in the loads, so the forces at pos_ (if held) are
+  // updated by the change of the loads instead of a new force pass: F += dF_muscle + k (dskull).
   const int f = static_cast<int>(free_vertices_.size());
+  if (force_valid_) previous_load_ = muscle_force_;
   std::fill(muscle_force_.begin(), muscle_force_.end(), Eigen::Vector3f::Zero());
-  std::vector<int> node_of_vertex_lookup;  // vertex -> free index
-  node_of_vertex_lookup.assign(vertex_count_, -1);
-  for (int i = 0; i < f; ++i) node_of_vertex_lookup[free_vertices_[i]] = i;
   const float gain = static_cast<float>(options_.muscle_gain * options_.k_fascia_skull);
   for (int k = 0; k < model_.JawDof(); ++k) {
     if (dofs_[k] == 0.0) continue;
     const auto& ids = model_.AffectedVertices(k);
     const auto& d = model_.UnitDisplacements(k);
+    const float c = gain * static_cast<float>(dofs_[k]);
     for (size_t i = 0; i < ids.size(); ++i) {
-      const int n = node_of_vertex_lookup[ids[i]];
-      if (n >= 0) muscle_force_[n] += gain * static_cast<float>(dofs_[k]) * d[i];
+      const int n = node_of_vertex_[ids[i]];
+      if (n >= 0) muscle_force_[n] += c * d[i];
     }
   }
-  UpdateSkull();
-  force_valid_ = false;
+  if (force_valid_)
+    for (int i = 0; i < f; ++i) force_[f + i] += muscle_force_[i] - previous_load_[i];
+  if (jaw_moved) UpdateSkull();  // (adjusts force_ by the anchors' move when it is valid)
 }
 
 void TissueModel::UpdateSkull() {
   const double angle = dofs_[model_.JawDof()];
-  for (size_t i = 0; i < skull_.size(); ++i) {
+  for (const int i : jaw_skull_) {
     const double phi = angle * model_.JawWeights()[free_vertices_[i]];
-    skull_[i] = phi == 0.0 ? skull_rest_[i] : model_.JawMove(skull_rest_[i], phi);
+    const Eigen::Vector3f moved = phi == 0.0 ? skull_rest_[i] : model_.JawMove(skull_rest_[i], phi);
+    if (force_valid_) force_[skull_springs_[i].a] += skull_springs_[i].k * (moved - skull_[i]);
+    skull_[i] = moved;
   }
 }
 

@@ -140,13 +140,15 @@ class TissueModel {
   TissueOptions options_;
   int vertex_count_ = 0;
   std::vector<int> free_vertices_;            // simulated skin vertices
-  std::vector<int> vertex_of_node_;           // epidermis nodes 0..F-1, fascia F..2F-1 (free only)
+  std::vector<int> node_of_vertex_;           // mesh vertex -> free index (-1: static)
+  std::vector<int> jaw_skull_;                // free indices whose skull anchor the jaw moves
   std::vector<Eigen::Vector3f> pos_, vel_;    // free nodes (epidermis then fascia)
   std::vector<Eigen::Vector3f> skull_rest_, skull_;  // one per free vertex
   std::vector<Spring> springs_;               // between free nodes
   std::vector<Spring> skull_springs_;         // a = fascia node, b = skull index
   std::vector<Prism> prisms_;                 // volume (layer thickness) preservation
   std::vector<Eigen::Vector3f> muscle_force_; // per fascia node (index f)
+  std::vector<Eigen::Vector3f> previous_load_;  // SetDofs' scratch: the muscle forces before
   std::vector<Eigen::Vector3f> epidermis_;    // output, per mesh vertex
   std::vector<double> dofs_;
   int substeps_ = 1;
