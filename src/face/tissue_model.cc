@@ -8,10 +8,13 @@
 
 #include "facecap/core/error.h"
 #include "facecap/face/muscle_models.h"
+#include "tissue_area_law.h"
 #include "tissue_spring_law.h"
 
 namespace facecap::face {
 namespace {
+
+constexpr float kNeedleAreaRatio = 0.02f;  // rest area / longest edge^2 below which a triangle has no area term
 
 // Signed volume (x6) of a tetrahedron and its gradient.
 inline float Tet6(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Eigen::Vector3f& p2,
@@ -27,6 +30,35 @@ inline void AddTet6Gradient(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1
   *g2 += d2;
   *g3 += d3;
   *g0 -= d1 + d2 + d3;
+}
+
+// Per-vertex fascia depth (mm): `depth` beneath each free vertex along its inward normal, except
+// where the skin curves more tightly than that (lips, mouth slit, nostrils, eyelids, the chin): there
+// a 3 mm offset surface turns inside out (255 inverted fascia triangles on the default face). The
+// depth of every vertex of a fascia triangle whose signed area ratio along the rest normal is below
+// kMinFasciaAreaRatio is shrunk by 3/4, until none is left (or the depths reach 1/16 of `depth`).
+std::vector<float> UntangledFasciaDepths(const Mesh& mesh, const std::vector<Eigen::Vector3f>& normals,
+                                         const std::vector<int>& node_of_vertex, float depth) {
+  constexpr float kMinFasciaAreaRatio = 0.25f;
+  const auto& r = mesh.positions_mm;
+  std::vector<float> d(mesh.VertexCount(), depth);
+  for (int pass = 0; pass < 12; ++pass) {
+    std::vector<char> shrink(d.size(), 0);
+    bool any = false;
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      if (node_of_vertex[t[0]] < 0 || node_of_vertex[t[1]] < 0 || node_of_vertex[t[2]] < 0) continue;
+      const Eigen::Vector3f n0 = (r[t[1]] - r[t[0]]).cross(r[t[2]] - r[t[0]]);
+      auto at = [&](int v) -> Eigen::Vector3f { return r[v] - d[v] * normals[v]; };
+      const Eigen::Vector3f a = at(t[0]);
+      if ((at(t[1]) - a).cross(at(t[2]) - a).dot(n0) >= kMinFasciaAreaRatio * n0.squaredNorm()) continue;
+      for (int j = 0; j < 3; ++j) shrink[t[j]] = 1;
+      any = true;
+    }
+      if (!any) break;
+    for (size_t v = 0; v < d.size(); ++v)
+      if (shrink[v]) d[v] = std::max(0.75f * d[v], depth / 16.0f);
+  }
+  return d;
 }
 
 }  // namespace
@@ -73,6 +105,9 @@ void TissueOptions::Check() const {
   if (!(skull_depth_mm > fascia_depth_mm)) throw Error("tissue options: 'skull_depth_mm' must exceed 'fascia_depth_mm'");
   if (!(k_bend >= 0)) throw Error("tissue options: 'k_bend' must be >= 0");
   if (!(k_volume >= 0)) throw Error("tissue options: 'k_volume' must be >= 0");
+  if (!(k_area >= 0)) throw Error("tissue options: 'k_area' must be >= 0");
+  if (!(k_smooth >= 0)) throw Error("tissue options: 'k_smooth' must be >= 0");
+  if (!(area_floor >= 0 && area_floor < 1)) throw Error("tissue options: 'area_floor' must be in [0, 1)");
   if (!(k_dermis_shear >= 0)) throw Error("tissue options: 'k_dermis_shear' must be >= 0");
   if (!(muscle_gain >= 0)) throw Error("tissue options: 'muscle_gain' must be >= 0");
   if (!(damping_per_s > 0)) throw Error("tissue options: 'damping_per_s' must be > 0 (so motion settles)");
@@ -105,10 +140,12 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
     if (model.JawWeights()[free_vertices_[i]] != 0.0f) jaw_skull_.push_back(i);
   pos_.resize(2 * f);
   skull_rest_.resize(f);
+  const std::vector<float> depth_mm =
+      UntangledFasciaDepths(mesh, normals, node_of_vertex_, static_cast<float>(options_.fascia_depth_mm));
   for (int i = 0; i < f; ++i) {
     const int v = free_vertices_[i];
     pos_[i] = mesh.positions_mm[v];
-    pos_[f + i] = mesh.positions_mm[v] - static_cast<float>(options_.fascia_depth_mm) * normals[v];
+    pos_[f + i] = mesh.positions_mm[v] - depth_mm[v] * normals[v];
     // The fascia's anchor on the skull: where the fascia node rests, carried by the skull (and jaw).
     skull_rest_[i] = pos_[f + i];
   }
@@ -116,7 +153,7 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
   // yield: the compression yield length as a fraction of the rest length (0: linear compression).
   auto add = [&](int a, int b, double k, double yield = 0.0) {
     const float rest = (pos_[a] - pos_[b]).norm();
-    springs_.push_back({a, b, rest, static_cast<float>(k), static_cast<float>(yield) * rest});
+    springs_.push_back({a, b, rest, static_cast<float>(k), yield > 0 && rest > 0 ? 1.0f / (static_cast<float>(yield) * rest) : 0.0f});
   };
   const double sheet_yield = options_.compression_yield;
   for (const auto& [a, b] : UniqueEdges(mesh.triangles)) {
@@ -161,6 +198,45 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
       p.rest_volume = PrismVolume(pos_, p);
       prisms_.push_back(p);
     }
+  // In-plane area/orientation: one term per epidermis triangle whose corners are all free, except
+  // needles (area < 2 % of the longest edge squared: the eye corners' zero-area seam triangles),
+  // whose rest normal is undefined and whose stiffness ~ edge^2 / area would be unbounded.
+  if (options_.k_area > 0)
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      const int a = node_of_vertex[t[0]], b = node_of_vertex[t[1]], c = node_of_vertex[t[2]];
+      if (a < 0 || b < 0 || c < 0) continue;
+      const Eigen::Vector3f n = (pos_[b] - pos_[a]).cross(pos_[c] - pos_[a]);
+      const float area = 0.5f * n.norm();
+      const float longest2 = std::max({(pos_[b] - pos_[a]).squaredNorm(), (pos_[c] - pos_[b]).squaredNorm(),
+                                       (pos_[a] - pos_[c]).squaredNorm()});
+      if (!(area >= kNeedleAreaRatio * longest2)) continue;
+      // k = k_area / |ds/dx|^2 at rest (|ds/dx|^2 = sum of squared edges / (2 A0)^2): the stiffness
+      // along the area gradient is k_area whatever the triangle's size or shape (as for the prisms).
+      const float g2 = ((pos_[b] - pos_[a]).squaredNorm() + (pos_[c] - pos_[b]).squaredNorm() +
+                        (pos_[a] - pos_[c]).squaredNorm()) / (4.0f * area * area);
+      triangles_.push_back({{a, b, c}, n / (4.0f * area * area), static_cast<float>(options_.k_area) / g2});
+    }
+  // Linearised bending (thin plate, Terzopoulos et al. 1987: E = k/2 sum |Laplacian of u|^2 on the
+  // displacement u from the skin's rest shape carried by the skull): quadratic, exact Hessian, zero for
+  // any smooth (rigid or jaw-carried) motion, large for a crease. Umbrella weights 1 / degree.
+  {
+    std::vector<std::vector<int>> neighbours(vertex_count_);
+    for (const auto& [a, b] : UniqueEdges(mesh.triangles)) neighbours[a].push_back(b), neighbours[b].push_back(a);
+    smooth_offset_.assign(1, 0);
+    smooth_diagonal_.assign(f, 0.0f);
+    for (int i = 0; i < f; ++i) {
+      const auto& nb = neighbours[free_vertices_[i]];
+      smooth_weight_.push_back(nb.empty() ? 0.0f : 1.0f / static_cast<float>(nb.size()));
+      smooth_diagonal_[i] += 1.0f;
+      for (const int v : nb)
+        if (node_of_vertex[v] >= 0) {
+          smooth_neighbour_.push_back(node_of_vertex[v]);
+          smooth_diagonal_[node_of_vertex[v]] += smooth_weight_[i] * smooth_weight_[i];
+        }
+      smooth_offset_.push_back(static_cast<int>(smooth_neighbour_.size()));
+    }
+    skin_reference_.assign(pos_.begin(), pos_.begin() + f);
+  }
   for (int i = 0; i < f; ++i) {
     add(i, f + i, options_.k_dermis);
     skull_springs_.push_back({f + i, i, 0.0f, static_cast<float>(options_.k_fascia_skull), 0.0f});
@@ -180,6 +256,21 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
     for (const auto& gi : g) sum += 2.0 * gi.norm();
     for (int j = 0; j < 6; ++j) k_sum[j < 3 ? p.top[j] : f + p.top[j - 3]] += p.k * 2.0 * g[j].norm() * sum;
   }
+  // Area term: Hessian k g g^T, the same row-sum bound with the rest gradients: it acts only once the
+  // triangle's area has shrunk below area_floor of its rest, when its edges (g = w x edge) have shrunk too.
+  for (const SkinTriangle& t : triangles_) {
+    const Eigen::Vector3f &a = pos_[t.node[0]], &b = pos_[t.node[1]], &c = pos_[t.node[2]];
+    const double g[3] = {t.w.cross(c - b).norm(), t.w.cross(a - c).norm(), t.w.cross(b - a).norm()};
+    for (int j = 0; j < 3; ++j) k_sum[t.node[j]] += t.k * g[j] * (g[0] + g[1] + g[2]);
+  }
+  // Smoothness: row sums of |L^T L| <= sum over the rows v touching i of |L_vi| sum_j |L_vj|.
+  if (options_.k_smooth > 0)
+    for (int i = 0; i < f; ++i) {
+      const float w = smooth_weight_[i];
+      const double row = 1.0 + w * (smooth_offset_[i + 1] - smooth_offset_[i]);  // sum_j |L_ij|
+      k_sum[i] += options_.k_smooth * row;
+      for (int e = smooth_offset_[i]; e < smooth_offset_[i + 1]; ++e) k_sum[smooth_neighbour_[e]] += options_.k_smooth * w * row;
+    }
   const double k_max = *std::max_element(k_sum.begin(), k_sum.end());
   const double omega_max = std::sqrt(2.0 * k_max / options_.node_mass);
   const double dt_limit = options_.safety * 2.0 / omega_max;
@@ -193,12 +284,11 @@ void TissueModel::Reset() {
   const Mesh& mesh = model_.rest();
   const int f = static_cast<int>(free_vertices_.size());
   for (int i = 0; i < f; ++i) pos_[i] = mesh.positions_mm[free_vertices_[i]];
-  // The fascia rest exactly as in the constructor (same float expression), so rest is equilibrium.
-  const std::vector<Eigen::Vector3f> normals = ComputeVertexNormals(mesh);
-  for (int i = 0; i < f; ++i)
-    pos_[f + i] = mesh.positions_mm[free_vertices_[i]] - static_cast<float>(options_.fascia_depth_mm) * normals[free_vertices_[i]];
+  // The fascia rests where its skull anchor rests (the constructor's positions), so rest is equilibrium.
+  for (int i = 0; i < f; ++i) pos_[f + i] = skull_rest_[i];
   vel_.assign(pos_.size(), Eigen::Vector3f::Zero());
   skull_ = skull_rest_;
+  skin_reference_.assign(pos_.begin(), pos_.begin() + f);
   dofs_ = model_.RestDofs();
   std::fill(muscle_force_.begin(), muscle_force_.end(), Eigen::Vector3f::Zero());
   epidermis_ = mesh.positions_mm;
@@ -236,44 +326,100 @@ void TissueModel::SetDofs(const std::vector<double>& dofs) {
 }
 
 void TissueModel::UpdateSkull() {
+  // The skull anchors and the skin's reference shape move with the jaw (FaceModel::JawMove, as the
+  // geometric mode); held forces are adjusted by the change (both terms are linear in them).
   const double angle = dofs_[model_.JawDof()];
+  const int f = static_cast<int>(free_vertices_.size());
+  const bool smooth = options_.k_smooth > 0;
+  std::vector<Eigen::Vector3f> reference_change;
+  if (force_valid_ && smooth) reference_change.assign(f, Eigen::Vector3f::Zero());
   for (const int i : jaw_skull_) {
     const double phi = angle * model_.JawWeights()[free_vertices_[i]];
     const Eigen::Vector3f moved = phi == 0.0 ? skull_rest_[i] : model_.JawMove(skull_rest_[i], phi);
     if (force_valid_) force_[skull_springs_[i].a] += skull_springs_[i].k * (moved - skull_[i]);
     skull_[i] = moved;
+    if (!smooth) continue;
+    const Eigen::Vector3f& rest = model_.rest().positions_mm[free_vertices_[i]];
+    const Eigen::Vector3f skin = phi == 0.0 ? rest : model_.JawMove(rest, phi);
+    if (force_valid_) reference_change[i] = skin - skin_reference_[i];
+    skin_reference_[i] = skin;
   }
+  // F = -k L^T L (x - X): a reference change dX adds k L^T L dX.
+  if (force_valid_ && smooth) AddSmoothness(reference_change, static_cast<float>(options_.k_smooth), &force_);
 }
 
 void TissueModel::ComputeForces(const std::vector<Eigen::Vector3f>& x, std::vector<Eigen::Vector3f>* force) const {
   const int f = static_cast<int>(free_vertices_.size());
-  force->assign(x.size(), Eigen::Vector3f::Zero());
+  std::vector<Eigen::Vector3f>& out = *force;
+  out.resize(x.size());
+  // Loads first: fascia-skull connective tissue, an isotropic (zero-length, linear) anchor spring so
+  // sliding along the skull is resisted as well as lifting off it, plus the muscles' forces.
+  std::fill(out.begin(), out.begin() + f, Eigen::Vector3f::Zero());
+  for (int i = 0; i < f; ++i) out[f + i] = skull_springs_[i].k * (skull_[i] - x[f + i]) + muscle_force_[i];
   const float eps = static_cast<float>(options_.biphasic_strain), stiff = static_cast<float>(options_.biphasic_factor);
-  auto spring_force = [&](const Eigen::Vector3f& pa, const Eigen::Vector3f& pb, const Spring& s) {
-    const Eigen::Vector3f d = pb - pa;
-    const float len = d.norm();
-    if (len <= 1e-9f) return Eigen::Vector3f(Eigen::Vector3f::Zero());
-    const float magnitude = internal::SpringLaw(len - s.rest_length, s.rest_length, s.k, eps, stiff, s.yield).magnitude;
-    return Eigen::Vector3f((magnitude / len) * d);
-  };
   for (const Spring& s : springs_) {
-    const Eigen::Vector3f fa = spring_force(x[s.a], x[s.b], s);
-    (*force)[s.a] += fa;
-    (*force)[s.b] -= fa;
+    const Eigen::Vector3f d = x[s.b] - x[s.a];
+    const float len = d.norm();
+    if (len <= 1e-9f) continue;
+    const Eigen::Vector3f fa =
+        internal::SpringMagnitudePerLength(len - s.rest_length, len, s.rest_length, s.k, eps, stiff, s.inv_yield) * d;
+    out[s.a] += fa;
+    out[s.b] -= fa;
   }
-  // Fascia-skull connective tissue: an isotropic (zero-length, linear) anchor spring, so sliding
-  // along the skull is resisted as well as lifting off it.
-  for (const Spring& s : skull_springs_) (*force)[s.a] += s.k * (skull_[s.b] - x[s.a]);
-  // Volume preservation: F = -kappa (V - V0) dV/dx per prism.
-  std::array<Eigen::Vector3f, 6> g;
+  // Volume preservation: F = -kappa (V - V0) dV/dx per prism, the three tetrahedra's gradients
+  // (the volume is e1 . (e2 x e3) per tetrahedron, from the same cross products).
   for (const Prism& p : prisms_) {
-    const float scale = -p.k * static_cast<float>(PrismGradient(x, p, &g) - p.rest_volume);
-    for (int j = 0; j < 3; ++j) {
-      (*force)[p.top[j]] += scale * g[j];
-      (*force)[f + p.top[j]] += scale * g[3 + j];
+    const int node[6] = {p.top[0], p.top[1], p.top[2], f + p.top[0], f + p.top[1], f + p.top[2]};
+    static const int tets[3][4] = {{3, 4, 5, 0}, {4, 5, 0, 1}, {5, 0, 1, 2}};
+    Eigen::Vector3f g[6];
+    for (auto& v : g) v.setZero();
+    float volume6 = 0;
+    for (const auto& t : tets) {
+      const Eigen::Vector3f& p0 = x[node[t[0]]];
+      const Eigen::Vector3f e1 = x[node[t[1]]] - p0, e2 = x[node[t[2]]] - p0, e3 = x[node[t[3]]] - p0;
+      const Eigen::Vector3f d1 = e2.cross(e3), d2 = e3.cross(e1), d3 = e1.cross(e2);
+      volume6 += e1.dot(d1);
+      g[t[1]] += d1;
+      g[t[2]] += d2;
+      g[t[3]] += d3;
+      g[t[0]] -= d1 + d2 + d3;
     }
+    // (V - V0 in double, as PrismVolume divides: zero at rest exactly)
+    const float scale = -p.k * static_cast<float>(static_cast<double>(volume6) / 6.0 - p.rest_volume) / 6.0f;
+    for (int j = 0; j < 6; ++j) out[node[j]] += scale * g[j];
   }
-  for (int i = 0; i < f; ++i) (*force)[f + i] += muscle_force_[i];
+  // In-plane area: F = -k psi'(s) ds/dx, ds/da = w x (c - b) (cyclic), below the floor only.
+  const float floor = static_cast<float>(options_.area_floor);
+  for (const SkinTriangle& t : triangles_) {
+    const Eigen::Vector3f &a = x[t.node[0]], &b = x[t.node[1]], &c = x[t.node[2]];
+    const float ratio = (b - a).cross(c - a).dot(t.w);
+    if (ratio >= floor) continue;
+    const float scale = -t.k * internal::AreaLaw(ratio, floor).slope;
+    out[t.node[0]] += scale * t.w.cross(c - b);
+    out[t.node[1]] += scale * t.w.cross(a - c);
+    out[t.node[2]] += scale * t.w.cross(b - a);
+  }
+  if (options_.k_smooth > 0) {
+    smooth_u_.resize(f);
+    for (int i = 0; i < f; ++i) smooth_u_[i] = x[i] - skin_reference_[i];
+    AddSmoothness(smooth_u_, -static_cast<float>(options_.k_smooth), force);
+  }
+}
+
+void TissueModel::AddSmoothness(const std::vector<Eigen::Vector3f>& u, float scale, std::vector<Eigen::Vector3f>* out) const {
+  const int f = static_cast<int>(free_vertices_.size());
+  smooth_r_.resize(f);
+  for (int i = 0; i < f; ++i) {  // r = L u
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    for (int e = smooth_offset_[i]; e < smooth_offset_[i + 1]; ++e) sum += u[smooth_neighbour_[e]];
+    smooth_r_[i] = u[i] - smooth_weight_[i] * sum;
+  }
+  for (int i = 0; i < f; ++i) {  // out += scale L^T r
+    const Eigen::Vector3f r = scale * smooth_r_[i];
+    (*out)[i] += r;
+    const Eigen::Vector3f rw = smooth_weight_[i] * r;
+    for (int e = smooth_offset_[i]; e < smooth_offset_[i + 1]; ++e) (*out)[smooth_neighbour_[e]] -= rw;
+  }
 }
 
 TissueFrameSummary TissueModel::StepFrame() {
@@ -329,7 +475,7 @@ double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const
   // Lengths and volumes in double (the line search of the static settle compares nearby values).
   auto at = [&](int n) -> Eigen::Vector3d { return x[n].cast<double>(); };
   double e = 0;
-  for (const Spring& s : springs_) e += internal::SpringPotential((at(s.a) - at(s.b)).norm() - s.rest_length, s.rest_length, s.k, eps, stiff, s.yield);
+  for (const Spring& s : springs_) e += internal::SpringPotential((at(s.a) - at(s.b)).norm() - s.rest_length, s.rest_length, s.k, eps, stiff, s.inv_yield);
   for (const Spring& s : skull_springs_) e += 0.5 * s.k * (at(s.a) - skull_[s.b].cast<double>()).squaredNorm();
   const int f = static_cast<int>(free_vertices_.size());
   auto tet6 = [](const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
@@ -340,6 +486,20 @@ double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const
     const double v = (tet6(A, B, C, a) + tet6(B, C, a, b) + tet6(C, a, b, c)) / 6.0;
     e += 0.5 * p.k * (v - p.rest_volume) * (v - p.rest_volume);
   }
+  for (const SkinTriangle& t : triangles_) {
+    const Eigen::Vector3d a = at(t.node[0]);
+    const double ratio = (at(t.node[1]) - a).cross(at(t.node[2]) - a).dot(t.w.cast<double>());
+    e += t.k * internal::AreaPotential(ratio, options_.area_floor);
+  }
+  if (options_.k_smooth > 0)
+    for (int i = 0; i < f; ++i) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int k = smooth_offset_[i]; k < smooth_offset_[i + 1]; ++k) {
+        const int j = smooth_neighbour_[k];
+        sum += at(j) - skin_reference_[j].cast<double>();
+      }
+      e += 0.5 * options_.k_smooth * (at(i) - skin_reference_[i].cast<double>() - smooth_weight_[i] * sum).squaredNorm();
+    }
   for (int i = 0; i < f; ++i) e -= muscle_force_[i].cast<double>().dot(at(f + i));
   return e;
 }

@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "facecap/face/tissue_model.h"
+#include "tissue_area_law.h"
 #include "tissue_spring_law.h"
 
 namespace facecap::face {
@@ -43,7 +44,7 @@ void TissueModel::Linearize() {
       c = {Eigen::Vector3f::Zero(), 0.0f, 0.0f};
       continue;
     }
-    const auto law = internal::SpringLaw(len - s.rest_length, s.rest_length, s.k, eps, stiff, s.yield);
+    const auto law = internal::SpringLaw(len - s.rest_length, s.rest_length, s.k, eps, stiff, s.inv_yield);
     const float magnitude = law.magnitude;
     c.dir = d / len;
     c.along = law.slope;
@@ -66,6 +67,18 @@ void TissueModel::Linearize() {
       block[j < 3 ? p.top[j] : f + p.top[j - 3]] += p.k * g * g.transpose();
     }
   }
+  const float floor = static_cast<float>(options_.area_floor);
+  triangle_ratio_.resize(triangles_.size());
+  for (size_t i = 0; i < triangles_.size(); ++i) {
+    const SkinTriangle& t = triangles_[i];
+    const Eigen::Vector3f &a = pos_[t.node[0]], &b = pos_[t.node[1]], &c = pos_[t.node[2]];
+    triangle_ratio_[i] = (b - a).cross(c - a).dot(t.w);
+    if (triangle_ratio_[i] >= floor) continue;
+    const Eigen::Vector3f g[3] = {t.w.cross(c - b), t.w.cross(a - c), t.w.cross(b - a)};
+    for (int j = 0; j < 3; ++j) block[t.node[j]] += t.k * g[j] * g[j].transpose();
+  }
+  if (options_.k_smooth > 0)
+    for (int i = 0; i < f; ++i) block[i] += static_cast<float>(options_.k_smooth) * smooth_diagonal_[i] * Eigen::Matrix3f::Identity();
   block_inverse_.resize(pos_.size());
   for (size_t n = 0; n < pos_.size(); ++n) {
     bool invertible = false;
@@ -112,6 +125,22 @@ void TissueModel::ApplyHessian(const std::vector<Eigen::Vector3f>& v, std::vecto
       (*out)[node[t[3]]] += scale * h3;
       (*out)[node[t[0]]] -= scale * (h1 + h2 + h3);
     }
+  }
+  if (options_.k_smooth > 0) AddSmoothness(v, static_cast<float>(options_.k_smooth), out);
+  // Area terms below the floor: k (psi'' (g . v) g + psi' dg), dg_a = w x (v_c - v_b) (cyclic).
+  const float floor = static_cast<float>(options_.area_floor);
+  for (size_t i = 0; i < triangles_.size(); ++i) {
+    if (triangle_ratio_[i] >= floor) continue;
+    const SkinTriangle& t = triangles_[i];
+    const auto law = internal::AreaLaw(triangle_ratio_[i], floor);
+    const Eigen::Vector3f &a = pos_[t.node[0]], &b = pos_[t.node[1]], &c = pos_[t.node[2]];
+    const Eigen::Vector3f &va = v[t.node[0]], &vb = v[t.node[1]], &vc = v[t.node[2]];
+    const Eigen::Vector3f ga = t.w.cross(c - b), gb = t.w.cross(a - c), gc = t.w.cross(b - a);
+    const float gv = t.k * law.curvature * (ga.dot(va) + gb.dot(vb) + gc.dot(vc));
+    const float bend = t.k * law.slope;
+    (*out)[t.node[0]] += gv * ga + bend * t.w.cross(vc - vb);
+    (*out)[t.node[1]] += gv * gb + bend * t.w.cross(va - vc);
+    (*out)[t.node[2]] += gv * gc + bend * t.w.cross(vb - va);
   }
 }
 

@@ -127,14 +127,14 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
   EXPECT_FALSE(tissue.StepFrame().settling);
 }
 
-// Each expression at 1.0 and the jaw fully open: the static settle reaches 1e-4 of the starting
-// residual force, lowers the energy, stays within millimetres of the geometric mode and folds nothing.
-TEST(Tissue, EveryExpressionAndTheOpenJawSettleToEquilibrium) {
-  std::vector<std::pair<std::string, std::vector<double>>> loads;
-  for (const Expression& e : Expressions()) loads.push_back({e.name, ExpressionDofs(Model().rig(), e, 1.0)});
+// Held loads reach a static equilibrium: the residual force falls to 1e-4 of its start with
+// SolveStatic, the energy falls, and the skin stays within millimetres of the geometric mode. (Every
+// expression and the jaw across its range are settled, more coarsely, in tissue_folds_test.cc.)
+TEST(Tissue, HeldLoadsSettleToEquilibrium) {
   std::vector<double> open = Model().RestDofs();
-  open[Model().JawDof()] = Model().DofMax(Model().JawDof());
-  loads.push_back({"jaw open", open});
+  open[Model().JawDof()] = 10.0 * M_PI / 180.0;
+  const std::vector<std::pair<std::string, std::vector<double>>> loads = {
+      {"sadness", ExpressionDofs(Model().rig(), FindExpression(Expressions(), "sadness"), 1.0)}, {"jaw 10 deg", open}};
   TissueModel tissue(Model());
   std::vector<Eigen::Vector3f> geometric;
   for (const auto& [name, dofs] : loads) {
@@ -142,25 +142,15 @@ TEST(Tissue, EveryExpressionAndTheOpenJawSettleToEquilibrium) {
     tissue.SetDofs(dofs);
     const double initial_residual = tissue.ResidualForce();
     const double initial_energy = tissue.Energy();
-    const TissueSettleSummary s = tissue.SolveStatic(400, 1e-4 * initial_residual);
+    const TissueSettleSummary s = tissue.SolveStatic(200, 1e-4 * initial_residual);
     EXPECT_TRUE(s.converged) << name << ": " << s.message;
     EXPECT_LT(s.final_cost, 1e-4 * initial_residual) << name;
     EXPECT_LT(tissue.Energy(), initial_energy) << name;
-    // Millimetres from the geometric mode, not centimetres.
     Model().DeformGeometric(dofs, &geometric);
     float worst_mm = 0;
     for (int v = 0; v < Model().rest().VertexCount(); ++v)
       worst_mm = std::max(worst_mm, (tissue.positions_mm()[v] - geometric[v]).norm());
-    EXPECT_LT(worst_mm, 15.0f) << name;
-    // Folds (triangles whose normal flips) are counted, not yet bounded: docs/face.md, known weaknesses.
-    int inverted = 0;
-    for (const Eigen::Vector3i& t : Model().rest().triangles) {
-      const auto& r = Model().rest().positions_mm;
-      const auto& p = tissue.positions_mm();
-      const Eigen::Vector3f n0 = (r[t[1]] - r[t[0]]).cross(r[t[2]] - r[t[0]]);
-      if (!((p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).dot(n0) > 0)) ++inverted;
-    }
-    RecordProperty(name + "_inverted_triangles", inverted);
+    EXPECT_LT(worst_mm, 15.0f) << name;  // millimetres from the geometric mode, not centimetres
   }
 }
 

@@ -5,7 +5,8 @@
 // edges, fascia edges, epidermis-fascia (vertical + cross/shear per edge), biphasic (stiffer beyond
 // biphasic_strain, in tension); bending springs across every edge of both sheets (between the
 // edge's two opposite vertices); fascia-skull: an isotropic linear anchor (resists sliding and
-// lifting); a volume-preservation energy per epidermis-fascia prism (Lee et al. 1995, sec. 3.3).
+// lifting); a volume-preservation energy per epidermis-fascia prism (Lee et al. 1995, sec. 3.3);
+// an area/orientation term per epidermis triangle (tissue_area_law.h) so the skin cannot fold.
 // Muscles apply forces to fascia nodes: muscle_gain * k_fascia_skull * sum_k c_k D_k, with D_k
 // the geometric unit displacement, so the equilibrium roughly matches the geometric mode.
 // Integrator: semi-implicit (symplectic) Euler with implicit linear drag, substeps chosen from a
@@ -33,8 +34,11 @@ struct TissueOptions {
   double k_dermis = 30.0;              // epidermis-fascia vertical
   double k_dermis_shear = 10.0;        // epidermis-fascia cross springs
   double k_fascia_skull = 20.0;        // fascia-skull anchor
-  double k_bend = 10.0;                // epidermis/fascia springs across each edge (its two opposite vertices)
+  double k_bend = 0.0;                 // springs across each epidermis edge (its two opposite vertices; was 10, k_smooth replaces them)
   double k_volume = 100.0;             // per epidermis-fascia prism: E = k/2 (V - V0)^2 / |dV0/dx|^2 (0 = off)
+  double k_area = 50.0;                // per epidermis triangle: E = k/2 (s0 - s)^2 / |ds/dx|^2 at rest, below s0 (0 = off)
+  double k_smooth = 100.0;             // linearised bending: E = k/2 sum_v |(L u)_v|^2, u = skin - its skull-carried rest (0 = off)
+  double area_floor = 0.3;             // s0: the signed area ratio (along the rest normal) below which it acts
   double biphasic_strain = 0.15;       // beyond this stretch a spring is ...
   double biphasic_factor = 3.0;        // ... this many times stiffer (tension only: collagen)
   double compression_yield = 0.1;      // sheet springs saturate in compression at k * this * rest (0 = linear)
@@ -99,7 +103,7 @@ class TissueModel {
   struct Spring {
     int a, b;
     float rest_length, k;
-    float yield;  // compression yield length (mm; 0 = linear in compression): tissue_spring_law.h
+    float inv_yield;  // 1 / compression yield length (1/mm; 0 = linear in compression): tissue_spring_law.h
   };
   // One epidermis-fascia prism (top a b c, bottom a' b' c' = f + a ...), split into three tetrahedra.
   struct Prism {
@@ -107,6 +111,15 @@ class TissueModel {
     double rest_volume;  // exactly PrismVolume at rest (so rest is an exact equilibrium)
     float k;             // k_volume / |dV/dx|^2 at rest
   };
+  // One epidermis triangle's area term (tissue_area_law.h): s = ((b - a) x (c - a)) . w.
+  struct SkinTriangle {
+    int node[3];
+    Eigen::Vector3f w;  // unit rest normal / (2 rest area), 1/mm^2
+    float k;            // k_area / |ds/dx|^2 at rest (mm^2)
+  };
+  // out[i] += scale * (L^T L u)_i over the epidermis nodes, u given per node (the smoothness term's
+  // gradient / Hessian; L = the umbrella Laplacian, static neighbours counted with u = 0).
+  void AddSmoothness(const std::vector<Eigen::Vector3f>& u, float scale, std::vector<Eigen::Vector3f>* out) const;
   double PrismVolume(const std::vector<Eigen::Vector3f>& x, const Prism& p) const;
   // dV/dx at node positions x (g[0..2] top, g[3..5] bottom); returns the volume too.
   double PrismGradient(const std::vector<Eigen::Vector3f>& x, const Prism& p, std::array<Eigen::Vector3f, 6>* g) const;
@@ -147,6 +160,12 @@ class TissueModel {
   std::vector<Spring> springs_;               // between free nodes
   std::vector<Spring> skull_springs_;         // a = fascia node, b = skull index
   std::vector<Prism> prisms_;                 // volume (layer thickness) preservation
+  std::vector<SkinTriangle> triangles_;       // in-plane area/orientation of the epidermis
+  std::vector<int> smooth_offset_, smooth_neighbour_;  // per epidermis node: its free mesh neighbours (CSR)
+  std::vector<float> smooth_weight_;          // per epidermis node: 1 / its mesh degree
+  std::vector<float> smooth_diagonal_;        // per epidermis node: (L^T L)_ii
+  std::vector<Eigen::Vector3f> skin_reference_;  // per epidermis node: its rest position carried by the jaw
+  mutable std::vector<Eigen::Vector3f> smooth_u_, smooth_r_;  // scratch
   std::vector<Eigen::Vector3f> muscle_force_; // per fascia node (index f)
   std::vector<Eigen::Vector3f> previous_load_;  // SetDofs' scratch: the muscle forces before
   std::vector<Eigen::Vector3f> epidermis_;    // output, per mesh vertex
@@ -158,6 +177,7 @@ class TissueModel {
   std::vector<SpringCurvature> curvature_;                 // per spring, at the linearisation point
   std::vector<std::array<Eigen::Vector3f, 6>> prism_gradient_;  // per prism, dV/dx there
   std::vector<float> prism_excess_;                        // per prism, V - V0 there
+  std::vector<float> triangle_ratio_;                      // per skin triangle, s there
   SettleState settle_;
   int held_frames_ = 0;  // frames stepped since the DOFs last changed
   std::vector<Eigen::Matrix3f> block_inverse_;             // per node, inverse 3x3 diagonal block

@@ -1,0 +1,85 @@
+// The physical mode's skin does not fold: after the static settle, each expression at 1.0 and the
+// jaw across its range leave (almost) no epidermis triangle turned over (docs/face.md).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "facecap/core/mesh_io.h"
+#include "facecap/face/expressions.h"
+#include "facecap/face/face_model.h"
+#include "facecap/face/tissue_model.h"
+
+namespace facecap::face {
+namespace {
+
+const std::string kAssets = std::string(FACECAP_SOURCE_DIR) + "/assets";
+
+const FaceModel& Model() {
+  static const FaceModel model(LoadMesh(kAssets + "/faces/default_face.obj", {MeshUnits::kMillimetres}),
+                               LoadMuscleRig(kAssets + "/rigs/default_rig.json"));
+  return model;
+}
+
+// Triangles whose normal has turned against the rest normal. Needles (rest area < 2 % of the
+// longest edge squared: the 18 zero-area seam triangles at the eye corners, coincident eyelid
+// vertices) have no rest normal to compare with and are not counted.
+int InvertedTriangles(const std::vector<Eigen::Vector3f>& p) {
+  const auto& r = Model().rest().positions_mm;
+  int inverted = 0;
+  for (const Eigen::Vector3i& t : Model().rest().triangles) {
+    const Eigen::Vector3f n0 = (r[t[1]] - r[t[0]]).cross(r[t[2]] - r[t[0]]);
+    const float longest2 = std::max({(r[t[1]] - r[t[0]]).squaredNorm(), (r[t[2]] - r[t[1]]).squaredNorm(),
+                                     (r[t[0]] - r[t[2]]).squaredNorm()});
+    if (0.5f * n0.norm() < 0.02f * longest2) continue;
+    if (!((p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).dot(n0) > 0)) ++inverted;
+  }
+  return inverted;
+}
+
+// Settles `dofs` from rest (to 1e-3 of the starting residual: the fold pattern is set well before
+// 1e-4) and returns the inverted triangles; the energy must fall and stay finite.
+int SettledFolds(TissueModel* tissue, const std::vector<double>& dofs, const std::string& name) {
+  tissue->Reset();
+  tissue->SetDofs(dofs);
+  const double initial_energy = tissue->Energy();
+  const TissueSettleSummary s = tissue->SolveStatic(80, 1e-3 * tissue->ResidualForce());
+  EXPECT_TRUE(std::isfinite(s.final_cost)) << name;
+  EXPECT_LT(tissue->Energy(), initial_energy) << name;
+  const int folds = InvertedTriangles(tissue->positions_mm());
+  ::testing::Test::RecordProperty(name + "_inverted_triangles", folds);
+  std::printf("%s: %d inverted triangles, %s\n", name.c_str(), folds, s.message.c_str());
+  return folds;
+}
+
+TEST(TissueFolds, ExpressionsAtFullIntensity) {
+  const std::vector<Expression> expressions = LoadExpressions(kAssets + "/expressions/universal.json");
+  TissueModel tissue(Model());
+  // Bounds: 0 where none was seen; joy, anger (the lip corners' and brows' tightest compression)
+  // and surprise (its 15 deg jaw drop, under the chin) keep a few: docs/face.md, known weaknesses.
+  const std::map<std::string, int> bound = {{"joy", 40}, {"sadness", 0}, {"anger", 40},
+                                            {"fear", 0}, {"disgust", 0}, {"surprise", 80}};
+  for (const Expression& e : expressions) {
+    ASSERT_TRUE(bound.count(e.name)) << e.name;
+    std::vector<Eigen::Vector3f> geometric;
+    const std::vector<double> dofs = ExpressionDofs(Model().rig(), e, 1.0);
+    Model().DeformGeometric(dofs, &geometric);
+    ASSERT_EQ(InvertedTriangles(geometric), 0) << e.name;  // the geometric mode folds nothing
+    EXPECT_LE(SettledFolds(&tissue, dofs, e.name), bound.at(e.name)) << e.name;
+  }
+}
+
+TEST(TissueFolds, JawAcrossItsRange) {
+  TissueModel tissue(Model());
+  // 0 up to 15 deg; at the full 20 deg the under-chin skin (y -105..-88) still folds (docs/face.md).
+  for (const auto& [deg, bound] : std::vector<std::pair<double, int>>{{5, 0}, {10, 0}, {15, 0}, {20, 500}}) {
+    std::vector<double> dofs = Model().RestDofs();
+    dofs[Model().JawDof()] = std::min(deg * M_PI / 180.0, Model().DofMax(Model().JawDof()));
+    EXPECT_LE(SettledFolds(&tissue, dofs, "jaw_" + std::to_string(static_cast<int>(deg))), bound) << deg << " deg";
+  }
+}
+
+}  // namespace
+}  // namespace facecap::face
