@@ -108,6 +108,7 @@ void TissueOptions::Check() const {
   if (!(k_area >= 0)) throw Error("tissue options: 'k_area' must be >= 0");
   if (!(k_smooth >= 0)) throw Error("tissue options: 'k_smooth' must be >= 0");
   if (!(area_floor >= 0 && area_floor < 1)) throw Error("tissue options: 'area_floor' must be in [0, 1)");
+  if (!(k_dermis_offset >= 0)) throw Error("tissue options: 'k_dermis_offset' must be >= 0");
   if (!(k_dermis_shear >= 0)) throw Error("tissue options: 'k_dermis_shear' must be >= 0");
   if (!(muscle_gain >= 0)) throw Error("tissue options: 'muscle_gain' must be >= 0");
   if (!(damping_per_s > 0)) throw Error("tissue options: 'damping_per_s' must be > 0 (so motion settles)");
@@ -247,6 +248,7 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
   const double stiff = std::max(1.0, options_.biphasic_factor);
   for (const Spring& s : springs_) k_sum[s.a] += s.k * stiff, k_sum[s.b] += s.k * stiff;
   for (const Spring& s : skull_springs_) k_sum[s.a] += s.k;
+  for (int i = 0; i < f; ++i) k_sum[i] += 2.0 * options_.k_dermis_offset, k_sum[f + i] += 2.0 * options_.k_dermis_offset;
   // Volume term: Hessian ~ kappa g g^T (Gauss-Newton part), row sums kappa |g_i| sum_j |g_j|; the
   // gradients are taken at rest and doubled (areas may grow 4x before the bound is exceeded).
   for (const Prism& p : prisms_) {
@@ -331,17 +333,22 @@ void TissueModel::UpdateSkull() {
   const double angle = dofs_[model_.JawDof()];
   const int f = static_cast<int>(free_vertices_.size());
   const bool smooth = options_.k_smooth > 0;
+  const float k_offset = static_cast<float>(options_.k_dermis_offset);
   std::vector<Eigen::Vector3f> reference_change;
   if (force_valid_ && smooth) reference_change.assign(f, Eigen::Vector3f::Zero());
   for (const int i : jaw_skull_) {
     const double phi = angle * model_.JawWeights()[free_vertices_[i]];
     const Eigen::Vector3f moved = phi == 0.0 ? skull_rest_[i] : model_.JawMove(skull_rest_[i], phi);
-    if (force_valid_) force_[skull_springs_[i].a] += skull_springs_[i].k * (moved - skull_[i]);
-    skull_[i] = moved;
-    if (!smooth) continue;
     const Eigen::Vector3f& rest = model_.rest().positions_mm[free_vertices_[i]];
     const Eigen::Vector3f skin = phi == 0.0 ? rest : model_.JawMove(rest, phi);
-    if (force_valid_) reference_change[i] = skin - skin_reference_[i];
+    if (force_valid_) {
+      force_[f + i] += skull_springs_[i].k * (moved - skull_[i]);
+      const Eigen::Vector3f offset_change = k_offset * ((skin - moved) - (skin_reference_[i] - skull_[i]));
+      force_[i] += offset_change;
+      force_[f + i] -= offset_change;
+      if (smooth) reference_change[i] = skin - skin_reference_[i];
+    }
+    skull_[i] = moved;
     skin_reference_[i] = skin;
   }
   // F = -k L^T L (x - X): a reference change dX adds k L^T L dX.
@@ -356,6 +363,15 @@ void TissueModel::ComputeForces(const std::vector<Eigen::Vector3f>& x, std::vect
   // sliding along the skull is resisted as well as lifting off it, plus the muscles' forces.
   std::fill(out.begin(), out.begin() + f, Eigen::Vector3f::Zero());
   for (int i = 0; i < f; ++i) out[f + i] = skull_springs_[i].k * (skull_[i] - x[f + i]) + muscle_force_[i];
+  // Dermis shear: the epidermis keeps its offset from its fascia node (the rest offset, turned with
+  // the jaw: skin reference - skull anchor), an isotropic zero-length spring on the relative position.
+  const float k_offset = static_cast<float>(options_.k_dermis_offset);
+  if (k_offset > 0)
+    for (int i = 0; i < f; ++i) {
+      const Eigen::Vector3f pull = k_offset * ((skin_reference_[i] - skull_[i]) - (x[i] - x[f + i]));
+      out[i] = pull;
+      out[f + i] -= pull;
+    }
   const float eps = static_cast<float>(options_.biphasic_strain), stiff = static_cast<float>(options_.biphasic_factor);
   for (const Spring& s : springs_) {
     const Eigen::Vector3f d = x[s.b] - x[s.a];
@@ -471,13 +487,17 @@ double TissueModel::ResidualForce() const {
 }
 
 double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const {
+  const int f = static_cast<int>(free_vertices_.size());
   const double eps = options_.biphasic_strain, stiff = options_.biphasic_factor;
   // Lengths and volumes in double (the line search of the static settle compares nearby values).
   auto at = [&](int n) -> Eigen::Vector3d { return x[n].cast<double>(); };
   double e = 0;
   for (const Spring& s : springs_) e += internal::SpringPotential((at(s.a) - at(s.b)).norm() - s.rest_length, s.rest_length, s.k, eps, stiff, s.inv_yield);
   for (const Spring& s : skull_springs_) e += 0.5 * s.k * (at(s.a) - skull_[s.b].cast<double>()).squaredNorm();
-  const int f = static_cast<int>(free_vertices_.size());
+  if (options_.k_dermis_offset > 0)
+    for (int i = 0; i < f; ++i)
+      e += 0.5 * options_.k_dermis_offset *
+           ((at(i) - at(f + i)) - (skin_reference_[i] - skull_[i]).cast<double>()).squaredNorm();
   auto tet6 = [](const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
                  const Eigen::Vector3d& p3) { return (p1 - p0).dot((p2 - p0).cross(p3 - p0)); };
   for (const Prism& p : prisms_) {

@@ -56,6 +56,11 @@ void TissueModel::Linearize() {
     block[s.b] += h;
   }
   for (const Spring& s : skull_springs_) block[s.a] += s.k * Eigen::Matrix3f::Identity();
+  const float k_offset = static_cast<float>(options_.k_dermis_offset);
+  for (int i = 0; i < static_cast<int>(free_vertices_.size()); ++i) {
+    block[i] += k_offset * Eigen::Matrix3f::Identity();
+    block[free_vertices_.size() + i] += k_offset * Eigen::Matrix3f::Identity();
+  }
   const int f = static_cast<int>(free_vertices_.size());
   prism_gradient_.resize(prisms_.size());
   prism_excess_.resize(prisms_.size());
@@ -99,6 +104,14 @@ void TissueModel::ApplyHessian(const std::vector<Eigen::Vector3f>& v, std::vecto
     (*out)[s.b] -= h;
   }
   for (const Spring& s : skull_springs_) (*out)[s.a] += s.k * v[s.a];
+  if (options_.k_dermis_offset > 0) {
+    const float k_offset = static_cast<float>(options_.k_dermis_offset);
+    for (int i = 0; i < f; ++i) {
+      const Eigen::Vector3f h = k_offset * (v[i] - v[f + i]);
+      (*out)[i] += h;
+      (*out)[f + i] -= h;
+    }
+  }
   for (size_t i = 0; i < prisms_.size(); ++i) {
     const Prism& p = prisms_[i];
     const auto& g = prism_gradient_[i];

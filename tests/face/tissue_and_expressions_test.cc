@@ -132,9 +132,9 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
 // expression and the jaw across its range are settled, more coarsely, in tissue_folds_test.cc.)
 TEST(Tissue, HeldLoadsSettleToEquilibrium) {
   std::vector<double> open = Model().RestDofs();
-  open[Model().JawDof()] = 10.0 * M_PI / 180.0;
+  open[Model().JawDof()] = Model().DofMax(Model().JawDof());
   const std::vector<std::pair<std::string, std::vector<double>>> loads = {
-      {"sadness", ExpressionDofs(Model().rig(), FindExpression(Expressions(), "sadness"), 1.0)}, {"jaw 10 deg", open}};
+      {"surprise", ExpressionDofs(Model().rig(), FindExpression(Expressions(), "surprise"), 1.0)}, {"jaw open", open}};
   TissueModel tissue(Model());
   std::vector<Eigen::Vector3f> geometric;
   for (const auto& [name, dofs] : loads) {

@@ -1,5 +1,5 @@
 // The physical mode's skin does not fold: after the static settle, each expression at 1.0 and the
-// jaw across its range leave (almost) no epidermis triangle turned over (docs/face.md).
+// jaw across its range leave no epidermis triangle turned over (docs/face.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -57,27 +57,21 @@ int SettledFolds(TissueModel* tissue, const std::vector<double>& dofs, const std
 TEST(TissueFolds, ExpressionsAtFullIntensity) {
   const std::vector<Expression> expressions = LoadExpressions(kAssets + "/expressions/universal.json");
   TissueModel tissue(Model());
-  // Bounds: 0 where none was seen; joy, anger (the lip corners' and brows' tightest compression)
-  // and surprise (its 15 deg jaw drop, under the chin) keep a few: docs/face.md, known weaknesses.
-  const std::map<std::string, int> bound = {{"joy", 40}, {"sadness", 0}, {"anger", 40},
-                                            {"fear", 0}, {"disgust", 0}, {"surprise", 80}};
   for (const Expression& e : expressions) {
-    ASSERT_TRUE(bound.count(e.name)) << e.name;
     std::vector<Eigen::Vector3f> geometric;
     const std::vector<double> dofs = ExpressionDofs(Model().rig(), e, 1.0);
     Model().DeformGeometric(dofs, &geometric);
     ASSERT_EQ(InvertedTriangles(geometric), 0) << e.name;  // the geometric mode folds nothing
-    EXPECT_LE(SettledFolds(&tissue, dofs, e.name), bound.at(e.name)) << e.name;
+    EXPECT_EQ(SettledFolds(&tissue, dofs, e.name), 0) << e.name;
   }
 }
 
 TEST(TissueFolds, JawAcrossItsRange) {
   TissueModel tissue(Model());
-  // 0 up to 15 deg; at the full 20 deg the under-chin skin (y -105..-88) still folds (docs/face.md).
-  for (const auto& [deg, bound] : std::vector<std::pair<double, int>>{{5, 0}, {10, 0}, {15, 0}, {20, 500}}) {
+  for (const double deg : {-2.0, 5.0, 10.0, 15.0, 20.0}) {
     std::vector<double> dofs = Model().RestDofs();
-    dofs[Model().JawDof()] = std::min(deg * M_PI / 180.0, Model().DofMax(Model().JawDof()));
-    EXPECT_LE(SettledFolds(&tissue, dofs, "jaw_" + std::to_string(static_cast<int>(deg))), bound) << deg << " deg";
+    dofs[Model().JawDof()] = std::clamp(deg * M_PI / 180.0, Model().DofMin(Model().JawDof()), Model().DofMax(Model().JawDof()));
+    EXPECT_EQ(SettledFolds(&tissue, dofs, "jaw_" + std::to_string(static_cast<int>(deg))), 0) << deg << " deg";
   }
 }
 

@@ -33,12 +33,13 @@ struct TissueOptions {
   double k_fascia = 20.0;              // per fascia edge
   double k_dermis = 30.0;              // epidermis-fascia vertical
   double k_dermis_shear = 10.0;        // epidermis-fascia cross springs
+  double k_dermis_offset = 30.0;       // epidermis-fascia offset: E = k/2 |(e - f) - (its rest, carried by the jaw)|^2
   double k_fascia_skull = 20.0;        // fascia-skull anchor
   double k_bend = 0.0;                 // springs across each epidermis edge (its two opposite vertices; was 10, k_smooth replaces them)
   double k_volume = 100.0;             // per epidermis-fascia prism: E = k/2 (V - V0)^2 / |dV0/dx|^2 (0 = off)
-  double k_area = 50.0;                // per epidermis triangle: E = k/2 (s0 - s)^2 / |ds/dx|^2 at rest, below s0 (0 = off)
+  double k_area = 70.0;                // per epidermis triangle: E = k/2 (s0 - s)^2 / |ds/dx|^2 at rest, below s0 (0 = off)
   double k_smooth = 100.0;             // linearised bending: E = k/2 sum_v |(L u)_v|^2, u = skin - its skull-carried rest (0 = off)
-  double area_floor = 0.3;             // s0: the signed area ratio (along the rest normal) below which it acts
+  double area_floor = 0.6;             // s0: the signed area ratio (along the rest normal) below which it acts
   double biphasic_strain = 0.15;       // beyond this stretch a spring is ...
   double biphasic_factor = 3.0;        // ... this many times stiffer (tension only: collagen)
   double compression_yield = 0.1;      // sheet springs saturate in compression at k * this * rest (0 = linear)
