@@ -373,14 +373,36 @@ void TissueModel::ComputeForces(const std::vector<Eigen::Vector3f>& x, std::vect
       out[f + i] -= pull;
     }
   const float eps = static_cast<float>(options_.biphasic_strain), stiff = static_cast<float>(options_.biphasic_factor);
-  for (const Spring& s : springs_) {
-    const Eigen::Vector3f d = x[s.b] - x[s.a];
-    const float len = d.norm();
-    if (len <= 1e-9f) continue;
-    const Eigen::Vector3f fa =
-        internal::SpringMagnitudePerLength(len - s.rest_length, len, s.rest_length, s.k, eps, stiff, s.inv_yield) * d;
-    out[s.a] += fa;
-    out[s.b] -= fa;
+  // Springs in batches of kBatch: gathered into packets so the square roots and divisions (the
+  // pass's critical path) run 4 wide (SpringMagnitudePerLength, one lane per spring).
+  constexpr int kBatch = 8;
+  using Packet = Eigen::Array<float, kBatch, 1>;
+  const size_t count = springs_.size();
+  for (size_t base = 0; base < count; base += kBatch) {
+    const int m = static_cast<int>(std::min<size_t>(kBatch, count - base));
+    Packet dx, dy, dz, rest, k, inv_yield;
+    for (int j = 0; j < kBatch; ++j) {
+      if (j < m) {
+        const Spring& sp = springs_[base + j];
+        const Eigen::Vector3f d = x[sp.b] - x[sp.a];
+        dx[j] = d.x(), dy[j] = d.y(), dz[j] = d.z();
+        rest[j] = sp.rest_length, k[j] = sp.k, inv_yield[j] = sp.inv_yield;
+      } else {  // padding lanes: a spring at rest
+        dx[j] = 1, dy[j] = 0, dz[j] = 0, rest[j] = 1, k[j] = 0, inv_yield[j] = 0;
+      }
+    }
+    const Packet len = (dx * dx + dy * dy + dz * dz).sqrt();
+    const Packet s = len - rest;
+    const Packet compression = s.min(0.0f);
+    const Packet yield = 1.0f - compression * inv_yield;
+    const Packet per_length = k * ((s.max(0.0f) + (stiff - 1.0f) * (s - eps * rest).max(0.0f)) * yield + compression) / (len * yield);
+    const Packet coefficient = (len > 1e-9f).select(per_length, Packet::Zero());
+    for (int j = 0; j < m; ++j) {
+      const Spring& sp = springs_[base + j];
+      const Eigen::Vector3f fa(coefficient[j] * dx[j], coefficient[j] * dy[j], coefficient[j] * dz[j]);
+      out[sp.a] += fa;
+      out[sp.b] -= fa;
+    }
   }
   // Volume preservation: F = -kappa (V - V0) dV/dx per prism, the three tetrahedra's gradients
   // (the volume is e1 . (e2 x e3) per tetrahedron, from the same cross products).
