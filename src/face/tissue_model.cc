@@ -5,6 +5,9 @@
 #include <array>
 #include <map>
 #include <cmath>
+#if defined(__SSE__)
+#include <immintrin.h>
+#endif
 
 #include "facecap/core/error.h"
 #include "facecap/face/muscle_models.h"
@@ -13,6 +16,20 @@
 
 namespace facecap::face {
 namespace {
+
+// Correctly rounded square roots of a packet (Eigen's sqrt() on float packets is an rsqrt
+// approximation under EIGEN_FAST_MATH, which would leave the springs' rest lengths a few ulp off).
+template <int N>
+Eigen::Array<float, N, 1> ExactSqrt(const Eigen::Array<float, N, 1>& x) {
+  Eigen::Array<float, N, 1> r;
+#if defined(__SSE__)
+  static_assert(N % 4 == 0, "packets of 4");
+  for (int i = 0; i < N; i += 4) _mm_storeu_ps(r.data() + i, _mm_sqrt_ps(_mm_loadu_ps(x.data() + i)));
+#else
+  for (int i = 0; i < N; ++i) r[i] = std::sqrt(x[i]);
+#endif
+  return r;
+}
 
 constexpr float kNeedleAreaRatio = 0.02f;  // rest area / longest edge^2 below which a triangle has no area term
 
@@ -153,7 +170,9 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
   skull_ = skull_rest_;
   // yield: the compression yield length as a fraction of the rest length (0: linear compression).
   auto add = [&](int a, int b, double k, double yield = 0.0) {
-    const float rest = (pos_[a] - pos_[b]).norm();
+    // (the same float expression as the force pass's packets, so every spring is exactly at rest)
+    const Eigen::Vector3f d = pos_[b] - pos_[a];
+    const float rest = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
     springs_.push_back({a, b, rest, static_cast<float>(k), yield > 0 && rest > 0 ? 1.0f / (static_cast<float>(yield) * rest) : 0.0f});
   };
   const double sheet_yield = options_.compression_yield;
@@ -391,7 +410,7 @@ void TissueModel::ComputeForces(const std::vector<Eigen::Vector3f>& x, std::vect
         dx[j] = 1, dy[j] = 0, dz[j] = 0, rest[j] = 1, k[j] = 0, inv_yield[j] = 0;
       }
     }
-    const Packet len = (dx * dx + dy * dy + dz * dz).sqrt();
+    const Packet len = ExactSqrt<kBatch>(dx * dx + dy * dy + dz * dz);
     const Packet s = len - rest;
     const Packet compression = s.min(0.0f);
     const Packet yield = 1.0f - compression * inv_yield;

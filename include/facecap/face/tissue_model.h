@@ -49,7 +49,7 @@ struct TissueOptions {
   double safety = 0.45;                // fraction of the stability limit dt*omega < 2
   // Static settle (tissue_settle.cc), once the DOFs are held:
   int settle_after_frames = 45;        // frames of unchanged DOFs before it starts (0 = never: dynamics only)
-  int settle_work_per_frame = 3;       // passes (Hessian products, force/energy evaluations) per frame, about 7 ms
+  int settle_work_per_frame = 2;       // passes (Hessian products, force/energy evaluations) per frame, about 6 ms
   double settle_tolerance = 0.01;      // residual force (max-norm) at which it stops
   int settle_cg_iterations = 300;      // conjugate-gradient iterations per Newton step, at most
   double settle_cg_tolerance = 0.01;   // relative (L2) residual that ends a Newton step's CG solve
