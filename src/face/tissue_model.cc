@@ -527,6 +527,14 @@ double TissueModel::ResidualForce() const {
   return worst;
 }
 
+double TissueModel::RecomputedResidualForce() const {
+  std::vector<Eigen::Vector3f> fresh;
+  ComputeForces(pos_, &fresh);
+  double worst = 0;
+  for (const auto& f : fresh) worst = std::max(worst, static_cast<double>(f.norm()));
+  return worst;
+}
+
 double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const {
   const int f = static_cast<int>(free_vertices_.size());
   const double eps = options_.biphasic_strain, stiff = options_.biphasic_factor;

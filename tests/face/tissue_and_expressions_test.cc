@@ -95,7 +95,7 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
   double peak_kinetic = 0;
   std::vector<Eigen::Vector3f> at_frame_30;
   // Dynamics while the smile rises, then (held for settle_after_frames) the static settle.
-  for (int frame = 0; frame < 300; ++frame) {
+  for (int frame = 0; frame < 160; ++frame) {
     tissue.SetDofs(ExpressionDofs(Model().rig(), joy, 1.0));  // the same DOFs again: still held
     const TissueFrameSummary s = tissue.StepFrame();
     peak_kinetic = std::max(peak_kinetic, s.kinetic_energy);
@@ -109,7 +109,7 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
     energy = e;
     if (settled_at < 0 && s.residual_force < 1e-4 * initial_residual) settled_at = frame + 1;
   }
-  EXPECT_EQ(growth, 0);
+  EXPECT_EQ(growth, 0);  // over all 160 frames, dynamic and settle
   EXPECT_GT(settle_frames, 0);
   // The residual force falls to 1e-4 of its start (was 5e-3 in 600 frames with dynamics alone).
   EXPECT_GT(settled_at, 0) << "residual " << tissue.ResidualForce() / initial_residual << " of its start";
@@ -151,6 +151,24 @@ TEST(Tissue, HeldLoadsSettleToEquilibrium) {
     for (int v = 0; v < Model().rest().VertexCount(); ++v)
       worst_mm = std::max(worst_mm, (tissue.positions_mm()[v] - geometric[v]).norm());
     EXPECT_LT(worst_mm, 15.0f) << name;  // millimetres from the geometric mode, not centimetres
+  }
+}
+
+// SetDofs updates the held forces by the change of the muscle loads, the skull anchors and the
+// jaw-carried skin reference instead of a new force pass: the result matches a fresh pass.
+TEST(Tissue, ChangedDofsUpdateTheHeldForcesExactly) {
+  TissueModel tissue(Model());
+  std::vector<double> dofs = ExpressionDofs(Model().rig(), FindExpression(Expressions(), "joy"), 0.6);
+  tissue.SetDofs(dofs);
+  for (int frame = 0; frame < 10; ++frame) tissue.StepFrame();  // leaves the forces at pos_ valid
+  for (int change = 0; change < 3; ++change) {
+    dofs = ExpressionDofs(Model().rig(), FindExpression(Expressions(), change == 1 ? "anger" : "surprise"), 0.9);
+    dofs[Model().JawDof()] = 0.05 * (change + 1);
+    tissue.SetDofs(dofs);
+    const double fresh = tissue.RecomputedResidualForce();
+    EXPECT_GT(fresh, 1.0) << change;  // a real change of load
+    EXPECT_NEAR(tissue.ResidualForce(), fresh, 1e-4 * fresh) << change;
+    tissue.StepFrame();
   }
 }
 

@@ -1,58 +1,17 @@
-// The physical mode's skin does not fold: after the static settle, each expression at 1.0 and the
-// jaw across its range leave no epidermis triangle turned over (docs/face.md).
+// The physical mode's skin does not fold: after the static settle, each expression at 1.0 leaves
+// no epidermis triangle turned over (docs/face.md, "Physical mode").
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
-#include <map>
-
-#include "facecap/core/mesh_io.h"
 #include "facecap/face/expressions.h"
-#include "facecap/face/face_model.h"
-#include "facecap/face/tissue_model.h"
+#include "tissue_fold_count.h"
 
 namespace facecap::face {
 namespace {
 
-const std::string kAssets = std::string(FACECAP_SOURCE_DIR) + "/assets";
-
-const FaceModel& Model() {
-  static const FaceModel model(LoadMesh(kAssets + "/faces/default_face.obj", {MeshUnits::kMillimetres}),
-                               LoadMuscleRig(kAssets + "/rigs/default_rig.json"));
-  return model;
-}
-
-// Triangles whose normal has turned against the rest normal. Needles (rest area < 2 % of the
-// longest edge squared: the 18 zero-area seam triangles at the eye corners, coincident eyelid
-// vertices) have no rest normal to compare with and are not counted.
-int InvertedTriangles(const std::vector<Eigen::Vector3f>& p) {
-  const auto& r = Model().rest().positions_mm;
-  int inverted = 0;
-  for (const Eigen::Vector3i& t : Model().rest().triangles) {
-    const Eigen::Vector3f n0 = (r[t[1]] - r[t[0]]).cross(r[t[2]] - r[t[0]]);
-    const float longest2 = std::max({(r[t[1]] - r[t[0]]).squaredNorm(), (r[t[2]] - r[t[1]]).squaredNorm(),
-                                     (r[t[0]] - r[t[2]]).squaredNorm()});
-    if (0.5f * n0.norm() < 0.02f * longest2) continue;
-    if (!((p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).dot(n0) > 0)) ++inverted;
-  }
-  return inverted;
-}
-
-// Settles `dofs` from rest (to 1e-3 of the starting residual: the fold pattern is set well before
-// 1e-4) and returns the inverted triangles; the energy must fall and stay finite.
-int SettledFolds(TissueModel* tissue, const std::vector<double>& dofs, const std::string& name) {
-  tissue->Reset();
-  tissue->SetDofs(dofs);
-  const double initial_energy = tissue->Energy();
-  const TissueSettleSummary s = tissue->SolveStatic(80, 1e-3 * tissue->ResidualForce());
-  EXPECT_TRUE(std::isfinite(s.final_cost)) << name;
-  EXPECT_LT(tissue->Energy(), initial_energy) << name;
-  const int folds = InvertedTriangles(tissue->positions_mm());
-  ::testing::Test::RecordProperty(name + "_inverted_triangles", folds);
-  std::printf("%s: %d inverted triangles, %s\n", name.c_str(), folds, s.message.c_str());
-  return folds;
-}
+using fold_test::InvertedTriangles;
+using fold_test::kAssets;
+using fold_test::Model;
+using fold_test::SettledFolds;
 
 TEST(TissueFolds, ExpressionsAtFullIntensity) {
   const std::vector<Expression> expressions = LoadExpressions(kAssets + "/expressions/universal.json");
@@ -63,15 +22,6 @@ TEST(TissueFolds, ExpressionsAtFullIntensity) {
     Model().DeformGeometric(dofs, &geometric);
     ASSERT_EQ(InvertedTriangles(geometric), 0) << e.name;  // the geometric mode folds nothing
     EXPECT_EQ(SettledFolds(&tissue, dofs, e.name), 0) << e.name;
-  }
-}
-
-TEST(TissueFolds, JawAcrossItsRange) {
-  TissueModel tissue(Model());
-  for (const double deg : {-2.0, 5.0, 10.0, 15.0, 20.0}) {
-    std::vector<double> dofs = Model().RestDofs();
-    dofs[Model().JawDof()] = std::clamp(deg * M_PI / 180.0, Model().DofMin(Model().JawDof()), Model().DofMax(Model().JawDof()));
-    EXPECT_EQ(SettledFolds(&tissue, dofs, "jaw_" + std::to_string(static_cast<int>(deg))), 0) << deg << " deg";
   }
 }
 

@@ -96,6 +96,9 @@ class TissueModel {
   // Total mechanical energy: kinetic + spring potential - work potential of the muscle forces.
   double Energy() const;
   double ResidualForce() const;
+  // The same from a fresh force pass (ResidualForce may reuse forces that SetDofs updated by the
+  // change of the loads instead of recomputing them; this checks that shortcut).
+  double RecomputedResidualForce() const;
   int SubstepsPerFrame() const { return substeps_; }
   int NodeCount() const { return static_cast<int>(pos_.size()); }
   int SpringCount() const { return static_cast<int>(springs_.size()); }
