@@ -1,14 +1,17 @@
 // Physically based mode: a layered mass-spring tissue under the skin (paper sec. 5; Lee,
 // Terzopoulos & Waters 1995). Three layers per skin vertex: the epidermis node (the mesh vertex),
-// a fascia node fascia_depth_mm beneath it (along the inward normal) and its skull anchor (fixed;
-// in the jaw's region it rotates with the jaw by the vertex's jaw weight). Springs: epidermis
-// edges, fascia edges, epidermis-fascia (vertical + cross/shear per edge), biphasic (stiffer beyond
-// biphasic_strain, in tension); bending springs across every edge of both sheets (between the
-// edge's two opposite vertices); fascia-skull: an isotropic linear anchor (resists sliding and
-// lifting); a volume-preservation energy per epidermis-fascia prism (Lee et al. 1995, sec. 3.3);
-// an area/orientation term per epidermis triangle (tissue_area_law.h) so the skin cannot fold.
-// Muscles apply forces to fascia nodes: muscle_gain * k_fascia_skull * sum_k c_k D_k, with D_k
-// the geometric unit displacement, so the equilibrium roughly matches the geometric mode.
+// a fascia node beneath it (fascia_depth_mm along the inward normal, less where the skin curves
+// more tightly: tissue_model.cc) and its skull anchor (fixed; in the jaw's region moved by
+// FaceModel::JawMove at the vertex's jaw weight). Springs: epidermis edges, fascia edges,
+// epidermis-fascia (vertical + cross/shear per edge), biphasic (stiffer beyond biphasic_strain, in
+// tension); fascia-skull: an isotropic linear anchor (resists sliding and lifting). Energies: a
+// volume-preservation term per epidermis-fascia prism (Lee et al. 1995, sec. 3.3); an in-plane
+// area/orientation term per epidermis triangle (tissue_area_law.h); a linearised thin-plate bending
+// term on the epidermis' displacement from its jaw-carried rest; a dermis offset term (the
+// epidermis keeps its jaw-turned rest offset from its fascia node). Together they keep the settled
+// skin fold-free (docs/face.md). Muscles apply forces to fascia nodes:
+// muscle_gain * k_fascia_skull * sum_k c_k D_k, with D_k the geometric unit displacement, so the
+// equilibrium roughly matches the geometric mode.
 // Integrator: semi-implicit (symplectic) Euler with implicit linear drag, substeps chosen from a
 // Gershgorin bound on the stiffest node so dt * omega_max <= safety * 2 (docs/face.md). Once the
 // DOFs have been held for settle_after_frames frames, a static settle takes over: Newton-CG on
