@@ -535,6 +535,15 @@ double TissueModel::RecomputedResidualForce() const {
   return worst;
 }
 
+double TissueModel::HeldForceDrift() const {
+  if (!force_valid_) return 0.0;
+  std::vector<Eigen::Vector3f> fresh;
+  ComputeForces(pos_, &fresh);
+  double worst = 0;
+  for (size_t i = 0; i < fresh.size(); ++i) worst = std::max(worst, static_cast<double>((fresh[i] - force_[i]).norm()));
+  return worst;
+}
+
 double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const {
   const int f = static_cast<int>(free_vertices_.size());
   const double eps = options_.biphasic_strain, stiff = options_.biphasic_factor;

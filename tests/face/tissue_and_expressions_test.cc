@@ -160,13 +160,15 @@ TEST(Tissue, ChangedDofsUpdateTheHeldForcesExactly) {
   TissueModel tissue(Model());
   std::vector<double> dofs = ExpressionDofs(Model().rig(), FindExpression(Expressions(), "joy"), 0.6);
   tissue.SetDofs(dofs);
-  for (int frame = 0; frame < 10; ++frame) tissue.StepFrame();  // leaves the forces at pos_ valid
+  for (int frame = 0; frame < 10; ++frame) tissue.StepFrame();  // leaves the forces at pos_ held
+  EXPECT_EQ(tissue.HeldForceDrift(), 0.0);
   for (int change = 0; change < 3; ++change) {
     dofs = ExpressionDofs(Model().rig(), FindExpression(Expressions(), change == 1 ? "anger" : "surprise"), 0.9);
     dofs[Model().JawDof()] = 0.05 * (change + 1);
     tissue.SetDofs(dofs);
     const double fresh = tissue.RecomputedResidualForce();
     EXPECT_GT(fresh, 1.0) << change;  // a real change of load
+    EXPECT_LT(tissue.HeldForceDrift(), 1e-4 * fresh) << change;  // node by node
     EXPECT_NEAR(tissue.ResidualForce(), fresh, 1e-4 * fresh) << change;
     tissue.StepFrame();
   }

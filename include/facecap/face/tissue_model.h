@@ -99,9 +99,12 @@ class TissueModel {
   // Total mechanical energy: kinetic + spring potential - work potential of the muscle forces.
   double Energy() const;
   double ResidualForce() const;
-  // The same from a fresh force pass (ResidualForce may reuse forces that SetDofs updated by the
-  // change of the loads instead of recomputing them; this checks that shortcut).
+  // The same from a fresh force pass.
   double RecomputedResidualForce() const;
+  // Largest difference, over the nodes, between the held forces (which SetDofs updates by the change
+  // of the loads instead of recomputing them) and a fresh force pass: 0 up to rounding (a check of
+  // that shortcut); 0 when no forces are held.
+  double HeldForceDrift() const;
   int SubstepsPerFrame() const { return substeps_; }
   int NodeCount() const { return static_cast<int>(pos_.size()); }
   int SpringCount() const { return static_cast<int>(springs_.size()); }
