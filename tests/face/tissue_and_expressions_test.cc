@@ -204,6 +204,18 @@ TEST(Tissue, ExtremeContractionsStayFinite) {
   bad = TissueOptions();
   bad.k_bend = std::nan("");
   EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.area_floor = 1.0;  // rest (s = 1) must lie above the floor, or rest is no equilibrium
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.k_area = -1;
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.k_smooth = std::nan("");
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.k_dermis_offset = -1;
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
 }
 
 TEST(Tissue, JawRotatesTheSkullAndTheChinFollows) {
