@@ -95,7 +95,7 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
   double peak_kinetic = 0;
   std::vector<Eigen::Vector3f> at_frame_30;
   // Dynamics while the smile rises, then (held for settle_after_frames) the static settle.
-  for (int frame = 0; frame < 300; ++frame) {
+  for (int frame = 0; frame < 160; ++frame) {
     tissue.SetDofs(ExpressionDofs(Model().rig(), joy, 1.0));  // the same DOFs again: still held
     const TissueFrameSummary s = tissue.StepFrame();
     peak_kinetic = std::max(peak_kinetic, s.kinetic_energy);
@@ -109,7 +109,7 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
     energy = e;
     if (settled_at < 0 && s.residual_force < 1e-4 * initial_residual) settled_at = frame + 1;
   }
-  EXPECT_EQ(growth, 0);
+  EXPECT_EQ(growth, 0);  // over all 160 frames, dynamic and settle
   EXPECT_GT(settle_frames, 0);
   // The residual force falls to 1e-4 of its start (was 5e-3 in 600 frames with dynamics alone).
   EXPECT_GT(settled_at, 0) << "residual " << tissue.ResidualForce() / initial_residual << " of its start";
@@ -127,14 +127,14 @@ TEST(Tissue, ConstantLoadConvergesAndEnergyNeverGrows) {
   EXPECT_FALSE(tissue.StepFrame().settling);
 }
 
-// Each expression at 1.0 and the jaw fully open: the static settle reaches 1e-4 of the starting
-// residual force, lowers the energy, stays within millimetres of the geometric mode and folds nothing.
-TEST(Tissue, EveryExpressionAndTheOpenJawSettleToEquilibrium) {
-  std::vector<std::pair<std::string, std::vector<double>>> loads;
-  for (const Expression& e : Expressions()) loads.push_back({e.name, ExpressionDofs(Model().rig(), e, 1.0)});
+// Held loads reach a static equilibrium: the residual force falls to 1e-4 of its start with
+// SolveStatic, the energy falls, and the skin stays within millimetres of the geometric mode. (Every
+// expression and the jaw across its range are settled, more coarsely, in tissue_folds_test.cc.)
+TEST(Tissue, HeldLoadsSettleToEquilibrium) {
   std::vector<double> open = Model().RestDofs();
   open[Model().JawDof()] = Model().DofMax(Model().JawDof());
-  loads.push_back({"jaw open", open});
+  const std::vector<std::pair<std::string, std::vector<double>>> loads = {
+      {"surprise", ExpressionDofs(Model().rig(), FindExpression(Expressions(), "surprise"), 1.0)}, {"jaw open", open}};
   TissueModel tissue(Model());
   std::vector<Eigen::Vector3f> geometric;
   for (const auto& [name, dofs] : loads) {
@@ -142,25 +142,35 @@ TEST(Tissue, EveryExpressionAndTheOpenJawSettleToEquilibrium) {
     tissue.SetDofs(dofs);
     const double initial_residual = tissue.ResidualForce();
     const double initial_energy = tissue.Energy();
-    const TissueSettleSummary s = tissue.SolveStatic(400, 1e-4 * initial_residual);
+    const TissueSettleSummary s = tissue.SolveStatic(200, 1e-4 * initial_residual);
     EXPECT_TRUE(s.converged) << name << ": " << s.message;
     EXPECT_LT(s.final_cost, 1e-4 * initial_residual) << name;
     EXPECT_LT(tissue.Energy(), initial_energy) << name;
-    // Millimetres from the geometric mode, not centimetres.
     Model().DeformGeometric(dofs, &geometric);
     float worst_mm = 0;
     for (int v = 0; v < Model().rest().VertexCount(); ++v)
       worst_mm = std::max(worst_mm, (tissue.positions_mm()[v] - geometric[v]).norm());
-    EXPECT_LT(worst_mm, 15.0f) << name;
-    // Folds (triangles whose normal flips) are counted, not yet bounded: docs/face.md, known weaknesses.
-    int inverted = 0;
-    for (const Eigen::Vector3i& t : Model().rest().triangles) {
-      const auto& r = Model().rest().positions_mm;
-      const auto& p = tissue.positions_mm();
-      const Eigen::Vector3f n0 = (r[t[1]] - r[t[0]]).cross(r[t[2]] - r[t[0]]);
-      if (!((p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).dot(n0) > 0)) ++inverted;
-    }
-    RecordProperty(name + "_inverted_triangles", inverted);
+    EXPECT_LT(worst_mm, 15.0f) << name;  // millimetres from the geometric mode, not centimetres
+  }
+}
+
+// SetDofs updates the held forces by the change of the muscle loads, the skull anchors and the
+// jaw-carried skin reference instead of a new force pass: the result matches a fresh pass.
+TEST(Tissue, ChangedDofsUpdateTheHeldForcesExactly) {
+  TissueModel tissue(Model());
+  std::vector<double> dofs = ExpressionDofs(Model().rig(), FindExpression(Expressions(), "joy"), 0.6);
+  tissue.SetDofs(dofs);
+  for (int frame = 0; frame < 10; ++frame) tissue.StepFrame();  // leaves the forces at pos_ held
+  EXPECT_EQ(tissue.HeldForceDrift(), 0.0);
+  for (int change = 0; change < 3; ++change) {
+    dofs = ExpressionDofs(Model().rig(), FindExpression(Expressions(), change == 1 ? "anger" : "surprise"), 0.9);
+    dofs[Model().JawDof()] = 0.05 * (change + 1);
+    tissue.SetDofs(dofs);
+    const double fresh = tissue.RecomputedResidualForce();
+    EXPECT_GT(fresh, 1.0) << change;  // a real change of load
+    EXPECT_LT(tissue.HeldForceDrift(), 1e-4 * fresh) << change;  // node by node
+    EXPECT_NEAR(tissue.ResidualForce(), fresh, 1e-4 * fresh) << change;
+    tissue.StepFrame();
   }
 }
 
@@ -193,6 +203,18 @@ TEST(Tissue, ExtremeContractionsStayFinite) {
   EXPECT_THROW(TissueModel(Model(), bad), Error);
   bad = TissueOptions();
   bad.k_bend = std::nan("");
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.area_floor = 1.0;  // rest (s = 1) must lie above the floor, or rest is no equilibrium
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.k_area = -1;
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.k_smooth = std::nan("");
+  EXPECT_THROW(TissueModel(Model(), bad), Error);
+  bad = TissueOptions();
+  bad.k_dermis_offset = -1;
   EXPECT_THROW(TissueModel(Model(), bad), Error);
 }
 

@@ -1,13 +1,17 @@
 // Physically based mode: a layered mass-spring tissue under the skin (paper sec. 5; Lee,
 // Terzopoulos & Waters 1995). Three layers per skin vertex: the epidermis node (the mesh vertex),
-// a fascia node fascia_depth_mm beneath it (along the inward normal) and its skull anchor (fixed;
-// in the jaw's region it rotates with the jaw by the vertex's jaw weight). Springs: epidermis
-// edges, fascia edges, epidermis-fascia (vertical + cross/shear per edge), biphasic (stiffer beyond
-// biphasic_strain, in tension); bending springs across every edge of both sheets (between the
-// edge's two opposite vertices); fascia-skull: an isotropic linear anchor (resists sliding and
-// lifting); a volume-preservation energy per epidermis-fascia prism (Lee et al. 1995, sec. 3.3).
-// Muscles apply forces to fascia nodes: muscle_gain * k_fascia_skull * sum_k c_k D_k, with D_k
-// the geometric unit displacement, so the equilibrium roughly matches the geometric mode.
+// a fascia node beneath it (fascia_depth_mm along the inward normal, less where the skin curves
+// more tightly: tissue_model.cc) and its skull anchor (fixed; in the jaw's region moved by
+// FaceModel::JawMove at the vertex's jaw weight). Springs: epidermis edges, fascia edges,
+// epidermis-fascia (vertical + cross/shear per edge), biphasic (stiffer beyond biphasic_strain, in
+// tension); fascia-skull: an isotropic linear anchor (resists sliding and lifting). Energies: a
+// volume-preservation term per epidermis-fascia prism (Lee et al. 1995, sec. 3.3); an in-plane
+// area/orientation term per epidermis triangle (tissue_area_law.h); a linearised thin-plate bending
+// term on the epidermis' displacement from its jaw-carried rest; a dermis offset term (the
+// epidermis keeps its jaw-turned rest offset from its fascia node). Together they keep the settled
+// skin fold-free (docs/face.md). Muscles apply forces to fascia nodes:
+// muscle_gain * k_fascia_skull * sum_k c_k D_k, with D_k the geometric unit displacement, so the
+// equilibrium roughly matches the geometric mode.
 // Integrator: semi-implicit (symplectic) Euler with implicit linear drag, substeps chosen from a
 // Gershgorin bound on the stiffest node so dt * omega_max <= safety * 2 (docs/face.md). Once the
 // DOFs have been held for settle_after_frames frames, a static settle takes over: Newton-CG on
@@ -32,9 +36,13 @@ struct TissueOptions {
   double k_fascia = 20.0;              // per fascia edge
   double k_dermis = 30.0;              // epidermis-fascia vertical
   double k_dermis_shear = 10.0;        // epidermis-fascia cross springs
+  double k_dermis_offset = 30.0;       // epidermis-fascia offset: E = k/2 |(e - f) - (its rest, carried by the jaw)|^2
   double k_fascia_skull = 20.0;        // fascia-skull anchor
-  double k_bend = 10.0;                // epidermis/fascia springs across each edge (its two opposite vertices)
+  double k_bend = 0.0;                 // springs across each epidermis edge (its two opposite vertices; was 10, k_smooth replaces them)
   double k_volume = 100.0;             // per epidermis-fascia prism: E = k/2 (V - V0)^2 / |dV0/dx|^2 (0 = off)
+  double k_area = 70.0;                // per epidermis triangle: E = k/2 (s0 - s)^2 / |ds/dx|^2 at rest, below s0 (0 = off)
+  double k_smooth = 100.0;             // linearised bending: E = k/2 sum_v |(L u)_v|^2, u = skin - its skull-carried rest (0 = off)
+  double area_floor = 0.6;             // s0: the signed area ratio (along the rest normal) below which it acts
   double biphasic_strain = 0.15;       // beyond this stretch a spring is ...
   double biphasic_factor = 3.0;        // ... this many times stiffer (tension only: collagen)
   double compression_yield = 0.1;      // sheet springs saturate in compression at k * this * rest (0 = linear)
@@ -44,7 +52,7 @@ struct TissueOptions {
   double safety = 0.45;                // fraction of the stability limit dt*omega < 2
   // Static settle (tissue_settle.cc), once the DOFs are held:
   int settle_after_frames = 45;        // frames of unchanged DOFs before it starts (0 = never: dynamics only)
-  int settle_work_per_frame = 3;       // passes (Hessian products, force/energy evaluations) per frame, about 7 ms
+  int settle_work_per_frame = 2;       // passes (Hessian products, force/energy evaluations) per frame, about 6 ms
   double settle_tolerance = 0.01;      // residual force (max-norm) at which it stops
   int settle_cg_iterations = 300;      // conjugate-gradient iterations per Newton step, at most
   double settle_cg_tolerance = 0.01;   // relative (L2) residual that ends a Newton step's CG solve
@@ -91,6 +99,12 @@ class TissueModel {
   // Total mechanical energy: kinetic + spring potential - work potential of the muscle forces.
   double Energy() const;
   double ResidualForce() const;
+  // The same from a fresh force pass.
+  double RecomputedResidualForce() const;
+  // Largest difference, over the nodes, between the held forces (which SetDofs updates by the change
+  // of the loads instead of recomputing them) and a fresh force pass: 0 up to rounding (a check of
+  // that shortcut); 0 when no forces are held.
+  double HeldForceDrift() const;
   int SubstepsPerFrame() const { return substeps_; }
   int NodeCount() const { return static_cast<int>(pos_.size()); }
   int SpringCount() const { return static_cast<int>(springs_.size()); }
@@ -99,7 +113,7 @@ class TissueModel {
   struct Spring {
     int a, b;
     float rest_length, k;
-    float yield;  // compression yield length (mm; 0 = linear in compression): tissue_spring_law.h
+    float inv_yield;  // 1 / compression yield length (1/mm; 0 = linear in compression): tissue_spring_law.h
   };
   // One epidermis-fascia prism (top a b c, bottom a' b' c' = f + a ...), split into three tetrahedra.
   struct Prism {
@@ -107,6 +121,15 @@ class TissueModel {
     double rest_volume;  // exactly PrismVolume at rest (so rest is an exact equilibrium)
     float k;             // k_volume / |dV/dx|^2 at rest
   };
+  // One epidermis triangle's area term (tissue_area_law.h): s = ((b - a) x (c - a)) . w.
+  struct SkinTriangle {
+    int node[3];
+    Eigen::Vector3f w;  // unit rest normal / (2 rest area), 1/mm^2
+    float k;            // k_area / |ds/dx|^2 at rest (mm^2)
+  };
+  // out[i] += scale * (L^T L u)_i over the epidermis nodes, u given per node (the smoothness term's
+  // gradient / Hessian; L = the umbrella Laplacian, static neighbours counted with u = 0).
+  void AddSmoothness(const std::vector<Eigen::Vector3f>& u, float scale, std::vector<Eigen::Vector3f>* out) const;
   double PrismVolume(const std::vector<Eigen::Vector3f>& x, const Prism& p) const;
   // dV/dx at node positions x (g[0..2] top, g[3..5] bottom); returns the volume too.
   double PrismGradient(const std::vector<Eigen::Vector3f>& x, const Prism& p, std::array<Eigen::Vector3f, 6>* g) const;
@@ -140,13 +163,21 @@ class TissueModel {
   TissueOptions options_;
   int vertex_count_ = 0;
   std::vector<int> free_vertices_;            // simulated skin vertices
-  std::vector<int> vertex_of_node_;           // epidermis nodes 0..F-1, fascia F..2F-1 (free only)
+  std::vector<int> node_of_vertex_;           // mesh vertex -> free index (-1: static)
+  std::vector<int> jaw_skull_;                // free indices whose skull anchor the jaw moves
   std::vector<Eigen::Vector3f> pos_, vel_;    // free nodes (epidermis then fascia)
   std::vector<Eigen::Vector3f> skull_rest_, skull_;  // one per free vertex
   std::vector<Spring> springs_;               // between free nodes
   std::vector<Spring> skull_springs_;         // a = fascia node, b = skull index
   std::vector<Prism> prisms_;                 // volume (layer thickness) preservation
+  std::vector<SkinTriangle> triangles_;       // in-plane area/orientation of the epidermis
+  std::vector<int> smooth_offset_, smooth_neighbour_;  // per epidermis node: its free mesh neighbours (CSR)
+  std::vector<float> smooth_weight_;          // per epidermis node: 1 / its mesh degree
+  std::vector<float> smooth_diagonal_;        // per epidermis node: (L^T L)_ii
+  std::vector<Eigen::Vector3f> skin_reference_;  // per epidermis node: its rest position carried by the jaw
+  mutable std::vector<Eigen::Vector3f> smooth_u_, smooth_r_;  // scratch
   std::vector<Eigen::Vector3f> muscle_force_; // per fascia node (index f)
+  std::vector<Eigen::Vector3f> previous_load_;  // SetDofs' scratch: the muscle forces before
   std::vector<Eigen::Vector3f> epidermis_;    // output, per mesh vertex
   std::vector<double> dofs_;
   int substeps_ = 1;
@@ -156,6 +187,7 @@ class TissueModel {
   std::vector<SpringCurvature> curvature_;                 // per spring, at the linearisation point
   std::vector<std::array<Eigen::Vector3f, 6>> prism_gradient_;  // per prism, dV/dx there
   std::vector<float> prism_excess_;                        // per prism, V - V0 there
+  std::vector<float> triangle_ratio_;                      // per skin triangle, s there
   SettleState settle_;
   int held_frames_ = 0;  // frames stepped since the DOFs last changed
   std::vector<Eigen::Matrix3f> block_inverse_;             // per node, inverse 3x3 diagonal block
