@@ -38,12 +38,16 @@ bool FaceIkModel::Influences(int dof, int vertex) const {
   return std::binary_search(v.begin(), v.end(), vertex);
 }
 
-PaperJoint FaceIkModel::Joint(int dof, const Eigen::VectorXd&) const {
+PaperJoint FaceIkModel::Joint(int dof, const Eigen::VectorXd& dofs) const {
   PaperJoint j;
   if (dof == face_.JawDof()) {
+    // The hinge slides as the jaw opens (face::Jaw): at angle phi it sits at hinge + phi slide.
+    const face::Jaw& jaw = face_.rig().jaw;
+    const double angle = dof < dofs.size() ? std::clamp(dofs(dof), Dof(dof).lower, Dof(dof).upper) : 0.0;
     j.kind = DofKind::kJaw;
-    j.axis = face_.rig().jaw.axis.cast<double>().normalized();
-    j.axis_point_mm = face_.rig().jaw.hinge_mm.cast<double>();
+    j.axis = jaw.axis.cast<double>().normalized();
+    j.axis_velocity_mm_per_rad = jaw.slide_mm_per_rad.cast<double>();
+    j.axis_point_mm = jaw.hinge_mm.cast<double>() + angle * j.axis_velocity_mm_per_rad;
     return j;
   }
   const face::Muscle& m = face_.rig().muscles.at(dof);

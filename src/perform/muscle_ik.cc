@@ -202,19 +202,12 @@ IkSummary SolveJacobianTranspose(Evaluator& ev, const IkOptions& o, Eigen::Vecto
       // beta tuned per marker: normalise by the squared lengths of this marker's entries.
       double norm_sq = 0;
       for (int k : affecting[j]) {
-        const PaperJoint joint = model.Joint(k, *x);
-        const Eigen::Vector3d Jk = joint.kind == DofKind::kMuscle
-                                       ? Eigen::Vector3d(joint.origin_mm - ej)                       // eq. 2
-                                       : Eigen::Vector3d(joint.axis.cross(ej - joint.axis_point_mm)); // eq. 3
-        norm_sq += Jk.squaredNorm();
+        norm_sq += model.Joint(k, *x).Entry(ej).squaredNorm();  // eqs. 2 and 3
       }
       if (!(norm_sq > 0)) continue;
       const double beta = o.jt_beta / norm_sq;
       for (int k : affecting[j]) {
-        const PaperJoint joint = model.Joint(k, *x);
-        const Eigen::Vector3d Jk = joint.kind == DofKind::kMuscle
-                                       ? Eigen::Vector3d(joint.origin_mm - ej)
-                                       : Eigen::Vector3d(joint.axis.cross(ej - joint.axis_point_mm));
+        const Eigen::Vector3d Jk = model.Joint(k, *x).Entry(ej);
         const Eigen::Vector3d de = beta * (p.targets_mm[j] - ej);  // eq. 4
         const double dphi = Jk.dot(de);                             // eq. 1
         (*x)(k) = std::clamp((*x)(k) + dphi, lo(k), hi(k));         // line 7, with bounds

@@ -51,6 +51,33 @@ TEST(FaceIk, AdapterJacobianMatchesFiniteDifferences) {
   EXPECT_EQ(model.Dof(f.model->JawDof()).kind, DofKind::kJaw);
 }
 
+// Algorithm 2's jaw entry (eq. 3, with the hinge's slide) is the true derivative wherever the jaw
+// carries the skin rigidly (jaw weight 1), at any opening.
+TEST(FaceIk, PaperJawEntryIsTheJawDerivativeOnTheRigidJaw) {
+  const auto& f = Face();
+  const FaceIkModel model(*f.model);
+  const int jaw = f.model->JawDof();
+  std::vector<int> rigid;
+  for (int v = 0; v < f.model->rest().VertexCount() && rigid.size() < 20; v += 7)
+    if (f.model->JawWeights()[v] == 1.f) rigid.push_back(v);
+  ASSERT_GE(rigid.size(), 5u);
+  for (double angle : {0.0, 0.1, 0.25}) {
+    Eigen::VectorXd x = model.RestDofs();
+    x(jaw) = angle;
+    Eigen::MatrixXd J;
+    ASSERT_TRUE(model.VertexJacobian(x, rigid, &J));
+    std::vector<Eigen::Vector3d> e;
+    model.DeformVertices(x, rigid, &e);
+    const PaperJoint joint = model.Joint(jaw, x);
+    for (size_t i = 0; i < rigid.size(); ++i)
+      EXPECT_LT((joint.Entry(e[i]) - J.block<3, 1>(3 * i, jaw)).norm(), 1e-3) << "vertex " << rigid[i] << " at " << angle;
+  }
+  // A muscle's entry is eq. 2: from the point to the muscle's origin.
+  const PaperJoint m = model.Joint(0, model.RestDofs());
+  EXPECT_EQ(m.kind, DofKind::kMuscle);
+  EXPECT_LT((m.Entry(Eigen::Vector3d(1, 2, 3)) - (m.origin_mm - Eigen::Vector3d(1, 2, 3))).norm(), 1e-12);
+}
+
 TEST(FaceIk, GoalsOnTheDefaultFaceWithTwelveMarkers) {
   const auto& f = Face();
   const FaceIkModel model(*f.model);

@@ -27,7 +27,16 @@ struct PaperJoint {
   DofKind kind = DofKind::kMuscle;
   Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();  // muscle: the origin o of eq. 2
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();      // jaw: unit axis a' of eq. 3
-  Eigen::Vector3d axis_point_mm = Eigen::Vector3d::Zero();  // jaw: a point r' on the axis
+  Eigen::Vector3d axis_point_mm = Eigen::Vector3d::Zero();  // jaw: a point r' on the axis (now)
+  // jaw: how fast the axis itself moves (mm/rad; the condyle's forward slide, 0 for a pure hinge).
+  Eigen::Vector3d axis_velocity_mm_per_rad = Eigen::Vector3d::Zero();
+
+  // The paper's Jacobian entry for a point e (mm): eq. 2, o - e, for a muscle; eq. 3,
+  // a' x (e - r'), for the jaw, plus the axis's own motion when it slides.
+  Eigen::Vector3d Entry(const Eigen::Vector3d& e_mm) const {
+    return kind == DofKind::kMuscle ? Eigen::Vector3d(origin_mm - e_mm)
+                                    : Eigen::Vector3d(axis_velocity_mm_per_rad + axis.cross(e_mm - axis_point_mm));
+  }
 };
 
 class IkModel {
