@@ -105,7 +105,8 @@ std::optional<HeadPose> EstimateHeadPose(const std::vector<std::optional<Eigen::
                                          const std::vector<Eigen::Vector3d>& neutral_in_head,
                                          const std::array<int, 4>* paper_order,
                                          const std::vector<std::string>& names,
-                                         const HeadPoseOptions& options) {
+                                         const HeadPoseOptions& options,
+                                         const std::optional<Rigid3d>& previous) {
   options.Check();
   const int n = static_cast<int>(anchors.size());
   if (static_cast<int>(names.size()) != n)
@@ -140,28 +141,43 @@ std::optional<HeadPose> EstimateHeadPose(const std::vector<std::optional<Eigen::
     if (options.method == HeadFrameMethod::kRigidFit) return std::nullopt;
     return pose;
   }
-  // Find the anchor farthest from the rigid fit; with >= 4 anchors, check it against the fit of
-  // the others (a sliding anchor drags a fit that includes it, hiding part of its slide).
-  int worst = 0;
-  for (size_t i = 1; i < used.size(); ++i)
-    if (fit->residuals_mm[i] > fit->residuals_mm[worst]) worst = static_cast<int>(i);
-  if (fit->residuals_mm[worst] > 0.5 * options.slide_warning_mm && used.size() >= 4) {
-    std::vector<int> others = used;
-    const int worst_anchor = used[worst];
-    others.erase(others.begin() + worst);
-    if (auto fit_others = fit_with(others)) {
-      const double slide = (*anchors[worst_anchor] - fit_others->b_from_a * neutral_in_head[worst_anchor]).norm();
-      if (slide > options.slide_warning_mm && fit_others->rms_mm < 0.5 * options.slide_warning_mm) {
-        pose.sliding.push_back(worst_anchor);
-        char msg[200];
-        std::snprintf(msg, sizeof msg, "anchor '%s' slides %.1f mm relative to the other anchors%s",
-                      names[worst_anchor].c_str(), slide,
-                      options.drop_sliding_anchor ? " (left out of the head frame)" : "");
-        pose.warnings.push_back(msg);
-        if (options.drop_sliding_anchor) {
-          fit = fit_others;
-          used = others;
-        }
+  // With >= 4 anchors, leave each out in turn. A candidate is an anchor whose removal leaves a
+  // rigid set (rms < half the warning distance) from which it stands off by more than the warning
+  // distance. (The worst residual of the fit through all anchors can sit on another anchor: a
+  // sliding anchor drags that fit toward itself.) With a previous pose, the fit through all
+  // anchors competes too, and the pose nearest the previous one wins; else the most rigid set.
+  if (used.size() >= 4) {
+    int best = -1;  // position in `used` of the anchor to leave out; -1 = keep them all
+    double best_score = previous ? RotationAngleBetween(fit->b_from_a.R, previous->R) : INFINITY;
+    double slide = 0;
+    std::optional<RigidFit> best_fit;
+    for (size_t i = 0; i < used.size(); ++i) {
+      std::vector<int> others = used;
+      others.erase(others.begin() + static_cast<long>(i));
+      std::optional<RigidFit> candidate = fit_with(others);
+      if (!candidate || candidate->rms_mm >= 0.5 * options.slide_warning_mm) continue;
+      const int k = used[i];
+      const double off_mm = (*anchors[k] - candidate->b_from_a * neutral_in_head[k]).norm();
+      if (off_mm <= options.slide_warning_mm) continue;
+      const double score = previous ? RotationAngleBetween(candidate->b_from_a.R, previous->R) : candidate->rms_mm;
+      if (score < best_score) {
+        best = static_cast<int>(i);
+        best_score = score;
+        slide = off_mm;
+        best_fit = std::move(candidate);
+      }
+    }
+    if (best >= 0) {
+      const int sliding_anchor = used[best];
+      pose.sliding.push_back(sliding_anchor);
+      char msg[200];
+      std::snprintf(msg, sizeof msg, "anchor '%s' slides %.1f mm relative to the other anchors%s",
+                    names[sliding_anchor].c_str(), slide,
+                    options.drop_sliding_anchor ? " (left out of the head frame)" : "");
+      pose.warnings.push_back(msg);
+      if (options.drop_sliding_anchor) {
+        fit = best_fit;
+        used.erase(used.begin() + best);
       }
     }
   }

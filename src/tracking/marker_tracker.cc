@@ -343,7 +343,7 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     HeadPoseOptions ho = options_.head;
     pose = EstimateHeadPose(anchors_now, neutral_anchors,
                             paper_order_in_anchors_ ? &*paper_order_in_anchors_ : nullptr,
-                            anchor_names_, ho);
+                            anchor_names_, ho, last_camera_from_head_);
   } else if (paper_order_in_anchors_) {
     // Before the neutral reference exists, the paper's construction gives a provisional frame.
     HeadPoseOptions ho = options_.head;

@@ -41,6 +41,10 @@ struct MouseAction {
   std::string after_log;
   int x = 0, y = 0;
   std::optional<cv::Point> drag_to;
+  // When set, the action is repeated (at most 3 times, 4 s apart) until the log holds
+  // `expect_log` at least `expect_count` times: a loaded X server may drop a synthetic event.
+  std::string expect_log;
+  int expect_count = 1;
 };
 
 // True when xdotool (Debian's package, installed by scripts/install-deps.sh --test-tools) is here.
@@ -60,17 +64,25 @@ inline RunResult RunStudioWithMouse(const std::string& args, const std::vector<M
     if (!a.after_log.empty())
       script << "for i in $(seq 300); do grep -qF '" << a.after_log << "' '" << log_path
              << "' && break; kill -0 $pid 2>/dev/null || break; sleep 0.2; done\n";
-    // GLFW's first window id can be a short-lived one: look the window up again for each action.
-    script << "wid=$(xdotool search --onlyvisible --name 'facecap studio' | tail -1)\n"
-           << "xdotool mousemove --window $wid " << a.x << " " << a.y << "; sleep 0.3\n"
-           << "xdotool mousedown 1; sleep 0.2\n";
+    script << "for try in 1 2 3; do\n"
+           // GLFW's first window id can be a short-lived one: look the window up again each time.
+           << "wid=$(xdotool search --onlyvisible --name 'facecap studio' | tail -1)\n"
+           << "xdotool mousemove --window $wid " << a.x << " " << a.y << "; sleep 0.5\n"
+           << "xdotool mousedown 1; sleep 0.3\n";
     if (a.drag_to) {
       for (int k = 1; k <= 8; ++k) {
         const int x = a.x + (a.drag_to->x - a.x) * k / 8, y = a.y + (a.drag_to->y - a.y) * k / 8;
         script << "xdotool mousemove --window $wid " << x << " " << y << "; sleep 0.1\n";
       }
     }
-    script << "xdotool mouseup 1; sleep 0.3\n";
+    script << "xdotool mouseup 1; sleep 0.5\n";
+    if (a.expect_log.empty()) {
+      script << "break\n";
+    } else {
+      script << "for i in $(seq 20); do [ $(grep -cF '" << a.expect_log << "' '" << log_path << "') -ge "
+             << a.expect_count << " ] && break 2; sleep 0.2; done\n";
+    }
+    script << "done\n";
   }
   script << "wait $pid\n";
   script.close();

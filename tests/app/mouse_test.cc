@@ -39,11 +39,11 @@ TEST(Mouse, ClickingTheFaceInMapGivesTheSelectedMarkerThatVertex) {
   const std::string dir = ScratchDir("mouse_map");
   const std::string ready = "RBF (biharmonic): 12 centres";  // auto-suggest accepted, forehead selected
   const auto run = RunStudioWithMouse("--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers synth --seconds 25",
-                                      {{ready, 770, 340}, {"(clicked)", 770, 440}}, dir + "/map.txt");
+                                      {{ready, 770, 340, {}, "(clicked)", 1}, {"(clicked)", 770, 440, {}, "(clicked)", 2}}, dir + "/map.txt");
   if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::vector<ClickedVertex> clicks = ClickedVertices(run.output);
-  ASSERT_EQ(clicks.size(), 2u) << run.output;
+  ASSERT_GE(clicks.size(), 2u) << run.output;  // one per action (more if a dropped event was retried)
   for (const ClickedVertex& c : clicks) {
     EXPECT_EQ(c.marker, "forehead");  // the selection stays: every other marker has its vertex
     EXPECT_LT(std::abs(c.x_mm), 15.0) << "a click in the middle lands near the face's midline";
@@ -51,8 +51,8 @@ TEST(Mouse, ClickingTheFaceInMapGivesTheSelectedMarkerThatVertex) {
   }
   // 100 px lower on the screen is lower on the face, by centimetres (the face is ~240 mm tall in
   // ~480 px).
-  EXPECT_LT(clicks[1].y_mm, clicks[0].y_mm - 25.0);
-  EXPECT_NE(clicks[1].vertex, clicks[0].vertex);
+  EXPECT_LT(clicks.back().y_mm, clicks.front().y_mm - 25.0);
+  EXPECT_NE(clicks.back().vertex, clicks.front().vertex);
 }
 
 }  // namespace

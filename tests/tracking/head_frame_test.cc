@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -102,6 +104,68 @@ TEST(HeadFrame, RigidFitRecoversPosesAndFlagsASlidingAnchor) {
   EXPECT_THROW(EstimateHeadPose(now, {}, nullptr, names), Error);
   EXPECT_THROW(FitRigid({{0, 0, 0}}, {}), Error);
   EXPECT_FALSE(FitRigid({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}, {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}));  // collinear
+}
+
+// Any one anchor sliding 3-5 mm in any direction (skin over a moving muscle) is the one named and
+// left out, whatever it drags the 4-anchor fit toward: the fit that leaves it out is the rigid one
+// (the worst residual of the fit through all four can sit on another anchor).
+TEST(HeadFrame, TheSlidingAnchorIsFoundByLeavingEachOut) {
+  std::mt19937 rng(11);
+  const MarkerLayout layout = testing::PaperLayout();
+  std::vector<Eigen::Vector3d> head;
+  std::vector<std::string> names;
+  for (int a : layout.AnchorIndices()) head.push_back(layout.markers[a].position_mm), names.push_back(layout.markers[a].name);
+  std::normal_distribution<double> gauss(0, 1);
+  std::uniform_real_distribution<double> size_mm(3.0, 5.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Rigid3d truth = RandomPose(rng);
+    const int slider = trial % static_cast<int>(head.size());
+    Eigen::Vector3d slide(gauss(rng), gauss(rng), gauss(rng));
+    slide *= size_mm(rng) / slide.norm();
+    std::vector<std::optional<Eigen::Vector3d>> now;
+    for (const auto& p : head) now.push_back(truth * p);
+    now[slider] = *now[slider] + truth.R * slide;
+    // Without a previous pose, and with the previous pose (the truth: the head held still).
+    for (const std::optional<Rigid3d>& previous : {std::optional<Rigid3d>(), std::optional<Rigid3d>(truth)}) {
+      const auto pose = EstimateHeadPose(now, head, nullptr, names, {}, previous);
+      ASSERT_TRUE(pose);
+      ASSERT_EQ(pose->sliding.size(), 1u) << "trial " << trial;
+      EXPECT_EQ(pose->sliding[0], slider) << "trial " << trial << ": " << names[slider] << " slid "
+                                          << slide.transpose() << " mm";
+      EXPECT_LT(RotationAngleBetween(pose->camera_from_head.R, truth.R), 1e-6) << "trial " << trial;
+    }
+  }
+}
+
+// Three anchors cannot tell the forehead riding up with the brows from the head pitching: leaving
+// out the nose gives a set as rigid as leaving out the forehead. The previous frame's pose decides.
+TEST(HeadFrame, APreviousPoseResolvesASlideThatLooksLikeAPitch) {
+  const MarkerLayout layout = testing::PaperLayout();
+  std::vector<Eigen::Vector3d> head;
+  std::vector<std::string> names;
+  for (int a : layout.AnchorIndices()) head.push_back(layout.markers[a].position_mm), names.push_back(layout.markers[a].name);
+  const auto index = [&](const std::string& name) {
+    return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const int forehead = index("forehead"), nose = index("nose_base");
+  ASSERT_LT(forehead, 4);
+  ASSERT_LT(nose, 4);
+  // The forehead moves as if its triangle with the eyes pitched 3 deg about the eyes' axis:
+  // leaving out the forehead (the head held still) or the nose (the head pitched, the nose slid)
+  // is equally rigid. The previous frame's pose decides, either way.
+  const Eigen::Vector3d eyes_mid = 0.5 * (head[index("eye_outer_l")] + head[index("eye_outer_r")]);
+  const Eigen::Matrix3d pitch = Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Rigid3d pitched{pitch, eyes_mid - pitch * eyes_mid};
+  std::vector<std::optional<Eigen::Vector3d>> now(head.begin(), head.end());
+  now[forehead] = pitched * head[forehead];
+  for (const Rigid3d& previous : {Rigid3d{}, pitched}) {
+    const bool held_still = previous.R.isIdentity();
+    const auto pose = EstimateHeadPose(now, head, nullptr, names, {}, previous);
+    ASSERT_TRUE(pose);
+    ASSERT_EQ(pose->sliding.size(), 1u);
+    EXPECT_EQ(pose->sliding[0], held_still ? forehead : nose);
+    EXPECT_LT(RotationAngleBetween(pose->camera_from_head.R, previous.R), 1e-6);
+  }
 }
 
 TEST(NeutralReference, AveragesThroughHeadMotionAndGivesZeroDivergenceAtRest) {

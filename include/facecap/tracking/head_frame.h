@@ -69,12 +69,17 @@ struct HeadPoseOptions {
 
 // anchors_in_camera: the current anchor positions (nullopt = not seen), in layout anchor order.
 // neutral_in_head: their neutral positions in the head frame (kRigidFit). paper_order: positions
-// of a1..a4 in the anchor list (kPaperAnchors). Returns nullopt when too few anchors are seen
-// (kRigidFit: 3, kPaperAnchors: all four) or the geometry is degenerate.
+// of a1..a4 in the anchor list (kPaperAnchors). previous: the last frame's pose, if any. Three
+// anchors cannot tell one sliding from the head turning (a forehead riding up with the brows is a
+// pitch of the forehead-and-eyes triangle), so when leaving out different anchors gives rigid
+// sets, the pose nearest the previous one wins (heads turn smoothly); without it, the most rigid.
+// Returns nullopt when too few anchors are seen (kRigidFit: 3, kPaperAnchors: all four) or the
+// geometry is degenerate.
 std::optional<HeadPose> EstimateHeadPose(const std::vector<std::optional<Eigen::Vector3d>>& anchors_in_camera,
                                          const std::vector<Eigen::Vector3d>& neutral_in_head,
                                          const std::array<int, 4>* paper_order,
                                          const std::vector<std::string>& anchor_names,
-                                         const HeadPoseOptions& options = {});
+                                         const HeadPoseOptions& options = {},
+                                         const std::optional<Rigid3d>& previous = std::nullopt);
 
 }  // namespace facecap
