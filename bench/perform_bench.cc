@@ -106,11 +106,8 @@ void BM_IkFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_IkFrame)->Arg(0)->Arg(1)->ArgName("dls")->Unit(benchmark::kMicrosecond);
 
-// IK warm-started from the previous frame of a smooth performance (the live case), DLS.
-void BM_IkWarmFrame(benchmark::State& state) {
-  const FaceScene& s = FaceScene::Get();
-  const FaceIkModel model(*s.model);
-  MuscleIk ik(model, {});
+// 60 frames of a smooth performance: the true contractions eased in and out (a cosine).
+std::vector<IkProblem> WarmFrames(const FaceScene& s, const FaceIkModel& model) {
   std::vector<IkProblem> frames(60);
   for (int f = 0; f < 60; ++f) {
     const double w = 0.5 - 0.5 * std::cos(2 * M_PI * f / 60.0);
@@ -119,6 +116,15 @@ void BM_IkWarmFrame(benchmark::State& state) {
     frames[f].vertices = s.markers;
     model.DeformVertices(ToEigen(d), s.markers, &frames[f].targets_mm);
   }
+  return frames;
+}
+
+// IK warm-started from the previous frame of a smooth performance (the live case), DLS.
+void BM_IkWarmFrame(benchmark::State& state) {
+  const FaceScene& s = FaceScene::Get();
+  const FaceIkModel model(*s.model);
+  MuscleIk ik(model, {});
+  const std::vector<IkProblem> frames = WarmFrames(s, model);
   size_t f = 0;
   double iterations = 0;
   int64_t n = 0;
@@ -141,17 +147,12 @@ void BM_IkMisframedWarmFrame(benchmark::State& state) {
   MuscleIk ik(model, options);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.0458, Eigen::Vector3d(0.87, -0.44, 0.22).normalized()).toRotationMatrix();
   const Eigen::Vector3d shift(1.0, -1.5, 0.5);
-  std::vector<IkProblem> frames(60);
-  for (int f = 0; f < 60; ++f) {
-    const double w = 0.5 - 0.5 * std::cos(2 * M_PI * f / 60.0);
-    std::vector<double> d = s.truth;
-    for (double& v : d) v *= w;
-    frames[f].vertices = s.markers;
-    model.DeformVertices(ToEigen(d), s.markers, &frames[f].targets_mm);
+  std::vector<IkProblem> frames = WarmFrames(s, model);
+  for (IkProblem& frame : frames) {  // turn and shift each frame's targets about their centre
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const auto& g : frames[f].targets_mm) c += g;
-    c /= static_cast<double>(frames[f].targets_mm.size());
-    for (auto& g : frames[f].targets_mm) g = c + R * (g - c) + shift;
+    for (const auto& g : frame.targets_mm) c += g;
+    c /= static_cast<double>(frame.targets_mm.size());
+    for (auto& g : frame.targets_mm) g = c + R * (g - c) + shift;
   }
   size_t f = 0;
   double iterations = 0, rms = 0;

@@ -18,13 +18,13 @@ struct RunResult {
   std::string output;  // stdout and stderr together
 };
 
-// Runs `facecap ARGS` through the shell; output is captured in a file beside `log_path`.
-inline RunResult RunFacecap(const std::string& args, const std::string& log_path, bool needs_display = false) {
+// Runs a shell command (under Xvfb when it needs a display and there is none) and reads the log
+// it wrote to `log_path`.
+inline RunResult RunShell(const std::string& command, const std::string& log_path, bool needs_display) {
   std::string prefix;
   if (needs_display && std::getenv("DISPLAY") == nullptr)
     prefix = "xvfb-run -a -s '-screen 0 1920x1080x24' ";
-  const std::string command = prefix + "'" + FACECAP_EXE + "' " + args + " > '" + log_path + "' 2>&1";
-  const int status = std::system(command.c_str());
+  const int status = std::system((prefix + command).c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   std::ifstream in(log_path);
@@ -32,6 +32,11 @@ inline RunResult RunFacecap(const std::string& args, const std::string& log_path
   ss << in.rdbuf();
   r.output = ss.str();
   return r;
+}
+
+// Runs `facecap ARGS` through the shell; output is captured in a file beside `log_path`.
+inline RunResult RunFacecap(const std::string& args, const std::string& log_path, bool needs_display = false) {
+  return RunShell("'" + std::string(FACECAP_EXE) + "' " + args + " > '" + log_path + "' 2>&1", log_path, needs_display);
 }
 
 // A real mouse action on the studio window (X events through xdotool, as a user's hand makes
@@ -86,16 +91,7 @@ inline RunResult RunStudioWithMouse(const std::string& args, const std::vector<M
   }
   script << "wait $pid\n";
   script.close();
-  std::string prefix;
-  if (std::getenv("DISPLAY") == nullptr) prefix = "xvfb-run -a -s '-screen 0 1920x1080x24' ";
-  const int status = std::system((prefix + "bash '" + script_path + "'").c_str());
-  RunResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log_path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  return r;
+  return RunShell("bash '" + script_path + "'", log_path, true);
 }
 
 // True when the binary was built without the studio (FACECAP_BUILD_STUDIO=OFF): GUI tests skip.
