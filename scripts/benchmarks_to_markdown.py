@@ -18,7 +18,8 @@ def fmt_ms(value_ms):
 # The issues' speed goals: (program, case, goal in ms, what it is).
 GOALS = [
     ("face_bench", "BM_GeometricFrame", 0.2, "geometric deformation of the default face, one frame"),
-    ("face_bench", "BM_TissueFrame60Hz", 8.0, "one 60 Hz frame of the layered tissue"),
+    ("face_bench", "BM_TissueFrame60Hz", 8.0, "one 60 Hz frame of the layered tissue (DOFs changing every frame)"),
+    ("face_bench", "BM_TissueSettleFrame60Hz/iterations:100", 8.0, "one held 60 Hz tissue frame during the static settle"),
     ("tracking_bench", "BM_DetectFullStereo/2", 1.0, "full-image detection, 640x480 stereo pair"),
     ("tracking_bench", "BM_DetectRegionsStereo", 0.2, "region-only detection (template initialised)"),
     ("perform_bench", "BM_PipelineFromStereoPair/min_time:2.000", 2.0,
