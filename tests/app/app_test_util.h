@@ -40,7 +40,7 @@ inline RunResult RunFacecap(const std::string& args, const std::string& log_path
 }
 
 // A real mouse action on the studio window (X events through xdotool, as a user's hand makes
-// them): once the studio's log shows `after_log` (empty: at once), press button 1 at window pixel
+// them): once the studio's log shows `after_log` (empty: after 5 s), press button 1 at window pixel
 // (x, y); with drag_to, move there with the button held (a brush stroke), then release.
 struct MouseAction {
   std::string after_log;
@@ -62,22 +62,22 @@ inline RunResult RunStudioWithMouse(const std::string& args, const std::vector<M
   const std::string script_path = log_path + ".sh";
   std::ofstream script(script_path);
   script << "'" << FACECAP_EXE << "' " << args << " > '" << log_path << "' 2>&1 &\n"
-         << "pid=$!\n"
-         << "wid=$(timeout 60 xdotool search --sync --onlyvisible --name 'facecap studio' | tail -1)\n"
-         << "[ -n \"$wid\" ] || { wait $pid; exit $?; }\n";
+         << "pid=$!\n";
   for (const MouseAction& a : actions) {
-    if (!a.after_log.empty())
+    if (a.after_log.empty())
+      script << "sleep 5\n";
+    else
       script << "for i in $(seq 300); do grep -qF '" << a.after_log << "' '" << log_path
-             << "' && break; kill -0 $pid 2>/dev/null || break; sleep 0.2; done\n";
+             << "' && break; kill -0 $pid 2>/dev/null || break; sleep 0.2; done; sleep 1\n";
+    // Xvfb has no window manager: the studio's window sits at the screen's origin, so window pixels
+    // are screen pixels (no window lookup, which races with GLFW's window creation).
     script << "for try in 1 2 3; do\n"
-           // GLFW's first window id can be a short-lived one: look the window up again each time.
-           << "wid=$(xdotool search --onlyvisible --name 'facecap studio' | tail -1)\n"
-           << "xdotool mousemove --window $wid " << a.x << " " << a.y << "; sleep 0.5\n"
+           << "xdotool mousemove " << a.x << " " << a.y << "; sleep 0.5\n"
            << "xdotool mousedown 1; sleep 0.3\n";
     if (a.drag_to) {
       for (int k = 1; k <= 8; ++k) {
         const int x = a.x + (a.drag_to->x - a.x) * k / 8, y = a.y + (a.drag_to->y - a.y) * k / 8;
-        script << "xdotool mousemove --window $wid " << x << " " << y << "; sleep 0.1\n";
+        script << "xdotool mousemove " << x << " " << y << "; sleep 0.1\n";
       }
     }
     script << "xdotool mouseup 1; sleep 0.5\n";
