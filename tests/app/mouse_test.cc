@@ -39,7 +39,7 @@ TEST(Mouse, ClickingTheFaceInMapGivesTheSelectedMarkerThatVertex) {
   const std::string dir = ScratchDir("mouse_map");
   const std::string ready = "RBF (biharmonic): 12 centres";  // auto-suggest accepted, forehead selected
   const auto run = RunStudioWithMouse("--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers synth --seconds 25",
-                                      {{ready, 770, 340, {}, "(clicked)", 1}, {"(clicked)", 770, 440, {}, "(clicked)", 2}}, dir + "/map.txt");
+                                      {{ready, 770, 340, {}, "(clicked)", 1}, {"(clicked)", 770, 490, {}, "(clicked)", 2}}, dir + "/map.txt");
   if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::vector<ClickedVertex> clicks = ClickedVertices(run.output);
@@ -49,8 +49,8 @@ TEST(Mouse, ClickingTheFaceInMapGivesTheSelectedMarkerThatVertex) {
     EXPECT_LT(std::abs(c.x_mm), 15.0) << "a click in the middle lands near the face's midline";
     EXPECT_GT(c.z_mm, 60.0) << "on the front of the face";
   }
-  // 100 px lower on the screen is lower on the face, by centimetres (the face is ~240 mm tall in
-  // ~480 px).
+  // 150 px lower on the screen (the chin, clear of the slit between the lips) is lower on the
+  // face, by centimetres (the face is ~240 mm tall in ~400 px).
   EXPECT_LT(clicks.back().y_mm, clicks.front().y_mm - 25.0);
   EXPECT_NE(clicks.back().vertex, clicks.front().vertex);
 }
