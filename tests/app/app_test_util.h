@@ -18,11 +18,14 @@ struct RunResult {
   std::string output;  // stdout and stderr together
 };
 
-// Runs a shell command (under Xvfb when it needs a display and there is none) and reads the log
-// it wrote to `log_path`.
-inline RunResult RunShell(const std::string& command, const std::string& log_path, bool needs_display) {
+enum class Display { kNone, kAny, kOwn };
+
+// Runs a shell command and reads the log it wrote to `log_path`. kAny: under Xvfb when there is no
+// display; kOwn: always on an X server of its own (mouse events must reach this window, not
+// another test's window on a shared display).
+inline RunResult RunShell(const std::string& command, const std::string& log_path, Display display) {
   std::string prefix;
-  if (needs_display && std::getenv("DISPLAY") == nullptr)
+  if (display == Display::kOwn || (display == Display::kAny && std::getenv("DISPLAY") == nullptr))
     prefix = "xvfb-run -a -s '-screen 0 1920x1080x24' ";
   const int status = std::system((prefix + command).c_str());
   RunResult r;
@@ -36,7 +39,8 @@ inline RunResult RunShell(const std::string& command, const std::string& log_pat
 
 // Runs `facecap ARGS` through the shell; output is captured in a file beside `log_path`.
 inline RunResult RunFacecap(const std::string& args, const std::string& log_path, bool needs_display = false) {
-  return RunShell("'" + std::string(FACECAP_EXE) + "' " + args + " > '" + log_path + "' 2>&1", log_path, needs_display);
+  return RunShell("'" + std::string(FACECAP_EXE) + "' " + args + " > '" + log_path + "' 2>&1", log_path,
+                  needs_display ? Display::kAny : Display::kNone);
 }
 
 // A real mouse action on the studio window (X events through xdotool, as a user's hand makes
@@ -55,8 +59,9 @@ struct MouseAction {
 // True when xdotool (Debian's package, installed by scripts/install-deps.sh --test-tools) is here.
 inline bool HaveXdotool() { return std::system("command -v xdotool > /dev/null 2>&1") == 0; }
 
-// Runs the studio (`facecap ARGS`, which must keep it open long enough: --seconds) under Xvfb and
-// performs `actions` on its window in order, each waiting at most 60 s for its log line.
+// Runs the studio (`facecap ARGS`, which must keep it open long enough: --seconds) on an Xvfb
+// server of its own and performs `actions` on its window in order, each waiting at most 60 s for
+// its log line.
 inline RunResult RunStudioWithMouse(const std::string& args, const std::vector<MouseAction>& actions,
                                     const std::string& log_path) {
   const std::string script_path = log_path + ".sh";
@@ -91,7 +96,7 @@ inline RunResult RunStudioWithMouse(const std::string& args, const std::vector<M
   }
   script << "wait $pid\n";
   script.close();
-  return RunShell("bash '" + script_path + "'", log_path, true);
+  return RunShell("bash '" + script_path + "'", log_path, Display::kOwn);
 }
 
 // True when the binary was built without the studio (FACECAP_BUILD_STUDIO=OFF): GUI tests skip.
