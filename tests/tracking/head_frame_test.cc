@@ -29,6 +29,15 @@ Rigid3d RandomPose(std::mt19937& rng) {
   return p;
 }
 
+// The paper layout's anchors: their canonical positions (the neutral, in the head frame) and names.
+std::pair<std::vector<Eigen::Vector3d>, std::vector<std::string>> PaperAnchors() {
+  const MarkerLayout layout = testing::PaperLayout();
+  std::vector<Eigen::Vector3d> head;
+  std::vector<std::string> names;
+  for (int a : layout.AnchorIndices()) head.push_back(layout.markers[a].position_mm), names.push_back(layout.markers[a].name);
+  return {head, names};
+}
+
 TEST(HeadFrame, PaperConstructionIsARotationAlignedWithTheMeshFrame) {
   const MarkerLayout layout = testing::PaperLayout();
   const auto order = PaperAnchorOrder(layout);
@@ -66,10 +75,9 @@ TEST(HeadFrame, PaperConstructionIsARotationAlignedWithTheMeshFrame) {
 
 TEST(HeadFrame, RigidFitRecoversPosesAndFlagsASlidingAnchor) {
   std::mt19937 rng(2);
-  const MarkerLayout layout = testing::PaperLayout();
-  std::vector<Eigen::Vector3d> head;
-  std::vector<std::string> names;
-  for (int a : layout.AnchorIndices()) head.push_back(layout.markers[a].position_mm), names.push_back(layout.markers[a].name);
+  const auto anchors = PaperAnchors();
+  const std::vector<Eigen::Vector3d>& head = anchors.first;
+  const std::vector<std::string>& names = anchors.second;
   for (int trial = 0; trial < 20; ++trial) {
     const Rigid3d truth = RandomPose(rng);
     std::vector<std::optional<Eigen::Vector3d>> now;
@@ -111,10 +119,9 @@ TEST(HeadFrame, RigidFitRecoversPosesAndFlagsASlidingAnchor) {
 // (the worst residual of the fit through all four can sit on another anchor).
 TEST(HeadFrame, TheSlidingAnchorIsFoundByLeavingEachOut) {
   std::mt19937 rng(11);
-  const MarkerLayout layout = testing::PaperLayout();
-  std::vector<Eigen::Vector3d> head;
-  std::vector<std::string> names;
-  for (int a : layout.AnchorIndices()) head.push_back(layout.markers[a].position_mm), names.push_back(layout.markers[a].name);
+  const auto anchors = PaperAnchors();
+  const std::vector<Eigen::Vector3d>& head = anchors.first;
+  const std::vector<std::string>& names = anchors.second;
   std::normal_distribution<double> gauss(0, 1);
   std::uniform_real_distribution<double> size_mm(3.0, 5.0);
   for (int trial = 0; trial < 200; ++trial) {
@@ -140,10 +147,9 @@ TEST(HeadFrame, TheSlidingAnchorIsFoundByLeavingEachOut) {
 // Three anchors cannot tell the forehead riding up with the brows from the head pitching: leaving
 // out the nose gives a set as rigid as leaving out the forehead. The previous frame's pose decides.
 TEST(HeadFrame, APreviousPoseResolvesASlideThatLooksLikeAPitch) {
-  const MarkerLayout layout = testing::PaperLayout();
-  std::vector<Eigen::Vector3d> head;
-  std::vector<std::string> names;
-  for (int a : layout.AnchorIndices()) head.push_back(layout.markers[a].position_mm), names.push_back(layout.markers[a].name);
+  const auto anchors = PaperAnchors();
+  const std::vector<Eigen::Vector3d>& head = anchors.first;
+  const std::vector<std::string>& names = anchors.second;
   const auto index = [&](const std::string& name) {
     return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
   };
