@@ -36,7 +36,9 @@ std::shared_ptr<PerformanceRecording> NewRecording(const Studio& studio) {
   return r;
 }
 
-RecordedFrame ToRecorded(const Studio& studio, const PerformOutput& out) {
+// The frame as the recording keeps it. When the pipeline estimated no expression and `face` is
+// given (UI thread only), it is estimated from the Face step's model.
+RecordedFrame ToRecorded(const PerformOutput& out, const FaceStepState* face = nullptr) {
   RecordedFrame r;
   r.index = out.frame.index;
   r.time_s = out.frame.time_s;
@@ -48,8 +50,8 @@ RecordedFrame ToRecorded(const Studio& studio, const PerformOutput& out) {
   r.ik_iterations = out.frame.ik.iterations;
   if (out.frame.expression)
     r.expression = *out.frame.expression;
-  else if (studio.face_step.model && !studio.face_step.expressions.empty())
-    r.expression = face::EstimateExpression(studio.face_step.model->rig(), studio.face_step.expressions, r.dofs);
+  else if (face && face->model && !face->expressions.empty())
+    r.expression = face::EstimateExpression(face->model->rig(), face->expressions, r.dofs);
   return r;
 }
 
@@ -190,17 +192,7 @@ void SubmitProcessTake(Studio& studio) {
           PerformOutput out;
           out.frame = pipeline.Process(take->in_head_mm[f], take->frame_numbers[f], take->times_s[f]);
           out.markers_in_head_mm = take->in_head_mm[f];
-          RecordedFrame r;
-          r.index = out.frame.index;
-          r.time_s = out.frame.time_s;
-          r.dofs = perform::ToStdVector(out.frame.dofs);
-          r.markers_in_head_mm = out.markers_in_head_mm;
-          r.targets_mm = out.frame.targets_mm;
-          r.residual_mm = out.frame.residual_mm;
-          r.ik_rms_mm = out.frame.ik.rms_residual_mm;
-          r.ik_iterations = out.frame.ik.iterations;
-          if (out.frame.expression) r.expression = *out.frame.expression;
-          recording->frames.push_back(std::move(r));
+          recording->frames.push_back(ToRecorded(out));
           context.progress = static_cast<float>(f + 1) / take->frame_count();
         }
       },
@@ -269,7 +261,7 @@ void ReceiveResults(Studio& studio) {
   if (!error.empty()) studio.log.Error("performing: " + error);
   std::vector<PerformOutput> results = p.worker->TakeResults();
   if (p.record && (p.running || p.draining_frames > 0) && p.recording)
-    for (const PerformOutput& out : results) p.recording->frames.push_back(ToRecorded(studio, out));
+    for (const PerformOutput& out : results) p.recording->frames.push_back(ToRecorded(out, &studio.face_step));
   if (p.draining_frames > 0 && --p.draining_frames == 0) ReportRecording(studio);
   if (results.empty()) return;
   const auto now = PerformClock::now();
