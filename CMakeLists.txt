@@ -59,11 +59,14 @@ foreach(module IN LISTS FACECAP_MODULES)
         target_link_libraries(${target} PUBLIC ${dep})
       endif()
     endforeach()
-    target_compile_definitions(${target} PUBLIC _USE_MATH_DEFINES
-      FACECAP_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+    target_compile_definitions(${target} PUBLIC _USE_MATH_DEFINES)
     list(APPEND FACECAP_MODULE_TARGETS ${target})
   endif()
 endforeach()
+# The source tree's folders are compiled into one file only (core/assets.cc), so that the other
+# sources are the same in every checkout and share the compiler cache.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/assets.cc PROPERTIES
+  COMPILE_DEFINITIONS FACECAP_SOURCE_DIR_VALUE="${CMAKE_SOURCE_DIR}")
 # facecap_core: every module, for the app, tests and benchmarks.
 add_library(facecap_core INTERFACE)
 target_link_libraries(facecap_core INTERFACE ${FACECAP_MODULE_TARGETS})
@@ -74,7 +77,6 @@ set(FACECAP_APP_SRCS ${CMAKE_SOURCE_DIR}/src/app/main.cc ${CMAKE_SOURCE_DIR}/src
 add_executable(facecap ${FACECAP_APP_SRCS})
 target_include_directories(facecap PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(facecap PRIVATE facecap_core)
-target_compile_definitions(facecap PRIVATE FACECAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(FACECAP_BUILD_STUDIO)
   find_package(OpenGL REQUIRED)
@@ -97,6 +99,13 @@ if(FACECAP_BUILD_TESTS)
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test_tmp)  # FACECAP_TEST_TMP: scratch space for tests
   find_package(GTest REQUIRED)
   include(GoogleTest)
+  # The paths the tests need, in one object (tests/test_paths.h is force-included everywhere).
+  add_library(facecap_test_paths STATIC ${CMAKE_SOURCE_DIR}/tests/test_paths.cc)
+  target_compile_definitions(facecap_test_paths PRIVATE
+    FACECAP_SOURCE_DIR_VALUE="${CMAKE_SOURCE_DIR}"
+    FACECAP_SHARED_DIR_VALUE="${FACECAP_SHARED_DIR}"
+    FACECAP_EXE_VALUE="$<TARGET_FILE:facecap>"
+    FACECAP_TEST_TMP_VALUE="${CMAKE_BINARY_DIR}/test_tmp")
   # One executable and one ctest entry per tests/<module>/<name>_test.cc, named "<module>/<name>".
   foreach(module IN LISTS FACECAP_MODULES ITEMS app)
     file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/${module}/*_test.cc")
@@ -112,12 +121,8 @@ if(FACECAP_BUILD_TESTS)
       else()
         target_link_libraries(${exe} PRIVATE facecap_core)
       endif()
-      target_link_libraries(${exe} PRIVATE GTest::gtest GTest::gtest_main)
-      target_compile_definitions(${exe} PRIVATE
-        FACECAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-        FACECAP_SHARED_DIR="${FACECAP_SHARED_DIR}"
-        FACECAP_EXE="$<TARGET_FILE:facecap>"
-        FACECAP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+      target_link_libraries(${exe} PRIVATE facecap_test_paths GTest::gtest GTest::gtest_main)
+      target_compile_options(${exe} PRIVATE -include ${CMAKE_SOURCE_DIR}/tests/test_paths.h)
       add_test(NAME ${module}/${name} COMMAND ${exe})
       set_tests_properties(${module}/${name} PROPERTIES
         WORKING_DIRECTORY ${CMAKE_BINARY_DIR} TIMEOUT 900)
@@ -135,6 +140,5 @@ if(FACECAP_BUILD_BENCH)
     get_filename_component(name ${bench_src} NAME_WE)
     add_executable(${name} ${bench_src})
     target_link_libraries(${name} PRIVATE facecap_core benchmark::benchmark benchmark::benchmark_main)
-    target_compile_definitions(${name} PRIVATE FACECAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endforeach()
 endif()

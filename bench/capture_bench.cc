@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "facecap/core/assets.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/capture/take_source.h"
 #include "facecap/capture/take_writer.h"
@@ -15,8 +16,8 @@ namespace {
 
 const SyntheticSubject& DefaultScene() {
   static const SyntheticSubject* subject = [] {
-    const std::string face = std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj";
-    const std::string markers = std::string(FACECAP_SOURCE_DIR) + "/assets/markers/default_12.json";
+    const std::string face = facecap::AssetPath("faces/default_face.obj");
+    const std::string markers = facecap::AssetPath("markers/default_12.json");
     Mesh mesh = std::filesystem::exists(face) ? LoadMesh(face, {MeshUnits::kMillimetres}) : MakeTestHead();
     std::vector<MarkerSpec> layout =
         std::filesystem::exists(face) && std::filesystem::exists(markers) ? LoadMarkerLayout(markers)

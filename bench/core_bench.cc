@@ -2,12 +2,13 @@
 // by ray casting. Run: build/core_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
+#include "facecap/core/assets.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/core/pick.h"
 
 namespace {
 
-const std::string kFace = std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj";
+const std::string kFace = facecap::AssetPath("faces/default_face.obj");
 
 void BM_LoadDefaultFace(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(facecap::LoadMesh(kFace));

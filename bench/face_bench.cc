@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "facecap/core/assets.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
@@ -11,7 +12,7 @@
 namespace {
 
 using namespace facecap;
-const std::string kAssets = std::string(FACECAP_SOURCE_DIR) + "/assets";
+const std::string kAssets = facecap::AssetsDirectory();
 
 const face::FaceModel& Model() {
   static const face::FaceModel model(LoadMesh(kAssets + "/faces/default_face.obj", {MeshUnits::kMillimetres}),

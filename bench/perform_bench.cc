@@ -8,6 +8,7 @@
 #include <memory>
 #include <random>
 
+#include "facecap/core/assets.h"
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/core/mesh_io.h"
@@ -69,7 +70,7 @@ struct FaceScene {
       auto specs = LoadMarkerLayout(DefaultLayoutPath());
       SnapMarkersToMesh(s.model->rest(), &specs);
       for (const auto& m : specs) s.markers.push_back(m.vertex);
-      const auto expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+      const auto expressions = face::LoadExpressions(facecap::AssetPath("expressions/universal.json"));
       s.truth = face::ExpressionDofs(s.model->rig(), face::FindExpression(expressions, "joy"), 0.7);
       return s;
     }();

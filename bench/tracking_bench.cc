@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <opencv2/features2d.hpp>
 
+#include "facecap/core/assets.h"
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/capture/test_head_mesh.h"
@@ -18,7 +19,7 @@
 namespace facecap {
 namespace {
 
-const std::string kAssets = std::string(FACECAP_SOURCE_DIR) + "/assets";
+const std::string kAssets = facecap::AssetsDirectory();
 
 struct Data {
   std::unique_ptr<SyntheticSubject> subject;

@@ -1,4 +1,5 @@
 #include "facecap/core/planar_target.h"
+#include "facecap/core/assets.h"
 
 #include <cmath>
 #include <fstream>
@@ -113,7 +114,7 @@ PlanarTarget MakeAsymmetricCircles(int cols, int rows, double pitch_mm) {
 
 PlanarTarget LoadCircles30(const std::string& layout_json_path) {
   const std::string path = layout_json_path.empty()
-                               ? std::string(FACECAP_ASSETS_DIR) + "/targets/circles30.json"
+                               ? AssetPath("targets/circles30.json")
                                : layout_json_path;
   const nlohmann::json j = ReadJsonFile(path, "circles30 target layout");
   auto number = [&](const char* key) {

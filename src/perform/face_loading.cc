@@ -1,4 +1,5 @@
 #include "facecap/perform/face_loading.h"
+#include "facecap/core/assets.h"
 
 #include <filesystem>
 
@@ -8,9 +9,9 @@
 
 namespace facecap::perform {
 
-std::string DefaultFaceMeshPath() { return std::string(FACECAP_ASSETS_DIR) + "/faces/default_face.obj"; }
-std::string DefaultRigPath() { return std::string(FACECAP_ASSETS_DIR) + "/rigs/default_rig.json"; }
-std::string DefaultLayoutPath() { return std::string(FACECAP_ASSETS_DIR) + "/markers/default_12.json"; }
+std::string DefaultFaceMeshPath() { return AssetPath("faces/default_face.obj"); }
+std::string DefaultRigPath() { return AssetPath("rigs/default_rig.json"); }
+std::string DefaultLayoutPath() { return AssetPath("markers/default_12.json"); }
 
 std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path, const std::string& rig_path) {
   const bool default_mesh = mesh_path.empty();

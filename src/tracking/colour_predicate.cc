@@ -1,4 +1,5 @@
 #include "facecap/tracking/colour_predicate.h"
+#include "facecap/core/assets.h"
 
 #include <algorithm>
 #include <cmath>
@@ -263,7 +264,7 @@ ColourPredicate ColourPredicate::LoadPresetOrFile(const std::string& name_or_pat
   static const char* kPresets[] = {"blue", "green", "red", "yellow"};
   for (const char* preset : kPresets)
     if (name_or_path == preset)
-      return Load(std::string(FACECAP_ASSETS_DIR) + "/colours/" + preset + ".json");
+      return Load(AssetPath("colours/" + preset + ".json"));
   return Load(name_or_path);
 }
 

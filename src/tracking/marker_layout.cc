@@ -1,4 +1,5 @@
 #include "facecap/tracking/marker_layout.h"
+#include "facecap/core/assets.h"
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
@@ -93,7 +94,7 @@ MarkerLayout LoadTrackingLayout(const std::string& path) {
 }
 
 MarkerLayout LoadDefaultTrackingLayout() {
-  return LoadTrackingLayout(std::string(FACECAP_ASSETS_DIR) + "/markers/default_12.json");
+  return LoadTrackingLayout(AssetPath("markers/default_12.json"));
 }
 
 }  // namespace facecap

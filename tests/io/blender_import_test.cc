@@ -83,7 +83,7 @@ TEST(BlenderImport, BlenderPlaysTheDefaultFacePerformanceAsFacecapDeformsIt) {
   // Sampled times: three keys and the middle between keys 5 and 6 (a linear blend there).
   const std::vector<double> times = {0.0, 3 / 30.0, 7 / 30.0, 5.5 / 30.0};
   std::ofstream(dir / "times.txt") << times[0] << "\n" << times[1] << "\n" << times[2] << "\n" << times[3] << "\n";
-  const std::string command = "'" + blender + "' -b --factory-startup --python '" FACECAP_SOURCE_DIR
+  const std::string command = "'" + blender + "' -b --factory-startup --python '" + std::string(FACECAP_SOURCE_DIR) +
                               "/tests/io/blender_sample_glb.py' -- '" + glb + "' '" + (dir / "times.txt").string() +
                               "' '" + (dir / "blender.txt").string() + "' > '" + (dir / "blender.log").string() +
                               "' 2>&1";

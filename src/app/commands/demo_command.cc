@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/command.h"
+#include "facecap/core/assets.h"
 #include "facecap/calib/stereo_calibration.h"
 #include "facecap/capture/calibration_views.h"
 #include "facecap/capture/marker_layout.h"
@@ -111,7 +112,7 @@ int Run(const std::vector<std::string>& argv) {
   SnapMarkersToMesh(face_model->rest(), &marker_specs);
   Performance performance;
   performance.model = face_model.get();
-  performance.expressions = face::LoadExpressions(std::string(FACECAP_ASSETS_DIR) + "/expressions/universal.json");
+  performance.expressions = face::LoadExpressions(AssetPath("expressions/universal.json"));
   performance.neutral = neutral_frames;
   performance.frames = frames;
   SyntheticOptions synth;

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/command.h"
+#include "facecap/core/assets.h"
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/expressions.h"
@@ -13,7 +14,7 @@
 namespace facecap::app {
 namespace {
 
-const std::string kAssets = FACECAP_ASSETS_DIR;
+const std::string kAssets = AssetsDirectory();
 
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"mesh", "rig", "expressions", "expression", "intensity", "set", "mode", "frames", "out"}, {});

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "app/command.h"
+#include "facecap/core/assets.h"
 #include "facecap/capture/calibration_views.h"
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
@@ -41,7 +42,7 @@ const char* kUsage =
     "  --calib-views K      also write K calibration views to DIR/calibration/\n"
     "  --pattern SPEC       calibration target: chessboard:9x6:25 (default), acircles:4x11:20, circles30\n";
 
-std::string Asset(const std::string& rel) { return std::string(FACECAP_ASSETS_DIR) + "/" + rel; }
+std::string Asset(const std::string& rel) { return AssetPath(rel); }
 
 // A smooth, known muscle performance: each DOF follows its own raised cosine within 60 % of its
 // range, frequencies 0.2..0.6 Hz, phases from the seed.

@@ -1,4 +1,5 @@
 #include "app/studio/capture_sources.h"
+#include "facecap/core/assets.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Asset(const std::string& rel) { return std::string(FACECAP_ASSETS_DIR) + "/" + rel; }
+std::string Asset(const std::string& rel) { return AssetPath(rel); }
 
 PlaybackOptions Playback(const SourceRequest& r) {
   PlaybackOptions p;

@@ -1,4 +1,5 @@
 #include "app/studio/face_step.h"
+#include "facecap/core/assets.h"
 
 #include <imgui.h>
 
@@ -17,7 +18,7 @@ const Eigen::Vector4f kLinearColour(0.95f, 0.35f, 0.30f, 1.f);
 const Eigen::Vector4f kSphincterColour(0.35f, 0.75f, 1.f, 1.f);
 const Eigen::Vector4f kHighlight(1.f, 0.9f, 0.2f, 1.f);
 
-std::string ExpressionsPath() { return std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json"; }
+std::string ExpressionsPath() { return AssetPath("expressions/universal.json"); }
 
 // Builds the face model for the current mesh from `rig` (or from the rig file) on a worker.
 void SubmitBuildModel(Studio& studio, std::shared_ptr<face::MuscleRig> rig) {
@@ -211,7 +212,7 @@ void DrawEditor(Studio& studio) {
 
 std::string RigPathForMesh(const std::string& mesh_path) {
   if (fs::path(mesh_path).filename() == "default_face.obj")
-    return std::string(FACECAP_SOURCE_DIR) + "/assets/rigs/default_rig.json";
+    return AssetPath("rigs/default_rig.json");
   fs::path p(mesh_path);
   return (p.parent_path() / (p.stem().string() + "_rig.json")).string();
 }

@@ -41,11 +41,6 @@ GLuint Compile(GLenum type, const std::string& path, std::string* error) {
 
 }  // namespace
 
-std::string ShaderDirectory() {
-  if (const char* env = std::getenv("FACECAP_SHADERS")) return env;
-  return std::string(FACECAP_SOURCE_DIR) + "/shaders";
-}
-
 ShaderProgram::~ShaderProgram() {
   if (program_) glDeleteProgram(program_);
 }

@@ -8,11 +8,10 @@
 #include <vector>
 
 #include "app/studio/gl.h"
+#include "facecap/core/assets.h"
 
 namespace facecap::app {
 
-// Folder holding the GLSL files: $FACECAP_SHADERS, else the source tree's shaders/.
-std::string ShaderDirectory();
 
 class ShaderProgram {
  public:

@@ -1,4 +1,5 @@
 #include "app/studio/map_step.h"
+#include "facecap/core/assets.h"
 
 #include <imgui.h>
 #include <imgui_stdlib.h>
@@ -274,7 +275,7 @@ void SubmitTransferRig(Studio& studio) {
         const face::MuscleRig carried = perform::TransferRigToMesh(rig, source, *target, pairs.get());
         context.progress = 0.7f;
         *model = std::make_shared<face::FaceModel>(*target, carried);
-        *expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+        *expressions = face::LoadExpressions(AssetPath("expressions/universal.json"));
       },
       [&studio, model, expressions, pairs, mesh_path] {
         studio.map.transferring_rig = false;

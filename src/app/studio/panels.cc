@@ -5,11 +5,12 @@
 #include <filesystem>
 
 #include "app/studio/studio_state.h"
+#include "facecap/core/assets.h"
 #include "facecap/core/error.h"
 
 namespace facecap::app {
 
-std::string DefaultFacePath() { return std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj"; }
+std::string DefaultFacePath() { return AssetPath("faces/default_face.obj"); }
 
 void SubmitLoadMesh(Studio& studio, const std::string& path) {
   MeshLoadOptions options;
