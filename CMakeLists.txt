@@ -33,8 +33,8 @@ pkg_check_modules(DC1394 REQUIRED IMPORTED_TARGET libdc1394-2)
 set(FACECAP_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder with licensed test meshes")
 
 # What each module links (publicly): the modules it may use, then third-party libraries.
-# Modules run one way: core -> capture -> calib -> tracking -> face -> perform -> io -> app.
-set(FACECAP_MODULES core capture calib tracking face perform io)
+# Modules run one way: core -> capture -> calib -> tracking -> face -> perform -> io -> session -> app.
+set(FACECAP_MODULES core capture calib tracking face perform io session)
 set(facecap_core_DEPS Eigen3::Eigen ${OpenCV_LIBS} OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads)
 set(facecap_capture_DEPS core PkgConfig::DC1394)
 set(facecap_calib_DEPS core capture)
@@ -42,6 +42,8 @@ set(facecap_tracking_DEPS core capture calib)
 set(facecap_face_DEPS core)
 set(facecap_perform_DEPS core face tracking)
 set(facecap_io_DEPS core capture calib tracking face perform)
+# session: the project's state and its operations on the job system (display-free; the studio is views over it).
+set(facecap_session_DEPS core capture calib tracking face perform io)
 
 set(FACECAP_MODULE_TARGETS)
 foreach(module IN LISTS FACECAP_MODULES)

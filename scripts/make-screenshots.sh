@@ -19,4 +19,6 @@ run 3-track --step Track --source synth --seconds 7 --frames 20
 run 4-face --step Face --expression joy
 run 5-map --step Map --markers synth
 run 6-perform --step Perform --markers synth --perform-frame 18
-run 7-export --step Export --markers synth --export "${TMPDIR:-/tmp}/facecap-export"
+export_dir="${TMPDIR:-/tmp}/facecap-export"
+mkdir -p "$export_dir"
+run 7-export --step Export --markers synth --export "$export_dir"

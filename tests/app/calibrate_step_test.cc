@@ -13,12 +13,11 @@
 namespace facecap {
 namespace {
 
-using testing::RunFacecap;
-using testing::ScratchDir;
 using testing::kBottomStripPx;
 using testing::kLeftColumnPx;
 using testing::NoStudio;
-
+using testing::RunFacecap;
+using testing::ScratchDir;
 
 // The overlay's point colour (calibrate_overlay.cc: IM_COL32(40, 255, 120)), BGR in the picture.
 int CountDetectionColour(const cv::Mat& shot, const cv::Rect& rect) {
@@ -33,9 +32,9 @@ int CountDetectionColour(const cv::Mat& shot, const cv::Rect& rect) {
 
 TEST(CalibrateStep, LiveDetectionIsDrawnOverBothPreviews) {
   const std::string dir = ScratchDir("calibrate_step_live");
-  const auto run = RunFacecap("--step Calibrate --source synth-target --seconds 5 --size 1400x900 --screenshot " +
-                                  dir + "/calibrate.png",
-                              dir + "/log.txt", /*needs_display=*/true);
+  const auto run = RunFacecap(
+      "--step Calibrate --source synth-target --seconds 5 --size 1400x900 --screenshot " + dir + "/calibrate.png",
+      dir + "/log.txt", /*needs_display=*/true);
   if (NoStudio(run)) GTEST_SKIP() << "built without the studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const cv::Mat shot = cv::imread(dir + "/calibrate.png");
@@ -59,13 +58,16 @@ TEST(CalibrateStep, LiveDetectionIsDrawnOverBothPreviews) {
 
 TEST(CalibrateStep, TheDemoCapturesViewsSolvesAndShowsResults) {
   const std::string dir = ScratchDir("calibrate_step_demo");
-  const auto run = RunFacecap("--step Calibrate --source synth-target --calibrate-demo --seconds 2 --size 1400x900 "
-                              "--screenshot " + dir + "/results.png",
-                              dir + "/log.txt", true);
+  const auto run = RunFacecap(
+      "--step Calibrate --source synth-target --calibrate-demo --seconds 2 --size 1400x900 "
+      "--screenshot " +
+          dir + "/results.png",
+      dir + "/log.txt", true);
   if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   std::smatch m;
-  const std::regex line(R"(calibrated \((\w+), (\d+) views\).*epipolar ([0-9.]+) px, target ([0-9.]+) \+- ([0-9.]+) mm)");
+  const std::regex line(
+      R"(calibrated \((\w+), (\d+) views\).*epipolar ([0-9.]+) px, target ([0-9.]+) \+- ([0-9.]+) mm)");
   ASSERT_TRUE(std::regex_search(run.output, m, line)) << run.output;
   EXPECT_GE(std::stoi(m[2]), 6);
   EXPECT_LT(std::stod(m[3]), 0.2) << "epipolar RMS (px)";

@@ -10,12 +10,12 @@
 namespace facecap {
 namespace {
 
-using testing::RunFacecap;
-using testing::ScratchDir;
 using testing::IsSkin;
 using testing::kBottomStripPx;
 using testing::kLeftColumnPx;
 using testing::NoStudio;
+using testing::RunFacecap;
+using testing::ScratchDir;
 
 // Share of skin pixels in a rectangle of the screenshot.
 double SkinFraction(const cv::Mat& shot, const cv::Rect& rect) {
@@ -27,9 +27,9 @@ double SkinFraction(const cv::Mat& shot, const cv::Rect& rect) {
 
 TEST(CaptureStep, TheSyntheticSubjectShowsInBothCameraPreviews) {
   const std::string dir = ScratchDir("capture_step_synth");
-  const auto run = RunFacecap("--step Capture --source synth --seconds 6 --frames 5 --size 1400x900 --screenshot " +
-                                  dir + "/capture.png",
-                              dir + "/log.txt", /*needs_display=*/true);
+  const auto run = RunFacecap(
+      "--step Capture --source synth --seconds 6 --frames 5 --size 1400x900 --screenshot " + dir + "/capture.png",
+      dir + "/log.txt", /*needs_display=*/true);
   if (NoStudio(run)) GTEST_SKIP() << "built without the studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("opened Synthetic subject"), std::string::npos) << run.output;
@@ -58,9 +58,9 @@ TEST(CaptureStep, AMalformedSourceSpecIsReportedAndTheStudioRuns) {
 
 TEST(CaptureStep, AMissingTakeIsReportedNotFatal) {
   const std::string dir = ScratchDir("capture_step_missing_take");
-  const auto run = RunFacecap("--step Capture --source take:" + dir + "/nope --size 800x600 --screenshot " + dir +
-                                  "/s.png --seconds 1",
-                              dir + "/log.txt", true);
+  const auto run = RunFacecap(
+      "--step Capture --source take:" + dir + "/nope --size 800x600 --screenshot " + dir + "/s.png --seconds 1",
+      dir + "/log.txt", true);
   if (NoStudio(run)) GTEST_SKIP();
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("not a take folder"), std::string::npos) << run.output;

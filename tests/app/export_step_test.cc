@@ -18,9 +18,9 @@ using testing::ScratchDir;
 
 TEST(ExportStep, WritesCurvesGlbAndMarkers) {
   const std::string dir = ScratchDir("export_step");
-  const auto run = RunFacecap("--screenshot " + dir + "/export.png --size 1200x800 --step Export --markers synth --export " +
-                                  dir + "/out",
-                              dir + "/log.txt", true);
+  const auto run = RunFacecap(
+      "--screenshot " + dir + "/export.png --size 1200x800 --step Export --markers synth --export " + dir + "/out",
+      dir + "/log.txt", true);
   if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   // The folder does not exist yet: the exports say so and write nothing.
@@ -28,9 +28,9 @@ TEST(ExportStep, WritesCurvesGlbAndMarkers) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/out/performance.glb"));
 
   std::filesystem::create_directories(dir + "/out");
-  const auto again = RunFacecap("--screenshot " + dir + "/export.png --size 1200x800 --step Export --markers synth --export " +
-                                    dir + "/out",
-                                dir + "/log2.txt", true);
+  const auto again = RunFacecap(
+      "--screenshot " + dir + "/export.png --size 1200x800 --step Export --markers synth --export " + dir + "/out",
+      dir + "/log2.txt", true);
   ASSERT_EQ(again.exit_code, 0) << again.output;
   const io::ContractionCurves curves = io::ReadContractionCsv(dir + "/out/performance_curves.csv");
   EXPECT_EQ(curves.times_s.size(), 128u);

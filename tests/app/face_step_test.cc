@@ -10,15 +10,15 @@
 namespace facecap {
 namespace {
 
-using testing::RunFacecap;
-using testing::ScratchDir;
 using testing::CountViewportPixelsNear;
 using testing::NoStudio;
+using testing::RunFacecap;
+using testing::ScratchDir;
 
 TEST(FaceStep, ShowsTheMuscleOverlayAndAnExpressionChangesTheFace) {
   const std::string dir = ScratchDir("face_step");
-  const auto neutral = RunFacecap("--screenshot " + dir + "/neutral.png --size 1200x800 --step Face",
-                                  dir + "/neutral.txt", true);
+  const auto neutral =
+      RunFacecap("--screenshot " + dir + "/neutral.png --size 1200x800 --step Face", dir + "/neutral.txt", true);
   if (NoStudio(neutral)) GTEST_SKIP();
   ASSERT_EQ(neutral.exit_code, 0) << neutral.output;
   EXPECT_NE(neutral.output.find("17 muscles and a jaw"), std::string::npos) << neutral.output;

@@ -10,15 +10,15 @@
 namespace facecap {
 namespace {
 
-using testing::RunFacecap;
-using testing::ScratchDir;
 using testing::CountViewportPixelsNear;
 using testing::NoStudio;
+using testing::RunFacecap;
+using testing::ScratchDir;
 
 TEST(MapStep, AutoSuggestsAcceptsFitsAndDrawsThePairs) {
   const std::string dir = ScratchDir("map_step");
-  const auto run = RunFacecap("--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers synth",
-                              dir + "/map.txt", true);
+  const auto run =
+      RunFacecap("--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers synth", dir + "/map.txt", true);
   if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("auto-suggest: 12 of 12 markers proposed"), std::string::npos) << run.output;
@@ -43,9 +43,9 @@ TEST(MapStep, WithoutMarkersShowsNoPairs) {
 
 TEST(MapStep, AMissingMarkerFileIsReportedNotFatal) {
   const std::string dir = ScratchDir("map_step_missing");
-  const auto run = RunFacecap("--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers " + dir +
-                                  "/no_such_markers.csv",
-                              dir + "/map.txt", true);
+  const auto run = RunFacecap(
+      "--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers " + dir + "/no_such_markers.csv",
+      dir + "/map.txt", true);
   if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("no_such_markers.csv"), std::string::npos) << run.output;

@@ -38,8 +38,9 @@ TEST(Mouse, ClickingTheFaceInMapGivesTheSelectedMarkerThatVertex) {
   if (!HaveXdotool()) GTEST_SKIP() << "xdotool is not installed (scripts/install-deps.sh --test-tools)";
   const std::string dir = ScratchDir("mouse_map");
   const std::string ready = "RBF (biharmonic): 12 centres";  // auto-suggest accepted, forehead selected
-  const auto run = RunStudioWithMouse("--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers synth --seconds 25",
-                                      {{ready, 770, 340, {}, "(clicked)", 1}, {"(clicked)", 770, 490, {}, "(clicked)", 2}}, dir + "/map.txt");
+  const auto run = RunStudioWithMouse(
+      "--screenshot " + dir + "/map.png --size 1200x800 --step Map --markers synth --seconds 25",
+      {{ready, 770, 340, {}, "(clicked)", 1}, {"(clicked)", 770, 490, {}, "(clicked)", 2}}, dir + "/map.txt");
   if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::vector<ClickedVertex> clicks = ClickedVertices(run.output);

@@ -52,15 +52,17 @@ namespace {
 
 TEST(PerformStep, RunStreamsTheTakeThroughTheWorkerAndRecordsEveryFrame) {
   const std::string dir = testing::ScratchDir("perform_step_run");
-  const auto run = testing::RunFacecap("--screenshot " + dir + "/run.png --size 1200x800 --step Perform --markers synth --perform-run",
-                                       dir + "/run.txt", true);
+  const auto run = testing::RunFacecap(
+      "--screenshot " + dir + "/run.png --size 1200x800 --step Perform --markers synth --perform-run", dir + "/run.txt",
+      true);
   if (NoStudio(run)) GTEST_SKIP();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("performing: first frame on the face"), std::string::npos) << run.output;
   // The virtual camera plays all 128 frames at 30 Hz: each is recorded or counted as dropped.
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(run.output, m, std::regex("recorded ([0-9]+) frames \\([0-9.]+ s\\), ([0-9]+) dropped; "
-                                                          "capture -> display latency median ([0-9.]+) ms, worst ([0-9.]+) ms")))
+  ASSERT_TRUE(std::regex_search(run.output, m,
+                                std::regex("recorded ([0-9]+) frames \\([0-9.]+ s\\), ([0-9]+) dropped; "
+                                           "capture -> display latency median ([0-9.]+) ms, worst ([0-9.]+) ms")))
       << run.output;
   EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[2]), 128) << run.output;
   EXPECT_GT(std::stoi(m[1]), 100) << run.output;

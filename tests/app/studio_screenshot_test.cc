@@ -9,19 +9,18 @@
 namespace facecap {
 namespace {
 
-using testing::RunFacecap;
-using testing::ScratchDir;
 using testing::IsSkin;
 using testing::kBottomStripPx;
 using testing::kLeftColumnPx;
 using testing::NoStudio;
+using testing::RunFacecap;
+using testing::ScratchDir;
 
 TEST(StudioScreenshot, ShowsTheDefaultFaceInTheViewportAndThePanels) {
   const std::string dir = ScratchDir("studio_screenshot");
-  const auto run = RunFacecap("--screenshot " + dir + "/studio.png --size 1200x800 --frames 3",
-                              dir + "/log.txt", /*needs_display=*/true);
-  if (NoStudio(run))
-    GTEST_SKIP() << "built without the studio";
+  const auto run = RunFacecap("--screenshot " + dir + "/studio.png --size 1200x800 --frames 3", dir + "/log.txt",
+                              /*needs_display=*/true);
+  if (NoStudio(run)) GTEST_SKIP() << "built without the studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("screenshot written"), std::string::npos) << run.output;
   const cv::Mat shot = cv::imread(dir + "/studio.png");
@@ -58,8 +57,8 @@ TEST(StudioScreenshot, ShowsTheDefaultFaceInTheViewportAndThePanels) {
 
 TEST(StudioScreenshot, AMissingMeshIsReportedAndTheStudioStillRuns) {
   const std::string dir = ScratchDir("studio_missing_mesh");
-  const auto run = RunFacecap("--mesh " + dir + "/nope.obj --screenshot " + dir + "/s.png --size 800x600",
-                              dir + "/log.txt", true);
+  const auto run =
+      RunFacecap("--mesh " + dir + "/nope.obj --screenshot " + dir + "/s.png --size 800x600", dir + "/log.txt", true);
   if (NoStudio(run)) GTEST_SKIP();
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("nope.obj: no such file"), std::string::npos) << run.output;

@@ -50,9 +50,9 @@ Areas TrackAreas() {
 TEST(TrackStep, SyntheticSubjectIsTrackedAndLabelledInBothViewsAndTheViewport) {
   const std::string dir = ScratchDir("track_step");
   const std::string png = dir + "/track.png";
-  const auto run = RunFacecap("--source synth --step Track --screenshot " + png +
-                                  " --size 1600x1000 --frames 20 --min-seconds 7",
-                              dir + "/log.txt", /*needs_display=*/true);
+  const auto run =
+      RunFacecap("--source synth --step Track --screenshot " + png + " --size 1600x1000 --frames 20 --min-seconds 7",
+                 dir + "/log.txt", /*needs_display=*/true);
   if (NoStudio(run)) GTEST_SKIP() << "no studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const cv::Mat shot = cv::imread(png);
@@ -120,7 +120,8 @@ TEST(TrackStep, TheColourMaskShowsTheStickersOnly) {
 TEST(TrackStep, WithoutASourceThePanelSaysSoAndNothingIsDrawn) {
   const std::string dir = ScratchDir("track_step_nosource");
   const std::string png = dir + "/track.png";
-  const auto run = RunFacecap("--step Track --screenshot " + png + " --size 1600x1000 --frames 3", dir + "/log.txt", true);
+  const auto run =
+      RunFacecap("--step Track --screenshot " + png + " --size 1600x1000 --frames 3", dir + "/log.txt", true);
   if (NoStudio(run)) GTEST_SKIP() << "no studio";
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const cv::Mat shot = cv::imread(png);
@@ -131,9 +132,9 @@ TEST(TrackStep, WithoutASourceThePanelSaysSoAndNothingIsDrawn) {
 
 TEST(TrackStep, ABadSourceIsReportedAndTheStudioStillRuns) {
   const std::string dir = ScratchDir("track_step_badsource");
-  const auto run = RunFacecap("--source take:" + dir + "/missing --step Track --screenshot " + dir +
-                                  "/s.png --size 800x600 --frames 3",
-                              dir + "/log.txt", true);
+  const auto run = RunFacecap(
+      "--source take:" + dir + "/missing --step Track --screenshot " + dir + "/s.png --size 800x600 --frames 3",
+      dir + "/log.txt", true);
   if (NoStudio(run)) GTEST_SKIP() << "no studio";
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("not a take folder"), std::string::npos) << run.output;

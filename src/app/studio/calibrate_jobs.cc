@@ -18,12 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Marks a JobProgress finished when the job's work returns or throws.
-struct FinishOnExit {
-  std::shared_ptr<JobProgress> job;
-  ~FinishOnExit() { job->finished = true; }
-};
-
 double MeanDisplacement(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
   if (a.size() != b.size() || a.empty()) return 1e9;
   double sum = 0;
@@ -32,7 +26,7 @@ double MeanDisplacement(const std::vector<Eigen::Vector2d>& a, const std::vector
 }
 
 bool SourceRunning(const Studio& studio) {
-  return studio.source && studio.source->Stats().state == SessionState::kRunning;
+  return studio.session.capture() && studio.session.capture()->Stats().state == SessionState::kRunning;
 }
 
 // Steady: the last two live detections (of different frames) agree within `px`.
@@ -60,8 +54,6 @@ void BuildUndistortMaps(CalibrateStepState& s) {
 
 }  // namespace
 
-bool JobRunning(const std::shared_ptr<JobProgress>& job) { return job && !job->finished; }
-
 void SetCalibrationTarget(Studio& studio, const std::string& spec) {
   CalibrateStepState& s = studio.calibrate;
   s.target_spec = spec;
@@ -88,20 +80,17 @@ void SetCalibrationTarget(Studio& studio, const std::string& spec) {
 
 void SubmitCaptureView(Studio& studio, bool automatic) {
   CalibrateStepState& s = studio.calibrate;
-  if (!s.target || JobRunning(s.capture_job) || studio.preview.frame.left.empty()) return;
+  if (!s.target || s.capture_job.running() || studio.preview.frame.left.empty()) return;
   const StereoFrame frame = studio.preview.frame;  // shares pixels; the pump replaces, never overwrites
   if (!s.collector || s.collector->image_size() != frame.left.size())
     s.collector = std::make_unique<calib::ViewCollector>(*s.target, frame.left.size());
-  auto job = std::make_shared<JobProgress>();
-  s.capture_job = job;
   s.last_attempt_left = s.live.left.image_points_px;
   auto detections = std::make_shared<std::pair<calib::TargetDetection, calib::TargetDetection>>();
   const PlanarTarget target = *s.target;
   const std::string name = "view " + std::to_string(++s.views_offered) + " (frame " + std::to_string(frame.index) + ")";
-  studio.jobs.Submit(
+  s.capture_job = studio.jobs.Submit(
       automatic ? "Capture view (auto)" : "Capture view",
-      [job, frame, target, detections](JobContext&) {
-        FinishOnExit finish{job};
+      [frame, target, detections](JobContext&) {
         detections->first = calib::DetectTarget(frame.left, target);
         detections->second = calib::DetectTarget(frame.right, target);
       },
@@ -126,25 +115,21 @@ void SubmitCaptureView(Studio& studio, bool automatic) {
 
 void SubmitSolve(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
-  if (!s.collector || !s.target || JobRunning(s.solve_job)) return;
-  auto job = std::make_shared<JobProgress>();
-  s.solve_job = job;
-  job->SetStage("starting");
+  if (!s.collector || !s.target || s.solve_job.running()) return;
   const std::vector<calib::StereoObservation> views = s.collector->views();
   const PlanarTarget target = *s.target;
   const cv::Size size = s.collector->image_size();
   calib::StereoCalibrationOptions options;
   options.method = s.method == 1 ? calib::CalibrationMethod::kTsai : calib::CalibrationMethod::kZhang;
   auto result = std::make_shared<calib::StereoCalibrationResult>();
-  studio.jobs.Submit(
+  s.solve_job = studio.jobs.Submit(
       "Calibrate (" + calib::MethodName(options.method) + ", " + std::to_string(views.size()) + " views)",
-      [job, views, target, size, options, result](JobContext& context) {
-        FinishOnExit finish{job};
+      [views, target, size, options, result](JobContext& context) {
+        context.SetStage("starting");
         *result = calib::CalibrateStereo(views, target, size, options, [&](double f, const std::string& stage) {
-          job->fraction = static_cast<float>(f);
           context.progress = static_cast<float>(f);
-          job->SetStage(stage);
-          return !job->cancel && !context.cancelled;
+          context.SetStage(stage);
+          return !context.cancelled;
         });
         result->rig.target = target.spec;
       },
@@ -157,28 +142,26 @@ void SubmitSolve(Studio& studio) {
         s.page = WizardPage::kResults;
         const calib::RigErrors& e = s.result->rig.errors;
         char text[256];
-        std::snprintf(text, sizeof(text),
-                      "calibrated (%s, %d views): RMS left %.3f px, right %.3f px, epipolar %.3f px, target %.3f +- %.3f mm",
-                      s.result->rig.method.c_str(), e.views_used, e.left_rms_px, e.right_rms_px, e.epipolar_rms_px,
-                      e.target_error_mean_mm, e.target_error_std_mm);
+        std::snprintf(
+            text, sizeof(text),
+            "calibrated (%s, %d views): RMS left %.3f px, right %.3f px, epipolar %.3f px, target %.3f +- %.3f mm",
+            s.result->rig.method.c_str(), e.views_used, e.left_rms_px, e.right_rms_px, e.epipolar_rms_px,
+            e.target_error_mean_mm, e.target_error_std_mm);
         studio.log.Info(text);
       });
 }
 
 void SubmitVerify(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
-  if (!s.result || !s.target || JobRunning(s.verify_job) || studio.preview.frame.left.empty()) return;
-  auto job = std::make_shared<JobProgress>();
-  s.verify_job = job;
+  if (!s.result || !s.target || s.verify_job.running() || studio.preview.frame.left.empty()) return;
   const StereoFrame frame = studio.preview.frame;
   const PlanarTarget target = *s.target;
   const StereoRig rig = s.result->rig.rig;
   auto out = std::make_shared<std::optional<VerifyMeasurement>>();
   auto message = std::make_shared<std::string>();
-  studio.jobs.Submit(
+  s.verify_job = studio.jobs.Submit(
       "Verify rig",
-      [job, frame, target, rig, out, message](JobContext&) {
-        FinishOnExit finish{job};
+      [frame, target, rig, out, message](JobContext&) {
         const calib::TargetDetection l = calib::DetectTarget(frame.left, target);
         const calib::TargetDetection r = calib::DetectTarget(frame.right, target);
         if (!l.found || !r.found) {
@@ -235,16 +218,13 @@ void SubmitVerify(Studio& studio) {
 
 void SubmitPrintTarget(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
-  if (!s.target || JobRunning(s.print_job)) return;
-  auto job = std::make_shared<JobProgress>();
-  s.print_job = job;
+  if (!s.target || s.print_job.running()) return;
   const PlanarTarget target = *s.target;
   const std::string path = s.print_path;
   const double dpi = s.print_dpi;
-  studio.jobs.Submit(
+  s.print_job = studio.jobs.Submit(
       "Write target " + fs::path(path).filename().string(),
-      [job, target, path, dpi](JobContext&) {
-        FinishOnExit finish{job};
+      [target, path, dpi](JobContext&) {
         if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
         calib::WritePrintableTarget(target, path, dpi);
       },
@@ -274,7 +254,7 @@ void TickCalibrateStep(Studio& studio) {
       s.live.left.reason = e.what();
     }
   }
-  if (studio.step != Step::kCalibrate || !s.target || !studio.source) return;
+  if (studio.step != Step::kCalibrate || !s.target || !studio.session.capture()) return;
 
   // Live detection of the newest frame, one at a time, off the UI thread.
   const StereoFrame& frame = studio.preview.frame;
@@ -296,7 +276,7 @@ void TickCalibrateStep(Studio& studio) {
 
   // Automatic capture: steady, in both images, and moved away from the last attempt.
   const bool views_page = s.page == WizardPage::kViews;
-  if ((s.auto_capture || s.demo) && views_page && SourceRunning(studio) && !JobRunning(s.capture_job) &&
+  if ((s.auto_capture || s.demo) && views_page && SourceRunning(studio) && !s.capture_job.running() &&
       s.live.left.found && s.live.right.found && TargetSteady(s, 0.6)) {
     const double diagonal = std::hypot(frame.left.cols, frame.left.rows);
     if (MeanDisplacement(s.live.left.image_points_px, s.last_attempt_left) > 0.04 * diagonal &&
@@ -305,12 +285,12 @@ void TickCalibrateStep(Studio& studio) {
   }
   // Demo: solve once enough views are in, then show the results.
   if (s.demo && views_page && s.collector && static_cast<int>(s.collector->views().size()) >= s.demo_views &&
-      !JobRunning(s.solve_job) && !JobRunning(s.capture_job) && !s.result) {
+      !s.solve_job.running() && !s.capture_job.running() && !s.result) {
     s.page = WizardPage::kSolve;
     SubmitSolve(studio);
   }
   // Verification, continuously on new frames.
-  if (s.page == WizardPage::kVerify && s.verify_continuous && s.result && !JobRunning(s.verify_job) &&
+  if (s.page == WizardPage::kVerify && s.verify_continuous && s.result && !s.verify_job.running() &&
       s.live.left.found && s.live.right.found && (!s.verify || s.verify->frame_index != frame.index))
     SubmitVerify(studio);
 

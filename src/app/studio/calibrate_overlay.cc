@@ -26,7 +26,8 @@ ImU32 OrderColour(float t, int alpha) {
 
 void DrawLabel(ImDrawList* draw, ImVec2 at, ImU32 colour, const char* text) {
   const ImVec2 size = ImGui::CalcTextSize(text);
-  draw->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2), IM_COL32(0, 0, 0, 170), 3.f);
+  draw->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2), IM_COL32(0, 0, 0, 170),
+                      3.f);
   draw->AddText(at, colour, text);
 }
 
@@ -77,8 +78,8 @@ void DrawCalibrationOverlay(Studio& studio, ImDrawList* draw, int camera, const 
   const float radius = std::clamp(place.scale * 4.f, 2.5f, 6.f);
   if (s.show_ordering)
     for (int i = 0; i + 1 < n; ++i)
-      draw->AddLine(to_screen(pts[i]), to_screen(pts[i + 1]), OrderColour(static_cast<float>(i) / std::max(1, n - 2), 200),
-                    1.5f);
+      draw->AddLine(to_screen(pts[i]), to_screen(pts[i + 1]),
+                    OrderColour(static_cast<float>(i) / std::max(1, n - 2), 200), 1.5f);
   for (int i = 0; i < n; ++i) {
     const ImVec2 p = to_screen(pts[i]);
     draw->AddCircle(p, radius, kPointColour, 12, 2.f);

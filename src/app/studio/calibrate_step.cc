@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "app/studio/capture_widgets.h"
 #include "app/studio/studio_state.h"
+#include "app/studio/widgets.h"
 #include "facecap/calib/rig_file.h"
 
 namespace facecap::app {
@@ -50,7 +50,8 @@ void DrawStepBar(CalibrateStepState& s) {
     if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", kWizardPageNames[i]);
     if (i < 6) ImGui::SameLine(0, 3.f);
   }
-  ImGui::TextColored(kHeading, "Step %d of 7: %s", static_cast<int>(s.page) + 1, kWizardPageNames[static_cast<int>(s.page)]);
+  ImGui::TextColored(kHeading, "Step %d of 7: %s", static_cast<int>(s.page) + 1,
+                     kWizardPageNames[static_cast<int>(s.page)]);
 }
 
 void DrawNavigation(CalibrateStepState& s) {
@@ -69,15 +70,18 @@ void DrawNavigation(CalibrateStepState& s) {
 
 void DrawLiveStatus(Studio& studio) {
   const CalibrateStepState& s = studio.calibrate;
-  if (!studio.source) {
+  if (!studio.session.capture()) {
     ImGui::TextColored(kWarn, "No source open.");
     ImGui::TextDisabled("Open cameras, a take, or the synthetic\ncalibration target in the Capture step.");
     return;
   }
   auto side = [&](const char* name, const calib::TargetDetection& d) {
-    if (s.live.frame_index < 0) StatusDot(kMuted, std::string(name) + ": detecting...");
-    else if (d.found) StatusDot(kGood, std::string(name) + ": " + std::to_string(d.image_points_px.size()) + " points");
-    else StatusDot(kWarn, std::string(name) + ": " + (d.reason.empty() ? "not found" : d.reason));
+    if (s.live.frame_index < 0)
+      StatusDot(kMuted, std::string(name) + ": detecting...");
+    else if (d.found)
+      StatusDot(kGood, std::string(name) + ": " + std::to_string(d.image_points_px.size()) + " points");
+    else
+      StatusDot(kWarn, std::string(name) + ": " + (d.reason.empty() ? "not found" : d.reason));
   };
   ImGui::PushTextWrapPos(0.f);
   side("Left", s.live.left);
@@ -104,7 +108,8 @@ void DrawTargetPage(Studio& studio) {
     ImGui::PopTextWrapPos();
   } else if (s.target) {
     const PlanarTarget& t = *s.target;
-    LabelValue("Features", std::to_string(t.points_mm.size()) + (t.kind == TargetKind::kChessboard ? " corners" : " circles"));
+    LabelValue("Features",
+               std::to_string(t.points_mm.size()) + (t.kind == TargetKind::kChessboard ? " corners" : " circles"));
     LabelValue("Pitch", Format("%.1f mm", t.pitch_mm));
     LabelValue("Sheet", Format("%.0f x %.0f mm", t.width_mm, t.height_mm));
   }
@@ -142,7 +147,7 @@ void DrawPrintPage(Studio& studio) {
     s.print_path = (fs::current_path() / ("target_" + base + ext)).string();
   ImGui::SetNextItemWidth(-1);
   ImGui::InputText("##printpath", &s.print_path);
-  ImGui::BeginDisabled(JobRunning(s.print_job));
+  ImGui::BeginDisabled(s.print_job.running());
   if (ImGui::Button("Write printable target", ImVec2(-1, 0))) SubmitPrintTarget(studio);
   ImGui::EndDisabled();
   if (!s.printed_path.empty()) {
@@ -159,15 +164,18 @@ void DrawViewsPage(Studio& studio) {
   DrawLiveStatus(studio);
   const int kept = s.collector ? static_cast<int>(s.collector->views().size()) : 0;
   ImGui::Spacing();
-  const bool can_capture = studio.source && s.target && !studio.preview.frame.left.empty() && !JobRunning(s.capture_job);
+  const bool can_capture =
+      studio.session.capture() && s.target && !studio.preview.frame.left.empty() && !s.capture_job.running();
   ImGui::BeginDisabled(!can_capture);
   if (ImGui::Button("Capture view", ImVec2(130, 0))) SubmitCaptureView(studio, false);
   ImGui::EndDisabled();
-  Tip("Detects the target at full precision in the current frame and keeps the view if it is fully seen, sharp and new.");
+  Tip("Detects the target at full precision in the current frame and keeps the view if it is fully seen, sharp and "
+      "new.");
   ImGui::SameLine();
   ImGui::Checkbox("Automatic", &s.auto_capture);
-  Help("Takes a view by itself whenever the target is held steady, fully seen in both cameras, sharp, "
-       "and in a pose different from every view already kept.");
+  Help(
+      "Takes a view by itself whenever the target is held steady, fully seen in both cameras, sharp, "
+      "and in a pose different from every view already kept.");
   if (!s.last_verdict.empty()) {
     ImGui::PushTextWrapPos(0.f);
     ImGui::TextColored(s.last_accepted ? kGood : kWarn, "%s", s.last_verdict.c_str());
@@ -204,7 +212,7 @@ void DrawViewsPage(Studio& studio) {
     ImGui::PopTextWrapPos();
   }
   ImGui::Spacing();
-  ImGui::BeginDisabled(kept < 3 || JobRunning(s.solve_job));
+  ImGui::BeginDisabled(kept < 3 || s.solve_job.running());
   if (ImGui::Button(kept < 3 ? "Solve (needs 3+ views)" : "Solve now", ImVec2(-1, 0))) {
     s.page = WizardPage::kSolve;
     SubmitSolve(studio);
@@ -220,15 +228,15 @@ void DrawSolvePage(Studio& studio) {
   LabelValue("Method", s.method == 1 ? "Tsai 1987" : "Zhang (OpenCV)");
   LabelValue("Target", s.target ? s.target->spec : "-");
   ImGui::Spacing();
-  if (JobRunning(s.solve_job)) {
-    ImGui::ProgressBar(s.solve_job->fraction, ImVec2(-1, 0));
-    ImGui::TextDisabled("%s", s.solve_job->Stage().c_str());
-    if (ImGui::Button("Cancel", ImVec2(90, 0))) s.solve_job->cancel = true;
+  if (s.solve_job.running()) {
+    ImGui::ProgressBar(s.solve_job.progress(), ImVec2(-1, 0));
+    ImGui::TextDisabled("%s", s.solve_job.stage().c_str());
+    if (ImGui::Button("Cancel", ImVec2(90, 0))) s.solve_job.Cancel();
   } else {
     ImGui::BeginDisabled(kept < 3);
     if (ImGui::Button(s.result ? "Solve again" : "Solve", ImVec2(-1, 0))) SubmitSolve(studio);
     ImGui::EndDisabled();
-    if (s.solve_job && !s.result) ImGui::TextColored(kBad, "The last solve failed: see the messages.");
+    if (s.solve_job.finished() && !s.result) ImGui::TextColored(kBad, "The last solve failed: see the messages.");
     if (s.result) ImGui::TextColored(kGood, "Solved: see Results.");
   }
 }
@@ -261,7 +269,7 @@ void DrawResultsPage(Studio& studio) {
   }
   const StereoRig& rig = r.rig.rig;
   LabelValue("Baseline", Format("%.2f mm", rig.BaselineMm()), 150.f);
-  const std::optional<StereoRig>& truth = studio.capture.truth_rig;
+  const std::optional<StereoRig>& truth = studio.session.source().truth_rig;
   if (truth) {
     ImGui::SameLine();
     ImGui::TextDisabled("(truth %.2f)", truth->BaselineMm());
@@ -271,7 +279,8 @@ void DrawResultsPage(Studio& studio) {
     for (int c = 0; c < 2; ++c) {
       ImGui::TextColored(kMuted, c == 0 ? "left" : "right");
       ImGui::Text("f %.2f / %.2f px  c (%.1f, %.1f)", cams[c]->fx_px, cams[c]->fy_px, cams[c]->cx_px, cams[c]->cy_px);
-      ImGui::Text("k1 %.4f  k2 %.4f  p %.4f %.4f", cams[c]->dist[0], cams[c]->dist[1], cams[c]->dist[2], cams[c]->dist[3]);
+      ImGui::Text("k1 %.4f  k2 %.4f  p %.4f %.4f", cams[c]->dist[0], cams[c]->dist[1], cams[c]->dist[2],
+                  cams[c]->dist[3]);
       if (truth) {
         const CameraIntrinsics& t = c == 0 ? truth->left : truth->right;
         ImGui::TextDisabled("truth f %.2f / %.2f  c (%.1f, %.1f)", t.fx_px, t.fy_px, t.cx_px, t.cy_px);
@@ -294,7 +303,8 @@ void DrawResultsPage(Studio& studio) {
   std::snprintf(overlay, sizeof(overlay), "reprojection RMS, max %.3f px", max_rms);
   ImGui::PlotHistogram("##rms", rms.data(), static_cast<int>(rms.size()), 0, overlay, 0.f, max_rms * 1.25f + 1e-6f,
                        ImVec2(width, 64));
-  Tip("Per used view: the worse of the left and right reprojection RMS. A bar far above the others is a bad view: drop it in Views and solve again.");
+  Tip("Per used view: the worse of the left and right reprojection RMS. A bar far above the others is a bad view: drop "
+      "it in Views and solve again.");
   std::snprintf(overlay, sizeof(overlay), "target 3D error, max %.3f mm", max_mm);
   ImGui::PushStyleColor(ImGuiCol_PlotHistogram, ImVec4(0.35f, 0.7f, 0.95f, 1.f));
   ImGui::PlotHistogram("##mm", mm.data(), static_cast<int>(mm.size()), 0, overlay, 0.f, max_mm * 1.25f + 1e-6f,
@@ -316,12 +326,13 @@ void DrawResultsPage(Studio& studio) {
 
 void DrawVerifyPage(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
-  ImGui::TextWrapped("Hold the target at a new distance (not one of the calibration views). The rig "
-                     "triangulates it and measures the spacing of neighbouring points.");
+  ImGui::TextWrapped(
+      "Hold the target at a new distance (not one of the calibration views). The rig "
+      "triangulates it and measures the spacing of neighbouring points.");
   DrawLiveStatus(studio);
   ImGui::Checkbox("Measure continuously", &s.verify_continuous);
   ImGui::SameLine();
-  ImGui::BeginDisabled(JobRunning(s.verify_job) || !studio.source);
+  ImGui::BeginDisabled(s.verify_job.running() || !studio.session.capture());
   if (ImGui::Button("Measure")) SubmitVerify(studio);
   ImGui::EndDisabled();
   if (s.verify) {
@@ -350,8 +361,7 @@ void DrawSavePage(Studio& studio) {
   if (ImGui::Button("Save rig and use it", ImVec2(-1, 0))) {
     try {
       calib::SaveRig(s.rig_path, s.result->rig);
-      studio.rig = s.result->rig.rig;
-      studio.rig_path = s.rig_path;
+      studio.session.UseRig(s.result->rig.rig, s.rig_path);
       studio.log.Info("rig saved to " + s.rig_path + " and in use");
     } catch (const std::exception& e) {
       studio.log.Error(e.what());
@@ -365,8 +375,7 @@ void DrawSavePage(Studio& studio) {
   if (ImGui::Button("Load")) {
     try {
       const calib::RigFile rig = calib::LoadRig(s.load_path);
-      studio.rig = rig.rig;
-      studio.rig_path = s.load_path;
+      studio.session.UseRig(rig.rig, s.load_path);
       studio.log.Info("rig " + s.load_path + " loaded: baseline " + Format("%.2f mm", rig.rig.BaselineMm()));
     } catch (const std::exception& e) {
       studio.log.Error(e.what());
@@ -385,9 +394,11 @@ void DrawCalibrateStep(Studio& studio) {
   studio.stereo_hooks.overlay = [&studio](ImDrawList* draw, View view, const ImagePlacement& place) {
     DrawCalibrationOverlay(studio, draw, static_cast<int>(view), place);
   };
-  if (studio.rig) StatusDot(kGood, "Rig in use: " + fs::path(studio.rig_path).filename().string() +
-                                       Format(" (baseline %.1f mm)", studio.rig->BaselineMm()));
-  else StatusDot(kMuted, "No rig in use yet");
+  if (studio.session.rig().rig)
+    StatusDot(kGood, "Rig in use: " + fs::path(studio.session.rig().path).filename().string() +
+                         Format(" (baseline %.1f mm)", studio.session.rig().rig->BaselineMm()));
+  else
+    StatusDot(kMuted, "No rig in use yet");
   ImGui::Spacing();
   DrawStepBar(s);
   ImGui::Spacing();

@@ -6,11 +6,9 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <atomic>
 #include <deque>
 #include <future>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +19,7 @@
 #include "facecap/calib/target_detector.h"
 #include "facecap/calib/view_collector.h"
 #include "facecap/core/planar_target.h"
+#include "facecap/session/jobs.h"
 
 namespace facecap::app {
 
@@ -36,23 +35,6 @@ struct LiveDetection {
   double seconds = 0;  // time the detection took
 };
 
-// Shared with a running background job: progress, stage text, cancel request, finished flag.
-struct JobProgress {
-  std::atomic<float> fraction{0.f};
-  std::atomic<bool> cancel{false};
-  std::atomic<bool> finished{false};  // set however the job ended (also on an exception)
-  mutable std::mutex mutex;
-  std::string stage;
-  void SetStage(const std::string& s) {
-    std::lock_guard<std::mutex> lock(mutex);
-    stage = s;
-  }
-  std::string Stage() const {
-    std::lock_guard<std::mutex> lock(mutex);
-    return stage;
-  }
-};
-
 // A view the wizard refused, and why.
 struct RejectedView {
   std::string name;
@@ -62,11 +44,11 @@ struct RejectedView {
 // The verification: the target triangulated with the new rig at a distance of the user's choice.
 struct VerifyMeasurement {
   int64_t frame_index = -1;
-  double distance_mm = 0;      // mean depth of the triangulated points (left camera)
-  double pitch_mean_mm = 0;    // neighbouring points' measured spacing
+  double distance_mm = 0;    // mean depth of the triangulated points (left camera)
+  double pitch_mean_mm = 0;  // neighbouring points' measured spacing
   double pitch_std_mm = 0;
   double pitch_nominal_mm = 0;
-  int pairs = 0;               // neighbour pairs measured
+  int pairs = 0;                           // neighbour pairs measured
   double fit_mean_mm = 0, fit_std_mm = 0;  // rigid fit of all points to the layout
 };
 
@@ -85,9 +67,9 @@ struct CalibrateStepState {
   int print_dpi = 300;
   std::string printed_path;
   bool printing = false;
-  std::shared_ptr<JobProgress> print_job;
+  session::JobHandle print_job;
   ImageTexture target_preview;
-  std::string target_preview_spec;  // the spec target_preview shows
+  std::string target_preview_spec;                // the spec target_preview shows
   std::shared_ptr<cv::Mat> target_preview_image;  // rendered off-thread, uploaded on the UI thread
   // Live detection (all pages while the step is shown).
   std::future<LiveDetection> detecting;
@@ -98,14 +80,14 @@ struct CalibrateStepState {
   // Views.
   std::unique_ptr<calib::ViewCollector> collector;
   bool auto_capture = false;
-  std::shared_ptr<JobProgress> capture_job;
+  session::JobHandle capture_job;
   std::vector<Eigen::Vector2d> last_attempt_left;  // auto capture re-arms once the target moves away
   std::deque<RejectedView> rejected;
   std::string last_verdict;
   bool last_accepted = false;
   int views_offered = 0;
   // Solve.
-  std::shared_ptr<JobProgress> solve_job;
+  session::JobHandle solve_job;
   std::optional<calib::StereoCalibrationResult> result;
   std::string result_target_spec;
   // Results.
@@ -114,7 +96,7 @@ struct CalibrateStepState {
   int64_t undistorted_index = -1;
   // Verify.
   bool verify_continuous = true;
-  std::shared_ptr<JobProgress> verify_job;
+  session::JobHandle verify_job;
   std::optional<VerifyMeasurement> verify;
   std::string verify_message;
   // Save.
@@ -136,7 +118,7 @@ void SubmitCaptureView(Studio& studio, bool automatic);
 void SubmitSolve(Studio& studio);
 void SubmitVerify(Studio& studio);
 void SubmitPrintTarget(Studio& studio);
-bool JobRunning(const std::shared_ptr<JobProgress>& job);
+bool JobRunning(const session::JobHandle& job);
 // Draws the detections (and coverage) over one camera image; set as studio.stereo_hooks.overlay.
 void DrawCalibrationOverlay(Studio& studio, ImDrawList* draw, int camera, const ImagePlacement& place);
 // The coverage maps of the kept views, drawn into the panel (left and right side by side).

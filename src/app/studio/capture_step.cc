@@ -9,11 +9,11 @@
 #include <ctime>
 #include <filesystem>
 
-#include "app/studio/capture_sources.h"
-#include "app/studio/capture_widgets.h"
 #include "app/studio/studio_state.h"
+#include "app/studio/widgets.h"
 #include "facecap/capture/playback_source.h"
 #include "facecap/core/error.h"
+#include "facecap/session/source_request.h"
 
 namespace facecap::app {
 namespace {
@@ -42,10 +42,10 @@ std::string DefaultTakeDir() {
 template <typename Fn>
 void WithSourceStopped(Studio& studio, Fn&& fn) {
   CaptureStepState& s = studio.capture;
-  if (!studio.source || !s.playback) return;
-  studio.source->Stop();
-  fn(*s.playback);
-  if (!s.paused) studio.source->Start();
+  if (!studio.session.capture() || !studio.session.source().playback) return;
+  studio.session.capture()->Stop();
+  fn(*studio.session.source().playback);
+  if (!s.paused) studio.session.capture()->Start();
 }
 
 void DrawSourceChooser(Studio& studio) {
@@ -79,8 +79,9 @@ void DrawSourceChooser(Studio& studio) {
       int t = r.target_spec == "circles30" ? 0 : r.target_spec.rfind("chessboard", 0) == 0 ? 1 : 2;
       ImGui::SetNextItemWidth(170);
       if (ImGui::Combo("Target", &t, targets, 3)) r.target_spec = targets[t];
-      Help("A printed target moving through random known poses in front of the virtual rig: it holds "
-           "each pose still for about a second, then glides to the next. Use it to try the Calibrate wizard.");
+      Help(
+          "A printed target moving through random known poses in front of the virtual rig: it holds "
+          "each pose still for about a second, then glides to the next. Use it to try the Calibrate wizard.");
       ImGui::SetNextItemWidth(110);
       ImGui::InputInt("Seed", &r.seed);
       ImGui::SetNextItemWidth(110);
@@ -124,7 +125,8 @@ void DrawSourceChooser(Studio& studio) {
       int rate = r.rate_hz == 15 ? 0 : 1;
       ImGui::SetNextItemWidth(120);
       if (ImGui::Combo("Rate", &rate, rates, 2)) r.rate_hz = rate == 0 ? 15 : 30;
-      ImGui::TextDisabled("Exposure, focus and white balance are locked\n(manual) at open; refusals show in the status.");
+      ImGui::TextDisabled(
+          "Exposure, focus and white balance are locked\n(manual) at open; refusals show in the status.");
       break;
     }
     case SourceChoice::kTake:
@@ -147,11 +149,11 @@ void DrawSourceChooser(Studio& studio) {
   }
 
   ImGui::Spacing();
-  ImGui::BeginDisabled(s.opening);
-  if (ImGui::Button(studio.source ? "Reopen" : "Open source", ImVec2(120, 0))) SubmitOpenSource(studio, r);
+  ImGui::BeginDisabled(s.open_job.running());
+  if (ImGui::Button(studio.session.capture() ? "Reopen" : "Open source", ImVec2(120, 0))) SubmitOpenSource(studio, r);
   ImGui::EndDisabled();
   ImGui::SameLine();
-  ImGui::BeginDisabled(!studio.source);
+  ImGui::BeginDisabled(!studio.session.capture());
   if (ImGui::Button("Close", ImVec2(80, 0))) CloseSource(studio);
   ImGui::EndDisabled();
 }
@@ -159,17 +161,17 @@ void DrawSourceChooser(Studio& studio) {
 void DrawStatus(Studio& studio) {
   CaptureStepState& s = studio.capture;
   const SessionStats& st = s.stats;
-  if (s.opening) {
+  if (s.open_job.running()) {
     StatusDot(kWarn, "opening...");
     return;
   }
-  if (!studio.source) {
+  if (!studio.session.capture()) {
     StatusDot(kMuted, "no source open");
     return;
   }
   std::string state = SessionStateName(st.state);
   if (s.paused && st.state != SessionState::kRunning) state = "paused";
-  StatusDot(s.paused ? kWarn : StateColour(st.state), state + "  " + s.source_label);
+  StatusDot(s.paused ? kWarn : StateColour(st.state), state + "  " + studio.session.source().label);
   if (!st.message.empty()) {
     ImGui::PushTextWrapPos(0.f);
     ImGui::TextColored(st.state == SessionState::kError ? kBad : kMuted, "%s", st.message.c_str());
@@ -180,7 +182,8 @@ void DrawStatus(Studio& studio) {
                              (st.info.rate_hz > 0 ? Format(" @ %.0f Hz", st.info.rate_hz) : ""));
   }
   const ImVec4 fps_colour = st.info.rate_hz > 0 && st.fps < 0.8 * st.info.rate_hz && st.state == SessionState::kRunning
-                                ? kWarn : ImVec4(1, 1, 1, 1);
+                                ? kWarn
+                                : ImVec4(1, 1, 1, 1);
   LabelValue("Rate", Format("%.1f fps", st.fps), 130.f, &fps_colour);
   if (!s.fps_history.empty()) {
     std::vector<float> h(s.fps_history.begin(), s.fps_history.end());
@@ -198,7 +201,7 @@ void DrawStatus(Studio& studio) {
 
 void DrawPlayback(Studio& studio) {
   CaptureStepState& s = studio.capture;
-  if (!studio.source || !s.playback) return;
+  if (!studio.session.capture() || !studio.session.source().playback) return;
   Heading("Playback");
   const int64_t count = s.stats.info.frame_count;
   const bool recording = s.stats.recording;
@@ -206,15 +209,15 @@ void DrawPlayback(Studio& studio) {
   ImGui::BeginDisabled(recording);
   if (ImGui::Button(running ? "Pause" : "Play", ImVec2(70, 0))) {
     if (running) {
-      studio.source->Stop();
+      studio.session.capture()->Stop();
       s.paused = true;
     } else {
       s.paused = false;
       if (s.stats.state == SessionState::kEnded) {
-        studio.source->Stop();
-        s.playback->Seek(0);
+        studio.session.capture()->Stop();
+        studio.session.source().playback->Seek(0);
       }
-      studio.source->Start();
+      studio.session.capture()->Start();
     }
   }
   if (recording) Tip("Stop recording to pause or seek.");
@@ -223,14 +226,14 @@ void DrawPlayback(Studio& studio) {
     WithSourceStopped(studio, [&](PlaybackSource& p) { p.Seek(0); });
     if (s.paused) {
       s.stop_at_frame = 0;
-      studio.source->Start();
+      studio.session.capture()->Start();
     }
   }
   Tip("Back to the first frame");
   ImGui::SameLine();
-  PlaybackOptions options = s.playback->options();
+  PlaybackOptions options = studio.session.source().playback->options();
   bool loop = options.loop, recorded = options.rate == PlaybackRate::kRecorded;
-  if (ImGui::Checkbox("Loop##pb", &loop) ) {
+  if (ImGui::Checkbox("Loop##pb", &loop)) {
     options.loop = loop;
     WithSourceStopped(studio, [&](PlaybackSource& p) { p.set_options(options); });
   }
@@ -250,10 +253,10 @@ void DrawPlayback(Studio& studio) {
     ImGui::SliderInt("##seek", &s.seek_frame, 0, static_cast<int>(count - 1), format);
     if (ImGui::IsItemDeactivatedAfterEdit()) {
       const int target = s.seek_frame;
-      studio.source->Stop();
-      s.playback->Seek(target);
+      studio.session.capture()->Stop();
+      studio.session.source().playback->Seek(target);
       if (s.paused) s.stop_at_frame = target;
-      studio.source->Start();
+      studio.session.capture()->Start();
     }
   }
   ImGui::EndDisabled();
@@ -269,7 +272,7 @@ void DrawRecording(Studio& studio) {
   ImGui::InputText("##recdir", &s.record_dir);
   ImGui::EndDisabled();
   Tip("The take folder: take.json, timestamps.csv, left/ and right/ PNG frames (and truth/ for synthetic sources).");
-  const bool can_record = studio.source && st.state == SessionState::kRunning;
+  const bool can_record = studio.session.capture() && st.state == SessionState::kRunning;
   if (!st.recording) {
     ImGui::BeginDisabled(!can_record);
     ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.55f, 0.16f, 0.16f, 1.f));
@@ -278,8 +281,8 @@ void DrawRecording(Studio& studio) {
       try {
         TakeWriterOptions options{s.record_dir};
         TakeMetadata meta;
-        meta.rig = studio.rig ? studio.rig : s.truth_rig;
-        studio.source->StartRecording(options, meta);
+        meta.rig = studio.session.rig().rig ? studio.session.rig().rig : studio.session.source().truth_rig;
+        studio.session.capture()->StartRecording(options, meta);
         studio.log.Info("recording to " + s.record_dir);
       } catch (const std::exception& e) {
         studio.log.Error(std::string("cannot record: ") + e.what());
@@ -293,22 +296,26 @@ void DrawRecording(Studio& studio) {
     }
   } else {
     if (ImGui::Button("Stop recording", ImVec2(120, 0))) {
-      s.last_take = studio.source->StopRecording();
+      s.last_take = studio.session.capture()->StopRecording();
       s.last_take_dir = s.record_dir;
       studio.log.Info("take " + s.record_dir + ": " + std::to_string(s.last_take.frames_written) + " frames, " +
-                      Bytes(s.last_take.bytes_written) + ", " + std::to_string(s.last_take.frames_dropped) + " dropped");
+                      Bytes(s.last_take.bytes_written) + ", " + std::to_string(s.last_take.frames_dropped) +
+                      " dropped");
       s.record_dir = DefaultTakeDir();
     }
     ImGui::SameLine();
     const float t = static_cast<float>(ImGui::GetTime());
-    StatusDot(std::fmod(t, 1.f) < 0.6f ? kBad : ImVec4(0.4f, 0.15f, 0.15f, 1.f), "REC " + Duration(st.recording_seconds));
+    StatusDot(std::fmod(t, 1.f) < 0.6f ? kBad : ImVec4(0.4f, 0.15f, 0.15f, 1.f),
+              "REC " + Duration(st.recording_seconds));
   }
   const TakeWriterStats& w = st.recording ? st.writer : s.last_take;
   if (st.recording || !s.last_take_dir.empty()) {
     LabelValue("Written", std::to_string(w.frames_written) + " frames, " + Bytes(w.bytes_written));
     const ImVec4 c = w.frames_dropped > 0 ? kWarn : ImVec4(1, 1, 1, 1);
-    LabelValue("Dropped", std::to_string(w.frames_dropped) + (st.recording ? "  (queue " + std::to_string(w.queue_depth) + ")" : ""),
-               130.f, &c);
+    LabelValue(
+        "Dropped",
+        std::to_string(w.frames_dropped) + (st.recording ? "  (queue " + std::to_string(w.queue_depth) + ")" : ""),
+        130.f, &c);
     Tip("Frames refused because the writer's queue was full (the disk is slower than the camera).");
     if (w.failed) {
       ImGui::PushTextWrapPos(0.f);
@@ -330,58 +337,23 @@ void DrawRecording(Studio& studio) {
 
 }  // namespace
 
-void SubmitOpenSource(Studio& studio, const SourceRequest& request) {
+// A take being recorded is finished before its source goes.
+void StopRecording(Studio& studio) {
   CaptureStepState& s = studio.capture;
-  s.opening = true;
-  auto built = std::make_shared<BuiltSource>();
-  studio.jobs.Submit(
-      "Open source",
-      [built, request](JobContext&) { *built = MakeStudioSource(request); },
-      [&studio, built] {
-        CaptureStepState& s = studio.capture;
-        CloseSource(studio);
-        s.opening = false;
-        studio.source = std::move(built->session);
-        s.playback = built->playback;
-        s.truth_rig = built->truth_rig;
-        s.source_label = built->label;
-        s.paused = false;
-        studio.preview.last_index = -1;
-        studio.source->Start();
-        studio.log.Info("opened " + s.source_label);
-      });
-  // A failed build leaves `opening` set; Tick clears it once the job queue is idle.
+  if (!studio.session.capture() || !studio.session.capture()->Stats().recording) return;
+  s.last_take = studio.session.capture()->StopRecording();
+  s.last_take_dir = s.record_dir;
+  s.record_dir.clear();
 }
 
-void OpenSourceFromSpec(Studio& studio, const std::string& spec) {
-  try {
-    studio.capture.request = ParseSourceRequest(spec);
-    if (studio.calibrate.demo) {  // brisker poses so the demo reaches its results quickly
-      studio.capture.request.target_hold_frames = 8;
-      studio.capture.request.target_move_frames = 3;
-    }
-    SubmitOpenSource(studio, studio.capture.request);
-  } catch (const std::exception& e) {
-    studio.log.Error(e.what());
-  }
+void SubmitOpenSource(Studio& studio, const SourceRequest& request) {
+  StopRecording(studio);
+  studio.capture.open_job = studio.session.OpenSource(request);
 }
 
 void CloseSource(Studio& studio) {
-  CaptureStepState& s = studio.capture;
-  if (studio.source) {
-    if (s.stats.recording) {
-      s.last_take = studio.source->StopRecording();
-      s.last_take_dir = s.record_dir;
-      s.record_dir.clear();
-    }
-    studio.source->Stop();
-  }
-  studio.source.reset();
-  s.playback = nullptr;
-  s.truth_rig.reset();
-  s.stats = {};
-  s.fps_history.clear();
-  s.stop_at_frame = -1;
+  StopRecording(studio);
+  studio.session.CloseSource();
 }
 
 void DrawCaptureStep(Studio& studio) {
@@ -395,11 +367,18 @@ void DrawCaptureStep(Studio& studio) {
 
 void TickCaptureStep(Studio& studio) {
   CaptureStepState& s = studio.capture;
-  if (s.opening && !studio.jobs.Busy()) s.opening = false;  // the open job failed (logged)
-  if (!studio.source) return;
-  s.stats = studio.source->Stats();
+  if (s.source_revision != studio.session.source().revision) {  // another source (or none)
+    s.source_revision = studio.session.source().revision;
+    s.paused = false;
+    s.stats = {};
+    s.fps_history.clear();
+    s.stop_at_frame = -1;
+    studio.preview.last_index = -1;
+  }
+  if (!studio.session.capture()) return;
+  s.stats = studio.session.capture()->Stats();
   if (s.stop_at_frame >= 0 && studio.preview.frame_is_new && studio.preview.frame.index >= s.stop_at_frame) {
-    studio.source->Stop();
+    studio.session.capture()->Stop();
     s.stop_at_frame = -1;
   }
   static double last_sample = 0;

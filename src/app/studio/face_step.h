@@ -3,13 +3,7 @@
 // hover highlighting, and a muscle editor (move points by clicking the surface, add, remove, save).
 #pragma once
 
-#include <memory>
-#include <string>
-#include <vector>
-
-#include "facecap/face/expressions.h"
-#include "facecap/face/face_model.h"
-#include "facecap/face/tissue_model.h"
+#include "facecap/session/jobs.h"
 
 namespace facecap::app {
 
@@ -18,38 +12,19 @@ struct Studio;
 // Which point of the selected muscle a click on the surface moves.
 enum class MusclePoint { kBone, kInsertion, kCentre };
 
+// The Face view's own state; the mesh, the rig and the pose are the session's.
 struct FaceStepState {
-  // The rig on the current mesh; rebuilt when the mesh or the rig changes. Other steps (Perform)
-  // write `dofs` and set dofs_dirty to drive the face.
-  std::shared_ptr<face::FaceModel> model;
-  std::string model_mesh_path;     // the mesh the model was built for
-  std::string rig_path;            // where the rig came from / is saved to
-  std::vector<double> dofs;        // muscles then jaw (rad)
-  bool dofs_dirty = false;
-  bool building = false;
-  // Physical mode: the layered tissue, stepped once per UI frame (60 Hz).
-  bool physical = false;
-  std::unique_ptr<face::TissueModel> tissue;
-  // Expressions.
-  std::vector<face::Expression> expressions;
-  int expression = 0;
+  session::JobHandle build_job;  // the last rig edit or mode change being built
+  int expression = 0;            // the expression the intensity slider scales
   float intensity = 0.8f;
-  // Overlay and editor.
   bool show_muscles = true;
-  int hovered_dof = -1;           // the slider under the mouse this frame
-  int surface_hovered_dof = -1;   // the muscle moving the vertex under the mouse in the viewport
-  std::string start_expression;   // applied once the model is built (studio --expression)
+  int hovered_dof = -1;          // the slider under the mouse this frame
+  int surface_hovered_dof = -1;  // the muscle moving the vertex under the mouse in the viewport
   int selected_muscle = -1;
   MusclePoint edit_point = MusclePoint::kInsertion;
-  bool editing = false;           // clicks on the surface move the selected point
-  bool rig_edited = false;
+  bool editing = false;  // clicks on the surface move the selected point
 };
 
 void DrawFaceStep(Studio& studio);
-void TickFaceStep(Studio& studio);
-
-// The rig file used for a mesh: assets/rigs/default_rig.json for the default face, else
-// "<mesh stem>_rig.json" beside the mesh.
-std::string RigPathForMesh(const std::string& mesh_path);
 
 }  // namespace facecap::app

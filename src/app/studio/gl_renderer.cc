@@ -1,8 +1,8 @@
 #include "app/studio/gl_renderer.h"
 
 #include <cstdlib>
-#include <opencv2/imgproc.hpp>
 #include <fstream>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 namespace facecap::app {
@@ -111,8 +111,7 @@ bool MeshRenderer::Init(const std::string& dir, std::string* error) {
   return true;
 }
 
-void MeshRenderer::SetMesh(const std::vector<Eigen::Vector3f>& positions,
-                           const std::vector<Eigen::Vector3f>& normals,
+void MeshRenderer::SetMesh(const std::vector<Eigen::Vector3f>& positions, const std::vector<Eigen::Vector3f>& normals,
                            const std::vector<Eigen::Vector3i>& triangles) {
   vertex_count_ = positions.size();
   glBindVertexArray(vao_);
@@ -212,7 +211,10 @@ void OverlayRenderer::Point(const Eigen::Vector3f& p, const Eigen::Vector4f& c, 
 
 void OverlayRenderer::Draw(const Eigen::Matrix4f& view, const Eigen::Matrix4f& proj, bool depth_test) {
   if (lines_.empty() && points_.empty()) return;
-  if (depth_test) glEnable(GL_DEPTH_TEST); else glDisable(GL_DEPTH_TEST);
+  if (depth_test)
+    glEnable(GL_DEPTH_TEST);
+  else
+    glDisable(GL_DEPTH_TEST);
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   glEnable(GL_PROGRAM_POINT_SIZE);
@@ -242,9 +244,12 @@ ImageTexture::~ImageTexture() {
 void ImageTexture::Upload(const cv::Mat& image) {
   if (image.empty()) return;
   cv::Mat rgba;
-  if (image.channels() == 1) cv::cvtColor(image, rgba, cv::COLOR_GRAY2RGBA);
-  else if (image.channels() == 4) cv::cvtColor(image, rgba, cv::COLOR_BGRA2RGBA);
-  else cv::cvtColor(image, rgba, cv::COLOR_BGR2RGBA);
+  if (image.channels() == 1)
+    cv::cvtColor(image, rgba, cv::COLOR_GRAY2RGBA);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, rgba, cv::COLOR_BGRA2RGBA);
+  else
+    cv::cvtColor(image, rgba, cv::COLOR_BGR2RGBA);
   if (!texture_) glGenTextures(1, &texture_);
   glBindTexture(GL_TEXTURE_2D, texture_);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);

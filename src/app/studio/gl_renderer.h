@@ -12,7 +12,6 @@
 
 namespace facecap::app {
 
-
 class ShaderProgram {
  public:
   ~ShaderProgram();
@@ -37,12 +36,10 @@ class MeshRenderer {
   // Uploads a mesh; later frames may update positions/normals only (same vertex count).
   void SetMesh(const std::vector<Eigen::Vector3f>& positions_mm, const std::vector<Eigen::Vector3f>& normals,
                const std::vector<Eigen::Vector3i>& triangles);
-  void UpdateGeometry(const std::vector<Eigen::Vector3f>& positions_mm,
-                      const std::vector<Eigen::Vector3f>& normals);
+  void UpdateGeometry(const std::vector<Eigen::Vector3f>& positions_mm, const std::vector<Eigen::Vector3f>& normals);
   // Per-vertex tint (0 = none), e.g. the vertices a hovered muscle moves.
   void SetTint(const std::vector<Eigen::Vector3f>& tint_rgb);
-  void Draw(const Eigen::Matrix4f& camera_from_mesh, const Eigen::Matrix4f& clip_from_camera,
-            bool wireframe) const;
+  void Draw(const Eigen::Matrix4f& camera_from_mesh, const Eigen::Matrix4f& clip_from_camera, bool wireframe) const;
 
  private:
   ShaderProgram shaded_, lines_;
@@ -60,11 +57,12 @@ class OverlayRenderer {
   void Line(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector4f& rgba);
   void Point(const Eigen::Vector3f& p, const Eigen::Vector4f& rgba, float size_px);
   // Draws with a small depth bias so overlays on the surface are not hidden by it.
-  void Draw(const Eigen::Matrix4f& camera_from_mesh, const Eigen::Matrix4f& clip_from_camera,
-            bool depth_test);
+  void Draw(const Eigen::Matrix4f& camera_from_mesh, const Eigen::Matrix4f& clip_from_camera, bool depth_test);
 
  private:
-  struct Vertex { float x, y, z, r, g, b, a, size; };
+  struct Vertex {
+    float x, y, z, r, g, b, a, size;
+  };
   ShaderProgram program_;
   GLuint vao_ = 0, vbo_ = 0;
   std::vector<Vertex> lines_, points_;

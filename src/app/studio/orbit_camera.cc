@@ -64,8 +64,7 @@ Eigen::Matrix4f OrbitCamera::Projection(float aspect) const {
   return p;
 }
 
-void OrbitCamera::Ray(float x, float y, float w, float h, Eigen::Vector3f* origin,
-                      Eigen::Vector3f* direction) const {
+void OrbitCamera::Ray(float x, float y, float w, float h, Eigen::Vector3f* origin, Eigen::Vector3f* direction) const {
   const float t = std::tan(0.5f * fov_y_rad_);
   const float ndc_x = 2.f * x / w - 1.f, ndc_y = 1.f - 2.f * y / h;
   const Eigen::Vector3f dir_in_camera(ndc_x * t * w / h, ndc_y * t, -1.f);

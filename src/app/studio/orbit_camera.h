@@ -13,13 +13,13 @@ class OrbitCamera {
   // Frames a bounding box from the front (+Z looks at the face).
   void Frame(const Bounds& bounds_mm);
   void Reset() { Frame(framed_); }
-  void Orbit(float dx_px, float dy_px);   // mouse drag, pixels
+  void Orbit(float dx_px, float dy_px);  // mouse drag, pixels
   void Pan(float dx_px, float dy_px, float viewport_height_px);
   void Zoom(float wheel_steps);
 
-  Eigen::Matrix4f View() const;                        // camera_from_mesh
-  Eigen::Matrix4f Projection(float aspect) const;      // clip_from_camera (OpenGL)
-  Eigen::Vector3f Eye() const;                         // camera centre, mesh mm
+  Eigen::Matrix4f View() const;                    // camera_from_mesh
+  Eigen::Matrix4f Projection(float aspect) const;  // clip_from_camera (OpenGL)
+  Eigen::Vector3f Eye() const;                     // camera centre, mesh mm
   // Ray through a viewport pixel (origin top-left): origin at the eye, direction not normalised.
   void Ray(float x_px, float y_px, float width_px, float height_px, Eigen::Vector3f* origin,
            Eigen::Vector3f* direction) const;

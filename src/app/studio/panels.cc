@@ -5,41 +5,25 @@
 #include <filesystem>
 
 #include "app/studio/studio_state.h"
-#include "facecap/core/assets.h"
+#include "app/studio/widgets.h"
 #include "facecap/core/error.h"
 
 namespace facecap::app {
+namespace {
 
-std::string DefaultFacePath() { return AssetPath("faces/default_face.obj"); }
+using namespace widgets;
+constexpr EnumChoice<MeshUnits> kMeshUnitsChoices[] = {{MeshUnits::kAuto, "auto"},
+                                                       {MeshUnits::kMillimetres, "mm"},
+                                                       {MeshUnits::kCentimetres, "cm"},
+                                                       {MeshUnits::kMetres, "m"}};
+
+}  // namespace
 
 void SubmitLoadMesh(Studio& studio, const std::string& path) {
   MeshLoadOptions options;
-  options.units = static_cast<MeshUnits>(studio.units_choice);
+  options.units = studio.units;
   options.extra_scale = studio.extra_scale;
-  auto loaded = std::make_shared<FaceDocument>();
-  studio.jobs.Submit(
-      "Open mesh " + std::filesystem::path(path).filename().string(),
-      [loaded, path, options](JobContext& context) {
-        loaded->rest = LoadMesh(path, options, &loaded->report);
-        context.progress = 0.7f;
-        loaded->path = path;
-        loaded->positions_mm = loaded->rest.positions_mm;
-        loaded->normals = ComputeVertexNormals(loaded->rest);
-      },
-      [&studio, loaded] {
-        studio.face = std::move(*loaded);
-        studio.face.mesh_dirty = true;
-        studio.view.picked_vertex.reset();
-        studio.view.camera.Frame(studio.face.report.bounds_mm);
-        studio.mesh_path_field = studio.face.path;
-        studio.recent.Add(studio.face.path);
-        const Eigen::Vector3f s = studio.face.report.bounds_mm.Size();
-        studio.log.Info("opened " + studio.face.path + ": " + std::to_string(studio.face.rest.VertexCount()) +
-                        " vertices, " + std::to_string(studio.face.rest.TriangleCount()) + " triangles, " +
-                        "units " + MeshUnitsName(studio.face.report.units_detected) + ", size " +
-                        std::to_string(static_cast<int>(s.x())) + " x " + std::to_string(static_cast<int>(s.y())) +
-                        " x " + std::to_string(static_cast<int>(s.z())) + " mm");
-      });
+  studio.session.LoadMesh(path, options);
 }
 
 void DrawMeshSection(Studio& studio) {
@@ -48,21 +32,20 @@ void DrawMeshSection(Studio& studio) {
   const bool enter = ImGui::InputText("##mesh_path", &studio.mesh_path_field, ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   if (ImGui::Button("Open") || enter) SubmitLoadMesh(studio, studio.mesh_path_field);
-  const char* units[] = {"auto", "mm", "cm", "m"};
   ImGui::SetNextItemWidth(90);
-  ImGui::Combo("Units", &studio.units_choice, units, 4);
+  EnumCombo("Units", &studio.units, kMeshUnitsChoices);
   ImGui::SameLine();
   ImGui::SetNextItemWidth(90);
   ImGui::InputFloat("Scale", &studio.extra_scale, 0, 0, "%.3f");
   if (studio.extra_scale <= 0.f) studio.extra_scale = 1.f;
-  if (!studio.face.path.empty()) {
-    const FaceDocument& f = studio.face;
+  const session::FacePart& f = studio.session.face();
+  if (!f.mesh_path.empty()) {
     const Eigen::Vector3f s = f.report.bounds_mm.Size();
-    ImGui::TextDisabled("%s", std::filesystem::path(f.path).filename().string().c_str());
+    ImGui::TextDisabled("%s", std::filesystem::path(f.mesh_path).filename().string().c_str());
     ImGui::Text("%d vertices, %d triangles", f.rest.VertexCount(), f.rest.TriangleCount());
-    ImGui::Text("units %s (x%.0f), %.0f x %.0f x %.0f mm", MeshUnitsName(f.report.units_detected),
-                f.report.scale_to_mm, s.x(), s.y(), s.z());
-    if (ImGui::Button("Reload with these units")) SubmitLoadMesh(studio, f.path);
+    ImGui::Text("units %s (x%.0f), %.0f x %.0f x %.0f mm", MeshUnitsName(f.report.units_detected), f.report.scale_to_mm,
+                s.x(), s.y(), s.z());
+    if (ImGui::Button("Reload with these units")) SubmitLoadMesh(studio, f.mesh_path);
   }
 }
 
@@ -88,19 +71,24 @@ void DrawActiveStep(Studio& studio) {
 }
 
 void TickSteps(Studio& studio) {
+  if (UpdateFaceDisplay(studio.face, studio.session)) {  // a new mesh: frame it
+    const session::FacePart& f = studio.session.face();
+    studio.view.picked_vertex.reset();
+    studio.view.camera.Frame(f.report.bounds_mm);
+    studio.mesh_path_field = f.mesh_path;
+    studio.recent.Add(f.mesh_path);
+  }
   TickCaptureStep(studio);
   TickCalibrateStep(studio);
   TickTrackStep(studio);
-  TickFaceStep(studio);
   TickMapStep(studio);
   TickPerformStep(studio);
-  TickExportStep(studio);
 }
 
 void DrawMenuBar(Studio& studio, bool* quit) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
-    if (ImGui::MenuItem("Open default face")) SubmitLoadMesh(studio, DefaultFacePath());
+    if (ImGui::MenuItem("Open default face")) SubmitLoadMesh(studio, session::DefaultFacePath());
     if (ImGui::BeginMenu("Open recent", !studio.recent.Paths().empty())) {
       for (const auto& p : studio.recent.Paths())
         if (ImGui::MenuItem(p.c_str())) SubmitLoadMesh(studio, p);
@@ -124,13 +112,13 @@ void DrawWorkflowColumn(Studio& studio, float x, float y, float width, float hei
   ImGui::SetNextWindowPos(ImVec2(x, y));
   ImGui::SetNextWindowSize(ImVec2(width, height));
   ImGui::Begin("Workflow", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
-  for (int s = 0; s < 7; ++s) {
+  for (int s = 0; s < kStepCount; ++s) {
     char label[32];
     std::snprintf(label, sizeof(label), "%d  %s", s + 1, kStepNames[s]);
     if (ImGui::Selectable(label, studio.step == static_cast<Step>(s))) studio.step = static_cast<Step>(s);
   }
   ImGui::Separator();
-  ImGui::TextColored(ImVec4(0.6f, 0.8f, 1.f, 1.f), "%s", kStepNames[static_cast<int>(studio.step)]);
+  Title(kStepNames[static_cast<int>(studio.step)]);
   ImGui::Spacing();
   DrawActiveStep(studio);
   ImGui::End();
@@ -140,15 +128,15 @@ void DrawLogStrip(Studio& studio, float x, float y, float width, float height) {
   ImGui::SetNextWindowPos(ImVec2(x, y));
   ImGui::SetNextWindowSize(ImVec2(width, height));
   ImGui::Begin("Messages", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
-  for (const auto& [name, progress] : studio.jobs.Running()) {
-    ImGui::ProgressBar(progress, ImVec2(200, 0));
+  for (const JobHandle& job : studio.jobs.Running()) {
+    ImGui::ProgressBar(job.progress(), ImVec2(200, 0));
     ImGui::SameLine();
-    ImGui::TextUnformatted(name.c_str());
+    ImGui::TextUnformatted(job.name().c_str());
   }
   ImGui::BeginChild("log");
   for (const auto& e : studio.log.Snapshot()) {
-    const ImVec4 colour = e.level == LogLevel::kError     ? ImVec4(1.f, 0.45f, 0.4f, 1.f)
-                          : e.level == LogLevel::kWarning ? ImVec4(1.f, 0.8f, 0.3f, 1.f)
+    const ImVec4 colour = e.level == LogLevel::kError     ? kBad
+                          : e.level == LogLevel::kWarning ? kWarn
                                                           : ImVec4(0.8f, 0.82f, 0.85f, 1.f);
     ImGui::TextDisabled("%s", e.time.c_str());
     ImGui::SameLine();

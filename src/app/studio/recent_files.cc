@@ -11,9 +11,12 @@ namespace {
 
 std::string ConfigPath() {
   std::string base;
-  if (const char* x = std::getenv("XDG_CONFIG_HOME")) base = x;
-  else if (const char* h = std::getenv("HOME")) base = std::string(h) + "/.config";
-  else return {};
+  if (const char* x = std::getenv("XDG_CONFIG_HOME"))
+    base = x;
+  else if (const char* h = std::getenv("HOME"))
+    base = std::string(h) + "/.config";
+  else
+    return {};
   return base + "/facecap/recent.json";
 }
 

@@ -8,8 +8,8 @@ namespace facecap::app {
 
 class RecentFiles {
  public:
-  void Load();                          // a missing or malformed file gives an empty list
-  void Add(const std::string& path);    // moves it to the front, keeps 10, saves
+  void Load();                        // a missing or malformed file gives an empty list
+  void Add(const std::string& path);  // moves it to the front, keeps 10, saves
   const std::vector<std::string>& Paths() const { return paths_; }
 
  private:

@@ -9,8 +9,9 @@ namespace facecap::app {
 void DrawStereoView(Studio& studio, float x, float y, float width, float height) {
   ImGui::SetNextWindowPos(ImVec2(x, y));
   ImGui::SetNextWindowSize(ImVec2(width, height));
-  ImGui::Begin("Cameras", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
-                                      ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoScrollbar);
+  ImGui::Begin(
+      "Cameras", nullptr,
+      ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoScrollbar);
   StereoPreview& preview = studio.preview;
   if (preview.left.Empty()) {
     ImGui::TextDisabled("No camera images yet: open a source in the Capture step.");
@@ -53,8 +54,8 @@ void DrawStereoView(Studio& studio, float x, float y, float width, float height)
 }
 
 void PumpPreviewFrames(Studio& studio) {
-  if (!studio.source) return;
-  if (studio.source->LatestFrame(&studio.preview.frame, &studio.preview.last_index)) {
+  if (!studio.session.capture()) return;
+  if (studio.session.capture()->LatestFrame(&studio.preview.frame, &studio.preview.last_index)) {
     studio.preview.clock.Observe(studio.preview.frame.left_time_s, perform::SteadyClockNowS());
     studio.preview.left.Upload(studio.preview.frame.left);
     studio.preview.right.Upload(studio.preview.frame.right);

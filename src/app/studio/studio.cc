@@ -7,13 +7,15 @@
 
 #include <chrono>
 #include <cstdio>
-#include <thread>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "app/studio/gl.h"
 #include "app/studio/studio_state.h"
+#include "facecap/core/assets.h"
 #include "facecap/core/error.h"
+#include "facecap/session/startup_script.h"
 
 namespace facecap::app {
 namespace {
@@ -65,6 +67,33 @@ bool WriteScreenshot(int width, int height, const std::string& path, std::string
   return false;
 }
 
+// The start-up options as the session's script; the views' fields show the same values.
+session::StartupOptions ScriptOptions(const StudioOptions& options, Studio* studio) {
+  session::StartupOptions o;
+  o.mesh_path = options.mesh_path;
+  o.expression = options.expression;
+  if (!options.source_spec.empty()) {
+    SourceRequest request = session::ParseSourceRequest(options.source_spec);
+    if (options.calibrate_demo) {  // brisker poses so the demo reaches its results quickly
+      request.target_hold_frames = 8;
+      request.target_move_frames = 3;
+    }
+    studio->capture.request = request;
+    o.source = request;
+  }
+  o.markers = options.markers;
+  if (options.markers != "synth" && options.markers != "live") studio->map.take_path_field = options.markers;
+  o.setup_path = options.setup_path;
+  if (!options.setup_path.empty()) studio->map.setup_path_field = options.setup_path;
+  o.perform_frame = options.perform_frame;
+  o.perform_run = options.perform_run;
+  if (!options.export_folder.empty()) {
+    studio->export_step.options.folder = options.export_folder;
+    o.export_all = studio->export_step.options;
+  }
+  return o;
+}
+
 }  // namespace
 
 StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
@@ -75,40 +104,46 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) throw Error(a + " needs a value");
       return args[++i];
     };
-    if (a == "--mesh") o.mesh_path = value();
-    else if (a == "--screenshot") o.screenshot_path = value();
-    else if (a == "--step") o.step = value();
+    if (a == "--mesh")
+      o.mesh_path = value();
+    else if (a == "--screenshot")
+      o.screenshot_path = value();
+    else if (a == "--step")
+      o.step = value();
     else if (a == "--track-mask") {
       o.track_mask = value();
       if (o.track_mask != "off" && o.track_mask != "overlay" && o.track_mask != "only")
         throw Error("--track-mask expects off, overlay or only, got '" + o.track_mask + "'");
-    }
-    else if (a == "--expression") o.expression = value();
-    else if (a == "--markers") o.markers = value();
-    else if (a == "--setup") o.setup_path = value();
-    else if (a == "--export") o.export_folder = value();
-    else if (a == "--perform-run") o.perform_run = true;
+    } else if (a == "--expression")
+      o.expression = value();
+    else if (a == "--markers")
+      o.markers = value();
+    else if (a == "--setup")
+      o.setup_path = value();
+    else if (a == "--export")
+      o.export_folder = value();
+    else if (a == "--perform-run")
+      o.perform_run = true;
     else if (a == "--perform-frame") {
       const std::string v = value();
       o.perform_frame = std::atoi(v.c_str());
       if (o.perform_frame < 0 || v.empty() || v.find_first_not_of("0123456789") != std::string::npos)
         throw Error("--perform-frame expects a frame number (0, 1, ...), got '" + v + "'");
-    }
-    else if (a == "--source") o.source_spec = value();
-    else if (a == "--calibrate-demo") o.calibrate_demo = true;
+    } else if (a == "--source")
+      o.source_spec = value();
+    else if (a == "--calibrate-demo")
+      o.calibrate_demo = true;
     else if (a == "--seconds" || a == "--min-seconds") {
       const std::string v = value();
       o.min_seconds = std::atof(v.c_str());
       if (!(o.min_seconds >= 0 && o.min_seconds <= 600)) throw Error(a + " expects 0..600 seconds, got '" + v + "'");
-    }
-    else if (a == "--frames") {
+    } else if (a == "--frames") {
       const std::string v = value();
       o.frames = std::atoi(v.c_str());
       if (o.frames < 1) throw Error("--frames expects a positive whole number, got '" + v + "'");
     } else if (a == "--size") {
       const std::string v = value();
-      if (std::sscanf(v.c_str(), "%dx%d", &o.width_px, &o.height_px) != 2 || o.width_px < 320 ||
-          o.height_px < 240)
+      if (std::sscanf(v.c_str(), "%dx%d", &o.width_px, &o.height_px) != 2 || o.width_px < 320 || o.height_px < 240)
         throw Error("--size expects WxH of at least 320x240, got '" + v + "'");
     } else {
       throw Error("unknown studio option '" + a + "' (facecap --help)");
@@ -151,66 +186,42 @@ int RunStudio(const StudioOptions& options) {
   g_studio = studio.get();
   glfwSetDropCallback(window, OnDrop);
   studio->recent.Load();
-  for (int s = 0; s < 7; ++s)
+  for (int s = 0; s < kStepCount; ++s)
     if (options.step == kStepNames[s]) studio->step = static_cast<Step>(s);
+  if (options.track_mask == "overlay") studio->track.mask = TrackMaskMode::kOverlay;
+  if (options.track_mask == "only") studio->track.mask = TrackMaskMode::kMaskOnly;
+  studio->calibrate.demo = options.calibrate_demo;
 
   std::string error;
   studio->mesh_renderer = std::make_unique<MeshRenderer>();
   studio->overlay = std::make_unique<OverlayRenderer>();
   studio->viewport_target = std::make_unique<Framebuffer>();
   const std::string shader_dir = ShaderDirectory();
-  studio->renderer_ok = studio->mesh_renderer->Init(shader_dir, &error) &&
-                        studio->overlay->Init(shader_dir, &error);
+  studio->renderer_ok = studio->mesh_renderer->Init(shader_dir, &error) && studio->overlay->Init(shader_dir, &error);
   if (!studio->renderer_ok) studio->log.Error("the 3D viewport is off: " + error);
 
-  studio->face_step.start_expression = options.expression;
-  SubmitLoadMesh(*studio, options.mesh_path.empty() ? DefaultFacePath() : options.mesh_path);
-  if (options.track_mask == "overlay") studio->track.mask = TrackMaskMode::kOverlay;
-  if (options.track_mask == "only") studio->track.mask = TrackMaskMode::kMaskOnly;
-  if (!options.markers.empty()) {
-    if (options.markers == "live") studio->map.auto_await_live = true;  // the Track step's neutral
-    else studio->map.pending_take = options.markers;
-    studio->map.take_path_field = options.markers == "synth" ? "" : options.markers;
-    studio->map.auto_setup = options.setup_path.empty();
+  // The start-up options as a script of session operations; the views show what they leave.
+  session::StartupScript script;
+  try {
+    script = session::MakeStartupScript(ScriptOptions(options, studio.get()));
+  } catch (const std::exception& e) {
+    studio->log.Error(e.what());
+    script = session::MakeStartupScript({});
   }
-  if (!options.setup_path.empty()) {
-    studio->map.setup_path_field = options.setup_path;
-    studio->map.pending_setup = options.setup_path;
-  }
-  studio->perform.start_frame = options.perform_frame;
-  studio->perform.auto_run = options.perform_run;
-  if (!options.export_folder.empty()) {
-    studio->export_step.folder = options.export_folder;
-    studio->export_step.auto_export = true;
-    if (studio->perform.start_frame < 0) studio->perform.start_frame = 0;
-  }
-  if (screenshot) {
-    // The picture shows the loaded mesh and its rig: finish the load, then the jobs it starts.
-    studio->jobs.WaitAll();
-    TickSteps(*studio);
-    studio->jobs.WaitAll();
-  }
-  studio->calibrate.demo = options.calibrate_demo;
-  if (!options.source_spec.empty()) OpenSourceFromSpec(*studio, options.source_spec);
   const double start_time_s = glfwGetTime();
 
   int exit_code = 0;
-  int frame = 0, idle_frames = 0;
-  const bool perform_startup = !options.markers.empty() || !options.setup_path.empty() || options.perform_frame >= 0 ||
-                               options.perform_run || !options.export_folder.empty();
+  int frame = 0, settled_frames = 0;
   bool quit = false;
   while (!glfwWindowShouldClose(window) && !quit) {
     glfwPollEvents();
-    studio->jobs.Poll();
+    studio->session.Poll();
+    script.Poll(studio->session);
     PumpPreviewFrames(*studio);
     studio->stereo_hooks = {};
     studio->viewport_hooks = {};
     TickSteps(*studio);
-    // Screenshots wait for the start-up work (loading, rig, take, mapping) to finish.
-    // Screenshots with Map/Perform/Export start-up work wait for it (take, rig, mapping, performing).
-    const bool busy = perform_startup &&
-                      (studio->jobs.Busy() || MapBusy(*studio) || PerformBusy(*studio) || ExportBusy(*studio));
-    idle_frames = busy ? 0 : idle_frames + 1;
+    settled_frames = script.Settled() ? settled_frames + 1 : 0;
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -247,7 +258,8 @@ int RunStudio(const StudioOptions& options) {
     const bool demo_pending = options.calibrate_demo && !studio->calibrate.result && elapsed_s < 180.0;
     const bool waited = elapsed_s >= options.min_seconds && !demo_pending;
     if (screenshot && !waited) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // let workers run
-    if (screenshot && frame >= options.frames && waited && (idle_frames >= 3 || frame >= options.frames + 3000)) {
+    // The picture waits for the start-up script (a few frames more to draw what it left).
+    if (screenshot && frame >= options.frames && waited && (settled_frames >= 3 || frame >= options.frames + 3000)) {
       if (WriteScreenshot(w, h, options.screenshot_path, &error)) {
         std::printf("facecap: screenshot written to %s (%dx%d)\n", options.screenshot_path.c_str(), w, h);
       } else {
@@ -259,8 +271,7 @@ int RunStudio(const StudioOptions& options) {
     glfwSwapBuffers(window);
   }
 
-  studio->jobs.WaitAll();
-  studio.reset();  // GL objects go before the context
+  studio.reset();  // cancels running jobs; GL objects go before the context
   g_studio = nullptr;
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();

@@ -15,13 +15,9 @@ namespace {
 constexpr size_t kMaxSamples = 400000;  // per class; the LUT needs far fewer
 constexpr float kPi = 3.14159265f;
 
-ImTextureID TextureId(const ImageTexture& t) {
-  return reinterpret_cast<ImTextureID>(static_cast<intptr_t>(t.Id()));
-}
+ImTextureID TextureId(const ImageTexture& t) { return reinterpret_cast<ImTextureID>(static_cast<intptr_t>(t.Id())); }
 
-ImVec2 Max(const ImagePlacement& p) {
-  return ImVec2(p.min.x + p.scale * p.width_px, p.min.y + p.scale * p.height_px);
-}
+ImVec2 Max(const ImagePlacement& p) { return ImVec2(p.min.x + p.scale * p.width_px, p.min.y + p.scale * p.height_px); }
 
 // The marker's pixel in one view (detected, else predicted).
 const std::optional<Eigen::Vector2d>& PixelIn(const TrackedMarker& m, View view) {
@@ -162,8 +158,10 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
     const bool anchor = i < t.layout.size() && t.layout.markers[i].anchor;
     const ImU32 colour = m.status == MarkerStatus::kTracked && seen ? kOverlayTracked : kOverlayCarried;
     if (m.status == MarkerStatus::kTracked && seen) {
-      if (anchor) draw->AddRect(ImVec2(c.x - ring, c.y - ring), ImVec2(c.x + ring, c.y + ring), colour, 0, 0, 2.f);
-      else draw->AddCircle(c, ring, colour, 20, 2.f);
+      if (anchor)
+        draw->AddRect(ImVec2(c.x - ring, c.y - ring), ImVec2(c.x + ring, c.y + ring), colour, 0, 0, 2.f);
+      else
+        draw->AddCircle(c, ring, colour, 20, 2.f);
     } else {
       DashedCircle(draw, c, ring + 1, colour, 2.f);
     }
@@ -179,8 +177,7 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
         const float dy = (k + 1) / 2 * (size.y + 2) * (k % 2 ? 1.f : -1.f);
         const ImVec4 rect(x - 2, c.y - size.y * 0.5f + dy - 1, x + size.x + 2, c.y + size.y * 0.5f + dy + 1);
         bool overlaps = false;
-        for (const ImVec4& o : placed)
-          overlaps |= rect.x < o.z && o.x < rect.z && rect.y < o.w && o.y < rect.w;
+        for (const ImVec4& o : placed) overlaps |= rect.x < o.z && o.x < rect.z && rect.y < o.w && o.y < rect.w;
         if (!overlaps) {
           at = ImVec2(x, rect.y + 1);
           placed.push_back(rect);
@@ -210,10 +207,12 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
       if (snapped) draw->AddCircle(place.ToScreen(target), ring + 3, kOverlayClick, 20, 1.5f);
       Label(draw, ImVec2(mouse.x + 14, mouse.y + 10), t.layout.markers[clicks.size()].name.c_str(), kOverlayClick);
     }
-    const char* banner = left ? "FROZEN  -  labelling by clicks" : (t.label_right_too ? "FROZEN" : "FROZEN  -  matched by epipolar lines");
+    const char* banner = left ? "FROZEN  -  labelling by clicks"
+                              : (t.label_right_too ? "FROZEN" : "FROZEN  -  matched by epipolar lines");
     Label(draw, ImVec2(place.min.x + 8, max.y - 24), banner, IM_COL32(120, 210, 255, 255));
   }
-  if (t.freeze && !t.labelling) Label(draw, ImVec2(place.min.x + 8, max.y - 24), "FROZEN", IM_COL32(120, 210, 255, 255));
+  if (t.freeze && !t.labelling)
+    Label(draw, ImVec2(place.min.x + 8, max.y - 24), "FROZEN", IM_COL32(120, 210, 255, 255));
   // Brush cursor, and right-drag painting of background samples.
   if (t.tool == TrackTool::kBrush && !t.labelling) {
     const ImVec2 mouse = ImGui::GetIO().MousePos;
@@ -226,7 +225,8 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
   char hud[128];
   if (left) {
     int tracked = 0, carried = 0;
-    for (const TrackedMarker& m : r.markers) tracked += m.status == MarkerStatus::kTracked, carried += m.status == MarkerStatus::kCarried;
+    for (const TrackedMarker& m : r.markers)
+      tracked += m.status == MarkerStatus::kTracked, carried += m.status == MarkerStatus::kCarried;
     std::snprintf(hud, sizeof(hud), "LEFT  %d/%d tracked  %d carried  %zu candidates", tracked,
                   static_cast<int>(r.markers.size()), carried, r.left_candidates.size());
   } else {

@@ -5,13 +5,14 @@
 
 namespace facecap::app {
 
-PlotSeries MakePlotSeries(const std::deque<TrackHistorySample>& history, int quantity) {
+PlotSeries MakePlotSeries(const std::deque<TrackHistorySample>& history, PlotQuantity quantity) {
   PlotSeries s;
   Eigen::Vector3d previous(0, 0, 0);
   bool has_previous = false;
   for (const TrackHistorySample& h : history) {
-    const std::optional<Eigen::Vector3d>& p =
-        quantity == 0 ? h.in_head_mm : quantity == 1 ? h.divergence_mm : h.in_camera_mm;
+    const std::optional<Eigen::Vector3d>& p = quantity == PlotQuantity::kHead         ? h.in_head_mm
+                                              : quantity == PlotQuantity::kDivergence ? h.divergence_mm
+                                                                                      : h.in_camera_mm;
     if (!p) {
       has_previous = false;  // a gap: the next step is not a jitter sample
       continue;

@@ -11,6 +11,7 @@
 #include "app/studio/studio_state.h"
 #include "app/studio/track_ui.h"
 #include "app/studio/track_worker.h"
+#include "app/studio/widgets.h"
 #include "facecap/calib/synthetic_views.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/core/error.h"
@@ -19,16 +20,24 @@
 namespace facecap::app {
 namespace {
 
-const char* kColourNames[] = {"blue", "green", "red", "yellow", "trained"};
+using namespace widgets;
+constexpr EnumChoice<StickerColour> kPresets[] = {{StickerColour::kBlue, "blue"},
+                                                  {StickerColour::kGreen, "green"},
+                                                  {StickerColour::kRed, "red"},
+                                                  {StickerColour::kYellow, "yellow"}};
+constexpr EnumChoice<StickerColour> kPresetsAndTrained[] = {{StickerColour::kBlue, "blue"},
+                                                            {StickerColour::kGreen, "green"},
+                                                            {StickerColour::kRed, "red"},
+                                                            {StickerColour::kYellow, "yellow"},
+                                                            {StickerColour::kTrained, "trained"}};
+constexpr EnumChoice<PlotQuantity> kQuantities[] = {{PlotQuantity::kHead, "head frame"},
+                                                    {PlotQuantity::kDivergence, "divergence"},
+                                                    {PlotQuantity::kCamera, "camera frame"}};
 
-void Help(const char* text) {
-  if (ImGui::IsItemHovered()) {
-    ImGui::BeginTooltip();
-    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 28);
-    ImGui::TextUnformatted(text);
-    ImGui::PopTextWrapPos();
-    ImGui::EndTooltip();
-  }
+const char* PresetName(StickerColour colour) {
+  for (const auto& c : kPresets)
+    if (c.value == colour) return c.label;
+  return "blue";
 }
 
 // The rig the tracker uses: the studio's calibrated rig (Calibrate step), else the rig that rendered
@@ -36,15 +45,16 @@ void Help(const char* text) {
 // calib's reference rig (flagged).
 StereoRig ChooseRig(const Studio& studio, std::string* description, bool* fallback) {
   *fallback = false;
-  if (studio.rig) {
-    *description = "the calibrated rig " + (studio.rig_path.empty() ? std::string("(this session)") : studio.rig_path);
-    return *studio.rig;
+  if (studio.session.rig().rig) {
+    *description = "the calibrated rig " +
+                   (studio.session.rig().path.empty() ? std::string("(this session)") : studio.session.rig().path);
+    return *studio.session.rig().rig;
   }
-  if (studio.capture.truth_rig) {
+  if (studio.session.source().truth_rig) {
     *description = "the synthetic source's truth rig";
-    return *studio.capture.truth_rig;
+    return *studio.session.source().truth_rig;
   }
-  if (studio.source && studio.source->Stats().info.kind == SourceKind::kSynthetic) {
+  if (studio.session.capture() && studio.session.capture()->Stats().info.kind == SourceKind::kSynthetic) {
     *description = "the synthetic subject's truth rig (default options)";
     return MakeVirtualRig().rig;
   }
@@ -54,9 +64,9 @@ StereoRig ChooseRig(const Studio& studio, std::string* description, bool* fallba
 }
 
 ColourPredicate CurrentPredicate(const TrackStepState& t) {
-  if (t.colour_choice == 4 && t.trained) return *t.trained;
-  ColourPredicate p = ColourPredicate::LoadPresetOrFile(kColourNames[std::min(t.colour_choice, 3)]);
-  if (p.name().empty()) p.set_name(kColourNames[std::min(t.colour_choice, 3)]);
+  if (t.colour == StickerColour::kTrained && t.trained) return *t.trained;
+  ColourPredicate p = ColourPredicate::LoadPresetOrFile(PresetName(t.colour));
+  if (p.name().empty()) p.set_name(PresetName(t.colour));
   return p;
 }
 
@@ -102,7 +112,7 @@ void MakeWorker(Studio& studio) {
     t.rig = rig;
     auto tracker = std::make_unique<MarkerTracker>(std::move(rig), t.layout, CurrentPredicate(t), options);
     t.worker = std::make_shared<TrackWorker>(std::move(tracker));
-    t.worker_source = studio.source.get();
+    t.worker_source = studio.session.capture();
     t.history.assign(t.layout.size(), {});
     if (t.selected >= t.layout.size()) t.selected = 0;
     studio.log.Info("tracking " + std::to_string(t.layout.size()) + " markers (" + t.layout.name + ") with " +
@@ -114,10 +124,10 @@ void MakeWorker(Studio& studio) {
   }
 }
 
-// The latest tracked frame for the Map and Perform steps (studio.markers).
+// The latest tracked frame for the Map and Perform steps (the session's markers).
 void PublishMarkers(Studio& studio, const TrackSnapshot& s) {
   const TrackStepState& t = studio.track;
-  TrackedMarkers& out = studio.markers;
+  session::TrackedMarkers out = studio.session.markers();
   if (static_cast<int>(out.names.size()) != t.layout.size()) {
     out.names = t.layout.Names();
     out.anchors.clear();
@@ -134,8 +144,11 @@ void PublishMarkers(Studio& studio, const TrackSnapshot& s) {
     out.in_camera_mm[i] = m.point_in_left_mm;
     out.in_head_mm[i] = m.point_in_head_mm;
   }
-  if (s.neutral_ready) out.neutral_in_head_mm = s.neutral_in_head;
-  else out.neutral_in_head_mm.clear();
+  if (s.neutral_ready)
+    out.neutral_in_head_mm = s.neutral_in_head;
+  else
+    out.neutral_in_head_mm.clear();
+  studio.session.PublishTrackedMarkers(std::move(out));
 }
 
 void AppendHistory(Studio& studio) {
@@ -154,8 +167,10 @@ void AppendHistory(Studio& studio) {
   }
   PublishMarkers(studio, s);
   // The camera-frame view of the viewport is anchored on the head pose when the neutral is ready.
-  if (!s.neutral_ready) t.camera_from_head_ref.reset();
-  else if (!t.camera_from_head_ref && s.result.camera_from_head) t.camera_from_head_ref = s.result.camera_from_head;
+  if (!s.neutral_ready)
+    t.camera_from_head_ref.reset();
+  else if (!t.camera_from_head_ref && s.result.camera_from_head)
+    t.camera_from_head_ref = s.result.camera_from_head;
 }
 
 void PostFilter(TrackStepState& t) {
@@ -182,14 +197,13 @@ void SubmitTrain(Studio& studio) {
         TrackStepState& t = studio.track;
         t.trained = result->first;
         t.separability = result->second;
-        t.colour_choice = 4;
+        t.colour = StickerColour::kTrained;
         const ColourSeparability& s = result->second;
         char text[200];
         std::snprintf(text, sizeof(text),
                       "colour predicate trained on %d + %d samples: recall %.1f %%, false positives %.2f %%, "
                       "overlap %.3f",
-                      s.positive_count, s.negative_count, 100 * s.recall, 100 * s.false_positive_rate,
-                      s.bhattacharyya);
+                      s.positive_count, s.negative_count, 100 * s.recall, 100 * s.false_positive_rate, s.bhattacharyya);
         studio.log.Info(text);
         if (t.worker) {
           const ColourPredicate p = result->first;
@@ -201,9 +215,9 @@ void SubmitTrain(Studio& studio) {
       });
 }
 
-void ChoosePreset(Studio& studio, int choice) {
+void ChoosePreset(Studio& studio, StickerColour choice) {
   TrackStepState& t = studio.track;
-  t.colour_choice = choice;
+  t.colour = choice;
   if (!t.worker) return;
   try {
     const ColourPredicate p = CurrentPredicate(t);
@@ -220,16 +234,16 @@ void ChoosePreset(Studio& studio, int choice) {
 
 void DrawStatus(Studio& studio) {
   TrackStepState& t = studio.track;
-  if (!studio.source) {
-    ImGui::TextColored(kTrackWarn, "No source.");
+  if (!studio.session.capture()) {
+    ImGui::TextColored(kWarn, "No source.");
     ImGui::TextWrapped("Open cameras or a take in the Capture step (or start the studio with --source synth).");
     return;
   }
   ImGui::Checkbox("Track live frames", &t.enabled);
-  Help("Runs the tracker on every new frame on a worker thread. Frames that arrive while it is busy are skipped.");
+  Tip("Runs the tracker on every new frame on a worker thread. Frames that arrive while it is busy are skipped.");
   if (!t.worker) {
     if (!t.worker_error.empty()) {
-      ImGui::PushStyleColor(ImGuiCol_Text, kTrackBad);
+      ImGui::PushStyleColor(ImGuiCol_Text, kBad);
       ImGui::TextWrapped("%s", t.worker_error.c_str());
       ImGui::PopStyleColor();
       if (ImGui::Button("Retry")) t.worker_error.clear();
@@ -238,9 +252,10 @@ void DrawStatus(Studio& studio) {
     }
     return;
   }
-  ImGui::TextColored(t.rig_is_fallback ? kTrackWarn : kTrackDim, "Rig: %s", t.rig_description.c_str());
-  if (t.rig_is_fallback) Help("No calibrated rig for this source yet. 2D tracking works; 3D positions, epipolar checks "
-                              "and the head frame are only as good as this stand-in rig.");
+  ImGui::TextColored(t.rig_is_fallback ? kWarn : kMuted, "Rig: %s", t.rig_description.c_str());
+  if (t.rig_is_fallback)
+    Tip("No calibrated rig for this source yet. 2D tracking works; 3D positions, epipolar checks "
+        "and the head frame are only as good as this stand-in rig.");
   if (!t.snapshot || !t.snapshot->has_frame) {
     ImGui::TextDisabled("Waiting for the first tracked frame...");
     return;
@@ -249,41 +264,42 @@ void DrawStatus(Studio& studio) {
   int tracked = 0, carried = 0, lost = 0;
   for (const TrackedMarker& m : s.result.markers)
     (m.status == MarkerStatus::kTracked ? tracked : m.status == MarkerStatus::kCarried ? carried : lost)++;
-  ImGui::TextColored(kTrackGood, "%d tracked", tracked);
+  ImGui::TextColored(kGood, "%d tracked", tracked);
   ImGui::SameLine();
-  ImGui::TextColored(carried ? kTrackCarriedText : kTrackDim, "%d carried", carried);
+  ImGui::TextColored(carried ? kCarriedText : kMuted, "%d carried", carried);
   ImGui::SameLine();
-  ImGui::TextColored(lost ? kTrackBad : kTrackDim, "%d lost", lost);
-  ImGui::TextDisabled("%.1f ms/frame, %lld frames, %lld skipped", s.process_ms,
-                      static_cast<long long>(s.processed), static_cast<long long>(s.dropped));
-  Help("Tracking time of the last frame on the worker thread, and frames skipped because it was busy (or frozen).");
+  ImGui::TextColored(lost ? kBad : kMuted, "%d lost", lost);
+  ImGui::TextDisabled("%.1f ms/frame, %lld frames, %lld skipped", s.process_ms, static_cast<long long>(s.processed),
+                      static_cast<long long>(s.dropped));
+  Tip("Tracking time of the last frame on the worker thread, and frames skipped because it was busy (or frozen).");
 }
 
 void DrawColourSection(Studio& studio) {
   TrackStepState& t = studio.track;
   if (!ImGui::CollapsingHeader("Colour predicate", ImGuiTreeNodeFlags_DefaultOpen)) return;
   ImGui::SetNextItemWidth(120);
-  const int items = t.trained ? 5 : 4;
-  int choice = t.colour_choice;
-  if (ImGui::Combo("Sticker colour", &choice, kColourNames, items) && choice != t.colour_choice)
+  StickerColour choice = t.colour;
+  if (t.trained ? EnumCombo("Sticker colour", &choice, kPresetsAndTrained)
+                : EnumCombo("Sticker colour", &choice, kPresets))
     ChoosePreset(studio, choice);
-  Help("A preset trained on synthetic stickers and skin, or your own predicate trained from samples you brush on the images.");
+  Tip("A preset trained on synthetic stickers and skin, or your own predicate trained from samples you brush on the "
+      "images.");
 
   bool brushing = t.tool == TrackTool::kBrush;
   if (ImGui::Checkbox("Brush samples", &brushing)) t.tool = brushing ? TrackTool::kBrush : TrackTool::kSelect;
-  Help("On the camera images: left-drag paints marker (positive) samples, right-drag paints background (negative) "
-       "samples: skin, lips, hair, eyes, the backdrop.");
+  Tip("On the camera images: left-drag paints marker (positive) samples, right-drag paints background (negative) "
+      "samples: skin, lips, hair, eyes, the backdrop.");
   ImGui::SameLine();
   ImGui::BeginDisabled(!brushing);
   if (ImGui::RadioButton("marker", !t.brush_negative)) t.brush_negative = false;
   ImGui::SameLine();
   if (ImGui::RadioButton("background", t.brush_negative)) t.brush_negative = true;
-  Help("What the left button paints (the right button always paints background).");
+  Tip("What the left button paints (the right button always paints background).");
   ImGui::SetNextItemWidth(150);
   ImGui::SliderFloat("Brush radius (px)", &t.brush_radius_px, 1.f, 20.f, "%.0f");
   ImGui::EndDisabled();
   ImGui::Checkbox("Freeze frame", &t.freeze);
-  Help("Holds the current frame (tracking pauses) so you can brush on a still image.");
+  Tip("Holds the current frame (tracking pauses) so you can brush on a still image.");
   ImGui::Text("Samples: %zu marker, %zu background", t.positive_samples.size(), t.negative_samples.size());
   ImGui::SameLine();
   if (ImGui::SmallButton("Clear")) {
@@ -295,23 +311,29 @@ void DrawColourSection(Studio& studio) {
   ImGui::BeginDisabled(t.positive_samples.empty() || t.negative_samples.empty());
   if (ImGui::Button("Train from samples")) SubmitTrain(studio);
   ImGui::EndDisabled();
-  Help("Builds the colour lookup table (Kjeldsen & Kender) from the brushed samples and reports how well they separate.");
+  Tip("Builds the colour lookup table (Kjeldsen & Kender) from the brushed samples and reports how well they "
+      "separate.");
   if (t.separability) {
     const ColourSeparability& s = *t.separability;
     const bool good = s.recall > 0.95 && s.false_positive_rate < 0.01;
     const bool fair = s.recall > 0.85 && s.false_positive_rate < 0.05;
-    ImGui::TextColored(good ? kTrackGood : fair ? kTrackWarn : kTrackBad, "%s",
-                       good ? "Well separated" : fair ? "Fair separation" : "Poor separation: brush more samples");
+    ImGui::TextColored(good   ? kGood
+                       : fair ? kWarn
+                              : kBad,
+                       "%s",
+                       good   ? "Well separated"
+                       : fair ? "Fair separation"
+                              : "Poor separation: brush more samples");
     ImGui::Text("recall %.1f %%   false pos. %.2f %%", 100 * s.recall, 100 * s.false_positive_rate);
     ImGui::Text("precision %.1f %%   overlap %.3f", 100 * s.precision, s.bhattacharyya);
-    Help("recall: marker samples accepted; false pos.: background samples accepted; overlap: Bhattacharyya "
-         "coefficient of the two colour histograms (0 = disjoint, 1 = identical).");
+    Tip("recall: marker samples accepted; false pos.: background samples accepted; overlap: Bhattacharyya "
+        "coefficient of the two colour histograms (0 = disjoint, 1 = identical).");
   }
   ImGui::SetNextItemWidth(120);
   int mask = static_cast<int>(t.mask);
   const char* masks[] = {"off", "overlay", "mask only"};
   if (ImGui::Combo("Show mask", &mask, masks, 3)) t.mask = static_cast<TrackMaskMode>(mask);
-  Help("The predicate's accepted pixels in magenta (brighter = higher score), over the image or on a darkened image.");
+  Tip("The predicate's accepted pixels in magenta (brighter = higher score), over the image or on a darkened image.");
   if (t.trained) {
     ImGui::SetNextItemWidth(-70);
     ImGui::InputTextWithHint("##predsave", "predicate.json", &t.predicate_save_path);
@@ -326,7 +348,7 @@ void DrawColourSection(Studio& studio) {
       }
     }
     ImGui::EndDisabled();
-    Help("Saves the trained predicate (JSON); facecap track --colour FILE reads it.");
+    Tip("Saves the trained predicate (JSON); facecap track --colour FILE reads it.");
   }
 }
 
@@ -346,18 +368,18 @@ void DrawTemplateSection(Studio& studio) {
     ImGui::PushStyleColor(ImGuiCol_ChildBg, ImVec4(0.16f, 0.20f, 0.28f, 1.f));
     ImGui::BeginChild("labelbox", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 3.6f), true);
     if (!left_done)
-      ImGui::TextColored(kTrackLabel, "Click '%s' in the LEFT view  (%d/%d)", t.layout.markers[done_left].name.c_str(),
+      ImGui::TextColored(kHeading, "Click '%s' in the LEFT view  (%d/%d)", t.layout.markers[done_left].name.c_str(),
                          done_left + 1, n);
     else if (!right_done)
-      ImGui::TextColored(kTrackLabel, "Click '%s' in the RIGHT view  (%d/%d)",
-                         t.layout.markers[done_right].name.c_str(), done_right + 1, n);
+      ImGui::TextColored(kHeading, "Click '%s' in the RIGHT view  (%d/%d)", t.layout.markers[done_right].name.c_str(),
+                         done_right + 1, n);
     else
-      ImGui::TextColored(kTrackGood, "All markers clicked: apply the labels.");
+      ImGui::TextColored(kGood, "All markers clicked: apply the labels.");
     ImGui::TextDisabled("The frame is frozen. Right-click undoes the last click.");
     ImGui::EndChild();
     ImGui::PopStyleColor();
     if (ImGui::Checkbox("Click the right view too", &t.label_right_too) && !t.label_right_too) t.label_right.clear();
-    Help("Off: the right view's markers are found along each left marker's epipolar line.");
+    Tip("Off: the right view's markers are found along each left marker's epipolar line.");
     ImGui::BeginDisabled(!left_done || !right_done);
     if (ImGui::Button("Apply labels")) {
       const auto left = t.label_left, right = t.label_right_too ? t.label_right : std::vector<Eigen::Vector2d>{};
@@ -371,8 +393,10 @@ void DrawTemplateSection(Studio& studio) {
     ImGui::SameLine();
     ImGui::BeginDisabled(t.label_left.empty() && t.label_right.empty());
     if (ImGui::Button("Undo")) {
-      if (!t.label_right.empty()) t.label_right.pop_back();
-      else t.label_left.pop_back();
+      if (!t.label_right.empty())
+        t.label_right.pop_back();
+      else
+        t.label_left.pop_back();
     }
     ImGui::EndDisabled();
     ImGui::SameLine();
@@ -380,11 +404,11 @@ void DrawTemplateSection(Studio& studio) {
     return;
   }
   if (s && s->initialised) {
-    ImGui::TextColored(kTrackGood, "Initialised");
+    ImGui::TextColored(kGood, "Initialised");
     ImGui::SameLine();
     ImGui::TextDisabled("searching %s", "near each marker");
   } else {
-    ImGui::TextColored(kTrackWarn, "Not initialised");
+    ImGui::TextColored(kWarn, "Not initialised");
     ImGui::SameLine();
     ImGui::TextDisabled("(%zu | %zu candidates)", s ? s->result.left_candidates.size() : 0,
                         s ? s->result.right_candidates.size() : 0);
@@ -396,8 +420,8 @@ void DrawTemplateSection(Studio& studio) {
       return std::string("template reset: automatic initialisation from the layout");
     });
   }
-  Help("Forgets the template; the next frame with every marker visible in both views is labelled by fitting the layout "
-       "(Umeyama similarity + Hungarian assignment).");
+  Tip("Forgets the template; the next frame with every marker visible in both views is labelled by fitting the layout "
+      "(Umeyama similarity + Hungarian assignment).");
   ImGui::SameLine();
   ImGui::BeginDisabled(!s || !s->has_frame);
   if (ImGui::Button("Label by clicking...")) {
@@ -406,20 +430,20 @@ void DrawTemplateSection(Studio& studio) {
     t.label_right.clear();
   }
   ImGui::EndDisabled();
-  Help("Freezes the frame; click each marker in layout order (the panel names the next one). Clicks snap to the "
-       "nearest candidate within 10 px.");
+  Tip("Freezes the frame; click each marker in layout order (the panel names the next one). Clicks snap to the "
+      "nearest candidate within 10 px.");
   if (ImGui::TreeNode("Layout file")) {
     ImGui::SetNextItemWidth(-60);
     ImGui::InputTextWithHint("##layout", "assets/markers/default_12.json", &t.layout_path_field);
     ImGui::SameLine();
     if (ImGui::Button("Load")) {
       try {
-        MarkerLayout layout = t.layout_path_field.empty() ? LoadDefaultTrackingLayout()
-                                                          : LoadTrackingLayout(t.layout_path_field);
+        MarkerLayout layout =
+            t.layout_path_field.empty() ? LoadDefaultTrackingLayout() : LoadTrackingLayout(t.layout_path_field);
         t.layout = std::move(layout);
         t.layout_path = t.layout_path_field;
         ResetWorker(t);
-        studio.markers = TrackedMarkers{};
+        studio.session.ClearTrackedMarkers();
         studio.log.Info("marker layout " + t.layout.name + " loaded");
       } catch (const std::exception& e) {
         studio.log.Error(e.what());
@@ -434,7 +458,7 @@ void DrawNeutralSection(Studio& studio) {
   if (!ImGui::CollapsingHeader("Neutral and head frame", ImGuiTreeNodeFlags_DefaultOpen)) return;
   const TrackSnapshot* s = t.snapshot.get();
   if (s && s->neutral_ready) {
-    ImGui::TextColored(kTrackGood, "Neutral recorded");
+    ImGui::TextColored(kGood, "Neutral recorded");
     ImGui::SameLine();
     ImGui::TextDisabled("(%d frames)", s->neutral_needed);
   } else if (s) {
@@ -445,7 +469,7 @@ void DrawNeutralSection(Studio& studio) {
   }
   ImGui::SetNextItemWidth(120);
   ImGui::SliderInt("Frames", &t.neutral_frames, 1, 120);
-  Help("Frames averaged into the neutral reference (30 = 1 s at 30 Hz). Hold a neutral expression meanwhile.");
+  Tip("Frames averaged into the neutral reference (30 = 1 s at 30 Hz). Hold a neutral expression meanwhile.");
   ImGui::SameLine();
   ImGui::BeginDisabled(!t.worker || !s || !s->initialised);
   if (ImGui::Button("Capture neutral")) {
@@ -457,7 +481,7 @@ void DrawNeutralSection(Studio& studio) {
     });
   }
   ImGui::EndDisabled();
-  Help("Records the marker positions at rest in the head frame; each frame's divergences are measured from them.");
+  Tip("Records the marker positions at rest in the head frame; each frame's divergences are measured from them.");
   if (t.worker && s) {
     ImGui::TextDisabled("Head frame: %s", s->result.camera_from_head ? "rigid fit of the anchors" : "not known yet");
   }
@@ -470,8 +494,8 @@ void DrawFilterSection(Studio& studio) {
   const char* kinds[] = {"none", "mean of 3 (paper)", "One Euro"};
   ImGui::SetNextItemWidth(150);
   bool changed = ImGui::Combo("Filter", &kind, kinds, 3);
-  Help("Smooths each marker's 3D position. The paper averages the last 3 frames; One Euro (Casiez et al. 2012) "
-       "cuts jitter at rest and lag in motion.");
+  Tip("Smooths each marker's 3D position. The paper averages the last 3 frames; One Euro (Casiez et al. 2012) "
+      "cuts jitter at rest and lag in motion.");
   t.filter.kind = static_cast<FilterKind>(kind);
   if (t.filter.kind == FilterKind::kMean3) {
     ImGui::SetNextItemWidth(150);
@@ -484,25 +508,25 @@ void DrawFilterSection(Studio& studio) {
       t.filter.min_cutoff_hz = min_cutoff;
       changed = true;
     }
-    Help("Cutoff at rest: lower = less jitter when still, more lag.");
+    Tip("Cutoff at rest: lower = less jitter when still, more lag.");
     ImGui::SetNextItemWidth(150);
     if (ImGui::SliderFloat("Beta (1/mm)", &beta, 0.f, 1.f, "%.3f", ImGuiSliderFlags_Logarithmic)) {
       t.filter.beta = beta;
       changed = true;
     }
-    Help("How fast the cutoff rises with speed (Hz per mm/s): higher = less lag in fast motion.");
+    Tip("How fast the cutoff rises with speed (Hz per mm/s): higher = less lag in fast motion.");
     ImGui::SetNextItemWidth(150);
     if (ImGui::SliderFloat("Speed cutoff (Hz)", &dcut, 0.1f, 10.f, "%.2f", ImGuiSliderFlags_Logarithmic)) {
       t.filter.derivative_cutoff_hz = dcut;
       changed = true;
     }
-    Help("Cutoff of the speed estimate itself.");
+    Tip("Cutoff of the speed estimate itself.");
   }
   if (changed) PostFilter(t);
 }
 
 ImVec4 StatusColour(MarkerStatus s) {
-  return s == MarkerStatus::kTracked ? kTrackGood : s == MarkerStatus::kCarried ? kTrackCarriedText : kTrackBad;
+  return s == MarkerStatus::kTracked ? kGood : s == MarkerStatus::kCarried ? kCarriedText : kBad;
 }
 
 void DrawMarkerTable(Studio& studio) {
@@ -513,8 +537,8 @@ void DrawMarkerTable(Studio& studio) {
     ImGui::TextDisabled("No tracked frame yet.");
     return;
   }
-  const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingFixedFit |
-                                ImGuiTableFlags_ScrollY;
+  const ImGuiTableFlags flags =
+      ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollY;
   const float height = ImGui::GetTextLineHeightWithSpacing() * (std::min<size_t>(s->result.markers.size(), 12) + 1.3f);
   if (!ImGui::BeginTable("markers", 5, flags, ImVec2(0, height))) return;
   ImGui::TableSetupScrollFreeze(0, 1);
@@ -547,12 +571,14 @@ void DrawMarkerTable(Studio& studio) {
     ImGui::TextColored(StatusColour(m.status), "%s", MarkerStatusName(m.status));
     ImGui::TableNextColumn();
     const double gap = st.GapPercent();
-    ImGui::TextColored(gap < 1 ? kTrackGood : gap < 5 ? kTrackWarn : kTrackBad, "%5.1f", gap);
+    ImGui::TextColored(gap < 1 ? kGood : gap < 5 ? kWarn : kBad, "%5.1f", gap);
     ImGui::TableNextColumn();
     ImGui::Text("%lld", static_cast<long long>(st.frames()));
     ImGui::TableNextColumn();
-    if (m.reprojection_error_px >= 0) ImGui::Text("%.2f", m.reprojection_error_px);
-    else ImGui::TextDisabled("-");
+    if (m.reprojection_error_px >= 0)
+      ImGui::Text("%.2f", m.reprojection_error_px);
+    else
+      ImGui::TextDisabled("-");
   }
   ImGui::EndTable();
   ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
@@ -575,12 +601,12 @@ void DrawPlots(Studio& studio) {
     ImGui::EndCombo();
   }
   ImGui::SameLine();
-  const char* quantities[] = {"head frame", "divergence", "camera frame"};
   ImGui::SetNextItemWidth(-1);
-  ImGui::Combo("##plotq", &t.plot_quantity, quantities, 3);
+  EnumCombo("##plotq", &t.plot_quantity, kQuantities);
   const PlotSeries series = MakePlotSeries(t.history[t.selected], t.plot_quantity);
   if (series.x.empty()) {
-    ImGui::TextDisabled("No 3D samples of this marker yet%s.", t.plot_quantity != 2 ? " (needs the neutral)" : "");
+    ImGui::TextDisabled("No 3D samples of this marker yet%s.",
+                        t.plot_quantity != PlotQuantity::kCamera ? " (needs the neutral)" : "");
     return;
   }
   const char* axes[] = {"x", "y", "z"};
@@ -596,15 +622,15 @@ void DrawPlots(Studio& studio) {
                      overlay, mid - half, mid + half, ImVec2(ImGui::GetContentRegionAvail().x, 40));
     ImGui::PopStyleColor();
   }
-  Help("The last frames of the chosen marker, mm. Head frame: +X subject's left, +Y up, +Z out of the face, origin "
-       "at the anchors' centre; divergence: head-frame position minus the neutral.");
+  Tip("The last frames of the chosen marker, mm. Head frame: +X subject's left, +Y up, +Z out of the face, origin "
+      "at the anchors' centre; divergence: head-frame position minus the neutral.");
   char overlay[96];
   std::snprintf(overlay, sizeof(overlay), "jitter rms %.3f mm (last %d)", series.jitter_rms_mm, series.jitter_window);
   ImGui::PushStyleColor(ImGuiCol_PlotLines, ImVec4(1.f, 0.8f, 0.35f, 1));
   ImGui::PlotLines("##jitter", series.jitter.data(), static_cast<int>(series.jitter.size()), 0, overlay, 0.f,
                    std::max(0.2f, series.jitter_max_mm * 1.2f), ImVec2(ImGui::GetContentRegionAvail().x, 40));
   ImGui::PopStyleColor();
-  Help("Jitter: the frame-to-frame step |p(t) - p(t-1)| of the plotted position, mm; rms over the last second.");
+  Tip("Jitter: the frame-to-frame step |p(t) - p(t-1)| of the plotted position, mm; rms over the last second.");
 }
 
 void DrawDisplaySection(Studio& studio) {
@@ -615,14 +641,14 @@ void DrawDisplaySection(Studio& studio) {
   ImGui::Checkbox("Labels", &t.show_labels);
   ImGui::SameLine();
   ImGui::Checkbox("Epipolar", &t.show_epipolar);
-  Help("The epipolar line of the selected marker in the other view (where it must appear).");
+  Tip("The epipolar line of the selected marker in the other view (where it must appear).");
   int frame = static_cast<int>(t.viewport_frame);
   const char* frames[] = {"head frame (expression only)", "camera frame (with head motion)"};
   ImGui::SetNextItemWidth(-1);
   if (ImGui::Combo("##vpframe", &frame, frames, 2)) t.viewport_frame = static_cast<TrackViewportFrame>(frame);
-  Help("The viewport shows the face mesh in its own frame. The 3D markers are placed on it by a rigid fit of the "
-       "neutral anchors to the layout's canonical anchors: in the head frame the head's motion is removed; in the "
-       "camera frame it is kept (relative to the pose when the neutral was recorded).");
+  Tip("The viewport shows the face mesh in its own frame. The 3D markers are placed on it by a rigid fit of the "
+      "neutral anchors to the layout's canonical anchors: in the head frame the head's motion is removed; in the "
+      "camera frame it is kept (relative to the pose when the neutral was recorded).");
   ImGui::Checkbox("Divergence vectors", &t.show_divergence);
 }
 
@@ -630,18 +656,20 @@ void DrawDisplaySection(Studio& studio) {
 
 void TickTrackStep(Studio& studio) {
   TrackStepState& t = studio.track;
-  if (!studio.source || (t.worker && t.worker_source != studio.source.get())) {
+  if (!studio.session.capture() || (t.worker && t.worker_source != studio.session.capture())) {
     if (t.worker) {
       ResetWorker(t);
-      studio.markers = TrackedMarkers{};
+      studio.session.ClearTrackedMarkers();
     }
-    if (!studio.source) return;
+    if (!studio.session.capture()) return;
   }
   if (!t.worker && t.enabled && t.worker_error.empty() && studio.preview.frame.IsValid()) MakeWorker(studio);
   if (!t.worker) return;
   for (const TrackMessage& m : t.worker->TakeMessages()) {
-    if (m.error) studio.log.Error(m.text);
-    else studio.log.Info(m.text);
+    if (m.error)
+      studio.log.Error(m.text);
+    else
+      studio.log.Info(m.text);
   }
   t.worker->SetFrozen(t.labelling || t.freeze);
   if (t.enabled && !t.labelling && !t.freeze && studio.preview.last_index != t.last_submitted_index &&

@@ -30,6 +30,10 @@ enum class TrackTool { kSelect, kBrush, kLabel };
 enum class TrackMaskMode { kOff, kOverlay, kMaskOnly };
 // The frame the viewport shows the 3D markers in.
 enum class TrackViewportFrame { kHead, kCamera };
+// The colour predicate in use: a preset sticker colour, or one trained from brushed samples.
+enum class StickerColour { kBlue, kGreen, kRed, kYellow, kTrained };
+// What the marker plot shows.
+enum class PlotQuantity { kHead, kDivergence, kCamera };
 
 // One dab of the colour brush, in image pixels of one view.
 struct TrackBrushDab {
@@ -48,44 +52,44 @@ struct TrackHistorySample {
 
 // What the Track step keeps between frames.
 struct TrackStepState {
-  bool enabled = true;                        // track the live source's frames
-  std::shared_ptr<TrackWorker> worker;        // null until a source runs (or after a failure)
-  const void* worker_source = nullptr;        // the CaptureSession the worker was made for
-  std::string worker_error;                   // why no worker could be made
+  bool enabled = true;                            // track the live source's frames
+  std::shared_ptr<TrackWorker> worker;            // null until a source runs (or after a failure)
+  const void* worker_source = nullptr;            // the CaptureSession the worker was made for
+  std::string worker_error;                       // why no worker could be made
   std::shared_ptr<const TrackSnapshot> snapshot;  // the latest result (read each UI frame)
   int64_t last_submitted_index = -1;
 
-  std::optional<StereoRig> rig;               // what the running tracker uses (epipolar overlays)
-  std::string rig_description;                // what the running tracker uses
-  bool rig_is_fallback = false;               // the reference rig, not this source's calibration
+  std::optional<StereoRig> rig;  // what the running tracker uses (epipolar overlays)
+  std::string rig_description;   // what the running tracker uses
+  bool rig_is_fallback = false;  // the reference rig, not this source's calibration
 
   // Marker layout.
   MarkerLayout layout;
-  std::string layout_path;                    // empty: assets/markers/default_12.json
+  std::string layout_path;  // empty: assets/markers/default_12.json
   std::string layout_path_field;
 
   // Colour predicate: a preset or trained from brushed samples.
-  int colour_choice = 0;                      // 0..3 blue, green, red, yellow; 4 trained
+  StickerColour colour = StickerColour::kBlue;
   std::optional<ColourPredicate> trained;
   std::optional<ColourSeparability> separability;
   std::vector<cv::Vec3b> positive_samples, negative_samples;
   std::vector<TrackBrushDab> dabs;
   float brush_radius_px = 3;
-  bool brush_negative = false;                // left drag paints negative samples
+  bool brush_negative = false;  // left drag paints negative samples
   std::string predicate_save_path;
 
   // Tools and display.
   TrackTool tool = TrackTool::kSelect;
   TrackMaskMode mask = TrackMaskMode::kOff;
   bool show_candidates = true, show_labels = true, show_epipolar = true;
-  int selected = 0;                           // layout index of the selected marker
+  int selected = 0;  // layout index of the selected marker
   TrackViewportFrame viewport_frame = TrackViewportFrame::kHead;
   bool show_divergence = true;
 
   // Labelling by clicks (the tracker is frozen meanwhile).
   bool labelling = false;
-  bool freeze = false;                        // the user froze the frame (to brush samples on it)
-  bool label_right_too = false;               // also click the right view (else epipolar matching)
+  bool freeze = false;           // the user froze the frame (to brush samples on it)
+  bool label_right_too = false;  // also click the right view (else epipolar matching)
   std::vector<Eigen::Vector2d> label_left, label_right;
 
   // Filter and neutral.
@@ -96,8 +100,8 @@ struct TrackStepState {
   // History for the plots (per marker, newest last) and the plot's choices.
   std::vector<std::deque<TrackHistorySample>> history;
   int64_t history_serial = -1;
-  int history_length = 300;                   // frames
-  int plot_quantity = 0;                      // 0 head frame, 1 divergence, 2 camera frame
+  int history_length = 300;  // frames
+  PlotQuantity plot_quantity = PlotQuantity::kHead;
 
   // The camera pose of the head when the viewport's camera-frame view was anchored.
   std::optional<Rigid3d> camera_from_head_ref;

@@ -72,8 +72,10 @@ void DrawMarkers3d(Studio& studio, OverlayRenderer& o) {
   for (int i = 0; i < static_cast<int>(s.result.markers.size()); ++i) {
     const TrackedMarker& m = s.result.markers[i];
     std::optional<Eigen::Vector3d> p;
-    if (use_head && m.point_in_head_mm) p = *mesh_from_head * *m.point_in_head_mm;
-    else if (!use_head && m.point_in_left_mm) p = *mesh_from_camera * *m.point_in_left_mm;
+    if (use_head && m.point_in_head_mm)
+      p = *mesh_from_head * *m.point_in_head_mm;
+    else if (!use_head && m.point_in_left_mm)
+      p = *mesh_from_camera * *m.point_in_left_mm;
     if (!p || m.status == MarkerStatus::kLost) continue;
     const bool selected = i == t.selected;
     const Eigen::Vector4f colour = selected ? kSelected : m.status == MarkerStatus::kTracked ? kTracked : kCarried;
@@ -86,8 +88,10 @@ void DrawMarkers3d(Studio& studio, OverlayRenderer& o) {
     }
   }
   // Head-frame axes: fixed in the head view, moving with the head in the camera view.
-  if (use_head) Axes(o, *mesh_from_head, 40.f);
-  else if (mesh_from_camera && s.result.camera_from_head) Axes(o, *mesh_from_camera * *s.result.camera_from_head, 40.f);
+  if (use_head)
+    Axes(o, *mesh_from_head, 40.f);
+  else if (mesh_from_camera && s.result.camera_from_head)
+    Axes(o, *mesh_from_camera * *s.result.camera_from_head, 40.f);
 }
 
 }  // namespace

@@ -21,20 +21,20 @@ namespace facecap::app {
 
 // One processed frame and the tracker's state after it (read-only once published).
 struct TrackSnapshot {
-  int64_t serial = 0;                 // increases with every publication
+  int64_t serial = 0;  // increases with every publication
   bool has_frame = false;
-  StereoFrame frame;                  // the images `result` belongs to
+  StereoFrame frame;  // the images `result` belongs to
   TrackedFrame result;
-  std::vector<MarkerStats> stats;     // per marker, since the template was (re-)initialised
+  std::vector<MarkerStats> stats;  // per marker, since the template was (re-)initialised
   bool initialised = false;
   int neutral_collected = 0, neutral_needed = 0;
   bool neutral_ready = false;
   std::vector<Eigen::Vector3d> neutral_in_head;  // per marker, head frame, mm (NaN: never seen)
-  cv::Mat mask_left, mask_right;      // BGRA predicate masks (alpha = score) when requested
+  cv::Mat mask_left, mask_right;                 // BGRA predicate masks (alpha = score) when requested
   FilterSettings filter;
   std::string predicate_name;
-  double process_ms = 0;              // the last Process call
-  int64_t processed = 0, dropped = 0; // frames since the worker started
+  double process_ms = 0;               // the last Process call
+  int64_t processed = 0, dropped = 0;  // frames since the worker started
   bool frozen = false;
 };
 

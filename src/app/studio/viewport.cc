@@ -15,30 +15,29 @@ void HandleMouse(Studio& studio, const ImVec2& image_min, const ImVec2& size) {
   OrbitCamera& camera = studio.view.camera;
   if (!ImGui::IsItemHovered()) return;
   if (io.MouseWheel != 0.f) camera.Zoom(io.MouseWheel);
-  if (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 3.f))
-    camera.Orbit(io.MouseDelta.x, io.MouseDelta.y);
+  if (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 3.f)) camera.Orbit(io.MouseDelta.x, io.MouseDelta.y);
   if (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 3.f) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 3.f))
     camera.Pan(io.MouseDelta.x, io.MouseDelta.y, size.y);
   // A click is a release without a drag.
-  if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) &&
-      ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0.f).x == 0.f &&
+  if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0.f).x == 0.f &&
       ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0.f).y == 0.f) {
     Eigen::Vector3f origin, direction;
     camera.Ray(io.MousePos.x - image_min.x, io.MousePos.y - image_min.y, size.x, size.y, &origin, &direction);
-    const auto hit = PickVertex(studio.face.positions_mm, studio.face.rest.triangles, origin, direction);
+    const auto hit = PickVertex(studio.face.positions_mm, studio.session.face().rest.triangles, origin, direction);
     studio.view.picked_vertex = hit ? std::optional<int>(hit->vertex) : std::nullopt;
     if (hit && studio.viewport_hooks.picked) studio.viewport_hooks.picked(*hit);
   } else if (studio.viewport_hooks.hovered && !ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
     Eigen::Vector3f origin, direction;
     camera.Ray(io.MousePos.x - image_min.x, io.MousePos.y - image_min.y, size.x, size.y, &origin, &direction);
-    studio.viewport_hooks.hovered(PickVertex(studio.face.positions_mm, studio.face.rest.triangles, origin, direction));
+    studio.viewport_hooks.hovered(
+        PickVertex(studio.face.positions_mm, studio.session.face().rest.triangles, origin, direction));
   }
 }
 
 void BuildOverlay(Studio& studio) {
   OverlayRenderer& overlay = *studio.overlay;
   overlay.Clear();
-  if (studio.view.picked_vertex && *studio.view.picked_vertex < studio.face.rest.VertexCount()) {
+  if (studio.view.picked_vertex && *studio.view.picked_vertex < studio.session.face().rest.VertexCount()) {
     const Eigen::Vector3f& p = studio.face.positions_mm[*studio.view.picked_vertex];
     overlay.Point(p, Eigen::Vector4f(1.f, 0.85f, 0.1f, 1.f), 11.f);
     const Eigen::Vector3f n = studio.face.normals[*studio.view.picked_vertex];
@@ -53,9 +52,9 @@ void DrawViewport(Studio& studio, float x, float y, float width, float height) {
   ImGui::SetNextWindowPos(ImVec2(x, y));
   ImGui::SetNextWindowSize(ImVec2(width, height));
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 6));
-  ImGui::Begin("Viewport", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
-                                       ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoScrollbar |
-                                       ImGuiWindowFlags_NoScrollWithMouse);
+  ImGui::Begin("Viewport", nullptr,
+               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                   ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
   ImGui::Checkbox("Wireframe", &studio.view.wireframe);
   ImGui::SameLine();
   if (ImGui::Button("Reset view")) studio.view.camera.Reset();
@@ -69,9 +68,9 @@ void DrawViewport(Studio& studio, float x, float y, float width, float height) {
 
   const ImVec2 size = ImGui::GetContentRegionAvail();
   if (studio.renderer_ok && size.x > 8 && size.y > 8) {
-    FaceDocument& face = studio.face;
+    FaceDisplay& face = studio.face;
     if (face.mesh_dirty) {
-      studio.mesh_renderer->SetMesh(face.positions_mm, face.normals, face.rest.triangles);
+      studio.mesh_renderer->SetMesh(face.positions_mm, face.normals, studio.session.face().rest.triangles);
       face.mesh_dirty = face.geometry_dirty = false;
     } else if (face.geometry_dirty) {
       studio.mesh_renderer->UpdateGeometry(face.positions_mm, face.normals);
@@ -90,8 +89,8 @@ void DrawViewport(Studio& studio, float x, float y, float width, float height) {
     studio.overlay->Draw(view, proj, true);
     Framebuffer::BindDefault();
     const ImVec2 image_min = ImGui::GetCursorScreenPos();
-    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(target.ColourTexture())), size,
-                 ImVec2(0, 1), ImVec2(1, 0));
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(target.ColourTexture())), size, ImVec2(0, 1),
+                 ImVec2(1, 0));
     if (studio.viewport_hooks.labels) {
       const Eigen::Matrix4f clip_from_mesh = proj * view;
       const ViewportHooks::ToScreen to_screen = [&](const Eigen::Vector3f& p) -> std::optional<Eigen::Vector2f> {

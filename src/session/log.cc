@@ -1,9 +1,9 @@
-#include "app/studio/log.h"
+#include "facecap/session/log.h"
 
 #include <cstdio>
 #include <ctime>
 
-namespace facecap::app {
+namespace facecap::session {
 
 void Log::Add(LogLevel level, const std::string& text) {
   std::time_t now = std::time(nullptr);
@@ -14,7 +14,9 @@ void Log::Add(LogLevel level, const std::string& text) {
   if (level == LogLevel::kError) pending_errors_.push_back(text);
   FILE* out = level == LogLevel::kInfo ? stdout : stderr;
   std::fprintf(out, "[%s] %s%s\n", stamp,
-               level == LogLevel::kError ? "error: " : level == LogLevel::kWarning ? "warning: " : "",
+               level == LogLevel::kError     ? "error: "
+               : level == LogLevel::kWarning ? "warning: "
+                                             : "",
                text.c_str());
   std::fflush(out);  // a line at a time, also into a pipe or a file (tee, tests that watch the log)
 }
@@ -32,4 +34,4 @@ std::string Log::TakePendingError() {
   return e;
 }
 
-}  // namespace facecap::app
+}  // namespace facecap::session

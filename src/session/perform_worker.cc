@@ -1,6 +1,6 @@
-#include "app/studio/perform_worker.h"
+#include "facecap/session/perform_worker.h"
 
-namespace facecap::app {
+namespace facecap::session {
 
 PerformWorker::PerformWorker(PerformConfig config) : config_(std::move(config)) {
   pipeline_ = std::make_unique<perform::PerformancePipeline>(*config_.face, config_.correspondences, config_.rbf,
@@ -83,4 +83,4 @@ void PerformWorker::Run() {
   }
 }
 
-}  // namespace facecap::app
+}  // namespace facecap::session

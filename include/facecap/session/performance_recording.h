@@ -10,15 +10,15 @@
 
 #include "facecap/face/expressions.h"
 
-namespace facecap::app {
+namespace facecap::session {
 
 struct RecordedFrame {
   int64_t index = 0;
   double time_s = 0;
   std::vector<double> dofs;
   std::vector<std::optional<Eigen::Vector3d>> markers_in_head_mm;
-  std::vector<Eigen::Vector3d> targets_mm;   // IK targets, mesh frame (NaN if unused)
-  std::vector<double> residual_mm;           // per marker (NaN if unused)
+  std::vector<Eigen::Vector3d> targets_mm;  // IK targets, mesh frame (NaN if unused)
+  std::vector<double> residual_mm;          // per marker (NaN if unused)
   double ik_rms_mm = 0;
   int ik_iterations = 0;
   face::ExpressionEstimate expression;
@@ -28,10 +28,10 @@ struct PerformanceRecording {
   std::vector<std::string> dof_names;
   std::vector<std::string> marker_names;
   double rate_hz = 30;
-  std::string source;                       // the marker file, "synthetic" or "live"
+  std::string source;  // the marker file, "synthetic" or "live"
   std::vector<RecordedFrame> frames;
   int frame_count() const { return static_cast<int>(frames.size()); }
   double duration_s() const { return frames.size() < 2 ? 0.0 : frames.back().time_s - frames.front().time_s; }
 };
 
-}  // namespace facecap::app
+}  // namespace facecap::session

@@ -12,7 +12,7 @@
 #include "facecap/core/camera.h"
 #include "facecap/core/planar_target.h"
 
-namespace facecap::app {
+namespace facecap::session {
 
 struct SyntheticTargetOptions {
   std::string target_spec = "circles30";  // ParseTargetSpec
@@ -20,8 +20,8 @@ struct SyntheticTargetOptions {
   int hold_frames = 10;                   // frames each pose is held still
   int move_frames = 6;                    // frames of the glide between poses
   uint64_t seed = 1;
-  double rate_hz = 15;                    // recorded rate (the CPU renderer's pace)
-  double noise_sigma = 2.0;               // grey levels
+  double rate_hz = 15;       // recorded rate (the CPU renderer's pace)
+  double noise_sigma = 2.0;  // grey levels
   double blur_sigma_px = 0.5;
   double min_distance_mm = 450, max_distance_mm = 850;
 };
@@ -54,4 +54,4 @@ class SyntheticTargetSource : public PlaybackSource {
   cv::Mat cached_[2];
 };
 
-}  // namespace facecap::app
+}  // namespace facecap::session

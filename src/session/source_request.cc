@@ -1,4 +1,4 @@
-#include "app/studio/capture_sources.h"
+#include "facecap/session/source_request.h"
 #include "facecap/core/assets.h"
 
 #include <algorithm>
@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <random>
 
-#include "app/studio/capture_target_source.h"
 #include "facecap/capture/marker_layout.h"
+#include "facecap/capture/source_spec.h"
 #include "facecap/capture/synthetic_source.h"
 #include "facecap/capture/test_head_mesh.h"
 #include "facecap/core/error.h"
@@ -15,8 +15,9 @@
 #include "facecap/face/default_rig.h"
 #include "facecap/face/face_model.h"
 #include "facecap/face/landmarks.h"
+#include "facecap/session/synthetic_target_source.h"
 
-namespace facecap::app {
+namespace facecap::session {
 namespace {
 
 namespace fs = std::filesystem;
@@ -45,7 +46,8 @@ BuiltSource MakeSyntheticSubject(const SourceRequest& r) {
   const std::string landmarks_path = Asset("faces/default_face_landmarks.json");
   bool performing = false;
   if (r.muscles && have_face && fs::exists(landmarks_path)) {
-    auto model = std::make_shared<face::FaceModel>(mesh, face::MakeDefaultRig(mesh, face::LoadLandmarks(landmarks_path)));
+    auto model =
+        std::make_shared<face::FaceModel>(mesh, face::MakeDefaultRig(mesh, face::LoadLandmarks(landmarks_path)));
     std::mt19937_64 rng(static_cast<uint64_t>(r.seed) * 31 + 7);
     std::uniform_real_distribution<double> f(0.2, 0.6), p(0, 2 * M_PI);
     std::vector<double> freq_hz, phase_rad;
@@ -93,7 +95,7 @@ BuiltSource MakeSyntheticSubject(const SourceRequest& r) {
 
 }  // namespace
 
-BuiltSource MakeStudioSource(const SourceRequest& r) {
+BuiltSource MakeSource(const SourceRequest& r) {
   BuiltSource built;
   switch (r.choice) {
     case SourceChoice::kSyntheticSubject: return MakeSyntheticSubject(r);
@@ -112,7 +114,8 @@ BuiltSource MakeStudioSource(const SourceRequest& r) {
       return built;
     }
     case SourceChoice::kDevices: {
-      if (r.device_spec.empty()) throw Error("no camera pair chosen (none found: plug in two cameras and press Refresh)");
+      if (r.device_spec.empty())
+        throw Error("no camera pair chosen (none found: plug in two cameras and press Refresh)");
       SourceSpecOptions options;
       options.width_px = r.width_px;
       options.height_px = r.height_px;
@@ -126,7 +129,8 @@ BuiltSource MakeStudioSource(const SourceRequest& r) {
       std::string spec;
       if (r.choice == SourceChoice::kTake) {
         if (r.take_dir.empty()) throw Error("choose a take folder first");
-        if (!fs::exists(fs::path(r.take_dir) / "take.json")) throw Error(r.take_dir + ": not a take folder (no take.json)");
+        if (!fs::exists(fs::path(r.take_dir) / "take.json"))
+          throw Error(r.take_dir + ": not a take folder (no take.json)");
         spec = "take:" + r.take_dir;
       } else {
         if (r.left_path.empty() || r.right_path.empty()) throw Error("choose both the left and the right file");
@@ -136,7 +140,8 @@ BuiltSource MakeStudioSource(const SourceRequest& r) {
       options.playback = Playback(r);
       std::unique_ptr<StereoSource> source = MakeSourceFromSpec(spec, options);
       built.playback = dynamic_cast<PlaybackSource*>(source.get());
-      built.label = r.choice == SourceChoice::kTake ? "Take " + r.take_dir : "Files " + r.left_path + " | " + r.right_path;
+      built.label =
+          r.choice == SourceChoice::kTake ? "Take " + r.take_dir : "Files " + r.left_path + " | " + r.right_path;
       built.session = std::make_unique<CaptureSession>(std::move(source));
       return built;
     }
@@ -177,10 +182,11 @@ SourceRequest ParseSourceRequest(const std::string& spec) {
     r.choice = SourceChoice::kDevices;
     r.device_spec = spec;
   } else {
-    throw Error("--source '" + spec + "': expected synth[:SEED], synth-occluded[:SEED], synth-target[:TARGET], "
+    throw Error("--source '" + spec +
+                "': expected synth[:SEED], synth-occluded[:SEED], synth-target[:TARGET], "
                 "take:DIR, files:L,R, uvc:L,R or dc1394[:GUIDL,GUIDR]");
   }
   return r;
 }
 
-}  // namespace facecap::app
+}  // namespace facecap::session

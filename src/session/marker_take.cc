@@ -1,4 +1,4 @@
-#include "app/studio/perform_take.h"
+#include "facecap/session/marker_take.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -12,7 +12,7 @@
 #include "facecap/perform/face_loading.h"
 #include "facecap/tracking/marker_layout.h"
 
-namespace facecap::app {
+namespace facecap::session {
 
 std::vector<bool> DefaultLayoutAnchorFlags(const std::vector<std::string>& names) {
   try {
@@ -57,11 +57,11 @@ MarkerTake LoadMarkerTake(const std::string& path, bool use_carried) {
       ++count[m];
     }
   }
-  if (!any_head)
-    throw Error(path + ": no head-frame positions (head_x_mm...): track with a neutral reference first");
+  if (!any_head) throw Error(path + ": no head-frame positions (head_x_mm...): track with a neutral reference first");
   for (size_t f = 1; f < take.times_s.size(); ++f)
     if (!(take.times_s[f] > take.times_s[f - 1]))
-      throw Error(path + ": frame " + std::to_string(take.frame_numbers[f]) + " does not come later than the one before");
+      throw Error(path + ": frame " + std::to_string(take.frame_numbers[f]) +
+                  " does not come later than the one before");
   if (take.times_s.size() > 1)
     take.rate_hz = (take.times_s.size() - 1) / std::max(1e-6, take.times_s.back() - take.times_s.front());
   take.neutral_in_head_mm.assign(nl, Eigen::Vector3d::Constant(std::nan("")));
@@ -90,8 +90,9 @@ MarkerTake MakeSyntheticTake(const face::FaceModel& face, const std::vector<face
   for (const auto& s : specs) take.names.push_back(s.name);
   take.anchors = DefaultLayoutAnchorFlags(take.names);
   // head_from_mesh: the head frame the tracker builds from the anchors is not the mesh frame.
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.12, Eigen::Vector3d::UnitX()) *
-                             Eigen::AngleAxisd(-0.08, Eigen::Vector3d::UnitY())).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      (Eigen::AngleAxisd(0.12, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-0.08, Eigen::Vector3d::UnitY()))
+          .toRotationMatrix();
   const Eigen::Vector3d t(4.0, -30.0, -85.0);
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, noise_mm);
@@ -117,8 +118,9 @@ MarkerTake MakeSyntheticTake(const face::FaceModel& face, const std::vector<face
     take.true_dofs.push_back(std::move(dofs));
   }
   take.neutral_in_head_mm.clear();
-  for (const auto& s : specs) take.neutral_in_head_mm.push_back(R * face.rest().positions_mm[s.vertex].cast<double>() + t);
+  for (const auto& s : specs)
+    take.neutral_in_head_mm.push_back(R * face.rest().positions_mm[s.vertex].cast<double>() + t);
   return take;
 }
 
-}  // namespace facecap::app
+}  // namespace facecap::session

@@ -1,4 +1,4 @@
-#include "app/studio/capture_target_source.h"
+#include "facecap/session/synthetic_target_source.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include "facecap/calib/synthetic_views.h"
 #include "facecap/core/error.h"
 
-namespace facecap::app {
+namespace facecap::session {
 namespace {
 
 // A studio-wall backdrop (grey): a soft vertical gradient with a darker floor band.
@@ -40,7 +40,8 @@ SyntheticTargetSource::SyntheticTargetSource(SyntheticTargetOptions options, Pla
   const std::vector<Rigid3d> candidates =
       calib::RandomTargetPoses(rig_.rig, target_, options_.poses * 6, options_.seed, pose_options);
   const Eigen::Vector2d o = target_.sheet_origin_mm;
-  const Eigen::Vector3d corners[4] = {{o.x(), o.y(), 0}, {o.x() + target_.width_mm, o.y(), 0},
+  const Eigen::Vector3d corners[4] = {{o.x(), o.y(), 0},
+                                      {o.x() + target_.width_mm, o.y(), 0},
                                       {o.x(), o.y() + target_.height_mm, 0},
                                       {o.x() + target_.width_mm, o.y() + target_.height_mm, 0}};
   auto image_of = [&](const Rigid3d& pose) {
@@ -77,8 +78,8 @@ SourceStatus SyntheticTargetSource::Open() {
 SourceInfo SyntheticTargetSource::Info() const {
   SourceInfo info;
   info.kind = SourceKind::kSynthetic;
-  info.description = "synthetic target " + target_.spec + " (" + std::to_string(options_.poses) +
-                     " poses, seed " + std::to_string(options_.seed) + ")";
+  info.description = "synthetic target " + target_.spec + " (" + std::to_string(options_.poses) + " poses, seed " +
+                     std::to_string(options_.seed) + ")";
   info.width_px = rig_.rig.left.width_px;
   info.height_px = rig_.rig.left.height_px;
   info.rate_hz = options_.rate_hz;
@@ -152,4 +153,4 @@ SourceStatus SyntheticTargetSource::LoadFrame(int64_t index, StereoFrame* frame)
   return SourceStatus::Ok();
 }
 
-}  // namespace facecap::app
+}  // namespace facecap::session

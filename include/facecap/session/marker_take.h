@@ -12,18 +12,18 @@
 #include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
 
-namespace facecap::app {
+namespace facecap::session {
 
 struct MarkerTake {
-  std::string source;                        // the file, or "synthetic"
-  std::vector<std::string> names;            // marker labels, file order
-  std::vector<bool> anchors;                 // from the default layout by name (false if absent)
+  std::string source;              // the file, or "synthetic"
+  std::vector<std::string> names;  // marker labels, file order
+  std::vector<bool> anchors;       // from the default layout by name (false if absent)
   double rate_hz = 30.0;
   std::vector<int64_t> frame_numbers;
   std::vector<double> times_s;
   std::vector<std::vector<std::optional<Eigen::Vector3d>>> in_head_mm;  // frames x markers; nullopt = not tracked
-  std::vector<Eigen::Vector3d> neutral_in_head_mm;  // per marker; NaN when never known
-  std::vector<std::vector<double>> true_dofs;       // synthetic takes only: the performance (frames x DOFs)
+  std::vector<Eigen::Vector3d> neutral_in_head_mm;                      // per marker; NaN when never known
+  std::vector<std::vector<double>> true_dofs;  // synthetic takes only: the performance (frames x DOFs)
 
   int frame_count() const { return static_cast<int>(times_s.size()); }
   int marker_count() const { return static_cast<int>(names.size()); }
@@ -45,4 +45,4 @@ MarkerTake LoadMarkerTake(const std::string& path, bool use_carried = false);
 MarkerTake MakeSyntheticTake(const face::FaceModel& face, const std::vector<face::Expression>& expressions,
                              int neutral_frames = 8, int frames = 120, double noise_mm = 0.05);
 
-}  // namespace facecap::app
+}  // namespace facecap::session

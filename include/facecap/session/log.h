@@ -1,11 +1,12 @@
-// The studio's message log (bottom strip): thread-safe, so jobs on worker threads can write to it.
+// The project's message log (the studio shows it in its bottom strip): thread-safe, so jobs on
+// worker threads can write to it.
 #pragma once
 
 #include <mutex>
 #include <string>
 #include <vector>
 
-namespace facecap::app {
+namespace facecap::session {
 
 enum class LogLevel { kInfo, kWarning, kError };
 
@@ -32,4 +33,4 @@ class Log {
   std::vector<std::string> pending_errors_;
 };
 
-}  // namespace facecap::app
+}  // namespace facecap::session

@@ -7,8 +7,8 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <condition_variable>
-#include <deque>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -19,7 +19,7 @@
 #include "facecap/face/face_model.h"
 #include "facecap/perform/performance_pipeline.h"
 
-namespace facecap::app {
+namespace facecap::session {
 
 using PerformClock = std::chrono::steady_clock;
 
@@ -27,8 +27,8 @@ struct PerformInput {
   int64_t index = 0;
   double time_s = 0;
   std::vector<std::optional<Eigen::Vector3d>> markers_in_head_mm;
-  double capture_time_s = 0;          // capture time on the host's steady clock (perform/frame_latency.h)
-  bool reset = false;                 // forget the IK warm start first (a jump in the take)
+  double capture_time_s = 0;  // capture time on the host's steady clock (perform/frame_latency.h)
+  bool reset = false;         // forget the IK warm start first (a jump in the take)
 };
 
 struct PerformOutput {
@@ -54,11 +54,11 @@ class PerformWorker {
   PerformWorker& operator=(const PerformWorker&) = delete;
 
   static constexpr size_t kMaxPending = 4;
-  void Submit(PerformInput input);              // never blocks
-  std::vector<PerformOutput> TakeResults();     // every result since the last call, oldest first
+  void Submit(PerformInput input);           // never blocks
+  std::vector<PerformOutput> TakeResults();  // every result since the last call, oldest first
   int64_t processed() const;
   int64_t dropped() const;
-  std::string TakeError();                      // a frame's error message, once
+  std::string TakeError();  // a frame's error message, once
   const PerformConfig& config() const { return config_; }
 
  private:
@@ -75,4 +75,4 @@ class PerformWorker {
   std::thread thread_;
 };
 
-}  // namespace facecap::app
+}  // namespace facecap::session

@@ -1,0 +1,254 @@
+// The project as one object: everything a capture session makes (the source, the stereo rig, the
+// tracked markers, the mesh and its muscle rig, the face's pose, the marker take, the mapping, the
+// IK settings, the recorded performance) and the named operations that change it. Display-free:
+// the studio's steps are views that read it and issue operations; tests drive it directly.
+//
+// Each part carries a revision that grows whenever the part changes, so a view can cache what it
+// derives (a GPU upload, a plot) and a running pipeline knows when to rebuild. Heavy operations
+// run on the job system and return its handle (ok / failed(message) / progress / cancel); quick
+// ones return a typed result. An operation refused for bad input gives a failed handle (or result)
+// with a message saying what is missing, and the error in the log; nothing already made is lost.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "facecap/capture/capture_session.h"
+#include "facecap/core/camera.h"
+#include "facecap/core/mesh.h"
+#include "facecap/core/mesh_io.h"
+#include "facecap/face/expressions.h"
+#include "facecap/face/face_model.h"
+#include "facecap/face/muscle_rig.h"
+#include "facecap/perform/correspondences.h"
+#include "facecap/perform/frame_latency.h"
+#include "facecap/perform/rbf.h"
+#include "facecap/perform/setup_file.h"
+#include "facecap/session/export.h"
+#include "facecap/session/jobs.h"
+#include "facecap/session/log.h"
+#include "facecap/session/marker_take.h"
+#include "facecap/session/perform_run.h"
+#include "facecap/session/performance_recording.h"
+#include "facecap/session/source_request.h"
+#include "facecap/session/tracked_markers.h"
+
+namespace facecap::session {
+
+// The open camera source (Capture opens it; Calibrate and Track read its frames).
+struct SourcePart {
+  std::unique_ptr<CaptureSession> capture;  // started; null when none is open
+  PlaybackSource* playback = nullptr;       // inside `capture` when the source is finite
+  std::string label;                        // what is open, for the panel
+  std::optional<StereoRig> truth_rig;       // synthetic sources: the rig that rendered them
+  int revision = 0;
+};
+
+// The calibrated stereo rig in use (Calibrate solves or loads it; Track triangulates with it).
+struct RigPart {
+  std::optional<StereoRig> rig;
+  std::string path;  // where it was saved or loaded; empty: this session's solve, unsaved
+  int revision = 0;
+};
+
+// The mesh and the muscle rig built on it (the face model), with the expressions it can show.
+struct FacePart {
+  std::string mesh_path;
+  Mesh rest;  // as loaded, millimetres
+  MeshLoadReport report;
+  std::shared_ptr<const face::FaceModel> model;  // null: no rig for this mesh (yet)
+  int mesh_revision = 0;                         // grows with a new mesh only (not with a new rig on it)
+  std::string rig_path;                          // where the rig came from / is saved to
+  bool rig_edited = false;                       // edited or carried, not saved yet
+  std::vector<face::Expression> expressions;
+  int revision = 0;
+};
+
+// What the face shows now: its DOFs (muscles then the jaw, rad), and the deformed vertices when
+// whoever set the pose already computed them (the performance worker); else views deform it.
+struct PosePart {
+  std::vector<double> dofs;
+  std::vector<Eigen::Vector3f> positions_mm;  // empty, or one per rest vertex
+  int revision = 0;
+};
+
+// Where the markers being mapped and performed come from.
+enum class MarkerSource { kTake, kLive };
+// A proposed correspondence's review state, per marker.
+enum class PairState { kNone, kSuggested, kAccepted, kManual };
+
+// The markers to map (from the take or the live tracker's neutral) and their map onto the mesh
+// (paper sec. 6.1): marker -> vertex pairs, their review state, and the RBF fitted on them.
+struct MappingPart {
+  MarkerSource source = MarkerSource::kTake;
+  std::shared_ptr<const MarkerTake> take;  // a loaded marker file or the synthetic take
+  std::vector<std::string> names;          // layout order
+  std::vector<bool> anchors;
+  std::vector<Eigen::Vector3d> neutral_in_head_mm;  // NaN = never seen
+  perform::Correspondences correspondences;
+  std::vector<PairState> pair_state;
+  std::vector<double> suggested_distance_mm;  // from the last Suggest (NaN if none)
+  // mesh_from_head similarity used to draw the neutral markers on the mesh (x_mesh = s R x + t).
+  bool has_alignment = false;
+  double align_scale = 1.0;
+  Eigen::Matrix3d align_R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d align_t_mm = Eigen::Vector3d::Zero();
+  perform::RbfOptions rbf_options;
+  std::optional<perform::Rbf3d> rbf;
+  perform::RbfFitSummary rbf_summary;
+  int revision = 0;
+  // Ready to perform: at least 4 pairs and a fitted RBF.
+  bool Ready() const { return rbf.has_value() && correspondences.AssignedCount() >= 4; }
+  int CountIn(PairState state) const;
+  Eigen::Vector3f Aligned(const Eigen::Vector3d& marker_in_head_mm) const;  // onto the mesh, mm
+};
+
+// How the markers drive the face (archived in the setup file).
+struct IkPart {
+  perform::IkSolverKind solver = perform::IkSolverKind::kDampedLeastSquares;
+  perform::DeformMode mode = perform::DeformMode::kGeometric;  // physical: the layered tissue
+  int revision = 0;
+};
+
+// The recorded performance (what Export writes) and the frame on the face.
+struct RecordingPart {
+  std::shared_ptr<const PerformanceRecording> recording;
+  int shown_frame = -1;  // the recorded frame on the face; -1: none
+  int revision = 0;
+};
+
+// The last export of each kind and how it ended (the Export step shows it beside each button).
+struct ExportsPart {
+  struct Outcome {
+    JobHandle job;        // running, ok or failed
+    std::string path;     // the file it writes
+    std::string summary;  // what it wrote ("128 rows x 18 DOFs"), once ok
+  };
+  Outcome last[3];  // kExportKinds order
+  int revision = 0;
+};
+
+// A quick operation's outcome.
+struct Status {
+  bool ok = true;
+  std::string message;  // what was done, or why not
+};
+
+class Session {
+ public:
+  Session();
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  Log& log() { return log_; }
+  JobQueue& jobs() { return jobs_; }
+  // Once per UI frame (or in a test's loop): finishes completed jobs and moves the performance
+  // run along (feeds the worker at the take's rate, collects results, shows the newest).
+  void Poll();
+  // Polls until `handle` finished; then true when it succeeded.
+  bool Wait(const JobHandle& handle);
+
+  const SourcePart& source() const { return source_; }
+  CaptureSession* capture() { return source_.capture.get(); }  // playback and recording controls
+  const CaptureSession* capture() const { return source_.capture.get(); }
+  const RigPart& rig() const { return rig_; }
+  const TrackedMarkers& markers() const { return markers_; }
+  const FacePart& face() const { return face_; }
+  const PosePart& pose() const { return pose_; }
+  const MappingPart& mapping() const { return mapping_; }
+  const IkPart& ik() const { return ik_; }
+  const RecordingPart& recording() const { return recording_; }
+  const PerformRun& run() const { return run_; }
+  const ExportsPart& exports() const { return exports_; }
+
+  // --- Source and rig ---
+  JobHandle OpenSource(const SourceRequest& request);  // builds it on a worker, then starts it
+  void CloseSource();
+  void UseRig(const StereoRig& rig, const std::string& path);
+  // The Track step's latest frame; a first neutral makes it the markers to map when no take is loaded.
+  void PublishTrackedMarkers(TrackedMarkers markers);
+  void ClearTrackedMarkers();
+
+  // --- Mesh and face model ---
+  // Loads a mesh and, when its rig file exists (RigPathForMesh), builds the face model on it.
+  JobHandle LoadMesh(const std::string& path, const MeshLoadOptions& options = {});
+  // Rebuilds the face model from an edited rig (Validate()d first: a bad rig fails the handle).
+  JobHandle EditRig(const face::MuscleRig& rig);
+  // Carries the default rig onto a mesh that has none (landmark pairs + RBF warp; rig_transfer.h).
+  JobHandle TransferRig();
+  Status SaveRig();
+  void SetPose(std::vector<double> dofs, std::vector<Eigen::Vector3f> positions_mm = {});
+  void ResetPose();
+  // Poses the face as a named expression at an intensity (0..1); false when there is no such one.
+  bool ShowExpression(const std::string& name, double intensity);
+
+  // --- Markers and mapping ---
+  // Loads a marker take ("synth" = the virtual subject performing on the current face's rig).
+  JobHandle LoadTake(const std::string& path_or_synth);
+  void UseMarkerSource(MarkerSource source);
+  // Proposes a vertex per marker from the default layout (perform::SuggestFromLayout).
+  JobHandle Suggest();
+  void AcceptPair(int marker);
+  void AcceptAllPairs();
+  // Gives `marker` that vertex (a click); a marker that had it loses it, and is returned.
+  std::optional<int> AssignVertex(int marker, int vertex);
+  void ClearPair(int marker);
+  void ClearAllPairs();
+  void SetRbfOptions(const perform::RbfOptions& options);
+  // Fits the RBF from the neutral markers onto their vertices (a small dense solve, done at once).
+  perform::RbfFitSummary FitRbf();
+  Status SaveSetup(const std::string& path);
+  // Loads a setup file; when it names another mesh, that mesh is loaded (the handle covers it).
+  JobHandle LoadSetup(const std::string& path);
+
+  // --- Performing ---
+  void SetIkSolver(perform::IkSolverKind solver);
+  void SetDeformMode(perform::DeformMode mode);
+  // The whole take through a fresh pipeline, as fast as it goes, into a new recording.
+  JobHandle ProcessTake();
+  // Streams the markers (the take at its rate, or the live tracker) through the worker; records
+  // each performed frame when `record`. Fails with the reason when the mapping is not ready.
+  Status StartRun(const RunOptions& options);
+  void StopRun();  // the worker's last frames still arrive; the report follows them
+  void SetRunOptions(const RunOptions& options) { run_.options = options; }  // loop and speed while running
+  void ShowRecordedFrame(int frame);
+
+  // --- Export ---
+  JobHandle Export(ExportKind kind, const ExportOptions& options);
+
+ private:
+  void AdoptMarkers(const std::vector<std::string>& names, const std::vector<bool>& anchors,
+                    const std::vector<Eigen::Vector3d>& neutral);
+  void PairsChanged();
+  void UpdateAlignment();
+  std::shared_ptr<PerformanceRecording> NewRecording() const;
+  perform::PipelineOptions PipelineOptions() const;
+  void PollRun();
+
+  Log log_;
+  JobQueue jobs_{&log_};
+  SourcePart source_;
+  RigPart rig_;
+  TrackedMarkers markers_;
+  FacePart face_;
+  PosePart pose_;
+  MappingPart mapping_;
+  IkPart ik_;
+  RecordingPart recording_;
+  PerformRun run_;
+  ExportsPart exports_;
+};
+
+// The rig file used for a mesh: assets/rigs/default_rig.json for the default face, else
+// "<mesh stem>_rig.json" beside the mesh.
+std::string RigPathForMesh(const std::string& mesh_path);
+// True for the default face (the one the marker layout was made on).
+bool IsDefaultFace(const std::string& mesh_path);
+std::string DefaultFacePath();
+
+}  // namespace facecap::session

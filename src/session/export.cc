@@ -1,0 +1,136 @@
+#include "facecap/session/export.h"
+
+#include <filesystem>
+
+#include "facecap/core/error.h"
+#include "facecap/io/c3d_writer.h"
+#include "facecap/io/contraction_csv.h"
+#include "facecap/io/gltf_export.h"
+#include "facecap/io/marker_csv.h"
+#include "facecap/io/marker_trajectories.h"
+#include "facecap/io/trc_writer.h"
+
+namespace facecap::session {
+namespace {
+
+namespace fs = std::filesystem;
+
+MarkerTrajectories Trajectories(const PerformanceRecording& rec) {
+  MarkerTrajectories t;
+  t.labels = rec.marker_names;
+  t.rate_hz = rec.rate_hz > 0 ? rec.rate_hz : 30.0;
+  t.first_frame = 1;
+  for (const auto& f : rec.frames) {
+    std::vector<MarkerTrajectories::Sample> row(t.labels.size());
+    for (size_t i = 0; i < row.size() && i < f.markers_in_head_mm.size(); ++i)
+      if (f.markers_in_head_mm[i] && f.markers_in_head_mm[i]->allFinite()) {
+        row[i].position_mm = *f.markers_in_head_mm[i];
+        row[i].residual = 0.01;  // measured; the recording keeps no reprojection error
+      }
+    t.frames.push_back(std::move(row));
+  }
+  return t;
+}
+
+void WriteMarkersCsv(const PerformanceRecording& rec, const std::vector<Eigen::Vector3d>& neutral,
+                     const std::string& path) {
+  MarkerCsvWriter writer(path, rec.marker_names);
+  for (const auto& f : rec.frames) {
+    TrackedFrame tf;
+    tf.index = f.index;
+    tf.time_s = f.time_s;
+    tf.neutral_ready = true;
+    tf.markers.resize(rec.marker_names.size());
+    for (size_t i = 0; i < tf.markers.size() && i < f.markers_in_head_mm.size(); ++i) {
+      TrackedMarker& m = tf.markers[i];
+      if (!f.markers_in_head_mm[i]) continue;
+      m.status = MarkerStatus::kTracked;
+      m.point_in_head_mm = f.markers_in_head_mm[i];
+      if (i < neutral.size() && neutral[i].allFinite()) m.divergence_mm = *m.point_in_head_mm - neutral[i];
+    }
+    writer.Write(tf);
+  }
+  writer.Close();
+}
+
+}  // namespace
+
+const char* ExportKindName(ExportKind kind) {
+  switch (kind) {
+    case ExportKind::kCurves: return "contraction curves";
+    case ExportKind::kGlb: return "animated face";
+    case ExportKind::kMarkers: return "markers";
+  }
+  return "?";
+}
+
+std::string ExportPath(const ExportOptions& options, ExportKind kind) {
+  const std::string name = options.base_name.empty() ? "performance" : options.base_name;
+  std::string file;
+  switch (kind) {
+    case ExportKind::kCurves: file = name + "_curves.csv"; break;
+    case ExportKind::kGlb: file = name + ".glb"; break;
+    case ExportKind::kMarkers:
+      file = name + (options.marker_format == MarkerFormat::kC3d   ? "_markers.c3d"
+                     : options.marker_format == MarkerFormat::kTrc ? "_markers.trc"
+                                                                   : "_markers.csv");
+      break;
+  }
+  return (fs::path(options.folder) / file).string();
+}
+
+std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const face::FaceModel* model,
+                        const std::vector<Eigen::Vector3d>& neutral, const ExportOptions& options,
+                        JobContext& context) {
+  if (rec.frames.empty()) throw Error("nothing recorded to export");
+  const std::string path = ExportPath(options, kind);
+  const fs::path folder = fs::path(path).parent_path();
+  if (!folder.empty() && !fs::is_directory(folder))
+    throw Error(folder.string() + ": the folder does not exist (create it, or choose another); nothing was written");
+  std::string summary;
+  switch (kind) {
+    case ExportKind::kCurves: {
+      io::ContractionCurves curves;
+      curves.dof_names = rec.dof_names;
+      for (const auto& f : rec.frames) {
+        curves.times_s.push_back(f.time_s);
+        curves.values.push_back(f.dofs);
+      }
+      io::WriteContractionCsv(curves, path);
+      summary = std::to_string(rec.frame_count()) + " rows x " + std::to_string(rec.dof_names.size()) + " DOFs";
+      break;
+    }
+    case ExportKind::kGlb: {
+      if (!model) throw Error("the face has no muscle rig: nothing to animate");
+      io::MeshAnimation anim;
+      anim.name = "facecap_performance";
+      anim.rest_positions_mm = model->rest().positions_mm;
+      anim.triangles = model->rest().triangles;
+      for (int f = 0; f < rec.frame_count() && !context.cancelled; ++f) {
+        anim.times_s.push_back(rec.frames[f].time_s);
+        anim.frames_mm.emplace_back();
+        model->DeformGeometric(rec.frames[f].dofs, &anim.frames_mm.back());
+        context.progress = 0.8f * (f + 1) / rec.frame_count();
+      }
+      if (context.cancelled) return "cancelled";
+      io::GltfExportOptions gltf;
+      gltf.max_keyframes = options.max_keyframes;
+      const io::GltfExportReport report = io::ExportAnimatedGlb(anim, path, gltf);
+      summary = std::to_string(report.keyframes) + " keyframes, " + std::to_string(report.vertices) + " vertices";
+      break;
+    }
+    case ExportKind::kMarkers:
+      switch (options.marker_format) {
+        case MarkerFormat::kC3d: WriteC3d(path, Trajectories(rec)); break;
+        case MarkerFormat::kTrc: WriteTrc(path, Trajectories(rec)); break;
+        case MarkerFormat::kCsv: WriteMarkersCsv(rec, neutral, path); break;
+      }
+      summary = std::to_string(rec.marker_names.size()) + " markers x " + std::to_string(rec.frame_count()) +
+                " frames (head frame)";
+      break;
+  }
+  context.progress = 1.f;
+  return summary;
+}
+
+}  // namespace facecap::session

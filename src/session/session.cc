@@ -1,0 +1,273 @@
+// The Session's parts that every step shares: source, rig, tracked markers, mesh, face model and
+// pose; the mapping, performing and export operations are in session_mapping.cc and
+// session_perform.cc.
+#include "facecap/session/session.h"
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "facecap/capture/playback_source.h"
+#include "facecap/core/assets.h"
+#include "facecap/core/error.h"
+#include "facecap/perform/face_loading.h"
+#include "facecap/perform/rig_transfer.h"
+
+namespace facecap::session {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string FileName(const std::string& path) { return fs::path(path).filename().string(); }
+
+// The face model and what comes with it, built on a worker.
+struct BuiltModel {
+  std::shared_ptr<const face::FaceModel> model;
+  std::vector<face::Expression> expressions;
+  std::string error;  // the rig could not be built (the mesh stays)
+};
+
+BuiltModel BuildModel(const Mesh& mesh, const face::MuscleRig& rig) {
+  BuiltModel b;
+  b.model = std::make_shared<face::FaceModel>(mesh, rig);
+  b.expressions = face::LoadExpressions(AssetPath("expressions/universal.json"));
+  return b;
+}
+
+}  // namespace
+
+std::string DefaultFacePath() { return AssetPath("faces/default_face.obj"); }
+
+bool IsDefaultFace(const std::string& mesh_path) {
+  std::error_code ec;
+  return !mesh_path.empty() && fs::equivalent(mesh_path, DefaultFacePath(), ec);
+}
+
+std::string RigPathForMesh(const std::string& mesh_path) {
+  if (IsDefaultFace(mesh_path)) return AssetPath("rigs/default_rig.json");
+  const fs::path p(mesh_path);
+  return (p.parent_path() / (p.stem().string() + "_rig.json")).string();
+}
+
+Session::Session() = default;
+
+Session::~Session() {
+  run_.worker.reset();
+  CloseSource();
+}
+
+void Session::Poll() {
+  jobs_.Poll();
+  PollRun();
+}
+
+bool Session::Wait(const JobHandle& handle) {
+  while (handle.running()) {
+    Poll();
+    if (handle.running()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  Poll();
+  return handle.ok();
+}
+
+// --- Source and rig ---
+
+JobHandle Session::OpenSource(const SourceRequest& request) {
+  auto built = std::make_shared<BuiltSource>();
+  return jobs_.Submit(
+      "Open source", [built, request](JobContext&) { *built = MakeSource(request); },
+      [this, built] {
+        CloseSource();
+        source_.capture = std::move(built->session);
+        source_.playback = built->playback;
+        source_.truth_rig = built->truth_rig;
+        source_.label = built->label;
+        ++source_.revision;
+        source_.capture->Start();
+        log_.Info("opened " + source_.label);
+      });
+}
+
+void Session::CloseSource() {
+  if (!source_.capture) return;
+  source_.capture->Stop();
+  source_.capture.reset();
+  source_.playback = nullptr;
+  source_.truth_rig.reset();
+  source_.label.clear();
+  ++source_.revision;
+}
+
+void Session::UseRig(const StereoRig& rig, const std::string& path) {
+  rig_.rig = rig;
+  rig_.path = path;
+  ++rig_.revision;
+}
+
+void Session::PublishTrackedMarkers(TrackedMarkers markers) {
+  markers_ = std::move(markers);
+  if (!markers_.HasNeutral()) return;
+  // The first neutral: map it when no take is loaded (the user can switch back).
+  if (mapping_.source == MarkerSource::kTake && !mapping_.take && mapping_.names.empty()) {
+    mapping_.source = MarkerSource::kLive;
+    log_.Info("Map: using the Track step's neutral markers (live)");
+  }
+  if (mapping_.source == MarkerSource::kLive)
+    AdoptMarkers(markers_.names, markers_.anchors, markers_.neutral_in_head_mm);
+}
+
+void Session::ClearTrackedMarkers() { markers_ = TrackedMarkers{}; }
+
+// --- Mesh and face model ---
+
+JobHandle Session::LoadMesh(const std::string& path, const MeshLoadOptions& options) {
+  struct Loaded {
+    Mesh rest;
+    MeshLoadReport report;
+    BuiltModel built;
+    bool has_rig = false;
+  };
+  auto loaded = std::make_shared<Loaded>();
+  const std::string rig_path = RigPathForMesh(path);
+  return jobs_.Submit(
+      "Open mesh " + FileName(path),
+      [loaded, path, options, rig_path](JobContext& context) {
+        loaded->rest = facecap::LoadMesh(path, options, &loaded->report);
+        context.progress = 0.4f;
+        loaded->has_rig = fs::exists(rig_path);
+        if (!loaded->has_rig) return;
+        try {
+          loaded->built = BuildModel(loaded->rest, face::LoadMuscleRig(rig_path));
+        } catch (const std::exception& e) {
+          loaded->built = {};
+          loaded->built.error = e.what();
+        }
+      },
+      [this, loaded, path, rig_path] {
+        run_.running = false;
+        run_.worker.reset();
+        face_.mesh_path = path;
+        face_.rest = std::move(loaded->rest);
+        face_.report = loaded->report;
+        face_.model = loaded->built.model;
+        face_.expressions = loaded->built.expressions;
+        face_.rig_path = rig_path;
+        face_.rig_edited = false;
+        ++face_.revision;
+        ++face_.mesh_revision;
+        ResetPose();
+        const Eigen::Vector3f s = face_.report.bounds_mm.Size();
+        log_.Info("opened " + path + ": " + std::to_string(face_.rest.VertexCount()) + " vertices, " +
+                  std::to_string(face_.rest.TriangleCount()) + " triangles, units " +
+                  MeshUnitsName(face_.report.units_detected) + ", size " + std::to_string(static_cast<int>(s.x())) +
+                  " x " + std::to_string(static_cast<int>(s.y())) + " x " + std::to_string(static_cast<int>(s.z())) +
+                  " mm");
+        if (!loaded->built.error.empty()) log_.Error("Build muscle rig: " + loaded->built.error);
+        if (face_.model)
+          log_.Info("muscle rig: " + std::to_string(face_.model->DofCount() - 1) + " muscles and a jaw on " +
+                    FileName(path));
+        if (mapping_.correspondences.marker_count() > 0) {
+          mapping_.has_alignment = false;
+          UpdateAlignment();
+          PairsChanged();
+        }
+      });
+}
+
+JobHandle Session::EditRig(const face::MuscleRig& rig) {
+  if (face_.rest.VertexCount() == 0) return jobs_.Finished("Build muscle rig", "no mesh is loaded");
+  try {
+    rig.Validate("edited rig");
+  } catch (const std::exception& e) {
+    return jobs_.Finished("Build muscle rig", e.what());
+  }
+  auto mesh = std::make_shared<Mesh>(face_.rest);
+  auto built = std::make_shared<BuiltModel>();
+  const int face_revision = face_.revision;
+  return jobs_.Submit(
+      "Build muscle rig", [mesh, rig, built](JobContext&) { *built = BuildModel(*mesh, rig); },
+      [this, built, face_revision] {
+        if (face_.revision != face_revision) throw Error("the mesh changed meanwhile; the edit was dropped");
+        const bool same_dofs = face_.model && face_.model->DofCount() == built->model->DofCount();
+        face_.model = built->model;
+        face_.expressions = built->expressions;
+        face_.rig_edited = true;
+        ++face_.revision;
+        if (same_dofs)
+          SetPose(pose_.dofs);
+        else
+          ResetPose();
+      });
+}
+
+JobHandle Session::TransferRig() {
+  if (face_.rest.VertexCount() == 0) return jobs_.Finished("Carry the default rig", "no mesh is loaded");
+  auto target = std::make_shared<Mesh>(face_.rest);
+  const std::string mesh_path = face_.mesh_path;
+  const int face_revision = face_.revision;
+  auto built = std::make_shared<BuiltModel>();
+  auto pairs = std::make_shared<perform::LandmarkPairs>();
+  return jobs_.Submit(
+      "Carry the default rig onto " + FileName(mesh_path),
+      [=](JobContext& context) {
+        const face::MuscleRig rig = face::LoadMuscleRig(perform::DefaultRigPath());
+        const Mesh source = facecap::LoadMesh(perform::DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
+        context.progress = 0.2f;
+        const face::MuscleRig carried = perform::TransferRigToMesh(rig, source, *target, pairs.get());
+        context.progress = 0.7f;
+        *built = BuildModel(*target, carried);
+      },
+      [this, built, pairs, mesh_path, face_revision] {
+        if (face_.revision != face_revision) throw Error("the mesh changed meanwhile");
+        face_.model = built->model;
+        face_.expressions = built->expressions;
+        face_.rig_path = RigPathForMesh(mesh_path);
+        face_.rig_edited = true;  // not saved yet: the Face step's editor offers "Save rig"
+        ++face_.revision;
+        ResetPose();
+        log_.Info("carried the default rig onto " + FileName(mesh_path) + " (" +
+                  std::to_string(pairs->source_mm.size()) + " landmark pairs, scale " +
+                  std::to_string(pairs->scale).substr(0, 5) + "); edit it in the Face step");
+      });
+}
+
+Status Session::SaveRig() {
+  if (!face_.model) return {false, "there is no muscle rig to save"};
+  try {
+    face::SaveMuscleRig(face_.model->rig(), face_.rig_path);
+  } catch (const std::exception& e) {
+    log_.Error(e.what());
+    return {false, e.what()};
+  }
+  face_.rig_edited = false;
+  ++face_.revision;
+  log_.Info("saved the muscle rig to " + face_.rig_path);
+  return {true, "saved " + face_.rig_path};
+}
+
+void Session::SetPose(std::vector<double> dofs, std::vector<Eigen::Vector3f> positions_mm) {
+  if (!face_.model) return;
+  if (static_cast<int>(dofs.size()) != face_.model->DofCount()) return;
+  pose_.dofs = face_.model->ClampDofs(dofs);
+  pose_.positions_mm =
+      positions_mm.size() == face_.rest.positions_mm.size() ? std::move(positions_mm) : std::vector<Eigen::Vector3f>{};
+  ++pose_.revision;
+}
+
+void Session::ResetPose() {
+  pose_.dofs = face_.model ? face_.model->RestDofs() : std::vector<double>{};
+  pose_.positions_mm.clear();
+  ++pose_.revision;
+}
+
+bool Session::ShowExpression(const std::string& name, double intensity) {
+  if (!face_.model) return false;
+  for (const face::Expression& e : face_.expressions)
+    if (e.name == name) {
+      SetPose(face::ExpressionDofs(face_.model->rig(), e, intensity));
+      return true;
+    }
+  return false;
+}
+
+}  // namespace facecap::session

@@ -1,0 +1,294 @@
+// The Session's performing operations (paper sec. 6): processing the take into a recording, the
+// live run through the worker, the recorded frame on the face, and the exports.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "facecap/core/error.h"
+#include "facecap/perform/face_ik_model.h"
+#include "facecap/session/session.h"
+
+namespace facecap::session {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The frame as the recording keeps it. When the pipeline estimated no expression and `model` is
+// given (the polling thread only), it is estimated from the face model.
+RecordedFrame ToRecorded(const PerformOutput& out, const face::FaceModel* model = nullptr,
+                         const std::vector<face::Expression>* expressions = nullptr) {
+  RecordedFrame r;
+  r.index = out.frame.index;
+  r.time_s = out.frame.time_s;
+  r.dofs = perform::ToStdVector(out.frame.dofs);
+  r.markers_in_head_mm = out.markers_in_head_mm;
+  r.targets_mm = out.frame.targets_mm;
+  r.residual_mm = out.frame.residual_mm;
+  r.ik_rms_mm = out.frame.ik.rms_residual_mm;
+  r.ik_iterations = out.frame.ik.iterations;
+  if (out.frame.expression)
+    r.expression = *out.frame.expression;
+  else if (model && expressions && !expressions->empty())
+    r.expression = face::EstimateExpression(model->rig(), *expressions, r.dofs);
+  return r;
+}
+
+constexpr int kDrainPolls = 30;  // polls after Stop that still collect the worker's results
+
+}  // namespace
+
+void Session::SetIkSolver(perform::IkSolverKind solver) {
+  if (ik_.solver == solver) return;
+  ik_.solver = solver;
+  ++ik_.revision;
+}
+
+void Session::SetDeformMode(perform::DeformMode mode) {
+  if (ik_.mode == mode) return;
+  ik_.mode = mode;
+  ++ik_.revision;
+  ++pose_.revision;  // the face is shown another way
+}
+
+perform::PipelineOptions Session::PipelineOptions() const {
+  perform::PipelineOptions o;
+  o.ik.solver = ik_.solver;
+  // Physical mode: the worker solves the IK only; the view's tissue integrates the skin.
+  o.deform_full_mesh = ik_.mode != perform::DeformMode::kPhysical;
+  o.expressions = face_.expressions;
+  return o;
+}
+
+std::shared_ptr<PerformanceRecording> Session::NewRecording() const {
+  auto r = std::make_shared<PerformanceRecording>();
+  for (int d = 0; d < face_.model->DofCount(); ++d) r->dof_names.push_back(face_.model->DofName(d));
+  r->marker_names = mapping_.names;
+  const bool live = mapping_.source == MarkerSource::kLive;
+  r->source = live ? "live" : (mapping_.take ? mapping_.take->source : "take");
+  r->rate_hz = !live && mapping_.take ? mapping_.take->rate_hz : 30.0;
+  return r;
+}
+
+JobHandle Session::ProcessTake() {
+  const std::string name = "Perform the take";
+  if (!face_.model) return jobs_.Finished(name, "the face has no muscle rig yet (Face or Map step)");
+  if (!mapping_.take) return jobs_.Finished(name, "no marker take is loaded (Map step)");
+  if (!mapping_.Ready()) return jobs_.Finished(name, "map the markers first: pairs and a fitted RBF (Map step)");
+  auto take = mapping_.take;
+  auto recording = NewRecording();
+  std::shared_ptr<const face::FaceModel> model = face_.model;
+  const auto corr = mapping_.correspondences;
+  const auto rbf = *mapping_.rbf;
+  const auto neutral = mapping_.neutral_in_head_mm;
+  perform::PipelineOptions options = PipelineOptions();
+  options.deform_full_mesh = false;  // the recording keeps contractions; the face is deformed when shown
+  return jobs_.Submit(
+      name,
+      [=](JobContext& context) {
+        perform::PerformancePipeline pipeline(*model, corr, rbf, neutral, options);
+        for (int f = 0; f < take->frame_count() && !context.cancelled; ++f) {
+          PerformOutput out;
+          out.frame = pipeline.Process(take->in_head_mm[f], take->frame_numbers[f], take->times_s[f]);
+          out.markers_in_head_mm = take->in_head_mm[f];
+          recording->frames.push_back(ToRecorded(out));
+          context.progress = static_cast<float>(f + 1) / take->frame_count();
+        }
+      },
+      [this, recording] {
+        recording_.recording = recording;
+        recording_.shown_frame = -1;
+        ++recording_.revision;
+        double rms = 0;
+        int n = 0;
+        for (const auto& f : recording->frames)
+          if (std::isfinite(f.ik_rms_mm)) rms += f.ik_rms_mm * f.ik_rms_mm, ++n;
+        char line[160];
+        std::snprintf(line, sizeof(line), "performed %d frames: IK residual %.3f mm RMS", recording->frame_count(),
+                      n ? std::sqrt(rms / n) : 0.0);
+        log_.Info(line);
+        ShowRecordedFrame(0);
+      });
+}
+
+void Session::ShowRecordedFrame(int k) {
+  const auto& rec = recording_.recording;
+  if (!rec || rec->frames.empty() || !face_.model) return;
+  k = std::clamp(k, 0, rec->frame_count() - 1);
+  if (recording_.shown_frame == k) return;
+  recording_.shown_frame = k;
+  ++recording_.revision;
+  SetPose(rec->frames[k].dofs);
+}
+
+Status Session::StartRun(const RunOptions& options) {
+  PerformRun& p = run_;
+  std::string why;
+  if (!face_.model)
+    why = "the face has no muscle rig yet (Face or Map step)";
+  else if (!mapping_.Ready())
+    why = "map the markers first: pairs and a fitted RBF (Map step)";
+  else if (mapping_.source == MarkerSource::kTake && !mapping_.take)
+    why = "no marker take is loaded (Map step)";
+  if (!why.empty()) {
+    log_.Warning("cannot perform: " + why);
+    return {false, why};
+  }
+  if (!p.worker || p.worker_mapping != mapping_.revision || p.worker_ik != ik_.revision ||
+      p.worker_face != face_.revision) {
+    p.worker.reset();
+    try {
+      PerformConfig config;
+      config.face = face_.model;
+      config.correspondences = mapping_.correspondences;
+      config.rbf = *mapping_.rbf;
+      config.neutral_in_head_mm = mapping_.neutral_in_head_mm;
+      config.options = PipelineOptions();
+      p.worker = std::make_unique<PerformWorker>(std::move(config));
+    } catch (const std::exception& e) {
+      log_.Error(std::string("performance pipeline: ") + e.what());
+      return {false, e.what()};
+    }
+    p.worker_mapping = mapping_.revision;
+    p.worker_ik = ik_.revision;
+    p.worker_face = face_.revision;
+  }
+  p.options = options;
+  p.running = true;
+  p.draining_polls = 0;
+  p.take_clock_s = 0;
+  p.take_frame = -1;
+  p.last_live_frame = -1;
+  p.dropped_at_start = p.worker->dropped();
+  p.latency.Clear();
+  p.shown_times.clear();
+  p.first_result_logged = false;
+  p.current.reset();
+  p.last_tick = PerformClock::now();
+  p.recording.reset();
+  if (options.record) {
+    p.recording = NewRecording();
+    recording_.recording = p.recording;
+    recording_.shown_frame = -1;
+    ++recording_.revision;
+  }
+  return {true, "performing"};
+}
+
+void Session::StopRun() {
+  if (!run_.running) return;
+  run_.running = false;
+  run_.draining_polls = kDrainPolls;
+}
+
+void Session::PollRun() {
+  PerformRun& p = run_;
+  if (!p.worker) return;
+  // A change to what the worker was built from stops the run (the user edits the mapping).
+  if (p.running && (p.worker_mapping != mapping_.revision || p.worker_ik != ik_.revision ||
+                    p.worker_face != face_.revision || !face_.model)) {
+    log_.Warning("performance stopped: the mapping, the IK settings or the face changed");
+    StopRun();
+  }
+  const auto now = PerformClock::now();
+  const double dt_s = std::chrono::duration<double>(now - p.last_tick).count();
+  p.last_tick = now;
+  if (p.running) {
+    if (mapping_.source == MarkerSource::kLive) {
+      const TrackedMarkers& tm = markers_;
+      if (tm.frame_index != p.last_live_frame && tm.frame_index >= 0 && tm.in_head_mm.size() == mapping_.names.size()) {
+        p.last_live_frame = tm.frame_index;
+        // The camera frame's capture time (host clock); unknown (no source clock seen): now.
+        const double captured_s = std::isfinite(tm.capture_time_s) ? tm.capture_time_s : perform::SteadyClockNowS();
+        p.worker->Submit({tm.frame_index, tm.time_s, tm.in_head_mm, captured_s, false});
+      }
+    } else if (const auto& take = mapping_.take; take && take->frame_count() > 0) {
+      p.take_clock_s += dt_s * p.options.speed;
+      const double t = take->times_s.front() + p.take_clock_s;
+      int f =
+          static_cast<int>(std::upper_bound(take->times_s.begin(), take->times_s.end(), t) - take->times_s.begin()) - 1;
+      f = std::max(f, 0);
+      if (f >= take->frame_count() - 1 && p.take_frame >= take->frame_count() - 1) {
+        if (p.options.loop) {
+          p.take_clock_s = 0;
+          p.take_frame = -1;
+        } else {
+          StopRun();
+        }
+      } else if (f != p.take_frame) {
+        // Every frame since the last poll, in order (the worker drops what it cannot keep up with).
+        const bool reset = p.take_frame < 0 || f < p.take_frame;
+        const int first = p.take_frame < 0 ? 0 : (f < p.take_frame ? f : p.take_frame + 1);
+        for (int k = first; k <= f; ++k)  // a marker take's frame is "captured" when it is emitted
+          p.worker->Submit({take->frame_numbers[k], take->times_s[k], take->in_head_mm[k], perform::SteadyClockNowS(),
+                            reset && k == first});
+        p.take_frame = f;
+      }
+    }
+  }
+  const std::string error = p.worker->TakeError();
+  if (!error.empty()) log_.Error("performing: " + error);
+  std::vector<PerformOutput> results = p.worker->TakeResults();
+  if (p.recording && p.Active() && !results.empty()) {
+    for (const PerformOutput& out : results)
+      p.recording->frames.push_back(ToRecorded(out, face_.model.get(), &face_.expressions));
+    ++recording_.revision;
+  }
+  if (p.draining_polls > 0 && --p.draining_polls == 0 && p.recording) {
+    char line[220];
+    std::snprintf(line, sizeof(line),
+                  "recorded %d frames (%.2f s), %lld dropped; capture -> display latency median %.1f ms, worst "
+                  "%.1f ms (last %zu shown)",
+                  p.recording->frame_count(), p.recording->duration_s(), static_cast<long long>(p.Dropped()),
+                  p.latency.MedianMs(), p.latency.WorstMs(), p.latency.size());
+    log_.Info(line);
+  }
+  while (!p.shown_times.empty() && now - p.shown_times.front() > std::chrono::seconds(1)) p.shown_times.pop_front();
+  if (results.empty()) return;
+  for (size_t i = 0; i < results.size(); ++i) p.shown_times.push_back(now);
+  PerformOutput& out = results.back();  // the newest goes on the face
+  SetPose(perform::ToStdVector(out.frame.dofs), out.frame.positions_mm);
+  // Capture -> display: the face drawn after this poll shows it.
+  const double latency_ms = 1e3 * (perform::SteadyClockNowS() - out.frame.capture_time_s);
+  if (!p.first_result_logged) {
+    p.first_result_logged = true;
+    char line[160];
+    std::snprintf(line, sizeof(line),
+                  "performing: first frame on the face %.1f ms after capture (map %.2f, IK %.2f, deform %.2f ms)",
+                  latency_ms, out.frame.timings.map_ms, out.frame.timings.ik_ms, out.frame.timings.deform_ms);
+    log_.Info(line);
+  }
+  p.latency.Add(latency_ms);
+  if (p.recording && !p.recording->frames.empty()) recording_.shown_frame = p.recording->frame_count() - 1;
+  p.current = std::move(out);
+}
+
+JobHandle Session::Export(ExportKind kind, const ExportOptions& options) {
+  const std::string path = ExportPath(options, kind);
+  const std::string name = std::string("Export ") + ExportKindName(kind) + " to " + fs::path(path).filename().string();
+  if (!recording_.recording || recording_.recording->frames.empty()) {
+    exports_.last[static_cast<int>(kind)] = {jobs_.Finished(name, "nothing recorded to export"), path, ""};
+    ++exports_.revision;
+    return exports_.last[static_cast<int>(kind)].job;
+  }
+  // A copy: a live recording keeps growing on the polling thread while the job writes.
+  auto rec = std::make_shared<const PerformanceRecording>(*recording_.recording);
+  std::shared_ptr<const face::FaceModel> model = face_.model;
+  const auto neutral =
+      mapping_.names == rec->marker_names ? mapping_.neutral_in_head_mm : std::vector<Eigen::Vector3d>{};
+  auto summary = std::make_shared<std::string>();
+  ExportsPart::Outcome& last = exports_.last[static_cast<int>(kind)];
+  last.path = path;
+  last.summary.clear();
+  last.job = jobs_.Submit(
+      name, [=](JobContext& context) { *summary = WriteExport(kind, *rec, model.get(), neutral, options, context); },
+      [this, kind, path, summary] {
+        exports_.last[static_cast<int>(kind)].summary = *summary;
+        ++exports_.revision;
+        log_.Info("exported " + path + ": " + *summary);
+      });
+  ++exports_.revision;
+  return last.job;
+}
+
+}  // namespace facecap::session
