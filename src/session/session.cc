@@ -4,6 +4,7 @@
 #include "facecap/session/session.h"
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <thread>
 
@@ -96,6 +97,37 @@ void Session::CloseSource() {
   source_.truth_rig.reset();
   source_.label.clear();
   ++source_.revision;
+}
+
+JobHandle Session::Calibrate(std::vector<calib::StereoObservation> views, const PlanarTarget& target,
+                             cv::Size image_size, const calib::StereoCalibrationOptions& options) {
+  const std::string name =
+      "Calibrate (" + calib::MethodName(options.method) + ", " + std::to_string(views.size()) + " views)";
+  if (views.size() < 3) return jobs_.Finished(name, "needs at least 3 views of the target");
+  auto result = std::make_shared<calib::StereoCalibrationResult>();
+  return jobs_.Submit(
+      name,
+      [views = std::move(views), target, image_size, options, result](JobContext& context) {
+        context.SetStage("starting");
+        *result = calib::CalibrateStereo(views, target, image_size, options, [&](double f, const std::string& stage) {
+          context.progress = static_cast<float>(f);
+          context.SetStage(stage);
+          return !context.cancelled;
+        });
+        result->rig.target = target.spec;
+      },
+      [this, result] {
+        calibration_.result = std::move(*result);
+        ++calibration_.revision;
+        const calib::RigErrors& e = calibration_.result->rig.errors;
+        char text[256];
+        std::snprintf(
+            text, sizeof(text),
+            "calibrated (%s, %d views): RMS left %.3f px, right %.3f px, epipolar %.3f px, target %.3f +- %.3f mm",
+            calibration_.result->rig.method.c_str(), e.views_used, e.left_rms_px, e.right_rms_px, e.epipolar_rms_px,
+            e.target_error_mean_mm, e.target_error_std_mm);
+        log_.Info(text);
+      });
 }
 
 void Session::UseRig(const StereoRig& rig, const std::string& path) {

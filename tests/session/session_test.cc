@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "facecap/calib/synthetic_views.h"
 #include "facecap/io/contraction_csv.h"
 #include "test_util.h"
 
@@ -284,6 +285,58 @@ TEST(Session, PosesAreClampedAndExpressionsPoseTheFace) {
   EXPECT_FALSE(s.ShowExpression("boredom", 0.8));
   s.ResetPose();
   EXPECT_EQ(s.pose().dofs, s.face().model->RestDofs());
+}
+
+}  // namespace
+}  // namespace facecap::session
+
+namespace facecap::session {
+namespace {
+
+// Views of the 30-circle target projected through a known rig: the solve must find its baseline.
+std::vector<calib::StereoObservation> SyntheticViews(const StereoRig& rig, const PlanarTarget& target, int count,
+                                                     uint64_t seed) {
+  std::vector<calib::StereoObservation> views;
+  for (const Rigid3d& left_from_target : calib::RandomTargetPoses(rig, target, count, seed)) {
+    calib::StereoObservation v;
+    v.name = "view " + std::to_string(views.size());
+    v.left.found = v.right.found = true;
+    for (const Eigen::Vector3d& p : target.points_mm) {
+      const Eigen::Vector3d in_left = left_from_target.R * p + left_from_target.t_mm;
+      const Eigen::Vector3d in_right = rig.right_from_left.R * in_left + rig.right_from_left.t_mm;
+      v.left.image_points_px.push_back(*rig.left.Project(in_left));
+      v.right.image_points_px.push_back(*rig.right.Project(in_right));
+    }
+    v.left.features_seen = v.right.features_seen = static_cast<int>(target.points_mm.size());
+    views.push_back(std::move(v));
+  }
+  return views;
+}
+
+TEST(Session, CalibrateSolvesTheRigOfSyntheticViewsAndFewViewsAreRefused) {
+  const StereoRig truth = calib::ReferenceStereoRig();
+  const PlanarTarget target = ParseTargetSpec("circles30");
+  const cv::Size size(truth.left.width_px, truth.left.height_px);
+  for (uint64_t seed : {1u, 2u}) {
+    Session s;
+    EXPECT_FALSE(s.calibration().result.has_value());
+    const JobHandle h = s.Calibrate(SyntheticViews(truth, target, 8, seed), target, size, {});
+    ASSERT_TRUE(s.Wait(h)) << h.message();
+    ASSERT_TRUE(s.calibration().result.has_value());
+    EXPECT_EQ(s.calibration().revision, 1);
+    const calib::RigFile& rig = s.calibration().result->rig;
+    EXPECT_NEAR(rig.rig.BaselineMm(), truth.BaselineMm(), 0.05) << "seed " << seed;
+    EXPECT_LT(rig.errors.left_rms_px, 0.05);
+    EXPECT_EQ(rig.target, "circles30");
+    // Using it makes it the session's rig.
+    s.UseRig(rig.rig, "");
+    ASSERT_TRUE(s.rig().rig.has_value());
+    EXPECT_EQ(s.rig().revision, 1);
+  }
+  Session s;
+  const JobHandle few = s.Calibrate(SyntheticViews(truth, target, 2, 3), target, size, {});
+  EXPECT_TRUE(few.failed());
+  EXPECT_NE(few.message().find("3 views"), std::string::npos);
 }
 
 }  // namespace

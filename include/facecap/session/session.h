@@ -17,10 +17,12 @@
 #include <string>
 #include <vector>
 
+#include "facecap/calib/stereo_calibration.h"
 #include "facecap/capture/capture_session.h"
 #include "facecap/core/camera.h"
 #include "facecap/core/mesh.h"
 #include "facecap/core/mesh_io.h"
+#include "facecap/core/planar_target.h"
 #include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
 #include "facecap/face/muscle_rig.h"
@@ -45,6 +47,12 @@ struct SourcePart {
   PlaybackSource* playback = nullptr;       // inside `capture` when the source is finite
   std::string label;                        // what is open, for the panel
   std::optional<StereoRig> truth_rig;       // synthetic sources: the rig that rendered them
+  int revision = 0;
+};
+
+// The last stereo calibration solved (Calibrate's wizard shows it; saving it makes it the rig in use).
+struct CalibrationPart {
+  std::optional<calib::StereoCalibrationResult> result;
   int revision = 0;
 };
 
@@ -156,6 +164,7 @@ class Session {
   const SourcePart& source() const { return source_; }
   CaptureSession* capture() { return source_.capture.get(); }  // playback and recording controls
   const CaptureSession* capture() const { return source_.capture.get(); }
+  const CalibrationPart& calibration() const { return calibration_; }
   const RigPart& rig() const { return rig_; }
   const TrackedMarkers& markers() const { return markers_; }
   const FacePart& face() const { return face_; }
@@ -169,6 +178,10 @@ class Session {
   // --- Source and rig ---
   JobHandle OpenSource(const SourceRequest& request);  // builds it on a worker, then starts it
   void CloseSource();
+  // Solves the stereo rig from the wizard's views (Zhang or Tsai 1987, then joint refinement;
+  // calib/stereo_calibration.h) with progress and cancel; the result goes to calibration().
+  JobHandle Calibrate(std::vector<calib::StereoObservation> views, const PlanarTarget& target, cv::Size image_size,
+                      const calib::StereoCalibrationOptions& options);
   void UseRig(const StereoRig& rig, const std::string& path);
   // The Track step's latest frame; a first neutral makes it the markers to map when no take is loaded.
   void PublishTrackedMarkers(TrackedMarkers markers);
@@ -233,6 +246,7 @@ class Session {
   Log log_;
   JobQueue jobs_{&log_};
   SourcePart source_;
+  CalibrationPart calibration_;
   RigPart rig_;
   TrackedMarkers markers_;
   FacePart face_;

@@ -121,34 +121,7 @@ void SubmitSolve(Studio& studio) {
   const cv::Size size = s.collector->image_size();
   calib::StereoCalibrationOptions options;
   options.method = s.method == 1 ? calib::CalibrationMethod::kTsai : calib::CalibrationMethod::kZhang;
-  auto result = std::make_shared<calib::StereoCalibrationResult>();
-  s.solve_job = studio.jobs.Submit(
-      "Calibrate (" + calib::MethodName(options.method) + ", " + std::to_string(views.size()) + " views)",
-      [views, target, size, options, result](JobContext& context) {
-        context.SetStage("starting");
-        *result = calib::CalibrateStereo(views, target, size, options, [&](double f, const std::string& stage) {
-          context.progress = static_cast<float>(f);
-          context.SetStage(stage);
-          return !context.cancelled;
-        });
-        result->rig.target = target.spec;
-      },
-      [&studio, result] {
-        CalibrateStepState& s = studio.calibrate;
-        s.result = std::move(*result);
-        s.result_target_spec = s.target_spec;
-        BuildUndistortMaps(s);
-        s.verify.reset();
-        s.page = WizardPage::kResults;
-        const calib::RigErrors& e = s.result->rig.errors;
-        char text[256];
-        std::snprintf(
-            text, sizeof(text),
-            "calibrated (%s, %d views): RMS left %.3f px, right %.3f px, epipolar %.3f px, target %.3f +- %.3f mm",
-            s.result->rig.method.c_str(), e.views_used, e.left_rms_px, e.right_rms_px, e.epipolar_rms_px,
-            e.target_error_mean_mm, e.target_error_std_mm);
-        studio.log.Info(text);
-      });
+  s.solve_job = studio.session.Calibrate(views, target, size, options);
 }
 
 void SubmitVerify(Studio& studio) {
@@ -237,6 +210,14 @@ void SubmitPrintTarget(Studio& studio) {
 
 void TickCalibrateStep(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
+  const session::CalibrationPart& calibration = studio.session.calibration();
+  s.result = calibration.result ? &*calibration.result : nullptr;
+  if (s.calibration_revision != calibration.revision) {  // a new solve: show its results
+    s.calibration_revision = calibration.revision;
+    BuildUndistortMaps(s);
+    s.verify.reset();
+    s.page = WizardPage::kResults;
+  }
   if (!s.target && s.target_error.empty()) SetCalibrationTarget(studio, s.target_spec);
   // Collect a finished live detection.
   if (s.detecting.valid() && s.detecting.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {

@@ -23,7 +23,7 @@ bool PageAvailable(const CalibrateStepState& s, WizardPage page) {
   switch (page) {
     case WizardPage::kResults:
     case WizardPage::kVerify:
-    case WizardPage::kSave: return s.result.has_value();
+    case WizardPage::kSave: return s.result != nullptr;
     default: return true;
   }
 }

@@ -88,8 +88,8 @@ struct CalibrateStepState {
   int views_offered = 0;
   // Solve.
   session::JobHandle solve_job;
-  std::optional<calib::StereoCalibrationResult> result;
-  std::string result_target_spec;
+  const calib::StereoCalibrationResult* result = nullptr;  // the session's calibration, this frame
+  int calibration_revision = 0;                               // the solve the pages show
   // Results.
   bool undistort_preview = false;
   cv::Mat undistort_maps[2][2];  // [camera][map1, map2] for the current result
