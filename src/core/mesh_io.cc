@@ -4,6 +4,7 @@
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 #include <algorithm>
+#include <cerrno>
 #include <cfloat>
 #include <cstdint>
 #include <cmath>
@@ -64,27 +65,117 @@ void CheckVertexLine(const std::string& path, int line_number, std::istringstrea
   }
 }
 
-// OpenMesh's readers can stop silently at a bad number (dropping the rest of the mesh) or spin on
-// a damaged binary header, so facecap checks the file's structure first and names the line.
-void ValidateMeshFile(const std::string& path) {
+// Sane limits: far beyond any face scan (ICT's full head: 26k vertices), far below what would
+// exhaust memory. A header announcing more is refused before anything is allocated.
+constexpr unsigned long long kMaxMeshVertices = 50'000'000ull;
+constexpr unsigned long long kMaxMeshFaces = 100'000'000ull;
+
+std::string Line(const std::string& path, long line_number) {
+  return path + ": line " + std::to_string(line_number);
+}
+
+// A count from a header: digits only, no sign, no overflow, at most `limit`.
+unsigned long long ParseCount(const std::string& token, unsigned long long limit, const std::string& where,
+                              const char* what) {
+  if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos)
+    throw Error(where + ": malformed " + what + " count '" + token + "'");
+  errno = 0;
+  const unsigned long long n = std::strtoull(token.c_str(), nullptr, 10);
+  if (errno == ERANGE || n > limit)
+    throw Error(where + ": " + what + " count " + token + " is beyond facecap's limit of " +
+                std::to_string(limit));
+  return n;
+}
+
+// What the file's own structure says, for checking what OpenMesh read against it.
+struct MeshFileFacts {
+  unsigned long long faces_declared = 0;  // faces the file holds (OBJ f lines, PLY/OFF counts)
+  bool faces_known = false;
+};
+
+// Counts out-of-range corner indices of face lines; refuses the file naming the count and the first.
+struct FaceIndexCheck {
+  long long bad_faces = 0, first_line = 0, first_index = 0;
+  void Add(long long line, long long index) {
+    if (bad_faces++ == 0) first_line = line, first_index = index;
+  }
+  void Throw(const std::string& path, unsigned long long vertices) const {
+    if (bad_faces == 0) return;
+    throw Error(path + ": " + std::to_string(bad_faces) + " face" + (bad_faces == 1 ? "" : "s") +
+                " refer to vertices that do not exist (first at line " + std::to_string(first_line) + ": vertex " +
+                std::to_string(first_index) + " of " + std::to_string(vertices) + ")");
+  }
+};
+
+// Reads the corner indices of an OFF or ASCII PLY face line ("n i j k ..."), 0-based.
+void CheckIndexedFaceLine(const std::string& path, long line_number, const std::string& line,
+                          unsigned long long vertices, FaceIndexCheck* check) {
+  std::istringstream fields(line);
+  long long n = -1;
+  if (!(fields >> n) || n < 0 || n > 1000)
+    throw Error(Line(path, line_number) + ": malformed face (expected a corner count, then the corners)");
+  bool bad = false;
+  long long bad_index = 0;
+  for (long long k = 0; k < n; ++k) {
+    long long index = -1;
+    if (!(fields >> index)) throw Error(Line(path, line_number) + ": the face has fewer corners than it says");
+    if ((index < 0 || static_cast<unsigned long long>(index) >= vertices) && !bad) bad = true, bad_index = index;
+  }
+  if (bad) check->Add(line_number, bad_index);
+}
+
+// OpenMesh's readers can stop silently at a bad number (dropping the rest of the mesh), drop faces
+// whose indices are out of range, or spin and allocate without bound on a damaged binary header,
+// so facecap checks the file's structure first and names the line.
+MeshFileFacts ValidateMeshFile(const std::string& path) {
   const std::string ext = Lower(std::filesystem::path(path).extension().string());
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot be read (permissions?)");
   const auto size = std::filesystem::file_size(path);
+  MeshFileFacts facts;
+  FaceIndexCheck faces_check;
   std::string line;
-  int line_number = 0;
+  long line_number = 0;
   if (ext == ".obj") {
+    unsigned long long vertices = 0;
+    facts.faces_known = true;
     while (std::getline(in, line)) {
       ++line_number;
       std::istringstream fields(line);
       std::string keyword;
       fields >> keyword;
-      if (keyword == "v") CheckVertexLine(path, line_number, fields);
+      if (keyword == "v") {
+        CheckVertexLine(path, line_number, fields);
+        ++vertices;
+      } else if (keyword == "f") {
+        // Corners "i", "i/t", "i//n", "i/t/n"; negative indices count back from the last vertex.
+        ++facts.faces_declared;
+        std::string corner;
+        int corners = 0;
+        bool bad = false;
+        long long bad_index = 0;
+        while (fields >> corner) {
+          if (corner[0] == '#') break;
+          ++corners;
+          char* end = nullptr;
+          errno = 0;
+          const long long index = std::strtoll(corner.c_str(), &end, 10);
+          if (end == corner.c_str() || (*end != '\0' && *end != '/'))
+            throw Error(Line(path, line_number) + ": face corner '" + corner + "' is not a vertex index");
+          const long long resolved = index < 0 ? static_cast<long long>(vertices) + index + 1 : index;
+          if ((errno == ERANGE || index == 0 || resolved < 1 || static_cast<unsigned long long>(resolved) > vertices) &&
+              !bad)
+            bad = true, bad_index = index;
+        }
+        if (corners < 3) throw Error(Line(path, line_number) + ": a face needs at least 3 corners");
+        if (bad) faces_check.Add(line_number, bad_index);
+      }
     }
+    faces_check.Throw(path, vertices);
   } else if (ext == ".off") {
-    std::vector<std::string> tokens;
-    // Header: OFF, then vertex, face and edge counts; then one vertex per line.
-    long vertices = -1;
+    // Header: OFF, then vertex, face and edge counts; then one vertex per line, then the faces.
+    unsigned long long vertices = 0, faces = 0, vertices_left = 0, faces_left = 0;
+    bool header = false;
     while (std::getline(in, line)) {
       ++line_number;
       const size_t hash = line.find('#');
@@ -92,58 +183,94 @@ void ValidateMeshFile(const std::string& path) {
       std::istringstream fields(line);
       std::string first;
       if (!(fields >> first)) continue;
-      if (vertices < 0) {
+      if (!header) {
         if (first.find("OFF") != std::string::npos) {
           if (!(fields >> first)) continue;  // counts on the next line
         }
-        char* end = nullptr;
-        vertices = std::strtol(first.c_str(), &end, 10);
-        if (*end != '\0' || vertices < 0)
-          throw Error(path + ": line " + std::to_string(line_number) + ": malformed OFF header");
+        std::string face_token;
+        fields >> face_token;
+        vertices = ParseCount(first, kMaxMeshVertices, Line(path, line_number), "vertex");
+        faces = ParseCount(face_token, kMaxMeshFaces, Line(path, line_number), "face");
+        // Each vertex takes at least 6 bytes ("0 0 0\n"), each face at least 8 ("3 0 1 2\n").
+        if (vertices > size / 6 || faces > size / 8)
+          throw Error(path + ": truncated OFF file (the header announces " + std::to_string(vertices) +
+                      " vertices and " + std::to_string(faces) + " faces)");
+        header = true;
+        vertices_left = vertices;
+        faces_left = faces;
+        facts.faces_declared = faces;
+        facts.faces_known = true;
         continue;
       }
-      if (vertices == 0) break;
-      std::istringstream vertex_fields(line);
-      CheckVertexLine(path, line_number, vertex_fields);
-      --vertices;
+      if (vertices_left > 0) {
+        std::istringstream vertex_fields(line);
+        CheckVertexLine(path, line_number, vertex_fields);
+        --vertices_left;
+      } else if (faces_left > 0) {
+        CheckIndexedFaceLine(path, line_number, line, vertices, &faces_check);
+        --faces_left;
+      } else {
+        break;
+      }
     }
+    if (!header) throw Error(path + ": malformed OFF header (no vertex and face counts)");
+    if (vertices_left > 0 || faces_left > 0)
+      throw Error(path + ": truncated OFF file (" + std::to_string(vertices_left) + " vertices and " +
+                  std::to_string(faces_left) + " faces missing)");
+    faces_check.Throw(path, vertices);
   } else if (ext == ".ply") {
-    std::string header;
     bool ended = false, binary = false;
-    long vertices = 0, faces = 0;
-    while (std::getline(in, line) && header.size() < 65536) {
+    unsigned long long vertices = 0, faces = 0;
+    std::vector<std::string> element_order;
+    size_t header_bytes = 0;
+    while (std::getline(in, line) && header_bytes < 65536) {
       ++line_number;
+      header_bytes += line.size() + 1;
       if (!line.empty() && line.back() == '\r') line.pop_back();
-      header += line + "\n";
       std::istringstream fields(line);
-      std::string keyword, what;
+      std::string keyword, what, count;
       fields >> keyword;
       if (line_number == 1 && keyword != "ply") throw Error(path + ": not a PLY file (no 'ply' magic)");
       if (keyword == "format") {
         fields >> what;
         binary = what != "ascii";
       } else if (keyword == "element") {
-        long count = -1;
         fields >> what >> count;
-        if (count < 0) throw Error(path + ": line " + std::to_string(line_number) + ": malformed element count");
-        if (what == "vertex") vertices = count;
-        if (what == "face") faces = count;
+        const unsigned long long n =
+            ParseCount(count, what == "face" ? kMaxMeshFaces : kMaxMeshVertices, Line(path, line_number),
+                       ("element '" + what + "'").c_str());
+        if (what == "vertex") vertices = n;
+        if (what == "face") faces = n;
+        element_order.push_back(what);
       } else if (keyword == "end_header") {
         ended = true;
         break;
       }
     }
     if (!ended) throw Error(path + ": damaged PLY header (no end_header)");
-    // The smallest possible body: 3 floats per vertex, a count byte + 3 indices per face.
-    const auto body = size - static_cast<std::uintmax_t>(in.tellg() < 0 ? size : static_cast<std::uintmax_t>(in.tellg()));
-    if (binary && body < static_cast<std::uintmax_t>(vertices) * 12 + static_cast<std::uintmax_t>(faces) * 13)
+    facts.faces_declared = faces;
+    facts.faces_known = true;
+    // The smallest possible body: 3 floats per vertex, a count byte + 3 indices per face (binary);
+    // "0 0 0\n" and "3 0 1 2\n" (ASCII). Compared by division, so no count can overflow.
+    const std::streamoff at = in.tellg();
+    const std::uintmax_t body = at < 0 ? 0 : size - static_cast<std::uintmax_t>(at);
+    const std::uintmax_t vertex_bytes = binary ? 12 : 6, face_bytes = binary ? 13 : 8;
+    if (vertices > body / vertex_bytes || faces > (body - vertices * vertex_bytes) / face_bytes)
       throw Error(path + ": truncated PLY file (the header announces " + std::to_string(vertices) +
-                  " vertices and " + std::to_string(faces) + " faces)");
+                  " vertices and " + std::to_string(faces) + " faces, the body holds " + std::to_string(body) +
+                  " bytes)");
     if (!binary) {
-      for (long v = 0; v < vertices && std::getline(in, line); ++v) {
+      const bool vertices_first = element_order.size() >= 2 && element_order[0] == "vertex" &&
+                                  element_order[1] == "face";
+      for (unsigned long long v = 0; v < vertices && std::getline(in, line); ++v) {
         ++line_number;
         std::istringstream fields(line);
         CheckVertexLine(path, line_number, fields);
+      }
+      if (vertices_first) {
+        for (unsigned long long f = 0; f < faces && std::getline(in, line); ++f)
+          CheckIndexedFaceLine(path, ++line_number, line, vertices, &faces_check);
+        faces_check.Throw(path, vertices);
       }
     }
   } else if (ext == ".stl") {
@@ -164,10 +291,12 @@ void ValidateMeshFile(const std::string& path) {
       in.read(reinterpret_cast<char*>(&count), 4);
       if (!in || size != 84 + 50ull * count)
         throw Error(path + ": damaged binary STL (size does not match its triangle count)");
+      if (count > kMaxMeshFaces) throw Error(path + ": too many triangles (" + std::to_string(count) + ")");
     }
   } else {
     throw Error(path + ": unknown mesh format '" + ext + "' (use OBJ, PLY, OFF or STL)");
   }
+  return facts;
 }
 
 }  // namespace
@@ -191,7 +320,7 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
   if (fs::is_directory(path, ec)) throw Error(path + ": is a folder, not a mesh file");
   if (fs::file_size(path, ec) == 0) throw Error(path + ": the file is empty");
 
-  ValidateMeshFile(path);
+  const MeshFileFacts facts = ValidateMeshFile(path);
 
   // OpenMesh reports problems on its own streams; facecap reports them as errors instead.
   omerr().disable();
@@ -222,6 +351,10 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
       mesh.triangles.emplace_back(corners[0], corners[k], corners[k + 1]);
   }
   if (mesh.triangles.empty()) throw Error(path + ": the mesh has no faces");
+  // Faces OpenMesh could not add (a non-manifold edge, a repeated corner) are reported, not hidden.
+  const int faces_dropped = facts.faces_known && facts.faces_declared > poly.n_faces()
+                                ? static_cast<int>(facts.faces_declared - poly.n_faces())
+                                : 0;
 
   const MeshUnits units =
       options.units == MeshUnits::kAuto ? GuessUnits(ComputeBounds(mesh.positions_mm)) : options.units;
@@ -233,6 +366,7 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
     report->units_detected = units;
     report->scale_to_mm = scale;
     report->quads_split = polygons_split;
+    report->faces_dropped = faces_dropped;
     report->bounds_mm = ComputeBounds(mesh.positions_mm);
   }
   return mesh;

@@ -109,6 +109,64 @@ TEST(LoadMesh, BadInputGetsAMessageNamingTheFile) {
   EXPECT_NE(ErrorOf(dir + "/ok.obj", bad_scale).find("scale"), std::string::npos);
 }
 
+// The hang: a 92 kB binary PLY whose vertex count wraps past 2^64 when multiplied by 12.
+TEST(LoadMesh, HugeHeaderCountsAreRefusedBeforeAnyAllocation) {
+  const std::string dir = ScratchDir("mesh_io_counts");
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1537228672809129302\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  WriteText(dir + "/wrap.ply", header + std::string(92000, '\x01'));
+  const std::string wrap = ErrorOf(dir + "/wrap.ply");
+  EXPECT_NE(wrap.find("wrap.ply: line 3: element 'vertex' count 1537228672809129302 is beyond"), std::string::npos)
+      << wrap;
+  // Within the limit but more than the body holds (binary and ASCII), or not a count at all.
+  WriteText(dir + "/many.ply",
+            "ply\nformat binary_little_endian 1.0\nelement vertex 40000000\nproperty float x\nproperty float y\n"
+            "property float z\nend_header\n" + std::string(1000, '\0'));
+  EXPECT_NE(ErrorOf(dir + "/many.ply").find("truncated PLY file"), std::string::npos) << ErrorOf(dir + "/many.ply");
+  WriteText(dir + "/faces.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 99999999\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n");
+  EXPECT_NE(ErrorOf(dir + "/faces.ply").find("truncated PLY file"), std::string::npos) << ErrorOf(dir + "/faces.ply");
+  WriteText(dir + "/neg.ply", "ply\nformat ascii 1.0\nelement vertex -3\nend_header\n");
+  EXPECT_NE(ErrorOf(dir + "/neg.ply").find("malformed element 'vertex' count '-3'"), std::string::npos)
+      << ErrorOf(dir + "/neg.ply");
+  WriteText(dir + "/big.off", "OFF\n18446744073709551617 1 0\n0 0 0\n");
+  EXPECT_NE(ErrorOf(dir + "/big.off").find("beyond facecap's limit"), std::string::npos) << ErrorOf(dir + "/big.off");
+  WriteText(dir + "/many.off", "OFF\n3000000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(ErrorOf(dir + "/many.off").find("truncated OFF file"), std::string::npos) << ErrorOf(dir + "/many.off");
+}
+
+// The silent loss: faces naming vertices that do not exist were dropped without a word.
+TEST(LoadMesh, OutOfRangeFacesAreRefusedWithTheirCount) {
+  const std::string dir = ScratchDir("mesh_io_faces");
+  std::string obj = kQuadObj;
+  for (int i = 0; i < 347; ++i) obj += "f 1 2 " + std::to_string(5 + i) + "\n";
+  WriteText(dir + "/range.obj", obj);
+  const std::string range = ErrorOf(dir + "/range.obj");
+  EXPECT_NE(range.find("range.obj: 347 faces refer to vertices that do not exist (first at line 6: vertex 5 of 4)"),
+            std::string::npos) << range;
+  WriteText(dir + "/zero.obj", std::string(kQuadObj) + "f 0 1 2\n");
+  EXPECT_NE(ErrorOf(dir + "/zero.obj").find("1 face refer"), std::string::npos) << ErrorOf(dir + "/zero.obj");
+  WriteText(dir + "/word.obj", std::string(kQuadObj) + "f 1 x 2\n");
+  EXPECT_NE(ErrorOf(dir + "/word.obj").find("line 6: face corner 'x'"), std::string::npos);
+  WriteText(dir + "/range.off", "OFF\n3 2 0\n0 0 0\n100 0 0\n0 100 0\n3 0 1 2\n3 0 1 3\n");
+  EXPECT_NE(ErrorOf(dir + "/range.off").find("1 face refer to vertices that do not exist (first at line 7: vertex 3"),
+            std::string::npos) << ErrorOf(dir + "/range.off");
+  WriteText(dir + "/range.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n100 0 0\n0 100 0\n"
+            "3 0 1 2\n3 0 1 -4\n");
+  EXPECT_NE(ErrorOf(dir + "/range.ply").find("1 face refer"), std::string::npos) << ErrorOf(dir + "/range.ply");
+  // Normal cases beside them: relative (negative) OBJ indices and v/t/n corners resolve.
+  WriteText(dir + "/relative.obj",
+            "v 0 0 0\nv 100 0 0\nv 100 100 0\nv 0 100 0\nvt 0 0\nvn 0 0 1\nf -4/1 -3/1 -2/1\nf 1//1 3//1 4//1\n");
+  MeshLoadReport report;
+  const Mesh mesh = LoadMesh(dir + "/relative.obj", {}, &report);
+  EXPECT_EQ(mesh.TriangleCount(), 2);
+  EXPECT_EQ(report.faces_dropped, 0);
+}
+
 TEST(SaveObj, RoundTripsAndNeverLeavesAHalfFile) {
   const std::string dir = ScratchDir("mesh_io_save");
   WriteText(dir + "/in.obj", kQuadObj);

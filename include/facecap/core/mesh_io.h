@@ -21,11 +21,15 @@ struct MeshLoadReport {
   MeshUnits units_detected = MeshUnits::kMillimetres;  // the units applied
   double scale_to_mm = 1.0;
   int quads_split = 0;      // polygons with more than 3 corners, fanned into triangles
+  int faces_dropped = 0;    // faces of the file the mesh could not hold (non-manifold, repeated corner)
   Bounds bounds_mm;         // after scaling
 };
 
 // Loads a mesh; polygons are triangulated. Throws facecap::Error naming the file for a missing
-// file, an unreadable or corrupt file, zero faces, or a NaN/Inf coordinate.
+// file, an unreadable or corrupt file, zero faces, a NaN/Inf coordinate, faces referring to
+// vertices that do not exist (with their count and the first line), or header counts that are
+// malformed, beyond the limits (50 M vertices, 100 M faces) or larger than the file can hold;
+// nothing is allocated for such counts.
 Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options = {},
               MeshLoadReport* report = nullptr);
 
