@@ -22,6 +22,23 @@ if(CCACHE_PROGRAM)
 endif()
 add_compile_options(-Wall -Wextra)
 
+# Sanitized builds (scripts/sanitize.sh, a build folder of their own): AddressSanitizer and
+# UndefinedBehaviorSanitizer on every facecap source; any report fails the test. With
+# FACECAP_BUILD_FUZZ (clang), the libFuzzer targets in fuzz/ and their bounded ctest runs.
+option(FACECAP_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(FACECAP_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+set(FACECAP_FUZZ_SECONDS 5 CACHE STRING "Time bound of each fuzz target's ctest run (s)")
+if(FACECAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(FACECAP_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FACECAP_BUILD_FUZZ needs clang (libFuzzer): CXX=clang++ cmake ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d features2d)
@@ -130,6 +147,44 @@ if(FACECAP_BUILD_TESTS)
         add_dependencies(${exe} facecap)
       endif()
     endforeach()
+  endforeach()
+endif()
+
+if(FACECAP_BUILD_FUZZ)
+  enable_testing()
+  # One libFuzzer target per loader: fuzz/<name>_fuzz.cc -> fuzz_<name>. The ctest entry
+  # fuzz/<name> replays the seed corpus and the kept crashers (fuzz/corpus/<name>/), then fuzzes
+  # for FACECAP_FUZZ_SECONDS into a scratch corpus; any crash, sanitizer report, leak, uncaught
+  # exception other than facecap::Error, 10 s hang or 2 GB of memory fails it.
+  file(GLOB _fuzzers CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/fuzz/*_fuzz.cc")
+  foreach(fuzz_src IN LISTS _fuzzers)
+    get_filename_component(name ${fuzz_src} NAME_WE)
+    string(REGEX REPLACE "_fuzz$" "" name ${name})
+    add_executable(fuzz_${name} ${fuzz_src})
+    target_include_directories(fuzz_${name} PRIVATE ${CMAKE_SOURCE_DIR}/fuzz)
+    # Each target links the module its loader lives in (and what that module uses), no more.
+    if(name MATCHES "^mesh_")
+      set(_module core)
+    elseif(name STREQUAL "take_json")
+      set(_module capture)
+    elseif(name STREQUAL "rig_yaml")
+      set(_module calib)
+    elseif(name MATCHES "^(layout|colour_predicate)$")
+      set(_module tracking)
+    elseif(name STREQUAL "setup_json")
+      set(_module perform)
+    else()
+      set(_module io)
+    endif()
+    target_link_libraries(fuzz_${name} PRIVATE facecap_core_${_module})
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    set(_scratch ${CMAKE_BINARY_DIR}/fuzz_corpus/${name})
+    file(MAKE_DIRECTORY ${_scratch})
+    add_test(NAME fuzz/${name}
+             COMMAND fuzz_${name} -max_total_time=${FACECAP_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+                     -print_final_stats=1 ${_scratch} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
+    set_tests_properties(fuzz/${name} PROPERTIES TIMEOUT 300 WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+                         ENVIRONMENT "TMPDIR=${_scratch}/..")
   endforeach()
 endif()
 

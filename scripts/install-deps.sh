@@ -3,7 +3,8 @@
 # apt-get when a package is missing, and runs `apt-get update` at most once.
 # --test-tools adds what only the tests use: Blender (and the numpy its glTF importer needs), to
 # check that Blender imports and plays facecap's .glb exports, and xdotool, whose X events drive
-# the studio's mouse interactions under Xvfb.
+# the studio's mouse interactions under Xvfb, and clang with its runtime libraries (libFuzzer,
+# AddressSanitizer, UndefinedBehaviorSanitizer) for scripts/sanitize.sh.
 set -euo pipefail
 
 PACKAGES=(
@@ -14,7 +15,7 @@ PACKAGES=(
   xvfb xauth libgl1-mesa-dri libgl-dev
 )
 if [ "${1:-}" = "--test-tools" ]; then
-  PACKAGES+=(blender python3-numpy xdotool)
+  PACKAGES+=(blender python3-numpy xdotool clang libclang-rt-dev)
 fi
 
 missing=()

@@ -1,6 +1,11 @@
 #include "app/command.h"
 
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include "facecap/core/error.h"
 
@@ -55,21 +60,46 @@ std::vector<std::string> Args::Values(const std::string& key) const {
   return it == values_.end() ? std::vector<std::string>{} : it->second;
 }
 
-int Args::GetInt(const std::string& key, int fallback) const {
+namespace {
+
+std::string Range(double min, double max, bool whole) {
+  auto num = [&](double v) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, whole ? "%.0f" : "%g", v);
+    return std::string(buf);
+  };
+  const bool low = min > -std::numeric_limits<double>::max() && min > std::numeric_limits<int>::min();
+  const bool high = max < std::numeric_limits<double>::max() && max < std::numeric_limits<int>::max();
+  if (low && high) return "between " + num(min) + " and " + num(max);
+  if (low) return ">= " + num(min);
+  if (high) return "<= " + num(max);
+  return whole ? "a whole number that fits in 32 bits" : "a finite number";
+}
+
+}  // namespace
+
+int Args::GetInt(const std::string& key, int fallback, int min, int max) const {
   if (!Has(key)) return fallback;
   const std::string v = Get(key);
   char* end = nullptr;
-  const long n = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0') throw Error("--" + key + " expects a whole number, got '" + v + "'");
+  errno = 0;
+  const long long n = std::strtoll(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || std::isspace(static_cast<unsigned char>(v[0])))
+    throw Error("--" + key + " expects a whole number, got '" + v + "'");
+  if (errno == ERANGE || n < min || n > max)
+    throw Error("--" + key + " must be " + Range(min, max, true) + ", got " + v);
   return static_cast<int>(n);
 }
 
-double Args::GetDouble(const std::string& key, double fallback) const {
+double Args::GetDouble(const std::string& key, double fallback, double min, double max) const {
   if (!Has(key)) return fallback;
   const std::string v = Get(key);
   char* end = nullptr;
   const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0') throw Error("--" + key + " expects a number, got '" + v + "'");
+  if (v.empty() || *end != '\0' || std::isspace(static_cast<unsigned char>(v[0])))
+    throw Error("--" + key + " expects a number, got '" + v + "'");
+  if (!std::isfinite(x) || x < min || x > max)
+    throw Error("--" + key + " must be " + Range(min, max, false) + ", got " + v);
   return x;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -23,8 +24,13 @@ class Args {
   std::string Get(const std::string& key, const std::string& fallback = "") const;
   std::string Require(const std::string& key) const;  // throws facecap::Error when absent
   std::vector<std::string> Values(const std::string& key) const;
-  int GetInt(const std::string& key, int fallback) const;        // throws on a non-number
-  double GetDouble(const std::string& key, double fallback) const;
+  // A whole number in [min, max] (the fallback when absent). Throws facecap::Error naming the option
+  // for a non-number, trailing characters, or a value out of range (never wraps or truncates).
+  int GetInt(const std::string& key, int fallback, int min = std::numeric_limits<int>::min(),
+             int max = std::numeric_limits<int>::max()) const;
+  // A finite number in [min, max] (the fallback when absent); throws like GetInt (NaN, inf refused).
+  double GetDouble(const std::string& key, double fallback, double min = -std::numeric_limits<double>::max(),
+                   double max = std::numeric_limits<double>::max()) const;
 
  private:
   std::map<std::string, std::vector<std::string>> values_;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap::calib {
 namespace {
@@ -99,18 +100,12 @@ void WritePrintableTarget(const PlanarTarget& t, const std::string& path, double
     return path.size() >= ext.size() && path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
   };
   if (ends_with(".svg")) {
-    std::ofstream out(path);
-    if (!out) throw Error(path + ": cannot write");
-    out << PrintableTargetSvg(t);
-    if (!out) throw Error(path + ": write failed");
+    WriteFileAtomically(path, PrintableTargetSvg(t));
   } else if (ends_with(".png")) {
     std::vector<unsigned char> png;
     if (!cv::imencode(".png", RenderPrintableTarget(t, dpi), png)) throw Error(path + ": PNG encoding failed");
     png = WithPhys(png, dpi);
-    std::ofstream out(path, std::ios::binary);
-    if (!out) throw Error(path + ": cannot write");
-    out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
-    if (!out) throw Error(path + ": write failed");
+    WriteFileAtomically(path, std::string(png.begin(), png.end()));
   } else {
     throw Error(path + ": unknown extension (use .png or .svg)");
   }

@@ -1,11 +1,15 @@
 #include "facecap/calib/rig_file.h"
 
+#include <algorithm>
+#include <cstdio>
+
 #include <cmath>
 #include <ctime>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap::calib {
 namespace {
@@ -78,9 +82,10 @@ void SaveRig(const std::string& path, const RigFile& r) {
     throw Error(path + ": cannot save a rig with invalid intrinsics");
   if (r.rig.left.width_px != r.rig.right.width_px || r.rig.left.height_px != r.rig.right.height_px)
     throw Error(path + ": left and right image sizes differ");
+  // Written to memory first, then to disk atomically (a full disk keeps the old rig).
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    fs.open(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     throw Error(path + ": cannot write (" + e.msg + ")");
   }
@@ -106,7 +111,26 @@ void SaveRig(const std::string& path, const RigFile& r) {
   fs << "target_error_std_mm" << r.errors.target_error_std_mm;
   fs << "views_used" << r.errors.views_used << "views_rejected" << r.errors.views_rejected;
   fs << "}";
-  fs.release();
+  WriteFileAtomically(path, fs.releaseAndGetString());
+}
+
+std::string RigDoubts(const StereoRig& rig) {
+  // x_right = R x_left + T: the right camera's centre in the left frame is -R^T T.
+  const Eigen::Vector3d right_centre_mm = -rig.right_from_left.R.transpose() * rig.right_from_left.t_mm;
+  std::string out;
+  char buf[200];
+  if (right_centre_mm.x() < 0) {
+    std::snprintf(buf, sizeof buf, "the rig puts the right camera %.0f mm to the left of the left camera: "
+                  "are the left and right images swapped?", -right_centre_mm.x());
+    out += buf;
+  }
+  const Eigen::Vector3d right_axis_in_left = rig.right_from_left.R.transpose() * Eigen::Vector3d::UnitZ();
+  if (right_axis_in_left.z() < 0.5) {
+    std::snprintf(buf, sizeof buf, "%sthe cameras' viewing directions differ by %.0f deg", out.empty() ? "" : "; ",
+                  std::acos(std::clamp(right_axis_in_left.z(), -1.0, 1.0)) * 180 / M_PI);
+    out += buf;
+  }
+  return out;
 }
 
 RigFile LoadRig(const std::string& path) {
@@ -134,6 +158,14 @@ RigFile LoadRig(const std::string& path) {
     throw Error(path + ": 'R' is not a rotation matrix");
   r.rig.right_from_left.R = Re;
   r.rig.right_from_left.t_mm = Te;
+  // A stereo rig triangulates only with the cameras apart: refuse a zero (or NaN) baseline here
+  // rather than fail every frame later with no marker found.
+  if (!Te.allFinite()) throw Error(path + ": 'T' holds a NaN or infinite value");
+  if (!(Te.norm() >= 1.0))
+    throw Error(path + ": the baseline is " + std::to_string(Te.norm()) +
+                " mm ('T'); a stereo rig needs its cameras at least 1 mm apart");
+  if (w > 65536 || h > 65536) throw Error(path + ": image size " + std::to_string(w) + "x" + std::to_string(h) +
+                                          " is beyond facecap's limit of 65536");
   if (!fs["method"].empty()) r.method = static_cast<std::string>(fs["method"]);
   if (!fs["date"].empty()) r.date = static_cast<std::string>(fs["date"]);
   if (!fs["target"].empty()) r.target = static_cast<std::string>(fs["target"]);

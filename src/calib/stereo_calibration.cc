@@ -1,6 +1,8 @@
 #include "facecap/calib/stereo_calibration.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
@@ -172,6 +174,99 @@ Solution Solve(const PlanarTarget& t, cv::Size size, const Points2& left, const 
   return s;
 }
 
+// The mean distance (px) between two detections of the same target points.
+double MeanPointDistancePx(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += (a[i] - b[i]).norm();
+  return a.empty() ? 0 : sum / a.size();
+}
+
+// "; rejected: A (reason), B (reason)" for the error message.
+std::string RejectedList(const std::vector<ViewReport>& views) {
+  std::string out;
+  int n = 0;
+  for (const ViewReport& v : views) {
+    if (v.used) continue;
+    if (n++ == 6) {
+      out += ", ...";
+      break;
+    }
+    out += (out.empty() ? "; rejected: " : ", ") + v.name + " (" + v.reason + ")";
+  }
+  return out;
+}
+
+// A view whose target sits where an earlier view's does, in both cameras (within 1 px on average),
+// adds no constraint but weights the solve towards one pose: it is rejected, naming the earlier view.
+void RejectRepeatedViews(Points2* left, Points2* right, std::vector<int>* used_index, std::vector<ViewReport>* views) {
+  constexpr double kSamePosePx = 1.0;
+  Points2 kept_left, kept_right;
+  std::vector<int> kept_index;
+  for (size_t k = 0; k < left->size(); ++k) {
+    int same_as = -1;
+    double apart = 0;
+    for (size_t j = 0; j < kept_left.size() && same_as < 0; ++j) {
+      const double dl = MeanPointDistancePx((*left)[k], kept_left[j]);
+      const double dr = MeanPointDistancePx((*right)[k], kept_right[j]);
+      if (dl < kSamePosePx && dr < kSamePosePx) same_as = kept_index[j], apart = std::max(dl, dr);
+    }
+    if (same_as >= 0) {
+      ViewReport& r = (*views)[(*used_index)[k]];
+      r.used = false;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.2f", apart);
+      r.reason = "the same target pose as " + (*views)[same_as].name + " (" + buf +
+                 " px apart); move and tilt the target between views";
+      continue;
+    }
+    kept_left.push_back((*left)[k]);
+    kept_right.push_back((*right)[k]);
+    kept_index.push_back((*used_index)[k]);
+  }
+  *left = std::move(kept_left);
+  *right = std::move(kept_right);
+  *used_index = std::move(kept_index);
+}
+
+// Planar calibration is degenerate when every view's target plane is parallel (Zhang 2000,
+// sec. 3.3): the focal length and the baseline become unobservable, yet the solve reports a tiny
+// RMS. Each view's plane normal is estimated with a rough camera (focal = the image's long side,
+// centred principal point); the views must differ in tilt by at least kMinTiltDeg.
+void CheckViewsDifferInTilt(const PlanarTarget& t, cv::Size size, const Points2& left,
+                            const std::vector<int>& used_index, const std::vector<ViewReport>& views) {
+  constexpr double kMinTiltDeg = 4.0;
+  if (left.size() < 2) return;
+  const double f = std::max(size.width, size.height);
+  const cv::Matx33d K(f, 0, 0.5 * size.width, 0, f, 0.5 * size.height, 0, 0, 1);
+  std::vector<cv::Point3f> object;
+  for (const auto& p : t.points_mm) object.emplace_back(p.x(), p.y(), p.z());
+  std::vector<Eigen::Vector3d> normals;
+  for (const auto& view : left) {
+    std::vector<cv::Point2f> image;
+    for (const auto& p : view) image.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    cv::Vec3d rvec, tvec;
+    if (!cv::solvePnP(object, image, K, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE)) return;
+    cv::Matx33d R;
+    cv::Rodrigues(rvec, R);
+    normals.emplace_back(R(0, 2), R(1, 2), R(2, 2));
+  }
+  double widest = 0;
+  size_t a = 0, b = 1;
+  for (size_t i = 0; i < normals.size(); ++i)
+    for (size_t j = i + 1; j < normals.size(); ++j) {
+      const double angle = std::acos(std::clamp(normals[i].dot(normals[j]), -1.0, 1.0)) * 180.0 / M_PI;
+      if (angle > widest) widest = angle, a = i, b = j;
+    }
+  if (widest >= kMinTiltDeg) return;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.1f deg (between %s and %s)", widest, views[used_index[a]].name.c_str(),
+                views[used_index[b]].name.c_str());
+  throw Error("calibration: the target is tilted alike in all " + std::to_string(normals.size()) +
+              " views: its plane turns by at most " + buf + "; planar calibration needs views tilted by " +
+              "at least " + std::to_string(static_cast<int>(kMinTiltDeg)) +
+              " deg apart (tilt the target 10-30 deg to different sides between views)");
+}
+
 }  // namespace
 
 CalibrationMethod ParseCalibrationMethod(const std::string& name) {
@@ -271,9 +366,12 @@ StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& ob
     }
     result.views.push_back(r);
   }
+  RejectRepeatedViews(&left, &right, &used_index, &result.views);
   if (static_cast<int>(left.size()) < o.min_views)
-    throw Error("calibration needs at least " + std::to_string(o.min_views) + " views seen by both cameras, got " +
-                std::to_string(left.size()) + " of " + std::to_string(obs.size()));
+    throw Error("calibration needs at least " + std::to_string(o.min_views) + " views seen by both cameras" +
+                (obs.size() > left.size() ? " in different poses" : "") + ", got " + std::to_string(left.size()) +
+                " of " + std::to_string(obs.size()) + (obs.size() > left.size() ? RejectedList(result.views) : ""));
+  CheckViewsDifferInTilt(t, size, left, used_index, result.views);
 
   Solution s = Solve(t, size, left, right, o, progress, 0.0, 0.5);
   const bool circles = t.kind != TargetKind::kChessboard && t.radii_mm.size() == t.points_mm.size();

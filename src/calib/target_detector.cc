@@ -128,6 +128,9 @@ void DetectionOptions::Check() const {
     throw Error("DetectionOptions: border_margin_px must be in [0, 100)");
 }
 
+constexpr int kMinDetectionSidePx = 16;
+constexpr int kQuickCheckSidePx = 1024;
+
 TargetDetection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const DetectionOptions& options) {
   options.Check();
   if (image.empty()) throw Error("DetectTarget: empty image");
@@ -136,6 +139,26 @@ TargetDetection DetectTarget(const cv::Mat& image, const PlanarTarget& target, c
   else if (image.type() == CV_8UC3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   else throw Error("DetectTarget: image must be CV_8UC1 or CV_8UC3");
   if (target.points_mm.empty()) throw Error("DetectTarget: target has no points");
+  if (image.cols < kMinDetectionSidePx || image.rows < kMinDetectionSidePx)
+    throw Error("DetectTarget: the image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                " px; the target detector needs at least " + std::to_string(kMinDetectionSidePx) + " px a side");
+  // A large image without a target makes the detectors search for tens of seconds (8000x8000:
+  // 25 s); the same detector at about 1024 px refuses it in milliseconds. A target that fills too
+  // little of such an image to be found there would not calibrate well anyway.
+  const int long_side = std::max(grey.cols, grey.rows);
+  if (long_side > 2 * kQuickCheckSidePx) {
+    const double scale = static_cast<double>(kQuickCheckSidePx) / long_side;
+    cv::Mat small;
+    cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    DetectionOptions quick = options;
+    quick.fast = true;
+    quick.border_margin_px = options.border_margin_px * scale;
+    TargetDetection reduced = DetectTarget(small, target, quick);
+    if (!reduced.found) {
+      reduced.reason += " (quick check at " + std::to_string(small.cols) + "x" + std::to_string(small.rows) + ")";
+      return reduced;
+    }
+  }
   switch (target.kind) {
     case TargetKind::kChessboard: return DetectChessboard(grey, target, options);
     case TargetKind::kAsymmetricCircles: return DetectAsymmetricCircles(grey, target, options);

@@ -11,6 +11,7 @@
 
 #include "facecap/calib/rotation_util.h"
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap::calib {
 namespace {
@@ -83,13 +84,12 @@ std::vector<TsaiPoint> LoadTsaiPoints(const std::string& path) {
 }
 
 void SaveTsaiPoints(const std::string& path, const std::vector<TsaiPoint>& points) {
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot write point file");
+  std::ostringstream out;
   out << "# xw_mm yw_mm zw_mm Xf_px Yf_px\n" << std::setprecision(10);
   for (const auto& p : points)
     out << p.world_mm.x() << ' ' << p.world_mm.y() << ' ' << p.world_mm.z() << ' ' << p.image_px.x()
         << ' ' << p.image_px.y() << '\n';
-  if (!out) throw Error(path + ": write failed");
+  WriteFileAtomically(path, out.str());
 }
 
 void TsaiOptions::Check() const {

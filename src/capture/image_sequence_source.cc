@@ -65,9 +65,14 @@ SourceStatus ImageSequenceSource::Open() {
   }
   if (left_files_.empty()) return SourceStatus::Make(Code::kUnavailable, left_pattern_ + ": matches no images");
   if (right_files_.empty()) return SourceStatus::Make(Code::kUnavailable, right_pattern_ + ": matches no images");
-  const size_t n = std::min(left_files_.size(), right_files_.size());
-  left_files_.resize(n);
-  right_files_.resize(n);
+  // A stereo take pairs image k of the left with image k of the right: with unequal counts the
+  // pairing is unknown (a dropped frame shifts every later pair), so the take is refused.
+  if (left_files_.size() != right_files_.size()) {
+    return SourceStatus::Make(Code::kInvalidInput,
+                              left_pattern_ + " matches " + std::to_string(left_files_.size()) + " images but " +
+                                  right_pattern_ + " matches " + std::to_string(right_files_.size()) +
+                                  " images: a stereo take needs one right image per left image");
+  }
   const cv::Mat l = cv::imread(left_files_[0], cv::IMREAD_COLOR);
   const cv::Mat r = cv::imread(right_files_[0], cv::IMREAD_COLOR);
   if (l.empty()) return SourceStatus::Make(Code::kIoError, left_files_[0] + ": cannot read the image");
@@ -75,6 +80,11 @@ SourceStatus ImageSequenceSource::Open() {
   if (l.size() != r.size()) {
     return SourceStatus::Make(Code::kInvalidInput, "first images differ in size: " + left_files_[0] +
                                                        " vs " + right_files_[0]);
+  }
+  if (l.cols < 16 || l.rows < 16) {
+    return SourceStatus::Make(Code::kInvalidInput, left_files_[0] + ": the image is " + std::to_string(l.cols) +
+                                                       "x" + std::to_string(l.rows) +
+                                                       " px; a take needs at least 16 px a side");
   }
   width_px_ = l.cols;
   height_px_ = l.rows;

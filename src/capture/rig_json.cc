@@ -59,6 +59,12 @@ json RigToJson(const StereoRig& rig) {
 
 CameraIntrinsics IntrinsicsFromJson(const json& j, const std::string& where) {
   CameraIntrinsics c;
+  // Whole pixel counts in [1, 65536]: a cast of 1e30 to int would be undefined behaviour.
+  for (const char* key : {"width_px", "height_px"}) {
+    const double v = NumberField(j, key, where);
+    if (!(v >= 1 && v <= 65536) || v != static_cast<double>(static_cast<int>(v)))
+      throw Error(where + "." + key + ": must be a whole number of pixels in [1, 65536]");
+  }
   c.width_px = static_cast<int>(NumberField(j, "width_px", where));
   c.height_px = static_cast<int>(NumberField(j, "height_px", where));
   c.fx_px = NumberField(j, "fx_px", where);

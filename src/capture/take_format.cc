@@ -25,11 +25,14 @@ const json& Field(const json& j, const char* key, const std::string& where) {
   return *it;
 }
 
-int64_t IntField(const json& j, const char* key, const std::string& where, int64_t min_value) {
+int64_t IntField(const json& j, const char* key, const std::string& where, int64_t min_value,
+                 int64_t max_value = INT64_MAX) {
   const json& v = Field(j, key, where);
-  if (!v.is_number_integer() || v.get<int64_t>() < min_value) {
-    throw Error(where + ": field '" + key + "' must be an integer >= " + std::to_string(min_value) +
-                " (got " + v.dump() + ")");
+  // Unsigned values above INT64_MAX would wrap to negative in get<int64_t>(): refused as well.
+  if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) ||
+      v.get<int64_t>() < min_value || v.get<int64_t>() > max_value) {
+    throw Error(where + ": field '" + key + "' must be an integer in [" + std::to_string(min_value) + ", " +
+                std::to_string(max_value) + "] (got " + v.dump() + ")");
   }
   return v.get<int64_t>();
 }
@@ -54,7 +57,7 @@ json TakeMetadataToJson(const TakeMetadata& m) {
             {"dropped_frames", m.dropped_frames},
             {"complete", m.complete},
             {"error", m.error},
-            {"image_format", "png"},
+            {"image_format", m.image_format},
             {"extra", m.extra}};
   j["rig"] = m.rig ? RigToJson(*m.rig) : json(nullptr);
   return j;
@@ -66,7 +69,7 @@ TakeMetadata TakeMetadataFromJson(const json& j, const std::string& where) {
     throw Error(where + ": field 'format' must be \"facecap-take\"");
   }
   TakeMetadata m;
-  m.version = static_cast<int>(IntField(j, "version", where, 1));
+  m.version = static_cast<int>(IntField(j, "version", where, 1, INT32_MAX));
   if (m.version > kTakeFormatVersion) {
     throw Error(where + ": field 'version' is " + std::to_string(m.version) +
                 ", newer than this program reads (" + std::to_string(kTakeFormatVersion) + ")");
@@ -81,8 +84,8 @@ TakeMetadata TakeMetadataFromJson(const json& j, const std::string& where) {
   if (source.contains("description")) {
     m.source_description = StringField(source, "description", where + ": source");
   }
-  m.width_px = static_cast<int>(IntField(j, "width_px", where, 1));
-  m.height_px = static_cast<int>(IntField(j, "height_px", where, 1));
+  m.width_px = static_cast<int>(IntField(j, "width_px", where, 1, 65536));
+  m.height_px = static_cast<int>(IntField(j, "height_px", where, 1, 65536));
   const json& rate = Field(j, "rate_hz", where);
   if (!rate.is_number() || !(rate.get<double>() >= 0) || !std::isfinite(rate.get<double>())) {
     throw Error(where + ": field 'rate_hz' must be a non-negative number (got " + rate.dump() + ")");
@@ -96,8 +99,10 @@ TakeMetadata TakeMetadataFromJson(const json& j, const std::string& where) {
     m.complete = j["complete"].get<bool>();
   }
   if (j.contains("error") && !j["error"].is_null()) m.error = StringField(j, "error", where);
-  if (j.contains("image_format") && StringField(j, "image_format", where) != "png") {
-    throw Error(where + ": field 'image_format' must be \"png\"");
+  if (j.contains("image_format")) {
+    m.image_format = StringField(j, "image_format", where);
+    if (m.image_format != "png" && m.image_format != "bmp")
+      throw Error(where + ": field 'image_format' must be \"png\" or \"bmp\"");
   }
   if (j.contains("rig") && !j["rig"].is_null()) m.rig = RigFromJson(j["rig"], where + ": field 'rig'");
   if (j.contains("extra")) m.extra = j["extra"];
@@ -107,9 +112,9 @@ TakeMetadata TakeMetadataFromJson(const json& j, const std::string& where) {
 std::string TakeMetadataPath(const std::string& dir) { return dir + "/take.json"; }
 std::string TakeTimestampsPath(const std::string& dir) { return dir + "/timestamps.csv"; }
 
-std::string TakeImagePath(const std::string& dir, bool left, int64_t index) {
-  char name[32];
-  std::snprintf(name, sizeof name, "%06" PRId64 ".png", index);
+std::string TakeImagePath(const std::string& dir, bool left, int64_t index, const std::string& image_format) {
+  char name[40];
+  std::snprintf(name, sizeof name, "%06" PRId64 ".%s", index, image_format == "bmp" ? "bmp" : "png");
   return dir + (left ? "/left/" : "/right/") + name;
 }
 

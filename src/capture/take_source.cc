@@ -25,8 +25,10 @@ SourceStatus TakeSource::Open() {
   // images, but a folder copied half-way can: keep the longest prefix with both images.
   size_t usable = 0;
   while (usable < timestamps_.size() &&
-         std::filesystem::exists(TakeImagePath(dir_, true, static_cast<int64_t>(usable))) &&
-         std::filesystem::exists(TakeImagePath(dir_, false, static_cast<int64_t>(usable)))) {
+         std::filesystem::exists(
+             TakeImagePath(dir_, true, static_cast<int64_t>(usable), metadata_.image_format)) &&
+         std::filesystem::exists(
+             TakeImagePath(dir_, false, static_cast<int64_t>(usable), metadata_.image_format))) {
     ++usable;
   }
   timestamps_.resize(usable);
@@ -48,7 +50,7 @@ SourceInfo TakeSource::Info() const {
 
 SourceStatus TakeSource::LoadFrame(int64_t index, StereoFrame* frame) {
   for (bool left : {true, false}) {
-    const std::string path = TakeImagePath(dir_, left, index);
+    const std::string path = TakeImagePath(dir_, left, index, metadata_.image_format);
     cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
     if (image.empty()) return SourceStatus::Make(Code::kIoError, path + ": cannot read the image");
     if (image.cols != metadata_.width_px || image.rows != metadata_.height_px) {

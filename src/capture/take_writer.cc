@@ -21,6 +21,8 @@ void TakeWriterOptions::Check() const {
     throw Error("take writer: png_compression must be in 0..9");
   }
   if (metadata_every_frames < 1) throw Error("take writer: metadata_every_frames must be >= 1");
+  if (image_format != "png" && image_format != "bmp")
+    throw Error("take writer: image_format must be \"png\" or \"bmp\", not \"" + image_format + "\"");
 }
 
 TakeWriter::TakeWriter(TakeWriterOptions options, TakeMetadata metadata)
@@ -45,6 +47,7 @@ void TakeWriter::Open() {
     if (ec) throw Error(dir + sub + ": cannot create folder (" + ec.message() + ")");
   }
   metadata_.version = kTakeFormatVersion;
+  metadata_.image_format = options_.image_format;
   metadata_.start_time_utc = NowIso8601Utc();
   metadata_.frame_count = 0;
   metadata_.dropped_frames = 0;
@@ -145,14 +148,16 @@ void TakeWriter::Run() {
 
 void TakeWriter::WriteItem(const Item& item) {
   const int64_t index = stats_.frames_written;  // only this thread changes it
-  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression};
+  const bool bmp = options_.image_format == "bmp";
+  const std::vector<int> params =
+      bmp ? std::vector<int>{} : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, options_.png_compression};
   std::vector<uchar> png;
   int64_t bytes = 0;
   for (bool left : {true, false}) {
-    if (!cv::imencode(".png", left ? item.frame.left : item.frame.right, png, params)) {
-      throw Error("PNG encoding failed for frame " + std::to_string(index));
+    if (!cv::imencode(bmp ? ".bmp" : ".png", left ? item.frame.left : item.frame.right, png, params)) {
+      throw Error(std::string(bmp ? "BMP" : "PNG") + " encoding failed for frame " + std::to_string(index));
     }
-    const std::string path = TakeImagePath(options_.directory, left, index);
+    const std::string path = TakeImagePath(options_.directory, left, index, options_.image_format);
     WriteFileBytes(path + ".part", png.data(), png.size(), options_.sync_to_disk);
     RenameFile(path + ".part", path);
     bytes += static_cast<int64_t>(png.size());

@@ -30,4 +30,23 @@ nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {
   return ParseJsonText(text.str(), path);
 }
 
+int JsonInt(const nlohmann::json& value, const std::string& where, long long min, long long max) {
+  long long v = 0;
+  if (value.is_number_unsigned()) {
+    const auto u = value.get<unsigned long long>();
+    if (u > static_cast<unsigned long long>(INT64_MAX))
+      throw Error(where + ": " + std::to_string(u) + " is outside [" + std::to_string(min) + ", " +
+                  std::to_string(max) + "]");
+    v = static_cast<long long>(u);
+  } else if (value.is_number_integer()) {
+    v = value.get<long long>();
+  } else {
+    throw Error(where + ": must be an integer");
+  }
+  if (v < min || v > max)
+    throw Error(where + ": " + std::to_string(v) + " is outside [" + std::to_string(min) + ", " +
+                std::to_string(max) + "]");
+  return static_cast<int>(v);
+}
+
 }  // namespace facecap

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "facecap/core/error.h"
@@ -175,7 +176,7 @@ MeshFileFacts ValidateMeshFile(const std::string& path) {
   } else if (ext == ".off") {
     // Header: OFF, then vertex, face and edge counts; then one vertex per line, then the faces.
     unsigned long long vertices = 0, faces = 0, vertices_left = 0, faces_left = 0;
-    bool header = false;
+    bool header = false, magic = false;
     while (std::getline(in, line)) {
       ++line_number;
       const size_t hash = line.find('#');
@@ -184,8 +185,17 @@ MeshFileFacts ValidateMeshFile(const std::string& path) {
       std::string first;
       if (!(fields >> first)) continue;
       if (!header) {
-        if (first.find("OFF") != std::string::npos) {
-          if (!(fields >> first)) continue;  // counts on the next line
+        // The magic is [ST][C][N][4][n]OFF, alone: OpenMesh reads other spellings (and binary
+        // OFF) with counts from elsewhere in the file, unchecked.
+        if (!magic) {
+          if (first.size() < 3 || first.compare(first.size() - 3, 3, "OFF") != 0 ||
+              first.find_first_not_of("STCN4n") != first.size() - 3)
+            throw Error(Line(path, line_number) + ": not an OFF header (expected 'OFF', then the counts)");
+          magic = true;
+          std::string next;
+          if (!(fields >> next)) continue;  // counts on the next line
+          if (next == "BINARY") throw Error(path + ": binary OFF is not supported (use ASCII OFF, PLY or OBJ)");
+          first = next;
         }
         std::string face_token;
         fields >> face_token;
@@ -219,7 +229,7 @@ MeshFileFacts ValidateMeshFile(const std::string& path) {
                   std::to_string(faces_left) + " faces missing)");
     faces_check.Throw(path, vertices);
   } else if (ext == ".ply") {
-    bool ended = false, binary = false;
+    bool ended = false, binary = false, format_seen = false;
     unsigned long long vertices = 0, faces = 0;
     std::vector<std::string> element_order;
     size_t header_bytes = 0;
@@ -230,12 +240,46 @@ MeshFileFacts ValidateMeshFile(const std::string& path) {
       std::istringstream fields(line);
       std::string keyword, what, count;
       fields >> keyword;
-      if (line_number == 1 && keyword != "ply") throw Error(path + ": not a PLY file (no 'ply' magic)");
-      if (keyword == "format") {
-        fields >> what;
+      if (line_number == 1 && (keyword != "ply" || line != "ply"))
+        throw Error(path + ": not a PLY file (no 'ply' magic)");
+      // Every header line is checked against the PLY grammar: OpenMesh's reader crashes on some
+      // malformed headers (a property before any element, an unknown type).
+      auto bad = [&](const std::string& why) {
+        throw Error(Line(path, line_number) + ": malformed PLY header (" + why + ")");
+      };
+      static const std::set<std::string> kTypes = {"char", "uchar", "short", "ushort", "int", "uint", "float",
+                                                   "double", "int8", "uint8", "int16", "uint16", "int32",
+                                                   "uint32", "float32", "float64"};
+      if (line_number == 1 || keyword == "comment" || keyword == "obj_info") {
+        // nothing more to check
+      } else if (keyword == "format") {
+        std::string version, extra;
+        fields >> what >> version;
+        if (what != "ascii" && what != "binary_little_endian" && what != "binary_big_endian")
+          bad("format '" + what + "'");
+        if (version != "1.0" || (fields >> extra)) bad("format version must be 1.0");
         binary = what != "ascii";
-      } else if (keyword == "element") {
+        format_seen = true;
+      } else if (keyword == "property") {
+        if (element_order.empty()) bad("a property before any element");
+        std::string type, name, extra;
+        fields >> type;
+        if (type == "list") {
+          std::string count_type;
+          fields >> count_type >> type;
+          if (!kTypes.count(count_type)) bad("list count type '" + count_type + "'");
+        }
+        if (!kTypes.count(type)) bad("property type '" + type + "'");
+        if (!(fields >> name) || (fields >> extra)) bad("a property needs a type and a name");
+      } else if (keyword != "element" && keyword != "end_header") {
+        throw Error(path + ": damaged PLY header (no end_header; line " + std::to_string(line_number) +
+                    " is not a header line)");
+      }
+      if (keyword == "element") {
+        if (!format_seen) bad("an element before the format line");
+        std::string extra;
         fields >> what >> count;
+        if (what.empty() || (fields >> extra)) bad("an element needs a name and a count");
         const unsigned long long n =
             ParseCount(count, what == "face" ? kMaxMeshFaces : kMaxMeshVertices, Line(path, line_number),
                        ("element '" + what + "'").c_str());

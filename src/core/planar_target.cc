@@ -149,7 +149,8 @@ PlanarTarget LoadCircles30(const std::string& layout_json_path) {
     if (!mk.is_array() || mk.size() != 2 || !mk[0].is_number_integer() ||
         !mk[1].is_number_integer())
       throw Error(path + ": marks[" + std::to_string(m) + "] is not [col, row]");
-    const int c = mk[0].get<int>(), r = mk[1].get<int>();
+    const std::string at = path + ": marks[" + std::to_string(m) + "]";
+    const int c = JsonInt(mk[0], at), r = JsonInt(mk[1], at);
     if (c < 0 || c >= cols || r < 0 || r >= rows)
       throw Error(path + ": marks[" + std::to_string(m) + "] lies outside the grid");
     t.radii_mm[r * cols + c] = mark_radius;

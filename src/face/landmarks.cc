@@ -37,8 +37,7 @@ FaceLandmarks LoadLandmarks(const std::string& path) {
       if (!std::isfinite(lm.position_mm[k])) throw Error(where + ": 'position_mm' is not finite");
     }
     if (value.contains("vertex")) {
-      if (!value["vertex"].is_number_integer()) throw Error(where + ": 'vertex' must be an integer");
-      lm.vertex = value["vertex"].get<int>();
+      lm.vertex = JsonInt(value["vertex"], where + ": 'vertex'", -1);
     }
     out.by_name[name] = lm;
   }

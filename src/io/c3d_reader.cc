@@ -88,9 +88,11 @@ C3dFile ReadC3d(const std::string& path) {
       groups[-id] = name;
     } else {
       C3dParameter p;
+      if (q + 2 > pend) fail("parameter '" + name + "' runs past the section");
       p.type = static_cast<int8_t>(bytes[q++]);
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) fail("parameter '" + name + "' has bad type");
       const int nd = bytes[q++];
+      if (q + nd > pend) fail("parameter '" + name + "' dimensions run past the section");
       size_t count = 1;
       for (int k = 0; k < nd; ++k) {
         p.dims.push_back(bytes[q++]);
@@ -117,10 +119,19 @@ C3dFile ReadC3d(const std::string& path) {
     if (it == c.parameters.end()) fail("missing parameter " + key);
     return it->second;
   };
-  const int used = static_cast<int>(param("POINT:USED").Number());
+  // Counts as whole numbers in range before any cast (a float of 1e30 cast to int is undefined).
+  auto whole = [&](const std::string& key, double lo, double hi) {
+    const double v = param(key).Number();
+    if (!(v >= lo && v <= hi) || v != std::floor(v))
+      fail(key + " must be a whole number in [" + std::to_string(static_cast<int>(lo)) + ", " +
+           std::to_string(static_cast<int>(hi)) + "]");
+    return static_cast<int>(v);
+  };
+  const int used = whole("POINT:USED", 0, 32767);
   if (used != c.point_count) fail("POINT:USED disagrees with the header's point count");
   const double scale = param("POINT:SCALE").Number();
-  const int data_start = static_cast<int>(param("POINT:DATA_START").Number());
+  if (!std::isfinite(scale) || scale == 0) fail("POINT:SCALE must be a non-zero number");
+  const int data_start = whole("POINT:DATA_START", 2, 32767);
   if (data_start != c.data_start_block) fail("POINT:DATA_START disagrees with the header");
   c.trajectories.rate_hz = param("POINT:RATE").Number();
   c.trajectories.first_frame = c.first_frame;
@@ -143,7 +154,8 @@ C3dFile ReadC3d(const std::string& path) {
       int word;
       if (is_float) {
         x = F32(p), y = F32(p + 4), z = F32(p + 8);
-        word = static_cast<int>(std::lround(F32(p + 12)));
+        const float w = F32(p + 12);
+        word = std::isfinite(w) && std::abs(w) < 65536.f ? static_cast<int>(std::lround(w)) : -1;
       } else {
         x = I16(p) * scale, y = I16(p + 2) * scale, z = I16(p + 4) * scale;
         word = I16(p + 6);

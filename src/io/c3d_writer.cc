@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 
 namespace facecap {
 namespace {
@@ -209,12 +210,11 @@ void WriteC3d(const std::string& path, const MarkerTrajectories& t) {
     }
   d.b.resize(((d.b.size() + 511) / 512) * 512, 0);
 
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw Error(path + ": cannot open for writing");
-  out.write(reinterpret_cast<const char*>(h.b.data()), static_cast<std::streamsize>(h.b.size()));
-  out.write(reinterpret_cast<const char*>(p.b.data()), static_cast<std::streamsize>(p.b.size()));
-  out.write(reinterpret_cast<const char*>(d.b.data()), static_cast<std::streamsize>(d.b.size()));
-  if (!out) throw Error(path + ": write failed");
+  AtomicFileWriter out(path);
+  out.Write(h.b.data(), h.b.size());
+  out.Write(p.b.data(), p.b.size());
+  out.Write(d.b.data(), d.b.size());
+  out.Commit();
 }
 
 }  // namespace facecap

@@ -1,6 +1,9 @@
 #include "facecap/io/marker_csv.h"
 
+#include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
 #include <sstream>
 
 #include "facecap/core/error.h"
@@ -45,11 +48,11 @@ MarkerCsvWriter::MarkerCsvWriter(const std::string& path, std::vector<std::strin
   for (const auto& l : labels_)
     if (l.empty() || l.find_first_of(",\"\n\r") != std::string::npos)
       throw Error(path_ + ": marker label '" + l + "' is empty or holds a comma, quote or newline");
-  out_.open(path_);
-  if (!out_) throw Error(path_ + ": cannot open for writing");
+  out_ = AtomicFileWriter(path_);
   const auto& cols = MarkerCsvColumns();
-  for (size_t i = 0; i < cols.size(); ++i) out_ << (i ? "," : "") << cols[i];
-  out_ << "\n";
+  std::string header;
+  for (size_t i = 0; i < cols.size(); ++i) header += (i ? "," : "") + cols[i];
+  out_.Write(header + "\n");
 }
 
 void MarkerCsvWriter::Write(const TrackedFrame& f) {
@@ -67,15 +70,12 @@ void MarkerCsvWriter::Write(const TrackedFrame& f) {
     line += "," + (m.status == MarkerStatus::kTracked ? Num(m.reprojection_error_px) : std::string());
     for (const auto* px : {&m.left_px, &m.right_px})
       for (int k = 0; k < 2; ++k) line += "," + (*px ? Num((**px)[k], "%.3f") : std::string());
-    out_ << line << "\n";
+    out_.Write(line + "\n");
   }
-  if (!out_) throw Error(path_ + ": write failed");
 }
 
 void MarkerCsvWriter::Close() {
-  out_.flush();
-  if (!out_) throw Error(path_ + ": write failed");
-  out_.close();
+  out_.Commit();
 }
 
 std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
@@ -89,6 +89,7 @@ std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
     if (i >= header.size() || header[i] != cols[i])
       throw Error(path + ": line 1: column " + std::to_string(i + 1) + " must be '" + cols[i] + "'");
   std::vector<MarkerCsvRow> rows;
+  std::map<std::pair<int64_t, std::string>, int> first_line_of;
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
@@ -102,9 +103,11 @@ std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
         size_t used = 0;
         const double v = std::stod(f[c], &used);
         if (used != f[c].size()) throw std::invalid_argument("trailing");
+        if (!std::isfinite(v)) throw std::out_of_range("not finite");
         return v;
       } catch (const std::exception&) {
-        throw Error(where(c) + ": '" + f[c] + "' is not a number");
+        // NaN and infinity are refused here, naming the line, rather than dropping the marker later.
+        throw Error(where(c) + ": '" + f[c] + "' is not a finite number");
       }
     };
     auto vec3 = [&](size_t c) -> std::optional<Eigen::Vector3d> {
@@ -115,6 +118,9 @@ std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
     MarkerCsvRow r;
     const auto frame = num(0), time = num(1);
     if (!frame || !time) throw Error(where(0) + ": frame and time_s are required");
+    // Whole frame numbers in [0, 2^53] only (a cast of 1e30 to int64 is undefined behaviour).
+    if (!(*frame >= 0 && *frame <= 9007199254740992.0) || std::floor(*frame) != *frame)
+      throw Error(where(0) + ": frame '" + f[0] + "' is not a whole number >= 0");
     r.frame = static_cast<int64_t>(*frame);
     r.time_s = *time;
     r.marker = f[2];
@@ -127,8 +133,14 @@ std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
     r.reprojection_error_px = num(13);
     if (auto x = num(14), y = num(15); x && y) r.left_px = Eigen::Vector2d(*x, *y);
     if (auto x = num(16), y = num(17); x && y) r.right_px = Eigen::Vector2d(*x, *y);
+    // One row per marker per frame: a repeated (frame, marker) would silently override the first.
+    const auto [it, inserted] = first_line_of.emplace(std::make_pair(r.frame, r.marker), line_no);
+    if (!inserted)
+      throw Error(path + ": line " + std::to_string(line_no) + ": frame " + std::to_string(r.frame) + ", marker '" +
+                  r.marker + "' repeats line " + std::to_string(it->second));
     rows.push_back(r);
   }
+  if (in.bad()) throw Error(path + ": read failed after line " + std::to_string(line_no));
   return rows;
 }
 

@@ -2,7 +2,9 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
+
+#include "facecap/core/file_io.h"
 
 #include "facecap/core/error.h"
 
@@ -13,8 +15,7 @@ void WriteTrc(const std::string& path, const MarkerTrajectories& t) {
   for (const auto& l : t.labels)
     if (l.find_first_of("\t\n\r") != std::string::npos)
       throw Error(path + ": marker label '" + l + "' holds a tab or newline");
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot open for writing");
+  std::ostringstream out;
   const int n = static_cast<int>(t.labels.size());
   const int frames = t.frame_count();
   char buf[128];
@@ -43,7 +44,7 @@ void WriteTrc(const std::string& path, const MarkerTrajectories& t) {
     }
     out << "\n";
   }
-  if (!out) throw Error(path + ": write failed");
+  WriteFileAtomically(path, out.str());
 }
 
 }  // namespace facecap

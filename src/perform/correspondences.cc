@@ -8,6 +8,7 @@
 #include <set>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap::perform {
 
@@ -94,9 +95,9 @@ Correspondences Correspondences::FromJson(const nlohmann::json& j, const std::st
     if (!seen.insert(name).second) throw Error(at + ".name: duplicate marker '" + name + "'");
     int vertex = -1;
     if (arr[i].contains("vertex") && !arr[i]["vertex"].is_null()) {
-      if (!arr[i]["vertex"].is_number_integer() || arr[i]["vertex"].get<long long>() < 0)
+      if (!arr[i]["vertex"].is_number_integer())
         throw Error(at + ".vertex: must be a non-negative integer or null");
-      vertex = arr[i]["vertex"].get<int>();
+      vertex = JsonInt(arr[i]["vertex"], at + ".vertex", 0);
     }
     c.names_.push_back(name);
     c.vertex_.push_back(vertex);

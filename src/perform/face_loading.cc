@@ -13,10 +13,11 @@ std::string DefaultFaceMeshPath() { return AssetPath("faces/default_face.obj"); 
 std::string DefaultRigPath() { return AssetPath("rigs/default_rig.json"); }
 std::string DefaultLayoutPath() { return AssetPath("markers/default_12.json"); }
 
-std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path, const std::string& rig_path) {
+std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path, const std::string& rig_path,
+                                               MeshLoadReport* mesh_report) {
   const bool default_mesh = mesh_path.empty();
   Mesh mesh = LoadMesh(default_mesh ? DefaultFaceMeshPath() : mesh_path,
-                       default_mesh ? MeshLoadOptions{MeshUnits::kMillimetres} : MeshLoadOptions{});
+                       default_mesh ? MeshLoadOptions{MeshUnits::kMillimetres} : MeshLoadOptions{}, mesh_report);
   face::MuscleRig rig;
   if (!rig_path.empty()) {
     rig = face::LoadMuscleRig(rig_path);

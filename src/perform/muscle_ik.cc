@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "facecap/core/error.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap::perform {
 
@@ -78,8 +79,7 @@ IkOptions IkOptions::FromJson(const nlohmann::json& j, const std::string& where)
   };
   auto integer = [&](const char* key, int* v) {
     if (!j.contains(key)) return;
-    if (!j[key].is_number_integer()) throw Error(where + "." + key + ": must be an integer");
-    *v = j[key].get<int>();
+    *v = JsonInt(j[key], where + "." + key);
   };
   auto boolean = [&](const char* key, bool* v) {
     if (!j.contains(key)) return;

@@ -85,8 +85,8 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
     throw Error(w + "format: expected \"facecap-setup\"");
   if (!j.contains("version") || !j["version"].is_number_integer())
     throw Error(w + "version: missing or not an integer");
-  if (j["version"].get<int>() != SetupFile::kVersion)
-    throw Error(w + "version: " + std::to_string(j["version"].get<int>()) +
+  if (JsonInt(j["version"], w + "version") != SetupFile::kVersion)
+    throw Error(w + "version: " + std::to_string(JsonInt(j["version"], w + "version")) +
                 " is not supported (this facecap reads version " + std::to_string(SetupFile::kVersion) + ")");
   SetupFile s;
   if (j.contains("rig") && !j["rig"].is_null()) s.rig = RigFromJson(j["rig"], w + "rig");

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 #include "facecap/core/json_file.h"
 
 namespace facecap {
@@ -215,8 +216,8 @@ ColourPredicate ColourPredicate::FromJson(const nlohmann::json& j, const std::st
   ColourPredicate pred;
   try {
     pred.name_ = j.value("name", "");
-    pred.min_brightness_ = j.at("min_brightness").get<int>();
-    pred.max_brightness_ = j.at("max_brightness").get<int>();
+    pred.min_brightness_ = JsonInt(j.at("min_brightness"), source + ": \"min_brightness\"", 0, 765);
+    pred.max_brightness_ = JsonInt(j.at("max_brightness"), source + ": \"max_brightness\"", 0, 765);
     const auto& pm = j.at("positive_mean_bgr");
     const auto& nm = j.at("negative_mean_bgr");
     for (int i = 0; i < 3; ++i) {
@@ -233,8 +234,7 @@ ColourPredicate ColourPredicate::FromJson(const nlohmann::json& j, const std::st
         fail("\"table\" row " + std::to_string(g) + " must be empty or hold " +
              std::to_string(kBins) + " values");
       for (int r = 0; r < kBins; ++r) {
-        const int v = row[r].get<int>();
-        if (v < 0 || v > 255) fail("\"table\" row " + std::to_string(g) + " has a value outside 0..255");
+        const int v = JsonInt(row[r], source + ": \"table\" row " + std::to_string(g), 0, 255);
         pred.table_[g * kBins + r] = static_cast<uint8_t>(v);
       }
     }
@@ -250,10 +250,7 @@ ColourPredicate ColourPredicate::FromJson(const nlohmann::json& j, const std::st
 }
 
 void ColourPredicate::Save(const std::string& path) const {
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot open for writing");
-  out << ToJson().dump(1) << "\n";
-  if (!out) throw Error(path + ": write failed");
+  WriteFileAtomically(path, ToJson().dump(1) + "\n");
 }
 
 ColourPredicate ColourPredicate::Load(const std::string& path) {
@@ -264,7 +261,7 @@ ColourPredicate ColourPredicate::LoadPresetOrFile(const std::string& name_or_pat
   static const char* kPresets[] = {"blue", "green", "red", "yellow"};
   for (const char* preset : kPresets)
     if (name_or_path == preset)
-      return Load(AssetPath("colours/" + preset + ".json"));
+      return Load(AssetPath(std::string("colours/") + preset + ".json"));
   return Load(name_or_path);
 }
 

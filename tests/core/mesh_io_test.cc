@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 
 #include <cmath>
+#include <filesystem>
 #include <csignal>
 
 #include "facecap/core/error.h"
@@ -165,6 +166,32 @@ TEST(LoadMesh, OutOfRangeFacesAreRefusedWithTheirCount) {
   const Mesh mesh = LoadMesh(dir + "/relative.obj", {}, &report);
   EXPECT_EQ(mesh.TriangleCount(), 2);
   EXPECT_EQ(report.faces_dropped, 0);
+}
+
+// Inputs the fuzzers found (fuzz/corpus/mesh_*/regression-*): OpenMesh crashed or allocated
+// without bound on them; facecap refuses each with a message.
+TEST(LoadMesh, FuzzFoundInputsAreRefused) {
+  const std::filesystem::path corpus = std::filesystem::path(FACECAP_SOURCE_DIR) / "fuzz" / "corpus";
+  int checked = 0;
+  for (const char* kind : {"mesh_obj", "mesh_ply", "mesh_off", "mesh_stl"}) {
+    if (!std::filesystem::exists(corpus / kind)) continue;
+    for (const auto& entry : std::filesystem::directory_iterator(corpus / kind)) {
+      if (entry.path().filename().string().rfind("regression-", 0) != 0) continue;
+      EXPECT_NE(ErrorOf(entry.path().string()), "") << entry.path();
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 2);
+  const std::string dir = ScratchDir("mesh_io_headers");
+  WriteText(dir + "/binary.off", "OFF BINARY\n3 1 0\n");
+  EXPECT_NE(ErrorOf(dir + "/binary.off").find("binary OFF is not supported"), std::string::npos);
+  WriteText(dir + "/magic.off", "3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(ErrorOf(dir + "/magic.off").find("not an OFF header"), std::string::npos);
+  WriteText(dir + "/early.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n");
+  EXPECT_NE(ErrorOf(dir + "/early.ply").find("line 3: malformed PLY header (a property before any element)"),
+            std::string::npos) << ErrorOf(dir + "/early.ply");
+  WriteText(dir + "/type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty flaot x\nend_header\n0\n");
+  EXPECT_NE(ErrorOf(dir + "/type.ply").find("property type 'flaot'"), std::string::npos) << ErrorOf(dir + "/type.ply");
 }
 
 TEST(SaveObj, RoundTripsAndNeverLeavesAHalfFile) {

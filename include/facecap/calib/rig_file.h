@@ -40,6 +40,10 @@ void SaveRig(const std::string& path, const RigFile& rig);
 // size, or invalid ("rig.yml: 'K2' (right camera matrix) must be 3x3, got 2x3").
 RigFile LoadRig(const std::string& path);
 
+// What about a rig would make tracking find nothing, for an error message: the right camera to the
+// left of the left one (swapped images), cameras looking away from each other. Empty when none.
+std::string RigDoubts(const StereoRig& rig);
+
 // Current UTC time as "YYYY-MM-DDTHH:MM:SSZ".
 std::string UtcTimestamp();
 

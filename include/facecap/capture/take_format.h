@@ -37,6 +37,9 @@ struct TakeMetadata {
   std::string error;                 // why recording stopped early, empty otherwise
   std::optional<StereoRig> rig;      // when the cameras were calibrated / synthetic
   nlohmann::json extra = nlohmann::json::object();  // source settings (synthetic seed, ...)
+  // "png" (lossless, compressed) or "bmp" (lossless, raw 24-bit BGR: the fastest to write,
+  // issue 15); the frames' file extension.
+  std::string image_format = "png";
 };
 
 nlohmann::json TakeMetadataToJson(const TakeMetadata& metadata);
@@ -55,7 +58,8 @@ struct TakeTimestamp {
 // Paths inside a take folder.
 std::string TakeMetadataPath(const std::string& take_dir);
 std::string TakeTimestampsPath(const std::string& take_dir);
-std::string TakeImagePath(const std::string& take_dir, bool left, int64_t take_index);
+std::string TakeImagePath(const std::string& take_dir, bool left, int64_t take_index,
+                          const std::string& image_format = "png");
 std::string TakeTruthPath(const std::string& take_dir, int64_t take_index);
 
 // Reads take.json; throws facecap::Error for a missing or malformed file.

@@ -5,18 +5,19 @@
 // status is tracked|carried|lost; missing values are empty fields; numbers use '.' decimals.
 #pragma once
 
-#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "facecap/core/file_io.h"
 #include "facecap/tracking/marker_tracker.h"
 
 namespace facecap {
 
 const std::vector<std::string>& MarkerCsvColumns();
 
-// Streams tracked frames to a CSV file as they are produced.
+// Streams tracked frames to a CSV file as they are produced, atomically: the file appears (or
+// replaces an older one) only at Close(); a writer destroyed before (a failed run) leaves the old file.
 class MarkerCsvWriter {
  public:
   // Opens `path` and writes the header. Throws facecap::Error if it cannot be opened or the
@@ -24,12 +25,12 @@ class MarkerCsvWriter {
   MarkerCsvWriter(const std::string& path, std::vector<std::string> labels);
   // Throws facecap::Error when the frame's marker count differs from the labels', or on I/O failure.
   void Write(const TrackedFrame& frame);
-  void Close();  // flushes; throws facecap::Error on failure
+  void Close();  // commits the file; throws facecap::Error on failure (the old file then stays)
 
  private:
   std::string path_;
   std::vector<std::string> labels_;
-  std::ofstream out_;
+  AtomicFileWriter out_;
 };
 
 // One parsed row (for tests and importers).
@@ -45,7 +46,8 @@ struct MarkerCsvRow {
 };
 
 // Reads a marker CSV; the first seven columns must be the issue's. Throws facecap::Error naming
-// the line and column of a malformed value.
+// the line and column of a malformed value (a non-number, NaN or infinity, a frame that is not a
+// whole number >= 0), and the lines of a repeated (frame, marker) row.
 std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path);
 
 }  // namespace facecap

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "facecap/core/mesh_io.h"
 #include "facecap/face/face_model.h"
 
 namespace facecap::perform {
@@ -15,8 +16,10 @@ std::string DefaultLayoutPath();    // assets/markers/default_12.json
 
 // The face model for a mesh and a rig file; "" selects the default for either. A mesh other than
 // the default with no rig gets the default rig carried onto it by TransferRigToMesh
-// (rig_transfer.h). Throws facecap::Error naming the file that cannot be read.
+// (rig_transfer.h). `mesh_report` (optional) receives what LoadMesh found (units, scale to mm).
+// Throws facecap::Error naming the file that cannot be read.
 std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path = "",
-                                               const std::string& rig_path = "");
+                                               const std::string& rig_path = "",
+                                               MeshLoadReport* mesh_report = nullptr);
 
 }  // namespace facecap::perform

@@ -17,6 +17,7 @@
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 #include "facecap/face/expressions.h"
 #include "facecap/io/contraction_csv.h"
 #include "facecap/io/gltf_export.h"
@@ -88,8 +89,8 @@ int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"out", "frames", "neutral-frames", "calib-views", "solver", "seed", "filter"}, {"json", "verbose"});
   const bool verbose = args.Has("verbose");
   const std::string out_dir = args.Get("out", "facecap_demo");
-  const int frames = args.GetInt("frames", 48), neutral_frames = args.GetInt("neutral-frames", 8);
-  const int calib_views = args.GetInt("calib-views", 8), seed = args.GetInt("seed", 1);
+  const int frames = args.GetInt("frames", 48, 1, 1000000), neutral_frames = args.GetInt("neutral-frames", 8, 1, 100000);
+  const int calib_views = args.GetInt("calib-views", 8, 1, 1000), seed = args.GetInt("seed", 1, 0);
   if (frames < 1) throw Error("--frames must be >= 1");
   if (neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
   if (calib_views < 3) throw Error("--calib-views must be >= 3");
@@ -348,10 +349,7 @@ int Run(const std::vector<std::string>& argv) {
       {"glb_bytes", glb.bytes},
       {"out", out_dir},
       {"stage_ms", stage_ms}};
-  {
-    std::ofstream r(out_dir + "/report.json");
-    r << report.dump(2) << "\n";
-  }
+  WriteFileAtomically(out_dir + "/report.json", report.dump(2) + "\n");
   if (args.Has("json")) {
     std::printf("%s\n", report.dump(2).c_str());
     return 0;

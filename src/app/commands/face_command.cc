@@ -10,6 +10,7 @@
 #include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
 #include "facecap/face/tissue_model.h"
+#include "facecap/perform/face_loading.h"
 
 namespace facecap::app {
 namespace {
@@ -19,19 +20,21 @@ const std::string kAssets = AssetsDirectory();
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"mesh", "rig", "expressions", "expression", "intensity", "set", "mode", "frames", "out"}, {});
   const std::string out = args.Require("out");
-  const std::string mesh_path = args.Get("mesh", kAssets + "/faces/default_face.obj");
-  const std::string rig_path = args.Get("rig", kAssets + "/rigs/default_rig.json");
+  // As `perform` does: a mesh without --rig gets the default rig carried onto it (rig_transfer.h).
+  const std::string mesh_path = args.Get("mesh"), rig_path = args.Get("rig");
   const std::string mode = args.Get("mode", "geometric");
   if (mode != "geometric" && mode != "physical")
     throw Error("--mode must be 'geometric' or 'physical', not '" + mode + "'");
   if (args.Has("expression") && args.Has("set"))
     throw Error("give either --expression NAME [--intensity X] or --set muscle=value, not both");
   if (args.Has("intensity") && !args.Has("expression")) throw Error("--intensity needs --expression NAME");
-  const face::FaceModel model(LoadMesh(mesh_path), face::LoadMuscleRig(rig_path));
+  MeshLoadReport mesh_report;
+  const std::unique_ptr<face::FaceModel> loaded = perform::LoadFaceModel(mesh_path, rig_path, &mesh_report);
+  const face::FaceModel& model = *loaded;
   std::vector<double> dofs = model.RestDofs();
   if (args.Has("expression")) {
     const auto expressions = face::LoadExpressions(args.Get("expressions", kAssets + "/expressions/universal.json"));
-    const double intensity = args.GetDouble("intensity", 1.0);
+    const double intensity = args.GetDouble("intensity", 1.0, 0.0, 10.0);
     dofs = face::ExpressionDofs(model.rig(), face::FindExpression(expressions, args.Get("expression")), intensity);
   }
   for (const std::string& item : args.Values("set")) {
@@ -56,16 +59,22 @@ int Run(const std::vector<std::string>& argv) {
   } else {
     face::TissueModel tissue(model);
     tissue.SetDofs(clamped);
-    const int frames = args.GetInt("frames", 300);
+    const int frames = args.GetInt("frames", 300, 1, 1000000);
     const face::TissueSettleSummary s = tissue.Settle(frames, 1e-2);
     std::cout << "tissue: " << s.message << " (" << tissue.SubstepsPerFrame() << " substeps per 60 Hz frame)\n";
     positions = tissue.positions_mm();
   }
-  SaveObj(positions, model.rest().triangles, out);
+  // Written in the input's units (a mesh in cm comes back in cm), the input's vertex order.
+  std::vector<Eigen::Vector3f> positions_in_input_units = positions;
+  const float to_input = static_cast<float>(1.0 / mesh_report.scale_to_mm);
+  if (to_input != 1.f)
+    for (auto& p : positions_in_input_units) p *= to_input;
+  SaveObj(positions_in_input_units, model.rest().triangles, out);
   double max_mm = 0;
   for (int v = 0; v < model.rest().VertexCount(); ++v)
     max_mm = std::max(max_mm, static_cast<double>((positions[v] - model.rest().positions_mm[v]).norm()));
-  std::cout << "wrote " << out << " (" << mode << ", largest displacement " << max_mm << " mm)\n";
+  std::cout << "wrote " << out << " (" << mode << ", in " << MeshUnitsName(mesh_report.units_detected)
+            << " as the input, largest displacement " << max_mm << " mm)\n";
   return 0;
 }
 

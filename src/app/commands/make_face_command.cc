@@ -8,6 +8,7 @@
 
 #include "app/command.h"
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/default_rig.h"
 #include "facecap/face/face_generator.h"
@@ -47,18 +48,15 @@ void WriteMarkerLayout(const face::FaceLandmarks& lm, const std::string& path) {
                             {"colour", "blue"},
                             {"position_mm", {r(p.x()), r(p.y()), r(p.z())}}});
   }
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot write marker layout");
-  out << j.dump(2) << "\n";
-  if (!out) throw Error(path + ": write failed");
+  WriteFileAtomically(path, j.dump(2) + "\n");
 }
 
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"out", "landmarks", "markers", "rig", "columns", "rows"}, {});
   const std::string out = args.Require("out");
   face::FaceGeneratorOptions options;
-  options.columns = args.GetInt("columns", options.columns);
-  options.rows = args.GetInt("rows", options.rows);
+  options.columns = args.GetInt("columns", options.columns, 3, 4000);
+  options.rows = args.GetInt("rows", options.rows, 3, 4000);
   const face::GeneratedFace generated = face::GenerateDefaultFace(options);
   SaveObj(generated.mesh, out);
   const std::string landmarks = args.Get("landmarks", DefaultLandmarkPath(out));

@@ -12,7 +12,7 @@ int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"pattern", "out", "dpi"}, {});
   const PlanarTarget target = ParseTargetSpec(args.Get("pattern", "circles30"));
   const std::string out = args.Require("out");
-  const double dpi = args.GetDouble("dpi", 300);
+  const double dpi = args.GetDouble("dpi", 300, 10, 2400);
   calib::WritePrintableTarget(target, out, dpi);
   std::printf("%s: %s, %.1f x %.1f mm; print at 100%% scale\n", out.c_str(), target.spec.c_str(), target.width_mm,
               target.height_mm);

@@ -14,6 +14,7 @@
 #include "facecap/io/gltf_export.h"
 #include "facecap/io/marker_csv.h"
 #include "facecap/perform/face_loading.h"
+#include "facecap/perform/keyframe_plan.h"
 #include "facecap/perform/layout_on_mesh.h"
 #include "facecap/perform/performance_pipeline.h"
 #include "facecap/perform/setup_file.h"
@@ -42,7 +43,8 @@ const char* kUsage =
     "                       squares (default)\n"
     "  --mode               geometric (default) or physical (the tissue simulation)\n"
     "  --curves FILE        also write the contraction curves (CSV, one column per muscle and the jaw)\n"
-    "  --max-keyframes N    at most N glTF keyframes (default: every frame)\n"
+    "  --max-keyframes N    at most N glTF keyframes, evenly spaced (0: every frame; default: every frame up\n"
+    "                       to 300, longer takes 300 keys, so memory stays bounded)\n"
     "  --save-setup FILE    write the setup used (correspondences, RBF, options) for reuse\n"
     "  --use-carried        also use markers the tracker carried (stale positions); default: tracked only\n"
     "  --json               print a JSON summary instead of text\n";
@@ -165,8 +167,7 @@ int Run(const std::vector<std::string>& argv) {
     setup.rbf_options.kernel = *k;
     setup.rbf.reset();  // refit with the kernel asked for
   }
-  const int max_keys = args.GetInt("max-keyframes", 0);
-  if (max_keys < 0) throw Error("--max-keyframes must be >= 0");
+  const int max_keys_asked = args.GetInt("max-keyframes", -1, 0);  // -1: not given
 
   const MarkerTake take = ReadTake(markers_path, args.Has("use-carried"));
   std::unique_ptr<face::FaceModel> face_model;
@@ -232,10 +233,21 @@ int Run(const std::vector<std::string>& argv) {
   curves.dof_names = pipeline.ik_model().DofNames();
   std::vector<double> rms, ik_ms, map_ms, deform_ms, iterations;
   double worst_rms = 0;
+  // Only the keyframes' meshes are kept (bounded memory on long takes: keyframe_plan.h).
+  const int frame_count = static_cast<int>(take.in_head.size());
+  const int max_keys = max_keys_asked >= 0 ? max_keys_asked : frame_count > kDefaultMaxKeyframes ? kDefaultMaxKeyframes : 0;
+  if (max_keys_asked < 0 && max_keys > 0)
+    std::fprintf(stderr, "note: %d frames: the glb keeps %d evenly spaced keyframes (--max-keyframes N to choose, "
+                 "0 for every frame)\n", frame_count, max_keys);
+  const std::vector<int> keys = EvenlySpacedKeyframes(frame_count, max_keys);
+  size_t next_key = 0;
   for (size_t f = 0; f < take.in_head.size(); ++f) {
     PerformedFrame out = pipeline.Process(take.in_head[f], take.frame_numbers[f], take.times_s[f]);
-    anim.times_s.push_back(take.times_s[f]);
-    anim.frames_mm.push_back(std::move(out.positions_mm));
+    if (next_key < keys.size() && keys[next_key] == static_cast<int>(f)) {
+      anim.times_s.push_back(take.times_s[f]);
+      anim.frames_mm.push_back(std::move(out.positions_mm));
+      ++next_key;
+    }
     curves.times_s.push_back(take.times_s[f]);
     curves.values.push_back(ToStdVector(out.dofs));
     if (out.markers_used > 0) {
@@ -248,7 +260,7 @@ int Run(const std::vector<std::string>& argv) {
     deform_ms.push_back(out.timings.deform_ms);
   }
   io::GltfExportOptions gopt;
-  gopt.max_keyframes = max_keys;
+  gopt.max_keyframes = 0;  // the keys were chosen above
   const io::GltfExportReport report = io::ExportAnimatedGlb(anim, out_path, gopt);
   if (args.Has("curves")) io::WriteContractionCsv(curves, args.Get("curves"));
   if (args.Has("save-setup")) {

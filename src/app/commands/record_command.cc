@@ -20,27 +20,33 @@ const char* kUsage =
     "  SPEC: uvc:L,R (V4L2 device numbers) | dc1394[:GUIDL,GUIDR] | files:L,R (videos or image\n"
     "        patterns like left/%04d.png or 'left/*.png') | take:DIR\n"
     "  Records until S seconds have passed (default: until the source ends or Ctrl-C).\n"
-    "  Live sources never block: a full writer queue drops frames, which are counted.\n";
+    "  Live sources never block: a full writer queue drops frames, which are counted.\n"
+    "  --format bmp|png    frame files: raw BMP (lossless, fastest; the default for cameras) or PNG\n"
+    "                      (lossless, ~half the disk; the default for files and takes)\n";
 
 std::atomic<bool> g_interrupted{false};
 void OnSigint(int) { g_interrupted = true; }
 
 int Run(const std::vector<std::string>& argv) {
-  Args args(argv, {"source", "out", "seconds", "width", "height", "rate"}, {});
+  Args args(argv, {"source", "out", "seconds", "width", "height", "rate", "format"}, {});
   const std::string spec = args.Require("source");
   const std::string out = args.Require("out");
-  const double seconds = args.GetDouble("seconds", 0.0);
+  const double seconds = args.GetDouble("seconds", 0.0, 0.0, 7 * 86400.0);
   if (seconds < 0) throw Error("--seconds must be >= 0");
   SourceSpecOptions options;
-  options.width_px = args.GetInt("width", options.width_px);
-  options.height_px = args.GetInt("height", options.height_px);
-  options.rate_hz = args.GetDouble("rate", options.rate_hz);
+  options.width_px = args.GetInt("width", options.width_px, 16, 16384);
+  options.height_px = args.GetInt("height", options.height_px, 16, 16384);
+  options.rate_hz = args.GetDouble("rate", options.rate_hz, 0.01, 10000.0);
   const bool live = spec.rfind("uvc", 0) == 0 || spec.rfind("dc1394", 0) == 0;
 
   CaptureSession session(MakeSourceFromSpec(spec, options));
   TakeWriterOptions writer_options{out};
   writer_options.block_when_full = !live;  // files can wait for the disk; cameras cannot
   writer_options.queue_capacity = 32;
+  // Cameras get raw BMP frames (lossless, no encoding: 3x a camera's rate on one core, issue 15).
+  writer_options.image_format = args.Get("format", live ? "bmp" : "png");
+  if (writer_options.image_format != "png" && writer_options.image_format != "bmp")
+    throw Error("--format must be png or bmp, not '" + writer_options.image_format + "'");
   session.RecordFromStart(writer_options);
   session.Start();
   while (session.Stats().state == SessionState::kOpening) std::this_thread::sleep_for(std::chrono::milliseconds(5));

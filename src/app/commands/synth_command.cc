@@ -65,9 +65,9 @@ int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"out", "frames", "seed", "markers", "mesh", "noise", "blur", "calib-views", "pattern"},
             {"occlude", "rigid"});
   const std::string out = args.Require("out");
-  const int frames = args.GetInt("frames", 60);
+  const int frames = args.GetInt("frames", 60, 1, 1000000);
   if (frames < 1) throw Error("--frames must be >= 1");
-  const int seed = args.GetInt("seed", 1);
+  const int seed = args.GetInt("seed", 1, 0);
   if (seed < 0) throw Error("--seed must be >= 0");
 
   // The face: the project's default face, else the generated test head.
@@ -125,8 +125,8 @@ int Run(const std::vector<std::string>& argv) {
 
   SyntheticOptions options;
   options.seed = static_cast<uint64_t>(seed);
-  options.noise_sigma = args.GetDouble("noise", options.noise_sigma);
-  options.blur_sigma_px = args.GetDouble("blur", options.blur_sigma_px);
+  options.noise_sigma = args.GetDouble("noise", options.noise_sigma, 0.0, 255.0);
+  options.blur_sigma_px = args.GetDouble("blur", options.blur_sigma_px, 0.0, 100.0);
   if (args.Has("occlude")) {
     options.occluder.enabled = true;
     options.occluder.first_frame = frames / 4;
@@ -166,7 +166,7 @@ int Run(const std::vector<std::string>& argv) {
             << markers.size() << " markers, " << seconds << " s)\n";
 
   if (args.Has("calib-views")) {
-    const int views = args.GetInt("calib-views", 0);
+    const int views = args.GetInt("calib-views", 0, 0, 1000);
     if (views < 1) throw Error("--calib-views must be >= 1");
     const PlanarTarget target = ParseTargetSpec(args.Get("pattern", "chessboard:9x6:25"));
     CalibrationViewOptions cv_options;

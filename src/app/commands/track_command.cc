@@ -56,9 +56,9 @@ int Run(const std::vector<std::string>& argv) {
   TrackerOptions options;
   options.filter.kind = FilterKindFromName(args.Get("filter", "mean3"));
   options.head.method = HeadFrameMethodFromName(args.Get("head-frame", "rigid"));
-  options.neutral_frames = args.GetInt("neutral-frames", options.neutral_frames);
+  options.neutral_frames = args.GetInt("neutral-frames", options.neutral_frames, 1, 1000000);
   if (options.neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
-  const double fps = args.GetDouble("fps", 30.0);
+  const double fps = args.GetDouble("fps", 30.0, 0.01, 10000.0);
   if (!(fps > 0)) throw Error("--fps must be positive");
 
   std::unique_ptr<StereoSource> source;
@@ -110,7 +110,15 @@ int Run(const std::vector<std::string>& argv) {
                   static_cast<long long>(s.lost), s.GapPercent());
     }
   }
-  return first_init >= 0 ? 0 : 2;
+  if (first_init < 0) {
+    // Every non-zero exit says why: no frame showed the whole layout in both views.
+    const std::string doubts = calib::RigDoubts(rig.rig);
+    std::fprintf(stderr, "facecap track: error: the marker template was never initialised: none of the %zu frames "
+                 "showed all %d markers of the layout in both views (check --colour, --layout and the rig%s%s)\n",
+                 frames.size(), layout.size(), doubts.empty() ? "" : ": ", doubts.c_str());
+    return 2;
+  }
+  return 0;
 }
 
 FACECAP_COMMAND({"track", "track the markers of a stereo take into CSV / C3D / TRC", kUsage, Run});

@@ -1,0 +1,5 @@
+// LoadMesh on arbitrary .obj files: facecap's structure checks, then OpenMesh's reader.
+#include "facecap/core/mesh_io.h"
+#include "fuzz_input.h"
+
+FACECAP_FUZZ_FILE(".obj", facecap::LoadMesh(path))
