@@ -130,6 +130,59 @@ Rigid3d DefaultHeadMotion(int64_t /*frame*/, double t) {
   return m;
 }
 
+Eigen::Vector3d LightDriftOptions::GainAt(double t_s) const {
+  const double gain = 1 + gain_amplitude * std::sin(2 * M_PI * t_s / period_s + phase_rad);
+  const double w = 0.5 * (1 - std::cos(2 * M_PI * t_s / period_s));
+  return gain * (Eigen::Vector3d::Ones() + w * (cast_bgr - Eigen::Vector3d::Ones()));
+}
+
+HeadMotionFn TurningHeadMotion(double yaw_amplitude_rad, double peak_speed_rad_s) {
+  if (!(yaw_amplitude_rad > 0) || !(peak_speed_rad_s > 0))
+    throw Error("TurningHeadMotion: amplitude and peak speed must be positive");
+  const double omega = peak_speed_rad_s / yaw_amplitude_rad;  // yaw = A sin(omega t): peak A omega
+  return [yaw_amplitude_rad, omega](int64_t, double t) {
+    Rigid3d m;
+    m.R = RotationFromEulerXyz(0.25 * yaw_amplitude_rad * std::sin(0.61 * omega * t + 0.4),
+                               yaw_amplitude_rad * std::sin(omega * t),
+                               0.125 * yaw_amplitude_rad * std::sin(0.43 * omega * t + 1.1));
+    m.t_mm = {12 * std::sin(0.37 * omega * t), 6 * std::sin(0.29 * omega * t + 2.0),
+              15 * std::sin(0.23 * omega * t + 0.7)};
+    return m;
+  };
+}
+
+void PerturbMarkerPlacement(std::vector<MarkerSpec>* markers, double max_offset_mm, uint64_t seed) {
+  if (!markers) throw Error("PerturbMarkerPlacement: no markers");
+  if (!(max_offset_mm >= 0)) throw Error("PerturbMarkerPlacement: max_offset_mm must be >= 0");
+  const std::vector<MarkerSpec> original = *markers;
+  uint64_t state = SplitMix64(seed * 0x51ED27u + 3);
+  auto uniform = [&] {
+    state = SplitMix64(state);
+    return static_cast<double>(state >> 11) / static_cast<double>(1ull << 53);
+  };
+  for (size_t i = 0; i < markers->size(); ++i) {
+    MarkerSpec& m = (*markers)[i];
+    for (int attempt = 0; attempt < 64; ++attempt) {
+      const double r = max_offset_mm * std::sqrt(uniform()), a = 2 * M_PI * uniform();
+      const Eigen::Vector3d p = original[i].position_mm + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0);
+      bool ok = true;
+      for (size_t k = 0; k < original.size() && ok; ++k) {
+        if (k == i) continue;
+        const double d0 = (original[i].position_mm - original[k].position_mm).norm();
+        // Not towards a neighbour's place (a hand does not put the upper lip's sticker below the lower's) ...
+        ok = (p - original[k].position_mm).norm() - (p - original[i].position_mm).norm() >= 0.3 * d0;
+        // ... and not onto a sticker already moved.
+        if (ok && k < i) ok = (p - (*markers)[k].position_mm).norm() >= std::min(0.8 * d0, 12.0);
+      }
+      if (ok || attempt == 63) {
+        if (ok) m.position_mm = p;
+        break;
+      }
+    }
+    m.vertex = -1;
+  }
+}
+
 void SyntheticOptions::Check() const {
   rig.Check();
   if (!(face_distance_mm > 50)) throw Error("SyntheticOptions: face_distance_mm must be > 50");
@@ -142,6 +195,13 @@ void SyntheticOptions::Check() const {
   }
   if (!(rate_hz > 0)) throw Error("SyntheticOptions: rate_hz must be > 0");
   if (!(light_direction_in_centre.norm() > 0)) throw Error("SyntheticOptions: light direction is zero");
+  if (!(motion_blur_exposure >= 0 && motion_blur_exposure <= 1)) {
+    throw Error("SyntheticOptions: motion_blur_exposure must be in [0, 1]");
+  }
+  if (!(light_drift.period_s > 0) || !(std::abs(light_drift.gain_amplitude) < 1) ||
+      !(light_drift.cast_bgr.minCoeff() > 0)) {
+    throw Error("SyntheticOptions: light_drift needs period_s > 0, |gain_amplitude| < 1 and a positive cast");
+  }
   if (occluder.enabled && occluder.last_frame <= occluder.first_frame) {
     throw Error("SyntheticOptions: occluder.last_frame must be after occluder.first_frame");
   }
@@ -198,6 +258,8 @@ json SyntheticSubject::Describe() const {
           {"blur_sigma_px", o.blur_sigma_px},
           {"noise_sigma", o.noise_sigma},
           {"occluder", o.occluder.enabled},
+          {"motion_blur_exposure", o.motion_blur_exposure},
+          {"light_gain_amplitude", o.light_drift.gain_amplitude},
           {"mesh_vertices", mesh_.VertexCount()},
           {"mesh_triangles", mesh_.TriangleCount()},
           {"markers", [&] {
@@ -237,7 +299,7 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
   const double occ_fraction = occluder_on ? static_cast<double>(index - occ.first_frame) /
                                                 static_cast<double>(occ.last_frame - occ.first_frame)
                                           : 0.0;
-  const Eigen::Vector2d occ_centre(-150 + 300 * occ_fraction, 25);  // centre frame x, y (y down)
+  const Eigen::Vector2d occ_centre = occ.path_from_mm + occ_fraction * (occ.path_to_mm - occ.path_from_mm);
   const double occ_z = o.face_distance_mm - occ.in_front_of_face_mm;
   // Hand outline in its plane (x right, y down): palm ellipse, four fingers, a thumb.
   auto inside_hand = [&](double x, double y) {
@@ -411,7 +473,41 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
 
     // Lens blur, sensor noise, 8-bit quantisation.
     cv::Mat image = buffers.colour;
+    if (o.motion_blur_exposure > 0 && head_motion_) {
+      // Motion blur: a line kernel along the image motion of the face's front (the markers'
+      // centroid) over the exposure, centred on the frame time.
+      Eigen::Vector3d front = Eigen::Vector3d::Zero();
+      for (const MarkerSpec& spec : markers_) front += shape[spec.vertex].cast<double>();
+      if (!markers_.empty()) front /= static_cast<double>(markers_.size());
+      const double half_s = 0.5 * o.motion_blur_exposure / o.rate_hz;
+      auto pixel_at = [&](double t) {
+        const Rigid3d left_from_mesh = left_from_rest_ * head_motion_(index, t);
+        return intr.Project(cam_from_left * (left_from_mesh * front));
+      };
+      const auto a = pixel_at(time_s - half_s), b = pixel_at(time_s + half_s);
+      if (a && b && (*b - *a).norm() > 0.5) {
+        const Eigen::Vector2d d = *b - *a;
+        const int half = static_cast<int>(std::ceil(0.5 * d.norm())) + 1;
+        cv::Mat kernel = cv::Mat::zeros(2 * half + 1, 2 * half + 1, CV_32F);
+        const int steps = 8 * (2 * half + 1);
+        for (int i = 0; i <= steps; ++i) {  // the segment, sampled and splatted bilinearly
+          const Eigen::Vector2d q = Eigen::Vector2d(half, half) + (static_cast<double>(i) / steps - 0.5) * d;
+          const int x0 = static_cast<int>(std::floor(q.x())), y0 = static_cast<int>(std::floor(q.y()));
+          const float fx = static_cast<float>(q.x() - x0), fy = static_cast<float>(q.y() - y0);
+          kernel.at<float>(y0, x0) += (1 - fx) * (1 - fy);
+          if (x0 + 1 <= 2 * half) kernel.at<float>(y0, x0 + 1) += fx * (1 - fy);
+          if (y0 + 1 <= 2 * half) kernel.at<float>(y0 + 1, x0) += (1 - fx) * fy;
+          if (x0 + 1 <= 2 * half && y0 + 1 <= 2 * half) kernel.at<float>(y0 + 1, x0 + 1) += fx * fy;
+        }
+        kernel /= cv::sum(kernel)[0];
+        cv::filter2D(image, image, -1, kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+      }
+    }
     if (o.blur_sigma_px > 0) cv::GaussianBlur(image, image, cv::Size(0, 0), o.blur_sigma_px);
+    if (o.light_drift.enabled()) {
+      const Eigen::Vector3d g = o.light_drift.GainAt(time_s);
+      cv::multiply(image, cv::Scalar(g[0], g[1], g[2]), image);
+    }
     if (o.noise_sigma > 0) {
       cv::Mat noise(image.size(), CV_32FC3);
       cv::RNG rng(SplitMix64(o.seed ^ SplitMix64(static_cast<uint64_t>(index) * 2 + cam)));

@@ -1,6 +1,9 @@
 #include "facecap/tracking/marker_tracker.h"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -34,6 +37,21 @@ void TrackerOptions::Check() const {
   if (max_carried_frames < 0) throw Error("tracker: max_carried_frames must be >= 0");
   if (neutral_frames < 1) throw Error("tracker: neutral_frames must be >= 1");
   if (reinitialise_after_lost_frames < 1) throw Error("tracker: reinitialise_after_lost_frames must be >= 1");
+  if (!(label_gate_mm > 0)) throw Error("tracker: label_gate_mm must be positive");
+  if (!(reacquire_gate_mm >= label_gate_mm)) throw Error("tracker: reacquire_gate_mm must be >= label_gate_mm");
+  if (!(max_divergence_mm > 0)) throw Error("tracker: max_divergence_mm must be positive");
+  if (!(min_area_ratio >= 0 && min_area_ratio < 1)) throw Error("tracker: min_area_ratio must be in [0, 1)");
+  if (refit_after_frames < 1) throw Error("tracker: refit_after_frames must be >= 1");
+  if (!(separability_warning >= 0 && separability_warning < 1))
+    throw Error("tracker: separability_warning must be in [0, 1)");
+}
+
+TrackerOptions TrackerOptions::Paper() {
+  TrackerOptions o;
+  o.filter.kind = FilterKind::kMean3;
+  o.filter_in_head_frame = false;
+  o.relabel_3d = false;
+  return o;
 }
 
 nlohmann::json TrackerOptions::ToJson() const {
@@ -62,6 +80,14 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["neutral_frames"] = neutral_frames;
   j["auto_initialise"] = auto_initialise;
   j["region_search"] = region_search;
+  j["filter_in_head_frame"] = filter_in_head_frame;
+  j["relabel_3d"] = relabel_3d;
+  j["label_gate_mm"] = label_gate_mm;
+  j["reacquire_gate_mm"] = reacquire_gate_mm;
+  j["max_divergence_mm"] = max_divergence_mm;
+  j["min_area_ratio"] = min_area_ratio;
+  j["refit_after_frames"] = refit_after_frames;
+  j["separability_warning"] = separability_warning;
   return j;
 }
 
@@ -96,6 +122,14 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.neutral_frames = j.value("neutral_frames", o.neutral_frames);
     o.auto_initialise = j.value("auto_initialise", o.auto_initialise);
     o.region_search = j.value("region_search", o.region_search);
+    o.filter_in_head_frame = j.value("filter_in_head_frame", o.filter_in_head_frame);
+    o.relabel_3d = j.value("relabel_3d", o.relabel_3d);
+    o.label_gate_mm = j.value("label_gate_mm", o.label_gate_mm);
+    o.reacquire_gate_mm = j.value("reacquire_gate_mm", o.reacquire_gate_mm);
+    o.max_divergence_mm = j.value("max_divergence_mm", o.max_divergence_mm);
+    o.min_area_ratio = j.value("min_area_ratio", o.min_area_ratio);
+    o.refit_after_frames = j.value("refit_after_frames", o.refit_after_frames);
+    o.separability_warning = j.value("separability_warning", o.separability_warning);
     o.Check();
   } catch (const nlohmann::json::exception& e) {
     throw Error(source + ": malformed tracker options (" + e.what() + ")");
@@ -144,6 +178,7 @@ void MarkerTracker::set_filter(const FilterSettings& filter) {
   filter.Check();
   options_.filter = filter;
   for (State& s : state_) s.filter = PointFilter(options_.filter);
+  pose_filter_ = PoseFilter(options_.filter);
 }
 
 void MarkerTracker::ResetTemplate() {
@@ -153,6 +188,12 @@ void MarkerTracker::ResetTemplate() {
   for (State& s : state_) s.filter = PointFilter(options_.filter);
   stats_.assign(layout_.size(), MarkerStats{});
   last_camera_from_head_.reset();
+  camera_from_ref_.reset();
+  prev_camera_from_ref_.reset();
+  ref_from_head_.reset();
+  broken_run_ = 0;
+  refit_pending_ = false;
+  pose_filter_ = PoseFilter(options_.filter);
 }
 
 void MarkerTracker::CaptureNeutral(int frames) { neutral_.Restart(frames); }
@@ -249,6 +290,28 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
   const int n = layout_.size();
   std::vector<int> lom(n, -1), rom(n, -1);
   std::vector<MarkerCandidate> lc, rc;
+  std::vector<std::string> warnings;
+  bool refitted = false;
+  if (initialised_ && refit_pending_) {
+    // The body fit broke: fit the layout to the whole image again (template initialisation),
+    // keeping the neutral reference and the stats.
+    refit_pending_ = false;
+    lc = detector_.Detect(left, predicate_);
+    rc = detector_.Detect(right, predicate_);
+    if (TryAutoInitialise(lc, rc, &lom, &rom)) {
+      refitted = true;
+      warnings.push_back("the markers no longer fitted the head: the layout was fitted again");
+      for (State& s : state_) {
+        s.model_in_ref.reset();
+        s.template_in_ref.reset();
+        s.model_velocity.setZero();
+        s.area_left_px = s.area_right_px = 0;
+      }
+      camera_from_ref_.reset();
+      prev_camera_from_ref_.reset();
+      broken_run_ = 0;
+    }
+  }
   if (!initialised_) {
     lc = detector_.Detect(left, predicate_);
     rc = detector_.Detect(right, predicate_);
@@ -260,17 +323,31 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
         s.known = true;
         s.filter = PointFilter(options_.filter);
       }
+      pose_filter_ = PoseFilter(options_.filter);
     }
-  } else {
-    // Predicted positions: last detections, or projections of the head-carried 3D position.
+  } else if (!refitted) {
+    // Search centres: with the body model, the predicted 3D position (body pose moved on at its
+    // velocity x the marker's body-frame position moved on at its own) projected into both views;
+    // else the last detections, or projections of the carried 3D position.
+    const std::optional<Rigid3d> body = options_.relabel_3d ? PredictedBodyPose(time_s) : std::nullopt;
     std::vector<Eigen::Vector2d> pl(n), pr(n);
     std::vector<cv::Rect> wl, wr;
     for (int i = 0; i < n; ++i) {
-      pl[i] = state_[i].pred_left;
-      pr[i] = state_[i].pred_right;
+      State& s = state_[i];
+      pl[i] = s.pred_left;
+      pr[i] = s.pred_right;
+      s.predicted_in_camera.reset();
+      if (body && s.model_in_ref) {
+        const Eigen::Vector3d x = *body * (*s.model_in_ref + s.model_velocity);
+        const auto ql = rig_.left.Project(x), qr = rig_.right.Project(rig_.right_from_left * x);
+        if (ql && qr) {
+          s.predicted_in_camera = x;
+          pl[i] = *ql;
+          pr[i] = *qr;
+        }
+      }
       // A marker not tracked last frame may have moved far from where it was carried: wider window.
-      const double r = state_[i].status == MarkerStatus::kTracked ? options_.search_radius_px
-                                                                  : options_.reacquire_radius_px;
+      const double r = s.status == MarkerStatus::kTracked ? options_.search_radius_px : options_.reacquire_radius_px;
       const int ri = static_cast<int>(std::ceil(r));
       wl.emplace_back(static_cast<int>(std::lround(pl[i].x())) - ri, static_cast<int>(std::lround(pl[i].y())) - ri,
                       2 * ri + 1, 2 * ri + 1);
@@ -287,9 +364,253 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     lom = AssignView(pl, lc);
     rom = AssignView(pr, rc);
   }
+  std::vector<char> relabelled(n, 0);
+  if (initialised_ && options_.relabel_3d) AssignInThreeD(&lom, &rom, lc, rc, time_s, &relabelled, &warnings);
   last_left_ = lc;
   last_right_ = rc;
-  return Finish(index, time_s, lom, rom, std::move(lc), std::move(rc));
+  TrackedFrame out = Finish(index, time_s, lom, rom, std::move(lc), std::move(rc));
+  for (int i = 0; i < n && i < static_cast<int>(out.markers.size()); ++i) out.markers[i].relabelled = relabelled[i];
+  out.warnings.insert(out.warnings.begin(), warnings.begin(), warnings.end());
+  return out;
+}
+
+std::optional<Rigid3d> MarkerTracker::PredictedBodyPose(double time_s) const {
+  if (!camera_from_ref_) return std::nullopt;
+  if (!prev_camera_from_ref_ || !(ref_time_s_ > prev_ref_time_s_)) return camera_from_ref_;
+  // Constant velocity of the body in the camera frame: camera_from_ref(t) = delta^k camera_from_ref.
+  const Rigid3d delta = *camera_from_ref_ * prev_camera_from_ref_->Inverse();
+  const double k = std::clamp((time_s - ref_time_s_) / (ref_time_s_ - prev_ref_time_s_), 0.0, 3.0);
+  const Eigen::AngleAxisd aa(delta.R);
+  Rigid3d step;
+  step.R = Eigen::AngleAxisd(k * aa.angle(), aa.axis()).toRotationMatrix();
+  // Its translation: the markers' centre moves on at its velocity while the body turns about it.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (const State& s : state_)
+    if (s.model_in_ref) centre += *camera_from_ref_ * *s.model_in_ref, ++count;
+  if (count) centre /= count;
+  const Eigen::Vector3d centre_before = *prev_camera_from_ref_ * (camera_from_ref_->Inverse() * centre);
+  step.t_mm = centre + k * (centre - centre_before) - step.R * centre;
+  return step * *camera_from_ref_;
+}
+
+namespace {
+
+// Robust rigid fit body -> camera: least squares, then twice refitted on the pairs within
+// max(floor_mm, 3 x median residual). Returns the fit and the inlier flags.
+std::optional<RigidFit> RobustRigid(const std::vector<Eigen::Vector3d>& body, const std::vector<Eigen::Vector3d>& cam,
+                                    double floor_mm, std::vector<char>* inlier) {
+  inlier->assign(body.size(), 1);
+  std::optional<RigidFit> fit = FitRigid(body, cam);
+  for (int round = 0; fit && round < 3; ++round) {
+    std::vector<double> r = fit->residuals_mm;
+    if (round > 0) {  // residuals of all pairs under the current fit
+      r.clear();
+      for (size_t k = 0; k < body.size(); ++k) r.push_back((cam[k] - fit->b_from_a * body[k]).norm());
+    }
+    std::vector<double> sorted = r;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double limit = std::max(floor_mm, 3 * sorted[sorted.size() / 2]);
+    std::vector<Eigen::Vector3d> a, b;
+    for (size_t k = 0; k < body.size(); ++k) {
+      (*inlier)[k] = r[k] <= limit;
+      if ((*inlier)[k]) a.push_back(body[k]), b.push_back(cam[k]);
+    }
+    if (a.size() < 3) return std::nullopt;
+    if (a.size() == body.size() && round > 0) break;
+    fit = FitRigid(a, b);
+  }
+  return fit;
+}
+
+}  // namespace
+
+void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom, const std::vector<MarkerCandidate>& lc,
+                                   const std::vector<MarkerCandidate>& rc, double time_s, std::vector<char>* relabelled,
+                                   std::vector<std::string>* warnings) {
+  const int n = layout_.size();
+  struct Cand {
+    int l, r, origin;  // candidate indices; the marker whose per-view labels made it (-1: none)
+    Eigen::Vector3d p;
+  };
+  std::vector<Cand> cands;
+  std::vector<char> used_l(lc.size(), 0), used_r(rc.size(), 0);
+  auto part_hidden = [&](int i, int l, int r) {
+    const State& s = state_[i];
+    return (l >= 0 && s.area_left_px > 0 && lc[l].area_px < options_.min_area_ratio * s.area_left_px) ||
+           (r >= 0 && s.area_right_px > 0 && rc[r].area_px < options_.min_area_ratio * s.area_right_px);
+  };
+  for (int i = 0; i < n; ++i) {
+    const int l = (*lom)[i], r = (*rom)[i];
+    if (l < 0 || r < 0) continue;
+    if (EpipolarDistancePx(rig_, lc[l].centre_px, rc[r].centre_px) > options_.stereo.max_epipolar_px) continue;
+    const auto p = TriangulateStereo(rig_, lc[l].centre_px, rc[r].centre_px, options_.triangulation);
+    if (!p) continue;
+    used_l[l] = used_r[r] = 1;
+    cands.push_back({l, r, i, p->point_in_left_mm});
+  }
+  // Every other epipolar pair of blobs no label took.
+  {
+    std::vector<int> fl, fr;
+    std::vector<Eigen::Vector2d> pl, pr;
+    for (size_t j = 0; j < lc.size(); ++j)
+      if (!used_l[j]) fl.push_back(static_cast<int>(j)), pl.push_back(lc[j].centre_px);
+    for (size_t j = 0; j < rc.size(); ++j)
+      if (!used_r[j]) fr.push_back(static_cast<int>(j)), pr.push_back(rc[j].centre_px);
+    if (!pl.empty() && !pr.empty())
+      for (const auto& [a, b] : MatchStereoCandidates(rig_, pl, pr, options_.stereo)) {
+        const auto p = TriangulateStereo(rig_, pl[a], pr[b], options_.triangulation);
+        if (p) cands.push_back({fl[a], fr[b], -1, p->point_in_left_mm});
+      }
+  }
+  std::vector<Eigen::Vector3d> body_pred(n, Eigen::Vector3d::Zero());  // predicted body-frame positions
+  std::vector<char> has_model(n, 0);
+  for (int i = 0; i < n; ++i)
+    if (state_[i].model_in_ref) body_pred[i] = *state_[i].model_in_ref + state_[i].model_velocity, has_model[i] = 1;
+
+  // First frame (initialisation): the body frame is this camera frame; the labels are the layout fit's.
+  if (!camera_from_ref_) {
+    int count = 0;
+    for (const Cand& c : cands)
+      if (c.origin >= 0) {
+        State& s = state_[c.origin];
+        s.model_in_ref = s.template_in_ref = c.p;
+        s.model_velocity.setZero();
+        s.area_left_px = lc[c.l].area_px;
+        s.area_right_px = rc[c.r].area_px;
+        ++count;
+      }
+    if (count >= 3) {
+      camera_from_ref_ = Rigid3d{};
+      ref_time_s_ = time_s;
+      prev_camera_from_ref_.reset();
+    }
+    return;
+  }
+
+  // Body pose: the robust fit of the per-view labels, or the predicted pose, whichever more labels fit.
+  const std::optional<Rigid3d> predicted = PredictedBodyPose(time_s);
+  std::vector<Eigen::Vector3d> fb, fc;
+  for (const Cand& c : cands)
+    if (c.origin >= 0 && has_model[c.origin]) fb.push_back(body_pred[c.origin]), fc.push_back(c.p);
+  std::vector<char> inlier;
+  const double inlier_mm = 4.0;
+  const std::optional<RigidFit> fit = fb.size() >= 3 ? RobustRigid(fb, fc, 2.5, &inlier) : std::nullopt;
+  auto count_fitting = [&](const Rigid3d& pose) {
+    int k = 0;
+    for (size_t j = 0; j < fb.size(); ++j) k += (fc[j] - pose * fb[j]).norm() <= inlier_mm;
+    return k;
+  };
+  std::optional<Rigid3d> pose;
+  int fitting = 0;
+  if (fit) pose = fit->b_from_a, fitting = count_fitting(fit->b_from_a);
+  if (predicted) {
+    const int k = count_fitting(*predicted);
+    if (!pose || k > fitting) pose = predicted, fitting = k;
+  }
+  if (!pose) return;
+  broken_run_ = fb.size() >= 4 && fitting < 3 ? broken_run_ + 1 : 0;
+  if (broken_run_ >= options_.refit_after_frames) {
+    refit_pending_ = true;
+    broken_run_ = 0;
+    warnings->push_back("only " + std::to_string(fitting) + " of " + std::to_string(fb.size()) +
+                        " markers fit the head: fitting the layout again");
+  }
+
+  // Two-pass gated assignment of the candidates to the predicted positions (as in the views).
+  std::vector<Eigen::Vector3d> x(n);
+  for (int i = 0; i < n; ++i) x[i] = *pose * body_pred[i];
+  const int m = static_cast<int>(cands.size());
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(n, std::max(m, 1), inf);
+  const Rigid3d ref_from_camera = pose->Inverse();
+  for (int i = 0; i < n; ++i) {
+    if (!has_model[i]) continue;
+    for (int c = 0; c < m; ++c) {
+      if (state_[i].template_in_ref &&
+          (ref_from_camera * cands[c].p - *state_[i].template_in_ref).norm() > options_.max_divergence_mm)
+        continue;  // implausible for this marker's place on the face
+      cost(i, c) = (cands[c].p - x[i]).norm();
+    }
+  }
+  if (m == 0) cost.resize(n, 0);
+  auto nearest_among = [&](int i, const std::vector<int>& rows) {
+    double d = inf;
+    for (int k : rows)
+      if (k != i && has_model[k]) d = std::min(d, (x[k] - x[i]).norm());
+    return d;
+  };
+  std::vector<int> all(n);
+  for (int i = 0; i < n; ++i) all[i] = i;
+  std::vector<double> gates(n);
+  for (int i = 0; i < n; ++i)
+    gates[i] = std::max(1.0, std::min(options_.label_gate_mm, options_.neighbour_gate_fraction * nearest_among(i, all)));
+  std::vector<int> take = SolveGatedAssignment(cost, gates);
+  // Second pass: markers left without a candidate, among themselves, for the candidates nobody
+  // took; a candidate nearer an assigned marker's measurement than this marker's prediction is
+  // that marker's (a split blob), never this one's.
+  std::vector<int> rows, cols;
+  std::vector<char> taken(m, 0);
+  for (int i = 0; i < n; ++i)
+    if (take[i] >= 0) taken[take[i]] = 1;
+    else if (has_model[i]) rows.push_back(i);
+  for (int c = 0; c < m; ++c)
+    if (!taken[c]) cols.push_back(c);
+  if (!rows.empty() && !cols.empty()) {
+    Eigen::MatrixXd sub(rows.size(), cols.size());
+    for (size_t a = 0; a < rows.size(); ++a)
+      for (size_t b = 0; b < cols.size(); ++b) {
+        double v = cost(rows[a], cols[b]);
+        for (int k = 0; k < n && std::isfinite(v); ++k)
+          if (take[k] >= 0 && (cands[cols[b]].p - cands[take[k]].p).norm() < v) v = inf;
+        sub(a, b) = v;
+      }
+    std::vector<double> g2;
+    for (int i : rows)
+      g2.push_back(std::max(1.0, std::min(options_.reacquire_gate_mm, options_.neighbour_gate_fraction * nearest_among(i, rows))));
+    const std::vector<int> second = SolveGatedAssignment(sub, g2);
+    for (size_t a = 0; a < rows.size(); ++a)
+      if (second[a] >= 0) take[rows[a]] = cols[second[a]];
+  }
+  // Part-hidden blobs are not measurements.
+  for (int i = 0; i < n; ++i)
+    if (take[i] >= 0 && part_hidden(i, cands[take[i]].l, cands[take[i]].r)) take[i] = -1;
+
+  // Labels, the body pose refitted on them, the body model.
+  std::vector<Eigen::Vector3d> ab, ac;
+  for (int i = 0; i < n; ++i) {
+    const int l = take[i] >= 0 ? cands[take[i]].l : -1, r = take[i] >= 0 ? cands[take[i]].r : -1;
+    (*relabelled)[i] = take[i] >= 0 && (l != (*lom)[i] || r != (*rom)[i]);
+    (*lom)[i] = l;
+    (*rom)[i] = r;
+    if (take[i] >= 0) ab.push_back(body_pred[i]), ac.push_back(cands[take[i]].p);
+  }
+  std::vector<char> ok;
+  Rigid3d final_pose = *pose;
+  if (ab.size() >= 3)
+    if (const auto refit = RobustRigid(ab, ac, 2.5, &ok)) final_pose = refit->b_from_a;
+  prev_camera_from_ref_ = camera_from_ref_;
+  prev_ref_time_s_ = ref_time_s_;
+  camera_from_ref_ = final_pose;
+  ref_time_s_ = time_s;
+  const Rigid3d ref_from_cam = final_pose.Inverse();
+  for (int i = 0; i < n; ++i) {
+    State& s = state_[i];
+    if (take[i] < 0) {
+      s.model_velocity.setZero();
+      continue;
+    }
+    const Eigen::Vector3d now = ref_from_cam * cands[take[i]].p;
+    // Body-frame velocity (expressions), damped and bounded so one bad frame cannot throw it off.
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    if (s.status == MarkerStatus::kTracked && s.model_in_ref) v = 0.7 * (now - *s.model_in_ref);
+    if (v.norm() > 8.0) v *= 8.0 / v.norm();
+    s.model_velocity = v;
+    s.model_in_ref = now;
+    if (!s.template_in_ref) s.template_in_ref = now;
+    s.area_left_px = lc[cands[take[i]].l].area_px;
+    s.area_right_px = rc[cands[take[i]].r].area_px;
+  }
 }
 
 TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vector<int>& lom,
@@ -308,8 +629,10 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     out.neutral_ready = neutral_.ready();
     return out;
   }
-  // Epipolar check and triangulation of markers seen in both views.
+  // Epipolar check and triangulation of markers seen in both views (raw measurements).
   std::vector<std::optional<Eigen::Vector3d>> tracked(n);
+  double score_sum = 0;
+  int score_count = 0;
   for (int i = 0; i < n; ++i) {
     TrackedMarker& m = out.markers[i];
     m.seen_left = lom[i] >= 0;
@@ -330,10 +653,31 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     m.raw_point_in_left_mm = p->point_in_left_mm;
     m.reprojection_error_px = p->reprojection_error_px;
     m.status = MarkerStatus::kTracked;
-    m.point_in_left_mm = state_[i].filter.Update(p->point_in_left_mm, time_s);
-    tracked[i] = m.point_in_left_mm;
+    tracked[i] = p->point_in_left_mm;
+    score_sum += lc[lom[i]].mean_score + rc[rom[i]].mean_score;
+    score_count += 2;
   }
-  // Head pose from the tracked anchors.
+  // Colour separability: the stickers' mean predicate score against its level in the first frames.
+  if (score_count > 0) {
+    const double score = score_sum / score_count;
+    if (score_frames_ < 30) {
+      score_baseline_ = (score_baseline_ * score_frames_ + score) / (score_frames_ + 1);
+      ++score_frames_;
+    } else if (score < options_.separability_warning * score_baseline_) {
+      if (!separability_warned_) {
+        char msg[200];
+        std::snprintf(msg, sizeof msg,
+                      "colour separability falls: the stickers' mean predicate score is %.0f of %.0f at the "
+                      "start (light changed? retrain the colour)",
+                      score, score_baseline_);
+        out.warnings.push_back(msg);
+      }
+      separability_warned_ = true;
+    } else if (score > 0.8 * score_baseline_) {
+      separability_warned_ = false;
+    }
+  }
+  // Head pose from the tracked anchors (raw positions).
   std::vector<std::optional<Eigen::Vector3d>> anchors_now;
   for (int a : anchors_) anchors_now.push_back(tracked[a]);
   std::optional<HeadPose> pose;
@@ -350,29 +694,51 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     ho.method = HeadFrameMethod::kPaperAnchors;
     pose = EstimateHeadPose(anchors_now, {}, &*paper_order_in_anchors_, anchor_names_, ho);
   }
+  std::optional<Rigid3d> raw_head;
   if (pose) {
-    out.camera_from_head = pose->camera_from_head;
+    raw_head = pose->camera_from_head;
     for (const std::string& w : pose->warnings) out.warnings.push_back(w);
-    last_camera_from_head_ = pose->camera_from_head;
+    if (options_.relabel_3d && camera_from_ref_) ref_from_head_ = camera_from_ref_->Inverse() * *raw_head;
+  } else if (options_.relabel_3d && camera_from_ref_ && ref_from_head_) {
+    // Anchors hidden (a hand): the head frame follows the body fit of the markers still seen.
+    raw_head = *camera_from_ref_ * *ref_from_head_;
   }
-  const std::optional<Rigid3d> camera_from_head =
-      out.camera_from_head ? out.camera_from_head : last_camera_from_head_;
+  if (raw_head) last_camera_from_head_ = raw_head;
+  const bool head_filter = options_.filter_in_head_frame;
+  std::optional<Rigid3d> head;  // filtered
+  if (raw_head) head = head_filter ? pose_filter_.Update(*raw_head, time_s) : *raw_head;
+  else pose_filter_.Reset();
+  out.raw_camera_from_head = raw_head;
+  out.camera_from_head = head;
+  const std::optional<Rigid3d> camera_from_head = head ? head : last_camera_from_head_;
 
   int lost_count = 0;
   for (int i = 0; i < n; ++i) {
     State& s = state_[i];
     TrackedMarker& m = out.markers[i];
     if (m.status == MarkerStatus::kTracked) {
+      // The filter runs on the head-frame position (divergence), never on the camera-frame one.
+      if (head_filter && raw_head) {
+        const Eigen::Vector3d in_head = raw_head->Inverse() * *m.raw_point_in_left_mm;
+        m.point_in_left_mm = *head * s.filter.Update(in_head, time_s);
+      } else if (head_filter) {
+        s.filter.Reset();
+        m.point_in_left_mm = m.raw_point_in_left_mm;
+      } else {
+        m.point_in_left_mm = s.filter.Update(*m.raw_point_in_left_mm, time_s);
+      }
       s.carried_run = 0;
       s.last_in_camera = m.point_in_left_mm;
       if (out.camera_from_head) s.last_in_head = out.camera_from_head->Inverse() * *m.point_in_left_mm;
     } else {
       s.filter.Reset();
       ++s.carried_run;
-      // Carry the last position along with the head when its pose is known (paper: "the previous
-      // marker position is carried through"; here in the head frame, so head motion is followed).
+      // Carry the last position along with the head (paper: "the previous marker position is
+      // carried through"): with the body model, its body-frame position under this frame's body
+      // pose; else its last head-frame position, or its last camera-frame position.
       std::optional<Eigen::Vector3d> carried;
-      if (s.last_in_head && camera_from_head) carried = *camera_from_head * *s.last_in_head;
+      if (options_.relabel_3d && camera_from_ref_ && s.model_in_ref) carried = *camera_from_ref_ * *s.model_in_ref;
+      else if (s.last_in_head && camera_from_head) carried = *camera_from_head * *s.last_in_head;
       else if (s.last_in_camera) carried = s.last_in_camera;
       if (carried && s.carried_run <= options_.max_carried_frames) {
         m.status = MarkerStatus::kCarried;
@@ -388,8 +754,9 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
       if (!m.left_px) m.left_px = s.pred_left;
       if (!m.right_px) m.right_px = s.pred_right;
     }
-    // Search centre for the next frame: a marker seen in this frame and the last one moves on at
-    // its image velocity (constant-velocity prediction; only the search centre, never a position).
+    // Search centre for the next frame without the body model: a marker seen in this frame and
+    // the last one moves on at its image velocity (constant-velocity prediction; only the search
+    // centre, never a position).
     auto predict = [](bool seen, const Eigen::Vector2d& px, std::optional<Eigen::Vector2d>* last_seen) {
       Eigen::Vector2d next = px;
       if (seen && *last_seen) next = px + (px - **last_seen);
@@ -406,8 +773,12 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     else if (m.status == MarkerStatus::kCarried) ++st.carried;
     else ++st.lost, ++lost_count;
   }
-  // Neutral reference, then divergences (paper, sec. 4).
-  if (!neutral_.ready()) neutral_.Add(tracked);
+  // Neutral reference (from the raw positions), then divergences (paper, sec. 4).
+  if (!neutral_.ready() && neutral_.Add(tracked)) {
+    // The head frame changes to the neutral's: filters restart in it.
+    for (State& s : state_) s.filter.Reset();
+    pose_filter_.Reset();
+  }
   if (neutral_.ready()) {
     for (int i = 0; i < n; ++i) {
       TrackedMarker& m = out.markers[i];

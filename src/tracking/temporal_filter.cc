@@ -1,5 +1,6 @@
 #include "facecap/tracking/temporal_filter.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -12,14 +13,15 @@ const char* FilterKindName(FilterKind kind) {
     case FilterKind::kNone: return "none";
     case FilterKind::kMean3: return "mean3";
     case FilterKind::kOneEuro: return "oneeuro";
+    case FilterKind::kCentred: return "centred";
   }
   return "?";
 }
 
 FilterKind FilterKindFromName(const std::string& name) {
-  for (FilterKind k : {FilterKind::kNone, FilterKind::kMean3, FilterKind::kOneEuro})
+  for (FilterKind k : {FilterKind::kNone, FilterKind::kMean3, FilterKind::kOneEuro, FilterKind::kCentred})
     if (name == FilterKindName(k)) return k;
-  throw Error("unknown filter '" + name + "' (expected none, mean3 or oneeuro)");
+  throw Error("unknown filter '" + name + "' (expected none, mean3, oneeuro or centred)");
 }
 
 void FilterSettings::Check() const {
@@ -27,6 +29,7 @@ void FilterSettings::Check() const {
   if (!(min_cutoff_hz > 0)) throw Error("filter: min_cutoff_hz must be positive");
   if (!(beta >= 0)) throw Error("filter: beta must be >= 0");
   if (!(derivative_cutoff_hz > 0)) throw Error("filter: derivative_cutoff_hz must be positive");
+  if (centred_half_window < 1 || centred_half_window > 15) throw Error("filter: centred_half_window must be 1..15");
 }
 
 nlohmann::json FilterSettings::ToJson() const {
@@ -34,7 +37,8 @@ nlohmann::json FilterSettings::ToJson() const {
           {"mean_window", mean_window},
           {"min_cutoff_hz", min_cutoff_hz},
           {"beta", beta},
-          {"derivative_cutoff_hz", derivative_cutoff_hz}};
+          {"derivative_cutoff_hz", derivative_cutoff_hz},
+          {"centred_half_window", centred_half_window}};
 }
 
 FilterSettings FilterSettings::FromJson(const nlohmann::json& j, const std::string& source) {
@@ -46,6 +50,7 @@ FilterSettings FilterSettings::FromJson(const nlohmann::json& j, const std::stri
     s.min_cutoff_hz = j.value("min_cutoff_hz", s.min_cutoff_hz);
     s.beta = j.value("beta", s.beta);
     s.derivative_cutoff_hz = j.value("derivative_cutoff_hz", s.derivative_cutoff_hz);
+    s.centred_half_window = j.value("centred_half_window", s.centred_half_window);
   } catch (const nlohmann::json::exception& e) {
     throw Error(source + ": malformed filter settings (" + e.what() + ")");
   } catch (const Error& e) {
@@ -78,6 +83,7 @@ Eigen::Vector3d PointFilter::Update(const Eigen::Vector3d& x, double t_s) {
   if (has_state_ && !(t_s > last_t_s_)) Reset();
   switch (settings_.kind) {
     case FilterKind::kNone:
+    case FilterKind::kCentred:  // a take smoother (take_smoother.h): live samples pass through
       has_state_ = true;
       last_t_s_ = t_s;
       return x;
@@ -111,6 +117,67 @@ Eigen::Vector3d PointFilter::Update(const Eigen::Vector3d& x, double t_s) {
     }
   }
   return x;
+}
+
+namespace {
+// Rotation vector (axis x angle) of R, and its inverse.
+Eigen::Vector3d LogRotation(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-12) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+}  // namespace
+
+PoseFilter::PoseFilter(FilterSettings settings) : settings_(settings), translation_(settings) { settings_.Check(); }
+
+void PoseFilter::Reset() {
+  translation_.Reset();
+  window_.clear();
+  has_state_ = false;
+}
+
+Rigid3d PoseFilter::Update(const Rigid3d& pose, double t_s) {
+  if (has_state_ && !(t_s > last_t_s_)) Reset();
+  Rigid3d out;
+  out.t_mm = translation_.Update(pose.t_mm, t_s);
+  switch (settings_.kind) {
+    case FilterKind::kNone:
+    case FilterKind::kCentred:
+      out.R = pose.R;
+      break;
+    case FilterKind::kMean3: {
+      window_.push_back(pose.R);
+      while (static_cast<int>(window_.size()) > settings_.mean_window) window_.pop_front();
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& R : window_) mean += LogRotation(pose.R.transpose() * R);
+      out.R = pose.R * ExpRotation(mean / static_cast<double>(window_.size()));
+      break;
+    }
+    case FilterKind::kOneEuro: {
+      if (!has_state_) {
+        R_hat_ = pose.R;
+        rate_hat_.setZero();
+        out.R = pose.R;
+        break;
+      }
+      const double dt = t_s - last_t_s_;
+      // The same cutoffs as the points, with rotation in rad scaled to mm at a 100 mm lever arm.
+      const Eigen::Vector3d step = LogRotation(R_hat_.transpose() * pose.R);
+      const double ad = Alpha(settings_.derivative_cutoff_hz, dt);
+      rate_hat_ = ad * (step / dt) + (1 - ad) * rate_hat_;
+      const double fc = settings_.min_cutoff_hz + settings_.beta * 100.0 * rate_hat_.norm();
+      R_hat_ = R_hat_ * ExpRotation(Alpha(fc, dt) * step);
+      out.R = R_hat_;
+      break;
+    }
+  }
+  has_state_ = true;
+  last_t_s_ = t_s;
+  return out;
 }
 
 }  // namespace facecap

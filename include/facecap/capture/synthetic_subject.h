@@ -48,6 +48,22 @@ struct OccluderOptions {
   double in_front_of_face_mm = 150;  // distance in front of the face surface
   double palm_width_mm = 85, palm_height_mm = 100;
   Eigen::Vector3d colour_bgr{90, 120, 175};
+  // Path of the palm centre in the rig-centre frame (x right, y down, mm, in the occluder's plane):
+  // from `path_from_mm` at first_frame to `path_to_mm` at last_frame (default: left to right).
+  Eigen::Vector2d path_from_mm{-150, 25}, path_to_mm{150, 25};
+};
+
+// Light that drifts over the take (automatic exposure or a cloud): every channel is scaled by
+// gain(t) = 1 + gain_amplitude * sin(2 pi t / period_s + phase_rad), and blended towards the
+// colour cast by w(t) = (1 - cos(2 pi t / period_s)) / 2: channel k x (1 + w (cast_bgr[k] - 1)).
+struct LightDriftOptions {
+  double gain_amplitude = 0;                 // 0.4 = +-40 % brightness
+  double period_s = 4;
+  double phase_rad = 0;
+  Eigen::Vector3d cast_bgr{1, 1, 1};         // channel gains at full cast (e.g. {0.9, 1, 1.1}: warmer)
+  bool enabled() const { return gain_amplitude != 0 || cast_bgr != Eigen::Vector3d(1, 1, 1); }
+  // Per-channel BGR multiplier at time t_s.
+  Eigen::Vector3d GainAt(double t_s) const;
 };
 
 struct SyntheticOptions {
@@ -64,6 +80,10 @@ struct SyntheticOptions {
   double ambient = 0.35, diffuse = 0.7;   // Lambert: ambient + diffuse * max(0, n.l)
   double blur_sigma_px = 0.6;        // optical blur (Gaussian), 0 = none
   double noise_sigma = 2.0;          // additive Gaussian sensor noise, grey levels, 0 = none
+  double motion_blur_exposure = 0;   // exposure as a fraction of the frame interval (0 = none): the
+                                     // image is smeared along the head's image motion over
+                                     // [t - e/2, t + e/2] (centred, so a blurred centroid stays at t)
+  LightDriftOptions light_drift;
   double rate_hz = 30;               // frame i is at time i / rate_hz
   uint64_t seed = 1;
   bool draw_markers = true;          // false renders the bare face (tests, marker-free plates)
@@ -84,6 +104,18 @@ using HeadMotionFn = std::function<Rigid3d(int64_t frame, double time_s)>;
 
 // The default motion: slow yaw +-12 deg, pitch +-6 deg, roll +-4 deg and +-10/6/15 mm sway.
 Rigid3d DefaultHeadMotion(int64_t frame, double time_s);
+
+// Fast head turns: yaw +-yaw_amplitude_rad whose peak angular speed is peak_speed_rad_s, with a
+// pitch and roll of a quarter and an eighth of it at other rates, plus +-15 mm sway. Throws
+// facecap::Error for a non-positive amplitude or speed.
+HeadMotionFn TurningHeadMotion(double yaw_amplitude_rad, double peak_speed_rad_s);
+
+// Moves each marker's position_mm by up to max_offset_mm (uniform in a disc in the mesh's XY
+// plane, deterministic in seed) and clears its vertex (to be snapped again): stickers placed by
+// hand, off the layout. A marker stays nearer its own place than a neighbour's by 0.3 x their
+// distance, and no two come closer than min(0.8 x their original distance, 12 mm), so neighbours
+// never trade places.
+void PerturbMarkerPlacement(std::vector<MarkerSpec>* markers, double max_offset_mm, uint64_t seed);
 
 // What one camera sees of one marker.
 struct MarkerView {

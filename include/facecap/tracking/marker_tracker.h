@@ -9,6 +9,17 @@
 // head, or its last camera-frame position when no head pose is known); lost (carried for more than
 // max_carried_frames, or never initialised: no 3D position). A carried or lost marker is searched
 // for around its predicted projection and re-acquired when a candidate falls within its gate.
+//
+// Labels that cannot drift (issue 11, TrackerOptions::relabel_3d): the markers form a body whose
+// pose (camera_from_ref, a robust rigid fit of the measured markers to their last positions in the
+// body frame) is predicted from its velocity, so every search window moves with the head. Each
+// frame every triangulated candidate (the per-view labels' and any other epipolar pair) is
+// assigned in 3D to the markers' predicted positions (gated Hungarian, two passes as in the
+// views), so a label that took another marker's blob is dropped and re-assigned, and a marker
+// that reappears is tracked the first frame both views see it whole (a blob much smaller than the
+// marker's last one is a part-hidden marker, not a measurement). When too few markers fit the
+// body for a few frames, the layout is fitted again (template initialisation) instead of carrying
+// a wrong pose.
 #pragma once
 
 #include <Eigen/Core>
@@ -39,6 +50,7 @@ const char* MarkerStatusName(MarkerStatus status);  // "tracked", "carried", "lo
 // One marker in one frame.
 struct TrackedMarker {
   MarkerStatus status = MarkerStatus::kLost;
+  bool relabelled = false;                           // the 3D assignment changed or restored its label
   bool seen_left = false, seen_right = false;      // assigned a candidate in that view this frame
   std::optional<Eigen::Vector2d> left_px, right_px;  // detected, else predicted (distorted pixels)
   std::optional<Eigen::Vector3d> point_in_left_mm;   // filtered, left camera frame
@@ -54,7 +66,8 @@ struct TrackedFrame {
   double time_s = 0;
   bool template_initialised = false;
   std::vector<TrackedMarker> markers;                 // layout order
-  std::optional<Rigid3d> camera_from_head;
+  std::optional<Rigid3d> camera_from_head;          // filtered like the head-frame positions
+  std::optional<Rigid3d> raw_camera_from_head;      // from this frame's anchors, before the filter
   bool neutral_ready = false;
   std::vector<MarkerCandidate> left_candidates, right_candidates;  // for the overlays
   std::vector<std::string> warnings;                  // sliding anchors, re-initialisation ...
@@ -84,7 +97,21 @@ struct TrackerOptions {
   bool auto_initialise = true;        // initialise when the layout's count is seen in both views
   bool region_search = true;          // false: search the whole image every frame
   int reinitialise_after_lost_frames = 30;  // every marker lost this long: back to full search
+  // Filter head-frame positions and the head pose (issue 11); false = camera-frame positions (the paper).
+  bool filter_in_head_frame = true;
+  // Labels from the 3D body model (issue 11); false = the paper's per-view labelling only.
+  bool relabel_3d = true;
+  double label_gate_mm = 8;           // 3D assignment gate (first pass), at most 0.45 x the distance
+                                      // between two markers' predictions
+  double reacquire_gate_mm = 15;      // second pass: markers left without a candidate
+  double max_divergence_mm = 35;      // farthest a marker moves from its place at initialisation (body frame)
+  double min_area_ratio = 0.45;       // a blob smaller than this x the marker's last area is part-hidden
+  int refit_after_frames = 3;         // the body fits fewer than 3 markers this long: fit the layout again
+  double separability_warning = 0.6;  // warn when the stickers' mean predicate score falls below
+                                      // this fraction of its value in the first frames
   void Check() const;                 // throws facecap::Error naming the bad field
+  // The paper's configuration (sec. 4): mean of 3 on camera-frame positions, per-view labels only.
+  static TrackerOptions Paper();
   nlohmann::json ToJson() const;
   static TrackerOptions FromJson(const nlohmann::json& json, const std::string& source);
 };
@@ -129,7 +156,20 @@ class MarkerTracker {
     int carried_run = 0;
     MarkerStatus status = MarkerStatus::kLost;
     PointFilter filter{FilterSettings{}};
+    // The 3D body model (relabel_3d): last measured position in the body frame, its change over
+    // the last frame (velocity, when measured in both), the position at initialisation, the last
+    // blob areas.
+    std::optional<Eigen::Vector3d> model_in_ref;
+    Eigen::Vector3d model_velocity{0, 0, 0};
+    std::optional<Eigen::Vector3d> template_in_ref;
+    std::optional<Eigen::Vector3d> predicted_in_camera;  // this frame's prediction
+    double area_left_px = 0, area_right_px = 0;
   };
+  // The 3D stages of relabel_3d: assignment of all triangulated candidates to the predictions.
+  void AssignInThreeD(std::vector<int>* left_of_marker, std::vector<int>* right_of_marker,
+                      const std::vector<MarkerCandidate>& left, const std::vector<MarkerCandidate>& right,
+                      double time_s, std::vector<char>* relabelled, std::vector<std::string>* warnings);
+  std::optional<Rigid3d> PredictedBodyPose(double time_s) const;
   // Assignment of candidates (indices) to markers in both views, then the shared 3D stages.
   TrackedFrame Finish(int64_t index, double time_s, const std::vector<int>& left_of_marker,
                       const std::vector<int>& right_of_marker, std::vector<MarkerCandidate> left,
@@ -156,6 +196,16 @@ class MarkerTracker {
   int all_lost_run_ = 0;
   std::vector<MarkerCandidate> last_left_, last_right_;
   double last_time_s_ = 0;
+  // Body pose (relabel_3d): this and the previous frame's camera_from_ref, their times.
+  std::optional<Rigid3d> camera_from_ref_, prev_camera_from_ref_;
+  double ref_time_s_ = 0, prev_ref_time_s_ = 0;
+  std::optional<Rigid3d> ref_from_head_;  // the head frame in the body frame, when both were known
+  int broken_run_ = 0;                    // frames the body fitted fewer than 3 markers
+  bool refit_pending_ = false;            // fit the layout again on the next frame
+  PoseFilter pose_filter_{FilterSettings{}};
+  double score_baseline_ = 0;             // mean predicate score of tracked stickers, first frames
+  int score_frames_ = 0;
+  bool separability_warned_ = false;
 };
 
 }  // namespace facecap
