@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <map>
 #include <opencv2/features2d.hpp>
 
 #include "facecap/core/assets.h"
@@ -14,7 +15,10 @@
 #include "facecap/capture/test_head_mesh.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/tracking/colour_presets.h"
+#include "facecap/tracking/hard_takes.h"
 #include "facecap/tracking/marker_tracker.h"
+#include "facecap/tracking/take_evaluation.h"
+#include "facecap/tracking/take_smoother.h"
 
 namespace facecap {
 namespace {
@@ -215,6 +219,60 @@ void BM_TrackingStagePerFrame(benchmark::State& state) {
   state.counters["tracked_fraction"] = total ? static_cast<double>(tracked) / total : 0;
 }
 BENCHMARK(BM_TrackingStagePerFrame)->Unit(benchmark::kMicrosecond);
+
+// Issue 11: a hard take (hard_takes.h, seed 1; rendered once) tracked whole per iteration with the
+// paper's configuration (0: mean3, per-view labels), the live default (1: One Euro, 3D labels) or
+// `facecap track`'s default (2: + the zero-phase smoother). Time per frame of the tracking stage
+// (and the smoother) and the take's score as counters.
+const std::vector<SyntheticFrame>& HardTakeFrames(HardTakeKind kind, HardTake* take_out) {
+  static std::map<int, std::pair<HardTake, std::vector<SyntheticFrame>>> cache;
+  auto it = cache.find(static_cast<int>(kind));
+  if (it == cache.end()) {
+    HardTake take = MakeHardTake(kind, 1, 120);
+    std::vector<SyntheticFrame> frames;
+    for (int f = 0; f < take.frames; ++f) frames.push_back(take.subject->Render(f));
+    it = cache.emplace(static_cast<int>(kind), std::make_pair(std::move(take), std::move(frames))).first;
+  }
+  *take_out = it->second.first;
+  return it->second.second;
+}
+
+void BM_HardTake(benchmark::State& state) {
+  const auto kind = static_cast<HardTakeKind>(state.range(0));
+  const int config = static_cast<int>(state.range(1));
+  HardTake take;
+  const std::vector<SyntheticFrame>& frames = HardTakeFrames(kind, &take);
+  TrackerOptions opt = config == 0 ? TrackerOptions::Paper() : TrackerOptions{};
+  if (config == 2) opt.filter.kind = FilterKind::kCentred;
+  const ColourPredicate blue = ColourPredicate::LoadPresetOrFile("blue");
+  TakeScore score;
+  for (auto _ : state) {
+    MarkerTracker tracker(take.subject->rig(), take.layout, blue, opt);
+    std::vector<TrackedFrame> out;
+    for (const SyntheticFrame& f : frames) {
+      out.push_back(tracker.Process(f.frame));
+      out.back().left_candidates.clear();
+      out.back().right_candidates.clear();
+    }
+    if (config == 2) SmoothTakeZeroPhase(&out, opt.filter.centred_half_window);
+    state.PauseTiming();
+    TakeEvaluator e;
+    for (size_t f = 0; f < frames.size(); ++f) e.Add(out[f], frames[f].truth);
+    score = e.Score();
+    state.ResumeTiming();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(frames.size()));
+  state.SetLabel(std::string(HardTakeKindName(kind)) + (config == 0 ? " paper" : config == 1 ? " live" : " track"));
+  state.counters["error_mm"] = score.mean_error_mm;
+  state.counters["raw_error_mm"] = score.raw_mean_error_mm;
+  state.counters["coverage"] = score.coverage();
+  state.counters["swaps"] = score.swapped_marker_frames;
+  state.counters["hidden_tracked"] = score.hidden_reported_tracked;
+  state.counters["us_per_frame"] =
+      benchmark::Counter(static_cast<double>(frames.size()), benchmark::Counter::kIsIterationInvariantRate |
+                                                                 benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_HardTake)->ArgsProduct({{0, 1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace facecap

@@ -1,5 +1,6 @@
 #include "facecap/io/marker_csv.h"
 
+#include <Eigen/Geometry>
 #include <cstdio>
 #include <sstream>
 
@@ -35,7 +36,11 @@ const std::vector<std::string>& MarkerCsvColumns() {
   static const std::vector<std::string> columns = {
       "frame", "time_s", "marker", "x_mm", "y_mm", "z_mm", "status",
       "head_x_mm", "head_y_mm", "head_z_mm", "div_x_mm", "div_y_mm", "div_z_mm", "reproj_px",
-      "left_x_px", "left_y_px", "right_x_px", "right_y_px"};
+      "left_x_px", "left_y_px", "right_x_px", "right_y_px",
+      // Appended (issue 11, 13): the raw triangulation beside the filtered x/y/z, and the head pose
+      // camera_from_head of the frame (unit quaternion w x y z, translation in mm).
+      "raw_x_mm", "raw_y_mm", "raw_z_mm",
+      "head_qw", "head_qx", "head_qy", "head_qz", "head_tx_mm", "head_ty_mm", "head_tz_mm"};
   return columns;
 }
 
@@ -56,6 +61,14 @@ void MarkerCsvWriter::Write(const TrackedFrame& f) {
   if (f.markers.size() != labels_.size())
     throw Error(path_ + ": frame " + std::to_string(f.index) + " has " + std::to_string(f.markers.size()) +
                 " markers, expected " + std::to_string(labels_.size()));
+  std::string head;  // the frame's head pose, the same on each of its rows
+  if (f.camera_from_head) {
+    const Eigen::Quaterniond q(f.camera_from_head->R);
+    for (double v : {q.w(), q.x(), q.y(), q.z()}) head += "," + Num(v, "%.7f");
+    for (int k = 0; k < 3; ++k) head += "," + Num(f.camera_from_head->t_mm[k]);
+  } else {
+    head = ",,,,,,,";
+  }
   for (size_t i = 0; i < labels_.size(); ++i) {
     const TrackedMarker& m = f.markers[i];
     std::string line = std::to_string(f.index) + "," + Num(f.time_s, "%.6f") + "," + labels_[i];
@@ -67,6 +80,8 @@ void MarkerCsvWriter::Write(const TrackedFrame& f) {
     line += "," + (m.status == MarkerStatus::kTracked ? Num(m.reprojection_error_px) : std::string());
     for (const auto* px : {&m.left_px, &m.right_px})
       for (int k = 0; k < 2; ++k) line += "," + (*px ? Num((**px)[k], "%.3f") : std::string());
+    Vec(&line, m.status == MarkerStatus::kTracked ? m.raw_point_in_left_mm : std::nullopt);
+    line += head;
     out_ << line << "\n";
   }
   if (!out_) throw Error(path_ + ": write failed");

@@ -40,23 +40,22 @@ void LayoutFitOptions::Check() const {
   if (iterations < 1) throw Error("layout fit: iterations must be >= 1");
 }
 
-std::optional<LayoutFit> FitLayoutToPoints(const MarkerLayout& layout,
-                                           const std::vector<Eigen::Vector3d>& points,
-                                           const LayoutFitOptions& options) {
-  options.Check();
-  const int n = layout.size();
-  if (static_cast<int>(points.size()) != n)
-    throw Error("layout fit: " + std::to_string(points.size()) + " points for a layout of " +
-                std::to_string(n) + " markers");
+namespace {
+
+std::optional<LayoutFit> FitLayout(const MarkerLayout& layout, const std::vector<Eigen::Vector3d>& points,
+                                   const LayoutFitOptions& options) {
+  const int n = layout.size(), np = static_cast<int>(points.size());
   std::vector<Eigen::Vector3d> canon(n);
   Eigen::Vector3d cc = Eigen::Vector3d::Zero(), cp = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) canon[i] = layout.markers[i].position_mm, cc += canon[i], cp += points[i];
+  for (int i = 0; i < n; ++i) canon[i] = layout.markers[i].position_mm, cc += canon[i];
+  for (int j = 0; j < np; ++j) cp += points[j];
   cc /= n;
-  cp /= n;
+  cp /= np;
   double spread_c = 0, spread_p = 0;
-  for (int i = 0; i < n; ++i) spread_c += (canon[i] - cc).squaredNorm(), spread_p += (points[i] - cp).squaredNorm();
+  for (int i = 0; i < n; ++i) spread_c += (canon[i] - cc).squaredNorm();
+  for (int j = 0; j < np; ++j) spread_p += (points[j] - cp).squaredNorm();
   if (spread_c <= 0 || spread_p <= 0) return std::nullopt;
-  const double s0 = std::sqrt(spread_p / spread_c);
+  const double s0 = std::sqrt((spread_p / np) / (spread_c / n));
 
   const Eigen::Matrix3d facing = Eigen::Vector3d(1, -1, -1).asDiagonal();
   std::optional<LayoutFit> best;
@@ -74,12 +73,13 @@ std::optional<LayoutFit> FitLayoutToPoints(const MarkerLayout& layout,
         Eigen::Vector3d t = cp - s * R * cc;
         std::vector<int> assign;
         for (int it = 0; it < options.iterations; ++it) {
-          Eigen::MatrixXd cost(n, n);
+          Eigen::MatrixXd cost(n, np);
           for (int i = 0; i < n; ++i)
-            for (int j = 0; j < n; ++j) cost(i, j) = (s * R * canon[i] + t - points[j]).squaredNorm();
+            for (int j = 0; j < np; ++j) cost(i, j) = (s * R * canon[i] + t - points[j]).squaredNorm();
           std::vector<int> next = SolveGatedAssignment(cost, gates);
           std::vector<Eigen::Vector3d> a, b;
-          for (int i = 0; i < n; ++i) a.push_back(canon[i]), b.push_back(points[next[i]]);
+          for (int i = 0; i < n; ++i)
+            if (next[i] >= 0) a.push_back(canon[i]), b.push_back(points[next[i]]);
           Similarity(a, b, &R, &t, &s);
           if (next == assign) break;
           assign = next;
@@ -87,14 +87,35 @@ std::optional<LayoutFit> FitLayoutToPoints(const MarkerLayout& layout,
         if (assign.empty()) continue;
         if (s < options.min_scale || s > options.max_scale) continue;
         double ss = 0;
-        for (int i = 0; i < n; ++i) ss += (s * R * canon[i] + t - points[assign[i]]).squaredNorm();
-        const double rms = std::sqrt(ss / n);
+        for (int i = 0; i < n; ++i)
+          if (assign[i] >= 0) ss += (s * R * canon[i] + t - points[assign[i]]).squaredNorm();
+        const double rms = std::sqrt(ss / np);
         if (!best || rms < best->rms_mm) {
           best = LayoutFit{assign, R, t, s, rms};
         }
       }
   if (!best || best->rms_mm > options.max_rms_mm) return std::nullopt;
   return best;
+}
+
+}  // namespace
+
+std::optional<LayoutFit> FitLayoutToPoints(const MarkerLayout& layout, const std::vector<Eigen::Vector3d>& points,
+                                           const LayoutFitOptions& options) {
+  options.Check();
+  if (static_cast<int>(points.size()) != layout.size())
+    throw Error("layout fit: " + std::to_string(points.size()) + " points for a layout of " +
+                std::to_string(layout.size()) + " markers");
+  return FitLayout(layout, points, options);
+}
+
+std::optional<LayoutFit> FitLayoutToSomePoints(const MarkerLayout& layout, const std::vector<Eigen::Vector3d>& points,
+                                               const LayoutFitOptions& options) {
+  options.Check();
+  if (points.size() < 4 || static_cast<int>(points.size()) > layout.size())
+    throw Error("layout fit: " + std::to_string(points.size()) + " points for a layout of " +
+                std::to_string(layout.size()) + " markers (need 4 to " + std::to_string(layout.size()) + ")");
+  return FitLayout(layout, points, options);
 }
 
 }  // namespace facecap

@@ -42,6 +42,7 @@ void TrackerOptions::Check() const {
   if (!(max_divergence_mm > 0)) throw Error("tracker: max_divergence_mm must be positive");
   if (!(min_area_ratio >= 0 && min_area_ratio < 1)) throw Error("tracker: min_area_ratio must be in [0, 1)");
   if (refit_after_frames < 1) throw Error("tracker: refit_after_frames must be >= 1");
+  if (init_max_missing < 0) throw Error("tracker: init_max_missing must be >= 0");
   if (!(separability_warning >= 0 && separability_warning < 1))
     throw Error("tracker: separability_warning must be in [0, 1)");
 }
@@ -87,6 +88,7 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["max_divergence_mm"] = max_divergence_mm;
   j["min_area_ratio"] = min_area_ratio;
   j["refit_after_frames"] = refit_after_frames;
+  j["init_max_missing"] = init_max_missing;
   j["separability_warning"] = separability_warning;
   return j;
 }
@@ -129,6 +131,7 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.max_divergence_mm = j.value("max_divergence_mm", o.max_divergence_mm);
     o.min_area_ratio = j.value("min_area_ratio", o.min_area_ratio);
     o.refit_after_frames = j.value("refit_after_frames", o.refit_after_frames);
+    o.init_max_missing = j.value("init_max_missing", o.init_max_missing);
     o.separability_warning = j.value("separability_warning", o.separability_warning);
     o.Check();
   } catch (const nlohmann::json::exception& e) {
@@ -191,8 +194,9 @@ void MarkerTracker::ResetTemplate() {
   camera_from_ref_.reset();
   prev_camera_from_ref_.reset();
   ref_from_head_.reset();
-  broken_run_ = 0;
+  broken_run_ = unsupported_run_ = nothing_run_ = 0;
   refit_pending_ = false;
+  init_fit_.reset();
   pose_filter_ = PoseFilter(options_.filter);
 }
 
@@ -251,26 +255,33 @@ bool MarkerTracker::TryAutoInitialise(const std::vector<MarkerCandidate>& left,
                                       const std::vector<MarkerCandidate>& right,
                                       std::vector<int>* left_of_marker, std::vector<int>* right_of_marker) {
   const int n = layout_.size();
-  if (static_cast<int>(left.size()) < n || static_cast<int>(right.size()) < n) return false;
+  // With the body model, a few markers may be missing (hidden, turned away): their place comes
+  // from the layout fit until they are seen.
+  const int min_pairs = options_.relabel_3d ? std::max(4, n - options_.init_max_missing) : n;
+  if (static_cast<int>(left.size()) < min_pairs || static_cast<int>(right.size()) < min_pairs) return false;
   std::vector<Eigen::Vector2d> lp, rp;
   for (const auto& c : left) lp.push_back(c.centre_px);
   for (const auto& c : right) rp.push_back(c.centre_px);
   const auto pairs = MatchStereoCandidates(rig_, lp, rp, options_.stereo);
-  if (static_cast<int>(pairs.size()) != n) return false;  // "the expected count in both views"
+  const int np = static_cast<int>(pairs.size());
+  if (np < min_pairs || np > n) return false;  // "the expected count in both views"
   std::vector<Eigen::Vector3d> points;
   for (const auto& [i, j] : pairs) {
     const auto p = TriangulateStereo(rig_, lp[i], rp[j], options_.triangulation);
     if (!p) return false;
     points.push_back(p->point_in_left_mm);
   }
-  const auto fit = FitLayoutToPoints(layout_, points, options_.layout_fit);
+  const auto fit = np == n ? FitLayoutToPoints(layout_, points, options_.layout_fit)
+                           : FitLayoutToSomePoints(layout_, points, options_.layout_fit);
   if (!fit) return false;
   left_of_marker->assign(n, -1);
   right_of_marker->assign(n, -1);
   for (int k = 0; k < n; ++k) {
+    if (fit->point_of_marker[k] < 0) continue;
     (*left_of_marker)[k] = pairs[fit->point_of_marker[k]].first;
     (*right_of_marker)[k] = pairs[fit->point_of_marker[k]].second;
   }
+  init_fit_ = fit;
   return true;
 }
 
@@ -291,13 +302,14 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
   std::vector<int> lom(n, -1), rom(n, -1);
   std::vector<MarkerCandidate> lc, rc;
   std::vector<std::string> warnings;
-  bool refitted = false;
+  bool refitted = false, full_image_searched = false;
   if (initialised_ && refit_pending_) {
     // The body fit broke: fit the layout to the whole image again (template initialisation),
     // keeping the neutral reference and the stats.
     refit_pending_ = false;
     lc = detector_.Detect(left, predicate_);
     rc = detector_.Detect(right, predicate_);
+    full_image_searched = true;
     if (TryAutoInitialise(lc, rc, &lom, &rom)) {
       refitted = true;
       warnings.push_back("the markers no longer fitted the head: the layout was fitted again");
@@ -354,12 +366,29 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
       wr.emplace_back(static_cast<int>(std::lround(pr[i].x())) - ri, static_cast<int>(std::lround(pr[i].y())) - ri,
                       2 * ri + 1, 2 * ri + 1);
     }
-    if (options_.region_search) {
+    if (full_image_searched) {
+      // The refit found no layout: the whole image's candidates go to the usual assignment.
+    } else if (options_.region_search) {
       lc = detector_.DetectInRegions(left, predicate_, wl);
       rc = detector_.DetectInRegions(right, predicate_, wr);
     } else {
       lc = detector_.Detect(left, predicate_);
       rc = detector_.Detect(right, predicate_);
+    }
+    if (options_.relabel_3d && options_.region_search && !full_image_searched) {
+      // A window found fewer blobs than markers tracked last frame (one moved out of its window,
+      // or is hidden): the whole image is searched too, its blobs added to the windows'.
+      int expected = 0;
+      for (const State& s : state_) expected += s.status == MarkerStatus::kTracked;
+      auto add_whole_image = [&](const cv::Mat& img, std::vector<MarkerCandidate>* cands) {
+        for (const MarkerCandidate& c : detector_.Detect(img, predicate_)) {
+          bool dup = false;
+          for (const MarkerCandidate& d : *cands) dup |= (d.centre_px - c.centre_px).norm() < 2.0;
+          if (!dup) cands->push_back(c);
+        }
+      };
+      if (static_cast<int>(lc.size()) < expected) add_whole_image(left, &lc);
+      if (static_cast<int>(rc.size()) < expected) add_whole_image(right, &rc);
     }
     lom = AssignView(pl, lc);
     rom = AssignView(pr, rc);
@@ -480,6 +509,13 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
         s.area_right_px = rc[c.r].area_px;
         ++count;
       }
+    // Markers the initialisation did not see: where the layout fit puts them.
+    if (init_fit_)
+      for (int i = 0; i < n; ++i)
+        if (!state_[i].model_in_ref)
+          state_[i].model_in_ref = state_[i].template_in_ref =
+              init_fit_->scale * (init_fit_->R * layout_.markers[i].position_mm) + init_fit_->t_mm;
+    init_fit_.reset();
     if (count >= 3) {
       camera_from_ref_ = Rigid3d{};
       ref_time_s_ = time_s;
@@ -569,8 +605,13 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     for (int i : rows)
       g2.push_back(std::max(1.0, std::min(options_.reacquire_gate_mm, options_.neighbour_gate_fraction * nearest_among(i, rows))));
     const std::vector<int> second = SolveGatedAssignment(sub, g2);
-    for (size_t a = 0; a < rows.size(); ++a)
-      if (second[a] >= 0) take[rows[a]] = cols[second[a]];
+    // Far from its prediction is only believable while the body is seen: with fewer than four
+    // markers where they belong (a hand over the face), a stray blob would take a hidden label.
+    int first_pass = 0;
+    for (int i = 0; i < n; ++i) first_pass += take[i] >= 0;
+    if (first_pass >= 4)
+      for (size_t a = 0; a < rows.size(); ++a)
+        if (second[a] >= 0) take[rows[a]] = cols[second[a]];
   }
   // Part-hidden blobs are not measurements.
   for (int i = 0; i < n; ++i)
@@ -586,13 +627,30 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     if (take[i] >= 0) ab.push_back(body_pred[i]), ac.push_back(cands[take[i]].p);
   }
   std::vector<char> ok;
-  Rigid3d final_pose = *pose;
-  if (ab.size() >= 3)
-    if (const auto refit = RobustRigid(ab, ac, 2.5, &ok)) final_pose = refit->b_from_a;
-  prev_camera_from_ref_ = camera_from_ref_;
-  prev_ref_time_s_ = ref_time_s_;
-  camera_from_ref_ = final_pose;
-  ref_time_s_ = time_s;
+  std::optional<Rigid3d> measured_pose;
+  // Four markers at least: three fit any pose exactly, so one part-hidden blob would turn it.
+  if (ab.size() >= 4)
+    if (const auto refit = RobustRigid(ab, ac, 2.5, &ok)) measured_pose = refit->b_from_a;
+  unsupported_run_ = measured_pose ? 0 : unsupported_run_ + 1;
+  if (measured_pose || unsupported_run_ <= 3) {
+    // Measured, or coasting at the last velocity for a few frames (a hand passing) ...
+    prev_camera_from_ref_ = camera_from_ref_;
+    prev_ref_time_s_ = ref_time_s_;
+    camera_from_ref_ = measured_pose ? *measured_pose : *pose;
+    ref_time_s_ = time_s;
+  } else {
+    // ... then held still: no velocity.
+    prev_camera_from_ref_ = camera_from_ref_;
+    prev_ref_time_s_ = ref_time_s_ - 1.0;
+  }
+  // Too little of the face assigned: look for it in the whole image again next frame.
+  if (ab.size() < 4) {
+    ++nothing_run_;
+    refit_pending_ = true;
+  } else {
+    nothing_run_ = 0;
+  }
+  const Rigid3d final_pose = *camera_from_ref_;
   const Rigid3d ref_from_cam = final_pose.Inverse();
   for (int i = 0; i < n; ++i) {
     State& s = state_[i];

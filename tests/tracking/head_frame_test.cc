@@ -280,6 +280,7 @@ TEST(TemporalFilter, Mean3AndOneEuroTradeJitterForLag) {
   std::normal_distribution<double> noise(0, 0.5);
   FilterSettings none, mean3, euro;
   none.kind = FilterKind::kNone;
+  mean3.kind = FilterKind::kMean3;  // (the default is now the live One Euro, issue 11)
   euro.kind = FilterKind::kOneEuro;
   PointFilter fn(none), fm(mean3), fe(euro);
   double jn = 0, jm = 0, je = 0;
@@ -291,7 +292,9 @@ TEST(TemporalFilter, Mean3AndOneEuroTradeJitterForLag) {
     if (f >= 10) jn += (a - truth).squaredNorm(), jm += (b - truth).squaredNorm(), je += (c - truth).squaredNorm();
   }
   EXPECT_NEAR(jm / jn, 1.0 / 3.0, 0.08);  // a 3-frame mean divides the noise variance by 3
-  EXPECT_LT(je, 0.25 * jn);                // One Euro at rest: strong smoothing
+  // One Euro at rest: smoothing (the face-tuned default, beta 1.0 per mm/s, opens up at this 0.5 mm
+  // noise more than the former beta 0.05 did, which gave < 0.25; issue 11 trades it for lag).
+  EXPECT_LT(je, 0.5 * jn);
   // In motion at 300 mm/s: One Euro lags less than its at-rest cutoff alone would.
   FilterSettings slow = euro;
   slow.beta = 0;

@@ -1,7 +1,9 @@
 // The tracker's per-frame, per-marker CSV (issue 6). One row per marker per frame, columns:
 //   frame,time_s,marker,x_mm,y_mm,z_mm,status,            (3D in the left camera frame)
 //   head_x_mm,head_y_mm,head_z_mm,div_x_mm,div_y_mm,div_z_mm,reproj_px,
-//   left_x_px,left_y_px,right_x_px,right_y_px
+//   left_x_px,left_y_px,right_x_px,right_y_px,
+//   raw_x_mm,raw_y_mm,raw_z_mm,                   (the triangulation before the filter; tracked only)
+//   head_qw,head_qx,head_qy,head_qz,head_tx_mm,head_ty_mm,head_tz_mm  (camera_from_head of the frame)
 // status is tracked|carried|lost; missing values are empty fields; numbers use '.' decimals.
 #pragma once
 

@@ -22,7 +22,7 @@ struct LayoutFitOptions {
 };
 
 struct LayoutFit {
-  std::vector<int> point_of_marker;  // per layout marker, index into the points
+  std::vector<int> point_of_marker;  // per layout marker, index into the points (-1: none, partial fits)
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // camera_from_layout rotation
   Eigen::Vector3d t_mm{0, 0, 0};
   double scale = 1;
@@ -34,5 +34,11 @@ struct LayoutFit {
 std::optional<LayoutFit> FitLayoutToPoints(const MarkerLayout& layout,
                                            const std::vector<Eigen::Vector3d>& points_in_camera,
                                            const LayoutFitOptions& options = {});
+
+// The same for some of the markers seen (a hand, a turned head): 4 <= points <= layout.size(); each
+// point takes one marker, markers left over get -1. Throws facecap::Error on other counts.
+std::optional<LayoutFit> FitLayoutToSomePoints(const MarkerLayout& layout,
+                                               const std::vector<Eigen::Vector3d>& points_in_camera,
+                                               const LayoutFitOptions& options = {});
 
 }  // namespace facecap

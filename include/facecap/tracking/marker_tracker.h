@@ -107,6 +107,7 @@ struct TrackerOptions {
   double max_divergence_mm = 35;      // farthest a marker moves from its place at initialisation (body frame)
   double min_area_ratio = 0.45;       // a blob smaller than this x the marker's last area is part-hidden
   int refit_after_frames = 3;         // the body fits fewer than 3 markers this long: fit the layout again
+  int init_max_missing = 2;           // initialise with up to this many markers unseen (relabel_3d)
   double separability_warning = 0.6;  // warn when the stickers' mean predicate score falls below
                                       // this fraction of its value in the first frames
   void Check() const;                 // throws facecap::Error naming the bad field
@@ -201,6 +202,9 @@ class MarkerTracker {
   double ref_time_s_ = 0, prev_ref_time_s_ = 0;
   std::optional<Rigid3d> ref_from_head_;  // the head frame in the body frame, when both were known
   int broken_run_ = 0;                    // frames the body fitted fewer than 3 markers
+  int unsupported_run_ = 0;               // frames the body pose had no measured fit
+  int nothing_run_ = 0;                   // frames no marker was assigned
+  std::optional<LayoutFit> init_fit_;     // the last (re-)initialisation's layout fit
   bool refit_pending_ = false;            // fit the layout again on the next frame
   PoseFilter pose_filter_{FilterSettings{}};
   double score_baseline_ = 0;             // mean predicate score of tracked stickers, first frames

@@ -21,15 +21,15 @@ FilterKind FilterKindFromName(const std::string& name);  // throws facecap::Erro
 
 // Filter choice and settings (saved with the setup file).
 // The default is the live one (the studio, live capture): One Euro tuned for faces on head-frame
-// positions (at rest sub-0.1 mm jitter is cut at ~1.5 Hz; a smile at 50 mm/s opens it to ~11 Hz).
+// positions (at rest the jitter is cut at ~2-3 Hz; a smile at 30 mm/s opens it to ~30 Hz, 5 ms lag).
 // `facecap track` on a recorded take defaults to kCentred.
 struct FilterSettings {
   FilterKind kind = FilterKind::kOneEuro;
   int mean_window = 3;              // frames in the moving mean (the paper: 3)
   double min_cutoff_hz = 1.5;       // One Euro: cutoff at rest
-  double beta = 0.2;                // One Euro: cutoff gain per mm/s of speed
+  double beta = 1.0;                // One Euro: cutoff gain per mm/s of speed
   double derivative_cutoff_hz = 1.0;
-  int centred_half_window = 3;      // centred: frames each side of the local quadratic fit (1..15)
+  int centred_half_window = 5;      // centred: frames each side of the local quadratic fit (1..15)
   void Check() const;               // throws facecap::Error when out of range
   nlohmann::json ToJson() const;
   static FilterSettings FromJson(const nlohmann::json& json, const std::string& source);

@@ -37,7 +37,9 @@ const char* kUsage =
     "  --mesh, --rig        a face mesh and its muscle rig JSON (default: the default face and rig;\n"
     "                       a mesh without --rig gets the default rig carried onto it)\n"
     "  --correspondences    a correspondences JSON ({\"markers\":[{\"name\",\"vertex\"}]}) or 'auto'\n"
-    "                       (default: auto, from the default marker layout)\n"
+    "                       (default: auto, from the marker layout)\n"
+    "  --layout FILE        the marker layout the tracker used (facecap track --layout), for auto\n"
+    "                       (default: the setup's, else default-12)\n"
     "  --solver jt|dls      the paper's Jacobian transpose (Algorithm 2) or bounded damped least\n"
     "                       squares (default)\n"
     "  --mode               geometric (default) or physical (the tissue simulation)\n"
@@ -132,7 +134,7 @@ double Median(std::vector<double> v) {
 
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"markers", "setup", "mesh", "rig", "correspondences", "solver", "mode", "out", "curves",
-                   "kernel", "max-keyframes", "save-setup"},
+                   "kernel", "max-keyframes", "save-setup", "layout"},
             {"json", "use-carried"});
   const std::string markers_path = args.Require("markers");
   const std::string out_path = args.Require("out");
@@ -204,9 +206,11 @@ int Run(const std::vector<std::string>& argv) {
     corr_source = corr_arg;
     setup.rbf.reset();
   } else {
-    const MarkerLayout layout = setup.marker_layout.is_null()
+    const MarkerLayout layout = args.Has("layout") ? LoadTrackingLayout(args.Get("layout"))
+                                : setup.marker_layout.is_null()
                                     ? LoadDefaultTrackingLayout()
                                     : MarkerLayoutFromJson(setup.marker_layout, setup_path + ": marker_layout");
+    if (args.Has("layout")) setup.marker_layout = MarkerLayoutToJson(layout);  // kept by --save-setup
     const Mesh default_face = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
     corr = SuggestFromLayout(layout, take.labels, neutral, mesh, default_face, mesh_path.empty()).correspondences;
     corr_source = "auto";

@@ -13,6 +13,7 @@
 #include "facecap/io/marker_csv.h"
 #include "facecap/io/trc_writer.h"
 #include "facecap/tracking/marker_tracker.h"
+#include "facecap/tracking/take_smoother.h"
 
 namespace facecap::app {
 namespace {
@@ -27,7 +28,12 @@ const char* kUsage =
     "  --colour NAME|FILE         sticker colour preset (blue, green, red, yellow) or a trained\n"
     "                             predicate JSON (default blue)\n"
     "  --layout FILE              marker layout JSON (default assets/markers/default_12.json)\n"
-    "  --filter none|mean3|oneeuro  temporal filter of the 3D positions (default mean3)\n"
+    "  --filter centred|oneeuro|mean3|none  temporal filter (default centred: a zero-phase local\n"
+    "                             quadratic over +-5 frames of the recorded take; oneeuro is the live\n"
+    "                             default; mean3 the paper's), on head-frame positions and the head\n"
+    "                             pose; the raw triangulation is kept in the CSV (raw_x_mm ...)\n"
+    "  --paper                    the paper's configuration: labels per view only, the filter (mean3\n"
+    "                             unless --filter says otherwise) on camera-frame positions\n"
     "  --head-frame rigid|paper   head frame: rigid fit of all anchors (default) or the paper's\n"
     "                             four-anchor construction\n"
     "  --neutral-frames N         frames averaged into the neutral reference (default 30)\n"
@@ -46,15 +52,15 @@ bool IsVideo(const std::string& path) {
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"rig", "left", "right", "colour", "layout", "filter", "head-frame", "neutral-frames",
                    "fps", "out", "c3d", "trc"},
-            {"quiet"});
+            {"quiet", "paper"});
   const calib::RigFile rig = calib::LoadRig(args.Require("rig"));
   const std::string left = args.Require("left"), right = args.Require("right");
   const std::string out_csv = args.Require("out");
   const ColourPredicate predicate = ColourPredicate::LoadPresetOrFile(args.Get("colour", "blue"));
   const MarkerLayout layout =
       args.Has("layout") ? LoadTrackingLayout(args.Get("layout")) : LoadDefaultTrackingLayout();
-  TrackerOptions options;
-  options.filter.kind = FilterKindFromName(args.Get("filter", "mean3"));
+  TrackerOptions options = args.Has("paper") ? TrackerOptions::Paper() : TrackerOptions{};
+  options.filter.kind = FilterKindFromName(args.Get("filter", args.Has("paper") ? "mean3" : "centred"));
   options.head.method = HeadFrameMethodFromName(args.Get("head-frame", "rigid"));
   options.neutral_frames = args.GetInt("neutral-frames", options.neutral_frames);
   if (options.neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
@@ -88,13 +94,15 @@ int Run(const std::vector<std::string>& argv) {
         std::fprintf(stderr, "frame %lld: %s\n", static_cast<long long>(out.index), w.c_str());
         warnings_seen.push_back(w);
       }
-    csv.Write(out);
     out.left_candidates.clear();
     out.right_candidates.clear();
     frames.push_back(std::move(out));
   }
-  csv.Close();
   if (frames.empty()) throw Error("the take has no frames");
+  // A recorded take: zero-phase smoothing over the whole take (head frame), then the files.
+  if (options.filter.kind == FilterKind::kCentred) SmoothTakeZeroPhase(&frames, options.filter.centred_half_window);
+  for (const TrackedFrame& f : frames) csv.Write(f);
+  csv.Close();
   const MarkerTrajectories traj = TrajectoriesFromTrackedFrames(layout.Names(), frames, rate);
   if (args.Has("c3d")) WriteC3d(args.Get("c3d"), traj);
   if (args.Has("trc")) WriteTrc(args.Get("trc"), traj);
