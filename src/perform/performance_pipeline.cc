@@ -66,6 +66,10 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
     if (options_.tissue_frames_per_frame < 1) throw Error("pipeline: tissue_frames_per_frame must be >= 1");
     tissue_ = std::make_unique<face::TissueModel>(face_, options_.tissue);
   }
+  marker_vertex_.assign(correspondences_.marker_count(), -1);
+  for (const auto& [marker, vertex] : correspondences_.Pairs()) marker_vertex_[marker] = vertex;
+  if (options_.corrective.kind != CorrectiveKind::kNone && options_.deform_full_mesh)
+    corrective_ = std::make_unique<CorrectiveLayer>(face_.rest(), marker_vertex_, options_.corrective);
   neutral_mapped_mm_.resize(neutral_in_head_mm_.size());
   for (size_t i = 0; i < neutral_in_head_mm_.size(); ++i)
     neutral_mapped_mm_[i] = neutral_in_head_mm_[i].allFinite()
@@ -117,6 +121,19 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
     if (options_.deform_full_mesh) out.positions_mm = tissue_->positions_mm();
   } else if (options_.deform_full_mesh) {
     face_.DeformGeometric(ToStdVector(out.dofs), &out.positions_mm);
+  }
+  out.final_residual_mm = out.residual_mm;
+  if (options_.deform_full_mesh && !out.positions_mm.empty()) {
+    // What the muscles missed at each marker, on the output mesh (the tissue's skin in physical mode).
+    std::vector<Eigen::Vector3d> missed(markers.size(), Eigen::Vector3d::Zero());
+    std::vector<bool> used(markers.size(), false);
+    for (int marker : which) {
+      missed[marker] = out.targets_mm[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
+      used[marker] = missed[marker].allFinite();
+    }
+    if (corrective_) corrective_->Apply(missed, used, &out.positions_mm);
+    for (int marker : which)
+      out.final_residual_mm[marker] = (out.targets_mm[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>()).norm();
   }
   out.timings.deform_ms = MsSince(t2);
   if (!options_.expressions.empty())

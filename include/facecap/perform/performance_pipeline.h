@@ -14,6 +14,7 @@
 #include "facecap/face/face_model.h"
 #include "facecap/face/tissue_model.h"
 #include "facecap/perform/correspondences.h"
+#include "facecap/perform/corrective_layer.h"
 #include "facecap/perform/face_ik_model.h"
 #include "facecap/perform/muscle_ik.h"
 #include "facecap/perform/rbf.h"
@@ -45,6 +46,10 @@ struct PipelineOptions {
   // When given (e.g. assets/expressions/universal.json), each frame also estimates which of these
   // expressions the solved contractions are nearest to (sec. 6.3), with a confidence.
   std::vector<face::Expression> expressions;
+  // After the IK (and the deformation), what the muscles miss at the markers is spread over the
+  // surface (corrective_layer.h), so the face passes through its markers; kind kNone = pure muscles.
+  // Needs deform_full_mesh.
+  CorrectiveOptions corrective;
 };
 
 // Wall-clock time of each stage of one frame, ms.
@@ -64,6 +69,9 @@ struct PerformedFrame {
   std::vector<Eigen::Vector3f> positions_mm;  // the deformed mesh (empty unless deform_full_mesh)
   std::vector<Eigen::Vector3d> targets_mm; // per marker, IK target in mesh space (NaN if unused)
   std::vector<double> residual_mm;         // per marker |vertex - target| after IK (NaN if unused)
+  // per marker |vertex - target| of the output mesh, after the corrective layer (NaN if unused or
+  // the mesh is not deformed); the IK's residual_mm when there is no corrective layer.
+  std::vector<double> final_residual_mm;
   int markers_used = 0;
   IkSummary ik;
   std::optional<face::ExpressionEstimate> expression;  // when PipelineOptions::expressions is set
@@ -102,6 +110,8 @@ class PerformancePipeline {
   PipelineOptions options_;
   MuscleIk ik_;
   std::unique_ptr<face::TissueModel> tissue_;  // physical mode only
+  std::unique_ptr<CorrectiveLayer> corrective_;  // when options.corrective.kind is not kNone
+  std::vector<int> marker_vertex_;               // per marker, its vertex (-1: none)
 };
 
 }  // namespace facecap::perform

@@ -1,0 +1,76 @@
+// The corrective layer after the muscle IK (issue 12): what the muscles cannot reach at the
+// markers (target - solved marker vertex) is spread over the surface so the face passes through
+// its markers while the muscles carry what lies between them. The spread is a radial basis
+// interpolation over *surface* distance (Dijkstra along mesh edges from each marker vertex, so the
+// upper lip never follows a lower-lip marker across the mouth slit) with a compactly supported
+// Wendland C2 kernel (Wendland 1995): phi(d) = (1 - d/R)^4 (4 d/R + 1) for d < R, 0 beyond, so
+// the correction fades to exactly zero at radius R from every marker. Each vertex's correction is
+// bounded by the largest marker residual of the frame (no overshoot between markers).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "facecap/core/mesh.h"
+
+namespace facecap::perform {
+
+// Which layer follows the IK: none (pure muscles) or the surface RBF above.
+enum class CorrectiveKind { kNone, kSurface };
+const char* CorrectiveKindName(CorrectiveKind kind);                        // "none", "surface"
+std::optional<CorrectiveKind> ParseCorrectiveKind(const std::string& name);  // nullopt for unknown
+
+struct CorrectiveOptions {
+  CorrectiveKind kind = CorrectiveKind::kSurface;
+  double radius_mm = 50.0;        // R: support of the kernel, surface mm, at the default face's size
+  double regularisation = 1e-3;   // added to the kernel matrix' diagonal (relative; 0 = exact)
+  double bound_factor = 1.0;      // a vertex's correction <= this x the frame's largest residual
+  bool IsValid(std::string* error) const;
+};
+
+// Precomputed surface distances from the marker vertices; Apply() runs per frame.
+class CorrectiveLayer {
+ public:
+  // `marker_vertices`: one vertex per marker (-1: the marker has none, never used). `scale` multiplies
+  // radius_mm (a bigger face, a bigger support). Throws facecap::Error for invalid options, an empty
+  // mesh or a vertex out of range.
+  CorrectiveLayer(const Mesh& rest, std::vector<int> marker_vertices, CorrectiveOptions options = {},
+                  double scale = 1.0);
+
+  // Adds the correction for per-marker residuals (target - achieved, mesh mm) to `positions_mm`
+  // (all vertices). Markers with `used[i]` false or a non-finite residual do not take part. No
+  // effect for kind kNone or with no usable marker. Throws facecap::Error for wrong sizes.
+  void Apply(const std::vector<Eigen::Vector3d>& residual_mm, const std::vector<bool>& used,
+             std::vector<Eigen::Vector3f>* positions_mm) const;
+
+  // The correction at each vertex (mm) for the residuals, without adding it.
+  std::vector<Eigen::Vector3f> Field(const std::vector<Eigen::Vector3d>& residual_mm,
+                                     const std::vector<bool>& used) const;
+
+  const CorrectiveOptions& options() const { return options_; }
+  double radius_mm() const { return radius_mm_; }
+  int marker_count() const { return static_cast<int>(marker_vertices_.size()); }
+  // Vertices within the support of at least one marker.
+  int SupportedVertexCount() const { return static_cast<int>(vertex_.size()); }
+
+ private:
+  double Kernel(double d_mm) const;
+  CorrectiveOptions options_;
+  double radius_mm_ = 0;
+  int vertex_count_ = 0;
+  std::vector<int> marker_vertices_;
+  Eigen::MatrixXd marker_kernel_;  // phi(d(m_j, m_k)), markers x markers
+  // Per supported vertex (CSR): the markers within reach and their kernel values.
+  std::vector<int> vertex_;
+  std::vector<int> begin_;
+  std::vector<int> marker_;
+  std::vector<float> phi_;
+};
+
+// Surface distance (mm) along mesh edges (Dijkstra; an upper bound on the geodesic) from one vertex,
+// stopping at `max_mm`; vertices farther away (or unreachable) get +infinity.
+std::vector<double> SurfaceDistancesFrom(const Mesh& mesh, int vertex, double max_mm);
+
+}  // namespace facecap::perform

@@ -1,0 +1,168 @@
+#include "facecap/perform/corrective_layer.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+
+#include "facecap/core/error.h"
+
+namespace facecap::perform {
+
+const char* CorrectiveKindName(CorrectiveKind kind) { return kind == CorrectiveKind::kNone ? "none" : "surface"; }
+
+std::optional<CorrectiveKind> ParseCorrectiveKind(const std::string& name) {
+  if (name == "none") return CorrectiveKind::kNone;
+  if (name == "surface") return CorrectiveKind::kSurface;
+  return std::nullopt;
+}
+
+bool CorrectiveOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!(radius_mm > 0) || !std::isfinite(radius_mm)) return fail("radius_mm must be a positive number of mm");
+  if (!(regularisation >= 0) || !std::isfinite(regularisation)) return fail("regularisation must be >= 0");
+  if (!(bound_factor > 0) || !std::isfinite(bound_factor)) return fail("bound_factor must be > 0");
+  return true;
+}
+
+namespace {
+
+using Adjacency = std::vector<std::vector<std::pair<int, float>>>;
+
+Adjacency EdgeAdjacency(const Mesh& mesh) {
+  Adjacency next(mesh.VertexCount());
+  for (const auto& [a, b] : UniqueEdges(mesh.triangles)) {
+    const float len = (mesh.positions_mm[a] - mesh.positions_mm[b]).norm();
+    next[a].push_back({b, len});
+    next[b].push_back({a, len});
+  }
+  return next;
+}
+
+std::vector<double> DistancesFrom(const Adjacency& next, int vertex, double max_mm) {
+  std::vector<double> dist(next.size(), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  queue.push({dist[vertex] = 0.0, vertex});
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    for (const auto& [w, len] : next[v]) {
+      const double dw = d + len;
+      if (dw < dist[w] && dw <= max_mm) queue.push({dist[w] = dw, w});
+    }
+  }
+  return dist;
+}
+
+}  // namespace
+
+std::vector<double> SurfaceDistancesFrom(const Mesh& mesh, int vertex, double max_mm) {
+  if (vertex < 0 || vertex >= mesh.VertexCount())
+    throw Error("surface distance: vertex " + std::to_string(vertex) + " out of range");
+  return DistancesFrom(EdgeAdjacency(mesh), vertex, max_mm);
+}
+
+double CorrectiveLayer::Kernel(double d) const {
+  if (!(d < radius_mm_)) return 0.0;
+  const double t = d / radius_mm_, u = 1.0 - t;
+  return u * u * u * u * (4.0 * t + 1.0);  // Wendland C2
+}
+
+CorrectiveLayer::CorrectiveLayer(const Mesh& rest, std::vector<int> marker_vertices, CorrectiveOptions options,
+                                 double scale)
+    : options_(options), vertex_count_(rest.VertexCount()), marker_vertices_(std::move(marker_vertices)) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw Error("corrective layer: " + why);
+  if (!(scale > 0) || !std::isfinite(scale)) throw Error("corrective layer: scale must be > 0");
+  if (vertex_count_ == 0 || rest.triangles.empty()) throw Error("corrective layer: the mesh is empty");
+  radius_mm_ = options_.radius_mm * scale;
+  const int m = marker_count();
+  for (int j = 0; j < m; ++j)
+    if (marker_vertices_[j] >= vertex_count_ || marker_vertices_[j] < -1)
+      throw Error("corrective layer: marker " + std::to_string(j) + " names vertex " +
+                  std::to_string(marker_vertices_[j]) + ", the mesh has " + std::to_string(vertex_count_));
+  marker_kernel_ = Eigen::MatrixXd::Identity(m, m);
+  if (options_.kind == CorrectiveKind::kNone) return;
+  // Per vertex, the markers within reach (built marker by marker, then turned into CSR).
+  std::vector<std::vector<std::pair<int, float>>> near(vertex_count_);
+  const Adjacency adjacency = EdgeAdjacency(rest);
+  for (int j = 0; j < m; ++j) {
+    if (marker_vertices_[j] < 0) continue;
+    const std::vector<double> d = DistancesFrom(adjacency, marker_vertices_[j], radius_mm_);
+    for (int v = 0; v < vertex_count_; ++v) {
+      const double phi = Kernel(d[v]);
+      if (phi > 0) near[v].push_back({j, static_cast<float>(phi)});
+    }
+    for (int k = 0; k < m; ++k)
+      if (marker_vertices_[k] >= 0) marker_kernel_(k, j) = Kernel(d[marker_vertices_[k]]);
+  }
+  marker_kernel_ = 0.5 * (marker_kernel_ + marker_kernel_.transpose());  // Dijkstra is symmetric up to rounding
+  begin_.push_back(0);
+  for (int v = 0; v < vertex_count_; ++v) {
+    if (near[v].empty()) continue;
+    vertex_.push_back(v);
+    for (const auto& [j, phi] : near[v]) {
+      marker_.push_back(j);
+      phi_.push_back(phi);
+    }
+    begin_.push_back(static_cast<int>(marker_.size()));
+  }
+}
+
+std::vector<Eigen::Vector3f> CorrectiveLayer::Field(const std::vector<Eigen::Vector3d>& residual_mm,
+                                                    const std::vector<bool>& used) const {
+  const int m = marker_count();
+  if (static_cast<int>(residual_mm.size()) != m || static_cast<int>(used.size()) != m)
+    throw Error("corrective layer: got " + std::to_string(residual_mm.size()) + " residuals and " +
+                std::to_string(used.size()) + " flags for " + std::to_string(m) + " markers");
+  std::vector<Eigen::Vector3f> field(vertex_count_, Eigen::Vector3f::Zero());
+  if (options_.kind == CorrectiveKind::kNone) return field;
+  std::vector<int> active;
+  double largest = 0;
+  for (int j = 0; j < m; ++j)
+    if (used[j] && marker_vertices_[j] >= 0 && residual_mm[j].allFinite()) {
+      active.push_back(j);
+      largest = std::max(largest, residual_mm[j].norm());
+    }
+  if (active.empty() || largest == 0) return field;
+  // Interpolation weights: (Phi + reg I) alpha = r over the active markers.
+  const int a = static_cast<int>(active.size());
+  Eigen::MatrixXd K(a, a);
+  Eigen::MatrixXd r(a, 3);
+  for (int p = 0; p < a; ++p) {
+    for (int q = 0; q < a; ++q) K(p, q) = marker_kernel_(active[p], active[q]);
+    K(p, p) += options_.regularisation;
+    r.row(p) = residual_mm[active[p]].transpose();
+  }
+  const Eigen::MatrixXd alpha_active = K.fullPivLu().solve(r);
+  Eigen::MatrixXf alpha = Eigen::MatrixXf::Zero(m, 3);
+  for (int p = 0; p < a; ++p) alpha.row(active[p]) = alpha_active.row(p).cast<float>();
+  const float bound = static_cast<float>(options_.bound_factor * largest);
+  for (size_t i = 0; i < vertex_.size(); ++i) {
+    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    for (int e = begin_[i]; e < begin_[i + 1]; ++e) c += phi_[e] * alpha.row(marker_[e]).transpose();
+    const float len = c.norm();
+    if (len > bound) c *= bound / len;
+    field[vertex_[i]] = c;
+  }
+  return field;
+}
+
+void CorrectiveLayer::Apply(const std::vector<Eigen::Vector3d>& residual_mm, const std::vector<bool>& used,
+                            std::vector<Eigen::Vector3f>* positions_mm) const {
+  if (static_cast<int>(positions_mm->size()) != vertex_count_)
+    throw Error("corrective layer: " + std::to_string(positions_mm->size()) + " positions for a mesh of " +
+                std::to_string(vertex_count_) + " vertices");
+  if (options_.kind == CorrectiveKind::kNone) return;
+  const std::vector<Eigen::Vector3f> field = Field(residual_mm, used);
+  for (int v : vertex_) (*positions_mm)[v] += field[v];
+}
+
+}  // namespace facecap::perform

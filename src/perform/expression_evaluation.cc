@@ -1,0 +1,274 @@
+#include "facecap/perform/expression_evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+
+#include "facecap/core/assets.h"
+#include "facecap/core/error.h"
+#include "facecap/core/mesh_io.h"
+#include "facecap/face/landmarks.h"
+#include "facecap/perform/face_loading.h"
+#include "facecap/perform/layout_on_mesh.h"
+#include "facecap/perform/rbf.h"
+#include "facecap/perform/rig_transfer.h"
+
+namespace facecap::perform {
+
+namespace fs = std::filesystem;
+
+ExpressionSet LoadExpressionSet(const std::string& neutral_path, const std::string& folder) {
+  ExpressionSet set;
+  MeshLoadReport report;
+  set.neutral = LoadMesh(neutral_path, {}, &report);
+  if (!fs::is_directory(folder)) throw Error(folder + ": no such folder of expression meshes");
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(folder))
+    if (entry.is_regular_file() && entry.path().extension() == ".obj") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw Error(folder + ": no .obj expression meshes");
+  MeshLoadOptions same_units;
+  same_units.units = report.units_detected;
+  for (const auto& f : files) {
+    const Mesh m = LoadMesh(f.string(), same_units);
+    if (m.VertexCount() != set.neutral.VertexCount())
+      throw Error(f.string() + ": " + std::to_string(m.VertexCount()) + " vertices, the neutral " + neutral_path +
+                  " has " + std::to_string(set.neutral.VertexCount()) + " (expressions must share its vertex order)");
+    set.shapes.push_back({f.stem().string(), m.positions_mm});
+  }
+  return set;
+}
+
+ExpressionShape MixExpressions(const Mesh& neutral, const std::vector<const ExpressionShape*>& shapes,
+                               const std::vector<double>& weights) {
+  if (shapes.size() != weights.size())
+    throw Error("expression mix: " + std::to_string(shapes.size()) + " shapes but " + std::to_string(weights.size()) +
+                " weights");
+  ExpressionShape out;
+  out.positions_mm = neutral.positions_mm;
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    if (!shapes[i] || shapes[i]->positions_mm.size() != neutral.positions_mm.size())
+      throw Error("expression mix: shape " + std::to_string(i) + " does not match the neutral's vertices");
+    if (!std::isfinite(weights[i])) throw Error("expression mix: weight " + std::to_string(i) + " is not finite");
+    char w[32];
+    std::snprintf(w, sizeof w, "%.2f", weights[i]);
+    out.name += (i ? " + " : "") + std::string(w) + " " + shapes[i]->name;
+    const float wf = static_cast<float>(weights[i]);
+    for (size_t v = 0; v < out.positions_mm.size(); ++v)
+      out.positions_mm[v] += wf * (shapes[i]->positions_mm[v] - neutral.positions_mm[v]);
+  }
+  return out;
+}
+
+bool EvaluationOptions::IsValid(std::string* error) const {
+  if (!(moved_threshold_mm >= 0) || !std::isfinite(moved_threshold_mm)) {
+    if (error) *error = "moved_threshold_mm must be >= 0";
+    return false;
+  }
+  if (!pipeline.corrective.IsValid(error)) return false;
+  return pipeline.ik.IsValid(error);
+}
+
+void ScoreSums::Add(const ScoreSums& o) {
+  vertices += o.vertices;
+  displacement_sq += o.displacement_sq;
+  error_sq += o.error_sq;
+  baseline_error_sq += o.baseline_error_sq;
+}
+
+const std::vector<std::string>& ExpressionEvaluator::RegionNames() {
+  static const std::vector<std::string> names = {"forehead", "brows", "eyes", "nose", "cheeks", "mouth", "chin"};
+  return names;
+}
+
+namespace {
+
+// The region of a default-face landmark by its name; -1 for interior points.
+int RegionOfLandmark(const std::string& n) {
+  auto has = [&](const char* s) { return n.find(s) != std::string::npos; };
+  if (has("eyeball") || has("hinge")) return -1;
+  if (has("forehead") || has("temple")) return 0;
+  if (has("brow") || has("glabella")) return 1;
+  if (has("eye") || has("lid") || has("pupil")) return 2;
+  if (has("nose")) return 3;
+  if (has("cheek") || has("nasolabial")) return 4;
+  if (has("mouth") || has("lip")) return 5;
+  return 6;  // chin, labiomental fold, jaw, throat
+}
+
+bool IsDefaultFace(const Mesh& mesh, const Mesh& default_face) {
+  if (mesh.VertexCount() != default_face.VertexCount()) return false;
+  for (int v = 0; v < mesh.VertexCount(); v += 97)
+    if ((mesh.positions_mm[v] - default_face.positions_mm[v]).norm() > 1e-3f) return false;
+  return true;
+}
+
+}  // namespace
+
+ExpressionEvaluator::ExpressionEvaluator(Mesh neutral, EvaluationOptions options) : options_(std::move(options)) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw Error("evaluation: " + why);
+  if (neutral.VertexCount() == 0 || neutral.triangles.empty()) throw Error("evaluation: the neutral mesh is empty");
+  options_.pipeline.deform_full_mesh = true;
+  const MarkerLayout layout = options_.layout.markers.empty() ? LoadDefaultTrackingLayout() : options_.layout;
+  layout.Validate("evaluation layout");
+  const Mesh default_face = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
+  const bool is_default = IsDefaultFace(neutral, default_face);
+
+  // The rig: given, or carried from the default face (as LoadFaceModel does for a mesh without a rig).
+  face::MuscleRig rig;
+  if (options_.rig) {
+    rig = *options_.rig;
+  } else {
+    const face::MuscleRig source = face::LoadMuscleRig(options_.rig_path.empty() ? DefaultRigPath() : options_.rig_path);
+    rig = is_default ? source : TransferRigToMesh(source, default_face, neutral);
+  }
+  face_ = std::make_unique<face::FaceModel>(neutral, std::move(rig));
+  const Mesh& mesh = face_->rest();
+
+  // Markers: where the layout's canonical positions land on this mesh, then auto-suggest's vertices.
+  marker_names_ = layout.Names();
+  const std::vector<Eigen::Vector3d> canonical = LayoutPositionsOnMesh(layout, mesh, default_face, is_default);
+  const CorrespondenceSuggestion suggestion =
+      SuggestFromLayout(layout, marker_names_, canonical, mesh, default_face, is_default);
+  const Correspondences& corr = suggestion.correspondences;
+  if (!corr.IsComplete()) throw Error("evaluation: auto-suggest left a marker without a vertex");
+  std::vector<Eigen::Vector3d> neutral_in_head;
+  for (int i = 0; i < corr.marker_count(); ++i) {
+    marker_vertices_.push_back(*corr.VertexOf(i));
+    neutral_in_head.push_back(mesh.positions_mm[marker_vertices_.back()].cast<double>());
+  }
+  const Rbf3d rbf = FitMarkerToMeshRbf(neutral_in_head, corr, mesh.positions_mm);
+  pipeline_ = std::make_unique<PerformancePipeline>(*face_, corr, rbf, neutral_in_head, options_.pipeline);
+
+  // Regions: the nearest of the default face's landmarks, carried onto this mesh.
+  const face::FaceLandmarks landmarks = face::LoadLandmarks(AssetPath("faces/default_face_landmarks.json"));
+  std::vector<Eigen::Vector3d> lm_pos;
+  std::vector<int> lm_region;
+  for (const auto& [name, lm] : landmarks.by_name) {
+    const int r = RegionOfLandmark(name);
+    if (r < 0) continue;
+    lm_pos.push_back(lm.position_mm.cast<double>());
+    lm_region.push_back(r);
+  }
+  if (!is_default) {
+    const LandmarkPairs pairs = FindLandmarkPairs(default_face, mesh);
+    RbfOptions warp_options;
+    warp_options.smoothing = 0.01;
+    const Rbf3d warp = FitRbf(pairs.source_mm, pairs.target_mm, warp_options);
+    for (auto& p : lm_pos) p = warp.Map(p);
+  }
+  vertex_region_.assign(mesh.VertexCount(), 0);
+  for (int v = 0; v < mesh.VertexCount(); ++v) {
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < lm_pos.size(); ++k) {
+      const double d = (mesh.positions_mm[v].cast<double>() - lm_pos[k]).squaredNorm();
+      if (d < best) best = d, vertex_region_[v] = lm_region[k];
+    }
+  }
+}
+
+ExpressionScore ExpressionEvaluator::Evaluate(const ExpressionShape& shape) {
+  const Mesh& mesh = face_->rest();
+  const int n = mesh.VertexCount();
+  if (static_cast<int>(shape.positions_mm.size()) != n)
+    throw Error("evaluation: expression '" + shape.name + "' has " + std::to_string(shape.positions_mm.size()) +
+                " vertices, the neutral " + std::to_string(n));
+  for (int v = 0; v < n; ++v)
+    if (!shape.positions_mm[v].allFinite())
+      throw Error("evaluation: expression '" + shape.name + "' vertex " + std::to_string(v) + " is not finite");
+  ExpressionScore score;
+  score.name = shape.name;
+  // Perfect tracking: each marker where the scan puts its vertex (head frame = mesh frame).
+  std::vector<std::optional<Eigen::Vector3d>> markers;
+  std::vector<Eigen::Vector3d> source, target;
+  for (int v : marker_vertices_) {
+    markers.push_back(shape.positions_mm[v].cast<double>());
+    source.push_back(mesh.positions_mm[v].cast<double>());
+    target.push_back(shape.positions_mm[v].cast<double>());
+    score.max_marker_move_mm = std::max(score.max_marker_move_mm, (target.back() - source.back()).norm());
+  }
+  pipeline_->Reset();  // a held pose, solved from rest
+  PerformedFrame out = pipeline_->Process(markers);
+  last_solved_ = std::move(out.positions_mm);
+  score.dofs = out.dofs;
+  double ik_sq = 0, final_sq = 0;
+  int used = 0;
+  for (size_t i = 0; i < out.residual_mm.size(); ++i)
+    if (std::isfinite(out.residual_mm[i])) {
+      ik_sq += out.residual_mm[i] * out.residual_mm[i];
+      final_sq += out.final_residual_mm[i] * out.final_residual_mm[i];
+      ++used;
+    }
+  score.ik_rms_mm = used ? std::sqrt(ik_sq / used) : 0.0;
+  score.final_rms_mm = used ? std::sqrt(final_sq / used) : 0.0;
+
+  // Baseline: the thin-plate RBF of the marker displacements (Bookstein 1989), affine part included.
+  RbfOptions tps;
+  tps.kernel = RbfKernel::kThinPlate;
+  const Rbf3d baseline = FitRbf(source, target, tps);
+  last_baseline_.resize(n);
+  score.regions.assign(RegionNames().size(), {});
+  for (int v = 0; v < n; ++v) {
+    last_baseline_[v] = baseline.Map(mesh.positions_mm[v].cast<double>()).cast<float>();
+    const Eigen::Vector3d disp = (shape.positions_mm[v] - mesh.positions_mm[v]).cast<double>();
+    if (!(disp.norm() > options_.moved_threshold_mm)) continue;
+    ScoreSums s;
+    s.vertices = 1;
+    s.displacement_sq = disp.squaredNorm();
+    s.error_sq = (last_solved_[v] - shape.positions_mm[v]).cast<double>().squaredNorm();
+    s.baseline_error_sq = (last_baseline_[v] - shape.positions_mm[v]).cast<double>().squaredNorm();
+    score.all.Add(s);
+    score.regions[vertex_region_[v]].Add(s);
+  }
+  score.rms_error_mm = score.all.vertices ? std::sqrt(score.all.error_sq / score.all.vertices) : 0.0;
+  return score;
+}
+
+EvaluationReport ExpressionEvaluator::EvaluateAll(const std::vector<ExpressionShape>& shapes) {
+  EvaluationReport report;
+  report.region_names = RegionNames();
+  report.regions.assign(RegionNames().size(), {});
+  report.markers = static_cast<int>(marker_vertices_.size());
+  for (const auto& shape : shapes) {
+    ExpressionScore s = Evaluate(shape);
+    report.overall.Add(s.all);
+    for (size_t r = 0; r < s.regions.size(); ++r) report.regions[r].Add(s.regions[r]);
+    report.mean_ik_rms_mm += s.ik_rms_mm / shapes.size();
+    report.mean_final_rms_mm += s.final_rms_mm / shapes.size();
+    if (s.all.Explained() < s.all.BaselineExplained()) ++report.worse_than_baseline;
+    report.expressions.push_back(std::move(s));
+  }
+  return report;
+}
+
+std::string EvaluationReport::Markdown() const {
+  std::string md;
+  char line[512];
+  md += "| expression | marker move (mm) | vertices | explained | RBF baseline | IK residual (mm RMS) | "
+        "after corrective (mm RMS) | vertex RMS error (mm) |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& e : expressions) {
+    std::snprintf(line, sizeof line, "| %s | %.1f | %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", e.name.c_str(),
+                  e.max_marker_move_mm, e.all.vertices, e.all.Explained(), e.all.BaselineExplained(), e.ik_rms_mm,
+                  e.final_rms_mm, e.rms_error_mm);
+    md += line;
+  }
+  std::snprintf(line, sizeof line,
+                "| **all (weighted by displacement²)** | | %d | **%.2f** | %.2f | %.2f (mean) | %.2f (mean) | |\n",
+                overall.vertices, overall.Explained(), overall.BaselineExplained(), mean_ik_rms_mm, mean_final_rms_mm);
+  md += line;
+  std::snprintf(line, sizeof line, "\n%d markers; worse than the baseline on %d of %zu expressions.\n\n", markers,
+                worse_than_baseline, expressions.size());
+  md += line;
+  md += "| region | vertices compared | explained | RBF baseline |\n|---|---|---|---|\n";
+  for (size_t r = 0; r < regions.size(); ++r) {
+    std::snprintf(line, sizeof line, "| %s | %d | %.2f | %.2f |\n", region_names[r].c_str(), regions[r].vertices,
+                  regions[r].Explained(), regions[r].BaselineExplained());
+    md += line;
+  }
+  return md;
+}
+
+}  // namespace facecap::perform

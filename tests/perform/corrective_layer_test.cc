@@ -1,0 +1,116 @@
+#include "facecap/perform/corrective_layer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "facecap/core/error.h"
+
+namespace facecap::perform {
+namespace {
+
+// A flat sheet of n x n vertices, `step_mm` apart, with a slit (no triangles) between rows
+// slit_row and slit_row + 1 for columns [slit_from, slit_to): a mouth.
+Mesh Sheet(int n, float step_mm, int slit_row = -1, int slit_from = 0, int slit_to = 0) {
+  Mesh m;
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) m.positions_mm.emplace_back(c * step_mm, r * step_mm, 0.f);
+  for (int r = 0; r + 1 < n; ++r)
+    for (int c = 0; c + 1 < n; ++c) {
+      if (r == slit_row && c >= slit_from && c < slit_to) continue;
+      const int a = r * n + c, b = a + 1, d = a + n, e = d + 1;
+      m.triangles.emplace_back(a, b, e);
+      m.triangles.emplace_back(a, e, d);
+    }
+  return m;
+}
+
+TEST(CorrectiveLayer, PassesThroughItsMarkersAndFadesToZero) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const Mesh sheet = Sheet(61, 2.f);  // 120 x 120 mm
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> cell(10, 50);
+    std::vector<int> markers;
+    for (int k = 0; k < 6; ++k) markers.push_back(cell(rng) * 61 + cell(rng));
+    std::sort(markers.begin(), markers.end());
+    markers.erase(std::unique(markers.begin(), markers.end()), markers.end());
+    CorrectiveOptions o;
+    o.radius_mm = 30;
+    o.regularisation = 0;
+    const CorrectiveLayer layer(sheet, markers, o);
+    std::normal_distribution<double> n(0, 2.0);
+    std::vector<Eigen::Vector3d> residual;
+    for (size_t j = 0; j < markers.size(); ++j) residual.emplace_back(n(rng), n(rng), n(rng));
+    std::vector<Eigen::Vector3f> p = sheet.positions_mm;
+    layer.Apply(residual, std::vector<bool>(markers.size(), true), &p);
+    double largest = 0;
+    for (const auto& r : residual) largest = std::max(largest, r.norm());
+    for (size_t j = 0; j < markers.size(); ++j) {
+      const Eigen::Vector3d moved = (p[markers[j]] - sheet.positions_mm[markers[j]]).cast<double>();
+      // Exact at the markers (up to the bound, which only bites where weights overshoot).
+      EXPECT_LT((moved - residual[j]).norm(), 1e-3 + 0.0 * largest) << "seed " << seed << " marker " << j;
+    }
+    for (int v = 0; v < sheet.VertexCount(); ++v) {
+      const float moved = (p[v] - sheet.positions_mm[v]).norm();
+      EXPECT_LE(moved, largest + 1e-4);
+      double nearest = 1e9;
+      for (int m : markers) nearest = std::min(nearest, double((sheet.positions_mm[v] - sheet.positions_mm[m]).norm()));
+      if (nearest > o.radius_mm + 1e-3) {
+        EXPECT_EQ(moved, 0.f) << "vertex " << v << " is " << nearest << " mm from every marker";
+      }
+    }
+  }
+}
+
+TEST(CorrectiveLayer, SurfaceDistanceKeepsTheLipsApart) {
+  // A slit across the middle: a marker just below it must not drag the vertex just above it.
+  const int n = 41;
+  const Mesh sheet = Sheet(n, 1.f, 20, 5, 36);
+  const int below = 20 * n + 20, above = 21 * n + 20;
+  CorrectiveOptions o;
+  o.radius_mm = 12;
+  const CorrectiveLayer layer(sheet, {below}, o);
+  std::vector<Eigen::Vector3f> p = sheet.positions_mm;
+  layer.Apply({Eigen::Vector3d(0, -5, 0)}, {true}, &p);
+  EXPECT_NEAR(p[below].y() - sheet.positions_mm[below].y(), -5.0, 0.01);
+  EXPECT_EQ((p[above] - sheet.positions_mm[above]).norm(), 0.f);  // 1 mm away in space, > 12 mm around the slit
+  EXPECT_LT((p[below - n] - sheet.positions_mm[below - n]).norm(), 5.0f);
+  EXPECT_GT((p[below - n] - sheet.positions_mm[below - n]).norm(), 2.0f);
+}
+
+TEST(CorrectiveLayer, UnusedMarkersAndNoneKindChangeNothing) {
+  const Mesh sheet = Sheet(21, 2.f);
+  const CorrectiveLayer layer(sheet, {50, 200, -1});
+  std::vector<Eigen::Vector3f> p = sheet.positions_mm;
+  layer.Apply({Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Constant(NAN), Eigen::Vector3d(9, 9, 9)},
+              {false, true, true}, &p);
+  for (int v = 0; v < sheet.VertexCount(); ++v) EXPECT_EQ(p[v], sheet.positions_mm[v]);
+  CorrectiveOptions none;
+  none.kind = CorrectiveKind::kNone;
+  const CorrectiveLayer off(sheet, {50, 200}, none);
+  off.Apply({Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(1, 0, 0)}, {true, true}, &p);
+  for (int v = 0; v < sheet.VertexCount(); ++v) EXPECT_EQ(p[v], sheet.positions_mm[v]);
+  EXPECT_EQ(off.SupportedVertexCount(), 0);
+}
+
+TEST(CorrectiveLayer, BadInputThrows) {
+  const Mesh sheet = Sheet(5, 1.f);
+  CorrectiveOptions bad;
+  bad.radius_mm = 0;
+  EXPECT_THROW(CorrectiveLayer(sheet, {1}, bad), Error);
+  EXPECT_THROW(CorrectiveLayer(sheet, {25}), Error);
+  EXPECT_THROW(CorrectiveLayer(Mesh{}, {0}), Error);
+  const CorrectiveLayer layer(sheet, {1, 2});
+  std::vector<Eigen::Vector3f> p = sheet.positions_mm;
+  EXPECT_THROW(layer.Apply({Eigen::Vector3d::Zero()}, {true}, &p), Error);
+  std::vector<Eigen::Vector3f> short_positions(3);
+  EXPECT_THROW(layer.Apply({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, {true, true}, &short_positions), Error);
+  EXPECT_EQ(ParseCorrectiveKind("surface"), CorrectiveKind::kSurface);
+  EXPECT_EQ(ParseCorrectiveKind("none"), CorrectiveKind::kNone);
+  EXPECT_FALSE(ParseCorrectiveKind("geodesic"));
+  EXPECT_THROW(SurfaceDistancesFrom(sheet, 99, 10), Error);
+}
+
+}  // namespace
+}  // namespace facecap::perform

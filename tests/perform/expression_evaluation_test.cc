@@ -1,0 +1,123 @@
+#include "facecap/perform/expression_evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "facecap/core/error.h"
+#include "facecap/core/mesh_io.h"
+#include "facecap/face/expressions.h"
+#include "facecap/perform/face_loading.h"
+
+namespace facecap::perform {
+namespace {
+
+const Mesh& DefaultFaceMesh() {
+  static const Mesh m = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
+  return m;
+}
+
+// An expression the evaluator's own rig makes (known truth on the default face).
+ExpressionShape RigShape(const face::FaceModel& model, const std::string& expression, double intensity) {
+  const auto expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+  ExpressionShape s;
+  s.name = expression;
+  model.DeformGeometric(face::ExpressionDofs(model.rig(), face::FindExpression(expressions, expression), intensity),
+                        &s.positions_mm);
+  return s;
+}
+
+TEST(ExpressionEvaluation, TheRigsOwnExpressionsAreExplained) {
+  ExpressionEvaluator evaluator(DefaultFaceMesh());
+  ASSERT_EQ(evaluator.marker_vertices().size(), 12u);
+  for (const char* name : {"joy", "surprise", "anger"}) {
+    for (double intensity : {0.4, 0.8}) {
+      const ExpressionShape shape = RigShape(evaluator.face(), name, intensity);
+      const ExpressionScore s = evaluator.Evaluate(shape);
+      // The sums agree with a direct recomputation over the solved mesh.
+      double disp = 0, err = 0;
+      int count = 0;
+      for (int v = 0; v < DefaultFaceMesh().VertexCount(); ++v) {
+        const Eigen::Vector3f d = shape.positions_mm[v] - DefaultFaceMesh().positions_mm[v];
+        if (!(d.norm() > 0.5f)) continue;
+        ++count;
+        disp += d.cast<double>().squaredNorm();
+        err += (evaluator.last_solved()[v] - shape.positions_mm[v]).cast<double>().squaredNorm();
+      }
+      EXPECT_EQ(s.all.vertices, count);
+      EXPECT_NEAR(s.all.Explained(), 1.0 - err / disp, 1e-9);
+      EXPECT_GT(s.all.Explained(), 0.85) << name << " at " << intensity;
+      EXPECT_LT(s.final_rms_mm, 0.05) << name;  // the corrective layer passes through the markers
+      int region_vertices = 0;
+      for (const auto& r : s.regions) region_vertices += r.vertices;
+      EXPECT_EQ(region_vertices, count);
+    }
+  }
+}
+
+TEST(ExpressionEvaluation, NeutralAndBadInput) {
+  ExpressionEvaluator evaluator(DefaultFaceMesh());
+  const ExpressionScore s = evaluator.Evaluate({"neutral", DefaultFaceMesh().positions_mm});
+  EXPECT_EQ(s.all.vertices, 0);
+  EXPECT_EQ(s.all.Explained(), 1.0);
+  EXPECT_NEAR(s.ik_rms_mm, 0.0, 1e-6);
+  ExpressionShape short_shape{"short", std::vector<Eigen::Vector3f>(10)};
+  EXPECT_THROW(evaluator.Evaluate(short_shape), Error);
+  ExpressionShape nan_shape{"nan", DefaultFaceMesh().positions_mm};
+  nan_shape.positions_mm[5].x() = NAN;
+  EXPECT_THROW(evaluator.Evaluate(nan_shape), Error);
+  EXPECT_THROW(LoadExpressionSet(DefaultFaceMeshPath(), std::string(FACECAP_TEST_TMP) + "/no_such_folder"), Error);
+  EXPECT_THROW(MixExpressions(DefaultFaceMesh(), {&short_shape}, {0.5}), Error);
+  EXPECT_THROW(MixExpressions(DefaultFaceMesh(), {&nan_shape}, {0.5, 0.2}), Error);
+  EvaluationOptions bad;
+  bad.moved_threshold_mm = -1;
+  EXPECT_THROW(ExpressionEvaluator(DefaultFaceMesh(), bad), Error);
+  EXPECT_THROW(ExpressionEvaluator(Mesh{}), Error);
+}
+
+TEST(ExpressionEvaluation, MixIsTheWeightedSumOfDisplacements) {
+  const Mesh& m = DefaultFaceMesh();
+  ExpressionShape a{"a", m.positions_mm}, b{"b", m.positions_mm};
+  for (auto& p : a.positions_mm) p += Eigen::Vector3f(1, 0, 0);
+  for (auto& p : b.positions_mm) p += Eigen::Vector3f(0, 2, 0);
+  const ExpressionShape mix = MixExpressions(m, {&a, &b}, {0.5, 0.25});
+  EXPECT_NEAR((mix.positions_mm[7] - m.positions_mm[7] - Eigen::Vector3f(0.5f, 0.5f, 0)).norm(), 0.f, 1e-5f);
+  EXPECT_EQ(mix.name, "0.50 a + 0.25 b");
+}
+
+}  // namespace
+}  // namespace facecap::perform
+
+namespace facecap::perform {
+namespace {
+
+std::string IctNeutral() { return std::string(FACECAP_SHARED_DIR) + "/meshes/ict_neutral.obj"; }
+std::string IctFolder() { return std::string(FACECAP_SHARED_DIR) + "/meshes/ict_expressions"; }
+
+const ExpressionSet& Ict() {
+  static const ExpressionSet set = LoadExpressionSet(IctNeutral(), IctFolder());
+  return set;
+}
+
+TEST(ExpressionEvaluationIct, Report) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  for (CorrectiveKind kind : {CorrectiveKind::kNone, CorrectiveKind::kSurface}) {
+    EvaluationOptions o;
+    o.pipeline.corrective.kind = kind;
+    if (const char* r = std::getenv("FACECAP_EVAL_RADIUS")) o.pipeline.corrective.radius_mm = std::atof(r);
+    //EFFORT
+    if (std::getenv("FACECAP_EVAL_NOREFINE")) o.pipeline.ik.refine_head_frame = false;
+    if (const char* rig = std::getenv("FACECAP_EVAL_RIG")) o.rig_path = rig;
+    if (const char* lay = std::getenv("FACECAP_EVAL_LAYOUT")) o.layout = LoadTrackingLayout(lay);
+    ExpressionEvaluator evaluator(Ict().neutral, o);
+    const EvaluationReport report = evaluator.EvaluateAll(Ict().shapes);
+    std::printf("corrective %s\n%s\n", CorrectiveKindName(kind), report.Markdown().c_str());
+  }
+}
+
+}  // namespace
+}  // namespace facecap::perform
