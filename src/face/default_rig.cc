@@ -44,12 +44,139 @@ Muscle Linear(const std::string& name, const Eigen::Vector3f& bone, const Eigen:
   return m;
 }
 
+// The muscles the paper's 17 merge or leave out (issue 12), each argued in docs/face.md. Added to
+// `rig` (placed from the landmarks like the 17). Left side first, then mirrored.
+void AddAnatomicalMuscles(const Placer& at, const FaceLandmarks& lm, MuscleRig* rig) {
+  const Eigen::Vector3f mouth_l = lm.Position("mouth_l"), eye_l = lm.Position("eyeball_centre_l");
+  const Eigen::Vector3f upper_lid = lm.Position("upper_lid_l"), lower_lid = lm.Position("lower_lid_l");
+  const float mx = mouth_l.x(), my = mouth_l.y();
+  auto mirror = [](Eigen::Vector3f p) { return Eigen::Vector3f(-p.x(), p.y(), p.z()); };
+  struct Spec {
+    const char* name;
+    Eigen::Vector3f bone, insertion;
+    double zone_deg, start, end, strength_mm;
+  };
+  const Spec paired[] = {
+      // Depressor labii inferioris: from the mandible's oblique line into the lower lip beside the
+      // midline; draws it down and out (AU16, mouthLowerDown) without moving the corners much.
+      {"depressor_labii_inferioris", at.Bone(17, -78, 6), at.Skin(9, my - 5), 24, 0.6, 1.2, 8.0},
+      // Levator labii superioris alaeque nasi: from the frontal process of the maxilla beside the
+      // nasal bridge into the ala and the upper lip beside it; wrinkles the nose, raises the lip's
+      // inner part (AU9, noseSneer).
+      {"levator_labii_superioris_alaeque_nasi", at.Bone(10, 24, 5), at.Skin(15, -17), 18, 0.6, 1.25, 7.0},
+      // Buccinator: from the molars' alveolar processes and the pterygomandibular raphe forward
+      // into the modiolus; draws the corner straight back and, through the orbicularis ring, the
+      // whole mouth to its side (mouthLeft/Right, dimpler AU14).
+      {"buccinator", at.Bone(mx + 26, my, 22), at.Skin(mx + 1, my), 32, 0.8, 2.3, 9.0},
+  };
+  for (const Spec& s : paired) {
+    rig->muscles.push_back(Linear(std::string(s.name) + "_l", s.bone, s.insertion, s.zone_deg, s.start, s.end, s.strength_mm));
+    rig->muscles.push_back(Linear(std::string(s.name) + "_r", mirror(s.bone), mirror(s.insertion), s.zone_deg, s.start,
+                                  s.end, s.strength_mm));
+  }
+  // Mentalis (AU17, mouthShrugLower): from the incisive fossa of the mandible, below the lower
+  // incisors, down into the chin's skin; raises and wrinkles the chin boss, pushing the lower lip up.
+  rig->muscles.push_back(Linear("mentalis", at.Bone(0, my - 16, 12), at.Skin(0, my - 36), 30, 0.7, 1.5, 7.0));
+  // Procerus (AU4 with the corrugators, browDown): from the nasal bone up into the skin between
+  // the brows; pulls the glabella and the brows' inner ends down.
+  rig->muscles.push_back(Linear("procerus", at.Bone(0, 24, 5), at.Skin(0, 46), 30, 0.6, 1.5, 6.0));
+
+  auto sphincter = [](const char* name, Eigen::Vector3f centre, Eigen::Vector3f semi, Eigen::Vector3f major,
+                      Eigen::Vector3f minor, double squeeze, double squeeze_minor, double pucker_mm) {
+    Muscle m;
+    m.name = name;
+    m.type = MuscleType::kSphincter;
+    m.centre_mm = centre;
+    m.semi_axes_mm = semi;
+    m.major_axis = major.normalized();
+    m.minor_axis = minor.normalized();
+    m.squeeze = squeeze;
+    m.squeeze_minor = squeeze_minor;
+    m.pucker_mm = pucker_mm;
+    return m;
+  };
+  const Eigen::Vector3f x = Eigen::Vector3f::UnitX(), y = Eigen::Vector3f::UnitY();
+  const float lip_z = at.Skin(0, my + 3).z();
+  // Orbicularis oris in parts (the 17's one sphincter purses and puckers at once):
+  //  - funnel (AU22): the lips flare forward and part into an O: a small horizontal squeeze, the
+  //    vertical one negative (opening), a forward pucker;
+  //  - press, left and right (AU24): the lips pressed together and back on one side;
+  //  - roll, upper and lower (AU28, pars marginalis): one lip turned in over the teeth, the other untouched.
+  rig->muscles.push_back(sphincter("orbicularis_oris_funnel", Eigen::Vector3f(0, my, lip_z - 10),
+                                   Eigen::Vector3f(mx + 6, 20, 22), x, y, 0.12, -0.3, 6.0));
+  for (float sign : {1.0f, -1.0f}) {
+    Muscle m = sphincter(sign > 0 ? "orbicularis_oris_press_l" : "orbicularis_oris_press_r",
+                         Eigen::Vector3f(sign * 0.5f * mx, my, lip_z - 8), Eigen::Vector3f(0.9f * mx, 13, 16), x, y, 0.0,
+                         0.45, -3.0);
+    rig->muscles.push_back(m);
+  }
+  {
+    Muscle upper = sphincter("orbicularis_oris_roll_upper", Eigen::Vector3f(0, my, lip_z - 6),
+                             Eigen::Vector3f(mx + 4, 14, 16), x, y, 0.05, 0.5, -5.0);
+    upper.mask = MuscleMask::kUpperLip;
+    rig->muscles.push_back(upper);
+    Muscle lower = upper;
+    lower.name = "orbicularis_oris_roll_lower";
+    lower.mask = MuscleMask::kLowerLip;
+    rig->muscles.push_back(lower);
+  }
+  // Cheek puff (buccal air held by the orbicularis oris against the buccinator): not a muscle's
+  // pull but a bulge of the cheek out along its normal; a sphincter with no squeeze and a pucker.
+  for (float sign : {1.0f, -1.0f}) {
+    const Eigen::Vector3f skin = at.Skin(sign * (mx + 14), my + 18);
+    const Eigen::Vector3f normal = Eigen::Vector3f(sign * 0.6f, 0, 0.8f);
+    rig->muscles.push_back(sphincter(sign > 0 ? "cheek_puff_l" : "cheek_puff_r", skin - 6.0f * normal,
+                                     Eigen::Vector3f(30, 24, 22), y, normal.cross(y), 0.0, 0.0, 7.0));
+  }
+  // Eyelids: the palpebral orbicularis oculi closes the lid aperture (positive: blink, squint),
+  // its antagonist the levator palpebrae superioris opens it (negative: wide). One DOF per eye,
+  // a sphincter on the lids' opening that moves them vertically toward (or away from) the slit.
+  for (float sign : {1.0f, -1.0f}) {
+    const float cy = lower_lid.y() + 0.35f * (upper_lid.y() - lower_lid.y());
+    Muscle m = sphincter(sign > 0 ? "orbicularis_oculi_palpebral_l" : "orbicularis_oculi_palpebral_r",
+                         Eigen::Vector3f(sign * eye_l.x(), cy, upper_lid.z() - 6), Eigen::Vector3f(20, 24, 20), x, y,
+                         0.05, 0.95, 0.0);
+    m.min_contraction = -0.5;
+    rig->muscles.push_back(m);
+  }
+  // The jaw's other degrees of freedom: sideways (one lateral pterygoid: the chin glides to the
+  // other side) and forward (both: protrusion), glides of what the jaw carries (mask jaw).
+  const Eigen::Vector3f hinge = rig->jaw.hinge_mm;
+  auto glide = [&](const char* name, const Eigen::Vector3f& direction, double mm) {
+    Muscle m;
+    m.name = name;
+    m.type = MuscleType::kTranslate;
+    m.mask = MuscleMask::kJaw;
+    m.bone_mm = hinge;
+    m.insertion_mm = hinge + 10.0f * direction.normalized();
+    m.strength_mm = mm;
+    rig->muscles.push_back(m);
+  };
+  glide("jaw_sideways_l", x, 10.0);
+  glide("jaw_sideways_r", -x, 10.0);
+  glide("jaw_forward", Eigen::Vector3f(0, 0, 1), 8.0);
+}
+
 }  // namespace
 
 MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) {
+  MuscleRig rig = MakePaperRig(face, lm);
+  rig.name = "default-37";
+  AddAnatomicalMuscles(Placer(face), lm, &rig);
+  // A real mouth opens to about 30 deg (ICT's jawOpen drops the lower lip 41 mm; the 17's 20 deg
+  // stopped 5 mm short of it). 28 deg with the neck fade over 95 mm of surface: the under-chin
+  // folded from 24 deg with the 17's 65 mm (114 triangles, 1042 at 30), and 4 lip-corner
+  // triangles turn over at 30 deg even so.
+  rig.jaw.max_angle_rad = 28.0 * kDeg;
+  rig.jaw.neck_fade_mm = 95.0;
+  rig.Validate("default rig");
+  return rig;
+}
+
+MuscleRig MakePaperRig(const Mesh& face, const FaceLandmarks& lm) {
   const Placer at(face);
   MuscleRig rig;
-  rig.name = "default-17";
+  rig.name = "paper-17";
   const Eigen::Vector3f mouth_l = lm.Position("mouth_l"), brow_inner_l = lm.Position("brow_inner_l");
   const Eigen::Vector3f brow_outer_l = lm.Position("brow_outer_l");
   const Eigen::Vector3f eye_l = lm.Position("eyeball_centre_l"), pupil_l = lm.Position("pupil_l");

@@ -62,17 +62,9 @@ FaceModel::FaceModel(Mesh rest, MuscleRig rig) : rest_(std::move(rest)), rig_(st
   for (int v = 0; v < n; ++v) fixed[v] = IsStatic(rig_, rest_.positions_mm[v]);
   affected_.assign(DofCount(), {});
   unit_displacement_.assign(muscles, {});
-  std::vector<int> count(n, 0);
-  for (int k = 0; k < muscles; ++k)
-    for (int v = 0; v < n; ++v) {
-      if (fixed[v]) continue;
-      const Eigen::Vector3f d = MuscleDisplacement(rig_.muscles[k], rest_.positions_mm[v]);
-      if (d.squaredNorm() == 0.0f) continue;
-      affected_[k].push_back(v);
-      unit_displacement_[k].push_back(d);
-      ++count[v];
-    }
+  // The jaw's weights first: the masks of the muscles use them (MuscleMask).
   jaw_weight_.assign(n, 0.0f);
+  std::vector<float> mouth_weight(n, 0.0f);
   const Jaw& jaw = rig_.jaw;
   std::vector<double> neck_distance;
   if (jaw.neck_fade_mm > 0) {  // geodesic fade from the vertices beyond the neck plane
@@ -82,11 +74,29 @@ FaceModel::FaceModel(Mesh rest, MuscleRig rig) : rest_(std::move(rest)), rig_(st
   }
   for (int v = 0; v < n; ++v) {
     if (fixed[v]) continue;
-    jaw_weight_[v] = jaw.neck_fade_mm > 0 ? static_cast<float>(JawMouthWeight(jaw, rest_.positions_mm[v]) *
-                                                               Smoothstep(0.0, jaw.neck_fade_mm, neck_distance[v]))
+    mouth_weight[v] = JawMouthWeight(jaw, rest_.positions_mm[v]);
+    jaw_weight_[v] = jaw.neck_fade_mm > 0 ? static_cast<float>(mouth_weight[v] * Smoothstep(0.0, jaw.neck_fade_mm, neck_distance[v]))
                                           : JawWeight(jaw, rest_.positions_mm[v]);
-    if (jaw_weight_[v] > 0.0f) affected_[JawDof()].push_back(v);
   }
+  std::vector<int> count(n, 0);
+  for (int k = 0; k < muscles; ++k) {
+    const MuscleMask mask = rig_.muscles[k].mask;
+    for (int v = 0; v < n; ++v) {
+      if (fixed[v]) continue;
+      const float gain = mask == MuscleMask::kUpperLip   ? 1.0f - mouth_weight[v]
+                         : mask == MuscleMask::kLowerLip ? mouth_weight[v]
+                         : mask == MuscleMask::kJaw      ? jaw_weight_[v]
+                                                         : 1.0f;
+      if (gain <= 0.0f) continue;
+      const Eigen::Vector3f d = gain * MuscleDisplacement(rig_.muscles[k], rest_.positions_mm[v]);
+      if (d.squaredNorm() == 0.0f) continue;
+      affected_[k].push_back(v);
+      unit_displacement_[k].push_back(d);
+      ++count[v];
+    }
+  }
+  for (int v = 0; v < n; ++v)
+    if (jaw_weight_[v] > 0.0f) affected_[JawDof()].push_back(v);
   vertex_begin_.assign(n + 1, 0);
   for (int v = 0; v < n; ++v) vertex_begin_[v + 1] = vertex_begin_[v] + count[v];
   vertex_muscle_.resize(vertex_begin_[n]);

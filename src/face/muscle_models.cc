@@ -37,12 +37,24 @@ Eigen::Vector3f SphincterDisplacement(const Muscle& m, const Eigen::Vector3f& p)
                       std::pow(w / m.semi_axes_mm.z(), 2);
   if (rho2 >= 1.0) return Eigen::Vector3f::Zero();
   const float f = static_cast<float>((1.0 - rho2) * (1.0 - rho2));
-  const Eigen::Vector3f in_plane = u * m.major_axis + v * m.minor_axis;
-  return f * (-static_cast<float>(m.squeeze) * in_plane + static_cast<float>(m.pucker_mm) * third);
+  const Eigen::Vector3f in_plane = static_cast<float>(m.squeeze) * u * m.major_axis +
+                                   static_cast<float>(m.SqueezeMinor()) * v * m.minor_axis;
+  return f * (-in_plane + static_cast<float>(m.pucker_mm) * third);
+}
+
+Eigen::Vector3f TranslateDisplacement(const Muscle& m) {
+  const Eigen::Vector3f axis = m.insertion_mm - m.bone_mm;
+  const float len = axis.norm();
+  return len > 0 ? Eigen::Vector3f(static_cast<float>(m.strength_mm) / len * axis) : Eigen::Vector3f::Zero();
 }
 
 Eigen::Vector3f MuscleDisplacement(const Muscle& m, const Eigen::Vector3f& p) {
-  return m.type == MuscleType::kLinear ? LinearMuscleDisplacement(m, p) : SphincterDisplacement(m, p);
+  switch (m.type) {
+    case MuscleType::kLinear: return LinearMuscleDisplacement(m, p);
+    case MuscleType::kSphincter: return SphincterDisplacement(m, p);
+    case MuscleType::kTranslate: return TranslateDisplacement(m);
+  }
+  return Eigen::Vector3f::Zero();
 }
 
 float JawMouthWeight(const Jaw& jaw, const Eigen::Vector3f& p) {

@@ -66,6 +66,15 @@ double R4(double v) { return std::round(v * 1e4) / 1e4; }
 
 }  // namespace
 
+const char* MuscleMaskName(MuscleMask mask) {
+  switch (mask) {
+    case MuscleMask::kUpperLip: return "upper_lip";
+    case MuscleMask::kLowerLip: return "lower_lip";
+    case MuscleMask::kJaw: return "jaw";
+    default: return "none";
+  }
+}
+
 int MuscleRig::FindMuscle(const std::string& name) const {
   for (size_t i = 0; i < muscles.size(); ++i)
     if (muscles[i].name == name) return static_cast<int>(i);
@@ -81,7 +90,14 @@ void MuscleRig::Validate(const std::string& source) const {
     if (!names.insert(m.name).second) throw Error(where + ": duplicate muscle name");
     if (!(m.min_contraction <= m.max_contraction))
       throw Error(where + ": field 'range' must have min <= max");
-    if (m.type == MuscleType::kLinear) {
+    if (m.type == MuscleType::kTranslate) {
+      if ((m.insertion_mm - m.bone_mm).norm() < 1e-3f)
+        throw Error(where + ": fields 'bone_mm' and 'insertion_mm' coincide (they give the glide's direction)");
+      if (!(m.strength_mm >= 0 && m.strength_mm < 100))
+        throw Error(where + ": field 'strength_mm' must be in [0, 100)");
+      if (m.mask == MuscleMask::kNone)
+        throw Error(where + ": a translate muscle needs a 'mask' (it would move the whole head)");
+    } else if (m.type == MuscleType::kLinear) {
       if ((m.insertion_mm - m.bone_mm).norm() < 1e-3f)
         throw Error(where + ": fields 'bone_mm' and 'insertion_mm' coincide");
       if (!(m.zone_half_angle_rad > 0 && m.zone_half_angle_rad < 3.14159265358979323846))
@@ -96,6 +112,7 @@ void MuscleRig::Validate(const std::string& source) const {
           std::abs(m.major_axis.dot(m.minor_axis)) > 1e-3f)
         throw Error(where + ": fields 'major_axis' and 'minor_axis' must be orthogonal, non-zero");
       if (!(m.squeeze >= 0 && m.squeeze <= 0.95)) throw Error(where + ": field 'squeeze' must be in [0, 0.95]");
+      if (!(std::abs(m.SqueezeMinor()) <= 0.95)) throw Error(where + ": field 'squeeze_minor' must be in [-0.95, 0.95]");
       if (!(std::abs(m.pucker_mm) < 50)) throw Error(where + ": field 'pucker_mm' must be below 50");
       if (m.min_contraction < -1.0 || m.max_contraction > 1.0)
         throw Error(where + ": field 'range' must lie within [-1, 1] for a sphincter");
@@ -141,7 +158,20 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
     const auto range = r.Range("range");
     m.min_contraction = range.first;
     m.max_contraction = range.second;
-    if (type == "linear") {
+    if (mj.contains("mask")) {
+      const std::string mask = r.String("mask");
+      if (mask == "none") m.mask = MuscleMask::kNone;
+      else if (mask == "upper_lip") m.mask = MuscleMask::kUpperLip;
+      else if (mask == "lower_lip") m.mask = MuscleMask::kLowerLip;
+      else if (mask == "jaw") m.mask = MuscleMask::kJaw;
+      else throw Error(r.where + ": field 'mask' must be \"none\", \"upper_lip\", \"lower_lip\" or \"jaw\", not \"" + mask + "\"");
+    }
+    if (type == "translate") {
+      m.type = MuscleType::kTranslate;
+      m.bone_mm = r.Vec3("bone_mm");
+      m.insertion_mm = r.Vec3("insertion_mm");
+      m.strength_mm = r.Number("strength_mm");
+    } else if (type == "linear") {
       m.type = MuscleType::kLinear;
       m.bone_mm = r.Vec3("bone_mm");
       m.insertion_mm = r.Vec3("insertion_mm");
@@ -162,8 +192,9 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
       m.minor_axis = minor_ortho.normalized();
       m.squeeze = r.Number("squeeze");
       m.pucker_mm = r.NumberOr("pucker_mm", 0.0);
+      if (mj.contains("squeeze_minor")) m.squeeze_minor = r.Number("squeeze_minor");
     } else {
-      throw Error(r.where + ": field 'type' must be \"linear\" or \"sphincter\", not \"" + type + "\"");
+      throw Error(r.where + ": field 'type' must be \"linear\", \"sphincter\" or \"translate\", not \"" + type + "\"");
     }
     rig.muscles.push_back(m);
     ++index;
@@ -225,9 +256,14 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
   for (const Muscle& m : rig.muscles) {
     Json mj;
     mj["name"] = m.name;
-    mj["type"] = m.type == MuscleType::kLinear ? "linear" : "sphincter";
+    mj["type"] = m.type == MuscleType::kLinear ? "linear" : m.type == MuscleType::kSphincter ? "sphincter" : "translate";
     mj["range"] = Json::array({R4(m.min_contraction), R4(m.max_contraction)});
-    if (m.type == MuscleType::kLinear) {
+    if (m.mask != MuscleMask::kNone) mj["mask"] = MuscleMaskName(m.mask);
+    if (m.type == MuscleType::kTranslate) {
+      mj["bone_mm"] = Arr(m.bone_mm);
+      mj["insertion_mm"] = Arr(m.insertion_mm);
+      mj["strength_mm"] = R4(m.strength_mm);
+    } else if (m.type == MuscleType::kLinear) {
       mj["bone_mm"] = Arr(m.bone_mm);
       mj["insertion_mm"] = Arr(m.insertion_mm);
       mj["zone_half_angle_deg"] = R4(m.zone_half_angle_rad / kDeg);
@@ -241,6 +277,7 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
       mj["minor_axis"] = Arr(m.minor_axis);
       mj["squeeze"] = R4(m.squeeze);
       mj["pucker_mm"] = R4(m.pucker_mm);
+      if (m.squeeze_minor == m.squeeze_minor) mj["squeeze_minor"] = R4(m.squeeze_minor);
     }
     j["muscles"].push_back(mj);
   }
@@ -272,7 +309,7 @@ void SaveMuscleRig(const MuscleRig& rig, const std::string& path) {
 MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(const Eigen::Vector3f&)>& warp) {
   MuscleRig out = rig;
   for (Muscle& m : out.muscles) {
-    if (m.type == MuscleType::kLinear) {
+    if (m.type == MuscleType::kLinear || m.type == MuscleType::kTranslate) {
       const float old_length = (m.insertion_mm - m.bone_mm).norm();
       m.bone_mm = warp(m.bone_mm);
       m.insertion_mm = warp(m.insertion_mm);

@@ -188,12 +188,14 @@ ExpressionScore ExpressionEvaluator::Evaluate(const ExpressionShape& shape) {
     markers.push_back(shape.positions_mm[v].cast<double>());
     source.push_back(mesh.positions_mm[v].cast<double>());
     target.push_back(shape.positions_mm[v].cast<double>());
-    score.max_marker_move_mm = std::max(score.max_marker_move_mm, (target.back() - source.back()).norm());
+    score.marker_move_mm.push_back((target.back() - source.back()).norm());
+    score.max_marker_move_mm = std::max(score.max_marker_move_mm, score.marker_move_mm.back());
   }
   pipeline_->Reset();  // a held pose, solved from rest
   PerformedFrame out = pipeline_->Process(markers);
   last_solved_ = std::move(out.positions_mm);
   score.dofs = out.dofs;
+  score.marker_ik_residual_mm = out.residual_mm;
   double ik_sq = 0, final_sq = 0;
   int used = 0;
   for (size_t i = 0; i < out.residual_mm.size(); ++i)

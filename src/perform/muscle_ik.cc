@@ -32,6 +32,7 @@ bool IkOptions::IsValid(std::string* error) const {
   if (!(jt_beta > 0) || !(jt_beta <= 2)) return fail("jt_beta must be in (0, 2]");
   if (!(initial_damping > 0)) return fail("initial_damping must be > 0");
   if (!(temporal_weight >= 0)) return fail("temporal_weight must be >= 0");
+  if (!(effort_weight >= 0) || !std::isfinite(effort_weight)) return fail("effort_weight must be >= 0");
   if (!(finite_difference_step > 0) || !(finite_difference_step < 0.1))
     return fail("finite_difference_step must be in (0, 0.1)");
   if (!(head_rotation_prior >= 0) || !(head_shift_prior >= 0)) return fail("the head-frame priors must be >= 0");
@@ -51,6 +52,7 @@ nlohmann::json IkOptions::ToJson() const {
           {"jt_beta", jt_beta},
           {"initial_damping", initial_damping},
           {"temporal_weight", temporal_weight},
+          {"effort_weight", effort_weight},
           {"analytic_jacobian", analytic_jacobian},
           {"finite_difference_step", finite_difference_step},
           {"warm_start", warm_start},
@@ -93,6 +95,7 @@ IkOptions IkOptions::FromJson(const nlohmann::json& j, const std::string& where)
   num("jt_beta", &o.jt_beta);
   num("initial_damping", &o.initial_damping);
   num("temporal_weight", &o.temporal_weight);
+  num("effort_weight", &o.effort_weight);
   boolean("analytic_jacobian", &o.analytic_jacobian);
   num("finite_difference_step", &o.finite_difference_step);
   boolean("warm_start", &o.warm_start);
@@ -292,8 +295,11 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
     else ev.targets = p.targets_mm;
   };
   const double wt = previous ? o.temporal_weight : 0.0;
+  const double we = o.effort_weight;
+  const Eigen::VectorXd rest = model.RestDofs();
   auto total_cost = [&](const std::vector<Eigen::Vector3d>& r, const Eigen::VectorXd& yy) {
     double c = ev.DataCost(r);
+    if (we > 0) c += 0.5 * we * (yy.head(n) - rest).squaredNorm();
     if (wt > 0) c += 0.5 * wt * (yy.head(n) - *previous).squaredNorm();
     if (rigid) c += 0.5 * (o.head_rotation_prior * yy.segment<3>(n).squaredNorm() + o.head_shift_prior * yy.tail<3>().squaredNorm());
     return c;
@@ -358,6 +364,10 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
       const auto Jj = J.middleRows<3>(3 * j);
       H.noalias() += ev.w[j] * Jj.transpose() * Jj;
       g.noalias() += ev.w[j] * Jj.transpose() * r[j];
+    }
+    if (we > 0) {
+      H.diagonal().head(n).array() += we;
+      g.head(n) += we * (xk - rest);
     }
     if (wt > 0) {
       H.diagonal().head(n).array() += wt;

@@ -259,9 +259,24 @@ struct DefaultFace {
   MuscleRig rig = LoadMuscleRig(std::string(FACECAP_SOURCE_DIR) + "/assets/rigs/default_rig.json");
 };
 
-TEST(DefaultRig, SeventeenMusclesAndAJawThatOpensTheMouth) {
+TEST(DefaultRig, PaperRigIsTheSeventeenPlusJaw) {
   const DefaultFace f;
-  EXPECT_EQ(f.rig.muscles.size(), 17u);
+  const MuscleRig paper = LoadMuscleRig(std::string(FACECAP_SOURCE_DIR) + "/assets/rigs/paper_17.json");
+  const MuscleRig fresh = MakePaperRig(f.mesh, f.landmarks);
+  ASSERT_EQ(paper.muscles.size(), 17u);
+  ASSERT_EQ(fresh.muscles.size(), 17u);
+  for (size_t k = 0; k < fresh.muscles.size(); ++k) {
+    EXPECT_EQ(fresh.muscles[k].name, paper.muscles[k].name);
+    EXPECT_EQ(fresh.muscles[k].name, f.rig.muscles[k].name);  // the default rig starts with the paper's 17
+    EXPECT_LT((fresh.muscles[k].bone_mm - paper.muscles[k].bone_mm).norm(), 0.01f) << fresh.muscles[k].name;
+  }
+  EXPECT_NEAR(paper.jaw.max_angle_rad, 20.0 * kPi / 180, 1e-6);
+}
+
+TEST(DefaultRig, ThirtySevenMusclesAndAJawThatOpensTheMouthTo28Degrees) {
+  const DefaultFace f;
+  EXPECT_EQ(f.rig.muscles.size(), 37u);
+  EXPECT_NEAR(f.rig.jaw.max_angle_rad, 28.0 * kPi / 180, 1e-6);
   // The committed rig equals the one made from the landmarks now.
   // The committed rig equals the one made from the landmarks now (the landmark file keeps 3 decimals).
   const MuscleRig fresh = MakeDefaultRig(f.mesh, f.landmarks);

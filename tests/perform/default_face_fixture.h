@@ -32,7 +32,7 @@ inline const DefaultFace& Face() {
     const std::string assets = std::string(FACECAP_SOURCE_DIR) + "/assets";
     Mesh mesh = LoadMesh(assets + "/faces/default_face.obj", {MeshUnits::kMillimetres});
     const auto landmarks = face::LoadLandmarks(assets + "/faces/default_face_landmarks.json");
-    face::MuscleRig rig = face::MakeDefaultRig(mesh, landmarks);
+    face::MuscleRig rig = face::MakePaperRig(mesh, landmarks);  // the IK tests recover the paper's 17 + jaw
     std::ifstream in(assets + "/markers/default_12.json");
     const auto j = nlohmann::json::parse(in);
     for (const auto& m : j["markers"]) {

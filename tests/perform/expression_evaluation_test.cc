@@ -109,13 +109,24 @@ TEST(ExpressionEvaluationIct, Report) {
     EvaluationOptions o;
     o.pipeline.corrective.kind = kind;
     if (const char* r = std::getenv("FACECAP_EVAL_RADIUS")) o.pipeline.corrective.radius_mm = std::atof(r);
-    //EFFORT
+    if (const char* w = std::getenv("FACECAP_EVAL_EFFORT")) o.pipeline.ik.effort_weight = std::atof(w);
     if (std::getenv("FACECAP_EVAL_NOREFINE")) o.pipeline.ik.refine_head_frame = false;
     if (const char* rig = std::getenv("FACECAP_EVAL_RIG")) o.rig_path = rig;
     if (const char* lay = std::getenv("FACECAP_EVAL_LAYOUT")) o.layout = LoadTrackingLayout(lay);
     ExpressionEvaluator evaluator(Ict().neutral, o);
     const EvaluationReport report = evaluator.EvaluateAll(Ict().shapes);
     std::printf("corrective %s\n%s\n", CorrectiveKindName(kind), report.Markdown().c_str());
+    if (std::getenv("FACECAP_EVAL_VERBOSE") && kind == CorrectiveKind::kSurface)
+      for (const auto& e : report.expressions) {
+        std::printf("%-16s", e.name.c_str());
+        for (size_t i = 0; i < e.marker_move_mm.size(); ++i)
+          std::printf(" %s %.1f/%.1f", evaluator.marker_names()[i].substr(0, 7).c_str(), e.marker_move_mm[i],
+                      e.marker_ik_residual_mm[i]);
+        std::printf("\n    dofs:");
+        for (int d = 0; d < e.dofs.size(); ++d)
+          if (std::abs(e.dofs(d)) > 0.05) std::printf(" %s=%.2f", evaluator.face().DofName(d).c_str(), e.dofs(d));
+        std::printf("\n");
+      }
   }
 }
 

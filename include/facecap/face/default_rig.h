@@ -1,6 +1,9 @@
-// The default rig for a face with the default landmarks: 17 muscles in anatomically based places
-// plus the jaw (docs/face.md lists them and why these 17). Written to assets/rigs/default_rig.json
-// by `facecap make-face --rig`.
+// The rigs for a face with the default landmarks (docs/face.md argues every muscle):
+//  - the paper's: 17 muscles in anatomically based places plus the jaw (assets/rigs/paper_17.json);
+//  - the default: those 17 plus the 20 that real expressions need (issue 12: the orbicularis oris
+//    in parts, mentalis, depressor labii inferioris, levator labii superioris alaeque nasi,
+//    buccinator, cheek puff, procerus, the eyelids, the jaw's sideways and forward glides) and the
+//    jaw's full range (assets/rigs/default_rig.json, written by `facecap make-face --rig`).
 #pragma once
 
 #include "facecap/core/mesh.h"
@@ -14,5 +17,7 @@ namespace facecap::face {
 // face generator writes (forehead, brow_inner_l, mouth_l, eyeball_centre_l, jaw_hinge_l, ...);
 // throws facecap::Error naming a missing landmark or a feature the rays cannot find on the mesh.
 MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& landmarks);
+// The paper's 17 muscles and the jaw (to 20 deg); same errors.
+MuscleRig MakePaperRig(const Mesh& face, const FaceLandmarks& landmarks);
 
 }  // namespace facecap::face

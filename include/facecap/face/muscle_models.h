@@ -18,7 +18,11 @@ Eigen::Vector3f LinearMuscleDisplacement(const Muscle& muscle, const Eigen::Vect
 // in-plane offset, plus pucker_mm * (1 - rho^2)^2 along the third axis. Zero for rho >= 1.
 Eigen::Vector3f SphincterDisplacement(const Muscle& muscle, const Eigen::Vector3f& p);
 
-// Either of the above, by the muscle's type.
+// A glide (kTranslate): strength_mm along bone_mm -> insertion_mm, the same for every point (the
+// mask, applied by FaceModel, confines it).
+Eigen::Vector3f TranslateDisplacement(const Muscle& muscle);
+
+// Any of the above, by the muscle's type (before the mask).
 Eigen::Vector3f MuscleDisplacement(const Muscle& muscle, const Eigen::Vector3f& p);
 
 // How much a rest point follows the jaw, in [0, 1] (see Jaw), with the neck plane's fade

@@ -5,12 +5,22 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
 namespace facecap::face {
 
-enum class MuscleType { kLinear, kSphincter };
+// kLinear: Waters (1987) linear muscle; kSphincter: an ellipsoid (string bag); kTranslate: a rigid
+// glide of its (masked) region by strength_mm along bone_mm -> insertion_mm (the jaw's sideways and
+// forward glide, driven by the pterygoids: the mask is kJaw).
+enum class MuscleType { kLinear, kSphincter, kTranslate };
+
+// Where a muscle may act, from the jaw's mouth divide (face::Jaw): everywhere, only above the lips'
+// slit (the upper lip's part of the orbicularis oris), only below it, or weighted by the jaw's
+// weight (what the jaw carries, neck fade included).
+enum class MuscleMask { kNone, kUpperLip, kLowerLip, kJaw };
+const char* MuscleMaskName(MuscleMask mask);  // "none", "upper_lip", "lower_lip", "jaw"
 
 // One muscle, one degree of freedom (its contraction, dimensionless, clamped to [min, max]).
 struct Muscle {
@@ -18,6 +28,7 @@ struct Muscle {
   MuscleType type = MuscleType::kLinear;
   double min_contraction = 0.0;
   double max_contraction = 1.0;
+  MuscleMask mask = MuscleMask::kNone;
 
   // Linear muscle (Waters 1987): attached to the bone at `bone_mm`, inserted into the skin at
   // `insertion_mm`. A vertex within `zone_half_angle_rad` of the bone->insertion vector and closer
@@ -40,6 +51,10 @@ struct Muscle {
   Eigen::Vector3f major_axis = Eigen::Vector3f::UnitX();  // unit
   Eigen::Vector3f minor_axis = Eigen::Vector3f::UnitY();  // unit, orthogonal to major_axis
   double squeeze = 0.3;   // 0..0.95: never pulls a vertex across the centre
+  // Squeeze along the minor axis when it differs (NaN: the same as squeeze); -0.95..0.95, negative
+  // opens (the lips' funnel, the eyelids' widening).
+  double squeeze_minor = std::numeric_limits<double>::quiet_NaN();
+  double SqueezeMinor() const { return squeeze_minor == squeeze_minor ? squeeze_minor : squeeze; }
   double pucker_mm = 0.0;
 };
 

@@ -80,6 +80,8 @@ struct ExpressionScore {
   double ik_rms_mm = 0;             // muscle IK residual at the markers (RMS)
   double final_rms_mm = 0;          // residual of the output mesh at the markers (after the corrective layer)
   double rms_error_mm = 0;          // RMS error over the compared vertices
+  std::vector<double> marker_ik_residual_mm;  // per marker, the muscle IK's |vertex - target|
+  std::vector<double> marker_move_mm;         // per marker, how far the expression moves it
   Eigen::VectorXd dofs;             // the solved contractions and jaw
 };
 

@@ -45,6 +45,10 @@ struct IkOptions {
   // Damped least squares.
   double initial_damping = 1e-3;     // LM lambda, relative to diag(J^T J)
   double temporal_weight = 0.05;     // w_t, mm^2 per (DOF unit)^2, against the previous frame
+  // w_e, mm^2 per (DOF unit)^2: a small effort prior 0.5 w_e |phi - rest|^2 (the least muscle
+  // activity that explains the markers), so a rig with more DOFs than marker coordinates picks
+  // the plainest mix instead of an arbitrary one (0 = off).
+  double effort_weight = 0.0;
   bool analytic_jacobian = true;     // use the model's derivative when it has one
   double finite_difference_step = 1e-5;  // DOF units
   bool warm_start = true;            // MuscleIk: start from the previous frame's solution

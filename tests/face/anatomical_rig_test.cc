@@ -1,0 +1,150 @@
+// Issue 12's rig: the glide (translate) muscles, the masks, the sphincter's per-axis squeeze, and
+// the anatomical muscles of the default rig, each moving the part of the face it should.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "facecap/core/error.h"
+#include "facecap/core/mesh_io.h"
+#include "facecap/face/default_rig.h"
+#include "facecap/face/face_model.h"
+#include "facecap/face/landmarks.h"
+#include "facecap/face/muscle_models.h"
+#include "facecap/face/muscle_rig.h"
+
+namespace facecap::face {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Fixture {
+  Mesh mesh = LoadMesh(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj", {MeshUnits::kMillimetres});
+  FaceLandmarks landmarks = LoadLandmarks(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face_landmarks.json");
+};
+
+const Fixture& F() {
+  static const Fixture f;
+  return f;
+}
+
+const FaceModel& Model() {
+  static const FaceModel model(F().mesh, MakeDefaultRig(F().mesh, F().landmarks));
+  return model;
+}
+
+// Displacement of landmark `name`'s vertex when DOF `dof` takes `value`.
+Eigen::Vector3f Moves(const std::string& dof, double value, const std::string& landmark) {
+  const FaceModel& m = Model();
+  std::vector<double> dofs = m.RestDofs();
+  const int k = m.FindDof(dof);
+  EXPECT_GE(k, 0) << dof;
+  dofs[k] = value;
+  const int v = F().landmarks.Get(landmark).vertex;
+  std::vector<Eigen::Vector3f> out;
+  m.DeformVertices(dofs, {v}, &out);
+  return out[0] - m.rest().positions_mm[v];
+}
+
+TEST(AnatomicalRig, EachMuscleMovesItsPartOfTheFace) {
+  // Jaw glides: the chin goes sideways / forward by about the glide's 10 / 8 mm; the brow stays.
+  EXPECT_GT(Moves("jaw_sideways_l", 1, "chin").x(), 8.0f);
+  EXPECT_LT(Moves("jaw_sideways_r", 1, "chin").x(), -8.0f);
+  EXPECT_GT(Moves("jaw_forward", 1, "chin").z(), 6.0f);
+  EXPECT_EQ(Moves("jaw_sideways_l", 1, "brow_l").norm(), 0.0f);
+  // Rolls: one lip each.
+  EXPECT_GT(Moves("orbicularis_oris_roll_upper", 1, "upper_lip").norm(), 2.0f);
+  EXPECT_LT(Moves("orbicularis_oris_roll_upper", 1, "lower_lip").norm(), 0.01f);  // the divide's smooth edge
+  EXPECT_GT(Moves("orbicularis_oris_roll_lower", 1, "lower_lip").norm(), 2.0f);
+  EXPECT_LT(Moves("orbicularis_oris_roll_lower", 1, "upper_lip").norm(), 0.01f);
+  EXPECT_LT(Moves("orbicularis_oris_roll_lower", 1, "lower_lip").z(), 0.0f);  // turned in
+  // Funnel: lips forward and apart; press: together and back.
+  EXPECT_GT(Moves("orbicularis_oris_funnel", 1, "upper_lip").z(), 2.0f);
+  EXPECT_GT(Moves("orbicularis_oris_funnel", 1, "upper_lip").y(), 0.3f);
+  EXPECT_LT(Moves("orbicularis_oris_funnel", 1, "lower_lip").y(), -0.3f);
+  EXPECT_LT(Moves("orbicularis_oris_press_l", 1, "mouth_marker_l").z(), 0.0f);
+  // Lower-lip depressor, mentalis, sneer, procerus, cheek puff, eyelid.
+  EXPECT_LT(Moves("depressor_labii_inferioris_l", 1, "lower_lip").y(), -1.0f);
+  EXPECT_GT(Moves("mentalis", 1, "chin").y(), 1.0f);
+  EXPECT_GT(Moves("levator_labii_superioris_alaeque_nasi_l", 1, "nose_wing_l").y(), 1.0f);
+  EXPECT_LT(Moves("procerus", 1, "glabella").y(), -1.0f);
+  const Eigen::Vector3f puff = Moves("cheek_puff_l", 1, "cheek_l");
+  EXPECT_GT(puff.x(), 1.0f);
+  EXPECT_GT(puff.z(), 1.5f);
+  EXPECT_EQ(Moves("cheek_puff_l", 1, "cheek_r").norm(), 0.0f);
+  EXPECT_LT(Moves("orbicularis_oculi_palpebral_l", 1, "upper_lid_l").y(), -2.0f);  // closes
+  EXPECT_GT(Moves("orbicularis_oculi_palpebral_l", -0.5, "upper_lid_l").y(), 1.0f);  // opens (levator)
+  EXPECT_GT(Moves("buccinator_l", 1, "mouth_marker_l").x(), 2.0f);
+  // Every DOF moves something.
+  for (int k = 0; k < Model().DofCount(); ++k) EXPECT_GT(Model().AffectedVertices(k).size(), 50u) << Model().DofName(k);
+}
+
+TEST(AnatomicalRig, TheJawOpensTo28Degrees) {
+  const FaceModel& m = Model();
+  std::vector<double> dofs = m.RestDofs();
+  dofs[m.JawDof()] = 28.0 * kPi / 180;
+  const int lip = F().landmarks.Get("lower_lip").vertex;
+  std::vector<Eigen::Vector3f> out;
+  m.DeformVertices(dofs, {lip}, &out);
+  EXPECT_GT((out[0] - m.rest().positions_mm[lip]).norm(), 40.0f);  // ICT's jawOpen drops the lower lip 41 mm
+  dofs[m.JawDof()] = 1.0;  // clamped to the range
+  std::vector<Eigen::Vector3f> clamped;
+  m.DeformVertices(dofs, {lip}, &clamped);
+  EXPECT_LT((clamped[0] - out[0]).norm(), 1e-4f);
+}
+
+TEST(AnatomicalRig, SqueezeMinorAndMasksInTheModels) {
+  Muscle s;
+  s.type = MuscleType::kSphincter;
+  s.semi_axes_mm = Eigen::Vector3f(10, 10, 10);
+  s.squeeze = 0.0;
+  s.squeeze_minor = -0.5;  // opens along the minor axis only
+  const Eigen::Vector3f on_minor = SphincterDisplacement(s, Eigen::Vector3f(0, 5, 0));
+  const float f = std::pow(1.0f - 0.25f, 2.0f);
+  EXPECT_NEAR(on_minor.y(), 0.5f * 5 * f, 1e-5f);
+  EXPECT_NEAR(SphincterDisplacement(s, Eigen::Vector3f(5, 0, 0)).norm(), 0.0f, 1e-6f);
+  s.squeeze_minor = std::numeric_limits<double>::quiet_NaN();  // NaN: the same as squeeze
+  s.squeeze = 0.2;
+  EXPECT_NEAR(SphincterDisplacement(s, Eigen::Vector3f(0, 5, 0)).y(), -0.2f * 5 * f, 1e-5f);
+  Muscle t;
+  t.type = MuscleType::kTranslate;
+  t.bone_mm = Eigen::Vector3f(0, 0, 0);
+  t.insertion_mm = Eigen::Vector3f(0, 0, 4);
+  t.strength_mm = 7;
+  EXPECT_NEAR((TranslateDisplacement(t) - Eigen::Vector3f(0, 0, 7)).norm(), 0.0f, 1e-6f);
+}
+
+TEST(AnatomicalRig, JsonRoundTripAndBadFields) {
+  const MuscleRig rig = MakeDefaultRig(F().mesh, F().landmarks);
+  const MuscleRig back = MuscleRigFromJsonText(MuscleRigToJsonText(rig), "round trip");
+  ASSERT_EQ(back.muscles.size(), rig.muscles.size());
+  for (size_t k = 0; k < rig.muscles.size(); ++k) {
+    EXPECT_EQ(back.muscles[k].type, rig.muscles[k].type) << rig.muscles[k].name;
+    EXPECT_EQ(back.muscles[k].mask, rig.muscles[k].mask) << rig.muscles[k].name;
+    EXPECT_NEAR(back.muscles[k].SqueezeMinor(), rig.muscles[k].SqueezeMinor(), 1e-4) << rig.muscles[k].name;
+  }
+  const std::string glide =
+      R"({"name":"t","muscles":[{"name":"g","type":"translate","range":[0,1],"bone_mm":[0,0,0],)"
+      R"("insertion_mm":[1,0,0],"strength_mm":5 MASK}],"jaw":{"hinge_mm":[0,0,0],"axis":[1,0,0],"range_deg":[0,20],)"
+      R"("mouth_centre_mm":[0,-40,90],"slit_blend_mm":0.4,"blend_growth":0.5,"neck_point_mm":[0,-100,0],)"
+      R"("neck_normal":[0,-1,0],"neck_blend_mm":10}})";
+  auto with = [&](const std::string& mask) {
+    std::string s = glide;
+    s.replace(s.find("MASK"), 4, mask);
+    return s;
+  };
+  EXPECT_NO_THROW(MuscleRigFromJsonText(with(R"(,"mask":"jaw")"), "glide.json"));
+  try {
+    MuscleRigFromJsonText(with(""), "glide.json");
+    FAIL() << "a translate muscle without a mask must be rejected";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("muscle 'g'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(MuscleRigFromJsonText(with(R"(,"mask":"nose")"), "glide.json"), Error);
+  MuscleRig bad = rig;
+  for (auto& m : bad.muscles)
+    if (m.type == MuscleType::kSphincter) m.squeeze_minor = 1.5;
+  EXPECT_THROW(bad.Validate("bad"), Error);
+}
+
+}  // namespace
+}  // namespace facecap::face
