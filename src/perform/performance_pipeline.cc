@@ -127,13 +127,16 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
     // What the muscles missed at each marker, on the output mesh (the tissue's skin in physical mode).
     std::vector<Eigen::Vector3d> missed(markers.size(), Eigen::Vector3d::Zero());
     std::vector<bool> used(markers.size(), false);
+    std::vector<Eigen::Vector3d> goal = out.targets_mm;
+    if (options_.corrective.to_measured_targets)
+      for (size_t k = 0; k < which.size(); ++k) goal[which[k]] = problem.targets_mm[k];
     for (int marker : which) {
-      missed[marker] = out.targets_mm[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
+      missed[marker] = goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
       used[marker] = missed[marker].allFinite();
     }
     if (corrective_) corrective_->Apply(missed, used, &out.positions_mm);
     for (int marker : which)
-      out.final_residual_mm[marker] = (out.targets_mm[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>()).norm();
+      out.final_residual_mm[marker] = (goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>()).norm();
   }
   out.timings.deform_ms = MsSince(t2);
   if (!options_.expressions.empty())

@@ -75,6 +75,11 @@ json SetupToJson(const SetupFile& s) {
   j["rbf"] = s.rbf && s.rbf->IsFitted() ? s.rbf->ToJson() : json(nullptr);
   j["ik"] = s.ik.ToJson();
   j["mode"] = DeformModeName(s.mode);
+  j["corrective"] = {{"kind", CorrectiveKindName(s.corrective.kind)},
+                     {"radius_mm", s.corrective.radius_mm},
+                     {"regularisation", s.corrective.regularisation},
+                     {"bound_factor", s.corrective.bound_factor},
+                     {"to_measured_targets", s.corrective.to_measured_targets}};
   return j;
 }
 
@@ -162,6 +167,29 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
     const auto m = j["mode"].is_string() ? ParseDeformMode(j["mode"].get<std::string>()) : std::nullopt;
     if (!m) throw Error(w + "mode: must be \"geometric\" or \"physical\"");
     s.mode = *m;
+  }
+  if (j.contains("corrective") && !j["corrective"].is_null()) {
+    const json& c = j["corrective"];
+    if (!c.is_object()) throw Error(w + "corrective: must be an object");
+    if (c.contains("kind")) {
+      const auto k = c["kind"].is_string() ? ParseCorrectiveKind(c["kind"].get<std::string>()) : std::nullopt;
+      if (!k) throw Error(w + "corrective.kind: must be \"none\" or \"surface\"");
+      s.corrective.kind = *k;
+    }
+    for (const char* key : {"radius_mm", "regularisation", "bound_factor"}) {
+      if (!c.contains(key)) continue;
+      if (!c[key].is_number()) throw Error(w + "corrective." + key + ": must be a number");
+      const double v = c[key].get<double>();
+      const std::string k(key);
+      (k == "radius_mm" ? s.corrective.radius_mm : k == "regularisation" ? s.corrective.regularisation
+                                                                        : s.corrective.bound_factor) = v;
+    }
+    if (c.contains("to_measured_targets")) {
+      if (!c["to_measured_targets"].is_boolean()) throw Error(w + "corrective.to_measured_targets: must be true or false");
+      s.corrective.to_measured_targets = c["to_measured_targets"].get<bool>();
+    }
+    std::string why;
+    if (!s.corrective.IsValid(&why)) throw Error(w + "corrective: " + why);
   }
   return s;
 }

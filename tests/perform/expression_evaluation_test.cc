@@ -110,6 +110,7 @@ TEST(ExpressionEvaluationIct, Report) {
     o.pipeline.corrective.kind = kind;
     if (const char* r = std::getenv("FACECAP_EVAL_RADIUS")) o.pipeline.corrective.radius_mm = std::atof(r);
     if (const char* w = std::getenv("FACECAP_EVAL_EFFORT")) o.pipeline.ik.effort_weight = std::atof(w);
+    if (std::getenv("FACECAP_EVAL_TOFITTED")) o.pipeline.corrective.to_measured_targets = false;
     if (std::getenv("FACECAP_EVAL_NOREFINE")) o.pipeline.ik.refine_head_frame = false;
     if (const char* rig = std::getenv("FACECAP_EVAL_RIG")) o.rig_path = rig;
     if (const char* lay = std::getenv("FACECAP_EVAL_LAYOUT")) o.layout = LoadTrackingLayout(lay);
@@ -128,6 +129,43 @@ TEST(ExpressionEvaluationIct, Report) {
         std::printf("\n");
       }
   }
+}
+
+}  // namespace
+}  // namespace facecap::perform
+
+#include "facecap/perform/actor_rig_fit.h"
+
+namespace facecap::perform {
+namespace {
+
+// Held out: the rig is fitted to one half of the shapes (the actor's range-of-motion take) and
+// evaluated on the other half, against the default rig on that half.
+TEST(ExpressionEvaluationIct, ActorFitHeldOut) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  std::vector<ExpressionShape> fit_half, test_half;
+  for (size_t i = 0; i < Ict().shapes.size(); ++i) (i % 2 ? test_half : fit_half).push_back(Ict().shapes[i]);
+  EvaluationOptions o;
+  ExpressionEvaluator plain(Ict().neutral, o);
+  std::vector<std::vector<Eigen::Vector3d>> held;
+  for (const auto& s : fit_half) {
+    held.emplace_back();
+    for (int v : plain.marker_vertices()) held.back().push_back(s.positions_mm[v].cast<double>());
+  }
+  ActorFitSummary summary;
+  o.rig = FitRigToActor(plain.face(), plain.marker_vertices(), held, {}, &summary);
+  std::printf("fit: %d muscles, IK residual on the fitted half %.2f -> %.2f mm RMS, %d iterations (%s)\n",
+              summary.muscles_fitted, summary.initial_rms_mm, summary.final_rms_mm, summary.iterations,
+              summary.message.c_str());
+  EXPECT_LE(summary.final_rms_mm, summary.initial_rms_mm + 1e-9);
+  ExpressionEvaluator fitted(Ict().neutral, o);
+  const EvaluationReport before = plain.EvaluateAll(test_half), after = fitted.EvaluateAll(test_half);
+  const EvaluationReport before_fit = plain.EvaluateAll(fit_half), after_fit = fitted.EvaluateAll(fit_half);
+  std::printf("held-out half: explained %.3f -> %.3f (IK residual %.2f -> %.2f mm); fitted half %.3f -> %.3f\n",
+              before.overall.Explained(), after.overall.Explained(), before.mean_ik_rms_mm, after.mean_ik_rms_mm,
+              before_fit.overall.Explained(), after_fit.overall.Explained());
+  std::printf("%s\n", after.Markdown().c_str());
 }
 
 }  // namespace

@@ -63,7 +63,7 @@ TEST(RigTransfer, OntoAScaledShiftedFaceTheRigFollowsTheSimilarity) {
   for (size_t k = 0; k < rig.muscles.size(); ++k) {
     const auto& a = rig.muscles[k];
     const auto& b = moved.muscles[k];
-    if (a.type == face::MuscleType::kLinear) {
+    if (a.type != face::MuscleType::kSphincter) {  // linear and translate: bone and insertion
       worst = std::max(worst, static_cast<double>((b.bone_mm - (1.15f * a.bone_mm + shift)).norm()));
       worst = std::max(worst, static_cast<double>((b.insertion_mm - (1.15f * a.insertion_mm + shift)).norm()));
     } else {

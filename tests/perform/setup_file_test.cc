@@ -85,6 +85,20 @@ TEST(SetupFile, SaveLoadRoundTrip) {
   EXPECT_EQ(ResolveSetupPath(path, "/abs/x.obj"), "/abs/x.obj");
 }
 
+TEST(SetupFile, CorrectiveLayerRoundTrip) {
+  SetupFile s = Sample();
+  s.corrective.kind = CorrectiveKind::kNone;
+  s.corrective.radius_mm = 33;
+  s.corrective.to_measured_targets = false;
+  const SetupFile back = SetupFromJson(SetupToJson(s), "setup");
+  EXPECT_EQ(back.corrective.kind, CorrectiveKind::kNone);
+  EXPECT_EQ(back.corrective.radius_mm, 33);
+  EXPECT_FALSE(back.corrective.to_measured_targets);
+  nlohmann::json old = SetupToJson(s);
+  old.erase("corrective");  // an older setup file: the default layer
+  EXPECT_EQ(SetupFromJson(old, "setup").corrective.kind, CorrectiveKind::kSurface);
+}
+
 TEST(SetupFile, EmptySetupIsValid) {
   const std::string path = TmpPath("empty_setup.json");
   SaveSetup(SetupFile{}, path);
@@ -144,6 +158,10 @@ TEST(SetupFile, MalformedFieldsAreNamed) {
   expect(j, "mesh_path");
   j = good; j["neutral_in_head_mm"].erase(0);
   expect(j, "neutral_in_head_mm: 5 markers");
+  j = good; j["corrective"]["kind"] = "magic";
+  expect(j, "corrective.kind");
+  j = good; j["corrective"]["radius_mm"] = -3;
+  expect(j, "corrective: radius_mm");
   std::ofstream(path) << "{\"version\": 1, ";
   EXPECT_THROW(LoadSetup(path), Error);
   EXPECT_THROW(LoadSetup(TmpPath("missing_setup.json")), Error);

@@ -27,6 +27,9 @@ struct CorrectiveOptions {
   double radius_mm = 50.0;        // R: support of the kernel, surface mm, at the default face's size
   double regularisation = 1e-3;   // added to the kernel matrix' diagonal (relative; 0 = exact)
   double bound_factor = 1.0;      // a vertex's correction <= this x the frame's largest residual
+  // The pipeline: spread the residual to the markers as measured (true), or to the targets the IK
+  // fitted after its head-frame refinement (false; the face then follows that rigid correction).
+  bool to_measured_targets = true;
   bool IsValid(std::string* error) const;
 };
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "facecap/core/camera.h"
+#include "facecap/perform/corrective_layer.h"
 #include "facecap/perform/correspondences.h"
 #include "facecap/perform/muscle_ik.h"
 #include "facecap/perform/rbf.h"
@@ -49,6 +50,7 @@ struct SetupFile {
   std::optional<Rbf3d> rbf;              // fitted coefficients (neutral markers -> vertices)
   IkOptions ik;
   DeformMode mode = DeformMode::kGeometric;
+  CorrectiveOptions corrective;          // the layer after the IK (corrective_layer.h)
 };
 
 nlohmann::json SetupToJson(const SetupFile& setup);

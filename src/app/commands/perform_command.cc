@@ -27,7 +27,7 @@ const char* kUsage =
     "facecap perform --markers MARKERS.csv [--setup S | --mesh M --rig R --correspondences FILE|auto]\n"
     "                [--solver jt|dls] [--mode geometric|physical] --out ANIM.glb [--curves CURVES.csv]\n"
     "                [--kernel biharmonic|triharmonic|thin_plate|gaussian|multiquadric]\n"
-    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--json]\n"
+    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--corrective none|surface] [--json]\n"
     "  Drives the muscle face from tracked markers (paper sec. 6): the neutral markers are mapped onto\n"
     "  their mesh vertices by an RBF, each frame's marker divergences become IK targets, the muscle IK\n"
     "  solves the contractions and the jaw, and the deformed face is written as an animated glTF 2.0\n"
@@ -45,6 +45,8 @@ const char* kUsage =
     "  --max-keyframes N    at most N glTF keyframes (default: every frame)\n"
     "  --save-setup FILE    write the setup used (correspondences, RBF, options) for reuse\n"
     "  --use-carried        also use markers the tracker carried (stale positions); default: tracked only\n"
+    "  --corrective KIND    after the IK: surface (default: what the muscles miss at the markers spread\n"
+    "                       over the surface, so the face passes through them) or none (pure muscles)\n"
     "  --json               print a JSON summary instead of text\n";
 
 // The marker file as frames of head-frame positions, and the neutral recovered from it.
@@ -132,7 +134,7 @@ double Median(std::vector<double> v) {
 
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"markers", "setup", "mesh", "rig", "correspondences", "solver", "mode", "out", "curves",
-                   "kernel", "max-keyframes", "save-setup"},
+                   "kernel", "max-keyframes", "save-setup", "corrective"},
             {"json", "use-carried"});
   const std::string markers_path = args.Require("markers");
   const std::string out_path = args.Require("out");
@@ -164,6 +166,11 @@ int Run(const std::vector<std::string>& argv) {
     if (!k) throw Error("--kernel: unknown kernel '" + args.Get("kernel") + "'");
     setup.rbf_options.kernel = *k;
     setup.rbf.reset();  // refit with the kernel asked for
+  }
+  if (args.Has("corrective")) {
+    const auto c = ParseCorrectiveKind(args.Get("corrective"));
+    if (!c) throw Error("--corrective must be none or surface, got '" + args.Get("corrective") + "'");
+    setup.corrective.kind = *c;
   }
   const int max_keys = args.GetInt("max-keyframes", 0);
   if (max_keys < 0) throw Error("--max-keyframes must be >= 0");
@@ -222,6 +229,7 @@ int Run(const std::vector<std::string>& argv) {
   PipelineOptions options;
   options.ik = setup.ik;
   options.physical = setup.mode == DeformMode::kPhysical;
+  options.corrective = setup.corrective;
   PerformancePipeline pipeline(*face_model, corr, rbf, neutral, options);
 
   io::MeshAnimation anim;
