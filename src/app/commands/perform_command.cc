@@ -28,7 +28,7 @@ const char* kUsage =
     "facecap perform --markers MARKERS.csv [--setup S | --mesh M --rig R --correspondences FILE|auto]\n"
     "                [--solver jt|dls] [--mode geometric|physical] --out ANIM.glb [--curves CURVES.csv]\n"
     "                [--kernel biharmonic|triharmonic|thin_plate|gaussian|multiquadric]\n"
-    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--json]\n"
+    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--corrective none|surface] [--json]\n"
     "  Drives the muscle face from tracked markers (paper sec. 6): the neutral markers are mapped onto\n"
     "  their mesh vertices by an RBF, each frame's marker divergences become IK targets, the muscle IK\n"
     "  solves the contractions and the jaw, and the deformed face is written as an animated glTF 2.0\n"
@@ -49,6 +49,8 @@ const char* kUsage =
     "                       to 300, longer takes 300 keys, so memory stays bounded)\n"
     "  --save-setup FILE    write the setup used (correspondences, RBF, options) for reuse\n"
     "  --use-carried        also use markers the tracker carried (stale positions); default: tracked only\n"
+    "  --corrective KIND    after the IK: surface (default: what the muscles miss at the markers spread\n"
+    "                       over the surface, so the face passes through them) or none (pure muscles)\n"
     "  --json               print a JSON summary instead of text\n";
 
 // The marker file as frames of head-frame positions, and the neutral recovered from it.
@@ -136,7 +138,7 @@ double Median(std::vector<double> v) {
 
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"markers", "setup", "mesh", "rig", "correspondences", "solver", "mode", "out", "curves",
-                   "kernel", "max-keyframes", "save-setup", "layout"},
+                   "kernel", "max-keyframes", "save-setup", "layout", "corrective"},
             {"json", "use-carried"});
   const std::string markers_path = args.Require("markers");
   const std::string out_path = args.Require("out");
@@ -168,6 +170,11 @@ int Run(const std::vector<std::string>& argv) {
     if (!k) throw Error("--kernel: unknown kernel '" + args.Get("kernel") + "'");
     setup.rbf_options.kernel = *k;
     setup.rbf.reset();  // refit with the kernel asked for
+  }
+  if (args.Has("corrective")) {
+    const auto c = ParseCorrectiveKind(args.Get("corrective"));
+    if (!c) throw Error("--corrective must be none or surface, got '" + args.Get("corrective") + "'");
+    setup.corrective.kind = *c;
   }
   const int max_keys_asked = args.GetInt("max-keyframes", -1, 0);  // -1: not given
 
@@ -227,6 +234,7 @@ int Run(const std::vector<std::string>& argv) {
   PipelineOptions options;
   options.ik = setup.ik;
   options.physical = setup.mode == DeformMode::kPhysical;
+  options.corrective = setup.corrective;
   PerformancePipeline pipeline(*face_model, corr, rbf, neutral, options);
 
   io::MeshAnimation anim;

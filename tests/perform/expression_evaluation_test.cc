@@ -1,0 +1,172 @@
+#include "facecap/perform/expression_evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "facecap/core/error.h"
+#include "facecap/core/mesh_io.h"
+#include "facecap/face/expressions.h"
+#include "facecap/perform/face_loading.h"
+
+namespace facecap::perform {
+namespace {
+
+const Mesh& DefaultFaceMesh() {
+  static const Mesh m = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
+  return m;
+}
+
+// An expression the evaluator's own rig makes (known truth on the default face).
+ExpressionShape RigShape(const face::FaceModel& model, const std::string& expression, double intensity) {
+  const auto expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+  ExpressionShape s;
+  s.name = expression;
+  model.DeformGeometric(face::ExpressionDofs(model.rig(), face::FindExpression(expressions, expression), intensity),
+                        &s.positions_mm);
+  return s;
+}
+
+TEST(ExpressionEvaluation, TheRigsOwnExpressionsAreExplained) {
+  ExpressionEvaluator evaluator(DefaultFaceMesh());
+  ASSERT_EQ(evaluator.marker_vertices().size(), 12u);
+  for (const char* name : {"joy", "surprise", "anger"}) {
+    for (double intensity : {0.4, 0.8}) {
+      const ExpressionShape shape = RigShape(evaluator.face(), name, intensity);
+      const ExpressionScore s = evaluator.Evaluate(shape);
+      // The sums agree with a direct recomputation over the solved mesh.
+      double disp = 0, err = 0;
+      int count = 0;
+      for (int v = 0; v < DefaultFaceMesh().VertexCount(); ++v) {
+        const Eigen::Vector3f d = shape.positions_mm[v] - DefaultFaceMesh().positions_mm[v];
+        if (!(d.norm() > 0.5f)) continue;
+        ++count;
+        disp += d.cast<double>().squaredNorm();
+        err += (evaluator.last_solved()[v] - shape.positions_mm[v]).cast<double>().squaredNorm();
+      }
+      EXPECT_EQ(s.all.vertices, count);
+      EXPECT_NEAR(s.all.Explained(), 1.0 - err / disp, 1e-9);
+      EXPECT_GT(s.all.Explained(), 0.85) << name << " at " << intensity;
+      EXPECT_LT(s.final_rms_mm, 0.05) << name;  // the corrective layer passes through the markers
+      int region_vertices = 0;
+      for (const auto& r : s.regions) region_vertices += r.vertices;
+      EXPECT_EQ(region_vertices, count);
+    }
+  }
+}
+
+TEST(ExpressionEvaluation, NeutralAndBadInput) {
+  ExpressionEvaluator evaluator(DefaultFaceMesh());
+  const ExpressionScore s = evaluator.Evaluate({"neutral", DefaultFaceMesh().positions_mm});
+  EXPECT_EQ(s.all.vertices, 0);
+  EXPECT_EQ(s.all.Explained(), 1.0);
+  EXPECT_NEAR(s.ik_rms_mm, 0.0, 1e-6);
+  ExpressionShape short_shape{"short", std::vector<Eigen::Vector3f>(10)};
+  EXPECT_THROW(evaluator.Evaluate(short_shape), Error);
+  ExpressionShape nan_shape{"nan", DefaultFaceMesh().positions_mm};
+  nan_shape.positions_mm[5].x() = NAN;
+  EXPECT_THROW(evaluator.Evaluate(nan_shape), Error);
+  EXPECT_THROW(LoadExpressionSet(DefaultFaceMeshPath(), std::string(FACECAP_TEST_TMP) + "/no_such_folder"), Error);
+  EXPECT_THROW(MixExpressions(DefaultFaceMesh(), {&short_shape}, {0.5}), Error);
+  EXPECT_THROW(MixExpressions(DefaultFaceMesh(), {&nan_shape}, {0.5, 0.2}), Error);
+  EvaluationOptions bad;
+  bad.moved_threshold_mm = -1;
+  EXPECT_THROW(ExpressionEvaluator(DefaultFaceMesh(), bad), Error);
+  EXPECT_THROW(ExpressionEvaluator(Mesh{}), Error);
+}
+
+TEST(ExpressionEvaluation, MixIsTheWeightedSumOfDisplacements) {
+  const Mesh& m = DefaultFaceMesh();
+  ExpressionShape a{"a", m.positions_mm}, b{"b", m.positions_mm};
+  for (auto& p : a.positions_mm) p += Eigen::Vector3f(1, 0, 0);
+  for (auto& p : b.positions_mm) p += Eigen::Vector3f(0, 2, 0);
+  const ExpressionShape mix = MixExpressions(m, {&a, &b}, {0.5, 0.25});
+  EXPECT_NEAR((mix.positions_mm[7] - m.positions_mm[7] - Eigen::Vector3f(0.5f, 0.5f, 0)).norm(), 0.f, 1e-5f);
+  EXPECT_EQ(mix.name, "0.50 a + 0.25 b");
+}
+
+}  // namespace
+}  // namespace facecap::perform
+
+namespace facecap::perform {
+namespace {
+
+std::string IctNeutral() { return std::string(FACECAP_SHARED_DIR) + "/meshes/ict_neutral.obj"; }
+std::string IctFolder() { return std::string(FACECAP_SHARED_DIR) + "/meshes/ict_expressions"; }
+
+const ExpressionSet& Ict() {
+  static const ExpressionSet set = LoadExpressionSet(IctNeutral(), IctFolder());
+  return set;
+}
+
+TEST(ExpressionEvaluationIct, Report) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  for (CorrectiveKind kind : {CorrectiveKind::kNone, CorrectiveKind::kSurface}) {
+    EvaluationOptions o;
+    o.pipeline.corrective.kind = kind;
+    if (const char* r = std::getenv("FACECAP_EVAL_RADIUS")) o.pipeline.corrective.radius_mm = std::atof(r);
+    if (const char* w = std::getenv("FACECAP_EVAL_EFFORT")) o.pipeline.ik.effort_weight = std::atof(w);
+    if (std::getenv("FACECAP_EVAL_TOFITTED")) o.pipeline.corrective.to_measured_targets = false;
+    if (std::getenv("FACECAP_EVAL_NOREFINE")) o.pipeline.ik.refine_head_frame = false;
+    if (const char* rig = std::getenv("FACECAP_EVAL_RIG")) o.rig_path = rig;
+    if (const char* lay = std::getenv("FACECAP_EVAL_LAYOUT")) o.layout = LoadTrackingLayout(lay);
+    ExpressionEvaluator evaluator(Ict().neutral, o);
+    const EvaluationReport report = evaluator.EvaluateAll(Ict().shapes);
+    std::printf("corrective %s\n%s\n", CorrectiveKindName(kind), report.Markdown().c_str());
+    if (std::getenv("FACECAP_EVAL_VERBOSE") && kind == CorrectiveKind::kSurface)
+      for (const auto& e : report.expressions) {
+        std::printf("%-16s", e.name.c_str());
+        for (size_t i = 0; i < e.marker_move_mm.size(); ++i)
+          std::printf(" %s %.1f/%.1f", evaluator.marker_names()[i].substr(0, 7).c_str(), e.marker_move_mm[i],
+                      e.marker_ik_residual_mm[i]);
+        std::printf("\n    dofs:");
+        for (int d = 0; d < e.dofs.size(); ++d)
+          if (std::abs(e.dofs(d)) > 0.05) std::printf(" %s=%.2f", evaluator.face().DofName(d).c_str(), e.dofs(d));
+        std::printf("\n");
+      }
+  }
+}
+
+}  // namespace
+}  // namespace facecap::perform
+
+#include "facecap/perform/actor_rig_fit.h"
+
+namespace facecap::perform {
+namespace {
+
+// Held out: the rig is fitted to one half of the shapes (the actor's range-of-motion take) and
+// evaluated on the other half, against the default rig on that half.
+TEST(ExpressionEvaluationIct, ActorFitHeldOut) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  std::vector<ExpressionShape> fit_half, test_half;
+  for (size_t i = 0; i < Ict().shapes.size(); ++i) (i % 2 ? test_half : fit_half).push_back(Ict().shapes[i]);
+  EvaluationOptions o;
+  ExpressionEvaluator plain(Ict().neutral, o);
+  std::vector<std::vector<Eigen::Vector3d>> held;
+  for (const auto& s : fit_half) {
+    held.emplace_back();
+    for (int v : plain.marker_vertices()) held.back().push_back(s.positions_mm[v].cast<double>());
+  }
+  ActorFitSummary summary;
+  o.rig = FitRigToActor(plain.face(), plain.marker_vertices(), held, {}, &summary);
+  std::printf("fit: %d muscles, IK residual on the fitted half %.2f -> %.2f mm RMS, %d iterations (%s)\n",
+              summary.muscles_fitted, summary.initial_rms_mm, summary.final_rms_mm, summary.iterations,
+              summary.message.c_str());
+  EXPECT_LE(summary.final_rms_mm, summary.initial_rms_mm + 1e-9);
+  ExpressionEvaluator fitted(Ict().neutral, o);
+  const EvaluationReport before = plain.EvaluateAll(test_half), after = fitted.EvaluateAll(test_half);
+  const EvaluationReport before_fit = plain.EvaluateAll(fit_half), after_fit = fitted.EvaluateAll(fit_half);
+  std::printf("held-out half: explained %.3f -> %.3f (IK residual %.2f -> %.2f mm); fitted half %.3f -> %.3f\n",
+              before.overall.Explained(), after.overall.Explained(), before.mean_ik_rms_mm, after.mean_ik_rms_mm,
+              before_fit.overall.Explained(), after_fit.overall.Explained());
+  std::printf("%s\n", after.Markdown().c_str());
+}
+
+}  // namespace
+}  // namespace facecap::perform
