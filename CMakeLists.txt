@@ -29,12 +29,13 @@ find_package(OpenMesh REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(DC1394 REQUIRED IMPORTED_TARGET libdc1394-2)
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)  # OSC streaming (Debian liblo-dev)
 
 set(FACECAP_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder with licensed test meshes")
 
 # What each module links (publicly): the modules it may use, then third-party libraries.
-# Modules run one way: core -> capture -> calib -> tracking -> face -> perform -> io -> app.
-set(FACECAP_MODULES core capture calib tracking face perform io)
+# Modules run one way: core -> capture -> calib -> tracking -> face -> perform -> io -> stream -> app.
+set(FACECAP_MODULES core capture calib tracking face perform io stream)
 set(facecap_core_DEPS Eigen3::Eigen ${OpenCV_LIBS} OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads)
 set(facecap_capture_DEPS core PkgConfig::DC1394)
 set(facecap_calib_DEPS core capture)
@@ -42,6 +43,7 @@ set(facecap_tracking_DEPS core capture calib)
 set(facecap_face_DEPS core)
 set(facecap_perform_DEPS core face tracking)
 set(facecap_io_DEPS core capture calib tracking face perform)
+set(facecap_stream_DEPS core tracking face perform PkgConfig::LIBLO)
 
 set(FACECAP_MODULE_TARGETS)
 foreach(module IN LISTS FACECAP_MODULES)

@@ -3,18 +3,19 @@
 # apt-get when a package is missing, and runs `apt-get update` at most once.
 # --test-tools adds what only the tests use: Blender (and the numpy its glTF importer needs), to
 # check that Blender imports and plays facecap's .glb exports, and xdotool, whose X events drive
-# the studio's mouse interactions under Xvfb.
+# the studio's mouse interactions under Xvfb; liblo's oscdump, a real OSC receiver for the stream
+# tests; node and npm, which fetch Khronos' glTF validator (npm gltf-validator) into the build folder.
 set -euo pipefail
 
 PACKAGES=(
   cmake g++ make pkg-config
   libopencv-dev libglfw3-dev libglm-dev libdc1394-dev libeigen3-dev
   libimgui-dev libopenmesh-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-  libtinygltf-dev libstb-dev ccache
+  libtinygltf-dev libstb-dev ccache liblo-dev
   xvfb xauth libgl1-mesa-dri libgl-dev
 )
 if [ "${1:-}" = "--test-tools" ]; then
-  PACKAGES+=(blender python3-numpy xdotool)
+  PACKAGES+=(blender python3-numpy xdotool liblo-tools nodejs npm)
 fi
 
 missing=()

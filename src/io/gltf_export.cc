@@ -1,9 +1,8 @@
 // tinygltf (Debian libtinygltf-dev) is implemented here, once for the whole program. It uses the
 // system nlohmann json; images are not needed, so stb_image is left out.
+#include "gltf_builder.h"  // tiny_gltf.h's declarations; the implementation follows
+
 #define TINYGLTF_IMPLEMENTATION
-#define TINYGLTF_NO_STB_IMAGE
-#define TINYGLTF_NO_STB_IMAGE_WRITE
-#define TINYGLTF_NO_EXTERNAL_IMAGE
 #include <tiny_gltf.h>
 
 #include "facecap/io/gltf_export.h"
@@ -111,6 +110,18 @@ void Validate(const MeshAnimation& a, const std::string& path) {
         throw Error(path + ": frame " + std::to_string(f) + " vertex " + std::to_string(i) +
                     " is NaN or infinite");
   }
+  if (!a.head_rotations.empty() && a.head_rotations.size() != a.frames_mm.size())
+    throw Error(path + ": " + std::to_string(a.head_rotations.size()) + " head rotations for " +
+                std::to_string(a.frames_mm.size()) + " frames");
+  if (!a.head_translations_mm.empty() && a.head_translations_mm.size() != a.frames_mm.size())
+    throw Error(path + ": " + std::to_string(a.head_translations_mm.size()) + " head translations for " +
+                std::to_string(a.frames_mm.size()) + " frames");
+  for (size_t f = 0; f < a.head_rotations.size(); ++f)
+    if (!a.head_rotations[f].coeffs().allFinite() || a.head_rotations[f].norm() < 1e-6f)
+      throw Error(path + ": head rotation of frame " + std::to_string(f) + " is not a rotation");
+  for (size_t f = 0; f < a.head_translations_mm.size(); ++f)
+    if (!a.head_translations_mm[f].allFinite())
+      throw Error(path + ": head translation of frame " + std::to_string(f) + " is NaN or infinite");
 }
 
 
@@ -154,7 +165,7 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
   }
   std::vector<Eigen::Vector3f> rest_normals;
   if (options.write_normals) {
-    ComputeVertexNormals(animation.rest_positions_mm, animation.triangles, &rest_normals);
+    rest_normals = gltf::UnitVertexNormals(animation.rest_positions_mm, animation.triangles);
     std::vector<float> xyz(3 * nv);
     for (int i = 0; i < nv; ++i)
       for (int k = 0; k < 3; ++k) xyz[3 * i + k] = rest_normals[i](k);
@@ -182,7 +193,7 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
     std::map<std::string, int> target;
     target["POSITION"] = AddVec3(&model, d, true);
     if (options.write_normals) {
-      ComputeVertexNormals(frame, animation.triangles, &normals);
+      normals = gltf::UnitVertexNormals(frame, animation.triangles);
       for (int i = 0; i < nv; ++i)
         for (int c = 0; c < 3; ++c) d[3 * i + c] = normals[i](c) - rest_normals[i](c);
       target["NORMAL"] = AddVec3(&model, d, false);
@@ -236,14 +247,17 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
   channel.target_node = 0;
   channel.target_path = "weights";
   anim.channels.push_back(channel);
+  {  // the head's rigid motion at the same keys
+    std::vector<Eigen::Quaternionf> rotations;
+    std::vector<Eigen::Vector3f> translations;
+    for (int k = 0; k < nk; ++k) {
+      if (!animation.head_rotations.empty()) rotations.push_back(animation.head_rotations[keys[k]]);
+      if (!animation.head_translations_mm.empty()) translations.push_back(animation.head_translations_mm[keys[k]]);
+    }
+    gltf::AddNodeTrsChannels(&model, &anim, 0, in_acc, rotations, translations, s);
+  }
   model.animations.push_back(anim);
-  model.buffers[0].data.resize((model.buffers[0].data.size() + 3) / 4 * 4, 0);
-
-  std::ostringstream stream(std::ios::binary);
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&model, stream, false, true))
-    throw Error(path + ": tinygltf could not serialise the model");
-  const std::string bytes = stream.str();
+  const std::string bytes = gltf::ToGlbBytes(&model, path);
   WriteFileAtomically(path, bytes);
 
   GltfExportReport report;
@@ -264,18 +278,40 @@ std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor, int type, 
     throw Error(path + ": " + what + " refers to a missing accessor");
   const auto& a = m.accessors[accessor];
   if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.type != type)
-    throw Error(path + ": " + what + " is not a float " + (type == TINYGLTF_TYPE_VEC3 ? "VEC3" : "SCALAR") + " accessor");
-  if (a.sparse.isSparse) throw Error(path + ": " + what + ": sparse accessors are not supported");
-  const auto& v = m.bufferViews.at(a.bufferView);
-  const auto& b = m.buffers.at(v.buffer);
-  const int comps = type == TINYGLTF_TYPE_VEC3 ? 3 : 1;
-  const size_t stride = v.byteStride ? v.byteStride : comps * sizeof(float);
-  const size_t start = v.byteOffset + a.byteOffset;
-  if (a.count && start + (a.count - 1) * stride + comps * sizeof(float) > b.data.size())
-    throw Error(path + ": " + what + " runs past the end of its buffer");
-  std::vector<float> out(a.count * comps);
-  for (size_t i = 0; i < a.count; ++i)
-    std::memcpy(&out[i * comps], b.data.data() + start + i * stride, comps * sizeof(float));
+    throw Error(path + ": " + what + " is not a float " +
+                (type == TINYGLTF_TYPE_VEC3 ? "VEC3" : type == TINYGLTF_TYPE_VEC4 ? "VEC4" : "SCALAR") + " accessor");
+  const int comps = type == TINYGLTF_TYPE_VEC3 ? 3 : type == TINYGLTF_TYPE_VEC4 ? 4 : 1;
+  std::vector<float> out(a.count * comps, 0.f);
+  if (a.bufferView >= 0) {
+    const auto& v = m.bufferViews.at(a.bufferView);
+    const auto& b = m.buffers.at(v.buffer);
+    const size_t stride = v.byteStride ? v.byteStride : comps * sizeof(float);
+    const size_t start = v.byteOffset + a.byteOffset;
+    if (a.count && start + (a.count - 1) * stride + comps * sizeof(float) > b.data.size())
+      throw Error(path + ": " + what + " runs past the end of its buffer");
+    for (size_t i = 0; i < a.count; ++i)
+      std::memcpy(&out[i * comps], b.data.data() + start + i * stride, comps * sizeof(float));
+  }
+  if (a.sparse.isSparse) {  // glTF 2.0 sec. 3.6.2.3: values replace the base at the indices
+    const auto& iv = m.bufferViews.at(a.sparse.indices.bufferView);
+    const auto& vv = m.bufferViews.at(a.sparse.values.bufferView);
+    const auto& ib = m.buffers.at(iv.buffer);
+    const auto& vb = m.buffers.at(vv.buffer);
+    const int isize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.sparse.indices.componentType));
+    const size_t n = static_cast<size_t>(a.sparse.count);
+    const size_t istart = iv.byteOffset + a.sparse.indices.byteOffset, vstart = vv.byteOffset + a.sparse.values.byteOffset;
+    if (isize <= 0 || istart + n * isize > ib.data.size() || vstart + n * comps * sizeof(float) > vb.data.size())
+      throw Error(path + ": " + what + ": sparse indices or values run past the end of their buffer");
+    for (size_t k = 0; k < n; ++k) {
+      uint32_t idx = 0;
+      const unsigned char* p = ib.data.data() + istart + k * isize;
+      if (isize == 1) idx = *p;
+      else if (isize == 2) { uint16_t x; std::memcpy(&x, p, 2); idx = x; }
+      else std::memcpy(&idx, p, 4);
+      if (idx >= a.count) throw Error(path + ": " + what + ": sparse index " + std::to_string(idx) + " out of range");
+      std::memcpy(&out[idx * comps], vb.data.data() + vstart + k * comps * sizeof(float), comps * sizeof(float));
+    }
+  }
   return out;
 }
 
@@ -337,6 +373,24 @@ GlbAnimation ReadAnimatedGlb(const std::string& path, double units_per_mm) {
   if (ex.IsObject() && ex.Has("targetNames") && ex.Get("targetNames").IsArray())
     for (size_t k = 0; k < ex.Get("targetNames").ArrayLen(); ++k)
       g.target_names.push_back(ex.Get("targetNames").Get(static_cast<int>(k)).Get<std::string>());
+  int mesh_node = -1;
+  for (size_t n = 0; n < m.nodes.size(); ++n)
+    if (m.nodes[n].mesh == 0) {
+      mesh_node = static_cast<int>(n);
+      break;
+    }
+  for (const auto& anim : m.animations)
+    for (const auto& ch : anim.channels) {
+      if (ch.target_node != mesh_node || (ch.target_path != "rotation" && ch.target_path != "translation")) continue;
+      const auto& sm = anim.samplers.at(ch.sampler);
+      g.node_key_times_s = ReadFloats(m, sm.input, TINYGLTF_TYPE_SCALAR, "node animation input", path);
+      if (ch.target_path == "rotation") {
+        const auto q = ReadFloats(m, sm.output, TINYGLTF_TYPE_VEC4, "node rotation", path);
+        for (size_t k = 0; k + 3 < q.size(); k += 4) g.node_rotations.emplace_back(q[k + 3], q[k], q[k + 1], q[k + 2]);
+      } else {
+        g.node_translations_mm = ToPoints(ReadFloats(m, sm.output, TINYGLTF_TYPE_VEC3, "node translation", path), mm);
+      }
+    }
   for (const auto& anim : m.animations) {
     for (const auto& ch : anim.channels) {
       if (ch.target_path != "weights") continue;
@@ -354,6 +408,40 @@ GlbAnimation ReadAnimatedGlb(const std::string& path, double units_per_mm) {
     }
   }
   return g;  // a mesh without a weights animation: PositionsAt returns the rest mesh
+}
+
+namespace {
+// The key interval and blend factor for t, clamped to the keys (times compared in float, as stored).
+void KeyInterval(const std::vector<float>& times, double time_s, size_t* k0, size_t* k1, float* a) {
+  const float t = static_cast<float>(time_s);
+  *k0 = *k1 = 0;
+  *a = 0.f;
+  if (times.empty() || t <= times.front()) return;
+  if (t >= times.back()) {
+    *k0 = *k1 = times.size() - 1;
+    return;
+  }
+  *k1 = std::upper_bound(times.begin(), times.end(), t) - times.begin();
+  *k0 = *k1 - 1;
+  *a = (t - times[*k0]) / (times[*k1] - times[*k0]);
+}
+}  // namespace
+
+Eigen::Quaternionf GlbAnimation::NodeRotationAt(double time_s) const {
+  if (node_rotations.empty() || node_rotations.size() != node_key_times_s.size()) return Eigen::Quaternionf::Identity();
+  size_t k0, k1;
+  float a;
+  KeyInterval(node_key_times_s, time_s, &k0, &k1, &a);
+  return node_rotations[k0].slerp(a, node_rotations[k1]).normalized();
+}
+
+Eigen::Vector3f GlbAnimation::NodeTranslationAt(double time_s) const {
+  if (node_translations_mm.empty() || node_translations_mm.size() != node_key_times_s.size())
+    return Eigen::Vector3f::Zero();
+  size_t k0, k1;
+  float a;
+  KeyInterval(node_key_times_s, time_s, &k0, &k1, &a);
+  return (1.f - a) * node_translations_mm[k0] + a * node_translations_mm[k1];
 }
 
 std::vector<Eigen::Vector3f> GlbAnimation::PositionsAt(double time_s) const {

@@ -29,4 +29,15 @@ std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path, con
   return std::make_unique<face::FaceModel>(std::move(mesh), std::move(rig));
 }
 
+std::unique_ptr<face::FaceModel> FaceModelOnMesh(Mesh mesh, const std::string& rig_path) {
+  face::MuscleRig rig;
+  if (!rig_path.empty()) {
+    rig = face::LoadMuscleRig(rig_path);
+  } else {
+    const Mesh default_face = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
+    rig = TransferRigToMesh(face::LoadMuscleRig(DefaultRigPath()), default_face, mesh);
+  }
+  return std::make_unique<face::FaceModel>(std::move(mesh), std::move(rig));
+}
+
 }  // namespace facecap::perform

@@ -264,7 +264,7 @@ ColourPredicate ColourPredicate::LoadPresetOrFile(const std::string& name_or_pat
   static const char* kPresets[] = {"blue", "green", "red", "yellow"};
   for (const char* preset : kPresets)
     if (name_or_path == preset)
-      return Load(AssetPath("colours/" + preset + ".json"));
+      return Load(AssetPath(std::string("colours/") + preset + ".json"));
   return Load(name_or_path);
 }
 

@@ -7,6 +7,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,6 +22,10 @@ struct MeshAnimation {
   std::vector<Eigen::Vector3i> triangles;
   std::vector<double> times_s;                             // increasing, one per frame
   std::vector<std::vector<Eigen::Vector3f>> frames_mm;     // positions per frame, same count as rest
+  // The head's rigid motion (perform/head_motion.h: world_from_mesh, translation relative to the
+  // first frame), animated on the mesh's node: empty, or one per frame.
+  std::vector<Eigen::Quaternionf> head_rotations;
+  std::vector<Eigen::Vector3f> head_translations_mm;
 };
 
 // Options for ExportAnimatedGlb.
@@ -56,14 +63,89 @@ struct GlbAnimation {
   std::vector<float> key_times_s;
   std::vector<float> key_weights;  // key_times_s.size() x target count, row-major
   std::string interpolation;       // "LINEAR" or "STEP"
+  // The mesh node's rotation / translation animation (empty when the file has none).
+  std::vector<float> node_key_times_s;
+  std::vector<Eigen::Quaternionf> node_rotations;
+  std::vector<Eigen::Vector3f> node_translations_mm;
 
   // Positions at time t as a glTF player evaluates them: weights interpolated per the sampler
   // (clamped outside the key range), then rest + sum_k w_k * offset_k.
   std::vector<Eigen::Vector3f> PositionsAt(double time_s) const;
+  // The node's transform at time t (slerp / lerp between keys, clamped); identity without one.
+  Eigen::Quaternionf NodeRotationAt(double time_s) const;
+  Eigen::Vector3f NodeTranslationAt(double time_s) const;  // mm
 };
 
-// Reads a .glb written by ExportAnimatedGlb (or any with the same structure). Throws
-// facecap::Error naming the file for an unreadable file, no mesh, or accessors of the wrong type.
+// Reads a .glb written by ExportAnimatedGlb or CompactGlbWriter (or any with the same structure;
+// sparse accessors included). Throws facecap::Error naming the file for an unreadable file, no
+// mesh, or accessors of the wrong type.
 GlbAnimation ReadAnimatedGlb(const std::string& path, double units_per_mm = 0.001);
+
+// Options for the compact export.
+struct CompactGlbOptions {
+  double tolerance_mm = 0.05;   // every vertex of every frame stays within this of the input
+  int subsample_frames = 160;   // frames the first basis is computed from (principal components)
+  int max_components = 400;     // the basis never grows beyond this (then the error is reported)
+  bool write_normals = true;    // rest normals and per-component normal offsets (least squares)
+  double units_per_mm = 0.001;
+  bool IsValid(std::string* error) const;
+};
+
+struct CompactGlbReport {
+  int frames = 0;
+  int components = 0;          // morph targets written
+  int components_grown = 0;    // added while verifying frames outside the subsample
+  int moving_vertices = 0;     // vertices that move at all (the sparse targets' entries)
+  int vertices = 0;
+  double max_error_mm = 0;     // worst vertex of any frame, reconstruction vs input
+  size_t bytes = 0;
+  double duration_s = 0;
+};
+
+// The muscle-mode performance as a compact .glb: a deformation basis of the take (the principal
+// components of its frames' offsets from the rest mesh, Pearson 1901 / an SVD of the subsample's
+// Gram matrix) as sparse morph targets, with one animated weights channel (LINEAR) and the head
+// motion on the node. Frames are streamed: AddFrame spills each frame's offsets to a temporary
+// file beside `path`, so memory holds the subsample and the basis, never the whole take. Finish
+// computes the basis from `subsample_frames` frames spread over the take, then reads every frame
+// back, projects it, and adds its residual as a new component wherever a vertex would be off by
+// more than the tolerance, so every vertex of every frame ends within tolerance_mm.
+class CompactGlbWriter {
+ public:
+  // Throws facecap::Error for an empty mesh, a bad triangle, bad options, or a temporary file that
+  // cannot be created.
+  CompactGlbWriter(std::string path, std::string name, std::vector<Eigen::Vector3f> rest_positions_mm,
+                   std::vector<Eigen::Vector3i> triangles, CompactGlbOptions options = {});
+  ~CompactGlbWriter();  // removes the temporary file
+  CompactGlbWriter(const CompactGlbWriter&) = delete;
+  CompactGlbWriter& operator=(const CompactGlbWriter&) = delete;
+
+  // One frame: its time (increasing), vertex positions (mm) and, optionally, the head pose (give it
+  // for every frame or for none). Throws facecap::Error for a wrong vertex count, NaN, a time
+  // that does not increase, or a failed write.
+  void AddFrame(double time_s, const std::vector<Eigen::Vector3f>& positions_mm,
+                const Eigen::Quaternionf* head_rotation = nullptr, const Eigen::Vector3f* head_translation_mm = nullptr);
+  int frame_count() const { return frames_; }
+  // Writes the .glb atomically and returns what it wrote. Throws facecap::Error for no frames or an
+  // unwritable file. Call once.
+  CompactGlbReport Finish();
+
+ private:
+  std::string path_, name_, temp_path_;
+  std::vector<Eigen::Vector3f> rest_;
+  std::vector<Eigen::Vector3i> triangles_;
+  CompactGlbOptions options_;
+  std::FILE* temp_ = nullptr;
+  int frames_ = 0;
+  std::vector<double> times_s_;
+  std::vector<float> max_offset_mm_;  // per vertex, over the frames so far
+  std::vector<Eigen::Quaternionf> head_rotations_;
+  std::vector<Eigen::Vector3f> head_translations_mm_;
+  bool finished_ = false;
+};
+
+// Convenience: the compact export of a whole MeshAnimation (frames streamed through the writer).
+CompactGlbReport ExportCompactGlb(const MeshAnimation& animation, const std::string& path,
+                                  const CompactGlbOptions& options = {});
 
 }  // namespace facecap::io

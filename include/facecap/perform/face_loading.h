@@ -18,5 +18,8 @@ std::string DefaultLayoutPath();    // assets/markers/default_12.json
 // (rig_transfer.h). Throws facecap::Error naming the file that cannot be read.
 std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path = "",
                                                const std::string& rig_path = "");
+// The same for a mesh already loaded (a character's neutral): the rig file, or the default rig
+// carried onto the mesh when rig_path is "".
+std::unique_ptr<face::FaceModel> FaceModelOnMesh(Mesh mesh, const std::string& rig_path = "");
 
 }  // namespace facecap::perform

@@ -10,13 +10,20 @@
 #include "facecap/core/error.h"
 #include "facecap/core/json_file.h"
 #include "facecap/core/mesh_io.h"
+#include "facecap/io/arkit_csv.h"
+#include "facecap/io/character_glb.h"
 #include "facecap/io/contraction_csv.h"
 #include "facecap/io/gltf_export.h"
 #include "facecap/io/marker_csv.h"
+#include "facecap/perform/arkit_channels.h"
+#include "facecap/perform/character.h"
 #include "facecap/perform/face_loading.h"
+#include "facecap/perform/frame_latency.h"
+#include "facecap/perform/head_motion.h"
 #include "facecap/perform/layout_on_mesh.h"
 #include "facecap/perform/performance_pipeline.h"
 #include "facecap/perform/setup_file.h"
+#include "facecap/stream/osc_streamer.h"
 
 namespace facecap::app {
 namespace {
@@ -27,7 +34,9 @@ const char* kUsage =
     "facecap perform --markers MARKERS.csv [--setup S | --mesh M --rig R --correspondences FILE|auto]\n"
     "                [--solver jt|dls] [--mode geometric|physical] --out ANIM.glb [--curves CURVES.csv]\n"
     "                [--kernel biharmonic|triharmonic|thin_plate|gaussian|multiquadric]\n"
-    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--json]\n"
+    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--json] [--arkit-csv OUT.csv]\n"
+    "                [--stream osc://HOST:PORT[?from=LOCAL_PORT]] [--stream-format vmc|facecap] [--realtime]\n"
+    "                [--mesh CHARACTER.glb | --mesh NEUTRAL.obj --shapes A.obj,B.obj|FOLDER]\n"
     "  Drives the muscle face from tracked markers (paper sec. 6): the neutral markers are mapped onto\n"
     "  their mesh vertices by an RBF, each frame's marker divergences become IK targets, the muscle IK\n"
     "  solves the contractions and the jaw, and the deformed face is written as an animated glTF 2.0\n"
@@ -36,13 +45,22 @@ const char* kUsage =
     "  --setup FILE         a setup file (mesh, rig, correspondences, RBF, IK options, neutral)\n"
     "  --mesh, --rig        a face mesh and its muscle rig JSON (default: the default face and rig;\n"
     "                       a mesh without --rig gets the default rig carried onto it)\n"
+    "  --mesh CHARACTER.glb a character with its own named morph targets (or --mesh NEUTRAL.obj --shapes):\n"
+    "                       its weights are solved every frame and written to --out with its own targets\n"
     "  --correspondences    a correspondences JSON ({\"markers\":[{\"name\",\"vertex\"}]}) or 'auto'\n"
     "                       (default: auto, from the default marker layout)\n"
     "  --solver jt|dls      the paper's Jacobian transpose (Algorithm 2) or bounded damped least\n"
     "                       squares (default)\n"
     "  --mode               geometric (default) or physical (the tissue simulation)\n"
-    "  --curves FILE        also write the contraction curves (CSV, one column per muscle and the jaw)\n"
-    "  --max-keyframes N    at most N glTF keyframes (default: every frame)\n"
+    "  --curves FILE        also write the contraction curves (CSV: one column per muscle and the jaw, the\n"
+    "                       52 ARKit channels as arkit_<name>, the head pose as head_*)\n"
+    "  --arkit-csv FILE     the 52 ARKit channels and head yaw/pitch/roll in Live Link Face's CSV layout\n"
+    "  --stream URL         stream every frame over OSC/UDP (one bundle per frame) to osc://HOST:PORT\n"
+    "  --stream-format F    vmc (default: VSeeFace/Warudo perfect sync, ARKit names) or facecap (muscles,\n"
+    "                       jaw, head, markers, frame number and capture time)\n"
+    "  --realtime           replay the take at its own rate (for streaming)\n"
+    "  --max-keyframes N    one morph target per key, at most N keys (default: the compact export, a\n"
+    "                       deformation basis with every vertex within 0.05 mm of every frame)\n"
     "  --save-setup FILE    write the setup used (correspondences, RBF, options) for reuse\n"
     "  --use-carried        also use markers the tracker carried (stale positions); default: tracked only\n"
     "  --json               print a JSON summary instead of text\n";
@@ -53,6 +71,9 @@ struct MarkerTake {
   std::vector<int64_t> frame_numbers;
   std::vector<double> times_s;
   std::vector<std::vector<std::optional<Eigen::Vector3d>>> in_head;  // frames x labels
+  // Every row's head-frame and camera-frame positions and status (head pose, streaming).
+  std::vector<std::vector<std::optional<Eigen::Vector3d>>> any_in_head, in_left;
+  std::vector<std::vector<std::string>> status;
   std::vector<Eigen::Vector3d> neutral_in_head;                       // NaN when never known
 };
 
@@ -79,11 +100,16 @@ MarkerTake ReadTake(const std::string& path, bool use_carried) {
   const size_t nl = take.labels.size();
   take.times_s.assign(frame_index.size(), 0.0);
   take.in_head.assign(frame_index.size(), std::vector<std::optional<Eigen::Vector3d>>(nl));
+  take.any_in_head = take.in_left = take.in_head;
+  take.status.assign(frame_index.size(), std::vector<std::string>(nl, "lost"));
   std::vector<Eigen::Vector3d> sum(nl, Eigen::Vector3d::Zero());
   std::vector<int> count(nl, 0);
   for (const auto& r : rows) {
     const int f = frame_index[r.frame], m = label_index[r.marker];
     take.times_s[f] = r.time_s;
+    take.any_in_head[f][m] = r.point_in_head_mm;
+    take.in_left[f][m] = r.point_in_left_mm;
+    take.status[f][m] = r.status;
     // Neutral from every row that has it; IK targets only from tracked markers (a carried marker
     // holds a stale position; with --use-carried it is used as well).
     if (r.status == "tracked" || (use_carried && r.status == "carried")) take.in_head[f][m] = r.point_in_head_mm;
@@ -124,6 +150,18 @@ Correspondences ForLabels(const Correspondences& given, const std::vector<std::s
   return out;
 }
 
+nlohmann::json NanToNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// The take's frame rate from its median frame interval (30 when it has one frame).
+double FramesPerSecond(const std::vector<double>& times_s) {
+  std::vector<double> dt;
+  for (size_t f = 1; f < times_s.size(); ++f) dt.push_back(times_s[f] - times_s[f - 1]);
+  if (dt.empty()) return 30.0;
+  std::sort(dt.begin(), dt.end());
+  const double d = dt[dt.size() / 2];
+  return d > 0 ? std::max(1.0, std::round(1.0 / d)) : 30.0;
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -132,8 +170,9 @@ double Median(std::vector<double> v) {
 
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"markers", "setup", "mesh", "rig", "correspondences", "solver", "mode", "out", "curves",
-                   "kernel", "max-keyframes", "save-setup"},
-            {"json", "use-carried"});
+                   "kernel", "max-keyframes", "save-setup",
+                   "arkit-csv", "stream", "stream-format", "shapes"},
+            {"json", "use-carried", "realtime"});
   const std::string markers_path = args.Require("markers");
   const std::string out_path = args.Require("out");
   if (args.Has("setup") && (args.Has("mesh") || args.Has("rig") || args.Has("correspondences")))
@@ -167,13 +206,26 @@ int Run(const std::vector<std::string>& argv) {
   }
   const int max_keys = args.GetInt("max-keyframes", 0);
   if (max_keys < 0) throw Error("--max-keyframes must be >= 0");
+  // Streaming: a malformed URL or format stops the run before anything is written; a host that does
+  // not resolve or a local port in use is reported, and the other outputs are still written.
+  std::optional<stream::OscUrl> stream_url;
+  if (args.Has("stream")) stream_url = stream::ParseOscUrl(args.Get("stream"));
+  const auto stream_format = stream::ParseStreamFormat(args.Get("stream-format", "vmc"));
+  if (!stream_format) throw Error("--stream-format must be vmc or facecap, got '" + args.Get("stream-format") + "'");
+  if (args.Has("stream-format") && !stream_url) throw Error("--stream-format needs --stream osc://HOST:PORT");
 
   const MarkerTake take = ReadTake(markers_path, args.Has("use-carried"));
   std::unique_ptr<face::FaceModel> face_model;
+  std::optional<Character> character;  // --mesh CHARACTER.glb: drive its own blendshapes
   if (args.Has("setup") && rig_path.empty() && !setup.muscle_rig.is_null()) {
     Mesh mesh = mesh_path.empty() ? LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres}) : LoadMesh(mesh_path);
     face_model = std::make_unique<face::FaceModel>(
         std::move(mesh), face::MuscleRigFromJsonText(setup.muscle_rig.dump(), setup_path + ": muscle_rig"));
+  } else if (!args.Has("setup") && (io::IsCharacterGlbPath(mesh_path) || args.Has("shapes"))) {
+    character = io::IsCharacterGlbPath(mesh_path)
+                    ? io::LoadCharacterGlb(mesh_path)
+                    : io::LoadCharacterObjs(mesh_path, io::ListShapeObjs(args.Get("shapes")));
+    face_model = FaceModelOnMesh(character->neutral, rig_path);
   } else {
     face_model = LoadFaceModel(mesh_path, rig_path);
   }
@@ -222,7 +274,31 @@ int Run(const std::vector<std::string>& argv) {
   PipelineOptions options;
   options.ik = setup.ik;
   options.physical = setup.mode == DeformMode::kPhysical;
+  options.deform_full_mesh = options.physical;  // geometric: deformed below, after the frame is streamed
   PerformancePipeline pipeline(*face_model, corr, rbf, neutral, options);
+  const ArkitMapper arkit(*face_model, corr);
+  HeadMotion head_motion(MeshFromHead(neutral, corr, mesh.positions_mm));
+  std::unique_ptr<stream::OscStreamer> streamer;
+  std::string stream_error;
+  if (stream_url) try {
+      streamer = std::make_unique<stream::OscStreamer>(*stream_url, *stream_format);
+    } catch (const Error& e) {
+      stream_error = e.what();
+      std::fprintf(stderr, "%s\n", e.what());
+    }
+  stream::ReplayClock replay;
+  std::unique_ptr<io::CompactGlbWriter> compact;
+  if (max_keys == 0 && !character)
+    compact = std::make_unique<io::CompactGlbWriter>(out_path, "facecap_face", mesh.positions_mm, mesh.triangles);
+  io::ArkitTake arkit_take;
+  std::unique_ptr<BlendshapeSolver> shape_solver;
+  io::CharacterAnimation character_anim;
+  std::vector<double> shape_rms;
+  if (character) {
+    std::vector<int> marker_vertex(corr.marker_count(), -1);
+    for (const auto& [m, v] : corr.Pairs()) marker_vertex[m] = v;
+    shape_solver = std::make_unique<BlendshapeSolver>(*character, marker_vertex);
+  }
 
   io::MeshAnimation anim;
   anim.name = "facecap_face";
@@ -230,14 +306,50 @@ int Run(const std::vector<std::string>& argv) {
   anim.triangles = mesh.triangles;
   io::ContractionCurves curves;
   curves.dof_names = pipeline.ik_model().DofNames();
+  curves.extra_names = io::CurvesExtraColumns();
   std::vector<double> rms, ik_ms, map_ms, deform_ms, iterations;
+  std::optional<io::CompactGlbReport> compact_report;
   double worst_rms = 0;
   for (size_t f = 0; f < take.in_head.size(); ++f) {
-    PerformedFrame out = pipeline.Process(take.in_head[f], take.frame_numbers[f], take.times_s[f]);
-    anim.times_s.push_back(take.times_s[f]);
-    anim.frames_mm.push_back(std::move(out.positions_mm));
+    const double capture_s = args.Has("realtime") ? replay.WaitUntil(take.times_s[f]) : SteadyClockNowS();
+    PerformedFrame out = pipeline.Process(take.in_head[f], take.frame_numbers[f], take.times_s[f], capture_s);
+    const HeadSample head = head_motion.Add(CameraFromHeadFromMarkers(take.any_in_head[f], take.in_left[f]));
+    const ArkitValues channels = arkit.Map(out);
+    BlendshapeSolveSummary shapes;
+    if (shape_solver) shapes = shape_solver->Solve(out.targets_mm, &channels);
+    if (streamer) {
+      stream::StreamFrame sf = stream::MakeStreamFrame(out, channels, head, curves.dof_names, take.labels,
+                                                       take.any_in_head[f], take.status[f]);
+      if (character) {  // the character's weights, by its own names
+        sf.blend_names = character->target_names;
+        sf.blend_values = shapes.weights;
+      }
+      streamer->Send(sf);
+    }
+    if (character) {
+      character_anim.times_s.push_back(take.times_s[f]);
+      character_anim.weights.push_back(shapes.weights);
+      character_anim.head_rotations.push_back(head.rotation.cast<float>());
+      character_anim.head_translations_mm.push_back(head.translation_mm.cast<float>());
+      if (shapes.markers_used > 0) shape_rms.push_back(shapes.rms_residual_mm);
+    }
+    if (out.positions_mm.empty() && !character) face_model->DeformGeometric(ToStdVector(out.dofs), &out.positions_mm);
+    const Eigen::Quaternionf head_rotation = head.rotation.cast<float>();
+    const Eigen::Vector3f head_translation = head.translation_mm.cast<float>();
+    if (compact) {
+      compact->AddFrame(take.times_s[f], out.positions_mm, &head_rotation, &head_translation);
+    } else if (!character) {
+      anim.times_s.push_back(take.times_s[f]);
+      anim.frames_mm.push_back(std::move(out.positions_mm));
+      anim.head_rotations.push_back(head_rotation);
+      anim.head_translations_mm.push_back(head_translation);
+    }
     curves.times_s.push_back(take.times_s[f]);
     curves.values.push_back(ToStdVector(out.dofs));
+    curves.extra_values.push_back(io::CurvesExtraRow(channels, head));
+    arkit_take.times_s.push_back(take.times_s[f] - take.times_s.front());
+    arkit_take.values.push_back(channels);
+    arkit_take.head_yaw_pitch_roll_rad.push_back(head.yaw_pitch_roll_rad);
     if (out.markers_used > 0) {
       rms.push_back(out.ik.rms_residual_mm);
       worst_rms = std::max(worst_rms, out.ik.rms_residual_mm);
@@ -247,10 +359,33 @@ int Run(const std::vector<std::string>& argv) {
     ik_ms.push_back(out.timings.ik_ms);
     deform_ms.push_back(out.timings.deform_ms);
   }
-  io::GltfExportOptions gopt;
-  gopt.max_keyframes = max_keys;
-  const io::GltfExportReport report = io::ExportAnimatedGlb(anim, out_path, gopt);
+  io::GltfExportReport report;
+  if (compact) {
+    const io::CompactGlbReport c = compact->Finish();
+    report.keyframes = c.frames;
+    report.vertices = c.vertices;
+    report.bytes = c.bytes;
+    report.duration_s = c.duration_s;
+    compact_report = c;
+  } else if (character) {
+    report = io::ExportCharacterGlb(*character, character_anim, out_path);
+  } else {
+    io::GltfExportOptions gopt;
+    gopt.max_keyframes = max_keys;
+    report = io::ExportAnimatedGlb(anim, out_path, gopt);
+  }
   if (args.Has("curves")) io::WriteContractionCsv(curves, args.Get("curves"));
+  if (args.Has("arkit-csv")) {
+    arkit_take.fps = FramesPerSecond(take.times_s);
+    io::WriteArkitCsv(arkit_take, args.Get("arkit-csv"));
+  }
+  stream::StreamStats stream_stats;
+  if (streamer) {
+    stream_stats = streamer->stats();
+    if (stream_stats.send_errors > 0 && stream_error.empty())
+      stream_error = stream_stats.last_error + " (" + std::to_string(stream_stats.send_errors) + " of " +
+                     std::to_string(stream_stats.send_errors + stream_stats.frames_sent) + " frames failed)";
+  }
   if (args.Has("save-setup")) {
     setup.correspondences = corr;
     setup.neutral_in_head_mm = neutral;
@@ -279,6 +414,25 @@ int Run(const std::vector<std::string>& argv) {
     j["keyframes"] = report.keyframes;
     j["bytes"] = report.bytes;
     if (args.Has("curves")) j["curves"] = args.Get("curves");
+    if (compact_report)
+      j["glb"] = {{"components", compact_report->components}, {"max_error_mm", compact_report->max_error_mm},
+                  {"moving_vertices", compact_report->moving_vertices}, {"grown", compact_report->components_grown}};
+    if (args.Has("arkit-csv")) j["arkit_csv"] = args.Get("arkit-csv");
+    if (character) {
+      int named = 0;
+      for (int i : shape_solver->arkit_index()) named += i >= 0;
+      j["character"] = {{"targets", character->target_names.size()}, {"arkit_named", named},
+                        {"marker_rms_mm", {{"median", Median(shape_rms)}}}};
+    }
+    if (stream_url) {
+      j["stream"] = {{"url", stream_url->ToString()}, {"format", stream::StreamFormatName(*stream_format)},
+                     {"frames_sent", stream_stats.frames_sent}, {"send_errors", stream_stats.send_errors},
+                     {"bytes_sent", stream_stats.bytes_sent}, {"packets_per_s", stream_stats.packets_per_s},
+                     {"latency_ms", {{"median", NanToNull(stream_stats.latency_median_ms)},
+                                     {"p95", NanToNull(stream_stats.latency_p95_ms)},
+                                     {"max", NanToNull(stream_stats.latency_max_ms)}}}};
+      if (!stream_error.empty()) j["stream"]["error"] = stream_error;
+    }
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%zu frames, %zu markers (%d paired, correspondences: %s), solver %s, %s mode\n",
@@ -290,7 +444,24 @@ int Run(const std::vector<std::string>& argv) {
                 Median(deform_ms));
     std::printf("wrote %s: %d keyframes, %d vertices, %.1f MB\n", out_path.c_str(), report.keyframes,
                 report.vertices, report.bytes / 1e6);
+    if (character)
+      std::printf("character %s: %zu own targets, weights solved per frame (marker RMS median %.3f mm)\n",
+                  character->name.c_str(), character->target_names.size(), Median(shape_rms));
+    if (compact_report)
+      std::printf("compact glb: %d components over %d moving vertices, worst vertex %.4f mm\n",
+                  compact_report->components, compact_report->moving_vertices, compact_report->max_error_mm);
     if (args.Has("curves")) std::printf("wrote %s\n", args.Get("curves").c_str());
+    if (args.Has("arkit-csv")) std::printf("wrote %s\n", args.Get("arkit-csv").c_str());
+    if (streamer)
+      std::printf("streamed %lld frames (%s) to %s: %.1f packets/s, capture -> sent latency median %.3f ms, "
+                  "p95 %.3f ms\n",
+                  static_cast<long long>(stream_stats.frames_sent), stream::StreamFormatName(*stream_format),
+                  stream_url->ToString().c_str(), stream_stats.packets_per_s, stream_stats.latency_median_ms,
+                  stream_stats.latency_p95_ms);
+  }
+  if (!stream_error.empty()) {
+    std::fprintf(stderr, "stream failed: %s; the other outputs were written\n", stream_error.c_str());
+    return 1;
   }
   return 0;
 }

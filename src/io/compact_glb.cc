@@ -1,0 +1,353 @@
+// The compact muscle-mode .glb (gltf_export.h, CompactGlbWriter): principal components of the
+// take's offsets from the rest mesh, grown until every frame is within tolerance.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
+#include "facecap/io/gltf_export.h"
+#include "gltf_builder.h"
+
+namespace facecap::io {
+namespace {
+
+// Largest vertex error of offsets d (3 per vertex, moving vertices only) against their
+// reconstruction B w.
+double MaxVertexError(const Eigen::VectorXd& residual) {
+  double worst = 0;
+  for (Eigen::Index i = 0; i + 2 < residual.size(); i += 3) worst = std::max(worst, residual.segment<3>(i).norm());
+  return worst;
+}
+
+}  // namespace
+
+bool CompactGlbOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!(tolerance_mm > 0) || !std::isfinite(tolerance_mm)) return fail("tolerance_mm must be positive");
+  if (subsample_frames < 1) return fail("subsample_frames must be >= 1");
+  if (max_components < 1) return fail("max_components must be >= 1");
+  if (!(units_per_mm > 0) || !std::isfinite(units_per_mm)) return fail("units_per_mm must be a positive number");
+  return true;
+}
+
+CompactGlbWriter::CompactGlbWriter(std::string path, std::string name, std::vector<Eigen::Vector3f> rest,
+                                   std::vector<Eigen::Vector3i> triangles, CompactGlbOptions options)
+    : path_(std::move(path)), name_(std::move(name)), rest_(std::move(rest)), triangles_(std::move(triangles)),
+      options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw Error(path_ + ": compact glTF options: " + why);
+  const int nv = static_cast<int>(rest_.size());
+  if (nv == 0) throw Error(path_ + ": the mesh has no vertices");
+  if (triangles_.empty()) throw Error(path_ + ": the mesh has no triangles");
+  for (size_t t = 0; t < triangles_.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (triangles_[t](k) < 0 || triangles_[t](k) >= nv)
+        throw Error(path_ + ": triangle " + std::to_string(t) + " refers to vertex " + std::to_string(triangles_[t](k)) +
+                    " of " + std::to_string(nv));
+  for (int i = 0; i < nv; ++i)
+    if (!rest_[i].allFinite()) throw Error(path_ + ": rest vertex " + std::to_string(i) + " is NaN or infinite");
+  max_offset_mm_.assign(nv, 0.f);
+  temp_path_ = path_ + ".frames.tmp";
+  temp_ = std::fopen(temp_path_.c_str(), "w+b");
+  if (!temp_) throw Error(path_ + ": cannot create the temporary frame file " + temp_path_);
+}
+
+CompactGlbWriter::~CompactGlbWriter() {
+  if (temp_) std::fclose(temp_);
+  std::error_code ec;
+  std::filesystem::remove(temp_path_, ec);
+}
+
+void CompactGlbWriter::AddFrame(double time_s, const std::vector<Eigen::Vector3f>& positions_mm,
+                                const Eigen::Quaternionf* head_rotation, const Eigen::Vector3f* head_translation_mm) {
+  if (finished_) throw Error(path_ + ": AddFrame after Finish");
+  const size_t nv = rest_.size();
+  if (positions_mm.size() != nv)
+    throw Error(path_ + ": frame " + std::to_string(frames_) + " has " + std::to_string(positions_mm.size()) +
+                " vertices, the mesh has " + std::to_string(nv));
+  if (!std::isfinite(time_s) || (!times_s_.empty() && !(time_s > times_s_.back())))
+    throw Error(path_ + ": frame times must be finite and increase (frame " + std::to_string(frames_) + " at " +
+                std::to_string(time_s) + " s)");
+  const bool has_head = head_rotation || head_translation_mm;
+  if (frames_ > 0 && has_head != (!head_rotations_.empty() || !head_translations_mm_.empty()))
+    throw Error(path_ + ": give the head pose for every frame or for none (frame " + std::to_string(frames_) + ")");
+  std::vector<float> d(3 * nv);
+  for (size_t i = 0; i < nv; ++i) {
+    if (!positions_mm[i].allFinite())
+      throw Error(path_ + ": frame " + std::to_string(frames_) + " vertex " + std::to_string(i) + " is NaN or infinite");
+    const Eigen::Vector3f off = positions_mm[i] - rest_[i];
+    for (int c = 0; c < 3; ++c) d[3 * i + c] = off(c);
+    max_offset_mm_[i] = std::max(max_offset_mm_[i], off.norm());
+  }
+  if (std::fwrite(d.data(), sizeof(float), d.size(), temp_) != d.size())
+    throw Error(path_ + ": cannot write the temporary frame file " + temp_path_ + " (disk full?)");
+  if (head_rotation) {
+    if (!head_rotation->coeffs().allFinite() || head_rotation->norm() < 1e-6f)
+      throw Error(path_ + ": head rotation of frame " + std::to_string(frames_) + " is not a rotation");
+    head_rotations_.push_back(head_rotation->normalized());
+  }
+  if (head_translation_mm) {
+    if (!head_translation_mm->allFinite())
+      throw Error(path_ + ": head translation of frame " + std::to_string(frames_) + " is NaN");
+    head_translations_mm_.push_back(*head_translation_mm);
+  }
+  times_s_.push_back(time_s);
+  ++frames_;
+}
+
+CompactGlbReport CompactGlbWriter::Finish() {
+  if (finished_) throw Error(path_ + ": Finish called twice");
+  finished_ = true;
+  if (frames_ == 0) throw Error(path_ + ": the animation has no frames");
+  const int nv = static_cast<int>(rest_.size());
+  const double tol = options_.tolerance_mm;
+  // Vertices that never move by more than a tenth of the tolerance are left at rest (sparse).
+  std::vector<uint32_t> moving;
+  double static_error = 0;
+  for (int i = 0; i < nv; ++i) {
+    if (max_offset_mm_[i] > 0.1 * tol) moving.push_back(static_cast<uint32_t>(i));
+    else static_error = std::max(static_error, static_cast<double>(max_offset_mm_[i]));
+  }
+  const Eigen::Index m = 3 * static_cast<Eigen::Index>(moving.size());
+  std::vector<float> raw(3 * static_cast<size_t>(nv));
+  auto read_frame = [&](int f, Eigen::VectorXd* d) {
+    if (std::fseek(temp_, static_cast<long>(sizeof(float) * raw.size() * f), SEEK_SET) != 0 ||
+        std::fread(raw.data(), sizeof(float), raw.size(), temp_) != raw.size())
+      throw Error(path_ + ": cannot read back frame " + std::to_string(f) + " from " + temp_path_);
+    d->resize(m);
+    for (size_t k = 0; k < moving.size(); ++k)
+      for (int c = 0; c < 3; ++c) (*d)(3 * k + c) = raw[3 * moving[k] + c];
+  };
+  std::fflush(temp_);
+
+  // 1. Principal components of a subsample spread over the take (eigenvectors of the Gram matrix).
+  Eigen::MatrixXd basis(m, 0);
+  if (m > 0) {
+    const int s = std::min(frames_, options_.subsample_frames);
+    Eigen::MatrixXd a(m, s);
+    Eigen::VectorXd d;
+    for (int j = 0; j < s; ++j) {
+      const int f = s == 1 ? 0 : static_cast<int>(std::lround(static_cast<double>(j) * (frames_ - 1) / (s - 1)));
+      read_frame(f, &d);
+      a.col(j) = d;
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(a.transpose() * a);
+    const Eigen::VectorXd lambda = eig.eigenvalues().reverse();
+    const Eigen::MatrixXd v = eig.eigenvectors().rowwise().reverse();
+    int rank = 0;
+    while (rank < s && lambda(rank) > 1e-12 * std::max(1e-300, lambda(0))) ++rank;
+    rank = std::min(rank, options_.max_components);
+    Eigen::MatrixXd full(m, rank);
+    for (int k = 0; k < rank; ++k) full.col(k) = a * v.col(k) / std::sqrt(lambda(k));
+    // The fewest components that fit the subsample within half the tolerance (binary search: the
+    // error falls as components are added), so the verifying pass rarely needs to grow the basis.
+    const Eigen::MatrixXd coeff = full.transpose() * a;
+    auto fits = [&](int k) {
+      const Eigen::MatrixXd r = a - full.leftCols(k) * coeff.topRows(k);
+      for (int j = 0; j < s; ++j)
+        if (MaxVertexError(r.col(j)) > 0.5 * tol) return false;
+      return true;
+    };
+    int lo = 0, hi = rank;
+    if (!fits(hi)) lo = hi;
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      if (fits(mid)) hi = mid;
+      else lo = mid + 1;
+    }
+    basis = full.leftCols(lo);
+  }
+
+  // 2. Every frame: project, and grow the basis by the residual where a vertex is off.
+  CompactGlbReport report;
+  report.frames = frames_;
+  report.vertices = nv;
+  report.moving_vertices = static_cast<int>(moving.size());
+  std::vector<Eigen::VectorXd> weights(frames_);
+  double worst = static_error;
+  {
+    Eigen::VectorXd d;
+    for (int f = 0; f < frames_; ++f) {
+      if (m == 0) break;
+      read_frame(f, &d);
+      Eigen::VectorXd w = basis.transpose() * d;
+      Eigen::VectorXd r = d - basis * w;
+      double err = MaxVertexError(r);
+      for (int grow = 0; err > 0.9 * tol && basis.cols() < options_.max_components && grow < 4; ++grow) {
+        Eigen::VectorXd b = r;
+        b -= basis * (basis.transpose() * b);  // re-orthogonalise (Gram-Schmidt twice)
+        const double len = b.norm();
+        if (!(len > 1e-12)) break;
+        b /= len;
+        basis.conservativeResize(Eigen::NoChange, basis.cols() + 1);
+        basis.col(basis.cols() - 1) = b;
+        ++report.components_grown;
+        w = basis.transpose() * d;
+        r = d - basis * w;
+        err = MaxVertexError(r);
+      }
+      worst = std::max(worst, err);
+      weights[f] = w;
+    }
+  }
+  const int nk = static_cast<int>(basis.cols());
+  report.components = nk;
+  report.max_error_mm = worst;
+
+  // 3. Normal offsets per component: least squares over the frames, sum_f |dn_f - N w_f|^2.
+  const float u = static_cast<float>(options_.units_per_mm);
+  std::vector<Eigen::Vector3f> rest_normals = gltf::UnitVertexNormals(rest_, triangles_);
+  Eigen::MatrixXd normal_basis;  // 3 nv x nk
+  if (options_.write_normals && nk > 0) {
+    Eigen::MatrixXd p = Eigen::MatrixXd::Zero(3 * nv, nk), q = Eigen::MatrixXd::Zero(nk, nk);
+    std::vector<Eigen::Vector3f> pos(nv);
+    for (int f = 0; f < frames_; ++f) {
+      Eigen::VectorXd dummy;
+      read_frame(f, &dummy);  // fills raw
+      for (int i = 0; i < nv; ++i) pos[i] = rest_[i] + Eigen::Vector3f(raw[3 * i], raw[3 * i + 1], raw[3 * i + 2]);
+      const auto n = gltf::UnitVertexNormals(pos, triangles_);
+      Eigen::VectorXd w = Eigen::VectorXd::Zero(nk);
+      w.head(weights[f].size()) = weights[f];
+      Eigen::VectorXd dn(3 * nv);
+      for (int i = 0; i < nv; ++i)
+        for (int c = 0; c < 3; ++c) dn(3 * i + c) = n[i](c) - rest_normals[i](c);
+      p.noalias() += dn * w.transpose();
+      q.noalias() += w * w.transpose();
+    }
+    q.diagonal().array() += 1e-9 * std::max(1.0, q.diagonal().maxCoeff());
+    normal_basis = q.ldlt().solve(p.transpose()).transpose();
+  }
+
+  // 4. The glTF: rest mesh, sparse targets, weights + head animation.
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "facecap (compact deformation basis)";
+  model.buffers.resize(1);
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  {
+    std::vector<float> xyz(3 * nv);
+    for (int i = 0; i < nv; ++i)
+      for (int k = 0; k < 3; ++k) xyz[3 * i + k] = u * rest_[i](k);
+    prim.attributes["POSITION"] = gltf::AddVec3(&model, xyz, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (options_.write_normals) {
+      for (int i = 0; i < nv; ++i)
+        for (int k = 0; k < 3; ++k) xyz[3 * i + k] = rest_normals[i](k);
+      prim.attributes["NORMAL"] = gltf::AddVec3(&model, xyz, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+    }
+    std::vector<uint32_t> idx;
+    for (const auto& t : triangles_)
+      for (int k = 0; k < 3; ++k) idx.push_back(static_cast<uint32_t>(t(k)));
+    const int view = gltf::AddView(&model, idx.data(), idx.size() * sizeof(uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    prim.indices = gltf::AddAccessor(&model, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
+                                     idx.size(), {0.0}, {static_cast<double>(nv - 1)});
+  }
+  // Normals move on the moving vertices and their neighbours: the rows where any component is
+  // not (nearly) zero.
+  std::vector<uint32_t> normal_rows;
+  if (nk > 0 && options_.write_normals)
+    for (int i = 0; i < nv; ++i)
+      if (normal_basis.middleRows(3 * i, 3).cwiseAbs().maxCoeff() > 1e-6) normal_rows.push_back(static_cast<uint32_t>(i));
+  const int moving_view =
+      moving.empty() ? -1 : gltf::AddView(&model, moving.data(), moving.size() * sizeof(uint32_t), 0);
+  const int normal_view =
+      normal_rows.empty() ? -1 : gltf::AddView(&model, normal_rows.data(), normal_rows.size() * sizeof(uint32_t), 0);
+  tinygltf::Value::Array target_names;
+  for (int k = 0; k < nk; ++k) {
+    std::map<std::string, int> target;
+    std::vector<float> xyz(m);
+    for (Eigen::Index r = 0; r < m; ++r) xyz[r] = u * static_cast<float>(basis(r, k));
+    target["POSITION"] = gltf::AddSparseVec3(&model, nv, moving_view, moving.size(), xyz, true);
+    if (options_.write_normals && normal_view >= 0) {
+      std::vector<float> n(3 * normal_rows.size());
+      for (size_t j = 0; j < normal_rows.size(); ++j)
+        for (int c = 0; c < 3; ++c) n[3 * j + c] = static_cast<float>(normal_basis(3 * normal_rows[j] + c, k));
+      target["NORMAL"] = gltf::AddSparseVec3(&model, nv, normal_view, normal_rows.size(), n, false);
+    }
+    prim.targets.push_back(target);
+    char name[32];
+    std::snprintf(name, sizeof(name), "component_%03d", k);
+    target_names.emplace_back(std::string(name));
+  }
+  tinygltf::Mesh mesh;
+  mesh.name = name_;
+  mesh.primitives.push_back(prim);
+  mesh.weights.assign(nk, 0.0);
+  if (nk > 0) {
+    tinygltf::Value::Object extras;
+    extras["targetNames"] = tinygltf::Value(target_names);
+    mesh.extras = tinygltf::Value(extras);
+  }
+  model.meshes.push_back(mesh);
+  tinygltf::Node node;
+  node.name = name_;
+  node.mesh = 0;
+  model.nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.name = "facecap";
+  scene.nodes.push_back(0);
+  model.scenes.push_back(scene);
+  model.defaultScene = 0;
+
+  const double t0 = times_s_.front();
+  std::vector<float> times(frames_);
+  for (int f = 0; f < frames_; ++f) times[f] = static_cast<float>(times_s_[f] - t0);
+  for (int f = 1; f < frames_; ++f)  // float rounding must not make two keys equal
+    if (!(times[f] > times[f - 1])) times[f] = std::nextafter(times[f - 1], 1e30f);
+  tinygltf::Animation anim;
+  anim.name = name_ + "_performance";
+  const int in_view = gltf::AddView(&model, times.data(), times.size() * sizeof(float), 0);
+  const int in_acc = gltf::AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR,
+                                       times.size(), {times.front()}, {times.back()});
+  if (nk > 0) {
+    std::vector<float> w(static_cast<size_t>(frames_) * nk, 0.f);
+    for (int f = 0; f < frames_; ++f)
+      for (Eigen::Index k = 0; k < weights[f].size(); ++k) w[static_cast<size_t>(f) * nk + k] = static_cast<float>(weights[f](k));
+    const int out_view = gltf::AddView(&model, w.data(), w.size() * sizeof(float), 0);
+    const int out_acc =
+        gltf::AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, w.size());
+    tinygltf::AnimationSampler sampler;
+    sampler.input = in_acc;
+    sampler.output = out_acc;
+    sampler.interpolation = "LINEAR";
+    anim.samplers.push_back(sampler);
+    tinygltf::AnimationChannel channel;
+    channel.sampler = 0;
+    channel.target_node = 0;
+    channel.target_path = "weights";
+    anim.channels.push_back(channel);
+  }
+  gltf::AddNodeTrsChannels(&model, &anim, 0, in_acc, head_rotations_, head_translations_mm_, u);
+  if (!anim.channels.empty()) model.animations.push_back(anim);
+  const std::string bytes = gltf::ToGlbBytes(&model, path_);
+  WriteFileAtomically(path_, bytes);
+  report.bytes = bytes.size();
+  report.duration_s = times.back();
+  return report;
+}
+
+CompactGlbReport ExportCompactGlb(const MeshAnimation& a, const std::string& path, const CompactGlbOptions& options) {
+  if (a.frames_mm.size() != a.times_s.size())
+    throw Error(path + ": " + std::to_string(a.frames_mm.size()) + " frames but " + std::to_string(a.times_s.size()) +
+                " times");
+  if (!a.head_rotations.empty() && a.head_rotations.size() != a.frames_mm.size())
+    throw Error(path + ": head rotations for " + std::to_string(a.head_rotations.size()) + " of " +
+                std::to_string(a.frames_mm.size()) + " frames");
+  if (!a.head_translations_mm.empty() && a.head_translations_mm.size() != a.frames_mm.size())
+    throw Error(path + ": head translations for " + std::to_string(a.head_translations_mm.size()) + " of " +
+                std::to_string(a.frames_mm.size()) + " frames");
+  CompactGlbWriter writer(path, a.name, a.rest_positions_mm, a.triangles, options);
+  for (size_t f = 0; f < a.frames_mm.size(); ++f)
+    writer.AddFrame(a.times_s[f], a.frames_mm[f], a.head_rotations.empty() ? nullptr : &a.head_rotations[f],
+                    a.head_translations_mm.empty() ? nullptr : &a.head_translations_mm[f]);
+  return writer.Finish();
+}
+
+}  // namespace facecap::io

@@ -1,0 +1,153 @@
+// The compact muscle-mode .glb (io/gltf_export.h, CompactGlbWriter): the default face performing
+// random expressions on several seeds, streamed through the writer; read back (sparse targets
+// included), every vertex of every frame is within 0.05 mm of the input, far smaller than a target
+// per frame; the head's motion is on the node; degenerate and bad input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <random>
+
+#include "facecap/core/error.h"
+#include "facecap/face/expressions.h"
+#include "facecap/io/gltf_export.h"
+#include "facecap/perform/face_loading.h"
+
+namespace facecap::io {
+namespace {
+
+std::string TmpPath(const std::string& name) {
+  std::filesystem::create_directories(FACECAP_TEST_TMP);
+  return std::string(FACECAP_TEST_TMP) + "/" + name;
+}
+
+const face::FaceModel& Model() {
+  static const auto model = perform::LoadFaceModel();
+  return *model;
+}
+
+// Smoothly varying contractions (a random walk through the DOF box) and a turning head.
+MeshAnimation Performance(int frames, unsigned seed) {
+  const auto& model = Model();
+  MeshAnimation a;
+  a.rest_positions_mm = model.rest().positions_mm;
+  a.triangles = model.rest().triangles;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int nd = model.DofCount();
+  std::vector<double> phase(nd), speed(nd), amp(nd);
+  for (int d = 0; d < nd; ++d) {
+    phase[d] = 6.3 * u(rng);
+    speed[d] = 0.5 + 2.0 * u(rng);
+    amp[d] = u(rng) < 0.6 ? u(rng) : 0.0;
+  }
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / 30.0;
+    std::vector<double> dofs(nd);
+    for (int d = 0; d < nd; ++d) {
+      const double s = 0.5 + 0.5 * std::sin(speed[d] * t + phase[d]);
+      dofs[d] = model.DofMin(d) + amp[d] * s * (model.DofMax(d) - model.DofMin(d));
+    }
+    a.times_s.push_back(t);
+    a.frames_mm.emplace_back();
+    model.DeformGeometric(dofs, &a.frames_mm.back());
+    a.head_rotations.emplace_back(Eigen::AngleAxisf(0.3f * std::sin(static_cast<float>(t)), Eigen::Vector3f::UnitY()));
+    a.head_translations_mm.emplace_back(10.f * static_cast<float>(t), 0.f, -5.f * static_cast<float>(t));
+  }
+  return a;
+}
+
+double MaxError(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b) {
+  double e = 0;
+  for (size_t i = 0; i < a.size(); ++i) e = std::max(e, static_cast<double>((a[i] - b[i]).norm()));
+  return e;
+}
+
+TEST(CompactGlb, EveryVertexOfEveryFrameWithinTolerance) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const MeshAnimation a = Performance(150, seed);
+    const std::string path = TmpPath("compact_" + std::to_string(seed) + ".glb");
+    const CompactGlbReport r = ExportCompactGlb(a, path);
+    EXPECT_FALSE(std::filesystem::exists(path + ".frames.tmp"));
+    const GlbAnimation g = ReadAnimatedGlb(path);
+    ASSERT_EQ(g.rest_positions_mm.size(), a.rest_positions_mm.size());
+    ASSERT_EQ(static_cast<int>(g.target_offsets_mm.size()), r.components);
+    double worst = 0;
+    for (size_t f = 0; f < a.frames_mm.size(); ++f) worst = std::max(worst, MaxError(g.PositionsAt(a.times_s[f]), a.frames_mm[f]));
+    const double per_frame_bytes = 12.0 * 2 * a.rest_positions_mm.size();  // a POSITION + NORMAL target per frame
+    std::printf("seed %u: %d components (%d grown), %d moving of %d vertices, %.2f MB (%.1f kB/frame), "
+                "worst vertex %.4f mm (writer says %.4f)\n",
+                seed, r.components, r.components_grown, r.moving_vertices, r.vertices, r.bytes / 1e6,
+                r.bytes / 1e3 / a.frames_mm.size(), worst, r.max_error_mm);
+    EXPECT_LE(worst, 0.05);
+    EXPECT_LE(r.max_error_mm, 0.05);
+    EXPECT_LT(r.bytes, 0.2 * per_frame_bytes * a.frames_mm.size());
+    EXPECT_GT(r.components, 3);
+    // The head motion is on the node, at every frame.
+    for (size_t f : {size_t(0), size_t(77), a.frames_mm.size() - 1}) {
+      EXPECT_LT(g.NodeRotationAt(a.times_s[f]).angularDistance(a.head_rotations[f]), 1e-5);
+      EXPECT_LT((g.NodeTranslationAt(a.times_s[f]) - a.head_translations_mm[f]).norm(), 1e-3);
+    }
+  }
+}
+
+TEST(CompactGlb, GrowsTheBasisForFramesTheSubsampleMissed) {
+  // A subsample of two frames sees only the start and end; the verifying pass must add the rest.
+  MeshAnimation a = Performance(60, 7);
+  CompactGlbOptions o;
+  o.subsample_frames = 2;
+  const std::string path = TmpPath("compact_grown.glb");
+  const CompactGlbReport r = ExportCompactGlb(a, path, o);
+  EXPECT_GT(r.components_grown, 0);
+  const GlbAnimation g = ReadAnimatedGlb(path);
+  double worst = 0;
+  for (size_t f = 0; f < a.frames_mm.size(); ++f) worst = std::max(worst, MaxError(g.PositionsAt(a.times_s[f]), a.frames_mm[f]));
+  EXPECT_LE(worst, 0.05);
+}
+
+TEST(CompactGlb, AStillFaceHasNoComponentsAndOneFrameWorks) {
+  const auto& model = Model();
+  MeshAnimation a;
+  a.rest_positions_mm = model.rest().positions_mm;
+  a.triangles = model.rest().triangles;
+  for (int f = 0; f < 3; ++f) {
+    a.times_s.push_back(f / 30.0);
+    a.frames_mm.push_back(a.rest_positions_mm);
+  }
+  const std::string path = TmpPath("compact_still.glb");
+  const CompactGlbReport r = ExportCompactGlb(a, path);
+  EXPECT_EQ(r.components, 0);
+  EXPECT_EQ(r.moving_vertices, 0);
+  const GlbAnimation g = ReadAnimatedGlb(path);
+  EXPECT_LT(MaxError(g.PositionsAt(0.03), a.rest_positions_mm), 1e-4);  // float metres and back
+  MeshAnimation one = Performance(1, 4);
+  EXPECT_LE(ExportCompactGlb(one, TmpPath("compact_one.glb")).max_error_mm, 0.05);
+}
+
+TEST(CompactGlb, BadInputThrowsAndLeavesTheOldFile) {
+  const auto& model = Model();
+  const std::string path = TmpPath("compact_bad.glb");
+  ExportCompactGlb(Performance(3, 5), path);
+  const auto size_before = std::filesystem::file_size(path);
+  CompactGlbWriter w(path, "face", model.rest().positions_mm, model.rest().triangles);
+  std::vector<Eigen::Vector3f> short_frame(10);
+  EXPECT_THROW(w.AddFrame(0.0, short_frame), Error);
+  w.AddFrame(0.0, model.rest().positions_mm);
+  EXPECT_THROW(w.AddFrame(0.0, model.rest().positions_mm), Error);  // time does not increase
+  auto nan = model.rest().positions_mm;
+  nan[5].x() = std::nanf("");
+  EXPECT_THROW(w.AddFrame(1.0, nan), Error);
+  const Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
+  EXPECT_THROW(w.AddFrame(2.0, model.rest().positions_mm, &q), Error);  // head on some frames only
+  EXPECT_EQ(std::filesystem::file_size(path), size_before);  // nothing written before Finish
+  EXPECT_THROW(CompactGlbWriter(path, "f", {}, {}), Error);
+  CompactGlbOptions bad;
+  bad.tolerance_mm = 0;
+  EXPECT_THROW(CompactGlbWriter(path, "f", model.rest().positions_mm, model.rest().triangles, bad), Error);
+  CompactGlbWriter empty(path, "f", model.rest().positions_mm, model.rest().triangles);
+  EXPECT_THROW(empty.Finish(), Error);
+  EXPECT_THROW(CompactGlbWriter("/nonexistent_dir/x.glb", "f", model.rest().positions_mm, model.rest().triangles), Error);
+}
+
+}  // namespace
+}  // namespace facecap::io
