@@ -31,7 +31,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int Run(const std::string& args, std::string* output, const std::string& log) {
+int RunFacecapLogged(const std::string& args, std::string* output, const std::string& log) {
   const int rc = std::system((std::string(FACECAP_EXE) + " " + args + " > " + log + " 2> " + log + ".err").c_str());
   std::ifstream in(log), err(log + ".err");
   std::stringstream o, e;
@@ -115,7 +115,7 @@ TEST(PerformLive, StreamsEveryFrameAsTheCurvesFileSaysAndExportsHeadPose) {
   facecap::testing::Oscdump dump(port, dir + "/facecap_dump.txt");
   ASSERT_TRUE(dump.running());
   std::string out;
-  ASSERT_EQ(Run("perform --markers " + take + " --out " + dir + "/face.glb --curves " + dir + "/curves.csv --arkit-csv " +
+  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/face.glb --curves " + dir + "/curves.csv --arkit-csv " +
                     dir + "/arkit.csv --stream osc://127.0.0.1:" + std::to_string(port) +
                     " --stream-format facecap --realtime --json",
                 &out, dir + "/run.log"),
@@ -205,7 +205,7 @@ TEST(PerformLive, VmcCarriesTheArkitChannelsAndTheHeadInUnitysFrame) {
   const int port = facecap::testing::FreeUdpPort();
   facecap::testing::Oscdump dump(port, dir + "/vmc_dump.txt");
   std::string out;
-  ASSERT_EQ(Run("perform --markers " + take + " --out " + dir + "/face.glb --curves " + dir + "/curves.csv --stream osc://127.0.0.1:" +
+  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/face.glb --curves " + dir + "/curves.csv --stream osc://127.0.0.1:" +
                     std::to_string(port) + " --json",
                 &out, dir + "/run.log"),
             0)
@@ -245,7 +245,7 @@ TEST(PerformLive, DrivesACharactersOwnArkitShapes) {
   still.weights = {std::vector<double>(c.target_names.size(), 0.0)};
   io::ExportCharacterGlb(c, still, dir + "/character.glb");
   std::string out;
-  ASSERT_EQ(Run("perform --markers " + take + " --mesh " + dir + "/character.glb --out " + dir +
+  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --mesh " + dir + "/character.glb --out " + dir +
                     "/driven.glb --curves " + dir + "/curves.csv --json",
                 &out, dir + "/run.log"),
             0)
@@ -264,18 +264,31 @@ TEST(PerformLive, DrivesACharactersOwnArkitShapes) {
   const auto index = [&](const char* n) { return std::find(c.target_names.begin(), c.target_names.end(), n) - c.target_names.begin(); };
   std::printf("peak weights: smileL %.3f smileR %.3f jawOpen %.3f\n", g.key_weights[peak * nk + index("mouthSmileLeft")],
               g.key_weights[peak * nk + index("mouthSmileRight")], g.key_weights[peak * nk + index("jawOpen")]);
-  EXPECT_NEAR(g.key_weights[peak * nk + index("mouthSmileLeft")], 0.8, 0.2);
-  EXPECT_NEAR(g.key_weights[peak * nk + index("mouthSmileRight")], 0.7, 0.2);
-  EXPECT_GT(g.key_weights[peak * nk + index("jawOpen")], 0.5);
+  // The baked shapes overlap (cheekSquint and mouthDimple carry the smile muscle too), so the smile
+  // may be shared between them; the face they make is the truth, and the jaw is its own shape.
+  EXPECT_GT(g.key_weights[peak * nk + index("mouthSmileLeft")], 0.3);
+  EXPECT_GT(g.key_weights[peak * nk + index("mouthSmileRight")], 0.3);
+  EXPECT_NEAR(g.key_weights[peak * nk + index("jawOpen")], 0.15 / Model().DofMax(Model().JawDof()), 0.1);
   EXPECT_LT(g.key_weights[0 * nk + index("mouthSmileLeft")], 0.1);
+  std::vector<double> truth = Model().RestDofs();
+  truth[Model().FindDof("zygomatic_major_l")] = 0.8;
+  truth[Model().FindDof("zygomatic_major_r")] = 0.7;
+  truth[Model().JawDof()] = 0.15;
+  std::vector<Eigen::Vector3f> want;
+  Model().DeformGeometric(truth, &want);
+  const auto played = g.PositionsAt(peak / 30.0);
+  double sum = 0;
+  for (size_t i = 0; i < want.size(); ++i) sum += (played[i] - want[i]).squaredNorm();
+  std::printf("driven character vs the true face at the peak: RMS %.3f mm\n", std::sqrt(sum / want.size()));
+  EXPECT_LT(std::sqrt(sum / want.size()), 1.0);
   // A character glb without morph targets is refused with a message.
-  MeshAnimation bare;
+  io::MeshAnimation bare;
   bare.rest_positions_mm = c.neutral.positions_mm;
   bare.triangles = c.neutral.triangles;
   bare.times_s = {0.0};
   bare.frames_mm = {bare.rest_positions_mm};
   io::ExportCompactGlb(bare, dir + "/bare.glb");
-  EXPECT_NE(Run("perform --markers " + take + " --mesh " + dir + "/bare.glb --out " + dir + "/x.glb", &out, dir + "/bad.log"), 0);
+  EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --mesh " + dir + "/bare.glb --out " + dir + "/x.glb", &out, dir + "/bad.log"), 0);
   EXPECT_NE(out.find("no morph targets"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir + "/x.glb"));
 }
@@ -285,16 +298,16 @@ TEST(PerformLive, BadStreamTargetsFailClearlyAndLeaveTheOtherOutputs) {
   const std::string take = MakeTake(Model(), dir);
   std::string out;
   for (const char* url : {"127.0.0.1:9000", "osc://127.0.0.1", "osc://127.0.0.1:99999", "osc://:9000"}) {
-    EXPECT_NE(Run("perform --markers " + take + " --out " + dir + "/malformed.glb --stream " + url, &out, dir + "/run.log"), 0);
+    EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/malformed.glb --stream " + url, &out, dir + "/run.log"), 0);
     EXPECT_NE(out.find("--stream"), std::string::npos) << out;
     EXPECT_FALSE(fs::exists(dir + "/malformed.glb"));  // stopped before anything was written
   }
-  EXPECT_NE(Run("perform --markers " + take + " --out " + dir + "/x.glb --stream osc://127.0.0.1:9000 --stream-format osc2",
+  EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/x.glb --stream osc://127.0.0.1:9000 --stream-format osc2",
                 &out, dir + "/run.log"),
             0);
   EXPECT_NE(out.find("--stream-format"), std::string::npos) << out;
   // A host that does not resolve: the message says so, and the glb and curves are still written.
-  EXPECT_EQ(Run("perform --markers " + take + " --out " + dir + "/unknown.glb --curves " + dir +
+  EXPECT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/unknown.glb --curves " + dir +
                     "/unknown.csv --stream osc://no-such-host.invalid:39539",
                 &out, dir + "/run.log"),
             1);
@@ -309,7 +322,7 @@ TEST(PerformLive, BadStreamTargetsFailClearlyAndLeaveTheOtherOutputs) {
   const int held = facecap::testing::FreeUdpPort();
   a.sin_port = htons(held);
   ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
-  EXPECT_EQ(Run("perform --markers " + take + " --out " + dir + "/inuse.glb --stream osc://127.0.0.1:39539?from=" +
+  EXPECT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/inuse.glb --stream osc://127.0.0.1:39539?from=" +
                     std::to_string(held),
                 &out, dir + "/run.log"),
             1);
