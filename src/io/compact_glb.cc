@@ -225,7 +225,26 @@ CompactGlbReport CompactGlbWriter::Finish() {
     normal_basis = q.ldlt().solve(p.transpose()).transpose();
   }
 
-  // 4. The glTF: rest mesh, sparse targets, weights + head animation.
+  // 4. Players (Blender's shape keys among them) clamp morph weights to [0, 1]: each component
+  // becomes a target scaled by its largest weight and, where its weights go negative, a negated
+  // one, with weights max(w, 0) / scale and max(-w, 0) / scale. Both are linear in w between
+  // keys, so the blend between keys is unchanged.
+  struct SignedTarget {
+    int component;
+    double scale;  // signed: the target is scale * component
+  };
+  std::vector<SignedTarget> targets;
+  for (int k = 0; k < nk; ++k) {
+    double lo = 0, hi = 0;
+    for (const auto& w : weights)
+      if (k < w.size()) lo = std::min(lo, w(k)), hi = std::max(hi, w(k));
+    if (hi > 1e-12) targets.push_back({k, hi});
+    if (lo < -1e-12) targets.push_back({k, lo});
+  }
+  const int nt = static_cast<int>(targets.size());
+  report.components = nt;
+
+  // 5. The glTF: rest mesh, sparse targets, weights + head animation.
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "facecap (compact deformation basis)";
@@ -260,27 +279,29 @@ CompactGlbReport CompactGlbWriter::Finish() {
   const int normal_view =
       normal_rows.empty() ? -1 : gltf::AddView(&model, normal_rows.data(), normal_rows.size() * sizeof(uint32_t), 0);
   tinygltf::Value::Array target_names;
-  for (int k = 0; k < nk; ++k) {
+  for (int t = 0; t < nt; ++t) {
+    const int k = targets[t].component;
+    const double scale = targets[t].scale;
     std::map<std::string, int> target;
     std::vector<float> xyz(m);
-    for (Eigen::Index r = 0; r < m; ++r) xyz[r] = u * static_cast<float>(basis(r, k));
+    for (Eigen::Index r = 0; r < m; ++r) xyz[r] = u * static_cast<float>(scale * basis(r, k));
     target["POSITION"] = gltf::AddSparseVec3(&model, nv, moving_view, moving.size(), xyz, true);
     if (options_.write_normals && normal_view >= 0) {
       std::vector<float> n(3 * normal_rows.size());
       for (size_t j = 0; j < normal_rows.size(); ++j)
-        for (int c = 0; c < 3; ++c) n[3 * j + c] = static_cast<float>(normal_basis(3 * normal_rows[j] + c, k));
+        for (int c = 0; c < 3; ++c) n[3 * j + c] = static_cast<float>(scale * normal_basis(3 * normal_rows[j] + c, k));
       target["NORMAL"] = gltf::AddSparseVec3(&model, nv, normal_view, normal_rows.size(), n, false);
     }
     prim.targets.push_back(target);
     char name[32];
-    std::snprintf(name, sizeof(name), "component_%03d", k);
+    std::snprintf(name, sizeof(name), "component_%03d%c", k, scale > 0 ? '+' : '-');
     target_names.emplace_back(std::string(name));
   }
   tinygltf::Mesh mesh;
   mesh.name = name_;
   mesh.primitives.push_back(prim);
-  mesh.weights.assign(nk, 0.0);
-  if (nk > 0) {
+  mesh.weights.assign(nt, 0.0);
+  if (nt > 0) {
     tinygltf::Value::Object extras;
     extras["targetNames"] = tinygltf::Value(target_names);
     mesh.extras = tinygltf::Value(extras);
@@ -306,10 +327,15 @@ CompactGlbReport CompactGlbWriter::Finish() {
   const int in_view = gltf::AddView(&model, times.data(), times.size() * sizeof(float), 0);
   const int in_acc = gltf::AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR,
                                        times.size(), {times.front()}, {times.back()});
-  if (nk > 0) {
-    std::vector<float> w(static_cast<size_t>(frames_) * nk, 0.f);
+  if (nt > 0) {
+    std::vector<float> w(static_cast<size_t>(frames_) * nt, 0.f);
     for (int f = 0; f < frames_; ++f)
-      for (Eigen::Index k = 0; k < weights[f].size(); ++k) w[static_cast<size_t>(f) * nk + k] = static_cast<float>(weights[f](k));
+      for (int t = 0; t < nt; ++t) {
+        const int k = targets[t].component;
+        const double wk = k < weights[f].size() ? weights[f](k) : 0.0;
+        const double part = targets[t].scale > 0 ? std::max(wk, 0.0) : std::max(-wk, 0.0);
+        w[static_cast<size_t>(f) * nt + t] = static_cast<float>(std::min(1.0, part / std::abs(targets[t].scale)));
+      }
     const int out_view = gltf::AddView(&model, w.data(), w.size() * sizeof(float), 0);
     const int out_acc =
         gltf::AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, w.size());

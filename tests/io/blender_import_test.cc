@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "facecap/face/expressions.h"
+#include "facecap/io/character_glb.h"
 #include "facecap/io/gltf_export.h"
 #include "facecap/perform/face_loading.h"
 
@@ -30,6 +31,7 @@ std::string FindBlender() {
 
 struct BlenderSamples {
   std::string header;
+  std::vector<std::string> names;  // the shape keys, in order
   std::vector<double> times_s;
   std::vector<std::vector<Eigen::Vector3f>> positions_mm;
 };
@@ -40,6 +42,12 @@ BlenderSamples ReadSamples(const std::string& path) {
   std::getline(in, s.header);
   std::string line;
   while (std::getline(in, line)) {
+    if (line.rfind("names ", 0) == 0) {
+      std::stringstream names(line.substr(6));
+      std::string n;
+      while (std::getline(names, n, ',')) s.names.push_back(n);
+      continue;
+    }
     if (line.rfind("time ", 0) == 0) {
       s.times_s.push_back(std::stod(line.substr(5)));
       s.positions_mm.emplace_back();
@@ -57,6 +65,95 @@ double MaxError(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::
   double worst = 0;
   for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, double((a[i] - b[i]).norm()));
   return worst;
+}
+
+// Runs the sampling script on `glb` at `times`; ASSERTs inside fail the calling test.
+void SampleInBlender(const std::string& blender, const std::string& dir, const std::string& glb,
+                     const std::vector<double>& times, bool local, BlenderSamples* out) {
+  std::ofstream t(dir + "/times.txt");
+  for (double x : times) t << x << "\n";
+  t.close();
+  const std::string command = "'" + blender + "' -b --factory-startup --python '" + std::string(FACECAP_SOURCE_DIR) +
+                              "/tests/io/blender_sample_glb.py' -- '" + glb + "' '" + dir + "/times.txt' '" + dir +
+                              "/blender.txt'" + (local ? " local" : "") + " > '" + dir + "/blender.log' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << "Blender failed; see " << dir << "/blender.log";
+  *out = ReadSamples(dir + "/blender.txt");
+  std::printf("blender: %s\n", out->header.c_str());
+  ASSERT_EQ(out->times_s.size(), times.size()) << "log: " << dir << "/blender.log";
+}
+
+TEST(BlenderImport, BlenderPlaysTheCompactGlbWithin0p05mmAtEveryKey) {
+  const std::string blender = FindBlender();
+  if (blender.empty()) GTEST_SKIP() << "Blender is not installed (scripts/install-deps.sh installs it)";
+  const auto model = perform::LoadFaceModel();
+  MeshAnimation a;
+  a.rest_positions_mm = model->rest().positions_mm;
+  a.triangles = model->rest().triangles;
+  for (int f = 0; f < 30; ++f) {
+    std::vector<double> dofs = model->RestDofs();
+    dofs[model->FindDof("zygomatic_major_l")] = 0.5 + 0.5 * std::sin(0.4 * f);
+    dofs[model->FindDof("orbicularis_oris")] = 0.5 + 0.5 * std::cos(0.3 * f);
+    dofs[model->FindDof("corrugator_r")] = f / 30.0;
+    dofs[model->JawDof()] = 0.3 * (0.5 + 0.5 * std::sin(0.25 * f));
+    a.times_s.push_back(f / 30.0);
+    a.frames_mm.emplace_back();
+    model->DeformGeometric(dofs, &a.frames_mm.back());
+    a.head_rotations.emplace_back(Eigen::AngleAxisf(0.02f * f, Eigen::Vector3f::UnitY()));
+    a.head_translations_mm.emplace_back(static_cast<float>(f), 0.f, 0.f);
+  }
+  const fs::path dir = fs::path(FACECAP_TEST_TMP) / "blender_compact";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const CompactGlbReport r = ExportCompactGlb(a, (dir / "compact.glb").string());
+  std::vector<double> times;
+  for (int f = 0; f < 30; f += 1) times.push_back(f / 30.0);
+  BlenderSamples s;
+  SampleInBlender(blender, dir.string(), (dir / "compact.glb").string(), times, true, &s);
+  ASSERT_EQ(static_cast<int>(s.names.size()), r.components);
+  double worst = 0;
+  for (size_t k = 0; k < times.size(); ++k) {
+    ASSERT_EQ(s.positions_mm[k].size(), a.rest_positions_mm.size());
+    worst = std::max(worst, MaxError(s.positions_mm[k], a.frames_mm[k]));
+  }
+  std::printf("compact glb (%d components): worst vertex Blender vs facecap over %zu keys %.5f mm\n", r.components,
+              times.size(), worst);
+  EXPECT_LE(worst, 0.05);
+  // In the scene the head's node motion is applied too: the last key is turned and shifted.
+  BlenderSamples world;
+  SampleInBlender(blender, dir.string(), (dir / "compact.glb").string(), {times.back()}, false, &world);
+  const Eigen::Matrix3f R = a.head_rotations.back().toRotationMatrix();
+  double worst_world = 0;
+  for (size_t i = 0; i < a.rest_positions_mm.size(); ++i)
+    worst_world = std::max(worst_world, double((world.positions_mm[0][i] -
+                                                (R * a.frames_mm.back()[i] + a.head_translations_mm.back())).norm()));
+  std::printf("in the scene (head motion on the node): worst vertex %.5f mm\n", worst_world);
+  EXPECT_LE(worst_world, 0.05);
+}
+
+TEST(BlenderImport, BlenderPlaysACharactersOwnShapeKeysByName) {
+  const std::string blender = FindBlender();
+  if (blender.empty()) GTEST_SKIP() << "Blender is not installed (scripts/install-deps.sh installs it)";
+  const auto model = perform::LoadFaceModel();
+  const perform::Character c = perform::BakeArkitCharacter(*model);
+  CharacterAnimation a;
+  for (int f = 0; f < 10; ++f) {
+    a.times_s.push_back(f / 30.0);
+    std::vector<double> w(c.target_names.size(), 0.0);
+    w[f % w.size()] = 0.9;
+    w[(f + 3) % w.size()] = 0.3;
+    a.weights.push_back(w);
+  }
+  const fs::path dir = fs::path(FACECAP_TEST_TMP) / "blender_character";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  ExportCharacterGlb(c, a, (dir / "character.glb").string());
+  BlenderSamples s;
+  SampleInBlender(blender, dir.string(), (dir / "character.glb").string(), {0.0, 4 / 30.0, 9 / 30.0}, true, &s);
+  EXPECT_EQ(s.names, c.target_names);  // Blender's shape keys carry the character's own names
+  double worst = 0;
+  for (int k = 0; k < 3; ++k) worst = std::max(worst, MaxError(s.positions_mm[k], c.PositionsFor(a.weights[k == 0 ? 0 : k == 1 ? 4 : 9])));
+  std::printf("character: worst vertex Blender vs facecap %.5f mm\n", worst);
+  EXPECT_LE(worst, 0.05);
 }
 
 TEST(BlenderImport, BlenderPlaysTheDefaultFacePerformanceAsFacecapDeformsIt) {

@@ -2,7 +2,9 @@
 # imports a .glb with Blender's own glTF importer, plays its animation to the requested times and
 # writes the evaluated vertex positions back in glTF's frame and millimetres, so the test can
 # compare them with facecap's deformation.
-# Arguments after "--": GLB TIMES_FILE OUT_FILE; TIMES_FILE holds one time (s) per line.
+# Arguments after "--": GLB TIMES_FILE OUT_FILE [local]; TIMES_FILE holds one time (s) per line.
+# With "local", positions are the mesh's own (shape keys applied, the node's animated head motion
+# left out); without it, in the scene.
 import sys
 
 import bpy
@@ -12,7 +14,9 @@ import numpy
 if not hasattr(numpy, "bool"):
     numpy.bool = bool
 
-glb, times_path, out_path = sys.argv[sys.argv.index("--") + 1:][:3]
+args = sys.argv[sys.argv.index("--") + 1:]
+glb, times_path, out_path = args[:3]
+local = len(args) > 3 and args[3] == "local"
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.import_scene.gltf(filepath=glb)
 meshes = [o for o in bpy.context.scene.objects if o.type == "MESH"]
@@ -30,6 +34,7 @@ times = [float(line) for line in open(times_path) if line.strip()]
 with open(out_path, "w") as out:
     out.write("vertices %d shape_keys %d fps %g first_frame %g\n" %
               (len(obj.data.vertices), len(keys.key_blocks) - 1, fps, first_frame))
+    out.write("names %s\n" % ",".join(k.name for k in keys.key_blocks[1:]))
     for t in times:
         frame = first_frame + t * fps
         whole = int(frame // 1)
@@ -38,6 +43,8 @@ with open(out_path, "w") as out:
         evaluated = obj.evaluated_get(depsgraph)
         mesh = evaluated.to_mesh()
         world = evaluated.matrix_world
+        if local:
+            world = world.Identity(4)
         out.write("time %r\n" % t)
         for v in mesh.vertices:
             p = world @ v.co  # Blender is Z-up; glTF is Y-up: (x, y, z)_gltf = (x, z, -y)_blender
