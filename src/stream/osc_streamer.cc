@@ -262,7 +262,12 @@ double ReplayClock::WaitUntil(double take_time_s) {
     start_take_s_ = take_time_s;
     return now;
   }
-  const double due = start_host_s_ + (take_time_s - start_take_s_);
+  double due = start_host_s_ + (take_time_s - start_take_s_);
+  if (now - due > max_behind_s_) {  // behind schedule: slip the schedule to now
+    start_host_s_ += now - due;
+    due = now;
+    ++slips_;
+  }
   if (due > now) std::this_thread::sleep_for(std::chrono::duration<double>(due - now));
   return due;
 }

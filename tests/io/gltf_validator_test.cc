@@ -1,10 +1,12 @@
-// Khronos' glTF validator on every kind of .glb facecap writes: the per-frame export and the
-// compact export of the default face performing with head motion (0 errors, 0 warnings). Skipped
+// Khronos' glTF validator on every kind of .glb facecap writes: the per-frame export, the compact
+// export of the default face performing with head motion, and a character with its own
+// blendshapes (0 errors, 0 warnings). Skipped
 // only when npm or node is not installed (scripts/install-deps.sh --test-tools installs them).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
+#include "facecap/io/character_glb.h"
 #include "facecap/io/gltf_export.h"
 #include "facecap/perform/face_loading.h"
 #include "gltf_validator.h"
@@ -75,6 +77,23 @@ TEST_F(GltfValidator, CompactExportIsClean) {
   for (auto& f : still.frames_mm) f = still.rest_positions_mm;  // no components at all
   ExportCompactGlb(still, dir + "/still.glb");
   ExpectClean(dir + "/still.glb");
+}
+
+TEST_F(GltfValidator, CharacterExportIsClean) {
+  const auto model = perform::LoadFaceModel();
+  const std::string dir = facecap::testing::ScratchDir("gltf_validator_character");
+  const perform::Character c = perform::BakeArkitCharacter(*model);
+  CharacterAnimation a;
+  for (int f = 0; f < 20; ++f) {
+    a.times_s.push_back(f / 30.0);
+    std::vector<double> w(c.target_names.size(), 0.0);
+    w[f % w.size()] = 0.7;
+    a.weights.push_back(w);
+    a.head_rotations.emplace_back(Eigen::AngleAxisf(0.02f * f, Eigen::Vector3f::UnitX()));
+    a.head_translations_mm.emplace_back(0.f, 0.f, static_cast<float>(f));
+  }
+  ExportCharacterGlb(c, a, dir + "/character.glb");
+  ExpectClean(dir + "/character.glb");
 }
 
 }  // namespace

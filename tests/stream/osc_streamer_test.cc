@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <map>
+#include <thread>
 
 #include "facecap/core/error.h"
 #include "facecap/stream/osc_streamer.h"
@@ -162,9 +163,17 @@ TEST(ReplayClock, ReplaysAtTheTakesRate) {
   const double due = clock.WaitUntil(10.05);
   EXPECT_NEAR(due - start, 0.05, 1e-9);
   EXPECT_GE(perform::SteadyClockNowS(), due - 1e-4);
-  // A time already past returns at once with its due time.
-  const double late = clock.WaitUntil(10.01);
-  EXPECT_NEAR(late - start, 0.01, 1e-9);
+  // A time already past (within max_behind_s) returns at once with its due time.
+  const double late = clock.WaitUntil(10.048);
+  EXPECT_NEAR(late - start, 0.048, 1e-9);
+  EXPECT_EQ(clock.slips(), 0);
+  // Far behind: the schedule slips to now, and later frames keep the take's rate from there.
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  const double slipped = clock.WaitUntil(10.0833);
+  EXPECT_EQ(clock.slips(), 1);
+  EXPECT_NEAR(slipped, perform::SteadyClockNowS(), 0.005);
+  const double next = clock.WaitUntil(10.1166);
+  EXPECT_NEAR(next - slipped, 0.0333, 1e-9);
 }
 
 }  // namespace

@@ -113,14 +113,20 @@ class OscStreamer {
 
 // Replays a take at its own rate: WaitUntil(t) sleeps until the take's time t is due on the
 // host's steady clock (the first call defines the start) and returns that due time, the frame's
-// stand-in capture time.
+// stand-in capture time. When the caller falls behind by more than `max_behind_s` (a frame took
+// too long), the schedule slips to now instead of queueing later frames behind it, as a camera
+// would not deliver frames faster to catch up; slips() counts those.
 class ReplayClock {
  public:
+  explicit ReplayClock(double max_behind_s = 0.010) : max_behind_s_(max_behind_s) {}
   double WaitUntil(double take_time_s);
+  int slips() const { return slips_; }
 
  private:
+  double max_behind_s_;
   bool started_ = false;
   double start_host_s_ = 0, start_take_s_ = 0;
+  int slips_ = 0;
 };
 
 }  // namespace facecap::stream

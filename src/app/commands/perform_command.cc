@@ -428,6 +428,7 @@ int Run(const std::vector<std::string>& argv) {
       j["stream"] = {{"url", stream_url->ToString()}, {"format", stream::StreamFormatName(*stream_format)},
                      {"frames_sent", stream_stats.frames_sent}, {"send_errors", stream_stats.send_errors},
                      {"bytes_sent", stream_stats.bytes_sent}, {"packets_per_s", stream_stats.packets_per_s},
+                     {"replay_slips", replay.slips()},
                      {"latency_ms", {{"median", NanToNull(stream_stats.latency_median_ms)},
                                      {"p95", NanToNull(stream_stats.latency_p95_ms)},
                                      {"max", NanToNull(stream_stats.latency_max_ms)}}}};
