@@ -293,6 +293,38 @@ TEST(PerformLive, DrivesACharactersOwnArkitShapes) {
   EXPECT_FALSE(fs::exists(dir + "/x.glb"));
 }
 
+TEST(PerformLive, DrivesIctFaceKitsArkitNamedExpressions) {
+  const fs::path ict = fs::path(FACECAP_SHARED_DIR) / "meshes";
+  if (!fs::exists(ict / "ict_neutral.obj") || !fs::exists(ict / "ict_expressions"))
+    GTEST_SKIP() << "ICT-FaceKit meshes are not in " << ict;
+  const std::string dir = facecap::testing::ScratchDir("perform_ict");
+  const std::string take = MakeTake(Model(), dir);
+  std::string out;
+  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --mesh " + (ict / "ict_neutral.obj").string() + " --shapes " +
+                                 (ict / "ict_expressions").string() + " --out " + dir + "/ict.glb --json",
+                             &out, dir + "/run.log"),
+            0)
+      << out;
+  const auto j = Json(out);
+  std::printf("ICT character: %s\n", j["character"].dump().c_str());
+  EXPECT_EQ(j["character"]["arkit_named"], j["character"]["targets"]);
+  const perform::Character driven = io::LoadCharacterGlb(dir + "/ict.glb");
+  const io::GlbAnimation g = io::ReadAnimatedGlb(dir + "/ict.glb");
+  const size_t nk = driven.target_names.size();
+  ASSERT_EQ(g.key_weights.size(), nk * kFrames);
+  const auto weight = [&](int f, const char* n) {
+    const auto it = std::find(driven.target_names.begin(), driven.target_names.end(), n);
+    return it == driven.target_names.end() ? -1.0 : g.key_weights[f * nk + (it - driven.target_names.begin())];
+  };
+  const int peak = (kFrames + 4) / 2;
+  std::printf("ICT peak: jawOpen %.3f mouthSmile_L %.3f mouthSmile_R %.3f\n", weight(peak, "jawOpen"),
+              weight(peak, "mouthSmile_L"), weight(peak, "mouthSmile_R"));
+  EXPECT_GT(weight(peak, "jawOpen"), 0.3);
+  EXPECT_GT(weight(peak, "mouthSmile_L"), 0.15);
+  EXPECT_GT(weight(peak, "mouthSmile_R"), 0.15);
+  for (size_t k = 0; k < nk; ++k) EXPECT_LT(g.key_weights[k], 0.1) << driven.target_names[k] << " at the neutral start";
+}
+
 TEST(PerformLive, BadStreamTargetsFailClearlyAndLeaveTheOtherOutputs) {
   const std::string dir = facecap::testing::ScratchDir("perform_live_bad");
   const std::string take = MakeTake(Model(), dir);
