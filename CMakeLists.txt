@@ -46,12 +46,13 @@ find_package(OpenMesh REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(DC1394 REQUIRED IMPORTED_TARGET libdc1394-2)
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)  # OSC streaming (Debian liblo-dev)
 
 set(FACECAP_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder with licensed test meshes")
 
 # What each module links (publicly): the modules it may use, then third-party libraries.
-# Modules run one way: core -> capture -> calib -> tracking -> face -> perform -> io -> session -> app.
-set(FACECAP_MODULES core capture calib tracking face perform io session)
+# Modules run one way: core -> capture -> calib -> tracking -> face -> perform -> io -> stream -> session -> app.
+set(FACECAP_MODULES core capture calib tracking face perform io stream session)
 set(facecap_core_DEPS Eigen3::Eigen ${OpenCV_LIBS} OpenMeshCore nlohmann_json::nlohmann_json Threads::Threads)
 set(facecap_capture_DEPS core PkgConfig::DC1394)
 set(facecap_calib_DEPS core capture)
@@ -59,8 +60,9 @@ set(facecap_tracking_DEPS core capture calib)
 set(facecap_face_DEPS core)
 set(facecap_perform_DEPS core face tracking)
 set(facecap_io_DEPS core capture calib tracking face perform)
+set(facecap_stream_DEPS core tracking face perform PkgConfig::LIBLO)
 # session: the project's state and its operations on the job system (display-free; the studio is views over it).
-set(facecap_session_DEPS core capture calib tracking face perform io)
+set(facecap_session_DEPS core capture calib tracking face perform io stream)
 
 set(FACECAP_MODULE_TARGETS)
 foreach(module IN LISTS FACECAP_MODULES)
