@@ -53,7 +53,8 @@ TEST(DemoCommand, WholeSystemOnTheVirtualSubject) {
   EXPECT_GE(r["expression_accuracy"].get<double>(), 0.7);
   // The outputs are there and readable.
   const io::GlbAnimation glb = io::ReadAnimatedGlb(dir + "/anim.glb");
-  EXPECT_EQ(glb.target_offsets_mm.size(), 42u);
+  EXPECT_EQ(glb.key_times_s.size(), 42u);  // every frame a key of the compact basis' weights
+  EXPECT_GT(glb.target_offsets_mm.size(), 0u);
   for (const char* f : {"curves.csv", "markers.csv", "setup.json", "report.json"}) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
 }
 

@@ -231,10 +231,9 @@ int Run(const std::vector<std::string>& argv) {
   popt.ik = ik;
   popt.expressions = performance.expressions;
   perform::PerformancePipeline pipeline(*face_model, suggestion.correspondences, rbf, neutral, popt);
-  io::MeshAnimation anim;
-  anim.name = "facecap_demo_face";
-  anim.rest_positions_mm = face_model->rest().positions_mm;
-  anim.triangles = face_model->rest().triangles;
+  // The compact export (a deformation basis within 0.05 mm of every frame), frames streamed to it.
+  io::CompactGlbWriter glb_writer(out_dir + "/anim.glb", "facecap_demo_face", face_model->rest().positions_mm,
+                                  face_model->rest().triangles);
   io::ContractionCurves curves;
   curves.dof_names = pipeline.ik_model().DofNames();
   std::vector<double> ik_rms, vertex_rms, contraction_err;
@@ -300,8 +299,7 @@ int Run(const std::vector<std::string>& argv) {
       }
     }
     for (int d = 0; d < face_model->DofCount(); ++d) contraction_err.push_back(out.dofs(d) - truth_dofs[d]);
-    anim.times_s.push_back(tracked[f].time_s);
-    anim.frames_mm.push_back(std::move(out.positions_mm));
+    glb_writer.AddFrame(tracked[f].time_s, out.positions_mm);
     curves.times_s.push_back(tracked[f].time_s);
     curves.values.push_back(perform::ToStdVector(out.dofs));
   }
@@ -311,7 +309,7 @@ int Run(const std::vector<std::string>& argv) {
 
   // Export, and the setup for reuse.
   t0 = Clock::now();
-  const io::GltfExportReport glb = io::ExportAnimatedGlb(anim, out_dir + "/anim.glb");
+  const io::CompactGlbReport glb = glb_writer.Finish();
   io::WriteContractionCsv(curves, out_dir + "/curves.csv");
   perform::SetupFile setup;
   setup.rig = rig;
