@@ -136,6 +136,63 @@ void Session::UseRig(const StereoRig& rig, const std::string& path) {
   ++rig_.revision;
 }
 
+ColourPredicate Session::ColourInUse() const {
+  if (colour_.predicate) return *colour_.predicate;
+  ColourPredicate p = ColourPredicate::LoadPresetOrFile("blue");
+  if (p.name().empty()) p.set_name("blue");
+  return p;
+}
+
+Status Session::UseColourPreset(const std::string& name_or_path) {
+  try {
+    ColourPredicate p = ColourPredicate::LoadPresetOrFile(name_or_path);
+    if (p.name().empty()) p.set_name(name_or_path);
+    colour_.predicate = std::move(p);
+  } catch (const std::exception& e) {
+    log_.Error(e.what());
+    return {false, e.what()};
+  }
+  ++colour_.revision;
+  return {true, "colour predicate: " + colour_.predicate->name()};
+}
+
+Status Session::UseTrainedColour() {
+  if (!colour_.trained) return {false, "no colour predicate has been trained yet"};
+  colour_.predicate = colour_.trained;
+  ++colour_.revision;
+  return {true, "colour predicate: trained"};
+}
+
+JobHandle Session::TrainColour(std::vector<cv::Vec3b> positive, std::vector<cv::Vec3b> negative) {
+  const std::string name = "Train colour predicate";
+  if (positive.empty() || negative.empty())
+    return jobs_.Finished(name, "brush both marker and background samples first");
+  struct Trained {
+    ColourPredicate predicate;
+    ColourSeparability separability;
+  };
+  auto result = std::make_shared<Trained>();
+  return jobs_.Submit(
+      name,
+      [positive = std::move(positive), negative = std::move(negative), result](JobContext&) {
+        result->predicate = ColourPredicate::Train(positive, negative, {}, &result->separability);
+        result->predicate.set_name("trained");
+      },
+      [this, result] {
+        colour_.trained = result->predicate;
+        colour_.trained_separability = result->separability;
+        colour_.predicate = result->predicate;
+        ++colour_.revision;
+        const ColourSeparability& s = result->separability;
+        char text[200];
+        std::snprintf(text, sizeof(text),
+                      "colour predicate trained on %d + %d samples: recall %.1f %%, false positives %.2f %%, "
+                      "overlap %.3f",
+                      s.positive_count, s.negative_count, 100 * s.recall, 100 * s.false_positive_rate, s.bhattacharyya);
+        log_.Info(text);
+      });
+}
+
 void Session::PublishTrackedMarkers(TrackedMarkers markers) {
   markers_ = std::move(markers);
   if (!markers_.HasNeutral()) return;

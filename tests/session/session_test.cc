@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <random>
 
 #include "facecap/calib/synthetic_views.h"
 #include "facecap/io/contraction_csv.h"
@@ -337,6 +338,52 @@ TEST(Session, CalibrateSolvesTheRigOfSyntheticViewsAndFewViewsAreRefused) {
   const JobHandle few = s.Calibrate(SyntheticViews(truth, target, 2, 3), target, size, {});
   EXPECT_TRUE(few.failed());
   EXPECT_NE(few.message().find("3 views"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace facecap::session
+
+namespace facecap::session {
+namespace {
+
+// Blue sticker samples and skin samples (BGR) with seeded noise: well apart, so the trained
+// predicate must separate them almost perfectly.
+std::vector<cv::Vec3b> Samples(cv::Vec3b centre, int count, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 6.0);
+  std::vector<cv::Vec3b> out;
+  for (int i = 0; i < count; ++i) {
+    cv::Vec3b v;
+    for (int c = 0; c < 3; ++c) v[c] = cv::saturate_cast<uchar>(centre[c] + noise(rng));
+    out.push_back(v);
+  }
+  return out;
+}
+
+TEST(Session, AColourPredicateIsTrainedChosenAndRefusedWithReasons) {
+  for (uint64_t seed : {1u, 7u}) {
+    Session s;
+    EXPECT_FALSE(s.colour().predicate.has_value());
+    EXPECT_EQ(s.ColourInUse().name(), "blue");  // the default preset
+    const JobHandle h = s.TrainColour(Samples({200, 70, 40}, 400, seed), Samples({120, 150, 210}, 400, seed + 1));
+    ASSERT_TRUE(s.Wait(h)) << h.message();
+    ASSERT_TRUE(s.colour().trained.has_value());
+    EXPECT_EQ(s.ColourInUse().name(), "trained");
+    ASSERT_TRUE(s.colour().trained_separability.has_value());
+    EXPECT_GT(s.colour().trained_separability->recall, 0.95);
+    EXPECT_LT(s.colour().trained_separability->false_positive_rate, 0.01);
+    const int revision = s.colour().revision;
+    EXPECT_TRUE(s.UseColourPreset("green").ok);
+    EXPECT_EQ(s.ColourInUse().name(), "green");
+    EXPECT_GT(s.colour().revision, revision);
+    EXPECT_TRUE(s.UseTrainedColour().ok);
+    EXPECT_EQ(s.ColourInUse().name(), "trained");
+  }
+  Session s;
+  EXPECT_FALSE(s.UseTrainedColour().ok);  // nothing trained yet
+  EXPECT_FALSE(s.UseColourPreset(testing::ScratchDir("session_colour") + "/none.json").ok);
+  EXPECT_FALSE(s.colour().predicate.has_value());  // the failed choice changed nothing
+  EXPECT_TRUE(s.TrainColour({}, Samples({120, 150, 210}, 10, 1)).failed());
 }
 
 }  // namespace

@@ -38,6 +38,7 @@
 #include "facecap/session/performance_recording.h"
 #include "facecap/session/source_request.h"
 #include "facecap/session/tracked_markers.h"
+#include "facecap/tracking/colour_predicate.h"
 
 namespace facecap::session {
 
@@ -53,6 +54,15 @@ struct SourcePart {
 // The last stereo calibration solved (Calibrate's wizard shows it; saving it makes it the rig in use).
 struct CalibrationPart {
   std::optional<calib::StereoCalibrationResult> result;
+  int revision = 0;
+};
+
+// The colour predicate the tracker segments the markers with (paper sec. 4, Kjeldsen & Kender):
+// a preset sticker colour, or one trained from brushed samples (kept when a preset is chosen).
+struct ColourPart {
+  std::optional<ColourPredicate> predicate;                // in use; none yet: the "blue" preset
+  std::optional<ColourPredicate> trained;                  // the last one trained
+  std::optional<ColourSeparability> trained_separability;  // on the samples it was trained from
   int revision = 0;
 };
 
@@ -166,6 +176,10 @@ class Session {
   const CaptureSession* capture() const { return source_.capture.get(); }
   const CalibrationPart& calibration() const { return calibration_; }
   const RigPart& rig() const { return rig_; }
+  const ColourPart& colour() const { return colour_; }
+  // The predicate in use (the "blue" preset until another is chosen); throws facecap::Error when
+  // the preset file cannot be read.
+  ColourPredicate ColourInUse() const;
   const TrackedMarkers& markers() const { return markers_; }
   const FacePart& face() const { return face_; }
   const PosePart& pose() const { return pose_; }
@@ -183,6 +197,11 @@ class Session {
   JobHandle Calibrate(std::vector<calib::StereoObservation> views, const PlanarTarget& target, cv::Size image_size,
                       const calib::StereoCalibrationOptions& options);
   void UseRig(const StereoRig& rig, const std::string& path);
+  // A preset sticker colour ("blue", "green", "red", "yellow") or a predicate file.
+  Status UseColourPreset(const std::string& name_or_path);
+  Status UseTrainedColour();  // the last trained predicate again
+  // Trains a predicate from marker (positive) and background (negative) samples, BGR, and uses it.
+  JobHandle TrainColour(std::vector<cv::Vec3b> positive_bgr, std::vector<cv::Vec3b> negative_bgr);
   // The Track step's latest frame; a first neutral makes it the markers to map when no take is loaded.
   void PublishTrackedMarkers(TrackedMarkers markers);
   void ClearTrackedMarkers();
@@ -248,6 +267,7 @@ class Session {
   SourcePart source_;
   CalibrationPart calibration_;
   RigPart rig_;
+  ColourPart colour_;
   TrackedMarkers markers_;
   FacePart face_;
   PosePart pose_;

@@ -120,7 +120,7 @@ void SubmitSolve(Studio& studio) {
   const PlanarTarget target = *s.target;
   const cv::Size size = s.collector->image_size();
   calib::StereoCalibrationOptions options;
-  options.method = s.method == 1 ? calib::CalibrationMethod::kTsai : calib::CalibrationMethod::kZhang;
+  options.method = s.method;
   s.solve_job = studio.session.Calibrate(views, target, size, options);
 }
 

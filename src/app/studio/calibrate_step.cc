@@ -16,8 +16,28 @@ namespace {
 namespace fs = std::filesystem;
 using namespace widgets;
 
-const char* kTargets[] = {"circles30 (the paper's 30 circles)", "chessboard:9x6:25", "acircles:4x11:20", "custom..."};
-const char* kTargetSpecs[] = {"circles30", "chessboard:9x6:25", "acircles:4x11:20"};
+constexpr EnumChoice<TargetChoice> kTargets[] = {{TargetChoice::kCircles30, "circles30 (the paper's 30 circles)"},
+                                                 {TargetChoice::kChessboard, "chessboard:9x6:25"},
+                                                 {TargetChoice::kAsymmetricCircles, "acircles:4x11:20"},
+                                                 {TargetChoice::kCustom, "custom..."}};
+constexpr EnumChoice<calib::CalibrationMethod> kMethods[] = {
+    {calib::CalibrationMethod::kZhang, "Zhang (OpenCV)",
+     "cv::calibrateCamera per camera (Zhang 2000), then cv::stereoCalibrate refining everything."},
+    {calib::CalibrationMethod::kTsai, "Tsai 1987",
+     "Tsai's model per camera over all views (the paper's method), converted to OpenCV's model, then refined "
+     "jointly by cv::stereoCalibrate."}};
+constexpr EnumChoice<PrintFormat> kPrintFormats[] = {{PrintFormat::kPng, "PNG"}, {PrintFormat::kSvg, "SVG (mm)"}};
+
+// The spec of a usual target ("circles30", ...); empty for a custom one.
+std::string TargetSpec(TargetChoice choice) {
+  switch (choice) {
+    case TargetChoice::kCircles30: return "circles30";
+    case TargetChoice::kChessboard: return "chessboard:9x6:25";
+    case TargetChoice::kAsymmetricCircles: return "acircles:4x11:20";
+    case TargetChoice::kCustom: return "";
+  }
+  return "";
+}
 
 bool PageAvailable(const CalibrateStepState& s, WizardPage page) {
   switch (page) {
@@ -93,9 +113,9 @@ void DrawTargetPage(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
   ImGui::TextWrapped("Choose the printed target and the calibration method.");
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::Combo("##target", &s.target_choice, kTargets, 4) && s.target_choice < 3)
-    SetCalibrationTarget(studio, kTargetSpecs[s.target_choice]);
-  if (s.target_choice == 3) {
+  if (EnumCombo("##target", &s.target_choice, kTargets) && s.target_choice != TargetChoice::kCustom)
+    SetCalibrationTarget(studio, TargetSpec(s.target_choice));
+  if (s.target_choice == TargetChoice::kCustom) {
     ImGui::SetNextItemWidth(-1);
     if (ImGui::InputTextWithHint("##spec", "chessboard:NXxNY:MM | acircles:NXxNY:MM", &s.target_spec,
                                  ImGuiInputTextFlags_EnterReturnsTrue))
@@ -114,12 +134,7 @@ void DrawTargetPage(Studio& studio) {
     LabelValue("Sheet", Format("%.0f x %.0f mm", t.width_mm, t.height_mm));
   }
   Heading("Method");
-  ImGui::RadioButton("Zhang (OpenCV)", &s.method, 0);
-  Tip("cv::calibrateCamera per camera (Zhang 2000), then cv::stereoCalibrate refining everything.");
-  ImGui::SameLine();
-  ImGui::RadioButton("Tsai 1987", &s.method, 1);
-  Tip("Tsai's model per camera over all views (the paper's method), converted to OpenCV's model, "
-      "then refined jointly by cv::stereoCalibrate.");
+  EnumRadios(&s.method, kMethods);
   Heading("Live detection");
   DrawLiveStatus(studio);
 }
@@ -131,16 +146,14 @@ void DrawPrintPage(Studio& studio) {
     return;
   }
   ImGui::TextWrapped("Write the target at exact scale, print it at 100%% (actual size) and glue it to something flat.");
-  ImGui::RadioButton("PNG", &s.print_format, 0);
-  ImGui::SameLine();
-  ImGui::RadioButton("SVG (mm)", &s.print_format, 1);
-  if (s.print_format == 0) {
+  EnumRadios(&s.print_format, kPrintFormats);
+  if (s.print_format == PrintFormat::kPng) {
     ImGui::SameLine();
     ImGui::SetNextItemWidth(90);
     ImGui::InputInt("dpi", &s.print_dpi, 50, 100);
     s.print_dpi = std::clamp(s.print_dpi, 50, 1200);
   }
-  const std::string ext = s.print_format == 0 ? ".png" : ".svg";
+  const std::string ext = s.print_format == PrintFormat::kPng ? ".png" : ".svg";
   std::string base = s.target->spec;
   std::replace(base.begin(), base.end(), ':', '_');
   if (s.print_path.empty() || fs::path(s.print_path).extension() != ext)
@@ -225,7 +238,7 @@ void DrawSolvePage(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
   const int kept = s.collector ? static_cast<int>(s.collector->views().size()) : 0;
   LabelValue("Views", std::to_string(kept));
-  LabelValue("Method", s.method == 1 ? "Tsai 1987" : "Zhang (OpenCV)");
+  LabelValue("Method", s.method == calib::CalibrationMethod::kTsai ? "Tsai 1987" : "Zhang (OpenCV)");
   LabelValue("Target", s.target ? s.target->spec : "-");
   ImGui::Spacing();
   if (s.solve_job.running()) {

@@ -52,18 +52,23 @@ struct VerifyMeasurement {
   double fit_mean_mm = 0, fit_std_mm = 0;  // rigid fit of all points to the layout
 };
 
+// The target the wizard calibrates with: one of the usual ones, or a spec typed in.
+enum class TargetChoice { kCircles30, kChessboard, kAsymmetricCircles, kCustom };
+// What the printable target is written as.
+enum class PrintFormat { kPng, kSvg };
+
 // What the Calibrate step keeps between frames.
 struct CalibrateStepState {
   WizardPage page = WizardPage::kTarget;
   // Target and method.
-  int target_choice = 0;  // circles30, chessboard:9x6:25, acircles:4x11:20, custom
+  TargetChoice target_choice = TargetChoice::kCircles30;
   std::string target_spec = "circles30";
   std::optional<PlanarTarget> target;
   std::string target_error;
-  int method = 0;  // 0 Zhang, 1 Tsai
+  calib::CalibrationMethod method = calib::CalibrationMethod::kZhang;
   // Print.
   std::string print_path;
-  int print_format = 0;  // 0 PNG, 1 SVG
+  PrintFormat print_format = PrintFormat::kPng;
   int print_dpi = 300;
   std::string printed_path;
   bool printing = false;
@@ -89,7 +94,7 @@ struct CalibrateStepState {
   // Solve.
   session::JobHandle solve_job;
   const calib::StereoCalibrationResult* result = nullptr;  // the session's calibration, this frame
-  int calibration_revision = 0;                               // the solve the pages show
+  int calibration_revision = 0;                            // the solve the pages show
   // Results.
   bool undistort_preview = false;
   cv::Mat undistort_maps[2][2];  // [camera][map1, map2] for the current result

@@ -34,6 +34,12 @@ constexpr EnumChoice<PlotQuantity> kQuantities[] = {{PlotQuantity::kHead, "head 
                                                     {PlotQuantity::kDivergence, "divergence"},
                                                     {PlotQuantity::kCamera, "camera frame"}};
 
+constexpr EnumChoice<TrackMaskMode> kMaskModes[] = {
+    {TrackMaskMode::kOff, "off"}, {TrackMaskMode::kOverlay, "overlay"}, {TrackMaskMode::kMaskOnly, "mask only"}};
+constexpr EnumChoice<TrackViewportFrame> kViewportFrames[] = {
+    {TrackViewportFrame::kHead, "head frame (expression only)"},
+    {TrackViewportFrame::kCamera, "camera frame (with head motion)"}};
+
 const char* PresetName(StickerColour colour) {
   for (const auto& c : kPresets)
     if (c.value == colour) return c.label;
@@ -61,13 +67,6 @@ StereoRig ChooseRig(const Studio& studio, std::string* description, bool* fallba
   *fallback = true;
   *description = "calib's reference rig: not this camera pair's calibration (3D is approximate)";
   return calib::ReferenceStereoRig();
-}
-
-ColourPredicate CurrentPredicate(const TrackStepState& t) {
-  if (t.colour == StickerColour::kTrained && t.trained) return *t.trained;
-  ColourPredicate p = ColourPredicate::LoadPresetOrFile(PresetName(t.colour));
-  if (p.name().empty()) p.set_name(PresetName(t.colour));
-  return p;
 }
 
 void EnsureLayout(Studio& studio) {
@@ -110,7 +109,8 @@ void MakeWorker(Studio& studio) {
     options.filter = t.filter;
     options.neutral_frames = t.neutral_frames;
     t.rig = rig;
-    auto tracker = std::make_unique<MarkerTracker>(std::move(rig), t.layout, CurrentPredicate(t), options);
+    t.colour_revision = studio.session.colour().revision;
+    auto tracker = std::make_unique<MarkerTracker>(std::move(rig), t.layout, studio.session.ColourInUse(), options);
     t.worker = std::make_shared<TrackWorker>(std::move(tracker));
     t.worker_source = studio.session.capture();
     t.history.assign(t.layout.size(), {});
@@ -183,50 +183,42 @@ void PostFilter(TrackStepState& t) {
 }
 
 void SubmitTrain(Studio& studio) {
-  TrackStepState& t = studio.track;
-  auto positive = std::make_shared<std::vector<cv::Vec3b>>(t.positive_samples);
-  auto negative = std::make_shared<std::vector<cv::Vec3b>>(t.negative_samples);
-  auto result = std::make_shared<std::pair<ColourPredicate, ColourSeparability>>();
-  studio.jobs.Submit(
-      "Train colour predicate",
-      [positive, negative, result](JobContext&) {
-        result->first = ColourPredicate::Train(*positive, *negative, {}, &result->second);
-        result->first.set_name("trained");
-      },
-      [&studio, result] {
-        TrackStepState& t = studio.track;
-        t.trained = result->first;
-        t.separability = result->second;
-        t.colour = StickerColour::kTrained;
-        const ColourSeparability& s = result->second;
-        char text[200];
-        std::snprintf(text, sizeof(text),
-                      "colour predicate trained on %d + %d samples: recall %.1f %%, false positives %.2f %%, "
-                      "overlap %.3f",
-                      s.positive_count, s.negative_count, 100 * s.recall, 100 * s.false_positive_rate, s.bhattacharyya);
-        studio.log.Info(text);
-        if (t.worker) {
-          const ColourPredicate p = result->first;
-          t.worker->Post([p](MarkerTracker& tracker) {
-            tracker.set_predicate(p);
-            return std::string();
-          });
-        }
-      });
+  const TrackStepState& t = studio.track;
+  studio.session.TrainColour(t.positive_samples, t.negative_samples);
 }
 
 void ChoosePreset(Studio& studio, StickerColour choice) {
   TrackStepState& t = studio.track;
+  const session::Status status = choice == StickerColour::kTrained ? studio.session.UseTrainedColour()
+                                                                   : studio.session.UseColourPreset(PresetName(choice));
+  if (!status.ok) return;
   t.colour = choice;
+  if (t.positive_samples.empty() || t.negative_samples.empty()) return;
+  try {
+    t.separability = studio.session.ColourInUse().Evaluate(t.positive_samples, t.negative_samples);
+  } catch (const std::exception& e) {
+    studio.log.Error(e.what());
+  }
+}
+
+// The session's predicate changed (chosen or trained): the tracker gets it.
+void FollowColour(Studio& studio) {
+  TrackStepState& t = studio.track;
+  const session::ColourPart& colour = studio.session.colour();
+  if (t.colour_revision == colour.revision) return;
+  t.colour_revision = colour.revision;
+  const bool trained = colour.predicate && colour.trained && colour.predicate->name() == "trained";
+  if (trained) {
+    t.colour = StickerColour::kTrained;
+    t.separability = colour.trained_separability;
+  }
   if (!t.worker) return;
   try {
-    const ColourPredicate p = CurrentPredicate(t);
-    t.worker->Post([p](MarkerTracker& tracker) {
+    const ColourPredicate p = studio.session.ColourInUse();
+    t.worker->Post([p, trained](MarkerTracker& tracker) {
       tracker.set_predicate(p);
-      return "colour predicate: " + p.name();
+      return trained ? std::string() : "colour predicate: " + p.name();
     });
-    if (!t.positive_samples.empty() && !t.negative_samples.empty())
-      t.separability = p.Evaluate(t.positive_samples, t.negative_samples);
   } catch (const std::exception& e) {
     studio.log.Error(e.what());
   }
@@ -279,8 +271,8 @@ void DrawColourSection(Studio& studio) {
   if (!ImGui::CollapsingHeader("Colour predicate", ImGuiTreeNodeFlags_DefaultOpen)) return;
   ImGui::SetNextItemWidth(120);
   StickerColour choice = t.colour;
-  if (t.trained ? EnumCombo("Sticker colour", &choice, kPresetsAndTrained)
-                : EnumCombo("Sticker colour", &choice, kPresets))
+  if (studio.session.colour().trained ? EnumCombo("Sticker colour", &choice, kPresetsAndTrained)
+                                      : EnumCombo("Sticker colour", &choice, kPresets))
     ChoosePreset(studio, choice);
   Tip("A preset trained on synthetic stickers and skin, or your own predicate trained from samples you brush on the "
       "images.");
@@ -330,18 +322,16 @@ void DrawColourSection(Studio& studio) {
         "coefficient of the two colour histograms (0 = disjoint, 1 = identical).");
   }
   ImGui::SetNextItemWidth(120);
-  int mask = static_cast<int>(t.mask);
-  const char* masks[] = {"off", "overlay", "mask only"};
-  if (ImGui::Combo("Show mask", &mask, masks, 3)) t.mask = static_cast<TrackMaskMode>(mask);
+  EnumCombo("Show mask", &t.mask, kMaskModes);
   Tip("The predicate's accepted pixels in magenta (brighter = higher score), over the image or on a darkened image.");
-  if (t.trained) {
+  if (const auto& trained = studio.session.colour().trained) {
     ImGui::SetNextItemWidth(-70);
     ImGui::InputTextWithHint("##predsave", "predicate.json", &t.predicate_save_path);
     ImGui::SameLine();
     ImGui::BeginDisabled(t.predicate_save_path.empty());
     if (ImGui::Button("Save")) {
       try {
-        t.trained->Save(t.predicate_save_path);
+        trained->Save(t.predicate_save_path);
         studio.log.Info("colour predicate saved to " + t.predicate_save_path);
       } catch (const std::exception& e) {
         studio.log.Error(e.what());
@@ -490,13 +480,12 @@ void DrawNeutralSection(Studio& studio) {
 void DrawFilterSection(Studio& studio) {
   TrackStepState& t = studio.track;
   if (!ImGui::CollapsingHeader("Temporal filter", ImGuiTreeNodeFlags_DefaultOpen)) return;
-  int kind = static_cast<int>(t.filter.kind);
-  const char* kinds[] = {"none", "mean of 3 (paper)", "One Euro"};
+  static constexpr EnumChoice<FilterKind> kFilters[] = {
+      {FilterKind::kNone, "none"}, {FilterKind::kMean3, "mean of 3 (paper)"}, {FilterKind::kOneEuro, "One Euro"}};
   ImGui::SetNextItemWidth(150);
-  bool changed = ImGui::Combo("Filter", &kind, kinds, 3);
+  bool changed = EnumCombo("Filter", &t.filter.kind, kFilters);
   Tip("Smooths each marker's 3D position. The paper averages the last 3 frames; One Euro (Casiez et al. 2012) "
       "cuts jitter at rest and lag in motion.");
-  t.filter.kind = static_cast<FilterKind>(kind);
   if (t.filter.kind == FilterKind::kMean3) {
     ImGui::SetNextItemWidth(150);
     changed |= ImGui::SliderInt("Window (frames)", &t.filter.mean_window, 1, 15);
@@ -642,10 +631,8 @@ void DrawDisplaySection(Studio& studio) {
   ImGui::SameLine();
   ImGui::Checkbox("Epipolar", &t.show_epipolar);
   Tip("The epipolar line of the selected marker in the other view (where it must appear).");
-  int frame = static_cast<int>(t.viewport_frame);
-  const char* frames[] = {"head frame (expression only)", "camera frame (with head motion)"};
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::Combo("##vpframe", &frame, frames, 2)) t.viewport_frame = static_cast<TrackViewportFrame>(frame);
+  EnumCombo("##vpframe", &t.viewport_frame, kViewportFrames);
   Tip("The viewport shows the face mesh in its own frame. The 3D markers are placed on it by a rigid fit of the "
       "neutral anchors to the layout's canonical anchors: in the head frame the head's motion is removed; in the "
       "camera frame it is kept (relative to the pose when the neutral was recorded).");
@@ -656,6 +643,7 @@ void DrawDisplaySection(Studio& studio) {
 
 void TickTrackStep(Studio& studio) {
   TrackStepState& t = studio.track;
+  FollowColour(studio);
   if (!studio.session.capture() || (t.worker && t.worker_source != studio.session.capture())) {
     if (t.worker) {
       ResetWorker(t);

@@ -70,7 +70,7 @@ struct TrackStepState {
 
   // Colour predicate: a preset or trained from brushed samples.
   StickerColour colour = StickerColour::kBlue;
-  std::optional<ColourPredicate> trained;
+  int colour_revision = -1;  // the session's predicate the worker has
   std::optional<ColourSeparability> separability;
   std::vector<cv::Vec3b> positive_samples, negative_samples;
   std::vector<TrackBrushDab> dabs;

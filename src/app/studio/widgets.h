@@ -59,11 +59,12 @@ class Disabled {
   Disabled& operator=(const Disabled&) = delete;
 };
 
-// One choice of an enum for a combo or a row of radio buttons.
+// One choice of an enum for a combo or a row of radio buttons, with an optional tooltip.
 template <typename T>
 struct EnumChoice {
   T value;
   const char* label;
+  const char* tip = nullptr;
 };
 
 // A combo over the choices of an enum; returns true when the user picked another one.
@@ -80,6 +81,7 @@ bool EnumCombo(const char* label, T* value, const EnumChoice<T> (&choices)[N]) {
         *value = c.value;
         changed = true;
       }
+      if (c.tip) Tip(c.tip);
       if (selected) ImGui::SetItemDefaultFocus();
     }
     ImGui::EndCombo();
@@ -97,6 +99,7 @@ bool EnumRadios(T* value, const EnumChoice<T> (&choices)[N]) {
       *value = choices[i].value;
       changed = true;
     }
+    if (choices[i].tip) Tip(choices[i].tip);
   }
   return changed;
 }
