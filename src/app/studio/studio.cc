@@ -209,6 +209,7 @@ int RunStudio(const StudioOptions& options) {
     script = session::MakeStartupScript({});
   }
   const double start_time_s = glfwGetTime();
+  double settled_time_s = -1;  // when the start-up script settled: --seconds counts from there
 
   int exit_code = 0;
   int frame = 0, settled_frames = 0;
@@ -222,6 +223,7 @@ int RunStudio(const StudioOptions& options) {
     studio->viewport_hooks = {};
     TickSteps(*studio);
     settled_frames = script.Settled() ? settled_frames + 1 : 0;
+    if (settled_frames == 1 && settled_time_s < 0) settled_time_s = glfwGetTime();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -252,9 +254,13 @@ int RunStudio(const StudioOptions& options) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++frame;
-    // A screenshot waits for --seconds, and with --calibrate-demo for the solve too (at most 180 s),
-    // so a loaded machine gets the same picture, only later.
-    const double elapsed_s = glfwGetTime() - start_time_s;
+    // A screenshot waits for --seconds after the start-up script settled (at most 180 s for it to
+    // settle), and with --calibrate-demo for the solve too (at most 180 s), so a loaded machine gets
+    // the same picture, only later.
+    const double now_s = glfwGetTime();
+    const double elapsed_s = settled_time_s >= 0            ? now_s - settled_time_s
+                             : now_s - start_time_s > 180.0 ? now_s - start_time_s
+                                                            : 0.0;
     const bool demo_pending = options.calibrate_demo && !studio->calibrate.result && elapsed_s < 180.0;
     const bool waited = elapsed_s >= options.min_seconds && !demo_pending;
     if (screenshot && !waited) std::this_thread::sleep_for(std::chrono::milliseconds(10));  // let workers run
