@@ -35,7 +35,8 @@ std::vector<double> Dofs(double t, unsigned seed) {
   std::vector<double> d(Model().DofCount());
   for (int k = 0; k < Model().DofCount(); ++k) {
     const double phase = 6.3 * u(rng), speed = 0.5 + 2 * u(rng), amp = u(rng) < 0.6 ? u(rng) : 0.0;
-    d[k] = Model().DofMin(k) + amp * (0.5 + 0.5 * std::sin(speed * t + phase)) * (Model().DofMax(k) - Model().DofMin(k));
+    d[k] =
+        Model().DofMin(k) + amp * (0.5 + 0.5 * std::sin(speed * t + phase)) * (Model().DofMax(k) - Model().DofMin(k));
   }
   return d;
 }
@@ -43,8 +44,8 @@ std::vector<double> Dofs(double t, unsigned seed) {
 void BM_ArkitMap(benchmark::State& state) {
   const auto verts = MarkerVertices();
   perform::Correspondences c(std::vector<std::string>{"forehead", "eye_outer_l", "eye_outer_r", "nose_base", "brow_l",
-                                                      "brow_r", "cheek_l", "cheek_r", "mouth_l", "mouth_r",
-                                                      "upper_lip", "lower_lip"});
+                                                      "brow_r", "cheek_l", "cheek_r", "mouth_l", "mouth_r", "upper_lip",
+                                                      "lower_lip"});
   for (int i = 0; i < 12; ++i) c.Set(i, verts[i]);
   const perform::ArkitMapper mapper(Model(), c);
   const auto d = Dofs(1.0, 3);

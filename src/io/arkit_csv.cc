@@ -12,7 +12,7 @@
 namespace facecap::io {
 namespace {
 
-const char* kRotations[9] = {"HeadYaw",     "HeadPitch",    "HeadRoll",      "LeftEyeYaw", "LeftEyePitch",
+const char* kRotations[9] = {"HeadYaw",     "HeadPitch",   "HeadRoll",      "LeftEyeYaw",  "LeftEyePitch",
                              "LeftEyeRoll", "RightEyeYaw", "RightEyePitch", "RightEyeRoll"};
 
 std::vector<std::string> Split(const std::string& line) {
@@ -93,7 +93,8 @@ ArkitTake ReadArkitCsv(const std::string& path, double fps) {
   for (size_t i = 0; i < header.size(); ++i)
     if (const auto c = perform::ArkitChannelIndex(header[i])) channel_col[*c] = static_cast<int>(i);
   for (int c = 0; c < perform::kArkitChannelCount; ++c)
-    if (channel_col[c] < 0) throw Error(path + ":1: no column for " + perform::LiveLinkName(perform::ArkitChannelNames()[c]));
+    if (channel_col[c] < 0)
+      throw Error(path + ":1: no column for " + perform::LiveLinkName(perform::ArkitChannelNames()[c]));
   ArkitTake take;
   take.fps = fps;
   int line_no = 1;
@@ -102,8 +103,8 @@ ArkitTake ReadArkitCsv(const std::string& path, double fps) {
     if (line.empty() || line == "\r") continue;
     const auto cells = Split(line);
     if (cells.size() != header.size())
-      throw Error(path + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) + " columns, the header has " +
-                  std::to_string(header.size()));
+      throw Error(path + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) +
+                  " columns, the header has " + std::to_string(header.size()));
     auto number = [&](int col) {
       char* end = nullptr;
       const double v = std::strtod(cells[col].c_str(), &end);
@@ -114,7 +115,8 @@ ArkitTake ReadArkitCsv(const std::string& path, double fps) {
     };
     int hh = 0, mm = 0, ss = 0, ff = 0, ms = 0;
     if (std::sscanf(cells[column["Timecode"]].c_str(), "%d:%d:%d:%d.%d", &hh, &mm, &ss, &ff, &ms) < 4)
-      throw Error(path + ":" + std::to_string(line_no) + ": timecode '" + cells[column["Timecode"]] + "' is not HH:MM:SS:FF.mmm");
+      throw Error(path + ":" + std::to_string(line_no) + ": timecode '" + cells[column["Timecode"]] +
+                  "' is not HH:MM:SS:FF.mmm");
     take.times_s.push_back(hh * 3600.0 + mm * 60.0 + ss + (ff + ms / 1000.0) / fps);
     perform::ArkitValues v;
     for (int c = 0; c < perform::kArkitChannelCount; ++c) v[c] = number(channel_col[c]);

@@ -173,7 +173,8 @@ GltfExportReport ExportCharacterGlb(const perform::Character& c, const Character
   const int in_acc = gltf::AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, nf,
                                        {times.front()}, {times.back()});
   const int out_view = gltf::AddView(&model, w.data(), w.size() * 4, 0);
-  const int out_acc = gltf::AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, w.size());
+  const int out_acc =
+      gltf::AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, w.size());
   tinygltf::AnimationSampler sampler;
   sampler.input = in_acc;
   sampler.output = out_acc;

@@ -39,7 +39,10 @@ bool CompactGlbOptions::IsValid(std::string* error) const {
 
 CompactGlbWriter::CompactGlbWriter(std::string path, std::string name, std::vector<Eigen::Vector3f> rest,
                                    std::vector<Eigen::Vector3i> triangles, CompactGlbOptions options)
-    : path_(std::move(path)), name_(std::move(name)), rest_(std::move(rest)), triangles_(std::move(triangles)),
+    : path_(std::move(path)),
+      name_(std::move(name)),
+      rest_(std::move(rest)),
+      triangles_(std::move(triangles)),
       options_(options) {
   std::string why;
   if (!options_.IsValid(&why)) throw Error(path_ + ": compact glTF options: " + why);
@@ -49,8 +52,8 @@ CompactGlbWriter::CompactGlbWriter(std::string path, std::string name, std::vect
   for (size_t t = 0; t < triangles_.size(); ++t)
     for (int k = 0; k < 3; ++k)
       if (triangles_[t](k) < 0 || triangles_[t](k) >= nv)
-        throw Error(path_ + ": triangle " + std::to_string(t) + " refers to vertex " + std::to_string(triangles_[t](k)) +
-                    " of " + std::to_string(nv));
+        throw Error(path_ + ": triangle " + std::to_string(t) + " refers to vertex " +
+                    std::to_string(triangles_[t](k)) + " of " + std::to_string(nv));
   for (int i = 0; i < nv; ++i)
     if (!rest_[i].allFinite()) throw Error(path_ + ": rest vertex " + std::to_string(i) + " is NaN or infinite");
   max_offset_mm_.assign(nv, 0.f);
@@ -81,7 +84,8 @@ void CompactGlbWriter::AddFrame(double time_s, const std::vector<Eigen::Vector3f
   std::vector<float> d(3 * nv);
   for (size_t i = 0; i < nv; ++i) {
     if (!positions_mm[i].allFinite())
-      throw Error(path_ + ": frame " + std::to_string(frames_) + " vertex " + std::to_string(i) + " is NaN or infinite");
+      throw Error(path_ + ": frame " + std::to_string(frames_) + " vertex " + std::to_string(i) +
+                  " is NaN or infinite");
     const Eigen::Vector3f off = positions_mm[i] - rest_[i];
     for (int c = 0; c < 3; ++c) d[3 * i + c] = off(c);
     max_offset_mm_[i] = std::max(max_offset_mm_[i], off.norm());
@@ -112,8 +116,10 @@ CompactGlbReport CompactGlbWriter::Finish() {
   std::vector<uint32_t> moving;
   double static_error = 0;
   for (int i = 0; i < nv; ++i) {
-    if (max_offset_mm_[i] > 0.1 * tol) moving.push_back(static_cast<uint32_t>(i));
-    else static_error = std::max(static_error, static_cast<double>(max_offset_mm_[i]));
+    if (max_offset_mm_[i] > 0.1 * tol)
+      moving.push_back(static_cast<uint32_t>(i));
+    else
+      static_error = std::max(static_error, static_cast<double>(max_offset_mm_[i]));
   }
   const Eigen::Index m = 3 * static_cast<Eigen::Index>(moving.size());
   std::vector<float> raw(3 * static_cast<size_t>(nv));
@@ -159,8 +165,10 @@ CompactGlbReport CompactGlbWriter::Finish() {
     if (!fits(hi)) lo = hi;
     while (lo < hi) {
       const int mid = (lo + hi) / 2;
-      if (fits(mid)) hi = mid;
-      else lo = mid + 1;
+      if (fits(mid))
+        hi = mid;
+      else
+        lo = mid + 1;
     }
     basis = full.leftCols(lo);
   }
@@ -264,7 +272,8 @@ CompactGlbReport CompactGlbWriter::Finish() {
     std::vector<uint32_t> idx;
     for (const auto& t : triangles_)
       for (int k = 0; k < 3; ++k) idx.push_back(static_cast<uint32_t>(t(k)));
-    const int view = gltf::AddView(&model, idx.data(), idx.size() * sizeof(uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    const int view =
+        gltf::AddView(&model, idx.data(), idx.size() * sizeof(uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
     prim.indices = gltf::AddAccessor(&model, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
                                      idx.size(), {0.0}, {static_cast<double>(nv - 1)});
   }
@@ -273,7 +282,8 @@ CompactGlbReport CompactGlbWriter::Finish() {
   std::vector<uint32_t> normal_rows;
   if (nk > 0 && options_.write_normals)
     for (int i = 0; i < nv; ++i)
-      if (normal_basis.middleRows(3 * i, 3).cwiseAbs().maxCoeff() > 1e-6) normal_rows.push_back(static_cast<uint32_t>(i));
+      if (normal_basis.middleRows(3 * i, 3).cwiseAbs().maxCoeff() > 1e-6)
+        normal_rows.push_back(static_cast<uint32_t>(i));
   const int moving_view =
       moving.empty() ? -1 : gltf::AddView(&model, moving.data(), moving.size() * sizeof(uint32_t), 0);
   const int normal_view =

@@ -23,8 +23,8 @@ namespace facecap::io::gltf {
 
 // Appends raw bytes as a new bufferView (4-byte aligned); target 0 = none. Returns its index.
 int AddView(tinygltf::Model* model, const void* data, size_t bytes, int target);
-int AddAccessor(tinygltf::Model* model, int view, int component, int type, size_t count,
-                std::vector<double> min = {}, std::vector<double> max = {});
+int AddAccessor(tinygltf::Model* model, int view, int component, int type, size_t count, std::vector<double> min = {},
+                std::vector<double> max = {});
 // A float VEC3 accessor over xyz (3 per element); bounds when asked (POSITION needs them).
 int AddVec3(tinygltf::Model* model, const std::vector<float>& xyz, bool with_bounds, int target);
 // A sparse float VEC3 accessor of `count` elements, zero except at `indices_view`'s indices

@@ -299,7 +299,8 @@ std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor, int type, 
     const auto& vb = m.buffers.at(vv.buffer);
     const int isize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.sparse.indices.componentType));
     const size_t n = static_cast<size_t>(a.sparse.count);
-    const size_t istart = iv.byteOffset + a.sparse.indices.byteOffset, vstart = vv.byteOffset + a.sparse.values.byteOffset;
+    const size_t istart = iv.byteOffset + a.sparse.indices.byteOffset;
+    const size_t vstart = vv.byteOffset + a.sparse.values.byteOffset;
     if (isize <= 0 || istart + n * isize > ib.data.size() || vstart + n * comps * sizeof(float) > vb.data.size())
       throw Error(path + ": " + what + ": sparse indices or values run past the end of their buffer");
     for (size_t k = 0; k < n; ++k) {

@@ -12,7 +12,8 @@ namespace {
 std::string Canonical(const std::string& s) {
   std::string out;
   for (char c : s)
-    if (c != '_' && c != '.' && c != ' ' && c != '-') out.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+    if (c != '_' && c != '.' && c != ' ' && c != '-')
+      out.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
   return out;
 }
 
@@ -31,17 +32,24 @@ int FindLabel(const std::vector<std::string>& labels, std::initializer_list<cons
 
 const std::array<std::string, kArkitChannelCount>& ArkitChannelNames() {
   static const std::array<std::string, kArkitChannelCount> names = {
-      "eyeBlinkLeft",     "eyeLookDownLeft",  "eyeLookInLeft",     "eyeLookOutLeft",    "eyeLookUpLeft",
-      "eyeSquintLeft",    "eyeWideLeft",      "eyeBlinkRight",     "eyeLookDownRight",  "eyeLookInRight",
-      "eyeLookOutRight",  "eyeLookUpRight",   "eyeSquintRight",    "eyeWideRight",      "jawForward",
-      "jawLeft",          "jawRight",         "jawOpen",           "mouthClose",        "mouthFunnel",
-      "mouthPucker",      "mouthLeft",        "mouthRight",        "mouthSmileLeft",    "mouthSmileRight",
-      "mouthFrownLeft",   "mouthFrownRight",  "mouthDimpleLeft",   "mouthDimpleRight",  "mouthStretchLeft",
-      "mouthStretchRight", "mouthRollLower",  "mouthRollUpper",    "mouthShrugLower",   "mouthShrugUpper",
-      "mouthPressLeft",   "mouthPressRight",  "mouthLowerDownLeft", "mouthLowerDownRight", "mouthUpperUpLeft",
-      "mouthUpperUpRight", "browDownLeft",    "browDownRight",     "browInnerUp",       "browOuterUpLeft",
-      "browOuterUpRight", "cheekPuff",        "cheekSquintLeft",   "cheekSquintRight",  "noseSneerLeft",
-      "noseSneerRight",   "tongueOut"};
+      "eyeBlinkLeft",      "eyeLookDownLeft",    "eyeLookInLeft",
+      "eyeLookOutLeft",    "eyeLookUpLeft",      "eyeSquintLeft",
+      "eyeWideLeft",       "eyeBlinkRight",      "eyeLookDownRight",
+      "eyeLookInRight",    "eyeLookOutRight",    "eyeLookUpRight",
+      "eyeSquintRight",    "eyeWideRight",       "jawForward",
+      "jawLeft",           "jawRight",           "jawOpen",
+      "mouthClose",        "mouthFunnel",        "mouthPucker",
+      "mouthLeft",         "mouthRight",         "mouthSmileLeft",
+      "mouthSmileRight",   "mouthFrownLeft",     "mouthFrownRight",
+      "mouthDimpleLeft",   "mouthDimpleRight",   "mouthStretchLeft",
+      "mouthStretchRight", "mouthRollLower",     "mouthRollUpper",
+      "mouthShrugLower",   "mouthShrugUpper",    "mouthPressLeft",
+      "mouthPressRight",   "mouthLowerDownLeft", "mouthLowerDownRight",
+      "mouthUpperUpLeft",  "mouthUpperUpRight",  "browDownLeft",
+      "browDownRight",     "browInnerUp",        "browOuterUpLeft",
+      "browOuterUpRight",  "cheekPuff",          "cheekSquintLeft",
+      "cheekSquintRight",  "noseSneerLeft",      "noseSneerRight",
+      "tongueOut"};
   return names;
 }
 
@@ -205,8 +213,8 @@ ArkitValues ArkitMapper::Map(const Eigen::VectorXd& dofs, const std::vector<Eige
   }
   // The lower lip relative to the upper: the jaw sideways and forward.
   if (have(lower_lip_)) {
-    const Eigen::Vector3d jaw_shift = have(upper_lip_) ? Eigen::Vector3d(residual[lower_lip_] - residual[upper_lip_])
-                                                       : residual[lower_lip_];
+    const Eigen::Vector3d jaw_shift =
+        have(upper_lip_) ? Eigen::Vector3d(residual[lower_lip_] - residual[upper_lip_]) : residual[lower_lip_];
     v[Index("jawLeft")] = Clamp01(jaw_shift.x() / o.lateral_full_mm);
     v[Index("jawRight")] = Clamp01(-jaw_shift.x() / o.lateral_full_mm);
     v[Index("jawForward")] = Clamp01(jaw_shift.z() / o.forward_full_mm);
@@ -247,7 +255,8 @@ std::vector<std::string> ArkitMapper::DrivenChannels() const {
   if (upper_lip_ >= 0 || lower_lip_ >= 0 || mouth_l_ >= 0 || mouth_r_ >= 0)
     driven[Index("mouthLeft")] = driven[Index("mouthRight")] = true;
   if (lower_lip_ >= 0)
-    for (const char* c : {"jawLeft", "jawRight", "jawForward", "mouthRollLower", "mouthShrugLower"}) driven[Index(c)] = true;
+    for (const char* c : {"jawLeft", "jawRight", "jawForward", "mouthRollLower", "mouthShrugLower"})
+      driven[Index(c)] = true;
   if (upper_lip_ >= 0) driven[Index("mouthRollUpper")] = driven[Index("mouthShrugUpper")] = true;
   if (cheek_l_ >= 0 || cheek_r_ >= 0) driven[Index("cheekPuff")] = true;
   if (eyelid_[0][0] >= 0) driven[Index("eyeBlinkLeft")] = driven[Index("eyeWideLeft")] = true;

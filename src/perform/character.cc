@@ -21,8 +21,9 @@ void Character::Check(const std::string& where) const {
     if (!seen.insert(target_names[k]).second)
       throw Error(where + ": two morph targets are named '" + target_names[k] + "' (names must be unique)");
     if (target_offsets_mm[k].size() != neutral.positions_mm.size())
-      throw Error(where + ": morph target '" + target_names[k] + "' has " + std::to_string(target_offsets_mm[k].size()) +
-                  " vertices, the neutral mesh has " + std::to_string(neutral.positions_mm.size()));
+      throw Error(where + ": morph target '" + target_names[k] + "' has " +
+                  std::to_string(target_offsets_mm[k].size()) + " vertices, the neutral mesh has " +
+                  std::to_string(neutral.positions_mm.size()));
   }
 }
 
@@ -99,7 +100,8 @@ BlendshapeSolver::BlendshapeSolver(const Character& character, std::vector<int> 
   }
 }
 
-BlendshapeSolveSummary BlendshapeSolver::Solve(const std::vector<Eigen::Vector3d>& targets_mm, const ArkitValues* arkit) {
+BlendshapeSolveSummary BlendshapeSolver::Solve(const std::vector<Eigen::Vector3d>& targets_mm,
+                                               const ArkitValues* arkit) {
   if (targets_mm.size() != marker_vertices_.size())
     throw Error("blendshape solve: " + std::to_string(targets_mm.size()) + " marker targets, the solver has " +
                 std::to_string(marker_vertices_.size()) + " markers");

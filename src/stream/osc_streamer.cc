@@ -20,8 +20,7 @@ int ParsePort(const std::string& text, const std::string& url, const char* what)
   if (text.empty() || text.size() > 5 || text.find_first_not_of("0123456789") != std::string::npos)
     throw Error("--stream '" + url + "': " + what + " '" + text + "' is not a port number (1-65535)");
   const int port = std::stoi(text);
-  if (port < 1 || port > 65535)
-    throw Error("--stream '" + url + "': " + what + " " + text + " is outside 1-65535");
+  if (port < 1 || port > 65535) throw Error("--stream '" + url + "': " + what + " " + text + " is outside 1-65535");
   return port;
 }
 
@@ -62,7 +61,7 @@ StreamFrame MakeStreamFrame(const perform::PerformedFrame& frame, const perform:
     StreamMarker mk;
     mk.label = labels[m];
     mk.position_mm = m < markers_in_head_mm.size() && markers_in_head_mm[m] ? *markers_in_head_mm[m]
-                                                                           : Eigen::Vector3d::Constant(nan);
+                                                                            : Eigen::Vector3d::Constant(nan);
     mk.status = m < statuses.size() ? statuses[m] : (markers_in_head_mm[m] ? "tracked" : "lost");
     s.markers.push_back(mk);
   }
@@ -77,8 +76,7 @@ OscUrl ParseOscUrl(const std::string& url) {
   std::string rest;
   for (const char* scheme : {"osc://", "osc.udp://"})
     if (url.rfind(scheme, 0) == 0) rest = url.substr(std::strlen(scheme));
-  if (rest.empty())
-    throw Error("--stream '" + url + "': expected osc://HOST:PORT (e.g. osc://127.0.0.1:39539)");
+  if (rest.empty()) throw Error("--stream '" + url + "': expected osc://HOST:PORT (e.g. osc://127.0.0.1:39539)");
   OscUrl out;
   const size_t q = rest.find('?');
   std::string query;
@@ -92,7 +90,8 @@ OscUrl ParseOscUrl(const std::string& url) {
     const size_t close = rest.find(']');
     if (close == std::string::npos) throw Error("--stream '" + url + "': unclosed '[' in the host");
     host = rest.substr(1, close - 1);
-    if (close + 1 >= rest.size() || rest[close + 1] != ':') throw Error("--stream '" + url + "': no port after the host");
+    if (close + 1 >= rest.size() || rest[close + 1] != ':')
+      throw Error("--stream '" + url + "': no port after the host");
     port = rest.substr(close + 2);
   } else {
     const size_t colon = rest.rfind(':');
@@ -166,9 +165,9 @@ bool OscStreamer::Send(const StreamFrame& f) {
   const size_t nb = std::min(f.blend_names.size(), f.blend_values.size());
   if (format_ == StreamFormat::kVmc) {
     lo_message ok = lo_message_new();
-    lo_message_add_int32(ok, 1);                   // loaded
-    lo_message_add_int32(ok, 3);                   // calibration state: calibrated
-    lo_message_add_int32(ok, 0);                   // calibration mode: normal
+    lo_message_add_int32(ok, 1);                       // loaded
+    lo_message_add_int32(ok, 3);                       // calibration state: calibrated
+    lo_message_add_int32(ok, 0);                       // calibration mode: normal
     lo_message_add_int32(ok, f.head.tracked ? 1 : 0);  // tracking status
     add("/VMC/Ext/OK", ok);
     lo_message t = lo_message_new();
@@ -219,8 +218,8 @@ bool OscStreamer::Send(const StreamFrame& f) {
       add("/facecap/marker/" + mk.label, m);
     }
   }
-  const int bytes = impl_->from ? lo_send_bundle_from(impl_->target, impl_->from, bundle)
-                                : lo_send_bundle(impl_->target, bundle);
+  const int bytes =
+      impl_->from ? lo_send_bundle_from(impl_->target, impl_->from, bundle) : lo_send_bundle(impl_->target, bundle);
   const double sent_s = perform::SteadyClockNowS();
   lo_bundle_free_recursive(bundle);
   if (bytes < 0) {

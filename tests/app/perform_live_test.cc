@@ -89,7 +89,8 @@ std::string MakeTake(const face::FaceModel& model, const std::string& dir) {
     for (size_t i = 0; i < vertex.size(); ++i) {
       TrackedMarker m;
       m.status = MarkerStatus::kTracked;
-      const Eigen::Vector3d head = head_from_mesh * pos[i].cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      const Eigen::Vector3d head =
+          head_from_mesh * pos[i].cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
       m.point_in_left_mm = camera_from_head * head;
       m.point_in_head_mm = head;
       m.divergence_mm = head - neutral[i];
@@ -115,10 +116,10 @@ TEST(PerformLive, StreamsEveryFrameAsTheCurvesFileSaysAndExportsHeadPose) {
   facecap::testing::Oscdump dump(port, dir + "/facecap_dump.txt");
   ASSERT_TRUE(dump.running());
   std::string out;
-  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/face.glb --curves " + dir + "/curves.csv --arkit-csv " +
-                    dir + "/arkit.csv --stream osc://127.0.0.1:" + std::to_string(port) +
-                    " --stream-format facecap --realtime --json",
-                &out, dir + "/run.log"),
+  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/face.glb --curves " + dir +
+                                 "/curves.csv --arkit-csv " + dir + "/arkit.csv --stream osc://127.0.0.1:" +
+                                 std::to_string(port) + " --stream-format facecap --realtime --json",
+                             &out, dir + "/run.log"),
             0)
       << out;
   dump.Stop();
@@ -163,7 +164,8 @@ TEST(PerformLive, StreamsEveryFrameAsTheCurvesFileSaysAndExportsHeadPose) {
     } else if (m.path == "/facecap/head") {
       const char* cols[] = {"head_qx", "head_qy", "head_qz", "head_qw", "head_tx_mm", "head_ty_mm", "head_tz_mm"};
       for (int k = 0; k < 7; ++k)
-        worst = std::max(worst, std::abs(m.Float(k) - extra[io::FindExtraColumn(curves, cols[k])]) / (k < 4 ? 1.0 : 100.0));
+        worst =
+            std::max(worst, std::abs(m.Float(k) - extra[io::FindExtraColumn(curves, cols[k])]) / (k < 4 ? 1.0 : 100.0));
     }
   }
   EXPECT_EQ(frames_seen, kFrames) << dump.Text().substr(0, 2000);
@@ -176,7 +178,8 @@ TEST(PerformLive, StreamsEveryFrameAsTheCurvesFileSaysAndExportsHeadPose) {
   const io::GlbAnimation glb = io::ReadAnimatedGlb(dir + "/face.glb");
   double worst_yaw = 0, worst_glb = 0;
   for (int f = 0; f < kFrames; ++f) {
-    worst_yaw = std::max(worst_yaw, std::abs(curves.extra_values[f][io::FindExtraColumn(curves, "head_yaw_rad")] - YawAt(f)));
+    worst_yaw =
+        std::max(worst_yaw, std::abs(curves.extra_values[f][io::FindExtraColumn(curves, "head_yaw_rad")] - YawAt(f)));
     worst_yaw = std::max(worst_yaw, std::abs(arkit.head_yaw_pitch_roll_rad[f][0] - YawAt(f)));
     const Eigen::Quaternionf q(Eigen::AngleAxisf(static_cast<float>(YawAt(f)), Eigen::Vector3f::UnitY()));
     worst_yaw = std::max(worst_yaw, static_cast<double>(glb.NodeRotationAt(f / 30.0).angularDistance(q)));
@@ -189,7 +192,8 @@ TEST(PerformLive, StreamsEveryFrameAsTheCurvesFileSaysAndExportsHeadPose) {
     for (int c = 0; c < perform::kArkitChannelCount; ++c)
       EXPECT_NEAR(arkit.values[f][c], curves.extra_values[f][c], 1e-6);
   }
-  std::printf("head yaw vs truth: worst %.4f rad; compact glb vs facecap: worst vertex %.4f mm\n", worst_yaw, worst_glb);
+  std::printf("head yaw vs truth: worst %.4f rad; compact glb vs facecap: worst vertex %.4f mm\n", worst_yaw,
+              worst_glb);
   EXPECT_LT(worst_yaw, 0.01);
   EXPECT_LE(worst_glb, 0.05);
   // The smile shows in the ARKit channels at the peak, the subject's left more than the right.
@@ -205,9 +209,9 @@ TEST(PerformLive, VmcCarriesTheArkitChannelsAndTheHeadInUnitysFrame) {
   const int port = facecap::testing::FreeUdpPort();
   facecap::testing::Oscdump dump(port, dir + "/vmc_dump.txt");
   std::string out;
-  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/face.glb --curves " + dir + "/curves.csv --stream osc://127.0.0.1:" +
-                    std::to_string(port) + " --json",
-                &out, dir + "/run.log"),
+  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/face.glb --curves " + dir +
+                                 "/curves.csv --stream osc://127.0.0.1:" + std::to_string(port) + " --json",
+                             &out, dir + "/run.log"),
             0)
       << out;
   dump.Stop();
@@ -246,12 +250,13 @@ TEST(PerformLive, DrivesACharactersOwnArkitShapes) {
   io::ExportCharacterGlb(c, still, dir + "/character.glb");
   std::string out;
   ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --mesh " + dir + "/character.glb --out " + dir +
-                    "/driven.glb --curves " + dir + "/curves.csv --json",
-                &out, dir + "/run.log"),
+                                 "/driven.glb --curves " + dir + "/curves.csv --json",
+                             &out, dir + "/run.log"),
             0)
       << out;
   const auto j = Json(out);
-  std::printf("character: %s, %zu bytes for %d frames\n", j["character"].dump().c_str(), j["bytes"].get<size_t>(), kFrames);
+  std::printf("character: %s, %zu bytes for %d frames\n", j["character"].dump().c_str(), j["bytes"].get<size_t>(),
+              kFrames);
   EXPECT_EQ(j["character"]["targets"], c.target_names.size());
   EXPECT_EQ(j["character"]["arkit_named"], c.target_names.size());
   EXPECT_LT(j["character"]["marker_rms_mm"]["median"].get<double>(), 0.5);
@@ -261,9 +266,12 @@ TEST(PerformLive, DrivesACharactersOwnArkitShapes) {
   ASSERT_EQ(g.key_times_s.size(), static_cast<size_t>(kFrames));
   const size_t nk = c.target_names.size();
   const int peak = (kFrames + 4) / 2;
-  const auto index = [&](const char* n) { return std::find(c.target_names.begin(), c.target_names.end(), n) - c.target_names.begin(); };
-  std::printf("peak weights: smileL %.3f smileR %.3f jawOpen %.3f\n", g.key_weights[peak * nk + index("mouthSmileLeft")],
-              g.key_weights[peak * nk + index("mouthSmileRight")], g.key_weights[peak * nk + index("jawOpen")]);
+  const auto index = [&](const char* n) {
+    return std::find(c.target_names.begin(), c.target_names.end(), n) - c.target_names.begin();
+  };
+  std::printf("peak weights: smileL %.3f smileR %.3f jawOpen %.3f\n",
+              g.key_weights[peak * nk + index("mouthSmileLeft")], g.key_weights[peak * nk + index("mouthSmileRight")],
+              g.key_weights[peak * nk + index("jawOpen")]);
   // The baked shapes overlap (cheekSquint and mouthDimple carry the smile muscle too), so the smile
   // may be shared between them; the face they make is the truth, and the jaw is its own shape.
   EXPECT_GT(g.key_weights[peak * nk + index("mouthSmileLeft")], 0.3);
@@ -288,7 +296,9 @@ TEST(PerformLive, DrivesACharactersOwnArkitShapes) {
   bare.times_s = {0.0};
   bare.frames_mm = {bare.rest_positions_mm};
   io::ExportCompactGlb(bare, dir + "/bare.glb");
-  EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --mesh " + dir + "/bare.glb --out " + dir + "/x.glb", &out, dir + "/bad.log"), 0);
+  EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --mesh " + dir + "/bare.glb --out " + dir + "/x.glb", &out,
+                             dir + "/bad.log"),
+            0);
   EXPECT_NE(out.find("no morph targets"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir + "/x.glb"));
 }
@@ -300,10 +310,11 @@ TEST(PerformLive, DrivesIctFaceKitsArkitNamedExpressions) {
   const std::string dir = facecap::testing::ScratchDir("perform_ict");
   const std::string take = MakeTake(Model(), dir);
   std::string out;
-  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --mesh " + (ict / "ict_neutral.obj").string() + " --shapes " +
-                                 (ict / "ict_expressions").string() + " --out " + dir + "/ict.glb --json",
-                             &out, dir + "/run.log"),
-            0)
+  ASSERT_EQ(
+      RunFacecapLogged("perform --markers " + take + " --mesh " + (ict / "ict_neutral.obj").string() + " --shapes " +
+                           (ict / "ict_expressions").string() + " --out " + dir + "/ict.glb --json",
+                       &out, dir + "/run.log"),
+      0)
       << out;
   const auto j = Json(out);
   std::printf("ICT character: %s\n", j["character"].dump().c_str());
@@ -330,18 +341,21 @@ TEST(PerformLive, BadStreamTargetsFailClearlyAndLeaveTheOtherOutputs) {
   const std::string take = MakeTake(Model(), dir);
   std::string out;
   for (const char* url : {"127.0.0.1:9000", "osc://127.0.0.1", "osc://127.0.0.1:99999", "osc://:9000"}) {
-    EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/malformed.glb --stream " + url, &out, dir + "/run.log"), 0);
+    EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/malformed.glb --stream " + url, &out,
+                               dir + "/run.log"),
+              0);
     EXPECT_NE(out.find("--stream"), std::string::npos) << out;
     EXPECT_FALSE(fs::exists(dir + "/malformed.glb"));  // stopped before anything was written
   }
-  EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/x.glb --stream osc://127.0.0.1:9000 --stream-format osc2",
-                &out, dir + "/run.log"),
+  EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --out " + dir +
+                                 "/x.glb --stream osc://127.0.0.1:9000 --stream-format osc2",
+                             &out, dir + "/run.log"),
             0);
   EXPECT_NE(out.find("--stream-format"), std::string::npos) << out;
   // A host that does not resolve: the message says so, and the glb and curves are still written.
   EXPECT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/unknown.glb --curves " + dir +
-                    "/unknown.csv --stream osc://no-such-host.invalid:39539",
-                &out, dir + "/run.log"),
+                                 "/unknown.csv --stream osc://no-such-host.invalid:39539",
+                             &out, dir + "/run.log"),
             1);
   EXPECT_NE(out.find("no-such-host.invalid"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir + "/unknown.glb"));
@@ -354,9 +368,9 @@ TEST(PerformLive, BadStreamTargetsFailClearlyAndLeaveTheOtherOutputs) {
   const int held = facecap::testing::FreeUdpPort();
   a.sin_port = htons(held);
   ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
-  EXPECT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir + "/inuse.glb --stream osc://127.0.0.1:39539?from=" +
-                    std::to_string(held),
-                &out, dir + "/run.log"),
+  EXPECT_EQ(RunFacecapLogged("perform --markers " + take + " --out " + dir +
+                                 "/inuse.glb --stream osc://127.0.0.1:39539?from=" + std::to_string(held),
+                             &out, dir + "/run.log"),
             1);
   close(fd);
   EXPECT_NE(out.find("in use"), std::string::npos) << out;

@@ -1,4 +1,6 @@
 // The Live Link Face-style ARKit CSV (io/arkit_csv.h) and the curves file's extra columns.
+#include "facecap/io/arkit_csv.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -6,7 +8,6 @@
 #include <random>
 
 #include "facecap/core/error.h"
-#include "facecap/io/arkit_csv.h"
 #include "facecap/io/contraction_csv.h"
 
 namespace facecap::io {

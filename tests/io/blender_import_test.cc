@@ -151,7 +151,8 @@ TEST(BlenderImport, BlenderPlaysACharactersOwnShapeKeysByName) {
   SampleInBlender(blender, dir.string(), (dir / "character.glb").string(), {0.0, 4 / 30.0, 9 / 30.0}, true, &s);
   EXPECT_EQ(s.names, c.target_names);  // Blender's shape keys carry the character's own names
   double worst = 0;
-  for (int k = 0; k < 3; ++k) worst = std::max(worst, MaxError(s.positions_mm[k], c.PositionsFor(a.weights[k == 0 ? 0 : k == 1 ? 4 : 9])));
+  const int frame_of[3] = {0, 4, 9};
+  for (int k = 0; k < 3; ++k) worst = std::max(worst, MaxError(s.positions_mm[k], c.PositionsFor(a.weights[frame_of[k]])));
   std::printf("character: worst vertex Blender vs facecap %.5f mm\n", worst);
   EXPECT_LE(worst, 0.05);
 }

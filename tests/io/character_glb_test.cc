@@ -2,6 +2,8 @@
 // a .glb with an animated weights channel and read back (names, shapes, weights); a neutral OBJ +
 // shape OBJs; ICT-FaceKit's ARKit-named expressions (skipped when absent) driven by the solver;
 // a glb without morph targets, duplicate and empty names fail with clear messages.
+#include "facecap/io/character_glb.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,7 +13,6 @@
 
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
-#include "facecap/io/character_glb.h"
 #include "facecap/perform/face_loading.h"
 #include "test_util.h"
 
@@ -97,8 +98,11 @@ TEST(CharacterGlb, NeutralAndShapeObjs) {
   ExpectThrowsMentioning([&] { LoadCharacterObjs(dir + "/neutral.obj", {dir + "/small.obj"}); }, "small.obj");
   fs::create_directories(dir + "/other");
   fs::copy_file(shapes[0], dir + "/other/" + fs::path(shapes[0]).filename().string());
-  ExpectThrowsMentioning([&] { LoadCharacterObjs(dir + "/neutral.obj", {shapes[0], dir + "/other/" + fs::path(shapes[0]).filename().string()}); },
-                         "two morph targets are named");
+  ExpectThrowsMentioning(
+      [&] {
+        LoadCharacterObjs(dir + "/neutral.obj", {shapes[0], dir + "/other/" + fs::path(shapes[0]).filename().string()});
+      },
+      "two morph targets are named");
   ExpectThrowsMentioning([&] { LoadCharacterObjs(dir + "/neutral.obj", {}); }, "no shape");
   fs::create_directories(dir + "/empty");
   ExpectThrowsMentioning([&] { ListShapeObjs(dir + "/empty"); }, "no .obj");
@@ -154,10 +158,12 @@ TEST(CharacterGlb, IctFaceKitExpressionsAreDrivenByName) {
   const fs::path ict = fs::path(FACECAP_SHARED_DIR) / "meshes";
   if (!fs::exists(ict / "ict_neutral.obj") || !fs::exists(ict / "ict_expressions"))
     GTEST_SKIP() << "ICT-FaceKit meshes are not in " << ict;
-  const perform::Character c = LoadCharacterObjs((ict / "ict_neutral.obj").string(), ListShapeObjs((ict / "ict_expressions").string()));
+  const perform::Character c =
+      LoadCharacterObjs((ict / "ict_neutral.obj").string(), ListShapeObjs((ict / "ict_expressions").string()));
   int named = 0;
   for (const auto& n : c.target_names) named += perform::ArkitChannelIndex(n).has_value();
-  std::printf("ICT: %zu vertices, %zu shapes, %d with ARKit names\n", c.neutral.positions_mm.size(), c.target_names.size(), named);
+  std::printf("ICT: %zu vertices, %zu shapes, %d with ARKit names\n", c.neutral.positions_mm.size(),
+              c.target_names.size(), named);
   EXPECT_EQ(named, static_cast<int>(c.target_names.size()));
   // Markers: 40 vertices spread over the moving part of the face (farthest-point sampling).
   std::vector<float> motion(c.neutral.positions_mm.size(), 0.f);
@@ -188,7 +194,8 @@ TEST(CharacterGlb, IctFaceKitExpressionsAreDrivenByName) {
     const auto got = c.PositionsFor(s.weights);
     double sum = 0;
     for (size_t i = 0; i < got.size(); ++i) sum += (got[i] - p[i]).squaredNorm();
-    std::printf("ICT seed %u: marker RMS %.3f mm, mesh RMS %.3f mm\n", seed, s.rms_residual_mm, std::sqrt(sum / got.size()));
+    std::printf("ICT seed %u: marker RMS %.3f mm, mesh RMS %.3f mm\n", seed, s.rms_residual_mm,
+                std::sqrt(sum / got.size()));
     EXPECT_LT(s.rms_residual_mm, 0.3);
     EXPECT_LT(std::sqrt(sum / got.size()), 0.5);
   }

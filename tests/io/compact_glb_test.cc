@@ -73,12 +73,14 @@ TEST(CompactGlb, EveryVertexOfEveryFrameWithinTolerance) {
     ASSERT_EQ(g.rest_positions_mm.size(), a.rest_positions_mm.size());
     ASSERT_EQ(static_cast<int>(g.target_offsets_mm.size()), r.components);
     double worst = 0;
-    for (size_t f = 0; f < a.frames_mm.size(); ++f) worst = std::max(worst, MaxError(g.PositionsAt(a.times_s[f]), a.frames_mm[f]));
+    for (size_t f = 0; f < a.frames_mm.size(); ++f)
+      worst = std::max(worst, MaxError(g.PositionsAt(a.times_s[f]), a.frames_mm[f]));
     const double per_frame_bytes = 12.0 * 2 * a.rest_positions_mm.size();  // a POSITION + NORMAL target per frame
-    std::printf("seed %u: %d components (%d grown), %d moving of %d vertices, %.2f MB (%.1f kB/frame), "
-                "worst vertex %.4f mm (writer says %.4f)\n",
-                seed, r.components, r.components_grown, r.moving_vertices, r.vertices, r.bytes / 1e6,
-                r.bytes / 1e3 / a.frames_mm.size(), worst, r.max_error_mm);
+    std::printf(
+        "seed %u: %d components (%d grown), %d moving of %d vertices, %.2f MB (%.1f kB/frame), "
+        "worst vertex %.4f mm (writer says %.4f)\n",
+        seed, r.components, r.components_grown, r.moving_vertices, r.vertices, r.bytes / 1e6,
+        r.bytes / 1e3 / a.frames_mm.size(), worst, r.max_error_mm);
     EXPECT_LE(worst, 0.05);
     EXPECT_LE(r.max_error_mm, 0.05);
     EXPECT_LT(r.bytes, 0.2 * per_frame_bytes * a.frames_mm.size());
@@ -101,7 +103,8 @@ TEST(CompactGlb, GrowsTheBasisForFramesTheSubsampleMissed) {
   EXPECT_GT(r.components_grown, 0);
   const GlbAnimation g = ReadAnimatedGlb(path);
   double worst = 0;
-  for (size_t f = 0; f < a.frames_mm.size(); ++f) worst = std::max(worst, MaxError(g.PositionsAt(a.times_s[f]), a.frames_mm[f]));
+  for (size_t f = 0; f < a.frames_mm.size(); ++f)
+    worst = std::max(worst, MaxError(g.PositionsAt(a.times_s[f]), a.frames_mm[f]));
   EXPECT_LE(worst, 0.05);
 }
 
@@ -139,14 +142,15 @@ TEST(CompactGlb, BadInputThrowsAndLeavesTheOldFile) {
   EXPECT_THROW(w.AddFrame(1.0, nan), Error);
   const Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
   EXPECT_THROW(w.AddFrame(2.0, model.rest().positions_mm, &q), Error);  // head on some frames only
-  EXPECT_EQ(std::filesystem::file_size(path), size_before);  // nothing written before Finish
+  EXPECT_EQ(std::filesystem::file_size(path), size_before);             // nothing written before Finish
   EXPECT_THROW(CompactGlbWriter(path, "f", {}, {}), Error);
   CompactGlbOptions bad;
   bad.tolerance_mm = 0;
   EXPECT_THROW(CompactGlbWriter(path, "f", model.rest().positions_mm, model.rest().triangles, bad), Error);
   CompactGlbWriter empty(path, "f", model.rest().positions_mm, model.rest().triangles);
   EXPECT_THROW(empty.Finish(), Error);
-  EXPECT_THROW(CompactGlbWriter("/nonexistent_dir/x.glb", "f", model.rest().positions_mm, model.rest().triangles), Error);
+  EXPECT_THROW(CompactGlbWriter("/nonexistent_dir/x.glb", "f", model.rest().positions_mm, model.rest().triangles),
+               Error);
 }
 
 }  // namespace

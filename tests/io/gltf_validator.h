@@ -35,11 +35,11 @@ inline std::string GltfValidatorDir(std::string* log) {
       return "";
     }
   }
-  std::ofstream(dir / "validate.js") <<
-      "const v = require('gltf-validator'); const fs = require('fs');\n"
-      "v.validateBytes(new Uint8Array(fs.readFileSync(process.argv[2])), {maxIssues: 1000})\n"
-      "  .then(r => { console.log(JSON.stringify(r.issues)); })\n"
-      "  .catch(e => { console.error(e); process.exit(2); });\n";
+  std::ofstream(dir / "validate.js")
+      << "const v = require('gltf-validator'); const fs = require('fs');\n"
+         "v.validateBytes(new Uint8Array(fs.readFileSync(process.argv[2])), {maxIssues: 1000})\n"
+         "  .then(r => { console.log(JSON.stringify(r.issues)); })\n"
+         "  .catch(e => { console.error(e); process.exit(2); });\n";
   return dir.string();
 }
 

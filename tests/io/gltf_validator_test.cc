@@ -2,6 +2,8 @@
 // export of the default face performing with head motion, and a character with its own
 // blendshapes (0 errors, 0 warnings). Skipped
 // only when npm or node is not installed (scripts/install-deps.sh --test-tools installs them).
+#include "gltf_validator.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -9,7 +11,6 @@
 #include "facecap/io/character_glb.h"
 #include "facecap/io/gltf_export.h"
 #include "facecap/perform/face_loading.h"
-#include "gltf_validator.h"
 #include "test_util.h"
 
 namespace facecap::io {
@@ -37,7 +38,8 @@ MeshAnimation DefaultFacePerformance(const face::FaceModel& model, int frames) {
 class GltfValidator : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!facecap::testing::HaveNpm()) GTEST_SKIP() << "npm/node are not installed (scripts/install-deps.sh --test-tools)";
+    if (!facecap::testing::HaveNpm())
+      GTEST_SKIP() << "npm/node are not installed (scripts/install-deps.sh --test-tools)";
     std::string log;
     dir_ = facecap::testing::GltfValidatorDir(&log);
     ASSERT_FALSE(dir_.empty()) << "npm could not install gltf-validator:\n" << log;

@@ -2,6 +2,8 @@
 // default face: each muscle alone drives its documented channels, the jaw drives jawOpen, marker
 // residuals drive the channels the rig cannot (jawLeft, mouthLeft, cheekPuff ...), eyelid markers
 // drive blinks; bad sizes throw.
+#include "facecap/perform/arkit_channels.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
@@ -9,7 +11,6 @@
 
 #include "default_face_fixture.h"
 #include "facecap/core/error.h"
-#include "facecap/perform/arkit_channels.h"
 
 namespace facecap::perform {
 namespace {
@@ -25,7 +26,8 @@ Correspondences DefaultCorrespondences() {
 }
 
 // The targets a perfectly tracked face gives: each marker's vertex at `dofs`, plus `extra` offsets.
-std::vector<Eigen::Vector3d> TargetsAt(const Eigen::VectorXd& dofs, const std::map<std::string, Eigen::Vector3d>& extra = {}) {
+std::vector<Eigen::Vector3d> TargetsAt(const Eigen::VectorXd& dofs,
+                                       const std::map<std::string, Eigen::Vector3d>& extra = {}) {
   std::vector<Eigen::Vector3f> p;
   const std::vector<double> d(dofs.data(), dofs.data() + dofs.size());
   Face().model->DeformVertices(d, Face().marker_vertices, &p);
@@ -106,7 +108,8 @@ TEST(ArkitChannels, MarkerResidualsDriveWhatTheRigCannot) {
     EXPECT_NEAR(Channel(v, "jawRight"), 0.0, 1e-9);
     // Both lips and corners 3 mm to the subject's right: mouthRight 0.5, the jaw not sideways.
     const Eigen::Vector3d right(-3, 0, 0);
-    v = mapper.Map(dofs, TargetsAt(dofs, {{"lower_lip", right}, {"upper_lip", right}, {"mouth_l", right}, {"mouth_r", right}}));
+    v = mapper.Map(
+        dofs, TargetsAt(dofs, {{"lower_lip", right}, {"upper_lip", right}, {"mouth_l", right}, {"mouth_r", right}}));
     EXPECT_NEAR(Channel(v, "mouthRight"), 0.5, 1e-4);
     EXPECT_NEAR(Channel(v, "jawLeft") + Channel(v, "jawRight"), 0.0, 1e-4);
     // Cheeks pushed 2 mm out of the face: cheekPuff 0.5.
@@ -126,8 +129,12 @@ TEST(ArkitChannels, EyelidMarkersDriveBlinkAndWide) {
   int up = 0, lo = 0;
   for (int v = 0; v < model.rest().VertexCount(); ++v) {
     const auto& p = model.rest().positions_mm[v];
-    if ((p - (eye + Eigen::Vector3f(0, 5, 0))).norm() < (model.rest().positions_mm[up] - (eye + Eigen::Vector3f(0, 5, 0))).norm()) up = v;
-    if ((p - (eye - Eigen::Vector3f(0, 5, 0))).norm() < (model.rest().positions_mm[lo] - (eye - Eigen::Vector3f(0, 5, 0))).norm()) lo = v;
+    if ((p - (eye + Eigen::Vector3f(0, 5, 0))).norm() <
+        (model.rest().positions_mm[up] - (eye + Eigen::Vector3f(0, 5, 0))).norm())
+      up = v;
+    if ((p - (eye - Eigen::Vector3f(0, 5, 0))).norm() <
+        (model.rest().positions_mm[lo] - (eye - Eigen::Vector3f(0, 5, 0))).norm())
+      lo = v;
   }
   Correspondences c({"eyelid_upper_l", "eyelid_lower_l", "lower_lip"});
   c.Set(0, up);
@@ -135,7 +142,8 @@ TEST(ArkitChannels, EyelidMarkersDriveBlinkAndWide) {
   c.Set(2, Face().marker_vertices[11]);
   const ArkitMapper mapper(model, c);
   EXPECT_TRUE(mapper.has_eyelid_markers());
-  const Eigen::Vector3d pu = model.rest().positions_mm[up].cast<double>(), pl = model.rest().positions_mm[lo].cast<double>();
+  const Eigen::Vector3d pu = model.rest().positions_mm[up].cast<double>(),
+                        pl = model.rest().positions_mm[lo].cast<double>();
   const Eigen::Vector3d mid = 0.5 * (pu + pl), half = 0.5 * (pu - pl);
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(model.DofCount());
   const Eigen::Vector3d lip = model.rest().positions_mm[Face().marker_vertices[11]].cast<double>();

@@ -2,13 +2,14 @@
 // face under ARKit names; the solver recovers known weights from marker targets on several seeds,
 // stays within [0, 1], is smooth in time, falls back to the ARKit prior by name where the markers
 // see nothing; bad characters and sizes throw.
+#include "facecap/perform/character.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "default_face_fixture.h"
 #include "facecap/core/error.h"
-#include "facecap/perform/character.h"
 
 namespace facecap::perform {
 namespace {
@@ -20,7 +21,8 @@ const Character& Baked() {
   return c;
 }
 
-std::vector<Eigen::Vector3d> MarkerTargets(const Character& c, const std::vector<double>& w, double noise_mm, unsigned seed) {
+std::vector<Eigen::Vector3d> MarkerTargets(const Character& c, const std::vector<double>& w, double noise_mm,
+                                           unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0, noise_mm);
   const auto p = c.PositionsFor(w);
@@ -66,7 +68,8 @@ TEST(Character, SolverRecoversKnownWeightsOfDistinctShapes) {
     EXPECT_TRUE(s.converged);
     EXPECT_EQ(s.markers_used, 12);
     EXPECT_LT(s.rms_residual_mm, 0.1);
-    for (size_t k = 0; k < truth.size(); ++k) EXPECT_NEAR(s.weights[k], truth[k], 0.05) << c.target_names[k] << " seed " << seed;
+    for (size_t k = 0; k < truth.size(); ++k)
+      EXPECT_NEAR(s.weights[k], truth[k], 0.05) << c.target_names[k] << " seed " << seed;
   }
 }
 
@@ -86,8 +89,8 @@ TEST(Character, SolverFitsTheMarkersOfTheFullArkitCharacter) {
     double sum = 0;
     for (size_t i = 0; i < got.size(); ++i) sum += (got[i] - want[i]).squaredNorm();
     const double rms = std::sqrt(sum / got.size());
-    std::printf("seed %u: marker RMS %.3f mm, whole-mesh RMS vs truth %.3f mm, %d sweeps\n", seed, s.rms_residual_mm, rms,
-                s.sweeps);
+    std::printf("seed %u: marker RMS %.3f mm, whole-mesh RMS vs truth %.3f mm, %d sweeps\n", seed, s.rms_residual_mm,
+                rms, s.sweeps);
     EXPECT_LT(rms, 0.5);
   }
 }

@@ -1,10 +1,10 @@
 // Head motion (perform/head_motion.h): camera_from_head recovered from the markers' two frames,
 // yaw/pitch/roll round trips and signs, HeadMotion's scene frame, VMC's Unity mirror.
+#include "facecap/perform/head_motion.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
-
-#include "facecap/perform/head_motion.h"
 
 namespace facecap::perform {
 namespace {
@@ -36,8 +36,9 @@ TEST(HeadMotion, CameraFromHeadIsRecoveredFromTheMarkers) {
   // Two markers, or collinear ones, cannot fix a pose.
   EXPECT_FALSE(CameraFromHeadFromMarkers({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)},
                                          {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)}));
-  EXPECT_FALSE(CameraFromHeadFromMarkers({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(2, 0, 0)},
-                                         {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(2, 0, 0)}));
+  EXPECT_FALSE(
+      CameraFromHeadFromMarkers({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(2, 0, 0)},
+                                {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(2, 0, 0)}));
 }
 
 TEST(HeadMotion, YawPitchRollRoundTripAndSigns) {

@@ -1,6 +1,8 @@
 // OSC streaming (stream/osc_streamer.h) with a real receiver: liblo's oscdump on the loopback gets
 // one bundle per frame in the VMC and in facecap's address space, with the values sent; URLs,
 // a local port in use and a host that does not resolve fail with clear messages.
+#include "facecap/stream/osc_streamer.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,7 +10,6 @@
 #include <thread>
 
 #include "facecap/core/error.h"
-#include "facecap/stream/osc_streamer.h"
 #include "oscdump.h"
 #include "test_util.h"
 

@@ -51,8 +51,8 @@ class Oscdump {
   // Starts `oscdump -L PORT` writing to `out_path`; waits until it listens.
   Oscdump(int port, std::string out_path) : port_(port), out_path_(std::move(out_path)) {
     const std::string pid_path = out_path_ + ".pid";
-    const std::string cmd = "oscdump -L " + std::to_string(port) + " > '" + out_path_ + "' 2>&1 & echo $! > '" +
-                            pid_path + "'";
+    const std::string cmd =
+        "oscdump -L " + std::to_string(port) + " > '" + out_path_ + "' 2>&1 & echo $! > '" + pid_path + "'";
     if (std::system(cmd.c_str()) != 0) return;
     std::ifstream(pid_path) >> pid_;
     std::this_thread::sleep_for(std::chrono::milliseconds(400));  // let it bind the port

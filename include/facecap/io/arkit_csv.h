@@ -17,9 +17,9 @@
 namespace facecap::io {
 
 struct ArkitTake {
-  double fps = 30.0;                                  // for the timecode's frame field
-  std::vector<double> times_s;                        // increasing, from the take's start
-  std::vector<perform::ArkitValues> values;           // one per time
+  double fps = 30.0;                                     // for the timecode's frame field
+  std::vector<double> times_s;                           // increasing, from the take's start
+  std::vector<perform::ArkitValues> values;              // one per time
   std::vector<Eigen::Vector3d> head_yaw_pitch_roll_rad;  // one per time (empty = zeros)
 };
 

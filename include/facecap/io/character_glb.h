@@ -30,10 +30,10 @@ perform::Character LoadCharacterObjs(const std::string& neutral_obj, const std::
 std::vector<std::string> ListShapeObjs(const std::string& files_or_folder);
 
 struct CharacterAnimation {
-  std::vector<double> times_s;               // increasing
-  std::vector<std::vector<double>> weights;  // per frame, one per target
-  std::vector<Eigen::Quaternionf> head_rotations;      // empty or one per frame
-  std::vector<Eigen::Vector3f> head_translations_mm;   // empty or one per frame
+  std::vector<double> times_s;                        // increasing
+  std::vector<std::vector<double>> weights;           // per frame, one per target
+  std::vector<Eigen::Quaternionf> head_rotations;     // empty or one per frame
+  std::vector<Eigen::Vector3f> head_translations_mm;  // empty or one per frame
 };
 
 // Writes atomically. Throws facecap::Error for mismatched sizes, non-increasing times, NaN weights

@@ -125,7 +125,8 @@ class CompactGlbWriter {
   // for every frame or for none). Throws facecap::Error for a wrong vertex count, NaN, a time
   // that does not increase, or a failed write.
   void AddFrame(double time_s, const std::vector<Eigen::Vector3f>& positions_mm,
-                const Eigen::Quaternionf* head_rotation = nullptr, const Eigen::Vector3f* head_translation_mm = nullptr);
+                const Eigen::Quaternionf* head_rotation = nullptr,
+                const Eigen::Vector3f* head_translation_mm = nullptr);
   int frame_count() const { return frames_; }
   // Writes the .glb atomically and returns what it wrote. Throws facecap::Error for no frames or an
   // unwritable file. Call once.

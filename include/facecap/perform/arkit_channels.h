@@ -37,11 +37,11 @@ std::string LiveLinkName(const std::string& arkit_name);
 
 // Full-scale displacements of the marker-driven channels (mm): a residual this large reads as 1.
 struct ArkitMappingOptions {
-  double lateral_full_mm = 6.0;   // mouthLeft/Right, jawLeft/Right
-  double forward_full_mm = 5.0;   // jawForward
-  double puff_full_mm = 4.0;      // cheekPuff (cheek markers pushed out of the face)
-  double roll_full_mm = 3.0;      // mouthRollUpper/Lower (a lip pulled into the mouth)
-  double shrug_full_mm = 3.0;     // mouthShrugUpper/Lower (a lip pushed up)
+  double lateral_full_mm = 6.0;        // mouthLeft/Right, jawLeft/Right
+  double forward_full_mm = 5.0;        // jawForward
+  double puff_full_mm = 4.0;           // cheekPuff (cheek markers pushed out of the face)
+  double roll_full_mm = 3.0;           // mouthRollUpper/Lower (a lip pulled into the mouth)
+  double shrug_full_mm = 3.0;          // mouthShrugUpper/Lower (a lip pushed up)
   double blink_closed_fraction = 0.2;  // eyelid gap / neutral gap at which eyeBlink reads 1
   double wide_open_fraction = 1.3;     // ... at which eyeWide reads 1
   bool IsValid(std::string* error) const;
@@ -62,8 +62,7 @@ class ArkitMapper {
  public:
   // `correspondences` pairs the pipeline's markers (layout order, by label) with mesh vertices.
   // Throws facecap::Error for invalid options or correspondences outside the mesh.
-  ArkitMapper(const face::FaceModel& face, const Correspondences& correspondences,
-              ArkitMappingOptions options = {});
+  ArkitMapper(const face::FaceModel& face, const Correspondences& correspondences, ArkitMappingOptions options = {});
 
   // The channels from the solved DOFs (muscles, then the jaw angle, rad) and the IK targets per
   // marker in mesh space (NaN = the marker was not used). Throws facecap::Error when the sizes
@@ -79,7 +78,7 @@ class ArkitMapper {
   const face::FaceModel& face_;
   ArkitMappingOptions options_;
   std::vector<std::pair<int, std::vector<std::pair<int, double>>>> muscle_rules_;  // channel, (dof, w)
-  std::vector<int> marker_vertex_;  // per marker, -1 unpaired
+  std::vector<int> marker_vertex_;                                                 // per marker, -1 unpaired
   // Marker indices by role (-1 absent).
   int upper_lip_ = -1, lower_lip_ = -1, mouth_l_ = -1, mouth_r_ = -1, cheek_l_ = -1, cheek_r_ = -1;
   std::array<std::array<int, 2>, 2> eyelid_ = {{{-1, -1}, {-1, -1}}};  // [left/right][upper/lower]

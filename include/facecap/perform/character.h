@@ -24,8 +24,8 @@ namespace facecap::perform {
 
 struct Character {
   std::string name = "character";
-  Mesh neutral;                                              // mm, the mesh frame
-  std::vector<std::string> target_names;                     // unique, non-empty
+  Mesh neutral;                                                 // mm, the mesh frame
+  std::vector<std::string> target_names;                        // unique, non-empty
   std::vector<std::vector<Eigen::Vector3f>> target_offsets_mm;  // per target, per vertex (from neutral)
   // Throws facecap::Error naming `where` for no targets, an empty or duplicate name, or a target
   // whose vertex count differs from the neutral's.
@@ -42,7 +42,7 @@ struct BlendshapeSolveOptions {
   double regularisation_mm2 = 0.05;  // lambda: pull toward the prior, mm^2 per unit weight^2
   double smoothness_mm2 = 0.2;       // mu: pull toward the previous frame's weights
   int max_sweeps = 2000;
-  double tolerance = 1e-7;           // stop when no weight changes by more than this
+  double tolerance = 1e-7;  // stop when no weight changes by more than this
   bool IsValid(std::string* error) const;
 };
 
@@ -51,7 +51,7 @@ struct BlendshapeSolveSummary {
   int sweeps = 0;
   bool converged = false;
   int markers_used = 0;
-  double rms_residual_mm = 0;   // over the used markers
+  double rms_residual_mm = 0;  // over the used markers
 };
 
 class BlendshapeSolver {

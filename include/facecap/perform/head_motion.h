@@ -41,7 +41,7 @@ Eigen::Matrix3d RotationFromYawPitchRoll(double yaw_rad, double pitch_rad, doubl
 
 // One frame of head motion in the scene frame.
 struct HeadSample {
-  bool tracked = false;                       // a pose was measured this frame (else held / identity)
+  bool tracked = false;  // a pose was measured this frame (else held / identity)
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  // world_from_mesh rotation
   Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();      // mesh origin, minus its first frame's
   Eigen::Vector3d yaw_pitch_roll_rad = Eigen::Vector3d::Zero();

@@ -46,15 +46,15 @@ const char* StreamFormatName(StreamFormat format);
 struct StreamMarker {
   std::string label;
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  // head frame, mm (NaN = not seen)
-  std::string status;                                      // tracked | carried | lost
+  std::string status;                                     // tracked | carried | lost
 };
 
 // One frame to stream.
 struct StreamFrame {
   int64_t index = 0;
-  double time_s = 0;  // on the take's clock
+  double time_s = 0;                                                 // on the take's clock
   double capture_time_s = std::numeric_limits<double>::quiet_NaN();  // host steady clock; NaN = now
-  std::vector<std::string> blend_names;  // the ARKit channels, or a character's own targets
+  std::vector<std::string> blend_names;                              // the ARKit channels, or a character's own targets
   std::vector<double> blend_values;
   std::vector<std::string> muscle_names;
   std::vector<double> muscle_values;
@@ -74,15 +74,15 @@ StreamFrame MakeStreamFrame(const perform::PerformedFrame& frame, const perform:
                             const std::vector<std::string>& statuses);
 
 struct StreamStats {
-  int64_t frames_sent = 0;      // bundles that left
-  int64_t send_errors = 0;      // bundles that failed
+  int64_t frames_sent = 0;  // bundles that left
+  int64_t send_errors = 0;  // bundles that failed
   size_t bytes_sent = 0;
-  double packets_per_s = 0;     // over the last second of sends
+  double packets_per_s = 0;                                             // over the last second of sends
   double latency_median_ms = std::numeric_limits<double>::quiet_NaN();  // capture -> sent, whole run
   double latency_p95_ms = std::numeric_limits<double>::quiet_NaN();
   double latency_max_ms = std::numeric_limits<double>::quiet_NaN();
   double latency_latest_ms = std::numeric_limits<double>::quiet_NaN();
-  std::string last_error;       // empty when every send succeeded
+  std::string last_error;  // empty when every send succeeded
 };
 
 class OscStreamer {
