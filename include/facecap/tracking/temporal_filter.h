@@ -29,7 +29,7 @@ struct FilterSettings {
   double min_cutoff_hz = 1.5;       // One Euro: cutoff at rest
   double beta = 1.0;                // One Euro: cutoff gain per mm/s of speed
   double derivative_cutoff_hz = 1.0;
-  int centred_half_window = 5;      // centred: frames each side of the local quadratic fit (1..15)
+  int centred_half_window = 3;      // centred: frames each side of the local quadratic fit (1..15)
   void Check() const;               // throws facecap::Error when out of range
   nlohmann::json ToJson() const;
   static FilterSettings FromJson(const nlohmann::json& json, const std::string& source);

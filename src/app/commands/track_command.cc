@@ -29,7 +29,7 @@ const char* kUsage =
     "                             predicate JSON (default blue)\n"
     "  --layout FILE              marker layout JSON (default assets/markers/default_12.json)\n"
     "  --filter centred|oneeuro|mean3|none  temporal filter (default centred: a zero-phase local\n"
-    "                             quadratic over +-5 frames of the recorded take; oneeuro is the live\n"
+    "                             quadratic over +-3 frames of the recorded take; oneeuro is the live\n"
     "                             default; mean3 the paper's), on head-frame positions and the head\n"
     "                             pose; the raw triangulation is kept in the CSV (raw_x_mm ...)\n"
     "  --paper                    the paper's configuration: labels per view only, the filter (mean3\n"

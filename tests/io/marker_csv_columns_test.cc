@@ -1,0 +1,84 @@
+// The marker CSV's appended columns (issues 11, 13): the raw triangulation beside the filtered
+// position, and the frame's head pose; the first 18 columns and their reader are unchanged.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <fstream>
+#include <sstream>
+
+#include "facecap/io/marker_csv.h"
+
+namespace facecap {
+namespace {
+
+std::vector<std::string> Fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string f;
+  while (std::getline(ss, f, ',')) out.push_back(f);
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+TEST(MarkerCsvColumns, RawAndHeadPoseBesideTheFiltered) {
+  const std::string path = std::string(FACECAP_TEST_TMP) + "/marker_csv_columns.csv";
+  TrackedFrame f;
+  f.index = 7;
+  f.time_s = 0.25;
+  f.template_initialised = true;
+  Rigid3d head;
+  head.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0, 1, 0)).toRotationMatrix();
+  head.t_mm = Eigen::Vector3d(1.5, -2.25, 650);
+  f.camera_from_head = head;
+  TrackedMarker tracked, carried;
+  tracked.status = MarkerStatus::kTracked;
+  tracked.point_in_left_mm = Eigen::Vector3d(10, 20, 600);
+  tracked.raw_point_in_left_mm = Eigen::Vector3d(10.5, 19.5, 601);
+  carried.status = MarkerStatus::kCarried;
+  carried.point_in_left_mm = Eigen::Vector3d(1, 2, 3);
+  carried.raw_point_in_left_mm = Eigen::Vector3d(9, 9, 9);  // stale: not written for a carried row
+  f.markers = {tracked, carried};
+  {
+    MarkerCsvWriter w(path, {"a", "b"});
+    w.Write(f);
+    TrackedFrame no_head = f;
+    no_head.camera_from_head.reset();
+    no_head.index = 8;
+    w.Write(no_head);
+    w.Close();
+  }
+  std::ifstream in(path);
+  std::string header, row_a, row_b, row_c;
+  std::getline(in, header);
+  std::getline(in, row_a);
+  std::getline(in, row_b);
+  std::getline(in, row_c);
+  const auto h = Fields(header);
+  ASSERT_EQ(h.size(), MarkerCsvColumns().size());
+  ASSERT_EQ(h.size(), 28u);
+  EXPECT_EQ(h[6], "status");
+  EXPECT_EQ(h[18], "raw_x_mm");
+  EXPECT_EQ(h[21], "head_qw");
+  EXPECT_EQ(h[27], "head_tz_mm");
+  const auto a = Fields(row_a), b = Fields(row_b), c = Fields(row_c);
+  ASSERT_EQ(a.size(), 28u);
+  ASSERT_EQ(b.size(), 28u);
+  ASSERT_EQ(c.size(), 28u);
+  EXPECT_DOUBLE_EQ(std::stod(a[3]), 10);     // filtered
+  EXPECT_DOUBLE_EQ(std::stod(a[18]), 10.5);  // raw
+  EXPECT_DOUBLE_EQ(std::stod(a[20]), 601);
+  EXPECT_TRUE(b[18].empty());                // carried: no raw triangulation
+  const Eigen::Quaterniond q(std::stod(a[21]), std::stod(a[22]), std::stod(a[23]), std::stod(a[24]));
+  EXPECT_LT(RotationAngleBetween(q.toRotationMatrix(), head.R), 1e-6);
+  EXPECT_DOUBLE_EQ(std::stod(a[25]), 1.5);
+  EXPECT_DOUBLE_EQ(std::stod(a[26]), -2.25);
+  EXPECT_EQ(a.begin() + 21 == a.end() ? "" : a[21], b[21]);  // the same pose on each row of a frame
+  EXPECT_TRUE(c[21].empty() && c[27].empty());  // no head pose: empty fields
+  // The reader still parses the file (first 18 columns).
+  const auto rows = ReadMarkerCsv(path);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_NEAR(rows[0].point_in_left_mm->x(), 10, 1e-9);
+}
+
+}  // namespace
+}  // namespace facecap
