@@ -198,9 +198,11 @@ BENCHMARK(BM_SimpleBlobDetectorRegionsStereo)->Unit(benchmark::kMicrosecond);
 
 // The whole stage per frame once the template is initialised: region detection in both views,
 // assignment, epipolar check, triangulation, filter, head frame, neutral and divergences.
+// Arg 0: the paper's configuration (per-view labels, mean3 on camera-frame positions; the stage as
+// before issue 11); 1: the defaults (3D body-model labels, head-frame One Euro).
 void BM_TrackingStagePerFrame(benchmark::State& state) {
   const Data& d = GetData();
-  TrackerOptions opt;
+  TrackerOptions opt = state.range(0) == 0 ? TrackerOptions::Paper() : TrackerOptions{};
   opt.neutral_frames = 4;
   MarkerTracker tracker(d.subject->rig(), d.layout, d.predicate, opt);
   // Frames rendered 3 apart: cycle forward and back so consecutive frames stay close.
@@ -218,7 +220,7 @@ void BM_TrackingStagePerFrame(benchmark::State& state) {
   }
   state.counters["tracked_fraction"] = total ? static_cast<double>(tracked) / total : 0;
 }
-BENCHMARK(BM_TrackingStagePerFrame)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrackingStagePerFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // Issue 11: a hard take (hard_takes.h, seed 1; rendered once) tracked whole per iteration with the
 // paper's configuration (0: mean3, per-view labels), the live default (1: One Euro, 3D labels) or

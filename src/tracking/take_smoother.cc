@@ -9,6 +9,16 @@
 namespace facecap {
 namespace {
 
+Eigen::Vector3d LogRotation(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-12) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
 // Value at offset 0 of the least-squares quadratic (linear for 3 samples spanning one side,
 // the mean for 2, the sample for 1) through samples (offset, value).
 Eigen::Vector3d LocalQuadraticAtZero(const std::vector<double>& offsets, const std::vector<Eigen::Vector3d>& values) {
@@ -47,9 +57,22 @@ void SmoothTakeZeroPhase(std::vector<TrackedFrame>* frames, int half_window) {
   // Raw inputs (the output is written to f).
   std::vector<std::optional<Rigid3d>> pose(n);
   for (int i = 0; i < n; ++i) pose[i] = f[i].camera_from_head;
-  // The pose is not smoothed: its errors where anchors hide and reappear (a hand) would spread to
-  // the frames around them; the head-frame positions carry the smoothing.
-  const std::vector<std::optional<Rigid3d>>& smoothed_pose = pose;
+  std::vector<std::optional<Rigid3d>> smoothed_pose(n);
+  for (int i = 0; i < n; ++i) {
+    if (!pose[i]) continue;
+    std::vector<double> dt;
+    std::vector<Eigen::Vector3d> rot, trans;
+    for (int k = std::max(0, i - half_window); k <= std::min(n - 1, i + half_window); ++k) {
+      if (!pose[k] || segment[k] != segment[i]) continue;
+      dt.push_back(f[k].time_s - f[i].time_s);
+      rot.push_back(LogRotation(pose[i]->R.transpose() * pose[k]->R));
+      trans.push_back(pose[k]->t_mm);
+    }
+    Rigid3d s;
+    s.R = pose[i]->R * ExpRotation(LocalQuadraticAtZero(dt, rot));
+    s.t_mm = LocalQuadraticAtZero(dt, trans);
+    smoothed_pose[i] = s;
+  }
   for (size_t m = 0; m < markers; ++m) {
     // Neutral of this marker per segment (constant): point_in_head - divergence where both exist.
     std::vector<std::optional<Eigen::Vector3d>> in_head(n);
@@ -82,6 +105,8 @@ void SmoothTakeZeroPhase(std::vector<TrackedFrame>* frames, int half_window) {
         tm.point_in_left_mm = *smoothed_pose[i] * *tm.point_in_head_mm;
     }
   }
+  for (int i = 0; i < n; ++i)
+    if (smoothed_pose[i]) f[i].camera_from_head = smoothed_pose[i];
 }
 
 }  // namespace facecap

@@ -79,7 +79,7 @@ TEST(TakeSmoother, LowersNoiseWithoutLagOnAMovingHead) {
     const double raw = MeanError(take, truth, true);
     SmoothTakeZeroPhase(&take, 3);
     const double smoothed = MeanError(take, truth, false);
-    EXPECT_LT(smoothed, 0.85 * raw) << "seed " << seed;  // the marker noise falls, the pose noise stays
+    EXPECT_LT(smoothed, 0.75 * raw) << "seed " << seed;
     EXPECT_NEAR(MeanError(take, truth, true), raw, 1e-12);  // the raw triangulation is kept
     // Zero phase: the signed error along the motion averages to ~0 (a causal filter lags behind).
     double along = 0;

@@ -1,11 +1,10 @@
 // Zero-phase smoothing of a recorded take (issue 11, `facecap track` default): each tracked
-// marker's head-frame position (so its divergence) is replaced by a local quadratic fit over a
+// marker's head-frame position and the head pose are replaced by a local quadratic fit over a
 // centred window of frames (Savitzky & Golay 1964, with the window cut at gaps and at the take's
 // ends), so a smile or a head turn is not delayed as by a causal filter. Filtering happens in the
 // head frame (divergences), never on camera-frame positions that head motion moves; camera-frame
-// positions are recomposed from the frame's head pose and the smoothed head-frame positions (the
-// pose itself is left as measured: where anchors hide and reappear its errors would spread). The
-// raw triangulation (raw_point_in_left_mm) is kept.
+// positions are recomposed from the smoothed pose and head-frame positions. The raw triangulation
+// (raw_point_in_left_mm) is kept.
 #pragma once
 
 #include <vector>
