@@ -92,7 +92,7 @@ inline void CheckGoals(HardTakeKind kind, uint64_t seed) {
   if (kind == HardTakeKind::kClean && seed == 1) goal.max_error_mm = 0.225;
   if (kind == HardTakeKind::kFastLightNoiseHand) {
     goal.min_coverage = seed == 2 ? 0.91 : 0.96;
-    if (seed == 2) goal = {2, 2, 0.91, 2.0};
+    if (seed == 2) goal = {2, 2, 0.91, 1.0};
   }
   for (const TakeScore* t : {&track, &live}) {
     EXPECT_LE(t->swapped_marker_frames, goal.max_swaps);
