@@ -14,7 +14,7 @@
 namespace facecap {
 namespace {
 
-int Run(const std::string& args, std::string* output) {
+int RunFacecap(const std::string& args, std::string* output) {
   const std::string log = std::string(FACECAP_TEST_TMP) + "/perform_layout.log";
   const int rc = std::system((std::string(FACECAP_EXE) + " " + args + " > " + log + " 2>&1").c_str());
   std::ifstream in(log);
@@ -57,12 +57,12 @@ TEST(PerformLayout, AutoSuggestUsesTheTrackersLayout) {
   std::string out;
   // Without the layout, default-12's names are not in the file: a clear message, no output.
   const std::string glb_default = dir + "/default.glb";
-  EXPECT_NE(Run("perform --markers " + csv + " --out " + glb_default, &out), 0) << out;
+  EXPECT_NE(RunFacecap("perform --markers " + csv + " --out " + glb_default, &out), 0) << out;
   EXPECT_NE(out.find("anchors"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(glb_default));
   // With it: correspondences for every marker, a glb, and the layout kept in the saved setup.
   const std::string glb = dir + "/mine.glb", setup = dir + "/setup.json";
-  ASSERT_EQ(Run("perform --markers " + csv + " --layout " + layout_path + " --out " + glb + " --save-setup " + setup,
+  ASSERT_EQ(RunFacecap("perform --markers " + csv + " --layout " + layout_path + " --out " + glb + " --save-setup " + setup,
                 &out), 0) << out;
   EXPECT_TRUE(std::filesystem::exists(glb));
   std::ifstream in(setup);
@@ -71,7 +71,7 @@ TEST(PerformLayout, AutoSuggestUsesTheTrackersLayout) {
   EXPECT_EQ(j["marker_layout"]["name"], "my-stickers");
   // A layout file that is not one: the error names it.
   std::ofstream(dir + "/bad.json") << "{\"markers\": 3}";
-  EXPECT_NE(Run("perform --markers " + csv + " --layout " + dir + "/bad.json --out " + dir + "/bad.glb", &out), 0);
+  EXPECT_NE(RunFacecap("perform --markers " + csv + " --layout " + dir + "/bad.json --out " + dir + "/bad.glb", &out), 0);
   EXPECT_NE(out.find("bad.json"), std::string::npos) << out;
 }
 
