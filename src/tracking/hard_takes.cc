@@ -66,7 +66,8 @@ DeformationFn ProceduralExpressions(const Mesh& rest, const std::vector<MarkerSp
   const Eigen::Vector3f hinge = jaw ? Eigen::Vector3f(0, slit_y + 42.f, upper->z() - 94.f) : Eigen::Vector3f::Zero();
   return [rest, handles, jaw, slit_y, hinge, speed](int64_t, double t) {
     const double w = 2 * M_PI * speed;
-    const float strength[2] = {static_cast<float>(Bump(w * 0.31 * t - 0.6)), static_cast<float>(Bump(w * 0.23 * t + 1.3))};
+    const float strength[2] = {static_cast<float>(Bump(w * 0.31 * t - 0.6)),
+                               static_cast<float>(Bump(w * 0.23 * t + 1.3))};
     const float jaw_rad = static_cast<float>(0.2 * Bump(w * 0.19 * t - 2.1));
     Deformation d;
     d.contractions = {strength[0], strength[1], jaw_rad};
@@ -195,7 +196,8 @@ HardTake MakeHardTake(HardTakeKind kind, uint64_t seed, int frames) {
     const double cast = Between(seed, 23, -0.1, 0.1);
     o.light_drift.cast_bgr = Eigen::Vector3d(1 - cast, 1, 1 + cast);
     char fast[200];
-    std::snprintf(fast, sizeof fast, "; turns %.0f deg at %.2f rad/s peak, light +-40 %% cast %+.2f, noise %.1f, blur 0.5",
+    std::snprintf(fast, sizeof fast,
+                  "; turns %.0f deg at %.2f rad/s peak, light +-40 %% cast %+.2f, noise %.1f, blur 0.5",
                   amplitude * 180 / M_PI, peak, cast, o.noise_sigma);
     take.description += fast;
   }

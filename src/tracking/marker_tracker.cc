@@ -580,7 +580,8 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
   for (int i = 0; i < n; ++i) all[i] = i;
   std::vector<double> gates(n);
   for (int i = 0; i < n; ++i)
-    gates[i] = std::max(1.0, std::min(options_.label_gate_mm, options_.neighbour_gate_fraction * nearest_among(i, all)));
+    gates[i] = std::max(1.0, std::min(options_.label_gate_mm,
+                                      options_.neighbour_gate_fraction * nearest_among(i, all)));
   std::vector<int> take = SolveGatedAssignment(cost, gates);
   // Second pass: markers left without a candidate, among themselves, for the candidates nobody
   // took; a candidate nearer an assigned marker's measurement than this marker's prediction is
@@ -603,7 +604,8 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
       }
     std::vector<double> g2;
     for (int i : rows)
-      g2.push_back(std::max(1.0, std::min(options_.reacquire_gate_mm, options_.neighbour_gate_fraction * nearest_among(i, rows))));
+      g2.push_back(std::max(1.0, std::min(options_.reacquire_gate_mm,
+                                          options_.neighbour_gate_fraction * nearest_among(i, rows))));
     const std::vector<int> second = SolveGatedAssignment(sub, g2);
     // Far from its prediction is only believable while the body is seen: with fewer than four
     // markers where they belong (a hand over the face), a stray blob would take a hidden label.

@@ -85,8 +85,9 @@ void SmoothTakeZeroPhase(std::vector<TrackedFrame>* frames, int half_window) {
       if (!f[i].template_initialised) continue;
       TrackedMarker& tm = f[i].markers[m];
       const std::optional<Eigen::Vector3d> neutral =
-          tm.point_in_head_mm && tm.divergence_mm ? std::optional<Eigen::Vector3d>(*tm.point_in_head_mm - *tm.divergence_mm)
-                                                  : std::nullopt;
+          tm.point_in_head_mm && tm.divergence_mm
+              ? std::optional<Eigen::Vector3d>(*tm.point_in_head_mm - *tm.divergence_mm)
+              : std::nullopt;
       if (in_head[i]) {
         // The window, cut at the first frame either side where the marker was not tracked.
         std::vector<double> dt;

@@ -85,7 +85,8 @@ inline void CheckGoals(HardTakeKind kind, uint64_t seed) {
     case HardTakeKind::kHand: goal = {0, 0, 0.99, 0.3}; break;
     case HardTakeKind::kFastLightNoiseHand: goal = {0, 0, 0.98, 0.4}; break;
   }
-  // Shortfalls (measured 01:00 UTC, 17 Dec 2026): the clean seed 1 take's mouth corner sits part-hidden in the lips' crease (its
+  // Shortfalls (measured 01:00 UTC, 17 Dec 2026): the clean seed 1 take's mouth corner sits
+  // part-hidden in the lips' crease (its
   // centroid biased; 0.221 mm); on the fast takes stickers turned to grazing angles under noise
   // sigma 5 and motion blur have no predicate-positive pixel in one view (coverage 92-97 %), and
   // seed 2's 26-frame hand over the whole face leaves a stray blob to one hidden label for 2 frames.

@@ -1,4 +1,5 @@
-// Issue 11 on a clean take: head turning +-14 deg, smile, brows, jaw; three seeds (other heads, stickers off the layout). Goals: see hard_take_runner.h.
+// Issue 11 on a clean take: head turning +-14 deg, smile, brows, jaw; three seeds (other heads, stickers off
+// the layout). Goals: see hard_take_runner.h.
 #include "hard_take_runner.h"
 
 namespace facecap {

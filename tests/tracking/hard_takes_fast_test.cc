@@ -1,4 +1,5 @@
-// Issue 11 on fast turns (2-2.5 rad/s, +-35 deg), light +-40 % with a cast, noise 4-5, motion blur and a hand; three seeds (other heads, stickers off the layout). Goals: see hard_take_runner.h.
+// Issue 11 on fast turns (2-2.5 rad/s, +-35 deg), light +-40 % with a cast, noise 4-5, motion blur and a
+// hand; three seeds (other heads, stickers off the layout). Goals: see hard_take_runner.h.
 #include "hard_take_runner.h"
 
 namespace facecap {

@@ -1,4 +1,5 @@
-// Issue 11 on a skin-coloured hand crossing part of the face for 5-30 frames; three seeds (other heads, stickers off the layout). Goals: see hard_take_runner.h.
+// Issue 11 on a skin-coloured hand crossing part of the face for 5-30 frames; three seeds (other heads,
+// stickers off the layout). Goals: see hard_take_runner.h.
 #include "hard_take_runner.h"
 
 namespace facecap {
