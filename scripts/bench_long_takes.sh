@@ -4,6 +4,7 @@
 # lengths. The takes repeat a short rendered performance (the demo's markers, a synthetic take's
 # images as symbolic links), so only facecap's own memory grows with the length.
 # Usage: scripts/bench_long_takes.sh [BUILD_DIR] [MINUTES...]   (default: build 1 5 10)
+# LONG_TAKES=perform|track runs one command only (default both).
 # Prints one markdown row per run: command, minutes, frames, wall s, peak RSS MB, s per 1000 frames.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +13,7 @@ shift || true
 MINUTES=(1 5 10)
 if [ $# -gt 0 ]; then MINUTES=("$@"); fi
 EXE="$BUILD/facecap"
-WORK="${TMPDIR:-/tmp}/facecap_long_takes"
+WORK="${TMPDIR:-/tmp}/facecap_long_takes_${LONG_TAKES:-both}"
 rm -rf "$WORK" && mkdir -p "$WORK"
 
 # A short performance: the demo's tracked markers (96 frames) and a 60-frame synthetic take.
@@ -66,7 +67,9 @@ measure() {  # label minutes frames command...
 
 echo "| command | minutes | frames | wall s | peak RSS MB | s per 1000 frames |"
 echo "|---|---|---|---|---|---|"
+WHAT="${LONG_TAKES:-both}"
 for m in "${MINUTES[@]}"; do
+  [ "$WHAT" = track ] && break
   frames=$((m * 1800))
   make_markers "$frames" "$WORK/markers_$m.csv"
   measure "perform (default keys)" "$m" "$frames" "$EXE" perform --markers "$WORK/markers_$m.csv" \
@@ -74,6 +77,7 @@ for m in "${MINUTES[@]}"; do
   rm -f "$WORK/anim_$m.glb"
 done
 for m in "${MINUTES[@]}"; do
+  [ "$WHAT" = perform ] && break
   frames=$((m * 1800))
   rm -rf "$WORK/long_$m" && mkdir -p "$WORK/long_$m/left" "$WORK/long_$m/right"
   for ((i = 0; i < frames; i++)); do

@@ -366,10 +366,11 @@ StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& ob
     }
     result.views.push_back(r);
   }
+  const size_t seen_by_both = left.size();
   RejectRepeatedViews(&left, &right, &used_index, &result.views);
   if (static_cast<int>(left.size()) < o.min_views)
     throw Error("calibration needs at least " + std::to_string(o.min_views) + " views seen by both cameras" +
-                (obs.size() > left.size() ? " in different poses" : "") + ", got " + std::to_string(left.size()) +
+                (seen_by_both > left.size() ? " in different poses" : "") + ", got " + std::to_string(left.size()) +
                 " of " + std::to_string(obs.size()) + (obs.size() > left.size() ? RejectedList(result.views) : ""));
   CheckViewsDifferInTilt(t, size, left, used_index, result.views);
 

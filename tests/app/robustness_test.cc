@@ -219,6 +219,20 @@ TEST(Robustness, DegenerateCalibrationInputIsRefused) {
   EXPECT_NE(same.output.find("the same target pose as " + dir + "/same_l0.png"), std::string::npos) << same.output;
   EXPECT_EQ(Bytes(dir + "/rig.yml"), "previous\n");
 
+  // Three views of one tilt, the target only slid sideways: parallel planes, degenerate.
+  for (int i = 0; i < 3; ++i) {
+    Rigid3d slid = poses[0];
+    slid.t_mm += Eigen::Vector3d(12.0 * (i - 1), 6.0 * (i - 1), 0);
+    cv::imwrite(dir + "/slid_l" + std::to_string(i) + ".png", capture::RenderTarget(target, rig.left, slid, o));
+    cv::imwrite(dir + "/slid_r" + std::to_string(i) + ".png",
+                capture::RenderTarget(target, rig.right, rig.right_from_left * slid, o));
+  }
+  const Outcome slid = Facecap(base + " --left '" + dir + "/slid_l*.png' --right '" + dir + "/slid_r*.png'", dir);
+  EXPECT_EQ(slid.exit_code, 1);
+  EXPECT_NE(slid.output.find("the target is tilted alike in all 3 views"), std::string::npos) << slid.output;
+  EXPECT_NE(slid.output.find("slid_l"), std::string::npos) << slid.output;
+  EXPECT_EQ(Bytes(dir + "/rig.yml"), "previous\n");
+
   cv::imwrite(dir + "/tiny_l.png", cv::Mat(1, 1, CV_8UC1, cv::Scalar(0)));
   cv::imwrite(dir + "/tiny_r.png", cv::Mat(1, 1, CV_8UC1, cv::Scalar(0)));
   const Outcome tiny = Facecap(base + " --left " + dir + "/tiny_l.png --right " + dir + "/tiny_r.png", dir);
