@@ -11,6 +11,7 @@ namespace facecap::perform {
 
 std::string DefaultFaceMeshPath() { return AssetPath("faces/default_face.obj"); }
 std::string DefaultRigPath() { return AssetPath("rigs/default_rig.json"); }
+std::string PaperRigPath() { return AssetPath("rigs/paper_17.json"); }
 std::string DefaultLayoutPath() { return AssetPath("markers/default_12.json"); }
 
 std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path, const std::string& rig_path) {

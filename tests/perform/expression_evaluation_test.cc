@@ -139,6 +139,51 @@ TEST(ExpressionEvaluationIct, Report) {
 namespace facecap::perform {
 namespace {
 
+// The numbers on ICT's shapes, each on its own and mixes of two or three at partial intensities
+// (docs/perform.md, "Real expressions"): measured 0.73 overall with the corrective layer (0.50
+// pure muscles; the paper's 17 pure: 0.35), the face through its markers.
+TEST(ExpressionEvaluationIct, ShapesAndMixes) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  EvaluationOptions pure_options;
+  pure_options.pipeline.corrective.kind = CorrectiveKind::kNone;
+  ExpressionEvaluator corrected(Ict().neutral), pure(Ict().neutral, pure_options);
+  const EvaluationReport with = corrected.EvaluateAll(Ict().shapes), without = pure.EvaluateAll(Ict().shapes);
+  EXPECT_GT(with.overall.Explained(), 0.70);
+  EXPECT_GT(without.overall.Explained(), 0.45);
+  EXPECT_LT(with.mean_final_rms_mm, 0.05);  // through the markers
+  EXPECT_LT(with.mean_ik_rms_mm, 2.0);
+  EXPECT_LE(with.worse_than_baseline, 8);
+  for (size_t i = 0; i < with.expressions.size(); ++i) {
+    const auto& e = with.expressions[i];
+    EXPECT_GE(e.all.Explained(), without.expressions[i].all.Explained() - 0.05) << e.name;  // (worst: -0.03)
+    if (e.max_marker_move_mm >= 10) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+  }
+  std::map<std::string, const ExpressionShape*> by_name;
+  for (const auto& s : Ict().shapes) by_name[s.name] = &s;
+  const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
+      {{"jawOpen", "mouthSmile_L"}, {0.5, 0.7}},
+      {{"mouthSmile_L", "mouthSmile_R", "browInnerUp_L"}, {0.6, 0.6, 0.8}},
+      {{"mouthPucker", "cheekPuff_R"}, {0.7, 0.5}},
+      {{"jawLeft", "mouthUpperUp_R", "browOuterUp_L"}, {0.8, 0.5, 0.4}},
+      {{"mouthLeft", "jawOpen"}, {0.6, 0.3}}};
+  ScoreSums mixed, mixed_pure;
+  for (const auto& [names, weights] : mixes) {
+    std::vector<const ExpressionShape*> shapes;
+    for (const auto& n : names) shapes.push_back(by_name.at(n));
+    const ExpressionShape mix = MixExpressions(Ict().neutral, shapes, weights);
+    const ExpressionScore a = corrected.Evaluate(mix), b = pure.Evaluate(mix);
+    std::printf("%-48s explained %.2f (pure muscles %.2f, RBF %.2f), IK %.2f mm, after %.3f mm\n", mix.name.c_str(),
+                a.all.Explained(), b.all.Explained(), a.all.BaselineExplained(), a.ik_rms_mm, a.final_rms_mm);
+    EXPECT_GT(a.all.Explained(), 0.4) << mix.name;
+    EXPECT_LT(a.final_rms_mm, 0.05) << mix.name;
+    mixed.Add(a.all);
+    mixed_pure.Add(b.all);
+  }
+  EXPECT_GT(mixed.Explained(), 0.65);
+  EXPECT_GT(mixed.Explained(), mixed_pure.Explained());
+}
+
 // Held out: the rig is fitted to one half of the shapes (the actor's range-of-motion take) and
 // evaluated on the other half, against the default rig on that half.
 TEST(ExpressionEvaluationIct, ActorFitHeldOut) {

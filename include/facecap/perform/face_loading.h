@@ -10,7 +10,8 @@
 namespace facecap::perform {
 
 std::string DefaultFaceMeshPath();  // assets/faces/default_face.obj
-std::string DefaultRigPath();       // assets/rigs/default_rig.json
+std::string DefaultRigPath();       // assets/rigs/default_rig.json (37 muscles + jaw, docs/face.md)
+std::string PaperRigPath();         // assets/rigs/paper_17.json (the paper's 17 + jaw)
 std::string DefaultLayoutPath();    // assets/markers/default_12.json
 
 // The face model for a mesh and a rig file; "" selects the default for either. A mesh other than

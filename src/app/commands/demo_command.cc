@@ -105,9 +105,11 @@ int Run(const std::vector<std::string>& argv) {
   if (ec) throw Error(out_dir + ": cannot create the output folder (" + ec.message() + ")");
   nlohmann::json stage_ms;
 
-  // The subject: the default face and rig, the default markers, a known performance.
+  // The subject: the default face with the paper's rig (17 muscles + jaw: the 12 markers determine
+  // its DOFs, so the demo can check the recovered contractions and expressions), the default
+  // markers, a known performance.
   auto t0 = Clock::now();
-  const std::unique_ptr<face::FaceModel> face_model = perform::LoadFaceModel();
+  const std::unique_ptr<face::FaceModel> face_model = perform::LoadFaceModel("", perform::PaperRigPath());
   std::vector<MarkerSpec> marker_specs = LoadMarkerLayout(perform::DefaultLayoutPath());
   SnapMarkersToMesh(face_model->rest(), &marker_specs);
   Performance performance;
