@@ -102,8 +102,9 @@ TEST(PerformCommand, MarkersToGltfAndCurvesMatchTheTruth) {
   const auto model = perform::LoadFaceModel();
   const Take take = MakeTake(*model, dir, 20);
   std::string out;
+  // Pure muscles (--corrective none), so the curves alone reproduce the exported mesh exactly.
   ASSERT_EQ(RunFacecap("perform --markers " + take.csv + " --out " + dir + "/anim.glb --curves " + dir +
-                           "/curves.csv --save-setup " + dir + "/setup.json --json",
+                           "/curves.csv --save-setup " + dir + "/setup.json --corrective none --json",
                        &out),
             0)
       << out;
