@@ -215,3 +215,28 @@ TEST(ExpressionEvaluationIct, ActorFitHeldOut) {
 
 }  // namespace
 }  // namespace facecap::perform
+
+namespace facecap::perform {
+namespace {
+
+TEST(ExpressionEvaluation, DenseLayoutsGetTheirMarkersOnDistinctVertices) {
+  for (const char* name : {"dense_24", "dense_40"}) {
+    EvaluationOptions o;
+    o.layout = LoadTrackingLayout(std::string(FACECAP_SOURCE_DIR) + "/assets/markers/" + name + ".json");
+    ExpressionEvaluator evaluator(DefaultFaceMesh(), o);
+    std::vector<int> v = evaluator.marker_vertices();
+    EXPECT_EQ(v.size(), static_cast<size_t>(o.layout.size())) << name;
+    EXPECT_EQ(evaluator.marker_names().front(), "forehead");  // the default 12 first
+    std::sort(v.begin(), v.end());
+    EXPECT_EQ(std::unique(v.begin(), v.end()), v.end()) << name;
+    // Each canonical position is on the default face's surface (a vertex within 0.05 mm).
+    for (const auto& m : o.layout.markers) {
+      float best = 1e9f;
+      for (const auto& p : DefaultFaceMesh().positions_mm) best = std::min(best, (p.cast<double>() - m.position_mm).cast<float>().norm());
+      EXPECT_LT(best, 0.05f) << name << " " << m.name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace facecap::perform
