@@ -33,6 +33,8 @@ bool IkOptions::IsValid(std::string* error) const {
   if (!(initial_damping > 0)) return fail("initial_damping must be > 0");
   if (!(temporal_weight >= 0)) return fail("temporal_weight must be >= 0");
   if (!(effort_weight >= 0) || !std::isfinite(effort_weight)) return fail("effort_weight must be >= 0");
+  if (!(effort_weight_underdetermined >= 0) || !std::isfinite(effort_weight_underdetermined))
+    return fail("effort_weight_underdetermined must be >= 0");
   if (!(finite_difference_step > 0) || !(finite_difference_step < 0.1))
     return fail("finite_difference_step must be in (0, 0.1)");
   if (!(head_rotation_prior >= 0) || !(head_shift_prior >= 0)) return fail("the head-frame priors must be >= 0");
@@ -53,6 +55,7 @@ nlohmann::json IkOptions::ToJson() const {
           {"initial_damping", initial_damping},
           {"temporal_weight", temporal_weight},
           {"effort_weight", effort_weight},
+          {"effort_weight_underdetermined", effort_weight_underdetermined},
           {"analytic_jacobian", analytic_jacobian},
           {"finite_difference_step", finite_difference_step},
           {"warm_start", warm_start},
@@ -96,6 +99,7 @@ IkOptions IkOptions::FromJson(const nlohmann::json& j, const std::string& where)
   num("initial_damping", &o.initial_damping);
   num("temporal_weight", &o.temporal_weight);
   num("effort_weight", &o.effort_weight);
+  num("effort_weight_underdetermined", &o.effort_weight_underdetermined);
   boolean("analytic_jacobian", &o.analytic_jacobian);
   num("finite_difference_step", &o.finite_difference_step);
   boolean("warm_start", &o.warm_start);
@@ -295,7 +299,7 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
     else ev.targets = p.targets_mm;
   };
   const double wt = previous ? o.temporal_weight : 0.0;
-  const double we = o.effort_weight;
+  const double we = o.effort_weight + (n > 3 * used ? o.effort_weight_underdetermined : 0.0);
   const Eigen::VectorXd rest = model.RestDofs();
   auto total_cost = [&](const std::vector<Eigen::Vector3d>& r, const Eigen::VectorXd& yy) {
     double c = ev.DataCost(r);

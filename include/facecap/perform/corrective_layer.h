@@ -24,7 +24,7 @@ std::optional<CorrectiveKind> ParseCorrectiveKind(const std::string& name);  // 
 
 struct CorrectiveOptions {
   CorrectiveKind kind = CorrectiveKind::kSurface;
-  double radius_mm = 50.0;        // R: support of the kernel, surface mm, at the default face's size
+  double radius_mm = 70.0;        // R: support of the kernel, surface mm (docs/perform.md: 35-90 mm measured)
   double regularisation = 1e-3;   // added to the kernel matrix' diagonal (relative; 0 = exact)
   double bound_factor = 1.0;      // a vertex's correction <= this x the frame's largest residual
   // The pipeline: spread the residual to the markers as measured (true), or to the targets the IK

@@ -49,6 +49,10 @@ struct IkOptions {
   // activity that explains the markers), so a rig with more DOFs than marker coordinates picks
   // the plainest mix instead of an arbitrary one (0 = off).
   double effort_weight = 0.0;
+  // The same prior, added when the solve is underdetermined (more DOFs than marker coordinates:
+  // the default 37-muscle rig with the 12 markers). 3 mm^2: on ICT's shapes it raised the explained
+  // variance on each half of the shapes alike (docs/perform.md, "Real expressions").
+  double effort_weight_underdetermined = 3.0;
   bool analytic_jacobian = true;     // use the model's derivative when it has one
   double finite_difference_step = 1e-5;  // DOF units
   bool warm_start = true;            // MuscleIk: start from the previous frame's solution
