@@ -144,7 +144,7 @@ namespace facecap::perform {
 namespace {
 
 // The numbers on ICT's shapes, each on its own and mixes of two or three at partial intensities
-// (docs/perform.md, "Real expressions"): measured 0.73 overall with the corrective layer (0.50
+// (docs/perform.md, "Real expressions"): measured 0.80 overall with the corrective layer (0.51
 // pure muscles; the paper's 17 pure: 0.35), the face through its markers.
 TEST(ExpressionEvaluationIct, ShapesAndMixes) {
   if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
