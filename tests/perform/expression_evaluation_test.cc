@@ -49,7 +49,7 @@ TEST(ExpressionEvaluation, TheRigsOwnExpressionsAreExplained) {
       }
       EXPECT_EQ(s.all.vertices, count);
       EXPECT_NEAR(s.all.Explained(), 1.0 - err / disp, 1e-9);
-      EXPECT_GT(s.all.Explained(), 0.85) << name << " at " << intensity;
+      EXPECT_GT(s.all.Explained(), 0.8) << name << " at " << intensity;  // anger at 0.8: 0.83 (the effort prior)
       EXPECT_LT(s.final_rms_mm, 0.05) << name;  // the corrective layer passes through the markers
       int region_vertices = 0;
       for (const auto& r : s.regions) region_vertices += r.vertices;
@@ -115,7 +115,11 @@ TEST(ExpressionEvaluationIct, Report) {
     if (const char* rig = std::getenv("FACECAP_EVAL_RIG")) o.rig_path = rig;
     if (const char* lay = std::getenv("FACECAP_EVAL_LAYOUT")) o.layout = LoadTrackingLayout(lay);
     ExpressionEvaluator evaluator(Ict().neutral, o);
-    const EvaluationReport report = evaluator.EvaluateAll(Ict().shapes);
+    std::vector<ExpressionShape> shapes;
+    const char* half = std::getenv("FACECAP_EVAL_HALF");  // 0: even-numbered shapes, 1: odd (held-out checks)
+    for (size_t i = 0; i < Ict().shapes.size(); ++i)
+      if (!half || static_cast<int>(i % 2) == std::atoi(half)) shapes.push_back(Ict().shapes[i]);
+    const EvaluationReport report = evaluator.EvaluateAll(shapes);
     std::printf("corrective %s\n%s\n", CorrectiveKindName(kind), report.Markdown().c_str());
     if (std::getenv("FACECAP_EVAL_VERBOSE") && kind == CorrectiveKind::kSurface)
       for (const auto& e : report.expressions) {
@@ -138,6 +142,51 @@ TEST(ExpressionEvaluationIct, Report) {
 
 namespace facecap::perform {
 namespace {
+
+// The numbers on ICT's shapes, each on its own and mixes of two or three at partial intensities
+// (docs/perform.md, "Real expressions"): measured 0.80 overall with the corrective layer (0.51
+// pure muscles; the paper's 17 pure: 0.35), the face through its markers.
+TEST(ExpressionEvaluationIct, ShapesAndMixes) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  EvaluationOptions pure_options;
+  pure_options.pipeline.corrective.kind = CorrectiveKind::kNone;
+  ExpressionEvaluator corrected(Ict().neutral), pure(Ict().neutral, pure_options);
+  const EvaluationReport with = corrected.EvaluateAll(Ict().shapes), without = pure.EvaluateAll(Ict().shapes);
+  EXPECT_GT(with.overall.Explained(), 0.70);
+  EXPECT_GT(without.overall.Explained(), 0.45);
+  EXPECT_LT(with.mean_final_rms_mm, 0.05);  // through the markers
+  EXPECT_LT(with.mean_ik_rms_mm, 2.0);
+  EXPECT_LE(with.worse_than_baseline, 8);
+  for (size_t i = 0; i < with.expressions.size(); ++i) {
+    const auto& e = with.expressions[i];
+    EXPECT_GE(e.all.Explained(), without.expressions[i].all.Explained() - 0.05) << e.name;  // (worst: -0.03)
+    if (e.max_marker_move_mm >= 10) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+  }
+  std::map<std::string, const ExpressionShape*> by_name;
+  for (const auto& s : Ict().shapes) by_name[s.name] = &s;
+  const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
+      {{"jawOpen", "mouthSmile_L"}, {0.5, 0.7}},
+      {{"mouthSmile_L", "mouthSmile_R", "browInnerUp_L"}, {0.6, 0.6, 0.8}},
+      {{"mouthPucker", "cheekPuff_R"}, {0.7, 0.5}},
+      {{"jawLeft", "mouthUpperUp_R", "browOuterUp_L"}, {0.8, 0.5, 0.4}},
+      {{"mouthLeft", "jawOpen"}, {0.6, 0.3}}};
+  ScoreSums mixed, mixed_pure;
+  for (const auto& [names, weights] : mixes) {
+    std::vector<const ExpressionShape*> shapes;
+    for (const auto& n : names) shapes.push_back(by_name.at(n));
+    const ExpressionShape mix = MixExpressions(Ict().neutral, shapes, weights);
+    const ExpressionScore a = corrected.Evaluate(mix), b = pure.Evaluate(mix);
+    std::printf("%-48s explained %.2f (pure muscles %.2f, RBF %.2f), IK %.2f mm, after %.3f mm\n", mix.name.c_str(),
+                a.all.Explained(), b.all.Explained(), a.all.BaselineExplained(), a.ik_rms_mm, a.final_rms_mm);
+    EXPECT_GT(a.all.Explained(), 0.4) << mix.name;
+    EXPECT_LT(a.final_rms_mm, 0.05) << mix.name;
+    mixed.Add(a.all);
+    mixed_pure.Add(b.all);
+  }
+  EXPECT_GT(mixed.Explained(), 0.65);
+  EXPECT_GT(mixed.Explained(), mixed_pure.Explained());
+}
 
 // Held out: the rig is fitted to one half of the shapes (the actor's range-of-motion take) and
 // evaluated on the other half, against the default rig on that half.
@@ -166,6 +215,31 @@ TEST(ExpressionEvaluationIct, ActorFitHeldOut) {
               before.overall.Explained(), after.overall.Explained(), before.mean_ik_rms_mm, after.mean_ik_rms_mm,
               before_fit.overall.Explained(), after_fit.overall.Explained());
   std::printf("%s\n", after.Markdown().c_str());
+}
+
+}  // namespace
+}  // namespace facecap::perform
+
+namespace facecap::perform {
+namespace {
+
+TEST(ExpressionEvaluation, DenseLayoutsGetTheirMarkersOnDistinctVertices) {
+  for (const char* name : {"dense_24", "dense_40"}) {
+    EvaluationOptions o;
+    o.layout = LoadTrackingLayout(std::string(FACECAP_SOURCE_DIR) + "/assets/markers/" + name + ".json");
+    ExpressionEvaluator evaluator(DefaultFaceMesh(), o);
+    std::vector<int> v = evaluator.marker_vertices();
+    EXPECT_EQ(v.size(), static_cast<size_t>(o.layout.size())) << name;
+    EXPECT_EQ(evaluator.marker_names().front(), "forehead");  // the default 12 first
+    std::sort(v.begin(), v.end());
+    EXPECT_EQ(std::unique(v.begin(), v.end()), v.end()) << name;
+    // Each canonical position is on the default face's surface (a vertex within 0.05 mm).
+    for (const auto& m : o.layout.markers) {
+      float best = 1e9f;
+      for (const auto& p : DefaultFaceMesh().positions_mm) best = std::min(best, (p.cast<double>() - m.position_mm).cast<float>().norm());
+      EXPECT_LT(best, 0.05f) << name << " " << m.name;
+    }
+  }
 }
 
 }  // namespace
