@@ -1,5 +1,7 @@
 #include "facecap/session/export.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include "facecap/core/error.h"
@@ -102,6 +104,31 @@ std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const 
     }
     case ExportKind::kGlb: {
       if (!model) throw Error("the face has no muscle rig: nothing to animate");
+      // The head's rigid motion as the node's animation when the take measured it (live runs).
+      const bool head = std::any_of(rec.frames.begin(), rec.frames.end(),
+                                    [](const RecordedFrame& f) { return f.head_tracked; });
+      if (options.max_keyframes == 0) {
+        // Default, as `facecap perform` writes it: a compact deformation basis of the take with
+        // every vertex of every frame within 0.05 mm, and one animated weights channel.
+        io::CompactGlbWriter writer(path, "facecap_performance", model->rest().positions_mm, model->rest().triangles);
+        std::vector<Eigen::Vector3f> positions_mm;
+        for (int f = 0; f < rec.frame_count() && !context.cancelled; ++f) {
+          model->DeformGeometric(rec.frames[f].dofs, &positions_mm);
+          const Eigen::Quaternionf rotation = rec.frames[f].head_rotation.cast<float>();
+          const Eigen::Vector3f translation_mm = rec.frames[f].head_translation_mm.cast<float>();
+          writer.AddFrame(rec.frames[f].time_s, positions_mm, head ? &rotation : nullptr,
+                          head ? &translation_mm : nullptr);
+          context.progress = 0.8f * (f + 1) / rec.frame_count();
+        }
+        if (context.cancelled) return "cancelled";
+        const io::CompactGlbReport report = writer.Finish();
+        char line[200];
+        std::snprintf(line, sizeof(line), "compact: %d frames, %d components, %d vertices, within %.3f mm, %.1f kB%s",
+                      report.frames, report.components, report.vertices, report.max_error_mm, report.bytes / 1e3,
+                      head ? ", head motion" : "");
+        summary = line;
+        break;
+      }
       io::MeshAnimation anim;
       anim.name = "facecap_performance";
       anim.rest_positions_mm = model->rest().positions_mm;
@@ -110,6 +137,10 @@ std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const 
         anim.times_s.push_back(rec.frames[f].time_s);
         anim.frames_mm.emplace_back();
         model->DeformGeometric(rec.frames[f].dofs, &anim.frames_mm.back());
+        if (head) {
+          anim.head_rotations.push_back(rec.frames[f].head_rotation.cast<float>());
+          anim.head_translations_mm.push_back(rec.frames[f].head_translation_mm.cast<float>());
+        }
         context.progress = 0.8f * (f + 1) / rec.frame_count();
       }
       if (context.cancelled) return "cancelled";

@@ -38,6 +38,15 @@ constexpr int kDrainPolls = 30;  // polls after Stop that still collect the work
 
 }  // namespace
 
+perform::HeadSample PerformRun::HeadFor(int64_t frame_index) {
+  std::optional<Rigid3d> camera_from_head;
+  while (!pending_head.empty() && pending_head.front().first <= frame_index) {
+    if (pending_head.front().first == frame_index) camera_from_head = pending_head.front().second;
+    pending_head.pop_front();
+  }
+  return head.Add(camera_from_head);
+}
+
 void Session::SetIkSolver(perform::IkSolverKind solver) {
   if (ik_.solver == solver) return;
   ik_.solver = solver;
@@ -164,6 +173,9 @@ Status Session::StartRun(const RunOptions& options) {
   p.shown_times.clear();
   p.first_result_logged = false;
   p.current.reset();
+  p.head = perform::HeadMotion(
+      perform::MeshFromHead(mapping_.neutral_in_head_mm, mapping_.correspondences, face_.model->rest().positions_mm));
+  p.pending_head.clear();
   p.last_tick = PerformClock::now();
   p.recording.reset();
   if (options.record) {
@@ -201,6 +213,9 @@ void Session::PollRun() {
         // The camera frame's capture time (host clock); unknown (no source clock seen): now.
         const double captured_s = std::isfinite(tm.capture_time_s) ? tm.capture_time_s : perform::SteadyClockNowS();
         p.worker->Submit({tm.frame_index, tm.time_s, tm.in_head_mm, captured_s, false});
+        // This frame's head pose from the markers seen in both the camera and the head frame.
+        p.pending_head.emplace_back(tm.frame_index, perform::CameraFromHeadFromMarkers(tm.in_head_mm, tm.in_camera_mm));
+        if (p.pending_head.size() > 64) p.pending_head.pop_front();
       }
     } else if (const auto& take = mapping_.take; take && take->frame_count() > 0) {
       p.take_clock_s += dt_s * p.options.speed;
@@ -229,11 +244,19 @@ void Session::PollRun() {
   const std::string error = p.worker->TakeError();
   if (!error.empty()) log_.Error("performing: " + error);
   std::vector<PerformOutput> results = p.worker->TakeResults();
-  if (p.recording && p.Active() && !results.empty()) {
-    for (const PerformOutput& out : results)
-      p.recording->frames.push_back(ToRecorded(out, face_.model.get(), &face_.expressions));
-    ++recording_.revision;
+  for (const PerformOutput& out : results) {
+    const perform::HeadSample head = p.HeadFor(out.frame.index);
+    if (streaming_.on()) StreamResult(out, head);  // every performed frame leaves as one bundle, oldest first
+    if (p.recording && p.Active()) {
+      RecordedFrame r = ToRecorded(out, face_.model.get(), &face_.expressions);
+      r.head_tracked = head.tracked;
+      r.head_rotation = head.rotation;
+      r.head_translation_mm = head.translation_mm;
+      p.recording->frames.push_back(std::move(r));
+    }
   }
+  if (streaming_.on()) streaming_.stats = streaming_.streamer->stats();
+  if (p.recording && p.Active() && !results.empty()) ++recording_.revision;
   if (p.draining_polls > 0 && --p.draining_polls == 0 && p.recording) {
     char line[220];
     std::snprintf(line, sizeof(line),

@@ -23,7 +23,9 @@ struct ExportOptions {
   std::string folder = "facecap_export";
   std::string base_name = "performance";
   MarkerFormat marker_format = MarkerFormat::kC3d;
-  int max_keyframes = 0;  // .glb: 0 = every frame a key
+  // .glb: 0 = the compact deformation basis (io::CompactGlbWriter, as `facecap perform` writes);
+  // N = one morph target per key, at most N keys.
+  int max_keyframes = 0;
 };
 
 // The file an export writes: <folder>/<base>_curves.csv, <base>.glb, <base>_markers.{c3d,trc,csv}.

@@ -7,8 +7,10 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "facecap/perform/frame_latency.h"
+#include "facecap/perform/head_motion.h"
 #include "facecap/session/perform_worker.h"
 #include "facecap/session/performance_recording.h"
 
@@ -36,6 +38,12 @@ struct PerformRun {
   bool first_result_logged = false;
   std::optional<PerformOutput> current;             // the newest result shown
   std::shared_ptr<PerformanceRecording> recording;  // being recorded (null: not recording)
+  // The head's rigid motion (perform/head_motion.h): live frames carry camera and head-frame
+  // positions, so each submitted frame's camera_from_head waits here for its result; a marker take
+  // has head-frame positions only, and its head holds identity (tracked = false).
+  perform::HeadMotion head;
+  std::deque<std::pair<int64_t, std::optional<Rigid3d>>> pending_head;
+  perform::HeadSample HeadFor(int64_t frame_index);  // pops the frame's pose (and older ones)
 
   bool Active() const { return running || draining_polls > 0; }
   int64_t Dropped() const { return worker ? worker->dropped() - dropped_at_start : 0; }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -22,6 +23,11 @@ struct RecordedFrame {
   double ik_rms_mm = 0;
   int ik_iterations = 0;
   face::ExpressionEstimate expression;
+  // The head's rigid motion (perform/head_motion.h: world_from_mesh, translation from the first
+  // frame's); measured on live runs, identity for a marker take (head_tracked false).
+  bool head_tracked = false;
+  Eigen::Quaterniond head_rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d head_translation_mm = Eigen::Vector3d::Zero();
 };
 
 struct PerformanceRecording {

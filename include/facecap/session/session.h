@@ -37,6 +37,7 @@
 #include "facecap/session/perform_run.h"
 #include "facecap/session/performance_recording.h"
 #include "facecap/session/source_request.h"
+#include "facecap/session/streaming.h"
 #include "facecap/session/tracked_markers.h"
 #include "facecap/tracking/colour_predicate.h"
 
@@ -188,6 +189,7 @@ class Session {
   const RecordingPart& recording() const { return recording_; }
   const PerformRun& run() const { return run_; }
   const ExportsPart& exports() const { return exports_; }
+  const StreamingPart& streaming() const { return streaming_; }
 
   // --- Source and rig ---
   JobHandle OpenSource(const SourceRequest& request);  // builds it on a worker, then starts it
@@ -250,6 +252,14 @@ class Session {
   void SetRunOptions(const RunOptions& options) { run_.options = options; }  // loop and speed while running
   void ShowRecordedFrame(int frame);
 
+  // --- Streaming (issue 13) ---
+  // Opens an OSC/UDP stream to host:port; from then on every frame the run performs (a take
+  // replayed at its rate, or the live tracker) is sent as one bundle: the ARKit channels, the
+  // muscles and jaw, the head pose, the markers. A host that does not resolve or a bad port fails
+  // with the message (also in streaming().error) and leaves a stream already open as it was.
+  Status StartStream(const StreamRequest& request);
+  void StopStream();
+
   // --- Export ---
   JobHandle Export(ExportKind kind, const ExportOptions& options);
 
@@ -261,6 +271,7 @@ class Session {
   std::shared_ptr<PerformanceRecording> NewRecording() const;
   perform::PipelineOptions PipelineOptions() const;
   void PollRun();
+  void StreamResult(const PerformOutput& out, const perform::HeadSample& head);
 
   Log log_;
   JobQueue jobs_{&log_};
@@ -276,6 +287,7 @@ class Session {
   RecordingPart recording_;
   PerformRun run_;
   ExportsPart exports_;
+  StreamingPart streaming_;
 };
 
 // The rig file used for a mesh: assets/rigs/default_rig.json for the default face, else

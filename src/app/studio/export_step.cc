@@ -95,9 +95,13 @@ void DrawExportStep(Studio& studio) {
   ImGui::SetNextItemWidth(120);
   ImGui::InputInt("Max keyframes", &e.options.max_keyframes);
   e.options.max_keyframes = std::max(0, e.options.max_keyframes);
-  Tip("0 = every frame a key; fewer keys bound the file size for long takes");
+  Tip("0 = compact (default): a deformation basis of the take, every vertex within 0.05 mm of every frame;\n"
+      "N = one baked morph target per key, at most N keys");
   DrawExportRow(studio, ExportKind::kGlb, "Export .glb",
-                "Mesh + one baked morph target per key, weights animated (Blender: File > Import > glTF 2.0)",
+                e.options.max_keyframes == 0
+                    ? "Mesh + a compact deformation basis with animated weights, the head motion on the node when "
+                      "measured (Blender: File > Import > glTF 2.0)"
+                    : "Mesh + one baked morph target per key, weights animated (Blender: File > Import > glTF 2.0)",
                 have && studio.session.face().model != nullptr);
 
   Heading("Markers");

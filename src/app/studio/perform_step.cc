@@ -22,6 +22,12 @@ constexpr EnumChoice<perform::IkSolverKind> kSolvers[] = {
 constexpr EnumChoice<perform::DeformMode> kModes[] = {{perform::DeformMode::kGeometric, "Geometric"},
                                                       {perform::DeformMode::kPhysical, "Physical (tissue)"}};
 
+constexpr EnumChoice<stream::StreamFormat> kStreamFormats[] = {
+    {stream::StreamFormat::kVmc, "VMC (perfect sync)",
+     "VSeeFace, Warudo, VNyan: /VMC/Ext/Blend/Val per ARKit channel, the head bone"},
+    {stream::StreamFormat::kFacecap, "facecap",
+     "/facecap/muscle/*, jaw, head, markers, frame number and capture time"}};
+
 const session::PerformanceRecording* Recording(const Studio& studio) {
   const auto& rec = studio.session.recording().recording;
   return rec && !rec->frames.empty() ? rec.get() : nullptr;
@@ -107,6 +113,66 @@ void DrawStats(Studio& studio) {
       ImGui::SetTooltip("the last frame's stages on the worker; IK %d iterations, %d markers used",
                         p.current->frame.ik.iterations, p.current->frame.markers_used);
   }
+}
+
+// The live link: every frame the run performs leaves as one OSC bundle (Session::StartStream).
+void DrawStream(Studio& studio) {
+  PerformStepState& p = studio.perform;
+  session::Session& session = studio.session;
+  const session::StreamingPart& s = session.streaming();
+  Heading("Stream");
+  bool on = s.on();
+  if (ImGui::Checkbox("Stream", &on)) {
+    if (on) {
+      session::StreamRequest request;
+      request.host = p.stream_host;
+      request.port = p.stream_port;
+      request.format = p.stream_format;
+      session.StartStream(request);
+    } else {
+      session.StopStream();
+    }
+  }
+  Tip("Send every performed frame over OSC/UDP (one bundle per frame) while the run goes");
+  {
+    Disabled off(s.on());
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(120);
+    ImGui::InputText("##host", p.stream_host, sizeof(p.stream_host));
+    Tip("Host name or address of the receiver");
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(90);
+    if (ImGui::InputInt("##port", &p.stream_port, 0)) p.stream_port = std::clamp(p.stream_port, 0, 65535);
+    Tip("UDP port of the receiver (VSeeFace / Warudo: 39539)");
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(-1);
+    EnumCombo("##format", &p.stream_format, kStreamFormats);
+  }
+  if (!s.error.empty()) ImGui::TextColored(kBad, "%s", s.error.c_str());
+  if (!s.on() && s.stats.frames_sent == 0) return;
+  const stream::StreamStats& st = s.stats;
+  if (ImGui::BeginTable("stream_stats", 3, ImGuiTableFlags_BordersInnerV)) {
+    ImGui::TableNextColumn();
+    ImGui::TextDisabled("packets/s");
+    ImGui::Text("%.0f", session.run().running ? st.packets_per_s : 0.0);
+    ImGui::TableNextColumn();
+    ImGui::TextDisabled("send latency");
+    if (std::isfinite(st.latency_median_ms))
+      ImGui::Text("%.1f / %.1f ms", st.latency_median_ms, st.latency_p95_ms);
+    else
+      ImGui::TextDisabled("-");
+    Tip("capture timestamp -> bundle sent, median / 95th percentile over the stream");
+    ImGui::TableNextColumn();
+    ImGui::TextDisabled("sent");
+    ImGui::Text("%lld", static_cast<long long>(st.frames_sent));
+    char tip[96];
+    std::snprintf(tip, sizeof(tip), "bundles sent; %lld send errors, %.1f kB", static_cast<long long>(st.send_errors),
+                  st.bytes_sent / 1e3);
+    Tip(tip);
+    ImGui::EndTable();
+  }
+  if (!st.last_error.empty()) ImGui::TextColored(kBad, "send: %s", st.last_error.c_str());
+  if (s.on() && !session.run().running) ImGui::TextDisabled("Run to stream the performed frames");
 }
 
 void DrawTimeline(Studio& studio) {
@@ -328,6 +394,7 @@ void DrawPerformStep(Studio& studio) {
     Tip("Perform every frame of the take as fast as possible into a new recording");
   }
   DrawStats(studio);
+  DrawStream(studio);
   if (running && (session.run().options.loop != p.loop || session.run().options.speed != p.speed)) {
     session::RunOptions options = session.run().options;
     options.loop = p.loop;

@@ -9,6 +9,7 @@
 
 #include "facecap/session/jobs.h"
 #include "facecap/session/perform_worker.h"
+#include "facecap/stream/osc_streamer.h"
 
 namespace facecap::app {
 
@@ -27,6 +28,10 @@ struct PerformStepState {
   // Curves.
   std::vector<bool> plot_dof;
   bool plot_chosen = false;  // the user picked the plotted DOFs (else the four that move most)
+  // Streaming (the session owns the stream; these are what is typed).
+  char stream_host[128] = "127.0.0.1";
+  int stream_port = 39539;
+  stream::StreamFormat stream_format = stream::StreamFormat::kVmc;
 };
 
 void DrawPerformStep(Studio& studio);
