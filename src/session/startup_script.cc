@@ -130,6 +130,10 @@ StartupScript MakeStartupScript(const StartupOptions& o) {
       return s.jobs().Finished("Show frame");
     }));
   }
+  if (o.stream) {
+    const StreamRequest request = *o.stream;
+    add(Step("Stream", [request](Session& s) { return Outcome(s, "Stream", s.StartStream(request)); }));
+  }
   if (o.perform_run) {
     add(Step(
         "Run", [](Session& s) { return Outcome(s, "Run", s.StartRun({})); },

@@ -59,6 +59,7 @@ struct StartupOptions {
   std::string setup_path;                   // a setup file (else --markers auto-suggests, accepts, fits)
   int perform_frame = -1;                   // >= 0: process the take and show this recorded frame
   bool perform_run = false;                 // stream the take through the worker to its end
+  std::optional<StreamRequest> stream;      // open the OSC stream before the run (--stream)
   std::optional<ExportOptions> export_all;  // export every kind once performed
 };
 

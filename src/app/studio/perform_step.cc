@@ -137,16 +137,15 @@ void DrawStream(Studio& studio) {
   {
     Disabled off(s.on());
     ImGui::SameLine();
-    ImGui::SetNextItemWidth(120);
+    ImGui::SetNextItemWidth(-1);
+    EnumCombo("##format", &p.stream_format, kStreamFormats);
+    ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
     ImGui::InputText("##host", p.stream_host, sizeof(p.stream_host));
     Tip("Host name or address of the receiver");
     ImGui::SameLine();
-    ImGui::SetNextItemWidth(90);
+    ImGui::SetNextItemWidth(-1);
     if (ImGui::InputInt("##port", &p.stream_port, 0)) p.stream_port = std::clamp(p.stream_port, 0, 65535);
     Tip("UDP port of the receiver (VSeeFace / Warudo: 39539)");
-    ImGui::SameLine();
-    ImGui::SetNextItemWidth(-1);
-    EnumCombo("##format", &p.stream_format, kStreamFormats);
   }
   if (!s.error.empty()) ImGui::TextColored(kBad, "%s", s.error.c_str());
   if (!s.on() && s.stats.frames_sent == 0) return;

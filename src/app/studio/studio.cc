@@ -87,6 +87,19 @@ session::StartupOptions ScriptOptions(const StudioOptions& options, Studio* stud
   if (!options.setup_path.empty()) studio->map.setup_path_field = options.setup_path;
   o.perform_frame = options.perform_frame;
   o.perform_run = options.perform_run;
+  if (!options.stream_url.empty()) {
+    const stream::OscUrl url = stream::ParseOscUrl(options.stream_url);
+    const auto format = stream::ParseStreamFormat(options.stream_format);
+    if (!format) throw Error("--stream-format must be vmc or facecap, got '" + options.stream_format + "'");
+    session::StreamRequest request;
+    request.host = url.host;
+    request.port = url.port;
+    request.format = *format;
+    o.stream = request;
+    std::snprintf(studio->perform.stream_host, sizeof(studio->perform.stream_host), "%s", url.host.c_str());
+    studio->perform.stream_port = url.port;
+    studio->perform.stream_format = *format;
+  }
   if (!options.export_folder.empty()) {
     studio->export_step.options.folder = options.export_folder;
     o.export_all = studio->export_step.options;
@@ -124,6 +137,10 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
       o.export_folder = value();
     else if (a == "--perform-run")
       o.perform_run = true;
+    else if (a == "--stream")
+      o.stream_url = value();
+    else if (a == "--stream-format")
+      o.stream_format = value();
     else if (a == "--perform-frame") {
       const std::string v = value();
       o.perform_frame = std::atoi(v.c_str());

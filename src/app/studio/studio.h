@@ -23,6 +23,8 @@ struct StudioOptions {
   std::string export_folder;    // non-empty: export all (curves, .glb, markers) there once performed
   int perform_frame = -1;       // >= 0: perform the take at start and show this recorded frame
   bool perform_run = false;     // press Run in the Perform step at start (stream the take live)
+  std::string stream_url;       // --stream osc://HOST:PORT: the Perform step's Stream on at start
+  std::string stream_format = "vmc";
 };
 
 // Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step, --expression,
