@@ -36,7 +36,10 @@ TEST(ExportStep, WritesCurvesGlbAndMarkers) {
   EXPECT_EQ(curves.times_s.size(), 128u);
   EXPECT_EQ(curves.dof_names.size(), 18u);  // 17 muscles and the jaw
   const io::GlbAnimation glb = io::ReadAnimatedGlb(dir + "/out/performance.glb");
-  EXPECT_EQ(glb.target_offsets_mm.size(), 128u);
+  // The compact deformation basis by default: a key per frame, far fewer targets than frames.
+  EXPECT_EQ(glb.key_times_s.size(), 128u);
+  EXPECT_GT(glb.target_offsets_mm.size(), 0u);
+  EXPECT_LT(glb.target_offsets_mm.size(), 128u);
   EXPECT_GT(std::filesystem::file_size(dir + "/out/performance_markers.c3d"), 512u);
 }
 
