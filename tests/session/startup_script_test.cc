@@ -65,6 +65,32 @@ TEST(StartupScript, AMissingMarkerFileEndsTheScriptAndSaysWhy) {
   EXPECT_NE(s.face().model, nullptr);           // what ran before it stays
 }
 
+TEST(StartupScript, StreamOpensBeforeTheRunAndAnUnknownHostEndsTheScript) {
+  StartupOptions o;
+  o.markers = "synth";
+  o.stream = StreamRequest{};
+  o.stream->port = 39642;  // nobody listens: UDP sends still succeed
+  {
+    StartupScript script = MakeStartupScript(o);
+    Session s;
+    Play(s, script);
+    EXPECT_FALSE(script.Failed());
+    EXPECT_TRUE(s.streaming().on());
+    EXPECT_EQ(s.streaming().streamer->url().port, 39642);
+  }
+  o.stream->host = "no-such-host.invalid";
+  o.perform_run = true;
+  StartupScript script = MakeStartupScript(o);
+  Session s;
+  Play(s, script);
+  EXPECT_TRUE(script.Failed());
+  ASSERT_FALSE(script.Report().empty());
+  EXPECT_EQ(script.Report().back(), "Stream: failed");
+  EXPECT_NE(s.streaming().error.find("no-such-host.invalid"), std::string::npos);
+  EXPECT_FALSE(s.run().Active());  // the run after it never started
+  EXPECT_TRUE(s.mapping().Ready());  // what ran before it stays
+}
+
 TEST(StartupScript, ExportsRunEvenWhenOneFailsAndWriteEveryKind) {
   const std::string dir = testing::ScratchDir("script_export");
   StartupOptions o;
