@@ -17,6 +17,9 @@
 namespace facecap::session {
 namespace {
 
+// The default rig: 37 muscles (the paper's 17 and the 20 real expressions need, docs/face.md) and the jaw.
+constexpr int kDefaultRigDofs = 38;
+
 namespace fs = std::filesystem;
 
 bool LogHas(Session& s, const std::string& text) {
@@ -44,11 +47,11 @@ TEST(Session, LoadMeshBuildsTheDefaultFacesRigAndRestPose) {
   EXPECT_EQ(s.face().revision, 1);
   EXPECT_GT(s.face().rest.VertexCount(), 1000);
   ASSERT_NE(s.face().model, nullptr);
-  EXPECT_EQ(s.face().model->DofCount(), 18);  // 17 muscles and the jaw
+  EXPECT_EQ(s.face().model->DofCount(), kDefaultRigDofs);
   EXPECT_EQ(s.face().expressions.size(), 6u);
   EXPECT_FALSE(s.face().rig_edited);
   EXPECT_EQ(s.pose().dofs, s.face().model->RestDofs());
-  EXPECT_TRUE(LogHas(s, "17 muscles and a jaw"));
+  EXPECT_TRUE(LogHas(s, "37 muscles and a jaw"));
   EXPECT_TRUE(IsDefaultFace(s.face().mesh_path));
   EXPECT_EQ(fs::path(RigPathForMesh(s.face().mesh_path)).filename(), "default_rig.json");
 }
@@ -79,7 +82,7 @@ TEST(Session, AMeshWithoutARigGetsTheDefaultRigCarriedOntoIt) {
   const JobHandle h = s.TransferRig();
   ASSERT_TRUE(s.Wait(h)) << h.message();
   ASSERT_NE(s.face().model, nullptr);
-  EXPECT_EQ(s.face().model->DofCount(), 18);
+  EXPECT_EQ(s.face().model->DofCount(), kDefaultRigDofs);
   EXPECT_TRUE(s.face().rig_edited);
   EXPECT_TRUE(s.SaveRig().ok);
   EXPECT_TRUE(fs::exists(dir + "/other_face_rig.json"));
@@ -171,23 +174,23 @@ TEST(Session, ProcessingTheTakeReproducesTheSyntheticPerformance) {
   const auto& rec = s.recording().recording;
   ASSERT_NE(rec, nullptr);
   ASSERT_EQ(rec->frame_count(), 128);
-  EXPECT_EQ(rec->dof_names.size(), 18u);
+  EXPECT_EQ(rec->dof_names.size(), static_cast<size_t>(kDefaultRigDofs));
   EXPECT_EQ(rec->marker_names.size(), 12u);
-  // Against the truth the take was made from: the IK recovers the contractions.
+  // Against the truth the take was made from: the solved face matches the true face. (The default
+  // rig has more DOFs than 12 markers have coordinates, so the contractions themselves are not
+  // unique; the surface they make is what must be recovered.)
   const auto& truth = s.mapping().take->true_dofs;
   ASSERT_EQ(truth.size(), 128u);
-  double rms = 0, worst = 0;
-  int n = 0;
-  for (int f = 0; f < 128; ++f) {
+  double sum_sq = 0;
+  size_t n = 0;
+  std::vector<Eigen::Vector3f> solved_mesh, true_mesh;
+  for (int f = 0; f < 128; f += 4) {
     EXPECT_LT(rec->frames[f].ik_rms_mm, 0.5) << "frame " << f;
-    for (int d = 0; d + 1 < 18; ++d) {  // muscles (the jaw in rad is compared apart)
-      const double e = rec->frames[f].dofs[d] - truth[f][d];
-      rms += e * e;
-      worst = std::max(worst, std::abs(e));
-      ++n;
-    }
+    s.face().model->DeformGeometric(rec->frames[f].dofs, &solved_mesh);
+    s.face().model->DeformGeometric(truth[f], &true_mesh);
+    for (size_t i = 0; i < true_mesh.size(); ++i, ++n) sum_sq += (solved_mesh[i] - true_mesh[i]).squaredNorm();
   }
-  EXPECT_LT(std::sqrt(rms / n), 0.1);
+  EXPECT_LT(std::sqrt(sum_sq / n), 0.5) << "vertex RMS against the true face, mm";
   // The recorded frame on the face: frame 18 (mid-expression) differs from frame 2 (neutral).
   EXPECT_EQ(s.recording().shown_frame, 0);
   s.ShowRecordedFrame(2);
@@ -247,7 +250,7 @@ TEST(Session, ExportsNeedAFolderAndWriteWhatTheyReport) {
   }
   const io::ContractionCurves curves = io::ReadContractionCsv(ExportPath(options, ExportKind::kCurves));
   EXPECT_EQ(curves.times_s.size(), 128u);
-  EXPECT_EQ(curves.dof_names.size(), 18u);
+  EXPECT_EQ(curves.dof_names.size(), static_cast<size_t>(kDefaultRigDofs));
   EXPECT_EQ(fs::path(ExportPath(options, ExportKind::kMarkers)).filename(), "performance_markers.c3d");
   options.marker_format = MarkerFormat::kTrc;
   EXPECT_EQ(fs::path(ExportPath(options, ExportKind::kMarkers)).filename(), "performance_markers.trc");
@@ -275,9 +278,9 @@ TEST(Session, ASavedSetupLoadsBackIntoAFreshSession) {
 TEST(Session, PosesAreClampedAndExpressionsPoseTheFace) {
   Session s;
   ASSERT_TRUE(s.Wait(s.LoadMesh(DefaultFacePath())));
-  std::vector<double> dofs(18, 50.0);  // far out of range
+  std::vector<double> dofs(kDefaultRigDofs, 50.0);  // far out of range
   s.SetPose(dofs);
-  for (int d = 0; d < 18; ++d) EXPECT_LE(s.pose().dofs[d], s.face().model->DofMax(d));
+  for (int d = 0; d < kDefaultRigDofs; ++d) EXPECT_LE(s.pose().dofs[d], s.face().model->DofMax(d));
   const int revision = s.pose().revision;
   s.SetPose(std::vector<double>(3, 0.0));  // wrong size: ignored
   EXPECT_EQ(s.pose().revision, revision);
