@@ -26,6 +26,15 @@ cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const std
                    const std::string& what, int rows, int cols) {
   const cv::FileNode node = fs[key];
   if (node.empty()) throw Error(path + ": missing '" + key + "' (" + what + ")");
+  // The declared size is checked before OpenCV allocates it: a file may declare 2^31 rows.
+  if (node.isMap()) {
+    const cv::FileNode r = node["rows"], c = node["cols"];
+    if (!r.isInt() || !c.isInt()) throw Error(path + ": '" + key + "' (" + what + ") has no whole rows and cols");
+    const int declared_rows = static_cast<int>(r), declared_cols = static_cast<int>(c);
+    if (declared_rows < 1 || declared_cols < 1 || declared_rows > 16 || declared_cols > 16)
+      throw Error(path + ": '" + key + "' (" + what + ") declares " + std::to_string(declared_rows) + "x" +
+                  std::to_string(declared_cols) + ", expected " + std::to_string(rows) + "x" + std::to_string(cols));
+  }
   cv::Mat m;
   try {
     node >> m;
