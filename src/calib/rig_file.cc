@@ -144,11 +144,15 @@ std::string RigDoubts(const StereoRig& rig) {
 
 RigFile LoadRig(const std::string& path) {
   cv::FileStorage fs;
+  bool opened = false;
   try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw Error(path + ": cannot open rig file");
+    opened = fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     throw Error(path + ": not a readable YAML/XML rig file (" + e.msg + ")");
+  } catch (const std::exception& e) {  // OpenCV's parser lets std::length_error through on some garbage
+    throw Error(path + ": not a readable YAML/XML rig file (" + e.what() + ")");
   }
+  if (!opened) throw Error(path + ": cannot open rig file");
   RigFile r;
   const cv::FileNode wn = fs["image_width"], hn = fs["image_height"];
   if (wn.empty() || !wn.isInt()) throw Error(path + ": missing or non-integer 'image_width'");
