@@ -142,7 +142,9 @@ std::string RigDoubts(const StereoRig& rig) {
   return out;
 }
 
-RigFile LoadRig(const std::string& path) {
+namespace {
+// LoadRig without the translation of OpenCV's and the standard library's exceptions.
+RigFile LoadRigUnchecked(const std::string& path) {
   cv::FileStorage fs;
   bool opened = false;
   try {
@@ -195,6 +197,21 @@ RigFile LoadRig(const std::string& path) {
     r.errors.views_rejected = static_cast<int>(ReadReal(e, path, "views_rejected", 0));
   }
   return r;
+}
+}  // namespace
+
+RigFile LoadRig(const std::string& path) {
+  // A malformed file can make OpenCV's FileNode accessors assert (a root that is not a map, a scalar
+  // where a map is expected): every such failure is reported as this file's error.
+  try {
+    return LoadRigUnchecked(path);
+  } catch (const Error&) {
+    throw;
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": malformed rig file (" + e.msg + ")");
+  } catch (const std::exception& e) {
+    throw Error(path + ": malformed rig file (" + e.what() + ")");
+  }
 }
 
 }  // namespace facecap::calib
