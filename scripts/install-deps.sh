@@ -17,7 +17,10 @@ PACKAGES=(
   xvfb xauth libgl1-mesa-dri libgl-dev
 )
 if [ "${1:-}" = "--test-tools" ]; then
-  PACKAGES+=(blender python3-numpy xdotool clang libclang-rt-dev liblo-tools nodejs npm)
+  PACKAGES+=(blender python3-numpy xdotool clang libclang-rt-dev liblo-tools)
+  # node and npm: Debian's only where the machine has none (a node of its own conflicts with them).
+  command -v node >/dev/null 2>&1 || PACKAGES+=(nodejs)
+  command -v npm >/dev/null 2>&1 || PACKAGES+=(npm)
 fi
 
 missing=()

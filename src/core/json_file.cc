@@ -18,6 +18,8 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source)
     const size_t colon = reason.find("parse error");
     if (colon != std::string::npos) reason = reason.substr(colon);
     throw Error(source + ": not valid JSON at byte " + std::to_string(e.byte) + " (" + reason + ")");
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
+    throw Error(source + ": not valid JSON (" + e.what() + ")");
   }
 }
 

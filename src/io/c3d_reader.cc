@@ -26,6 +26,9 @@ std::vector<std::string> C3dParameter::Strings() const {
   std::vector<std::string> out;
   const int width = dims.empty() ? static_cast<int>(data.size()) : dims[0];
   const int count = dims.size() >= 2 ? dims[1] : 1;
+  if (width < 0 || count < 0 || static_cast<size_t>(width) * static_cast<size_t>(count) > data.size())
+    throw Error("C3D parameter: its dimensions " + std::to_string(width) + "x" + std::to_string(count) +
+                " exceed its " + std::to_string(data.size()) + " bytes");
   for (int c = 0; c < count; ++c) {
     std::string s(data.begin() + c * width, data.begin() + (c + 1) * width);
     while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
