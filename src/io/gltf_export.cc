@@ -22,49 +22,12 @@
 namespace facecap::io {
 namespace {
 
-// Appends raw bytes to the single buffer as a new bufferView (4-byte aligned) and returns its index.
-int AddView(tinygltf::Model* model, const void* data, size_t bytes, int target) {
-  auto& buf = model->buffers[0].data;
-  while (buf.size() % 4) buf.push_back(0);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = buf.size();
-  view.byteLength = bytes;
-  if (target) view.target = target;
-  const auto* p = static_cast<const unsigned char*>(data);
-  buf.insert(buf.end(), p, p + bytes);
-  model->bufferViews.push_back(view);
-  return static_cast<int>(model->bufferViews.size()) - 1;
-}
-
-int AddAccessor(tinygltf::Model* model, int view, int component, int type, size_t count,
-                std::vector<double> min = {}, std::vector<double> max = {}) {
-  tinygltf::Accessor a;
-  a.bufferView = view;
-  a.byteOffset = 0;
-  a.componentType = component;
-  a.type = type;
-  a.count = count;
-  a.minValues = std::move(min);
-  a.maxValues = std::move(max);
-  model->accessors.push_back(a);
-  return static_cast<int>(model->accessors.size()) - 1;
-}
-
+// The buffer, accessor and vec3 helpers are the glTF builder's (gltf_builder.h), shared with the
+// compact and character exports.
+using gltf::AddAccessor;
+using gltf::AddView;
 int AddVec3(tinygltf::Model* model, const std::vector<float>& xyz, bool with_bounds) {
-  const size_t n = xyz.size() / 3;
-  std::vector<double> mn, mx;
-  if (with_bounds) {
-    mn.assign(3, n ? 1e300 : 0.0);
-    mx.assign(3, n ? -1e300 : 0.0);
-    for (size_t i = 0; i < n; ++i)
-      for (int k = 0; k < 3; ++k) {
-        mn[k] = std::min(mn[k], static_cast<double>(xyz[3 * i + k]));
-        mx[k] = std::max(mx[k], static_cast<double>(xyz[3 * i + k]));
-      }
-  }
-  const int view = AddView(model, xyz.data(), xyz.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
-  return AddAccessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n, mn, mx);
+  return gltf::AddVec3(model, xyz, with_bounds, TINYGLTF_TARGET_ARRAY_BUFFER);
 }
 
 std::vector<int> KeyframeIndices(int frames, int max_keys) {
