@@ -4,20 +4,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "facecap/calib/rotation_util.h"
 #include "facecap/core/error.h"
 
 namespace facecap {
 namespace {
-
-Eigen::Vector3d LogRotation(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
-Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-12) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
 
 // Value at offset 0 of the least-squares quadratic (linear for 3 samples spanning one side,
 // the mean for 2, the sample for 1) through samples (offset, value).
@@ -65,11 +56,11 @@ void SmoothTakeZeroPhase(std::vector<TrackedFrame>* frames, int half_window) {
     for (int k = std::max(0, i - half_window); k <= std::min(n - 1, i + half_window); ++k) {
       if (!pose[k] || segment[k] != segment[i]) continue;
       dt.push_back(f[k].time_s - f[i].time_s);
-      rot.push_back(LogRotation(pose[i]->R.transpose() * pose[k]->R));
+      rot.push_back(calib::LogSo3(pose[i]->R.transpose() * pose[k]->R));
       trans.push_back(pose[k]->t_mm);
     }
     Rigid3d s;
-    s.R = pose[i]->R * ExpRotation(LocalQuadraticAtZero(dt, rot));
+    s.R = pose[i]->R * calib::ExpSo3(LocalQuadraticAtZero(dt, rot));
     s.t_mm = LocalQuadraticAtZero(dt, trans);
     smoothed_pose[i] = s;
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "facecap/calib/rotation_util.h"
 #include "facecap/core/error.h"
 
 namespace facecap {
@@ -120,16 +121,6 @@ Eigen::Vector3d PointFilter::Update(const Eigen::Vector3d& x, double t_s) {
 }
 
 namespace {
-// Rotation vector (axis x angle) of R, and its inverse.
-Eigen::Vector3d LogRotation(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
-Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-12) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
 }  // namespace
 
 PoseFilter::PoseFilter(FilterSettings settings) : settings_(settings), translation_(settings) { settings_.Check(); }
@@ -153,8 +144,8 @@ Rigid3d PoseFilter::Update(const Rigid3d& pose, double t_s) {
       window_.push_back(pose.R);
       while (static_cast<int>(window_.size()) > settings_.mean_window) window_.pop_front();
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto& R : window_) mean += LogRotation(pose.R.transpose() * R);
-      out.R = pose.R * ExpRotation(mean / static_cast<double>(window_.size()));
+      for (const auto& R : window_) mean += calib::LogSo3(pose.R.transpose() * R);
+      out.R = pose.R * calib::ExpSo3(mean / static_cast<double>(window_.size()));
       break;
     }
     case FilterKind::kOneEuro: {
@@ -166,11 +157,11 @@ Rigid3d PoseFilter::Update(const Rigid3d& pose, double t_s) {
       }
       const double dt = t_s - last_t_s_;
       // The same cutoffs as the points, with rotation in rad scaled to mm at a 100 mm lever arm.
-      const Eigen::Vector3d step = LogRotation(R_hat_.transpose() * pose.R);
+      const Eigen::Vector3d step = calib::LogSo3(R_hat_.transpose() * pose.R);
       const double ad = Alpha(settings_.derivative_cutoff_hz, dt);
       rate_hat_ = ad * (step / dt) + (1 - ad) * rate_hat_;
       const double fc = settings_.min_cutoff_hz + settings_.beta * 100.0 * rate_hat_.norm();
-      R_hat_ = R_hat_ * ExpRotation(Alpha(fc, dt) * step);
+      R_hat_ = R_hat_ * calib::ExpSo3(Alpha(fc, dt) * step);
       out.R = R_hat_;
       break;
     }
