@@ -144,6 +144,8 @@ if(FACECAP_BUILD_TESTS)
       endif()
       target_link_libraries(${exe} PRIVATE facecap_test_paths GTest::gtest GTest::gtest_main)
       target_compile_options(${exe} PRIVATE -include ${CMAKE_SOURCE_DIR}/tests/test_paths.h)
+      # Test code is glue around the library's hot paths: -O1 halves its compile time (the CI budget).
+      target_compile_options(${exe} PRIVATE $<$<CONFIG:Release>:-O1>)
       add_test(NAME ${module}/${name} COMMAND ${exe})
       set_tests_properties(${module}/${name} PROPERTIES
         WORKING_DIRECTORY ${CMAKE_BINARY_DIR} TIMEOUT 900)
@@ -152,6 +154,9 @@ if(FACECAP_BUILD_TESTS)
       endif()
     endforeach()
   endforeach()
+  # Every C++ source keeps the layout of .clang-format (skipped where clang-format is missing).
+  add_test(NAME layout/clang_format COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-format.sh)
+  set_tests_properties(layout/clang_format PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 if(FACECAP_BUILD_FUZZ)

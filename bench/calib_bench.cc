@@ -102,7 +102,9 @@ void FacecapPipeline(benchmark::State& state, const std::string& spec, Calibrati
   state.counters["target_err_mm"] = r.rig.errors.target_error_mean_mm;
 }
 
-void BM_FacecapZhangChessboard(benchmark::State& s) { FacecapPipeline(s, "chessboard:9x6:22", CalibrationMethod::kZhang); }
+void BM_FacecapZhangChessboard(benchmark::State& s) {
+  FacecapPipeline(s, "chessboard:9x6:22", CalibrationMethod::kZhang);
+}
 void BM_FacecapZhangCircles30(benchmark::State& s) { FacecapPipeline(s, "circles30", CalibrationMethod::kZhang); }
 void BM_FacecapTsaiCircles30(benchmark::State& s) { FacecapPipeline(s, "circles30", CalibrationMethod::kTsai); }
 BENCHMARK(BM_FacecapZhangChessboard)->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -120,7 +122,8 @@ void BM_PlainOpenCvChessboard(benchmark::State& state) {
     std::vector<std::vector<cv::Point3f>> obj;
     for (size_t i = 0; i < v.left.size(); ++i) {
       std::vector<cv::Point2f> cl, cr;
-      if (!cv::findChessboardCorners(v.left[i], pattern, cl) || !cv::findChessboardCorners(v.right[i], pattern, cr)) continue;
+      if (!cv::findChessboardCorners(v.left[i], pattern, cl) || !cv::findChessboardCorners(v.right[i], pattern, cr))
+        continue;
       const cv::TermCriteria crit(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01);
       cv::cornerSubPix(v.left[i], cl, cv::Size(11, 11), cv::Size(-1, -1), crit);
       cv::cornerSubPix(v.right[i], cr, cv::Size(11, 11), cv::Size(-1, -1), crit);

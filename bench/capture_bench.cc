@@ -4,11 +4,11 @@
 
 #include <filesystem>
 
-#include "facecap/core/assets.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/capture/take_source.h"
 #include "facecap/capture/take_writer.h"
 #include "facecap/capture/test_head_mesh.h"
+#include "facecap/core/assets.h"
 #include "facecap/core/mesh_io.h"
 
 namespace facecap {
@@ -19,9 +19,9 @@ const SyntheticSubject& DefaultScene() {
     const std::string face = facecap::AssetPath("faces/default_face.obj");
     const std::string markers = facecap::AssetPath("markers/default_12.json");
     Mesh mesh = std::filesystem::exists(face) ? LoadMesh(face, {MeshUnits::kMillimetres}) : MakeTestHead();
-    std::vector<MarkerSpec> layout =
-        std::filesystem::exists(face) && std::filesystem::exists(markers) ? LoadMarkerLayout(markers)
-                                                                          : DefaultMarkerLayoutFor(mesh);
+    std::vector<MarkerSpec> layout = std::filesystem::exists(face) && std::filesystem::exists(markers)
+                                         ? LoadMarkerLayout(markers)
+                                         : DefaultMarkerLayoutFor(mesh);
     return new SyntheticSubject(mesh, layout, SyntheticOptions{});
   }();
   return *subject;

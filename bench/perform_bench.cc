@@ -8,9 +8,9 @@
 #include <memory>
 #include <random>
 
-#include "facecap/core/assets.h"
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
+#include "facecap/core/assets.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/expressions.h"
 #include "facecap/perform/face_loading.h"
@@ -146,7 +146,8 @@ void BM_IkMisframedWarmFrame(benchmark::State& state) {
   IkOptions options;
   options.refine_head_frame = state.range(0) != 0;
   MuscleIk ik(model, options);
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.0458, Eigen::Vector3d(0.87, -0.44, 0.22).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.0458, Eigen::Vector3d(0.87, -0.44, 0.22).normalized()).toRotationMatrix();
   const Eigen::Vector3d shift(1.0, -1.5, 0.5);
   std::vector<IkProblem> frames = WarmFrames(s, model);
   for (IkProblem& frame : frames) {  // turn and shift each frame's targets about their centre
@@ -196,7 +197,8 @@ void BM_PipelineFromStereoPair(benchmark::State& state) {
   MarkerTracker tracker(subject.rig(), layout, ColourPredicate::LoadPresetOrFile("blue"), topt);
   for (int i = 0; i < neutral; ++i) tracker.Process(frames[i]);
   const auto neutral_in_head = tracker.neutral().neutral_in_head();
-  const auto suggestion = SuggestFromLayout(layout, layout.Names(), neutral_in_head, s.model->rest(), s.model->rest(), true);
+  const auto suggestion =
+      SuggestFromLayout(layout, layout.Names(), neutral_in_head, s.model->rest(), s.model->rest(), true);
   const Rbf3d rbf = FitMarkerToMeshRbf(neutral_in_head, suggestion.correspondences, s.model->rest().positions_mm);
   PerformancePipeline pipeline(*s.model, suggestion.correspondences, rbf, neutral_in_head);
   // Ping-pong through the performance frames so the motion stays continuous for the tracker.

@@ -24,8 +24,8 @@ std::vector<StereoFrame> NoisyFrames(int width, int height) {
   const std::string face = AssetPath("faces/default_face.obj");
   const std::string markers = AssetPath("markers/default_12.json");
   Mesh mesh = std::filesystem::exists(face) ? LoadMesh(face, {MeshUnits::kMillimetres}) : MakeTestHead();
-  const std::vector<MarkerSpec> layout = std::filesystem::exists(markers) ? LoadMarkerLayout(markers)
-                                                                          : DefaultMarkerLayoutFor(mesh);
+  const std::vector<MarkerSpec> layout =
+      std::filesystem::exists(markers) ? LoadMarkerLayout(markers) : DefaultMarkerLayoutFor(mesh);
   const SyntheticSubject subject(mesh, layout, SyntheticOptions{});
   cv::RNG rng(7);
   std::vector<StereoFrame> frames;
@@ -64,8 +64,10 @@ void BM_TakeWriterPairs(benchmark::State& state) {
     TakeWriterOptions options{dir};
     options.block_when_full = true;
     // png_level -1: raw BMP frames.
-    if (state.range(2) < 0) options.image_format = "bmp";
-    else options.png_compression = static_cast<int>(state.range(2));
+    if (state.range(2) < 0)
+      options.image_format = "bmp";
+    else
+      options.png_compression = static_cast<int>(state.range(2));
     TakeMetadata meta;
     meta.width_px = width;
     meta.height_px = height;

@@ -9,10 +9,10 @@
 #include <map>
 #include <opencv2/features2d.hpp>
 
-#include "facecap/core/assets.h"
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/capture/test_head_mesh.h"
+#include "facecap/core/assets.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/tracking/colour_presets.h"
 #include "facecap/tracking/hard_takes.h"
@@ -37,8 +37,8 @@ const Data& GetData() {
     Data d;
     const std::string face = kAssets + "/faces/default_face.obj";
     Mesh mesh = std::filesystem::exists(face) ? LoadMesh(face, {MeshUnits::kMillimetres}) : MakeTestHead();
-    d.subject = std::make_unique<SyntheticSubject>(std::move(mesh),
-                                                   LoadMarkerLayout(kAssets + "/markers/default_12.json"));
+    d.subject =
+        std::make_unique<SyntheticSubject>(std::move(mesh), LoadMarkerLayout(kAssets + "/markers/default_12.json"));
     for (int f = 0; f < 8; ++f) d.frames.push_back(d.subject->Render(f));
     d.layout = LoadTrackingLayout(kAssets + "/markers/default_12.json");
     return d;
@@ -56,8 +56,8 @@ std::vector<cv::Rect> Regions(const std::vector<MarkerTruth>& truth, bool left, 
 }
 
 // Recall and mean centroid error (px) of candidate centres against the visible truth markers.
-void Score(const std::vector<Eigen::Vector2d>& found, const std::vector<MarkerTruth>& truth, bool left,
-           double* hits, double* visible, double* err_sum) {
+void Score(const std::vector<Eigen::Vector2d>& found, const std::vector<MarkerTruth>& truth, bool left, double* hits,
+           double* visible, double* err_sum) {
   for (const auto& t : truth) {
     const MarkerView& v = left ? t.left : t.right;
     if (!v.visible) continue;
@@ -110,7 +110,8 @@ void BM_DetectRegionsStereo(benchmark::State& state) {
     Score(r, f.truth.markers, false, &hits, &visible, &err);
   }
   std::vector<std::vector<cv::Rect>> rl, rr;
-  for (const auto& f : d.frames) rl.push_back(Regions(f.truth.markers, true)), rr.push_back(Regions(f.truth.markers, false));
+  for (const auto& f : d.frames)
+    rl.push_back(Regions(f.truth.markers, true)), rr.push_back(Regions(f.truth.markers, false));
   size_t i = 0;
   for (auto _ : state) {
     const size_t k = i++ % d.frames.size();
@@ -180,11 +181,14 @@ void BM_SimpleBlobDetectorRegionsStereo(benchmark::State& state) {
   const Data& d = GetData();
   auto sbd = MakeBlobDetector();
   std::vector<std::vector<cv::Rect>> rl, rr;
-  for (const auto& f : d.frames) rl.push_back(Regions(f.truth.markers, true)), rr.push_back(Regions(f.truth.markers, false));
+  for (const auto& f : d.frames)
+    rl.push_back(Regions(f.truth.markers, true)), rr.push_back(Regions(f.truth.markers, false));
   double hits = 0, visible = 0, err = 0;
   for (size_t k = 0; k < d.frames.size(); ++k) {
-    Score(Blobs(*sbd, d.predicate, d.frames[k].frame.left, &rl[k]), d.frames[k].truth.markers, true, &hits, &visible, &err);
-    Score(Blobs(*sbd, d.predicate, d.frames[k].frame.right, &rr[k]), d.frames[k].truth.markers, false, &hits, &visible, &err);
+    Score(Blobs(*sbd, d.predicate, d.frames[k].frame.left, &rl[k]), d.frames[k].truth.markers, true, &hits, &visible,
+          &err);
+    Score(Blobs(*sbd, d.predicate, d.frames[k].frame.right, &rr[k]), d.frames[k].truth.markers, false, &hits, &visible,
+          &err);
   }
   size_t i = 0;
   for (auto _ : state) {
@@ -270,9 +274,8 @@ void BM_HardTake(benchmark::State& state) {
   state.counters["coverage"] = score.coverage();
   state.counters["swaps"] = score.swapped_marker_frames;
   state.counters["hidden_tracked"] = score.hidden_reported_tracked;
-  state.counters["us_per_frame"] =
-      benchmark::Counter(static_cast<double>(frames.size()), benchmark::Counter::kIsIterationInvariantRate |
-                                                                 benchmark::Counter::kInvert);
+  state.counters["us_per_frame"] = benchmark::Counter(
+      static_cast<double>(frames.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_HardTake)->ArgsProduct({{0, 1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->Iterations(3);
 

@@ -17,8 +17,8 @@ namespace facecap::fuzz {
 // Writes the input to a per-process scratch file with extension `ext` and returns its path.
 inline std::string InputFile(const uint8_t* data, size_t size, const std::string& ext) {
   const char* dir = std::getenv("TMPDIR");
-  const std::string path = std::string(dir && *dir ? dir : "/tmp") + "/facecap_fuzz_" +
-                           std::to_string(::getpid()) + ext;
+  const std::string path =
+      std::string(dir && *dir ? dir : "/tmp") + "/facecap_fuzz_" + std::to_string(::getpid()) + ext;
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();
   if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
@@ -46,7 +46,7 @@ inline std::string Text(const uint8_t* data, size_t size) {
 // Same, for a body that reads `text` (the input as a string).
 #define FACECAP_FUZZ_TEXT(body)                                             \
   extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) { \
-    const std::string text = ::facecap::fuzz::Text(data, size);            \
+    const std::string text = ::facecap::fuzz::Text(data, size);             \
     try {                                                                   \
       body;                                                                 \
     } catch (const ::facecap::Error&) {                                     \

@@ -5,8 +5,8 @@
 # check that Blender imports and plays facecap's .glb exports, and xdotool, whose X events drive
 # the studio's mouse interactions under Xvfb; clang with its runtime libraries (libFuzzer,
 # AddressSanitizer, UndefinedBehaviorSanitizer) for scripts/sanitize.sh; liblo's oscdump, a real
-# OSC receiver for the stream tests; node and npm, which fetch Khronos' glTF validator (npm
-# gltf-validator) into the build folder.
+# OSC receiver for the stream tests; clang-format, with which the layout test checks every source;
+# node and npm, which fetch Khronos' glTF validator (npm gltf-validator) into the build folder.
 set -euo pipefail
 
 PACKAGES=(
@@ -17,7 +17,7 @@ PACKAGES=(
   xvfb xauth libgl1-mesa-dri libgl-dev
 )
 if [ "${1:-}" = "--test-tools" ]; then
-  PACKAGES+=(blender python3-numpy xdotool clang libclang-rt-dev liblo-tools)
+  PACKAGES+=(blender python3-numpy xdotool clang libclang-rt-dev clang-format liblo-tools)
   # node and npm: Debian's only where the machine has none (a node of its own conflicts with them).
   command -v node >/dev/null 2>&1 || PACKAGES+=(nodejs)
   command -v npm >/dev/null 2>&1 || PACKAGES+=(npm)

@@ -4,10 +4,10 @@
 #pragma once
 
 namespace facecap::test {
-const char* SourceDir();  // the source tree's root
-const char* SharedDir();  // ../shared beside the checkout (licensed meshes, third-party tools)
-const char* FacecapExe(); // the facecap executable under test
-const char* TestTmp();    // build/test_tmp: scratch space
+const char* SourceDir();   // the source tree's root
+const char* SharedDir();   // ../shared beside the checkout (licensed meshes, third-party tools)
+const char* FacecapExe();  // the facecap executable under test
+const char* TestTmp();     // build/test_tmp: scratch space
 }  // namespace facecap::test
 
 #define FACECAP_SOURCE_DIR (::facecap::test::SourceDir())

@@ -108,8 +108,6 @@ std::map<std::string, Command>& CommandRegistry() {
   return registry;
 }
 
-CommandRegistrar::CommandRegistrar(Command command) {
-  CommandRegistry()[command.name] = std::move(command);
-}
+CommandRegistrar::CommandRegistrar(Command command) { CommandRegistry()[command.name] = std::move(command); }
 
 }  // namespace facecap::app

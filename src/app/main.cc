@@ -64,8 +64,9 @@ int RunMain(const std::vector<std::string>& args) {
 #ifdef FACECAP_WITH_STUDIO
   return facecap::app::RunStudio(facecap::app::ParseStudioOptions(args));
 #else
-  std::fprintf(stderr, "facecap: this build has no studio (FACECAP_BUILD_STUDIO=OFF); "
-                       "facecap --help lists the commands\n");
+  std::fprintf(stderr,
+               "facecap: this build has no studio (FACECAP_BUILD_STUDIO=OFF); "
+               "facecap --help lists the commands\n");
   return 2;
 #endif
 }
@@ -84,10 +85,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: error: %s\n", where.c_str(), e.what());
   } catch (const cv::Exception& e) {
     // OpenCV refuses an input it cannot process (an image too small or of the wrong type).
-    std::fprintf(stderr, "%s: error: OpenCV could not process an input in %s: %s (check the image sizes and "
-                 "types of the inputs)\n", where.c_str(), e.func.empty() ? "?" : e.func.c_str(), e.err.c_str());
+    std::fprintf(stderr,
+                 "%s: error: OpenCV could not process an input in %s: %s (check the image sizes and "
+                 "types of the inputs)\n",
+                 where.c_str(), e.func.empty() ? "?" : e.func.c_str(), e.err.c_str());
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "%s: error: out of memory: an input asks for more memory than this machine has "
+    std::fprintf(stderr,
+                 "%s: error: out of memory: an input asks for more memory than this machine has "
                  "(a file whose sizes or counts are too large, or a take too long for the options given)\n",
                  where.c_str());
   } catch (const std::filesystem::filesystem_error& e) {

@@ -12,8 +12,8 @@ namespace {
 
 struct Blob {
   Eigen::Vector2d centre;
-  double area = 0;        // grey-weighted area, px^2
-  double major_px = 0;    // ellipse semi-axes from cv::fitEllipse
+  double area = 0;      // grey-weighted area, px^2
+  double major_px = 0;  // ellipse semi-axes from cv::fitEllipse
   double minor_px = 0;
   bool touches_border = false;
 };
@@ -82,8 +82,8 @@ std::vector<Blob> FindDarkBlobs(const cv::Mat& grey, const DetectionOptions& opt
     blob.major_px = a, blob.minor_px = b;
     const cv::Rect box = cv::boundingRect(c);
     const int m = static_cast<int>(std::ceil(options.border_margin_px));
-    blob.touches_border = box.x <= m || box.y <= m || box.x + box.width >= grey.cols - m ||
-                          box.y + box.height >= grey.rows - m;
+    blob.touches_border =
+        box.x <= m || box.y <= m || box.x + box.width >= grey.cols - m || box.y + box.height >= grey.rows - m;
     Eigen::Vector2d refined(e.center.x, e.center.y);
     double weighted_area = area;
     if (!options.fast && !blob.touches_border)
@@ -97,14 +97,16 @@ std::vector<Blob> FindDarkBlobs(const cv::Mat& grey, const DetectionOptions& opt
 
 }  // namespace
 
-bool RefineDarkBlobCentre(const cv::Mat& grey, const Eigen::Vector2d& guess, double radius,
-                          Eigen::Vector2d* centre, double* area_out) {
+bool RefineDarkBlobCentre(const cv::Mat& grey, const Eigen::Vector2d& guess, double radius, Eigen::Vector2d* centre,
+                          double* area_out) {
   Eigen::Vector2d c = guess;
   double area = 0;
   const double ring = 1.5;
   for (int iter = 0; iter < 4; ++iter) {
-    const int u0 = static_cast<int>(std::floor(c.x() - radius - ring)), u1 = static_cast<int>(std::ceil(c.x() + radius + ring));
-    const int v0 = static_cast<int>(std::floor(c.y() - radius - ring)), v1 = static_cast<int>(std::ceil(c.y() + radius + ring));
+    const int u0 = static_cast<int>(std::floor(c.x() - radius - ring)),
+              u1 = static_cast<int>(std::ceil(c.x() + radius + ring));
+    const int v0 = static_cast<int>(std::floor(c.y() - radius - ring)),
+              v1 = static_cast<int>(std::ceil(c.y() + radius + ring));
     if (u0 < 0 || v0 < 0 || u1 >= grey.cols || v1 >= grey.rows) return false;
     // Paper level: mean of the annulus [radius, radius + ring]; ink: the darkest pixel inside.
     double paper_sum = 0, ink = 255;
@@ -113,8 +115,10 @@ bool RefineDarkBlobCentre(const cv::Mat& grey, const Eigen::Vector2d& guess, dou
       const uchar* row = grey.ptr<uchar>(v);
       for (int u = u0; u <= u1; ++u) {
         const double d = std::hypot(u - c.x(), v - c.y());
-        if (d >= radius && d <= radius + ring) paper_sum += row[u], ++paper_n;
-        else if (d < radius) ink = std::min(ink, static_cast<double>(row[u]));
+        if (d >= radius && d <= radius + ring)
+          paper_sum += row[u], ++paper_n;
+        else if (d < radius)
+          ink = std::min(ink, static_cast<double>(row[u]));
       }
     }
     if (paper_n == 0) return false;
@@ -141,8 +145,7 @@ bool RefineDarkBlobCentre(const cv::Mat& grey, const Eigen::Vector2d& guess, dou
   return true;
 }
 
-TargetDetection DetectCircles30(const cv::Mat& grey, const PlanarTarget& target,
-                                const DetectionOptions& options) {
+TargetDetection DetectCircles30(const cv::Mat& grey, const PlanarTarget& target, const DetectionOptions& options) {
   if (target.kind != TargetKind::kCircles30 || target.points_mm.size() != 30 || target.radii_mm.size() != 30)
     throw Error("DetectCircles30: target is not a circles30 layout");
   if (grey.empty() || grey.type() != CV_8UC1) throw Error("DetectCircles30: need a non-empty CV_8UC1 image");

@@ -14,8 +14,8 @@ void Project(const LmOptions& o, Eigen::VectorXd* x) {
   if (o.upper.size() == x->size()) *x = x->cwiseMin(o.upper);
 }
 
-void NumericJacobian(const ResidualFunction& f, const Eigen::VectorXd& x, const LmOptions& o,
-                     int m, Eigen::MatrixXd* J) {
+void NumericJacobian(const ResidualFunction& f, const Eigen::VectorXd& x, const LmOptions& o, int m,
+                     Eigen::MatrixXd* J) {
   J->resize(m, x.size());
   Eigen::VectorXd xp = x, xm = x, rp, rm;
   for (int j = 0; j < x.size(); ++j) {
@@ -50,9 +50,8 @@ bool LmOptions::IsValid(int n, std::string* error) const {
   return true;
 }
 
-Summary SolveLeastSquares(const ResidualFunction& residuals, Eigen::VectorXd* x,
-                          const LmOptions& o, const JacobianFunction& jacobian,
-                          const IterationCallback& callback) {
+Summary SolveLeastSquares(const ResidualFunction& residuals, Eigen::VectorXd* x, const LmOptions& o,
+                          const JacobianFunction& jacobian, const IterationCallback& callback) {
   Summary s;
   const int n = static_cast<int>(x->size());
   std::string why;
@@ -82,8 +81,10 @@ Summary SolveLeastSquares(const ResidualFunction& residuals, Eigen::VectorXd* x,
   Eigen::MatrixXd J;
   for (int it = 0; it < o.max_iterations; ++it) {
     s.iterations = it + 1;
-    if (jacobian) jacobian(*x, &J);
-    else NumericJacobian(residuals, *x, o, m, &J);
+    if (jacobian)
+      jacobian(*x, &J);
+    else
+      NumericJacobian(residuals, *x, o, m, &J);
     const Eigen::MatrixXd JtJ = J.transpose() * J;
     const Eigen::VectorXd g = J.transpose() * r;
     Eigen::VectorXd g_free = g;  // the projected gradient: zero where a bound blocks descent

@@ -22,8 +22,8 @@ cv::Mat DistRow(const CameraIntrinsics& k) {
   return (cv::Mat_<double>(1, 5) << k.dist[0], k.dist[1], k.dist[2], k.dist[3], k.dist[4]);
 }
 
-cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key,
-                   const std::string& what, int rows, int cols) {
+cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key, const std::string& what,
+                   int rows, int cols) {
   const cv::FileNode node = fs[key];
   if (node.empty()) throw Error(path + ": missing '" + key + "' (" + what + ")");
   // The declared size is checked before OpenCV allocates it: a file may declare 2^31 rows.
@@ -45,8 +45,8 @@ cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const std
   if (m.total() == static_cast<size_t>(rows * cols) && (m.rows == 1 || m.cols == 1) && (rows == 1 || cols == 1))
     m = m.reshape(1, rows);
   if (m.rows != rows || m.cols != cols)
-    throw Error(path + ": '" + key + "' (" + what + ") must be " + std::to_string(rows) + "x" +
-                std::to_string(cols) + ", got " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
+    throw Error(path + ": '" + key + "' (" + what + ") must be " + std::to_string(rows) + "x" + std::to_string(cols) +
+                ", got " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
   m.convertTo(m, CV_64F);
   for (int i = 0; i < m.rows; ++i)
     for (int j = 0; j < m.cols; ++j)
@@ -64,7 +64,8 @@ CameraIntrinsics ReadCamera(const cv::FileStorage& fs, const std::string& path, 
   c.cx_px = K.at<double>(0, 2), c.cy_px = K.at<double>(1, 2);
   for (int i = 0; i < 5; ++i) c.dist[i] = D.at<double>(0, i);
   if (!c.IsValid() || std::abs(K.at<double>(0, 1)) > 1e-9 || K.at<double>(2, 2) != 1.0)
-    throw Error(path + ": '" + k_key + "' (" + side + " camera matrix) must be [fx 0 cx; 0 fy cy; 0 0 1] with fx, fy > 0");
+    throw Error(path + ": '" + k_key + "' (" + side +
+                " camera matrix) must be [fx 0 cx; 0 fy cy; 0 0 1] with fx, fy > 0");
   return c;
 }
 
@@ -113,7 +114,8 @@ void SaveRig(const std::string& path, const RigFile& r) {
   cv::eigen2cv(r.rig.right_from_left.t_mm, T);
   fs << "R" << R << "T" << T;
   fs << "baseline_mm" << r.rig.BaselineMm();
-  fs << "errors" << "{";
+  fs << "errors"
+     << "{";
   fs << "left_rms_px" << r.errors.left_rms_px << "right_rms_px" << r.errors.right_rms_px;
   fs << "stereo_rms_px" << r.errors.stereo_rms_px << "epipolar_rms_px" << r.errors.epipolar_rms_px;
   fs << "target_error_mean_mm" << r.errors.target_error_mean_mm;
@@ -129,8 +131,10 @@ std::string RigDoubts(const StereoRig& rig) {
   std::string out;
   char buf[200];
   if (right_centre_mm.x() < 0) {
-    std::snprintf(buf, sizeof buf, "the rig puts the right camera %.0f mm to the left of the left camera: "
-                  "are the left and right images swapped?", -right_centre_mm.x());
+    std::snprintf(buf, sizeof buf,
+                  "the rig puts the right camera %.0f mm to the left of the left camera: "
+                  "are the left and right images swapped?",
+                  -right_centre_mm.x());
     out += buf;
   }
   const Eigen::Vector3d right_axis_in_left = rig.right_from_left.R.transpose() * Eigen::Vector3d::UnitZ();
@@ -179,8 +183,9 @@ RigFile LoadRigUnchecked(const std::string& path) {
   if (!(Te.norm() >= 1.0))
     throw Error(path + ": the baseline is " + std::to_string(Te.norm()) +
                 " mm ('T'); a stereo rig needs its cameras at least 1 mm apart");
-  if (w > 65536 || h > 65536) throw Error(path + ": image size " + std::to_string(w) + "x" + std::to_string(h) +
-                                          " is beyond facecap's limit of 65536");
+  if (w > 65536 || h > 65536)
+    throw Error(path + ": image size " + std::to_string(w) + "x" + std::to_string(h) +
+                " is beyond facecap's limit of 65536");
   if (!fs["method"].empty()) r.method = static_cast<std::string>(fs["method"]);
   if (!fs["date"].empty()) r.date = static_cast<std::string>(fs["date"]);
   if (!fs["target"].empty()) r.target = static_cast<std::string>(fs["target"]);

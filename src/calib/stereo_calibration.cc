@@ -2,8 +2,8 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -17,14 +17,17 @@ namespace {
 
 using Points2 = std::vector<std::vector<Eigen::Vector2d>>;
 
-cv::Mat KMat(const CameraIntrinsics& k) { return (cv::Mat_<double>(3, 3) << k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1); }
+cv::Mat KMat(const CameraIntrinsics& k) {
+  return (cv::Mat_<double>(3, 3) << k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1);
+}
 cv::Mat DMat(const CameraIntrinsics& k) {
   return (cv::Mat_<double>(1, 5) << k.dist[0], k.dist[1], k.dist[2], k.dist[3], k.dist[4]);
 }
 CameraIntrinsics FromCv(const cv::Mat& K, const cv::Mat& D, cv::Size size) {
   CameraIntrinsics c;
   c.width_px = size.width, c.height_px = size.height;
-  c.fx_px = K.at<double>(0, 0), c.fy_px = K.at<double>(1, 1), c.cx_px = K.at<double>(0, 2), c.cy_px = K.at<double>(1, 2);
+  c.fx_px = K.at<double>(0, 0), c.fy_px = K.at<double>(1, 1), c.cx_px = K.at<double>(0, 2),
+  c.cy_px = K.at<double>(1, 2);
   const cv::Mat d = D.reshape(1, 1);
   for (int i = 0; i < 5 && i < static_cast<int>(d.total()); ++i) c.dist[i] = d.at<double>(0, i);
   return c;
@@ -80,7 +83,8 @@ Eigen::Vector3d Triangulate(const Rigid3d& right_from_left, const Eigen::Vector2
 }
 
 // Rigid (Kabsch) fit of `model` onto `data`; returns per-point distances after the fit.
-std::vector<double> RigidFitDistances(const std::vector<Eigen::Vector3d>& model, const std::vector<Eigen::Vector3d>& data) {
+std::vector<double> RigidFitDistances(const std::vector<Eigen::Vector3d>& model,
+                                      const std::vector<Eigen::Vector3d>& data) {
   const int n = static_cast<int>(model.size());
   Eigen::Vector3d mm = Eigen::Vector3d::Zero(), md = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i) mm += model[i], md += data[i];
@@ -328,7 +332,8 @@ double EpipolarRmsPx(const StereoRig& rig, const Points2& left, const Points2& r
   double s = 0;
   int n = 0;
   for (size_t v = 0; v < left.size(); ++v) {
-    if (left[v].size() != right[v].size()) throw Error("EpipolarRmsPx: view " + std::to_string(v) + " point counts differ");
+    if (left[v].size() != right[v].size())
+      throw Error("EpipolarRmsPx: view " + std::to_string(v) + " point counts differ");
     for (size_t i = 0; i < left[v].size(); ++i) {
       const Eigen::Vector3d xl = rig.left.UndistortPixel(left[v][i]).homogeneous();
       const Eigen::Vector3d xr = rig.right.UndistortPixel(right[v][i]).homogeneous();
@@ -341,9 +346,8 @@ double EpipolarRmsPx(const StereoRig& rig, const Points2& left, const Points2& r
   return n ? std::sqrt(s / n) : 0;
 }
 
-StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& obs, const PlanarTarget& t,
-                                        cv::Size size, const StereoCalibrationOptions& o,
-                                        const ProgressCallback& progress) {
+StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& obs, const PlanarTarget& t, cv::Size size,
+                                        const StereoCalibrationOptions& o, const ProgressCallback& progress) {
   o.Check();
   if (size.width <= 0 || size.height <= 0) throw Error("CalibrateStereo: image size must be positive");
   StereoCalibrationResult result;
@@ -354,8 +358,10 @@ StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& ob
     r.name = obs[v].name.empty() ? "view " + std::to_string(v) : obs[v].name;
     const auto& L = obs[v].left;
     const auto& R = obs[v].right;
-    if (!L.found) r.reason = "left: " + L.reason;
-    else if (!R.found) r.reason = "right: " + R.reason;
+    if (!L.found)
+      r.reason = "left: " + L.reason;
+    else if (!R.found)
+      r.reason = "right: " + R.reason;
     else if (L.image_points_px.size() != t.points_mm.size() || R.image_points_px.size() != t.points_mm.size())
       r.reason = "detection does not have one point per target point";
     else {
@@ -420,11 +426,13 @@ StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& ob
   }
   result.summary.converged = true;
   result.summary.rms_px = s.stereo_rms;
-  result.summary.message = "stereo RMS " + std::to_string(s.stereo_rms) + " px over " + std::to_string(left.size()) + " views";
+  result.summary.message =
+      "stereo RMS " + std::to_string(s.stereo_rms) + " px over " + std::to_string(left.size()) + " views";
   if (s.has_tsai_extrinsics) {
-    result.summary.message += "; Tsai pose-averaged right_from_left differs from the refined one by " +
-                              std::to_string((s.tsai_right_from_left.t_mm - s.rig.right_from_left.t_mm).norm()) + " mm, " +
-                              std::to_string(RotationAngleBetween(s.tsai_right_from_left.R, s.rig.right_from_left.R) * 180 / M_PI) + " deg";
+    result.summary.message +=
+        "; Tsai pose-averaged right_from_left differs from the refined one by " +
+        std::to_string((s.tsai_right_from_left.t_mm - s.rig.right_from_left.t_mm).norm()) + " mm, " +
+        std::to_string(RotationAngleBetween(s.tsai_right_from_left.R, s.rig.right_from_left.R) * 180 / M_PI) + " deg";
   }
   Report(progress, 1.0, "done");
   return result;
@@ -432,10 +440,10 @@ StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& ob
 
 StereoCalibrationResult CalibrateStereoImages(const std::vector<cv::Mat>& L, const std::vector<cv::Mat>& R,
                                               const PlanarTarget& t, const StereoCalibrationOptions& o,
-                                              const std::vector<std::string>& names,
-                                              const ProgressCallback& progress) {
+                                              const std::vector<std::string>& names, const ProgressCallback& progress) {
   if (L.size() != R.size())
-    throw Error("calibration: " + std::to_string(L.size()) + " left images but " + std::to_string(R.size()) + " right images");
+    throw Error("calibration: " + std::to_string(L.size()) + " left images but " + std::to_string(R.size()) +
+                " right images");
   if (L.empty()) throw Error("calibration: no images");
   const cv::Size size = L[0].size();
   std::vector<StereoObservation> obs;

@@ -32,8 +32,8 @@ void TargetPoseOptions::Check() const {
   if (!(max_roll_rad >= 0) || !(margin_px >= 0)) throw Error("TargetPoseOptions: roll and margin must be >= 0");
 }
 
-bool SheetFullyVisible(const CameraIntrinsics& cam, const Rigid3d& camera_from_target,
-                       const PlanarTarget& t, double margin) {
+bool SheetFullyVisible(const CameraIntrinsics& cam, const Rigid3d& camera_from_target, const PlanarTarget& t,
+                       double margin) {
   // Printed side facing the camera: the target's +z (into the sheet) points away from the camera.
   const Eigen::Vector3d normal = camera_from_target.R.col(2);
   if (normal.dot(camera_from_target.t_mm) <= 0) return false;
@@ -48,8 +48,8 @@ bool SheetFullyVisible(const CameraIntrinsics& cam, const Rigid3d& camera_from_t
   return true;
 }
 
-std::vector<Rigid3d> RandomTargetPoses(const StereoRig& rig, const PlanarTarget& t, int count,
-                                       uint64_t seed, const TargetPoseOptions& o) {
+std::vector<Rigid3d> RandomTargetPoses(const StereoRig& rig, const PlanarTarget& t, int count, uint64_t seed,
+                                       const TargetPoseOptions& o) {
   o.Check();
   if (count < 0) throw Error("RandomTargetPoses: count must be >= 0");
   std::mt19937_64 rng(seed);
@@ -63,13 +63,15 @@ std::vector<Rigid3d> RandomTargetPoses(const StereoRig& rig, const PlanarTarget&
       throw Error("RandomTargetPoses: no pose keeps the target inside both images; relax the options");
     const double dist = o.min_distance_mm + uni(rng) * (o.max_distance_mm - o.min_distance_mm);
     // A viewing direction near the middle of both cameras (the rig verges at ~1.3 m).
-    const Eigen::Vector3d dir = Eigen::Vector3d(0.06 + 0.25 * (uni(rng) - 0.5), 0.25 * (uni(rng) - 0.5), 1).normalized();
+    const Eigen::Vector3d dir =
+        Eigen::Vector3d(0.06 + 0.25 * (uni(rng) - 0.5), 0.25 * (uni(rng) - 0.5), 1).normalized();
     const Eigen::Vector3d centre = dist * dir;
     const double tilt = o.max_tilt_rad * std::sqrt(uni(rng)), azimuth = 2 * M_PI * uni(rng);
     const double roll = o.max_roll_rad * (2 * uni(rng) - 1);
     const Eigen::Vector3d axis(std::cos(azimuth), std::sin(azimuth), 0);
     Rigid3d pose;
-    pose.R = Eigen::AngleAxisd(tilt, axis).toRotationMatrix() * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    pose.R = Eigen::AngleAxisd(tilt, axis).toRotationMatrix() *
+             Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     pose.t_mm = centre - pose.R * centre_in_target;
     if (!SheetFullyVisible(rig.left, pose, t, o.margin_px)) continue;
     if (!SheetFullyVisible(rig.right, rig.right_from_left * pose, t, o.margin_px)) continue;

@@ -23,8 +23,8 @@ double MeanGrey(const cv::Mat& grey, const Eigen::Vector2d& p, int r) {
 
 // Reorders OpenCV's chessboard corners into PlanarTarget order: right-handed grid, and corner 0 the
 // one whose outer diagonal square is black (unique when cols + rows is odd).
-std::vector<Eigen::Vector2d> CanonicalChessboard(const cv::Mat& grey, const std::vector<Eigen::Vector2d>& in,
-                                                 int cols, int rows) {
+std::vector<Eigen::Vector2d> CanonicalChessboard(const cv::Mat& grey, const std::vector<Eigen::Vector2d>& in, int cols,
+                                                 int rows) {
   auto at = [&](const std::vector<Eigen::Vector2d>& p, int c, int r) { return p[r * cols + c]; };
   std::vector<Eigen::Vector2d> p = in;
   if (Cross(at(p, 1, 0) - at(p, 0, 0), at(p, 0, 1) - at(p, 0, 0)) < 0) {  // mirrored: flip rows
@@ -97,11 +97,11 @@ TargetDetection DetectAsymmetricCircles(const cv::Mat& grey, const PlanarTarget&
   params.minDistBetweenBlobs = 3;
   const cv::Ptr<cv::FeatureDetector> blobs = cv::SimpleBlobDetector::create(params);
   std::vector<cv::Point2f> centres;
-  const bool found = cv::findCirclesGrid(grey, cv::Size(t.cols, t.rows), centres,
-                                         cv::CALIB_CB_ASYMMETRIC_GRID, blobs);
+  const bool found = cv::findCirclesGrid(grey, cv::Size(t.cols, t.rows), centres, cv::CALIB_CB_ASYMMETRIC_GRID, blobs);
   det.features_seen = static_cast<int>(centres.size());
   if (!found) {
-    det.reason = "asymmetric circle grid " + std::to_string(t.cols) + "x" + std::to_string(t.rows) + " not (fully) found";
+    det.reason =
+        "asymmetric circle grid " + std::to_string(t.cols) + "x" + std::to_string(t.rows) + " not (fully) found";
     return det;
   }
   double spacing = 1e9;
@@ -135,9 +135,12 @@ TargetDetection DetectTarget(const cv::Mat& image, const PlanarTarget& target, c
   options.Check();
   if (image.empty()) throw Error("DetectTarget: empty image");
   cv::Mat grey;
-  if (image.type() == CV_8UC1) grey = image;
-  else if (image.type() == CV_8UC3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else throw Error("DetectTarget: image must be CV_8UC1 or CV_8UC3");
+  if (image.type() == CV_8UC1)
+    grey = image;
+  else if (image.type() == CV_8UC3)
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else
+    throw Error("DetectTarget: image must be CV_8UC1 or CV_8UC3");
   if (target.points_mm.empty()) throw Error("DetectTarget: target has no points");
   if (image.cols < kMinDetectionSidePx || image.rows < kMinDetectionSidePx)
     throw Error("DetectTarget: the image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +

@@ -87,14 +87,13 @@ void SaveTsaiPoints(const std::string& path, const std::vector<TsaiPoint>& point
   std::ostringstream out;
   out << "# xw_mm yw_mm zw_mm Xf_px Yf_px\n" << std::setprecision(10);
   for (const auto& p : points)
-    out << p.world_mm.x() << ' ' << p.world_mm.y() << ' ' << p.world_mm.z() << ' ' << p.image_px.x()
-        << ' ' << p.image_px.y() << '\n';
+    out << p.world_mm.x() << ' ' << p.world_mm.y() << ' ' << p.world_mm.z() << ' ' << p.image_px.x() << ' '
+        << p.image_px.y() << '\n';
   WriteFileAtomically(path, out.str());
 }
 
 void TsaiOptions::Check() const {
-  if (!(min_tilt_deg >= 0 && min_tilt_deg < 80))
-    throw Error("TsaiOptions: min_tilt_deg must be in [0, 80)");
+  if (!(min_tilt_deg >= 0 && min_tilt_deg < 80)) throw Error("TsaiOptions: min_tilt_deg must be in [0, 80)");
   LmOptions unbounded = lm;  // the stages set their own bounds
   unbounded.lower.resize(0), unbounded.upper.resize(0), unbounded.typical.resize(0);
   std::string why;
@@ -111,27 +110,23 @@ double TsaiRmsPx(const TsaiCamera& camera, const std::vector<TsaiPoint>& points)
   return std::sqrt(sum / points.size());
 }
 
-TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor& sensor,
-                         const TsaiOptions& options) {
+TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor& sensor, const TsaiOptions& options) {
   options.Check();
   sensor.Check();
   const int n = static_cast<int>(points.size());
   bool all_z0 = true;
   double world_scale = 0;
   for (const auto& p : points) {
-    if (!p.world_mm.allFinite() || !p.image_px.allFinite())
-      throw Error("Tsai: a point has a non-finite coordinate");
+    if (!p.world_mm.allFinite() || !p.image_px.allFinite()) throw Error("Tsai: a point has a non-finite coordinate");
     world_scale = std::max(world_scale, p.world_mm.cwiseAbs().maxCoeff());
   }
   for (const auto& p : points) all_z0 &= std::abs(p.world_mm.z()) <= 1e-9 * std::max(1.0, world_scale);
-  bool coplanar = options.variant == TsaiVariant::kCoplanar ||
-                  (options.variant == TsaiVariant::kAuto && all_z0);
+  bool coplanar = options.variant == TsaiVariant::kCoplanar || (options.variant == TsaiVariant::kAuto && all_z0);
   const int min_points = coplanar ? 5 : 7;
   if (n < min_points)
     throw Error("Tsai: " + std::string(coplanar ? "coplanar" : "non-coplanar") + " calibration needs at least " +
                 std::to_string(min_points) + " points, got " + std::to_string(n));
-  if (coplanar && !all_z0)
-    throw Error("Tsai: coplanar calibration needs zw = 0 for every point");
+  if (coplanar && !all_z0) throw Error("Tsai: coplanar calibration needs zw = 0 for every point");
 
   // Degeneracy of the point sets.
   std::vector<Eigen::Vector3d> world;
@@ -143,8 +138,7 @@ TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor&
   const Eigen::Vector3d sw = SpreadSingularValues<3>(world);
   const Eigen::Vector2d si = SpreadSingularValues<2>(image);
   if (sw[0] <= 0 || sw[1] < 1e-6 * sw[0]) throw Error("Tsai: the world points are collinear (or all equal)");
-  if (si[0] <= 0 || si[1] < 1e-6 * si[0])
-    throw Error("Tsai: the image points are collinear (target seen edge-on?)");
+  if (si[0] <= 0 || si[1] < 1e-6 * si[0]) throw Error("Tsai: the image points are collinear (target seen edge-on?)");
   if (!coplanar && sw[2] < 1e-6 * sw[0])
     throw Error("Tsai: non-coplanar calibration on coplanar world points; use the coplanar variant (zw = 0)");
 
@@ -245,12 +239,13 @@ TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor&
     Eigen::MatrixXd A(n, 8);
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector3d q = (world[i] - centre) / scale;
-      A.row(i) << d[i].y() * q.x(), d[i].y() * q.y(), d[i].y() * q.z(), d[i].y(), -d[i].x() * q.x(),
-          -d[i].x() * q.y(), -d[i].x() * q.z(), -d[i].x();
+      A.row(i) << d[i].y() * q.x(), d[i].y() * q.y(), d[i].y() * q.z(), d[i].y(), -d[i].x() * q.x(), -d[i].x() * q.y(),
+          -d[i].x() * q.z(), -d[i].x();
     }
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
     const Eigen::VectorXd s = svd.singularValues();
-    if (s[6] < 1e-10 * s[0]) throw Error("Tsai: the non-coplanar linear stage is rank deficient (degenerate point layout)");
+    if (s[6] < 1e-10 * s[0])
+      throw Error("Tsai: the non-coplanar linear stage is rank deficient (degenerate point layout)");
     Eigen::VectorXd v = svd.matrixV().col(7);  // (sx r1, sx r2, sx r3, sx Tx, r4, r5, r6, Ty)
     v /= v.segment<3>(4).norm();               // |row 2| = 1
     double agree = 0;
@@ -288,7 +283,9 @@ TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor&
     T_norm.z() = ft[1];
   }
   if (!(cam.f_mm > 0) || !(T_norm.z() > 0))
-    throw Error("Tsai: the closed-form stage gives f <= 0 or Tz <= 0 (mirrored/left-handed world points or wrong sensor constants?)");
+    throw Error(
+        "Tsai: the closed-form stage gives f <= 0 or Tz <= 0 (mirrored/left-handed world points or wrong sensor "
+        "constants?)");
   // Back to millimetres: p_cam = R p + T with T = s T' - R c.
   cam.camera_from_world.R = R;
   cam.camera_from_world.t_mm = scale * T_norm - R * centre;
@@ -348,8 +345,10 @@ TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor&
       r->resize(2 * n);
       for (int i = 0; i < n; ++i) {
         const auto q = c.Project(world[i]);
-        if (q) r->segment<2>(2 * i) = *q - image[i];
-        else r->segment<2>(2 * i).setConstant(1e3);
+        if (q)
+          r->segment<2>(2 * i) = *q - image[i];
+        else
+          r->segment<2>(2 * i).setConstant(1e3);
       }
     };
     Eigen::VectorXd x(np), lo(np), hi(np), typ(np);
@@ -384,9 +383,8 @@ TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor&
   return result;
 }
 
-TsaiMultiViewResult CalibrateTsaiMultiView(const std::vector<std::vector<TsaiPoint>>& views,
-                                           const TsaiSensor& sensor, const TsaiOptions& options,
-                                           const IterationCallback& callback) {
+TsaiMultiViewResult CalibrateTsaiMultiView(const std::vector<std::vector<TsaiPoint>>& views, const TsaiSensor& sensor,
+                                           const TsaiOptions& options, const IterationCallback& callback) {
   if (views.empty()) throw Error("Tsai multi-view: no views");
   TsaiOptions single = options;
   single.variant = TsaiVariant::kCoplanar;
@@ -482,8 +480,10 @@ TsaiMultiViewResult CalibrateTsaiMultiView(const std::vector<std::vector<TsaiPoi
       const TsaiCamera c = camera_for(p, v);
       for (const auto& pt : views[v]) {
         const auto q = c.Project(pt.world_mm);
-        if (q) r->segment<2>(k) = *q - pt.image_px;
-        else r->segment<2>(k).setConstant(1e3);
+        if (q)
+          r->segment<2>(k) = *q - pt.image_px;
+        else
+          r->segment<2>(k).setConstant(1e3);
         k += 2;
       }
     }

@@ -12,8 +12,7 @@ namespace {
 
 // Residual between two undistortion maps (pixel -> undistorted pixel) over a grid of the image.
 template <typename A, typename B>
-ConversionResidual CompareUndistortion(int width, int height, const A& undistort_a,
-                                       const B& undistort_b) {
+ConversionResidual CompareUndistortion(int width, int height, const A& undistort_a, const B& undistort_b) {
   ConversionResidual res;
   double sum = 0;
   int n = 0;
@@ -51,8 +50,7 @@ double MaxCornerRadius(const CameraIntrinsics& k, bool undistorted) {
 
 void TsaiSensor::Check() const {
   auto positive = [](double v, const char* name) {
-    if (!(v > 0) || !std::isfinite(v))
-      throw Error(std::string("Tsai sensor: ") + name + " must be a positive number");
+    if (!(v > 0) || !std::isfinite(v)) throw Error(std::string("Tsai sensor: ") + name + " must be a positive number");
   };
   positive(Ncx, "Ncx");
   positive(Nfx, "Nfx");
@@ -143,8 +141,7 @@ std::optional<Eigen::Vector2d> TsaiCamera::Project(const Eigen::Vector3d& pw) co
   return Eigen::Vector2d(sx * d->x() / sensor.dpx_mm + cx_px, d->y() / sensor.dpy_mm + cy_px);
 }
 
-CameraIntrinsics ToOpenCv(const TsaiCamera& c, int width_px, int height_px,
-                          ConversionResidual* residual) {
+CameraIntrinsics ToOpenCv(const TsaiCamera& c, int width_px, int height_px, ConversionResidual* residual) {
   if (width_px <= 0 || height_px <= 0) throw Error("ToOpenCv: image size must be positive");
   if (!(c.f_mm > 0) || !(c.sensor.dpx_mm > 0) || !(c.sensor.dpy_mm > 0) || !(c.sx > 0))
     throw Error("ToOpenCv: Tsai camera needs positive f, sx, dpx and dpy");
@@ -179,8 +176,7 @@ CameraIntrinsics ToOpenCv(const TsaiCamera& c, int width_px, int height_px,
   return k;
 }
 
-TsaiCamera FromOpenCv(const CameraIntrinsics& k, const TsaiSensor& sensor,
-                      ConversionResidual* residual) {
+TsaiCamera FromOpenCv(const CameraIntrinsics& k, const TsaiSensor& sensor, ConversionResidual* residual) {
   if (!k.IsValid()) throw Error("FromOpenCv: invalid intrinsics");
   sensor.Check();
   TsaiCamera c;

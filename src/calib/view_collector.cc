@@ -11,7 +11,8 @@ namespace facecap::calib {
 
 void ViewCollectorOptions::Check() const {
   if (!(min_sharpness >= 0)) throw Error("ViewCollectorOptions: min_sharpness must be >= 0");
-  if (!(min_pose_change >= 0 && min_pose_change < 1)) throw Error("ViewCollectorOptions: min_pose_change must be in [0, 1)");
+  if (!(min_pose_change >= 0 && min_pose_change < 1))
+    throw Error("ViewCollectorOptions: min_pose_change must be in [0, 1)");
   if (coverage_cols < 1 || coverage_rows < 1 || coverage_cols > 100 || coverage_rows > 100)
     throw Error("ViewCollectorOptions: coverage grid must be 1..100 cells each way");
 }
@@ -19,8 +20,10 @@ void ViewCollectorOptions::Check() const {
 double TargetSharpness(const cv::Mat& image, const TargetDetection& det) {
   if (!det.found || det.image_points_px.empty() || image.empty()) return 0;
   cv::Mat grey;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else grey = image;
+  if (image.channels() == 3)
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else
+    grey = image;
   double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
   for (const auto& p : det.image_points_px)
     u0 = std::min(u0, p.x()), v0 = std::min(v0, p.y()), u1 = std::max(u1, p.x()), v1 = std::max(v1, p.y());
@@ -69,7 +72,8 @@ ViewVerdict ViewCollector::Evaluate(const cv::Mat& left, const cv::Mat& right, c
   for (size_t k = 0; k < views_.size(); ++k) {
     const auto& kept = views_[k].left.image_points_px;
     double sum = 0;
-    for (size_t i = 0; i < kept.size() && i < dl.image_points_px.size(); ++i) sum += (kept[i] - dl.image_points_px[i]).norm();
+    for (size_t i = 0; i < kept.size() && i < dl.image_points_px.size(); ++i)
+      sum += (kept[i] - dl.image_points_px[i]).norm();
     const double change = sum / std::max<size_t>(1, kept.size()) / diag;
     if (change < v.pose_change) v.pose_change = change;
     if (change < options_.min_pose_change) return v.reason = "same pose as view " + std::to_string(k), v;
@@ -104,12 +108,12 @@ void ViewCollector::Recount() {
       ++map.at<int>(r, c);
     }
   };
-  for (const auto& v : views_) add(left_coverage_, v.left.image_points_px), add(right_coverage_, v.right.image_points_px);
+  for (const auto& v : views_)
+    add(left_coverage_, v.left.image_points_px), add(right_coverage_, v.right.image_points_px);
 }
 
 double ViewCollector::CoverageFraction() const {
-  return (cv::countNonZero(left_coverage_) + cv::countNonZero(right_coverage_)) /
-         (2.0 * left_coverage_.total());
+  return (cv::countNonZero(left_coverage_) + cv::countNonZero(right_coverage_)) / (2.0 * left_coverage_.total());
 }
 
 }  // namespace facecap::calib

@@ -13,7 +13,8 @@ void CalibrationViewOptions::Check() const {
   if (!(min_distance_mm > 0) || !(max_distance_mm >= min_distance_mm)) {
     throw Error("CalibrationViewOptions: need 0 < min_distance_mm <= max_distance_mm");
   }
-  if (!(max_tilt_rad >= 0 && max_tilt_rad < 1.4)) throw Error("CalibrationViewOptions: max_tilt_rad must be in [0, 1.4)");
+  if (!(max_tilt_rad >= 0 && max_tilt_rad < 1.4))
+    throw Error("CalibrationViewOptions: max_tilt_rad must be in [0, 1.4)");
   if (!(margin_px >= 0)) throw Error("CalibrationViewOptions: margin_px must be >= 0");
   render.Check();
 }
@@ -29,8 +30,8 @@ std::vector<CalibrationView> RenderCalibrationViews(const PlanarTarget& target, 
   const Eigen::Vector3d sheet_centre(target.sheet_origin_mm.x() + target.width_mm / 2,
                                      target.sheet_origin_mm.y() + target.height_mm / 2, 0);
   auto inside = [&](const CameraIntrinsics& c, const Eigen::Vector2d& p) {
-    return p.x() >= options.margin_px && p.y() >= options.margin_px &&
-           p.x() <= c.width_px - 1 - options.margin_px && p.y() <= c.height_px - 1 - options.margin_px;
+    return p.x() >= options.margin_px && p.y() >= options.margin_px && p.x() <= c.width_px - 1 - options.margin_px &&
+           p.y() <= c.height_px - 1 - options.margin_px;
   };
   std::vector<CalibrationView> views;
   for (int v = 0; v < options.views; ++v) {
@@ -40,8 +41,7 @@ std::vector<CalibrationView> RenderCalibrationViews(const PlanarTarget& target, 
       // Lateral offsets grow with distance, so the target sweeps the whole field of view.
       const Eigen::Vector3d centre_in_centre(unit(rng) * 0.18 * z, unit(rng) * 0.12 * z, z);
       Rigid3d centre_from_target;
-      centre_from_target.R = RotationFromEulerXyz(unit(rng) * options.max_tilt_rad,
-                                                  unit(rng) * options.max_tilt_rad,
+      centre_from_target.R = RotationFromEulerXyz(unit(rng) * options.max_tilt_rad, unit(rng) * options.max_tilt_rad,
                                                   unit(rng) * options.max_roll_rad);
       centre_from_target.t_mm = centre_in_centre - centre_from_target.R * sheet_centre;
       CalibrationView view;
@@ -77,9 +77,9 @@ std::vector<CalibrationView> RenderCalibrationViews(const PlanarTarget& target, 
       found = true;
     }
     if (!found) {
-      throw Error("RenderCalibrationViews: no pose keeps target '" + target.spec +
-                  "' inside both images at " + std::to_string(options.min_distance_mm) + ".." +
-                  std::to_string(options.max_distance_mm) + " mm (view " + std::to_string(v) + ")");
+      throw Error("RenderCalibrationViews: no pose keeps target '" + target.spec + "' inside both images at " +
+                  std::to_string(options.min_distance_mm) + ".." + std::to_string(options.max_distance_mm) +
+                  " mm (view " + std::to_string(v) + ")");
     }
   }
   return views;

@@ -102,8 +102,7 @@ void CaptureSession::Run() {
       if (writer_) {
         writer_->Push(frame, truth);
         stats_.writer = writer_->Stats();
-        stats_.recording_seconds =
-            std::chrono::duration<double>(Clock::now() - recording_start_).count();
+        stats_.recording_seconds = std::chrono::duration<double>(Clock::now() - recording_start_).count();
       }
       latest_ = frame.Clone();
       const SourceCounters c = source_->Counters();

@@ -23,8 +23,8 @@ std::string GuidText(uint64_t guid) {
 
 void Dc1394Options::Check() const {
   if (!IidcVideoMode(width_px, height_px, coding)) {
-    throw Error("dc1394: no IIDC format-0 mode " + std::to_string(width_px) + "x" + std::to_string(height_px) +
-                " " + IidcColorCodingName(coding));
+    throw Error("dc1394: no IIDC format-0 mode " + std::to_string(width_px) + "x" + std::to_string(height_px) + " " +
+                IidcColorCodingName(coding));
   }
   if (!IidcFramerate(rate_hz)) throw Error("dc1394: rate " + std::to_string(rate_hz) + " Hz is not an IIDC rate");
   if (!IidcIsoSpeed(iso_speed_mbps)) throw Error("dc1394: ISO speed must be 100, 200, 400, 800, 1600 or 3200");
@@ -85,7 +85,8 @@ SourceStatus Dc1394StereoSource::Open() {
   refused_.clear();
   auto handles = std::make_unique<Handles>();
   handles->bus = dc1394_new();
-  if (!handles->bus) return SourceStatus::Make(Code::kUnavailable, std::string(kNoCameras) + " (libdc1394 found no Firewire driver)");
+  if (!handles->bus)
+    return SourceStatus::Make(Code::kUnavailable, std::string(kNoCameras) + " (libdc1394 found no Firewire driver)");
   dc1394camera_list_t* list = nullptr;
   if (dc1394_camera_enumerate(handles->bus, &list) != DC1394_SUCCESS || !list) {
     return SourceStatus::Make(Code::kUnavailable, std::string(kNoCameras) + " (no bus could be enumerated)");
@@ -120,21 +121,24 @@ SourceStatus Dc1394StereoSource::Open() {
   for (int s = 0; s < 2; ++s) {
     const std::string side = s == 0 ? "left" : "right";
     dc1394camera_t* cam = dc1394_camera_new(handles->bus, wanted[s]);
-    if (!cam) return SourceStatus::Make(Code::kUnavailable, side + " IIDC camera " + GuidText(wanted[s]) + " cannot be opened");
+    if (!cam)
+      return SourceStatus::Make(Code::kUnavailable, side + " IIDC camera " + GuidText(wanted[s]) + " cannot be opened");
     handles->cams[s] = cam;
     description_ += " " + side + "=" + GuidText(wanted[s]) + " (" + (cam->vendor ? cam->vendor : "") + " " +
                     (cam->model ? cam->model : "") + ")";
     if (options_.iso_speed_mbps > 400) dc1394_video_set_operation_mode(cam, DC1394_OPERATION_MODE_1394B);
     if (dc1394_video_set_iso_speed(cam, speed) != DC1394_SUCCESS) {
-      return SourceStatus::Make(Code::kInvalidInput, side + " camera refused ISO speed " + std::to_string(options_.iso_speed_mbps));
+      return SourceStatus::Make(Code::kInvalidInput,
+                                side + " camera refused ISO speed " + std::to_string(options_.iso_speed_mbps));
     }
     if (dc1394_video_set_mode(cam, mode) != DC1394_SUCCESS) {
-      return SourceStatus::Make(Code::kInvalidInput, side + " camera refused video mode " + std::to_string(options_.width_px) +
-                                                         "x" + std::to_string(options_.height_px) + " " +
-                                                         IidcColorCodingName(options_.coding));
+      return SourceStatus::Make(Code::kInvalidInput,
+                                side + " camera refused video mode " + std::to_string(options_.width_px) + "x" +
+                                    std::to_string(options_.height_px) + " " + IidcColorCodingName(options_.coding));
     }
     if (dc1394_video_set_framerate(cam, rate) != DC1394_SUCCESS) {
-      return SourceStatus::Make(Code::kInvalidInput, side + " camera refused " + std::to_string(options_.rate_hz) + " fps");
+      return SourceStatus::Make(Code::kInvalidInput,
+                                side + " camera refused " + std::to_string(options_.rate_hz) + " fps");
     }
     for (const IidcFeatureSetting& f : options_.features) {
       const dc1394feature_t feature = ToDc1394(f.feature);
@@ -153,7 +157,8 @@ SourceStatus Dc1394StereoSource::Open() {
     }
     if (dc1394_capture_setup(cam, static_cast<uint32_t>(options_.dma_buffers), DC1394_CAPTURE_FLAGS_DEFAULT) !=
         DC1394_SUCCESS) {
-      return SourceStatus::Make(Code::kUnavailable, side + " camera: DMA capture setup failed (bandwidth or permissions)");
+      return SourceStatus::Make(Code::kUnavailable,
+                                side + " camera: DMA capture setup failed (bandwidth or permissions)");
     }
     handles->capturing[s] = true;
   }
@@ -168,7 +173,8 @@ SourceStatus Dc1394StereoSource::Start() {
   // Back-to-back transmission start: both cameras then run on the bus's shared cycle clock.
   for (int s = 0; s < 2; ++s) {
     if (dc1394_video_set_transmission(handles_->cams[s], DC1394_ON) != DC1394_SUCCESS) {
-      return SourceStatus::Make(Code::kCameraGone, std::string(s == 0 ? "left" : "right") + " camera did not start transmitting");
+      return SourceStatus::Make(Code::kCameraGone,
+                                std::string(s == 0 ? "left" : "right") + " camera did not start transmitting");
     }
   }
   running_ = true;
@@ -235,8 +241,6 @@ SourceInfo Dc1394StereoSource::Info() const {
   return info;
 }
 
-SourceCounters Dc1394StereoSource::Counters() const {
-  return pairs_.Counters();
-}
+SourceCounters Dc1394StereoSource::Counters() const { return pairs_.Counters(); }
 
 }  // namespace facecap

@@ -10,7 +10,8 @@ namespace facecap {
 namespace {
 void CheckSorted(const std::vector<double>& t, const char* side) {
   for (size_t i = 0; i < t.size(); ++i) {
-    if (!std::isfinite(t[i])) throw Error(std::string("PairByTimestamp: ") + side + " timestamp " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(t[i]))
+      throw Error(std::string("PairByTimestamp: ") + side + " timestamp " + std::to_string(i) + " is not finite");
     if (i > 0 && t[i] < t[i - 1]) {
       throw Error(std::string("PairByTimestamp: ") + side + " timestamps go backwards at " + std::to_string(i));
     }
@@ -18,8 +19,8 @@ void CheckSorted(const std::vector<double>& t, const char* side) {
 }
 }  // namespace
 
-PairingResult PairByTimestamp(const std::vector<double>& l, const std::vector<double>& r,
-                              double max_skew_s, bool flush) {
+PairingResult PairByTimestamp(const std::vector<double>& l, const std::vector<double>& r, double max_skew_s,
+                              bool flush) {
   if (!(max_skew_s > 0)) throw Error("PairByTimestamp: max_skew_s must be > 0");
   CheckSorted(l, "left");
   CheckSorted(r, "right");
@@ -63,8 +64,7 @@ PairingResult PairByTimestamp(const std::vector<double>& l, const std::vector<do
   return out;
 }
 
-FramePairer::FramePairer(double max_skew_s, size_t max_pending)
-    : max_skew_s_(max_skew_s), max_pending_(max_pending) {
+FramePairer::FramePairer(double max_skew_s, size_t max_pending) : max_skew_s_(max_skew_s), max_pending_(max_pending) {
   if (!(max_skew_s > 0)) throw Error("FramePairer: max_skew_s must be > 0");
   if (max_pending < 1) throw Error("FramePairer: max_pending must be >= 1");
 }

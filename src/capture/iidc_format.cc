@@ -121,10 +121,10 @@ std::optional<dc1394video_mode_t> IidcVideoMode(int w, int h, IidcColorCoding c)
 }
 
 std::optional<dc1394framerate_t> IidcFramerate(double hz) {
-  const std::pair<double, dc1394framerate_t> rates[] = {
-      {1.875, DC1394_FRAMERATE_1_875}, {3.75, DC1394_FRAMERATE_3_75}, {7.5, DC1394_FRAMERATE_7_5},
-      {15, DC1394_FRAMERATE_15},       {30, DC1394_FRAMERATE_30},     {60, DC1394_FRAMERATE_60},
-      {120, DC1394_FRAMERATE_120},     {240, DC1394_FRAMERATE_240}};
+  const std::pair<double, dc1394framerate_t> rates[] = {{1.875, DC1394_FRAMERATE_1_875}, {3.75, DC1394_FRAMERATE_3_75},
+                                                        {7.5, DC1394_FRAMERATE_7_5},     {15, DC1394_FRAMERATE_15},
+                                                        {30, DC1394_FRAMERATE_30},       {60, DC1394_FRAMERATE_60},
+                                                        {120, DC1394_FRAMERATE_120},     {240, DC1394_FRAMERATE_240}};
   for (const auto& [r, e] : rates)
     if (std::abs(hz - r) < 1e-6) return e;
   return std::nullopt;
@@ -157,7 +157,8 @@ const char* IidcFeatureName(IidcFeature f) {
 }
 
 IidcFeature IidcFeatureFromName(const std::string& name) {
-  for (IidcFeature f : {IidcFeature::kShutter, IidcFeature::kGain, IidcFeature::kWhiteBalance, IidcFeature::kBrightness}) {
+  for (IidcFeature f :
+       {IidcFeature::kShutter, IidcFeature::kGain, IidcFeature::kWhiteBalance, IidcFeature::kBrightness}) {
     if (name == IidcFeatureName(f)) return f;
   }
   throw Error("unknown IIDC feature '" + name + "' (expected shutter, gain, white_balance or brightness)");

@@ -48,8 +48,8 @@ std::vector<std::string> ExpandImagePattern(const std::string& pattern, int firs
   return files;
 }
 
-ImageSequenceSource::ImageSequenceSource(std::string left_pattern, std::string right_pattern,
-                                         double rate_hz, PlaybackOptions options)
+ImageSequenceSource::ImageSequenceSource(std::string left_pattern, std::string right_pattern, double rate_hz,
+                                         PlaybackOptions options)
     : PlaybackSource(options),
       left_pattern_(std::move(left_pattern)),
       right_pattern_(std::move(right_pattern)),
@@ -68,22 +68,22 @@ SourceStatus ImageSequenceSource::Open() {
   // A stereo take pairs image k of the left with image k of the right: with unequal counts the
   // pairing is unknown (a dropped frame shifts every later pair), so the take is refused.
   if (left_files_.size() != right_files_.size()) {
-    return SourceStatus::Make(Code::kInvalidInput,
-                              left_pattern_ + " matches " + std::to_string(left_files_.size()) + " images but " +
-                                  right_pattern_ + " matches " + std::to_string(right_files_.size()) +
-                                  " images: a stereo take needs one right image per left image");
+    return SourceStatus::Make(Code::kInvalidInput, left_pattern_ + " matches " + std::to_string(left_files_.size()) +
+                                                       " images but " + right_pattern_ + " matches " +
+                                                       std::to_string(right_files_.size()) +
+                                                       " images: a stereo take needs one right image per left image");
   }
   const cv::Mat l = cv::imread(left_files_[0], cv::IMREAD_COLOR);
   const cv::Mat r = cv::imread(right_files_[0], cv::IMREAD_COLOR);
   if (l.empty()) return SourceStatus::Make(Code::kIoError, left_files_[0] + ": cannot read the image");
   if (r.empty()) return SourceStatus::Make(Code::kIoError, right_files_[0] + ": cannot read the image");
   if (l.size() != r.size()) {
-    return SourceStatus::Make(Code::kInvalidInput, "first images differ in size: " + left_files_[0] +
-                                                       " vs " + right_files_[0]);
+    return SourceStatus::Make(Code::kInvalidInput,
+                              "first images differ in size: " + left_files_[0] + " vs " + right_files_[0]);
   }
   if (l.cols < 16 || l.rows < 16) {
-    return SourceStatus::Make(Code::kInvalidInput, left_files_[0] + ": the image is " + std::to_string(l.cols) +
-                                                       "x" + std::to_string(l.rows) +
+    return SourceStatus::Make(Code::kInvalidInput, left_files_[0] + ": the image is " + std::to_string(l.cols) + "x" +
+                                                       std::to_string(l.rows) +
                                                        " px; a take needs at least 16 px a side");
   }
   width_px_ = l.cols;
@@ -109,8 +109,8 @@ SourceStatus ImageSequenceSource::LoadFrame(int64_t index, StereoFrame* frame) {
   if (l.empty()) return SourceStatus::Make(Code::kIoError, left_files_[index] + ": cannot read the image");
   if (r.empty()) return SourceStatus::Make(Code::kIoError, right_files_[index] + ": cannot read the image");
   if (l.cols != width_px_ || l.rows != height_px_ || r.size() != l.size()) {
-    return SourceStatus::Make(Code::kInvalidInput, left_files_[index] + " / " + right_files_[index] +
-                                                       ": size differs from the first frame");
+    return SourceStatus::Make(Code::kInvalidInput,
+                              left_files_[index] + " / " + right_files_[index] + ": size differs from the first frame");
   }
   frame->left = l;
   frame->right = r;

@@ -18,8 +18,10 @@ void LivePairQueue::Reset(double max_skew_s) {
 void LivePairQueue::Push(int side, double time_s, cv::Mat image) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (side == 0) pairer_.PushLeft(time_s, std::move(image));
-    else pairer_.PushRight(time_s, std::move(image));
+    if (side == 0)
+      pairer_.PushLeft(time_s, std::move(image));
+    else
+      pairer_.PushRight(time_s, std::move(image));
   }
   ready_.notify_all();
 }

@@ -1,7 +1,7 @@
 #include "facecap/capture/marker_layout.h"
 
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>

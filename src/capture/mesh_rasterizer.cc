@@ -15,8 +15,7 @@ void RasterBuffers::Reset(int width, int height, const Eigen::Vector3d& bg) {
 
 void RasterizeMesh(const CameraIntrinsics& camera, const std::vector<Eigen::Vector3f>& p_cam,
                    const std::vector<Eigen::Vector3f>& n_cam, const std::vector<Eigen::Vector3f>& p_mesh,
-                   const std::vector<Eigen::Vector3i>& triangles, const ShadeFn& shade,
-                   RasterBuffers* buffers) {
+                   const std::vector<Eigen::Vector3i>& triangles, const ShadeFn& shade, RasterBuffers* buffers) {
   const int w = camera.width_px, h = camera.height_px;
   std::vector<Eigen::Vector2f> px(p_cam.size());
   std::vector<char> ok(p_cam.size(), 0);

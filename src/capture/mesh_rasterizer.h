@@ -21,16 +21,15 @@ struct RasterBuffers {
 
 // Shades a surface point: camera-frame position, unit normal facing the camera, and the
 // mesh-frame position (texture coordinate). Returns BGR 0..255.
-using ShadeFn = std::function<Eigen::Vector3f(const Eigen::Vector3f& point_in_cam_mm,
-                                              const Eigen::Vector3f& normal_in_cam,
-                                              const Eigen::Vector3f& point_in_mesh_mm)>;
+using ShadeFn =
+    std::function<Eigen::Vector3f(const Eigen::Vector3f& point_in_cam_mm, const Eigen::Vector3f& normal_in_cam,
+                                  const Eigen::Vector3f& point_in_mesh_mm)>;
 
 // Draws the triangles (both sides). Vertices closer than 1 mm to the camera plane drop their
 // triangles.
 void RasterizeMesh(const CameraIntrinsics& camera, const std::vector<Eigen::Vector3f>& points_in_cam_mm,
                    const std::vector<Eigen::Vector3f>& normals_in_cam,
-                   const std::vector<Eigen::Vector3f>& points_in_mesh_mm,
-                   const std::vector<Eigen::Vector3i>& triangles, const ShadeFn& shade,
-                   RasterBuffers* buffers);
+                   const std::vector<Eigen::Vector3f>& points_in_mesh_mm, const std::vector<Eigen::Vector3i>& triangles,
+                   const ShadeFn& shade, RasterBuffers* buffers);
 
 }  // namespace facecap::capture_internal

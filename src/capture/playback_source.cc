@@ -21,8 +21,8 @@ SourceStatus PlaybackSource::Stop() {
 SourceStatus PlaybackSource::Seek(int64_t index) {
   if (!open_) return SourceStatus::Make(Code::kNotOpen, "Seek before a successful Open");
   if (index < 0 || index >= FrameCount()) {
-    return SourceStatus::Make(Code::kInvalidInput, "seek to frame " + std::to_string(index) +
-                                                       " outside 0.." + std::to_string(FrameCount() - 1));
+    return SourceStatus::Make(Code::kInvalidInput, "seek to frame " + std::to_string(index) + " outside 0.." +
+                                                       std::to_string(FrameCount() - 1));
   }
   next_index_ = index;
   pace_valid_ = false;

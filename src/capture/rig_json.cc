@@ -39,8 +39,12 @@ std::vector<double> NumberArray(const json& j, const char* key, size_t n, const 
 }  // namespace
 
 json IntrinsicsToJson(const CameraIntrinsics& c) {
-  return {{"width_px", c.width_px}, {"height_px", c.height_px}, {"fx_px", c.fx_px},
-          {"fy_px", c.fy_px},       {"cx_px", c.cx_px},         {"cy_px", c.cy_px},
+  return {{"width_px", c.width_px},
+          {"height_px", c.height_px},
+          {"fx_px", c.fx_px},
+          {"fy_px", c.fy_px},
+          {"cx_px", c.cx_px},
+          {"cy_px", c.cy_px},
           {"dist", {c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]}}};
 }
 

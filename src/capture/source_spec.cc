@@ -93,7 +93,8 @@ std::vector<CaptureDeviceEntry> ListCaptureDevices() {
   // Webcams usually expose a capture node and a metadata node: pair every two distinct names.
   std::vector<UvcDevice> capture_nodes;
   for (const UvcDevice& d : uvc) {
-    if (!capture_nodes.empty() && capture_nodes.back().name == d.name && d.index == capture_nodes.back().index + 1) continue;
+    if (!capture_nodes.empty() && capture_nodes.back().name == d.name && d.index == capture_nodes.back().index + 1)
+      continue;
     capture_nodes.push_back(d);
   }
   for (size_t i = 0; i + 1 < capture_nodes.size(); ++i) {
@@ -106,7 +107,8 @@ std::vector<CaptureDeviceEntry> ListCaptureDevices() {
   for (size_t i = 0; i + 1 < iidc.size(); i += 2) {
     char spec[64];
     std::snprintf(spec, sizeof spec, "dc1394:%" PRIx64 ",%" PRIx64, iidc[i].guid, iidc[i + 1].guid);
-    out.push_back({SourceKind::kDc1394, spec, iidc[i].vendor + " " + iidc[i].model + " + " + iidc[i + 1].vendor + " " + iidc[i + 1].model});
+    out.push_back({SourceKind::kDc1394, spec,
+                   iidc[i].vendor + " " + iidc[i].model + " + " + iidc[i + 1].vendor + " " + iidc[i + 1].model});
   }
   return out;
 }

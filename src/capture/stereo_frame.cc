@@ -34,8 +34,7 @@ SourceKind SourceKindFromName(const std::string& name) {
                           SourceKind::kImageSequence, SourceKind::kUvc, SourceKind::kDc1394}) {
     if (name == SourceKindName(kind)) return kind;
   }
-  throw Error("unknown source kind '" + name +
-              "' (expected synthetic, take, video, images, uvc or dc1394)");
+  throw Error("unknown source kind '" + name + "' (expected synthetic, take, video, images, uvc or dc1394)");
 }
 
 const char* StatusCodeName(SourceStatus::Code code) {

@@ -20,8 +20,8 @@ SourceStatus SyntheticSource::Open() {
 SourceInfo SyntheticSource::Info() const {
   SourceInfo info;
   info.kind = SourceKind::kSynthetic;
-  info.description = "synthetic subject (" + std::to_string(subject_->mesh().VertexCount()) +
-                     " vertices, " + std::to_string(subject_->markers().size()) + " markers, seed " +
+  info.description = "synthetic subject (" + std::to_string(subject_->mesh().VertexCount()) + " vertices, " +
+                     std::to_string(subject_->markers().size()) + " markers, seed " +
                      std::to_string(subject_->options().seed) + ")";
   info.width_px = subject_->rig().left.width_px;
   info.height_px = subject_->rig().left.height_px;

@@ -31,9 +31,10 @@ float ValueNoise(const Eigen::Vector3f& p, float cell_mm, uint64_t seed) {
   const float fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
   const float tx = q.x() - fx, ty = q.y() - fy, tz = q.z() - fz;
   auto corner = [&](int dx, int dy, int dz) {
-    const uint64_t h = SplitMix64(seed ^ SplitMix64(static_cast<uint64_t>(static_cast<int64_t>(fx) + dx) * 73856093ull ^
-                                                    static_cast<uint64_t>(static_cast<int64_t>(fy) + dy) * 19349663ull ^
-                                                    static_cast<uint64_t>(static_cast<int64_t>(fz) + dz) * 83492791ull));
+    const uint64_t h =
+        SplitMix64(seed ^ SplitMix64(static_cast<uint64_t>(static_cast<int64_t>(fx) + dx) * 73856093ull ^
+                                     static_cast<uint64_t>(static_cast<int64_t>(fy) + dy) * 19349663ull ^
+                                     static_cast<uint64_t>(static_cast<int64_t>(fz) + dz) * 83492791ull));
     return static_cast<float>(h >> 40) / static_cast<float>(1ull << 24) * 2.f - 1.f;
   };
   auto lerp = [](float a, float b, float t) { return a + (b - a) * t; };
@@ -59,8 +60,11 @@ Eigen::Vector3d VecFrom(const json& j, const char* key, const std::string& where
 }
 
 json ViewToJson(const MarkerView& v) {
-  return {{"pixel", {v.pixel.x(), v.pixel.y()}}, {"in_image", v.in_image}, {"facing", v.facing},
-          {"visible_fraction", v.visible_fraction}, {"visible", v.visible}};
+  return {{"pixel", {v.pixel.x(), v.pixel.y()}},
+          {"in_image", v.in_image},
+          {"facing", v.facing},
+          {"visible_fraction", v.visible_fraction},
+          {"visible", v.visible}};
 }
 
 MarkerView ViewFromJson(const json& j, const std::string& where) {
@@ -122,8 +126,7 @@ VirtualRig MakeVirtualRig(const VirtualRigOptions& o) {
 Rigid3d DefaultHeadMotion(int64_t /*frame*/, double t) {
   const double deg = M_PI / 180;
   Rigid3d m;
-  m.R = RotationFromEulerXyz(6 * deg * std::sin(2 * M_PI * 0.37 * t + 1.0),
-                             12 * deg * std::sin(2 * M_PI * 0.25 * t),
+  m.R = RotationFromEulerXyz(6 * deg * std::sin(2 * M_PI * 0.37 * t + 1.0), 12 * deg * std::sin(2 * M_PI * 0.25 * t),
                              4 * deg * std::sin(2 * M_PI * 0.19 * t + 0.5));
   m.t_mm = {10 * std::sin(2 * M_PI * 0.21 * t), 6 * std::sin(2 * M_PI * 0.29 * t + 2.0),
             15 * std::sin(2 * M_PI * 0.17 * t + 0.7)};
@@ -284,8 +287,7 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
       deformation.positions_mm.empty() ? mesh_.positions_mm : deformation.positions_mm;
   if (shape.size() != mesh_.positions_mm.size()) {
     throw Error("SyntheticSubject: the deformation for frame " + std::to_string(index) + " has " +
-                std::to_string(shape.size()) + " vertices, the mesh " +
-                std::to_string(mesh_.positions_mm.size()));
+                std::to_string(shape.size()) + " vertices, the mesh " + std::to_string(mesh_.positions_mm.size()));
   }
   truth.contractions = deformation.contractions;
   std::vector<Eigen::Vector3f> normals;
@@ -296,9 +298,9 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
   const OccluderOptions& occ = o.occluder;
   const bool occluder_on = occ.enabled && index >= occ.first_frame && index <= occ.last_frame;
   truth.occluder_present = occluder_on;
-  const double occ_fraction = occluder_on ? static_cast<double>(index - occ.first_frame) /
-                                                static_cast<double>(occ.last_frame - occ.first_frame)
-                                          : 0.0;
+  const double occ_fraction =
+      occluder_on ? static_cast<double>(index - occ.first_frame) / static_cast<double>(occ.last_frame - occ.first_frame)
+                  : 0.0;
   const Eigen::Vector2d occ_centre = occ.path_from_mm + occ_fraction * (occ.path_to_mm - occ.path_from_mm);
   const double occ_z = o.face_distance_mm - occ.in_front_of_face_mm;
   // Hand outline in its plane (x right, y down): palm ellipse, four fingers, a thumb.
@@ -419,8 +421,8 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
       const auto centre_px = intr.Project(c);
       if (!centre_px) continue;
       view.pixel = *centre_px;
-      view.in_image = view.pixel.x() >= -0.5 && view.pixel.y() >= -0.5 &&
-                      view.pixel.x() <= intr.width_px - 0.5 && view.pixel.y() <= intr.height_px - 0.5;
+      view.in_image = view.pixel.x() >= -0.5 && view.pixel.y() >= -0.5 && view.pixel.x() <= intr.width_px - 0.5 &&
+                      view.pixel.y() <= intr.height_px - 0.5;
       view.facing = n.dot(-c) / c.norm() > o.min_facing_cos;
       if (!view.facing) continue;
       // Bounding box from the projected rim.
@@ -430,7 +432,10 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
       for (int i = 0; i < 24; ++i) {
         const double a = 2 * M_PI * i / 24;
         const auto q = intr.Project(c + r_mm * (std::cos(a) * e1 + std::sin(a) * e2));
-        if (!q) { rim_ok = false; break; }
+        if (!q) {
+          rim_ok = false;
+          break;
+        }
         bx0 = std::min(bx0, q->x()), bx1 = std::max(bx1, q->x());
         by0 = std::min(by0, q->y()), by1 = std::max(by1, q->y());
       }
@@ -439,8 +444,7 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
       const int px1 = std::min(intr.width_px - 1, static_cast<int>(std::ceil(bx1)) + 1);
       const int py0 = std::max(0, static_cast<int>(std::floor(by0)) - 1);
       const int py1 = std::min(intr.height_px - 1, static_cast<int>(std::ceil(by1)) + 1);
-      const Eigen::Vector3d marker_colour =
-          spec.colour_bgr * (o.ambient + o.diffuse * std::max(0.0, n.dot(light)));
+      const Eigen::Vector3d marker_colour = spec.colour_bgr * (o.ambient + o.diffuse * std::max(0.0, n.dot(light)));
       const double nc = n.dot(c);
       int64_t covered = 0, visible = 0;
       for (int y = py0; y <= py1; ++y)
@@ -526,8 +530,12 @@ SyntheticFrame SyntheticSubject::Render(int64_t index) const {
 json SyntheticTruthToJson(const SyntheticTruth& t) {
   json markers = json::array();
   for (const MarkerTruth& m : t.markers) {
-    markers.push_back({{"name", m.name}, {"vertex", m.vertex}, {"position_mm", Vec(m.position_mm)},
-                       {"normal", Vec(m.normal)}, {"left", ViewToJson(m.left)}, {"right", ViewToJson(m.right)}});
+    markers.push_back({{"name", m.name},
+                       {"vertex", m.vertex},
+                       {"position_mm", Vec(m.position_mm)},
+                       {"normal", Vec(m.normal)},
+                       {"left", ViewToJson(m.left)},
+                       {"right", ViewToJson(m.right)}});
   }
   return {{"frame", t.frame},
           {"time_s", t.time_s},
@@ -540,7 +548,8 @@ json SyntheticTruthToJson(const SyntheticTruth& t) {
 SyntheticTruth SyntheticTruthFromJson(const json& j, const std::string& where) {
   if (!j.is_object()) throw Error(where + ": truth must be a JSON object");
   SyntheticTruth t;
-  if (!j.contains("frame") || !j["frame"].is_number_integer()) throw Error(where + ": field 'frame' must be an integer");
+  if (!j.contains("frame") || !j["frame"].is_number_integer())
+    throw Error(where + ": field 'frame' must be an integer");
   t.frame = j["frame"];
   if (!j.contains("time_s") || !j["time_s"].is_number()) throw Error(where + ": field 'time_s' must be a number");
   t.time_s = j["time_s"];
@@ -550,7 +559,8 @@ SyntheticTruth SyntheticTruthFromJson(const json& j, const std::string& where) {
   for (size_t i = 0; i < j["markers"].size(); ++i) {
     const json& m = j["markers"][i];
     const std::string w = where + ": markers[" + std::to_string(i) + "]";
-    if (!m.is_object() || !m.contains("name") || !m["name"].is_string()) throw Error(w + ": field 'name' must be a string");
+    if (!m.is_object() || !m.contains("name") || !m["name"].is_string())
+      throw Error(w + ": field 'name' must be a string");
     MarkerTruth mt;
     mt.name = m["name"];
     mt.vertex = m.value("vertex", -1);

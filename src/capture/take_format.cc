@@ -11,8 +11,8 @@
 
 #include "facecap/capture/rig_json.h"
 #include "facecap/core/error.h"
-#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap {
 namespace {
@@ -71,8 +71,8 @@ TakeMetadata TakeMetadataFromJson(const json& j, const std::string& where) {
   TakeMetadata m;
   m.version = static_cast<int>(IntField(j, "version", where, 1, INT32_MAX));
   if (m.version > kTakeFormatVersion) {
-    throw Error(where + ": field 'version' is " + std::to_string(m.version) +
-                ", newer than this program reads (" + std::to_string(kTakeFormatVersion) + ")");
+    throw Error(where + ": field 'version' is " + std::to_string(m.version) + ", newer than this program reads (" +
+                std::to_string(kTakeFormatVersion) + ")");
   }
   const json& source = Field(j, "source", where);
   if (!source.is_object()) throw Error(where + ": field 'source' must be an object");
@@ -131,14 +131,13 @@ TakeMetadata ReadTakeMetadata(const std::string& dir) {
 }
 
 void WriteTakeMetadata(const std::string& dir, const TakeMetadata& m, bool sync) {
-  WriteFileAtomically(TakeMetadataPath(dir), TakeMetadataToJson(m).dump(2) + "\n",
-                                        sync);
+  WriteFileAtomically(TakeMetadataPath(dir), TakeMetadataToJson(m).dump(2) + "\n", sync);
 }
 
 std::string FormatTakeTimestamp(const TakeTimestamp& t) {
   char line[128];
-  std::snprintf(line, sizeof line, "%" PRId64 ",%" PRId64 ",%.9f,%.9f\n", t.take_index,
-                t.source_index, t.left_time_s, t.right_time_s);
+  std::snprintf(line, sizeof line, "%" PRId64 ",%" PRId64 ",%.9f,%.9f\n", t.take_index, t.source_index, t.left_time_s,
+                t.right_time_s);
   return line;
 }
 
@@ -158,13 +157,13 @@ std::vector<TakeTimestamp> ReadTakeTimestamps(const std::string& dir) {
     if (line_no == 1 && line.rfind("take_index", 0) == 0) continue;  // header
     TakeTimestamp t;
     char tail = 0;
-    if (std::sscanf(line.c_str(), "%" SCNd64 ",%" SCNd64 ",%lf,%lf%c", &t.take_index,
-                    &t.source_index, &t.left_time_s, &t.right_time_s, &tail) != 4) {
+    if (std::sscanf(line.c_str(), "%" SCNd64 ",%" SCNd64 ",%lf,%lf%c", &t.take_index, &t.source_index, &t.left_time_s,
+                    &t.right_time_s, &tail) != 4) {
       throw Error(path + ": line " + std::to_string(line_no) + " is malformed: '" + line + "'");
     }
     if (t.take_index != static_cast<int64_t>(out.size())) {
-      throw Error(path + ": line " + std::to_string(line_no) + " has take_index " +
-                  std::to_string(t.take_index) + ", expected " + std::to_string(out.size()));
+      throw Error(path + ": line " + std::to_string(line_no) + " has take_index " + std::to_string(t.take_index) +
+                  ", expected " + std::to_string(out.size()));
     }
     out.push_back(t);
   }
@@ -174,13 +173,13 @@ std::vector<TakeTimestamp> ReadTakeTimestamps(const std::string& dir) {
 std::string NowIso8601Utc() {
   const auto now = std::chrono::system_clock::now();
   const std::time_t secs = std::chrono::system_clock::to_time_t(now);
-  const int ms = static_cast<int>(
-      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000);
+  const int ms =
+      static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000);
   std::tm tm{};
   gmtime_r(&secs, &tm);
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
-                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
   return buf;
 }
 

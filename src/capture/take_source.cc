@@ -4,8 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "facecap/core/error.h"
-#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap {
 
@@ -25,10 +25,8 @@ SourceStatus TakeSource::Open() {
   // images, but a folder copied half-way can: keep the longest prefix with both images.
   size_t usable = 0;
   while (usable < timestamps_.size() &&
-         std::filesystem::exists(
-             TakeImagePath(dir_, true, static_cast<int64_t>(usable), metadata_.image_format)) &&
-         std::filesystem::exists(
-             TakeImagePath(dir_, false, static_cast<int64_t>(usable), metadata_.image_format))) {
+         std::filesystem::exists(TakeImagePath(dir_, true, static_cast<int64_t>(usable), metadata_.image_format)) &&
+         std::filesystem::exists(TakeImagePath(dir_, false, static_cast<int64_t>(usable), metadata_.image_format))) {
     ++usable;
   }
   timestamps_.resize(usable);
@@ -54,11 +52,10 @@ SourceStatus TakeSource::LoadFrame(int64_t index, StereoFrame* frame) {
     cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
     if (image.empty()) return SourceStatus::Make(Code::kIoError, path + ": cannot read the image");
     if (image.cols != metadata_.width_px || image.rows != metadata_.height_px) {
-      return SourceStatus::Make(Code::kInvalidInput,
-                                path + ": image is " + std::to_string(image.cols) + "x" +
-                                    std::to_string(image.rows) + " but take.json says " +
-                                    std::to_string(metadata_.width_px) + "x" +
-                                    std::to_string(metadata_.height_px));
+      return SourceStatus::Make(Code::kInvalidInput, path + ": image is " + std::to_string(image.cols) + "x" +
+                                                         std::to_string(image.rows) + " but take.json says " +
+                                                         std::to_string(metadata_.width_px) + "x" +
+                                                         std::to_string(metadata_.height_px));
     }
     (left ? frame->left : frame->right) = image;
   }

@@ -74,8 +74,8 @@ bool TakeWriter::Push(const StereoFrame& frame, const nlohmann::json& truth) {
   if (!frame.IsValid()) throw Error(options_.directory + ": pushed frame is empty or not 8-bit BGR");
   if (frame.left.cols != metadata_.width_px || frame.left.rows != metadata_.height_px) {
     throw Error(options_.directory + ": pushed frame is " + std::to_string(frame.left.cols) + "x" +
-                std::to_string(frame.left.rows) + ", take is " + std::to_string(metadata_.width_px) +
-                "x" + std::to_string(metadata_.height_px));
+                std::to_string(frame.left.rows) + ", take is " + std::to_string(metadata_.width_px) + "x" +
+                std::to_string(metadata_.height_px));
   }
   std::unique_lock<std::mutex> lock(mutex_);
   ++stats_.frames_pushed;
@@ -84,8 +84,7 @@ bool TakeWriter::Push(const StereoFrame& frame, const nlohmann::json& truth) {
       return !open_ || closing_ || stats_.failed || static_cast<int>(queue_.size()) < options_.queue_capacity;
     });
   }
-  if (!open_ || closing_ || stats_.failed ||
-      static_cast<int>(queue_.size()) >= options_.queue_capacity) {
+  if (!open_ || closing_ || stats_.failed || static_cast<int>(queue_.size()) >= options_.queue_capacity) {
     ++stats_.frames_dropped;
     return false;
   }
@@ -169,16 +168,15 @@ void TakeWriter::WriteItem(const Item& item) {
     RenameFile(path + ".part", path);
     bytes += static_cast<int64_t>(text.size());
   }
-  const std::string line = FormatTakeTimestamp(
-      {index, item.frame.index, item.frame.left_time_s, item.frame.right_time_s});
+  const std::string line =
+      FormatTakeTimestamp({index, item.frame.index, item.frame.left_time_s, item.frame.right_time_s});
   const ssize_t n = ::write(timestamps_fd_, line.data(), line.size());
   if (n != static_cast<ssize_t>(line.size())) {
     const int err = n < 0 ? errno : ENOSPC;
     throw Error(TakeTimestampsPath(options_.directory) + ": write failed (" + std::strerror(err) + ")");
   }
   if (options_.sync_to_disk && ::fdatasync(timestamps_fd_) != 0) {
-    throw Error(TakeTimestampsPath(options_.directory) + ": fdatasync failed (" +
-                std::strerror(errno) + ")");
+    throw Error(TakeTimestampsPath(options_.directory) + ": fdatasync failed (" + std::strerror(errno) + ")");
   }
   std::lock_guard<std::mutex> lock(mutex_);
   stats_.bytes_written += bytes;

@@ -36,8 +36,8 @@ struct UndistortLattice {
 };
 
 bool SameCamera(const CameraIntrinsics& a, const CameraIntrinsics& b) {
-  return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px &&
-         a.fy_px == b.fy_px && a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.dist == b.dist;
+  return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px && a.fy_px == b.fy_px &&
+         a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.dist == b.dist;
 }
 
 std::shared_ptr<const UndistortLattice> LatticeFor(const CameraIntrinsics& camera) {
@@ -60,8 +60,7 @@ std::shared_ptr<const UndistortLattice> LatticeFor(const CameraIntrinsics& camer
       const Eigen::Vector2d px(-0.5 + i * lattice->step, -0.5 + j * lattice->step);
       lattice->normalised[j * lattice->nu + i] =
           distorted ? camera.UndistortToNormalised(px)
-                    : Eigen::Vector2d((px.x() - camera.cx_px) / camera.fx_px,
-                                      (px.y() - camera.cy_px) / camera.fy_px);
+                    : Eigen::Vector2d((px.x() - camera.cx_px) / camera.fx_px, (px.y() - camera.cy_px) / camera.fy_px);
     }
   std::lock_guard<std::mutex> lock(mutex);
   cache.insert(cache.begin(), lattice);
@@ -103,9 +102,8 @@ PixelSamples SamplePixel(const PlanarTarget& target, const UndistortLattice& lat
 // border crosses them) are sampled again at edge_s x edge_s: a regular s x s grid quantises an
 // edge's position to 1/s px, a structured corner error (0.03 px RMS at s = 4) that calibration
 // would otherwise read as lens parameters.
-void SampleTarget(const PlanarTarget& target, const CameraIntrinsics& camera,
-                  const Rigid3d& camera_from_target, int s, int edge_s, cv::Mat1f* reflectance,
-                  cv::Mat1f* coverage) {
+void SampleTarget(const PlanarTarget& target, const CameraIntrinsics& camera, const Rigid3d& camera_from_target, int s,
+                  int edge_s, cv::Mat1f* reflectance, cv::Mat1f* coverage) {
   const auto lattice = LatticeFor(camera);
   // Plane z_t = 0 maps to normalised coordinates by H = [r1 r2 t]; its inverse takes a viewing ray
   // (x, y, 1) to (a, b, 1) / depth, positive in front of the camera.
@@ -150,8 +148,7 @@ void SampleTarget(const PlanarTarget& target, const CameraIntrinsics& camera,
 
 void BlurAndNoise(cv::Mat1f& grey, const TargetRenderOptions& options) {
   if (options.blur_sigma_px > 0)
-    cv::GaussianBlur(grey, grey, cv::Size(0, 0), options.blur_sigma_px, options.blur_sigma_px,
-                     cv::BORDER_REPLICATE);
+    cv::GaussianBlur(grey, grey, cv::Size(0, 0), options.blur_sigma_px, options.blur_sigma_px, cv::BORDER_REPLICATE);
   if (options.noise_sigma > 0) {
     std::mt19937_64 rng(options.noise_seed);
     std::normal_distribution<float> noise(0.0f, static_cast<float>(options.noise_sigma));
@@ -165,8 +162,7 @@ void BlurAndNoise(cv::Mat1f& grey, const TargetRenderOptions& options) {
 void CheckCamera(const CameraIntrinsics& camera) {
   if (!camera.IsValid())
     throw Error("RenderTarget: camera intrinsics are invalid (image size and focal lengths must be positive)");
-  if (camera.width_px > 20000 || camera.height_px > 20000)
-    throw Error("RenderTarget: image larger than 20000 px");
+  if (camera.width_px > 20000 || camera.height_px > 20000) throw Error("RenderTarget: image larger than 20000 px");
 }
 
 }  // namespace
@@ -179,14 +175,12 @@ void TargetRenderOptions::Check() const {
   auto grey = [](double g) { return std::isfinite(g) && g >= 0 && g <= 255; };
   if (!grey(ink_level) || !grey(paper_level) || !grey(background_level))
     throw Error("TargetRenderOptions: ink, paper and background levels must be in 0..255");
-  if (!(blur_sigma_px >= 0) || blur_sigma_px > 50)
-    throw Error("TargetRenderOptions: blur_sigma_px must be in [0, 50]");
-  if (!(noise_sigma >= 0) || noise_sigma > 255)
-    throw Error("TargetRenderOptions: noise_sigma must be in [0, 255]");
+  if (!(blur_sigma_px >= 0) || blur_sigma_px > 50) throw Error("TargetRenderOptions: blur_sigma_px must be in [0, 50]");
+  if (!(noise_sigma >= 0) || noise_sigma > 255) throw Error("TargetRenderOptions: noise_sigma must be in [0, 255]");
 }
 
-cv::Mat RenderTarget(const PlanarTarget& target, const CameraIntrinsics& camera,
-                     const Rigid3d& camera_from_target, const TargetRenderOptions& options) {
+cv::Mat RenderTarget(const PlanarTarget& target, const CameraIntrinsics& camera, const Rigid3d& camera_from_target,
+                     const TargetRenderOptions& options) {
   options.Check();
   CheckCamera(camera);
   cv::Mat1f reflectance, coverage;
@@ -208,15 +202,13 @@ cv::Mat RenderTarget(const PlanarTarget& target, const CameraIntrinsics& camera,
   return out;
 }
 
-void RenderTargetInto(const PlanarTarget& target, const CameraIntrinsics& camera,
-                      const Rigid3d& camera_from_target, cv::Mat& image,
-                      const TargetRenderOptions& options) {
+void RenderTargetInto(const PlanarTarget& target, const CameraIntrinsics& camera, const Rigid3d& camera_from_target,
+                      cv::Mat& image, const TargetRenderOptions& options) {
   options.Check();
   CheckCamera(camera);
   if (image.rows != camera.height_px || image.cols != camera.width_px)
-    throw Error("RenderTargetInto: image is " + std::to_string(image.cols) + "x" +
-                std::to_string(image.rows) + ", camera is " + std::to_string(camera.width_px) +
-                "x" + std::to_string(camera.height_px));
+    throw Error("RenderTargetInto: image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                ", camera is " + std::to_string(camera.width_px) + "x" + std::to_string(camera.height_px));
   if (image.type() != CV_8UC1 && image.type() != CV_8UC3)
     throw Error("RenderTargetInto: image must be CV_8UC1 or CV_8UC3");
   cv::Mat1f reflectance, coverage;
@@ -233,8 +225,7 @@ void RenderTargetInto(const PlanarTarget& target, const CameraIntrinsics& camera
       const float c = coverage(v, u);
       if (c <= 0) continue;
       const float target_grey = ink + span * reflectance(v, u);
-      for (int k = 0; k < channels; ++k)
-        row[u * channels + k] = c * target_grey + (1 - c) * row[u * channels + k];
+      for (int k = 0; k < channels; ++k) row[u * channels + k] = c * target_grey + (1 - c) * row[u * channels + k];
     }
   }
   if (options.blur_sigma_px > 0 || options.noise_sigma > 0) {

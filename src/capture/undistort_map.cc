@@ -6,16 +6,14 @@
 
 namespace facecap::capture_internal {
 
-UndistortMap::UndistortMap(const CameraIntrinsics& camera, double step_px)
-    : camera_(camera), step_(step_px) {
+UndistortMap::UndistortMap(const CameraIntrinsics& camera, double step_px) : camera_(camera), step_(step_px) {
   // The lattice spans one step beyond the image on every side (discs at the border).
   nu_ = static_cast<int>(std::ceil(camera.width_px / step_)) + 4;
   nv_ = static_cast<int>(std::ceil(camera.height_px / step_)) + 4;
   nodes_.resize(static_cast<size_t>(nu_) * nv_);
   for (int j = 0; j < nv_; ++j)
     for (int i = 0; i < nu_; ++i)
-      nodes_[static_cast<size_t>(j) * nu_ + i] =
-          camera.UndistortToNormalised({-step_ + i * step_, -step_ + j * step_});
+      nodes_[static_cast<size_t>(j) * nu_ + i] = camera.UndistortToNormalised({-step_ + i * step_, -step_ + j * step_});
 }
 
 Eigen::Vector2d UndistortMap::Approx(double u, double v) const {

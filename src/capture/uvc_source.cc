@@ -122,9 +122,12 @@ void UvcStereoSource::Grab(int side) {
     const double now_s = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
     const double t_s = pos_ms > 0 && std::abs(pos_ms * 1e-3 - now_s) < 5.0 ? pos_ms * 1e-3 : now_s;
     cv::Mat bgr;
-    if (image.type() == CV_8UC3) bgr = image.clone();
-    else if (image.type() == CV_8UC1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
-    else continue;
+    if (image.type() == CV_8UC3)
+      bgr = image.clone();
+    else if (image.type() == CV_8UC1)
+      cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+    else
+      continue;
     pairs_.Push(side, t_s, std::move(bgr));
   }
 }
@@ -146,8 +149,8 @@ SourceStatus UvcStereoSource::Stop() {
 SourceInfo UvcStereoSource::Info() const {
   SourceInfo info;
   info.kind = SourceKind::kUvc;
-  info.description = "uvc /dev/video" + std::to_string(options_.left_device) + ", /dev/video" +
-                     std::to_string(options_.right_device);
+  info.description =
+      "uvc /dev/video" + std::to_string(options_.left_device) + ", /dev/video" + std::to_string(options_.right_device);
   for (const std::string& r : refused_) info.description += "; " + r;
   info.width_px = width_px_;
   info.height_px = height_px_;
@@ -155,8 +158,6 @@ SourceInfo UvcStereoSource::Info() const {
   return info;
 }
 
-SourceCounters UvcStereoSource::Counters() const {
-  return pairs_.Counters();
-}
+SourceCounters UvcStereoSource::Counters() const { return pairs_.Counters(); }
 
 }  // namespace facecap

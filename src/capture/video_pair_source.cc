@@ -8,8 +8,7 @@ namespace facecap {
 
 using Code = SourceStatus::Code;
 
-VideoPairSource::VideoPairSource(std::string left_path, std::string right_path,
-                                 PlaybackOptions options)
+VideoPairSource::VideoPairSource(std::string left_path, std::string right_path, PlaybackOptions options)
     : PlaybackSource(options), left_path_(std::move(left_path)), right_path_(std::move(right_path)) {}
 
 SourceStatus VideoPairSource::Open() {
@@ -29,18 +28,17 @@ SourceStatus VideoPairSource::Open() {
   const int rw = static_cast<int>(right_.get(cv::CAP_PROP_FRAME_WIDTH));
   const int rh = static_cast<int>(right_.get(cv::CAP_PROP_FRAME_HEIGHT));
   if (rw != width_px_ || rh != height_px_) {
-    return SourceStatus::Make(Code::kInvalidInput,
-                              "videos differ in size: " + left_path_ + " is " + std::to_string(width_px_) +
-                                  "x" + std::to_string(height_px_) + ", " + right_path_ + " is " +
-                                  std::to_string(rw) + "x" + std::to_string(rh));
+    return SourceStatus::Make(Code::kInvalidInput, "videos differ in size: " + left_path_ + " is " +
+                                                       std::to_string(width_px_) + "x" + std::to_string(height_px_) +
+                                                       ", " + right_path_ + " is " + std::to_string(rw) + "x" +
+                                                       std::to_string(rh));
   }
   rate_hz_ = left_.get(cv::CAP_PROP_FPS);
   if (!(rate_hz_ > 0) || !std::isfinite(rate_hz_)) rate_hz_ = 0;
   frame_count_ = std::min(static_cast<int64_t>(left_.get(cv::CAP_PROP_FRAME_COUNT)),
                           static_cast<int64_t>(right_.get(cv::CAP_PROP_FRAME_COUNT)));
   if (frame_count_ <= 0) {
-    return SourceStatus::Make(Code::kInvalidInput, left_path_ + " / " + right_path_ +
-                                                       ": the videos report no frames");
+    return SourceStatus::Make(Code::kInvalidInput, left_path_ + " / " + right_path_ + ": the videos report no frames");
   }
   decoder_next_ = 0;
   MarkOpen();

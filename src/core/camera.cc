@@ -12,8 +12,8 @@ Eigen::Matrix3d CameraIntrinsics::K() const {
 }
 
 bool CameraIntrinsics::IsValid() const {
-  return width_px > 0 && height_px > 0 && std::isfinite(fx_px) && std::isfinite(fy_px) &&
-         fx_px > 0 && fy_px > 0 && std::isfinite(cx_px) && std::isfinite(cy_px);
+  return width_px > 0 && height_px > 0 && std::isfinite(fx_px) && std::isfinite(fy_px) && fx_px > 0 && fy_px > 0 &&
+         std::isfinite(cx_px) && std::isfinite(cy_px);
 }
 
 Eigen::Vector2d CameraIntrinsics::Distort(const Eigen::Vector2d& n) const {
@@ -21,8 +21,7 @@ Eigen::Vector2d CameraIntrinsics::Distort(const Eigen::Vector2d& n) const {
   const double x = n.x(), y = n.y();
   const double r2 = x * x + y * y;
   const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x), y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
 }
 
 Eigen::Vector2d CameraIntrinsics::UndistortToNormalised(const Eigen::Vector2d& pixel) const {
@@ -62,8 +61,7 @@ Eigen::Matrix3d StereoRig::Fundamental() const {
 }
 
 Eigen::Matrix3d RotationFromEulerXyz(double rx, double ry, double rz) {
-  return (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(ry, Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(ry, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(rx, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }

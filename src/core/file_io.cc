@@ -80,7 +80,10 @@ AtomicFileWriter::AtomicFileWriter(const std::string& path) : path_(path) {
 AtomicFileWriter::~AtomicFileWriter() { Abandon(); }
 
 AtomicFileWriter::AtomicFileWriter(AtomicFileWriter&& o) noexcept
-    : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)), fd_(o.fd_), buffer_(std::move(o.buffer_)),
+    : path_(std::move(o.path_)),
+      tmp_(std::move(o.tmp_)),
+      fd_(o.fd_),
+      buffer_(std::move(o.buffer_)),
       written_(o.written_) {
   o.fd_ = -1;
   o.tmp_.clear();

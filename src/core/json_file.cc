@@ -46,8 +46,8 @@ int JsonInt(const nlohmann::json& value, const std::string& where, long long min
     throw Error(where + ": must be an integer");
   }
   if (v < min || v > max)
-    throw Error(where + ": " + std::to_string(v) + " is outside [" + std::to_string(min) + ", " +
-                std::to_string(max) + "]");
+    throw Error(where + ": " + std::to_string(v) + " is outside [" + std::to_string(min) + ", " + std::to_string(max) +
+                "]");
   return static_cast<int>(v);
 }
 

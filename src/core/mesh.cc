@@ -5,8 +5,7 @@
 
 namespace facecap {
 
-void ComputeVertexNormals(const std::vector<Eigen::Vector3f>& positions,
-                          const std::vector<Eigen::Vector3i>& triangles,
+void ComputeVertexNormals(const std::vector<Eigen::Vector3f>& positions, const std::vector<Eigen::Vector3i>& triangles,
                           std::vector<Eigen::Vector3f>* normals) {
   normals->assign(positions.size(), Eigen::Vector3f::Zero());
   for (const auto& t : triangles) {

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cfloat>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -71,9 +71,7 @@ void CheckVertexLine(const std::string& path, int line_number, std::istringstrea
 constexpr unsigned long long kMaxMeshVertices = 50'000'000ull;
 constexpr unsigned long long kMaxMeshFaces = 100'000'000ull;
 
-std::string Line(const std::string& path, long line_number) {
-  return path + ": line " + std::to_string(line_number);
-}
+std::string Line(const std::string& path, long line_number) { return path + ": line " + std::to_string(line_number); }
 
 // A count from a header: digits only, no sign, no overflow, at most `limit`.
 unsigned long long ParseCount(const std::string& token, unsigned long long limit, const std::string& where,
@@ -83,8 +81,7 @@ unsigned long long ParseCount(const std::string& token, unsigned long long limit
   errno = 0;
   const unsigned long long n = std::strtoull(token.c_str(), nullptr, 10);
   if (errno == ERANGE || n > limit)
-    throw Error(where + ": " + what + " count " + token + " is beyond facecap's limit of " +
-                std::to_string(limit));
+    throw Error(where + ": " + what + " count " + token + " is beyond facecap's limit of " + std::to_string(limit));
   return n;
 }
 
@@ -247,9 +244,9 @@ MeshFileFacts ValidateMeshFile(const std::string& path) {
       auto bad = [&](const std::string& why) {
         throw Error(Line(path, line_number) + ": malformed PLY header (" + why + ")");
       };
-      static const std::set<std::string> kTypes = {"char", "uchar", "short", "ushort", "int", "uint", "float",
-                                                   "double", "int8", "uint8", "int16", "uint16", "int32",
-                                                   "uint32", "float32", "float64"};
+      static const std::set<std::string> kTypes = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                                   "float", "double", "int8",    "uint8",  "int16", "uint16",
+                                                   "int32", "uint32", "float32", "float64"};
       if (line_number == 1 || keyword == "comment" || keyword == "obj_info") {
         // nothing more to check
       } else if (keyword == "format") {
@@ -280,9 +277,8 @@ MeshFileFacts ValidateMeshFile(const std::string& path) {
         std::string extra;
         fields >> what >> count;
         if (what.empty() || (fields >> extra)) bad("an element needs a name and a count");
-        const unsigned long long n =
-            ParseCount(count, what == "face" ? kMaxMeshFaces : kMaxMeshVertices, Line(path, line_number),
-                       ("element '" + what + "'").c_str());
+        const unsigned long long n = ParseCount(count, what == "face" ? kMaxMeshFaces : kMaxMeshVertices,
+                                                Line(path, line_number), ("element '" + what + "'").c_str());
         if (what == "vertex") vertices = n;
         if (what == "face") faces = n;
         element_order.push_back(what);
@@ -300,12 +296,11 @@ MeshFileFacts ValidateMeshFile(const std::string& path) {
     const std::uintmax_t body = at < 0 ? 0 : size - static_cast<std::uintmax_t>(at);
     const std::uintmax_t vertex_bytes = binary ? 12 : 6, face_bytes = binary ? 13 : 8;
     if (vertices > body / vertex_bytes || faces > (body - vertices * vertex_bytes) / face_bytes)
-      throw Error(path + ": truncated PLY file (the header announces " + std::to_string(vertices) +
-                  " vertices and " + std::to_string(faces) + " faces, the body holds " + std::to_string(body) +
-                  " bytes)");
+      throw Error(path + ": truncated PLY file (the header announces " + std::to_string(vertices) + " vertices and " +
+                  std::to_string(faces) + " faces, the body holds " + std::to_string(body) + " bytes)");
     if (!binary) {
-      const bool vertices_first = element_order.size() >= 2 && element_order[0] == "vertex" &&
-                                  element_order[1] == "face";
+      const bool vertices_first =
+          element_order.size() >= 2 && element_order[0] == "vertex" && element_order[1] == "face";
       for (unsigned long long v = 0; v < vertices && std::getline(in, line); ++v) {
         ++line_number;
         std::istringstream fields(line);
@@ -381,8 +376,7 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
     const auto& p = poly.point(vh);
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(p[k]))
-        throw Error(path + ": vertex " + std::to_string(vh.idx() + 1) +
-                    " has a NaN or infinite coordinate");
+        throw Error(path + ": vertex " + std::to_string(vh.idx() + 1) + " has a NaN or infinite coordinate");
     mesh.positions_mm.emplace_back(p[0], p[1], p[2]);
   }
   int polygons_split = 0;
@@ -391,8 +385,7 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
     for (auto vh : poly.fv_range(fh)) corners.push_back(vh.idx());
     if (corners.size() < 3) continue;
     if (corners.size() > 3) ++polygons_split;
-    for (size_t k = 1; k + 1 < corners.size(); ++k)
-      mesh.triangles.emplace_back(corners[0], corners[k], corners[k + 1]);
+    for (size_t k = 1; k + 1 < corners.size(); ++k) mesh.triangles.emplace_back(corners[0], corners[k], corners[k + 1]);
   }
   if (mesh.triangles.empty()) throw Error(path + ": the mesh has no faces");
   // Faces OpenMesh could not add (a non-manifold edge, a repeated corner) are reported, not hidden.
@@ -416,8 +409,8 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
   return mesh;
 }
 
-void SaveObj(const std::vector<Eigen::Vector3f>& positions,
-             const std::vector<Eigen::Vector3i>& triangles, const std::string& path) {
+void SaveObj(const std::vector<Eigen::Vector3f>& positions, const std::vector<Eigen::Vector3i>& triangles,
+             const std::string& path) {
   std::string text = "# facecap mesh, millimetres, +Y up, +Z out of the face\n";
   text.reserve(text.size() + positions.size() * 36 + triangles.size() * 24);
   char line[96];

@@ -5,8 +5,8 @@
 namespace facecap {
 
 std::optional<PickHit> PickVertex(const std::vector<Eigen::Vector3f>& positions,
-                                  const std::vector<Eigen::Vector3i>& triangles,
-                                  const Eigen::Vector3f& origin, const Eigen::Vector3f& direction) {
+                                  const std::vector<Eigen::Vector3i>& triangles, const Eigen::Vector3f& origin,
+                                  const Eigen::Vector3f& direction) {
   const float dir_len = direction.norm();
   if (!(dir_len > 0)) return std::nullopt;
   const Eigen::Vector3f d = direction / dir_len;

@@ -48,8 +48,7 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 }
 
 // "NXxNY:SIZE" after the kind name; throws naming the bad part.
-void ParseGridSpec(const std::string& spec, const std::vector<std::string>& parts, int* nx,
-                   int* ny, double* size_mm) {
+void ParseGridSpec(const std::string& spec, const std::vector<std::string>& parts, int* nx, int* ny, double* size_mm) {
   if (parts.size() != 3)
     throw Error("target spec '" + spec + "': expected KIND:NXxNY:SIZE_MM (e.g. chessboard:9x6:25)");
   const auto dims = Split(parts[1], 'x');
@@ -63,10 +62,9 @@ void ParseGridSpec(const std::string& spec, const std::vector<std::string>& part
 
 PlanarTarget MakeChessboard(int cols, int rows, double square_mm) {
   if (cols < 2 || rows < 2 || cols > 100 || rows > 100)
-    throw Error("chessboard: need 2..100 inner corners each way, got " + std::to_string(cols) +
-                "x" + std::to_string(rows));
-  if (!(square_mm > 0) || !std::isfinite(square_mm))
-    throw Error("chessboard: square size must be positive (mm)");
+    throw Error("chessboard: need 2..100 inner corners each way, got " + std::to_string(cols) + "x" +
+                std::to_string(rows));
+  if (!(square_mm > 0) || !std::isfinite(square_mm)) throw Error("chessboard: square size must be positive (mm)");
   PlanarTarget t;
   t.kind = TargetKind::kChessboard;
   std::ostringstream spec;
@@ -87,10 +85,8 @@ PlanarTarget MakeChessboard(int cols, int rows, double square_mm) {
 
 PlanarTarget MakeAsymmetricCircles(int cols, int rows, double pitch_mm) {
   if (cols < 2 || rows < 3 || cols > 100 || rows > 100)
-    throw Error("acircles: need >= 2 columns and >= 3 rows, got " + std::to_string(cols) + "x" +
-                std::to_string(rows));
-  if (!(pitch_mm > 0) || !std::isfinite(pitch_mm))
-    throw Error("acircles: pitch must be positive (mm)");
+    throw Error("acircles: need >= 2 columns and >= 3 rows, got " + std::to_string(cols) + "x" + std::to_string(rows));
+  if (!(pitch_mm > 0) || !std::isfinite(pitch_mm)) throw Error("acircles: pitch must be positive (mm)");
   PlanarTarget t;
   t.kind = TargetKind::kAsymmetricCircles;
   std::ostringstream spec;
@@ -113,13 +109,10 @@ PlanarTarget MakeAsymmetricCircles(int cols, int rows, double pitch_mm) {
 }
 
 PlanarTarget LoadCircles30(const std::string& layout_json_path) {
-  const std::string path = layout_json_path.empty()
-                               ? AssetPath("targets/circles30.json")
-                               : layout_json_path;
+  const std::string path = layout_json_path.empty() ? AssetPath("targets/circles30.json") : layout_json_path;
   const nlohmann::json j = ReadJsonFile(path, "circles30 target layout");
   auto number = [&](const char* key) {
-    if (!j.contains(key) || !j[key].is_number())
-      throw Error(path + ": field '" + key + "' is missing or not a number");
+    if (!j.contains(key) || !j[key].is_number()) throw Error(path + ": field '" + key + "' is missing or not a number");
     return j[key].get<double>();
   };
   const double cols_d = number("cols"), rows_d = number("rows");
@@ -128,8 +121,7 @@ PlanarTarget LoadCircles30(const std::string& layout_json_path) {
   const int cols = static_cast<int>(cols_d), rows = static_cast<int>(rows_d);
   if (cols != cols_d || rows != rows_d || cols < 3 || rows < 3 || cols * rows != 30)
     throw Error(path + ": 'cols' x 'rows' must be whole numbers >= 3 giving 30 circles");
-  if (!(pitch > 0) || !(radius > 0) || !(mark_radius > radius) || 2 * mark_radius >= pitch ||
-      margin < 0)
+  if (!(pitch > 0) || !(radius > 0) || !(mark_radius > radius) || 2 * mark_radius >= pitch || margin < 0)
     throw Error(path + ": need 0 < radius_mm < mark_radius_mm < pitch_mm / 2 and margin_mm >= 0");
   if (!j.contains("marks") || !j["marks"].is_array())
     throw Error(path + ": field 'marks' is missing or not an array of [col, row]");
@@ -146,8 +138,7 @@ PlanarTarget LoadCircles30(const std::string& layout_json_path) {
   const auto& marks = j["marks"];
   for (size_t m = 0; m < marks.size(); ++m) {
     const auto& mk = marks[m];
-    if (!mk.is_array() || mk.size() != 2 || !mk[0].is_number_integer() ||
-        !mk[1].is_number_integer())
+    if (!mk.is_array() || mk.size() != 2 || !mk[0].is_number_integer() || !mk[1].is_number_integer())
       throw Error(path + ": marks[" + std::to_string(m) + "] is not [col, row]");
     const std::string at = path + ": marks[" + std::to_string(m) + "]";
     const int c = JsonInt(mk[0], at), r = JsonInt(mk[1], at);
@@ -156,8 +147,8 @@ PlanarTarget LoadCircles30(const std::string& layout_json_path) {
     t.radii_mm[r * cols + c] = mark_radius;
   }
   // The detector (src/calib/circles30_detector.cc) relies on this L of three marks.
-  const bool l_shape = marks.size() == 3 && t.radii_mm[0] == mark_radius &&
-                       t.radii_mm[1] == mark_radius && t.radii_mm[cols] == mark_radius;
+  const bool l_shape = marks.size() == 3 && t.radii_mm[0] == mark_radius && t.radii_mm[1] == mark_radius &&
+                       t.radii_mm[cols] == mark_radius;
   if (!l_shape) throw Error(path + ": 'marks' must be exactly [[0,0],[1,0],[0,1]]");
   t.sheet_origin_mm = Eigen::Vector2d(-mark_radius - margin, -mark_radius - margin);
   t.width_mm = (cols - 1) * pitch + 2 * (mark_radius + margin);
@@ -179,8 +170,8 @@ PlanarTarget ParseTargetSpec(const std::string& spec) {
     ParseGridSpec(spec, parts, &nx, &ny, &size);
     return MakeAsymmetricCircles(nx, ny, size);
   }
-  throw Error("target spec '" + spec +
-              "': unknown kind '" + parts[0] + "' (chessboard:NXxNY:MM, acircles:NXxNY:MM, circles30)");
+  throw Error("target spec '" + spec + "': unknown kind '" + parts[0] +
+              "' (chessboard:NXxNY:MM, acircles:NXxNY:MM, circles30)");
 }
 
 float PlanarTarget::IntensityAt(double x, double y) const {

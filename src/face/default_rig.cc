@@ -15,22 +15,20 @@ class Placer {
   Placer(const Mesh& mesh) : mesh_(mesh) {}
   // The skin point seen from the front at (x, y); throws when the ray misses the face.
   Eigen::Vector3f Skin(float x, float y) const {
-    const auto hit = PickVertex(mesh_.positions_mm, mesh_.triangles, Eigen::Vector3f(x, y, 1000.0f),
-                                Eigen::Vector3f(0, 0, -1));
+    const auto hit =
+        PickVertex(mesh_.positions_mm, mesh_.triangles, Eigen::Vector3f(x, y, 1000.0f), Eigen::Vector3f(0, 0, -1));
     if (!hit) throw Error("default rig: no skin at (" + std::to_string(x) + ", " + std::to_string(y) + ") mm");
     return hit->point_mm;
   }
   // A point `depth_mm` under the skin at (x, y).
-  Eigen::Vector3f Bone(float x, float y, float depth_mm) const {
-    return Skin(x, y) - Eigen::Vector3f(0, 0, depth_mm);
-  }
+  Eigen::Vector3f Bone(float x, float y, float depth_mm) const { return Skin(x, y) - Eigen::Vector3f(0, 0, depth_mm); }
 
  private:
   const Mesh& mesh_;
 };
 
-Muscle Linear(const std::string& name, const Eigen::Vector3f& bone, const Eigen::Vector3f& insertion,
-              double zone_deg, double start_frac, double end_frac, double strength_mm) {
+Muscle Linear(const std::string& name, const Eigen::Vector3f& bone, const Eigen::Vector3f& insertion, double zone_deg,
+              double start_frac, double end_frac, double strength_mm) {
   Muscle m;
   m.name = name;
   m.type = MuscleType::kLinear;
@@ -70,7 +68,8 @@ void AddAnatomicalMuscles(const Placer& at, const FaceLandmarks& lm, MuscleRig* 
       {"buccinator", at.Bone(mx + 26, my, 22), at.Skin(mx + 1, my), 32, 0.8, 2.3, 9.0},
   };
   for (const Spec& s : paired) {
-    rig->muscles.push_back(Linear(std::string(s.name) + "_l", s.bone, s.insertion, s.zone_deg, s.start, s.end, s.strength_mm));
+    rig->muscles.push_back(
+        Linear(std::string(s.name) + "_l", s.bone, s.insertion, s.zone_deg, s.start, s.end, s.strength_mm));
     rig->muscles.push_back(Linear(std::string(s.name) + "_r", mirror(s.bone), mirror(s.insertion), s.zone_deg, s.start,
                                   s.end, s.strength_mm));
   }
@@ -106,8 +105,8 @@ void AddAnatomicalMuscles(const Placer& at, const FaceLandmarks& lm, MuscleRig* 
                                    Eigen::Vector3f(mx + 6, 20, 22), x, y, 0.12, -0.3, 6.0));
   for (float sign : {1.0f, -1.0f}) {
     Muscle m = sphincter(sign > 0 ? "orbicularis_oris_press_l" : "orbicularis_oris_press_r",
-                         Eigen::Vector3f(sign * 0.5f * mx, my, lip_z - 8), Eigen::Vector3f(0.9f * mx, 13, 16), x, y, 0.0,
-                         0.45, -3.0);
+                         Eigen::Vector3f(sign * 0.5f * mx, my, lip_z - 8), Eigen::Vector3f(0.9f * mx, 13, 16), x, y,
+                         0.0, 0.45, -3.0);
     rig->muscles.push_back(m);
   }
   {
@@ -189,8 +188,8 @@ MuscleRig MakePaperRig(const Mesh& face, const FaceLandmarks& lm) {
   };
   const Spec specs[] = {
       // Frontalis, inner and outer: from the scalp (galea) down into the brow; raises the brow.
-      {"frontalis_inner", at.Bone(brow_inner_l.x() + 2, 108, 8), at.Skin(brow_inner_l.x(), brow_inner_l.y() + 1),
-       35, 0.6, 1.2, 7.0},
+      {"frontalis_inner", at.Bone(brow_inner_l.x() + 2, 108, 8), at.Skin(brow_inner_l.x(), brow_inner_l.y() + 1), 35,
+       0.6, 1.2, 7.0},
       {"frontalis_outer", at.Bone(brow_outer_l.x() - 6, 106, 8), at.Skin(brow_outer_l.x() - 2, brow_outer_l.y() + 1),
        30, 0.6, 1.2, 7.0},
       // Corrugator supercilii: from the nasal end of the brow ridge into the middle of the brow;
@@ -206,10 +205,11 @@ MuscleRig MakePaperRig(const Mesh& face, const FaceLandmarks& lm) {
       {"depressor_anguli_oris", at.Bone(36, -84, 5), at.Skin(mx, my - 3), 22, 0.6, 1.15, 7.0},
   };
   for (const Spec& s : specs) {
-    rig.muscles.push_back(Linear(std::string(s.name) + "_l", s.bone, s.insertion, s.zone_deg, s.start, s.end, s.strength_mm));
-    auto mirror = [](Eigen::Vector3f p) { return Eigen::Vector3f(-p.x(), p.y(), p.z()); };
     rig.muscles.push_back(
-        Linear(std::string(s.name) + "_r", mirror(s.bone), mirror(s.insertion), s.zone_deg, s.start, s.end, s.strength_mm));
+        Linear(std::string(s.name) + "_l", s.bone, s.insertion, s.zone_deg, s.start, s.end, s.strength_mm));
+    auto mirror = [](Eigen::Vector3f p) { return Eigen::Vector3f(-p.x(), p.y(), p.z()); };
+    rig.muscles.push_back(Linear(std::string(s.name) + "_r", mirror(s.bone), mirror(s.insertion), s.zone_deg, s.start,
+                                 s.end, s.strength_mm));
   }
   // Orbicularis oris: an ellipsoid around the lips; purses and puckers them.
   {

@@ -67,8 +67,7 @@ std::vector<double> BlendExpressions(const MuscleRig& rig,
                                      const std::vector<std::pair<const Expression*, double>>& weighted) {
   std::vector<double> out(rig.DofCount(), 0.0);
   for (const auto& [e, w] : weighted) {
-    if (!std::isfinite(w) || w < 0)
-      throw Error("expression '" + e->name + "': intensity must be a finite number >= 0");
+    if (!std::isfinite(w) || w < 0) throw Error("expression '" + e->name + "': intensity must be a finite number >= 0");
     for (const auto& [name, value] : e->dofs) {
       const int k = rig.FindMuscle(name);
       if (k < 0) throw Error("expression '" + e->name + "': the rig has no DOF named '" + name + "'");

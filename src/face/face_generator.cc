@@ -39,12 +39,12 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 // Face proportions, mm (an adult: ~145 mm wide, ~190 mm chin to hairline).
-constexpr double kYBottom = -125.0;   // bottom of the neck strip
-constexpr double kYTop = 112.0;       // hairline at the midline
+constexpr double kYBottom = -125.0;  // bottom of the neck strip
+constexpr double kYTop = 112.0;      // hairline at the midline
 constexpr double kThetaMax = 80.0 * kDeg;
 constexpr double kMouthY = -42.0;
 constexpr double kMouthHalfWidth = 25.0;
-constexpr double kEyeX = 33.0;        // eye centres at x = +-kEyeX
+constexpr double kEyeX = 33.0;  // eye centres at x = +-kEyeX
 constexpr double kEyeY = 29.0;
 constexpr double kEyeHalfWidth = 13.0;  // half the palpebral fissure
 constexpr double kEyeballRadius = 12.5;
@@ -138,8 +138,7 @@ class FaceShape {
         front_depth_({-125, -88, -75, -60, -40, -20, 0, 30, 45, 60, 80, 100, 112},
                      {90, 92, 93, 92, 95, 93, 91, 90, 93, 92, 86, 75, 64}),
         // Nose: height above the face (mm) and half-width along y.
-        nose_height_({-19.5, -17, -14, -11, -8, -5, 0, 10, 24, 30, 36},
-                     {0, 5, 14, 21, 23.5, 22.5, 18, 11, 4, 1.5, 0}),
+        nose_height_({-19.5, -17, -14, -11, -8, -5, 0, 10, 24, 30, 36}, {0, 5, 14, 21, 23.5, 22.5, 18, 11, 4, 1.5, 0}),
         nose_width_({-20, -14, -8, 0, 10, 20, 30}, {13, 15, 13, 10.5, 8.5, 8, 10}) {
     // The eyeball's front (cornea apex) sits 1.5 mm in front of the undraped lid surface.
     const double theta = std::asin(kEyeX / half_width_(kEyeY));
@@ -184,8 +183,7 @@ class FaceShape {
     // Neck: a cylinder centred behind the face, with a slight larynx.
     const double an = 49.0, bn = 58.0;
     const Vector3d neck_normal = Vector3d(s / an, 0, c / bn).normalized();
-    const Vector3d neck =
-        Vector3d(an * s, y, bn * c) + (2.5 * Bump(x, y + 112.0, 11.0, 14.0)) * neck_normal;
+    const Vector3d neck = Vector3d(an * s, y, bn * c) + (2.5 * Bump(x, y + 112.0, 11.0, 14.0)) * neck_normal;
     // Jaw line: from the chin's underside up to the jaw angle (gonion) at |x| ~ 52.
     const double ax = std::min(std::abs(x), 52.0);
     const double jaw_y = -92.0 + 24.0 * (ax / 52.0) * (ax / 52.0) + 2.5 * std::max(0.0, std::abs(x) - 52.0);
@@ -213,7 +211,7 @@ class FaceShape {
     f += 2.0 * Bump(x, y + 7.0, 8.0, 6.0);
     f += 6.0 * Bump(ax - 13.0, y + 12.5, 7.5, 6.5);
     f -= 1.5 * Bump(ax - 18.5, y + 9.0, 3.0, 8.0);  // alar crease
-    f -= 3.5 * Bump(ax - 7.0, y + 16.0, 4.0, 2.5);   // nostrils
+    f -= 3.5 * Bump(ax - 7.0, y + 16.0, 4.0, 2.5);  // nostrils
     // Cheeks and cheekbones; the tear trough under each eye.
     f += 5.0 * Bump(ax - 42.0, y + 2.0, 30.0, 28.0);
     f += 4.0 * Bump(ax - 52.0, y - 10.0, 22.0, 15.0);
@@ -319,9 +317,7 @@ GeneratedFace GenerateDefaultFace(const FaceGeneratorOptions& options) {
     for (int i = 0; i < nc; ++i) params[node(i, j)] = Vector2d(thetas[i], ys[j]);
 
   // Cells kept: inside the mask outline (hairline, sides, neck) and outside both eye openings.
-  auto in_mask = [](double theta, double y) {
-    return std::abs(theta) <= kThetaMax && y >= kYBottom && y <= kYTop;
-  };
+  auto in_mask = [](double theta, double y) { return std::abs(theta) <= kThetaMax && y >= kYBottom && y <= kYTop; };
   std::vector<char> keep((nc - 1) * (nr - 1), 0), eye_cell((nc - 1) * (nr - 1), 0);
   auto cell = [nc](int i, int j) { return j * (nc - 1) + i; };
   for (int j = 0; j + 1 < nr; ++j)

@@ -69,14 +69,16 @@ FaceModel::FaceModel(Mesh rest, MuscleRig rig) : rest_(std::move(rest)), rig_(st
   std::vector<double> neck_distance;
   if (jaw.neck_fade_mm > 0) {  // geodesic fade from the vertices beyond the neck plane
     std::vector<char> seed(n, 0);
-    for (int v = 0; v < n; ++v) seed[v] = !fixed[v] && jaw.neck_normal.dot(rest_.positions_mm[v] - jaw.neck_point_mm) >= 0;
+    for (int v = 0; v < n; ++v)
+      seed[v] = !fixed[v] && jaw.neck_normal.dot(rest_.positions_mm[v] - jaw.neck_point_mm) >= 0;
     neck_distance = EdgeDistances(rest_, seed);
   }
   for (int v = 0; v < n; ++v) {
     if (fixed[v]) continue;
     mouth_weight[v] = JawMouthWeight(jaw, rest_.positions_mm[v]);
-    jaw_weight_[v] = jaw.neck_fade_mm > 0 ? static_cast<float>(mouth_weight[v] * Smoothstep(0.0, jaw.neck_fade_mm, neck_distance[v]))
-                                          : JawWeight(jaw, rest_.positions_mm[v]);
+    jaw_weight_[v] = jaw.neck_fade_mm > 0
+                         ? static_cast<float>(mouth_weight[v] * Smoothstep(0.0, jaw.neck_fade_mm, neck_distance[v]))
+                         : JawWeight(jaw, rest_.positions_mm[v]);
   }
   std::vector<int> count(n, 0);
   for (int k = 0; k < muscles; ++k) {
@@ -125,8 +127,8 @@ double FaceModel::DofMax(int dof) const {
 
 void FaceModel::CheckDofs(const std::vector<double>& dofs) const {
   if (static_cast<int>(dofs.size()) != DofCount())
-    throw Error("face model: got " + std::to_string(dofs.size()) + " DOFs, the rig has " +
-                std::to_string(DofCount()) + " (muscles then jaw)");
+    throw Error("face model: got " + std::to_string(dofs.size()) + " DOFs, the rig has " + std::to_string(DofCount()) +
+                " (muscles then jaw)");
 }
 
 std::vector<double> FaceModel::ClampDofs(const std::vector<double>& dofs) const {

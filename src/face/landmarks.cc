@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "facecap/core/error.h"
-#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap::face {
 
@@ -21,13 +21,11 @@ FaceLandmarks LoadLandmarks(const std::string& path) {
   const nlohmann::json j = ReadJsonFile(path, "landmark file");
   if (!j.is_object() || !j.contains("landmarks") || !j["landmarks"].is_object())
     throw Error(path + ": missing object 'landmarks'");
-  if (j.contains("units") && j["units"] != "mm")
-    throw Error(path + ": units must be \"mm\"");
+  if (j.contains("units") && j["units"] != "mm") throw Error(path + ": units must be \"mm\"");
   FaceLandmarks out;
   for (const auto& [name, value] : j["landmarks"].items()) {
     const std::string where = path + ": landmark '" + name + "'";
-    if (!value.is_object() || !value.contains("position_mm"))
-      throw Error(where + " has no field 'position_mm'");
+    if (!value.is_object() || !value.contains("position_mm")) throw Error(where + " has no field 'position_mm'");
     const auto& p = value["position_mm"];
     if (!p.is_array() || p.size() != 3) throw Error(where + ": 'position_mm' must be [x,y,z]");
     Landmark lm;

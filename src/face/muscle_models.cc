@@ -33,12 +33,12 @@ Eigen::Vector3f SphincterDisplacement(const Muscle& m, const Eigen::Vector3f& p)
   const Eigen::Vector3f third = m.major_axis.cross(m.minor_axis);
   const Eigen::Vector3f q = p - m.centre_mm;
   const float u = q.dot(m.major_axis), v = q.dot(m.minor_axis), w = q.dot(third);
-  const double rho2 = std::pow(u / m.semi_axes_mm.x(), 2) + std::pow(v / m.semi_axes_mm.y(), 2) +
-                      std::pow(w / m.semi_axes_mm.z(), 2);
+  const double rho2 =
+      std::pow(u / m.semi_axes_mm.x(), 2) + std::pow(v / m.semi_axes_mm.y(), 2) + std::pow(w / m.semi_axes_mm.z(), 2);
   if (rho2 >= 1.0) return Eigen::Vector3f::Zero();
   const float f = static_cast<float>((1.0 - rho2) * (1.0 - rho2));
-  const Eigen::Vector3f in_plane = static_cast<float>(m.squeeze) * u * m.major_axis +
-                                   static_cast<float>(m.SqueezeMinor()) * v * m.minor_axis;
+  const Eigen::Vector3f in_plane =
+      static_cast<float>(m.squeeze) * u * m.major_axis + static_cast<float>(m.SqueezeMinor()) * v * m.minor_axis;
   return f * (-in_plane + static_cast<float>(m.pucker_mm) * third);
 }
 
@@ -77,7 +77,8 @@ float JawMouthWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
 }
 
 float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
-  const double below_neck = Smoothstep(-jaw.neck_blend_mm, jaw.neck_blend_mm, jaw.neck_normal.dot(p - jaw.neck_point_mm));
+  const double below_neck =
+      Smoothstep(-jaw.neck_blend_mm, jaw.neck_blend_mm, jaw.neck_normal.dot(p - jaw.neck_point_mm));
   return static_cast<float>(JawMouthWeight(jaw, p) * (1.0 - below_neck));
 }
 

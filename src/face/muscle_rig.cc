@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "facecap/core/error.h"
-#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
+#include "facecap/core/json_file.h"
 
 namespace facecap::face {
 namespace {
@@ -88,8 +88,7 @@ void MuscleRig::Validate(const std::string& source) const {
     const std::string where = source + ": muscle '" + m.name + "'";
     if (m.name.empty()) throw Error(source + ": a muscle has an empty 'name'");
     if (!names.insert(m.name).second) throw Error(where + ": duplicate muscle name");
-    if (!(m.min_contraction <= m.max_contraction))
-      throw Error(where + ": field 'range' must have min <= max");
+    if (!(m.min_contraction <= m.max_contraction)) throw Error(where + ": field 'range' must have min <= max");
     if (m.type == MuscleType::kTranslate) {
       if ((m.insertion_mm - m.bone_mm).norm() < 1e-3f)
         throw Error(where + ": fields 'bone_mm' and 'insertion_mm' coincide (they give the glide's direction)");
@@ -112,7 +111,8 @@ void MuscleRig::Validate(const std::string& source) const {
           std::abs(m.major_axis.dot(m.minor_axis)) > 1e-3f)
         throw Error(where + ": fields 'major_axis' and 'minor_axis' must be orthogonal, non-zero");
       if (!(m.squeeze >= 0 && m.squeeze <= 0.95)) throw Error(where + ": field 'squeeze' must be in [0, 0.95]");
-      if (!(std::abs(m.SqueezeMinor()) <= 0.95)) throw Error(where + ": field 'squeeze_minor' must be in [-0.95, 0.95]");
+      if (!(std::abs(m.SqueezeMinor()) <= 0.95))
+        throw Error(where + ": field 'squeeze_minor' must be in [-0.95, 0.95]");
       if (!(std::abs(m.pucker_mm) < 50)) throw Error(where + ": field 'pucker_mm' must be below 50");
       if (m.min_contraction < -1.0 || m.max_contraction > 1.0)
         throw Error(where + ": field 'range' must lie within [-1, 1] for a sphincter");
@@ -121,7 +121,8 @@ void MuscleRig::Validate(const std::string& source) const {
   const std::string where = source + ": jaw";
   if (names.count(jaw.name)) throw Error(where + ": name '" + jaw.name + "' is also a muscle's name");
   if (std::abs(jaw.axis.norm() - 1) > 1e-3f) throw Error(where + ": field 'axis' must be non-zero");
-  if (!(jaw.min_angle_rad <= jaw.max_angle_rad) || std::abs(jaw.min_angle_rad) > 1.0 || std::abs(jaw.max_angle_rad) > 1.0)
+  if (!(jaw.min_angle_rad <= jaw.max_angle_rad) || std::abs(jaw.min_angle_rad) > 1.0 ||
+      std::abs(jaw.max_angle_rad) > 1.0)
     throw Error(where + ": field 'range_deg' must have min <= max, both within +-57 deg");
   if (std::abs(jaw.neck_normal.norm() - 1) > 1e-3f) throw Error(where + ": field 'neck_normal' must be non-zero");
   if (!(jaw.mouth_half_width_mm >= 0)) throw Error(where + ": field 'mouth_half_width_mm' must be >= 0");
@@ -149,8 +150,8 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
   int index = 0;
   for (const Json& mj : j["muscles"]) {
     if (!mj.is_object()) throw Error(source + ": muscle #" + std::to_string(index) + " is not an object");
-    const std::string label = mj.contains("name") && mj["name"].is_string() ? mj["name"].get<std::string>()
-                                                                           : "#" + std::to_string(index);
+    const std::string label =
+        mj.contains("name") && mj["name"].is_string() ? mj["name"].get<std::string>() : "#" + std::to_string(index);
     Reader r{mj, source + ": muscle '" + label + "'"};
     Muscle m;
     m.name = r.String("name");
@@ -160,11 +161,17 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
     m.max_contraction = range.second;
     if (mj.contains("mask")) {
       const std::string mask = r.String("mask");
-      if (mask == "none") m.mask = MuscleMask::kNone;
-      else if (mask == "upper_lip") m.mask = MuscleMask::kUpperLip;
-      else if (mask == "lower_lip") m.mask = MuscleMask::kLowerLip;
-      else if (mask == "jaw") m.mask = MuscleMask::kJaw;
-      else throw Error(r.where + ": field 'mask' must be \"none\", \"upper_lip\", \"lower_lip\" or \"jaw\", not \"" + mask + "\"");
+      if (mask == "none")
+        m.mask = MuscleMask::kNone;
+      else if (mask == "upper_lip")
+        m.mask = MuscleMask::kUpperLip;
+      else if (mask == "lower_lip")
+        m.mask = MuscleMask::kLowerLip;
+      else if (mask == "jaw")
+        m.mask = MuscleMask::kJaw;
+      else
+        throw Error(r.where + ": field 'mask' must be \"none\", \"upper_lip\", \"lower_lip\" or \"jaw\", not \"" +
+                    mask + "\"");
     }
     if (type == "translate") {
       m.type = MuscleType::kTranslate;
@@ -244,9 +251,7 @@ MuscleRig MuscleRigFromJsonText(const std::string& text, const std::string& sour
   return MuscleRigFromJson(ParseJsonText(text, source), source);
 }
 
-MuscleRig LoadMuscleRig(const std::string& path) {
-  return MuscleRigFromJson(ReadJsonFile(path, "muscle rig"), path);
-}
+MuscleRig LoadMuscleRig(const std::string& path) { return MuscleRigFromJson(ReadJsonFile(path, "muscle rig"), path); }
 
 std::string MuscleRigToJsonText(const MuscleRig& rig) {
   Json j;
@@ -256,7 +261,9 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
   for (const Muscle& m : rig.muscles) {
     Json mj;
     mj["name"] = m.name;
-    mj["type"] = m.type == MuscleType::kLinear ? "linear" : m.type == MuscleType::kSphincter ? "sphincter" : "translate";
+    mj["type"] = m.type == MuscleType::kLinear      ? "linear"
+                 : m.type == MuscleType::kSphincter ? "sphincter"
+                                                    : "translate";
     mj["range"] = Json::array({R4(m.min_contraction), R4(m.max_contraction)});
     if (m.mask != MuscleMask::kNone) mj["mask"] = MuscleMaskName(m.mask);
     if (m.type == MuscleType::kTranslate) {
@@ -336,7 +343,8 @@ MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(cons
   jaw.hinge_mm = hinge;
   jaw.axis = (axis_end - hinge).normalized();
   const Eigen::Vector3f mouth = warp(jaw.mouth_centre_mm);
-  jaw.mouth_half_width_mm = (warp(jaw.mouth_centre_mm + static_cast<float>(jaw.mouth_half_width_mm) * rig.jaw.axis) - mouth).norm();
+  jaw.mouth_half_width_mm =
+      (warp(jaw.mouth_centre_mm + static_cast<float>(jaw.mouth_half_width_mm) * rig.jaw.axis) - mouth).norm();
   jaw.mouth_centre_mm = mouth;
   jaw.neck_point_mm = neck;
   jaw.neck_normal = (neck_end - neck).normalized();

@@ -3,9 +3,9 @@
 // and A0 its rest area (s = 1 at rest, s <= 0 once the triangle has folded over), is held above a
 // floor s0 by E = k psi(s), k = k_area / |ds/dx|^2 at rest, psi = (s0 - s)^2 / 2 for s < s0 and 0
 // above. s is bilinear in the positions, so the gradient and the Hessian are exact and cheap; the
-// stiffness is bounded (no barrier), which the explicit integrator's step bound needs. It stands in for the missing in-plane resistance of
-// sheet springs that yield in compression (tissue_spring_law.h): without it a compressed triangle
-// flips at almost no cost (docs/face.md, "Physical mode").
+// stiffness is bounded (no barrier), which the explicit integrator's step bound needs. It stands in for the missing
+// in-plane resistance of sheet springs that yield in compression (tissue_spring_law.h): without it a compressed
+// triangle flips at almost no cost (docs/face.md, "Physical mode").
 #pragma once
 
 namespace facecap::face::internal {

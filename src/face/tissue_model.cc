@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
-#include <map>
 #include <cmath>
+#include <map>
 #if defined(__SSE__)
 #include <immintrin.h>
 #endif
@@ -39,8 +39,8 @@ inline float Tet6(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Ei
   return (p1 - p0).dot((p2 - p0).cross(p3 - p0));
 }
 inline void AddTet6Gradient(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Eigen::Vector3f& p2,
-                            const Eigen::Vector3f& p3, Eigen::Vector3f* g0, Eigen::Vector3f* g1,
-                            Eigen::Vector3f* g2, Eigen::Vector3f* g3) {
+                            const Eigen::Vector3f& p3, Eigen::Vector3f* g0, Eigen::Vector3f* g1, Eigen::Vector3f* g2,
+                            Eigen::Vector3f* g3) {
   const Eigen::Vector3f e1 = p1 - p0, e2 = p2 - p0, e3 = p3 - p0;
   const Eigen::Vector3f d1 = e2.cross(e3), d2 = e3.cross(e1), d3 = e1.cross(e2);
   *g1 += d1;
@@ -71,7 +71,7 @@ std::vector<float> UntangledFasciaDepths(const Mesh& mesh, const std::vector<Eig
       for (int j = 0; j < 3; ++j) shrink[t[j]] = 1;
       any = true;
     }
-      if (!any) break;
+    if (!any) break;
     for (size_t v = 0; v < d.size(); ++v)
       if (shrink[v]) d[v] = std::max(0.75f * d[v], depth / 16.0f);
   }
@@ -105,7 +105,6 @@ double TissueModel::PrismGradient(const std::vector<Eigen::Vector3f>& x, const P
   return (Tet6(A, B, C, a) + Tet6(B, C, a, b) + Tet6(C, a, b, c)) / 6.0;
 }
 
-
 void TissueOptions::Check() const {
   auto positive = [](double v, const char* name) {
     if (!(v > 0) || !std::isfinite(v)) throw Error(std::string("tissue options: '") + name + "' must be > 0");
@@ -119,7 +118,8 @@ void TissueOptions::Check() const {
   positive(frame_dt_s, "frame_dt_s");
   positive(biphasic_factor, "biphasic_factor");
   positive(biphasic_strain, "biphasic_strain");
-  if (!(skull_depth_mm > fascia_depth_mm)) throw Error("tissue options: 'skull_depth_mm' must exceed 'fascia_depth_mm'");
+  if (!(skull_depth_mm > fascia_depth_mm))
+    throw Error("tissue options: 'skull_depth_mm' must exceed 'fascia_depth_mm'");
   if (!(k_bend >= 0)) throw Error("tissue options: 'k_bend' must be >= 0");
   if (!(k_volume >= 0)) throw Error("tissue options: 'k_volume' must be >= 0");
   if (!(k_area >= 0)) throw Error("tissue options: 'k_area' must be >= 0");
@@ -173,7 +173,8 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
     // (the same float expression as the force pass's packets, so every spring is exactly at rest)
     const Eigen::Vector3f d = pos_[b] - pos_[a];
     const float rest = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
-    springs_.push_back({a, b, rest, static_cast<float>(k), yield > 0 && rest > 0 ? 1.0f / (static_cast<float>(yield) * rest) : 0.0f});
+    springs_.push_back(
+        {a, b, rest, static_cast<float>(k), yield > 0 && rest > 0 ? 1.0f / (static_cast<float>(yield) * rest) : 0.0f});
   };
   const double sheet_yield = options_.compression_yield;
   for (const auto& [a, b] : UniqueEdges(mesh.triangles)) {
@@ -227,13 +228,14 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
       if (a < 0 || b < 0 || c < 0) continue;
       const Eigen::Vector3f n = (pos_[b] - pos_[a]).cross(pos_[c] - pos_[a]);
       const float area = 0.5f * n.norm();
-      const float longest2 = std::max({(pos_[b] - pos_[a]).squaredNorm(), (pos_[c] - pos_[b]).squaredNorm(),
-                                       (pos_[a] - pos_[c]).squaredNorm()});
+      const float longest2 = std::max(
+          {(pos_[b] - pos_[a]).squaredNorm(), (pos_[c] - pos_[b]).squaredNorm(), (pos_[a] - pos_[c]).squaredNorm()});
       if (!(area >= kNeedleAreaRatio * longest2)) continue;
       // k = k_area / |ds/dx|^2 at rest (|ds/dx|^2 = sum of squared edges / (2 A0)^2): the stiffness
       // along the area gradient is k_area whatever the triangle's size or shape (as for the prisms).
-      const float g2 = ((pos_[b] - pos_[a]).squaredNorm() + (pos_[c] - pos_[b]).squaredNorm() +
-                        (pos_[a] - pos_[c]).squaredNorm()) / (4.0f * area * area);
+      const float g2 =
+          ((pos_[b] - pos_[a]).squaredNorm() + (pos_[c] - pos_[b]).squaredNorm() + (pos_[a] - pos_[c]).squaredNorm()) /
+          (4.0f * area * area);
       triangles_.push_back({{a, b, c}, n / (4.0f * area * area), static_cast<float>(options_.k_area) / g2});
     }
   // Linearised bending (thin plate, Terzopoulos et al. 1987: E = k/2 sum |Laplacian of u|^2 on the
@@ -267,7 +269,8 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
   const double stiff = std::max(1.0, options_.biphasic_factor);
   for (const Spring& s : springs_) k_sum[s.a] += s.k * stiff, k_sum[s.b] += s.k * stiff;
   for (const Spring& s : skull_springs_) k_sum[s.a] += s.k;
-  for (int i = 0; i < f; ++i) k_sum[i] += 2.0 * options_.k_dermis_offset, k_sum[f + i] += 2.0 * options_.k_dermis_offset;
+  for (int i = 0; i < f; ++i)
+    k_sum[i] += 2.0 * options_.k_dermis_offset, k_sum[f + i] += 2.0 * options_.k_dermis_offset;
   // Volume term: Hessian ~ kappa g g^T (Gauss-Newton part), row sums kappa |g_i| sum_j |g_j|; the
   // gradients are taken at rest and doubled (areas may grow 4x before the bound is exceeded).
   for (const Prism& p : prisms_) {
@@ -290,7 +293,8 @@ TissueModel::TissueModel(const FaceModel& model, const TissueOptions& options) :
       const float w = smooth_weight_[i];
       const double row = 1.0 + w * (smooth_offset_[i + 1] - smooth_offset_[i]);  // sum_j |L_ij|
       k_sum[i] += options_.k_smooth * row;
-      for (int e = smooth_offset_[i]; e < smooth_offset_[i + 1]; ++e) k_sum[smooth_neighbour_[e]] += options_.k_smooth * w * row;
+      for (int e = smooth_offset_[i]; e < smooth_offset_[i + 1]; ++e)
+        k_sum[smooth_neighbour_[e]] += options_.k_smooth * w * row;
     }
   const double k_max = *std::max_element(k_sum.begin(), k_sum.end());
   const double omega_max = std::sqrt(2.0 * k_max / options_.node_mass);
@@ -414,7 +418,8 @@ void TissueModel::ComputeForces(const std::vector<Eigen::Vector3f>& x, std::vect
     const Packet s = len - rest;
     const Packet compression = s.min(0.0f);
     const Packet yield = 1.0f - compression * inv_yield;
-    const Packet per_length = k * ((s.max(0.0f) + (stiff - 1.0f) * (s - eps * rest).max(0.0f)) * yield + compression) / (len * yield);
+    const Packet per_length =
+        k * ((s.max(0.0f) + (stiff - 1.0f) * (s - eps * rest).max(0.0f)) * yield + compression) / (len * yield);
     const Packet coefficient = (len > 1e-9f).select(per_length, Packet::Zero());
     for (int j = 0; j < m; ++j) {
       const Spring& sp = springs_[base + j];
@@ -463,7 +468,8 @@ void TissueModel::ComputeForces(const std::vector<Eigen::Vector3f>& x, std::vect
   }
 }
 
-void TissueModel::AddSmoothness(const std::vector<Eigen::Vector3f>& u, float scale, std::vector<Eigen::Vector3f>* out) const {
+void TissueModel::AddSmoothness(const std::vector<Eigen::Vector3f>& u, float scale,
+                                std::vector<Eigen::Vector3f>* out) const {
   const int f = static_cast<int>(free_vertices_.size());
   smooth_r_.resize(f);
   for (int i = 0; i < f; ++i) {  // r = L u
@@ -550,7 +556,9 @@ double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const
   // Lengths and volumes in double (the line search of the static settle compares nearby values).
   auto at = [&](int n) -> Eigen::Vector3d { return x[n].cast<double>(); };
   double e = 0;
-  for (const Spring& s : springs_) e += internal::SpringPotential((at(s.a) - at(s.b)).norm() - s.rest_length, s.rest_length, s.k, eps, stiff, s.inv_yield);
+  for (const Spring& s : springs_)
+    e += internal::SpringPotential((at(s.a) - at(s.b)).norm() - s.rest_length, s.rest_length, s.k, eps, stiff,
+                                   s.inv_yield);
   for (const Spring& s : skull_springs_) e += 0.5 * s.k * (at(s.a) - skull_[s.b].cast<double>()).squaredNorm();
   if (options_.k_dermis_offset > 0)
     for (int i = 0; i < f; ++i)
@@ -576,7 +584,8 @@ double TissueModel::PotentialEnergy(const std::vector<Eigen::Vector3f>& x) const
         const int j = smooth_neighbour_[k];
         sum += at(j) - skin_reference_[j].cast<double>();
       }
-      e += 0.5 * options_.k_smooth * (at(i) - skin_reference_[i].cast<double>() - smooth_weight_[i] * sum).squaredNorm();
+      e +=
+          0.5 * options_.k_smooth * (at(i) - skin_reference_[i].cast<double>() - smooth_weight_[i] * sum).squaredNorm();
     }
   for (int i = 0; i < f; ++i) e -= muscle_force_[i].cast<double>().dot(at(f + i));
   return e;

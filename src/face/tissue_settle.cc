@@ -83,7 +83,8 @@ void TissueModel::Linearize() {
     for (int j = 0; j < 3; ++j) block[t.node[j]] += t.k * g[j] * g[j].transpose();
   }
   if (options_.k_smooth > 0)
-    for (int i = 0; i < f; ++i) block[i] += static_cast<float>(options_.k_smooth) * smooth_diagonal_[i] * Eigen::Matrix3f::Identity();
+    for (int i = 0; i < f; ++i)
+      block[i] += static_cast<float>(options_.k_smooth) * smooth_diagonal_[i] * Eigen::Matrix3f::Identity();
   block_inverse_.resize(pos_.size());
   for (size_t n = 0; n < pos_.size(); ++n) {
     bool invertible = false;
@@ -228,8 +229,8 @@ int TissueModel::SettleWork(int work, double tolerance) {
         }
       }
       if (!finished) continue;
-      st.slope = Dot(force_, st.step);                      // -grad U . step
-      st.curvature = st.slope - Dot(st.r, st.step);         // step . H step (H step = force - r)
+      st.slope = Dot(force_, st.step);               // -grad U . step
+      st.curvature = st.slope - Dot(st.r, st.step);  // step . H step (H step = force - r)
       st.alpha = std::min(1.0, st.radius / std::max(MaxNorm(st.step), 1e-12));
       st.halvings = 0;
       st.phase = st.slope > 0 ? SettlePhase::kLineSearch : SettlePhase::kDone;

@@ -75,7 +75,11 @@ C3dFile ReadC3d(const std::string& path) {
   const size_t pend = pstart + 512 * static_cast<size_t>(c.parameter_blocks);
   if (pend > bytes.size()) fail("parameter section runs past the end of the file");
   std::map<int, std::string> groups;
-  struct Pending { int group; std::string name; C3dParameter p; };
+  struct Pending {
+    int group;
+    std::string name;
+    C3dParameter p;
+  };
   std::vector<Pending> pending;
   size_t pos = pstart + 4;
   while (pos + 2 <= pend) {

@@ -36,8 +36,8 @@ class ParameterWriter {
     Start(static_cast<int8_t>(-id), name);
     Desc(desc);
   }
-  void Int(int group, const std::string& name, const std::vector<int16_t>& values,
-           const std::string& desc, bool scalar = true) {
+  void Int(int group, const std::string& name, const std::vector<int16_t>& values, const std::string& desc,
+           bool scalar = true) {
     Start(static_cast<int8_t>(group), name);
     out_.i8(2);
     if (scalar && values.size() == 1) {
@@ -58,8 +58,8 @@ class ParameterWriter {
   }
   // A char matrix: `width` characters by strings.size() columns (dims [width, n]); a single
   // string with `as_vector` is stored with dims [len].
-  void Chars(int group, const std::string& name, const std::vector<std::string>& strings,
-             const std::string& desc, bool as_vector = false) {
+  void Chars(int group, const std::string& name, const std::vector<std::string>& strings, const std::string& desc,
+             bool as_vector = false) {
     Start(static_cast<int8_t>(group), name);
     out_.i8(-1);
     size_t width = 1;
@@ -121,8 +121,7 @@ void WriteC3d(const std::string& path, const MarkerTrajectories& t) {
   const int n = static_cast<int>(t.labels.size());
   const int frames = t.frame_count();
   if (n > 255) throw Error(path + ": C3D POINT:LABELS holds at most 255 markers (got " + std::to_string(n) + ")");
-  if (t.first_frame + frames - 1 > 65535)
-    throw Error(path + ": more than 65535 frames do not fit the C3D header");
+  if (t.first_frame + frames - 1 > 65535) throw Error(path + ": more than 65535 frames do not fit the C3D header");
   for (const auto& l : t.labels)
     if (l.size() > 255) throw Error(path + ": marker label '" + l.substr(0, 20) + "...' is too long");
 
@@ -161,16 +160,16 @@ void WriteC3d(const std::string& path, const MarkerTrajectories& t) {
 
   // Header block (256 words).
   Bytes h;
-  h.u8(2);      // word 1: parameter section starts at block 2 ...
-  h.u8(0x50);   // ... and the C3D key
+  h.u8(2);     // word 1: parameter section starts at block 2 ...
+  h.u8(0x50);  // ... and the C3D key
   h.i16(static_cast<int16_t>(n));
-  h.i16(0);     // analog measurements per 3-D frame
+  h.i16(0);  // analog measurements per 3-D frame
   h.i16(static_cast<int16_t>(static_cast<uint16_t>(t.first_frame)));
   h.i16(static_cast<int16_t>(static_cast<uint16_t>(t.first_frame + frames - 1)));
-  h.i16(10);    // maximum interpolation gap
+  h.i16(10);  // maximum interpolation gap
   h.f32(kC3dPointScale);
   h.i16(static_cast<int16_t>(data_start));
-  h.i16(0);     // analog samples per 3-D frame
+  h.i16(0);  // analog samples per 3-D frame
   h.f32(static_cast<float>(t.rate_hz));
   h.b.resize(512, 0);
   // Word 150: key 12345 = 4-character event labels supported (no events).

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <sstream>
 
-
 #include "facecap/core/error.h"
 #include "facecap/core/file_io.h"
 #include "facecap/perform/arkit_channels.h"
@@ -46,9 +45,9 @@ std::vector<std::string> CurvesExtraColumns() {
 std::vector<double> CurvesExtraRow(const perform::ArkitValues& arkit, const perform::HeadSample& head) {
   std::vector<double> row(arkit.begin(), arkit.end());
   const Eigen::Quaterniond q = head.rotation;
-  for (double v : {head.yaw_pitch_roll_rad.x(), head.yaw_pitch_roll_rad.y(), head.yaw_pitch_roll_rad.z(), q.x(), q.y(),
-                   q.z(), q.w(), head.translation_mm.x(), head.translation_mm.y(), head.translation_mm.z(),
-                   head.tracked ? 1.0 : 0.0})
+  for (double v :
+       {head.yaw_pitch_roll_rad.x(), head.yaw_pitch_roll_rad.y(), head.yaw_pitch_roll_rad.z(), q.x(), q.y(), q.z(),
+        q.w(), head.translation_mm.x(), head.translation_mm.y(), head.translation_mm.z(), head.tracked ? 1.0 : 0.0})
     row.push_back(v);
   return row;
 }
@@ -66,8 +65,8 @@ void WriteContractionCsv(const ContractionCurves& c, const std::string& path) {
       throw Error(path + ": DOF name " + std::to_string(d) + " ('" + c.dof_names[d] +
                   "') is empty or holds a comma, quote or newline");
   if (c.times_s.size() != c.values.size())
-    throw Error(path + ": " + std::to_string(c.times_s.size()) + " times but " +
-                std::to_string(c.values.size()) + " rows of values");
+    throw Error(path + ": " + std::to_string(c.times_s.size()) + " times but " + std::to_string(c.values.size()) +
+                " rows of values");
   for (size_t d = 0; d < c.extra_names.size(); ++d)
     if (!IsExtra(c.extra_names[d]) || c.extra_names[d].find_first_of(",\n\"") != std::string::npos)
       throw Error(path + ": extra column '" + c.extra_names[d] + "' must start with arkit_ or head_ and hold no comma");
@@ -117,8 +116,7 @@ ContractionCurves ReadContractionCsv(const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) throw Error(path + ": the file is empty");
   auto header = SplitCommas(Trim(line));
-  if (header.size() < 2 || Trim(header[0]) != "time_s")
-    throw Error(path + ":1: expected a header 'time_s,<dof>,...'");
+  if (header.size() < 2 || Trim(header[0]) != "time_s") throw Error(path + ":1: expected a header 'time_s,<dof>,...'");
   std::vector<bool> extra(header.size(), false);
   for (size_t k = 1; k < header.size(); ++k) {
     const std::string name = Trim(header[k]);
@@ -140,10 +138,12 @@ ContractionCurves ReadContractionCsv(const std::string& path) {
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       if (cell.empty() || *end != '\0' || !std::isfinite(v))
-        throw Error(path + ":" + std::to_string(line_no) + ": column '" + Trim(header[k]) +
-                    "' is not a number ('" + cell + "')");
-      if (k == 0) c.times_s.push_back(v);
-      else (extra[k] ? extra_row : row).push_back(v);
+        throw Error(path + ":" + std::to_string(line_no) + ": column '" + Trim(header[k]) + "' is not a number ('" +
+                    cell + "')");
+      if (k == 0)
+        c.times_s.push_back(v);
+      else
+        (extra[k] ? extra_row : row).push_back(v);
     }
     c.values.push_back(row);
     if (!c.extra_names.empty()) c.extra_values.push_back(extra_row);

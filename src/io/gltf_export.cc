@@ -14,7 +14,6 @@
 #include <fstream>
 #include <sstream>
 
-
 #include "facecap/core/error.h"
 #include "facecap/core/file_io.h"
 #include "facecap/core/mesh.h"
@@ -58,20 +57,19 @@ void Validate(const MeshAnimation& a, const std::string& path) {
       throw Error(path + ": rest vertex " + std::to_string(i) + " is NaN or infinite");
   if (a.frames_mm.empty()) throw Error(path + ": the animation has no frames");
   if (a.frames_mm.size() != a.times_s.size())
-    throw Error(path + ": " + std::to_string(a.frames_mm.size()) + " frames but " +
-                std::to_string(a.times_s.size()) + " times");
+    throw Error(path + ": " + std::to_string(a.frames_mm.size()) + " frames but " + std::to_string(a.times_s.size()) +
+                " times");
   for (size_t f = 0; f < a.frames_mm.size(); ++f) {
     if (static_cast<int>(a.frames_mm[f].size()) != nv)
-      throw Error(path + ": frame " + std::to_string(f) + " has " +
-                  std::to_string(a.frames_mm[f].size()) + " vertices, the mesh has " + std::to_string(nv));
+      throw Error(path + ": frame " + std::to_string(f) + " has " + std::to_string(a.frames_mm[f].size()) +
+                  " vertices, the mesh has " + std::to_string(nv));
     if (!std::isfinite(a.times_s[f])) throw Error(path + ": time of frame " + std::to_string(f) + " is not finite");
     if (f > 0 && !(a.times_s[f] > a.times_s[f - 1]))
       throw Error(path + ": frame times must increase (frame " + std::to_string(f) + " at " +
                   std::to_string(a.times_s[f]) + " s)");
     for (int i = 0; i < nv; ++i)
       if (!a.frames_mm[f][i].allFinite())
-        throw Error(path + ": frame " + std::to_string(f) + " vertex " + std::to_string(i) +
-                    " is NaN or infinite");
+        throw Error(path + ": frame " + std::to_string(f) + " vertex " + std::to_string(i) + " is NaN or infinite");
   }
   if (!a.head_rotations.empty() && a.head_rotations.size() != a.frames_mm.size())
     throw Error(path + ": " + std::to_string(a.head_rotations.size()) + " head rotations for " +
@@ -86,7 +84,6 @@ void Validate(const MeshAnimation& a, const std::string& path) {
     if (!a.head_translations_mm[f].allFinite())
       throw Error(path + ": head translation of frame " + std::to_string(f) + " is NaN or infinite");
 }
-
 
 }  // namespace
 
@@ -109,8 +106,7 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
   Validate(animation, path);
   const int nv = static_cast<int>(animation.rest_positions_mm.size());
   const float s = static_cast<float>(options.units_per_mm);
-  const std::vector<int> keys = KeyframeIndices(static_cast<int>(animation.frames_mm.size()),
-                                                options.max_keyframes);
+  const std::vector<int> keys = KeyframeIndices(static_cast<int>(animation.frames_mm.size()), options.max_keyframes);
   const int nk = static_cast<int>(keys.size());
 
   tinygltf::Model model;
@@ -139,10 +135,9 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
     idx.reserve(3 * animation.triangles.size());
     for (const auto& t : animation.triangles)
       for (int k = 0; k < 3; ++k) idx.push_back(static_cast<uint32_t>(t(k)));
-    const int view = AddView(&model, idx.data(), idx.size() * sizeof(uint32_t),
-                             TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-    prim.indices = AddAccessor(&model, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                               TINYGLTF_TYPE_SCALAR, idx.size(), {0.0}, {static_cast<double>(nv - 1)});
+    const int view = AddView(&model, idx.data(), idx.size() * sizeof(uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    prim.indices = AddAccessor(&model, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size(),
+                               {0.0}, {static_cast<double>(nv - 1)});
   }
 
   // One morph target per keyframe: that frame's offsets from the rest mesh.
@@ -193,11 +188,11 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
   std::vector<float> weights(static_cast<size_t>(nk) * nk, 0.f);
   for (int k = 0; k < nk; ++k) weights[static_cast<size_t>(k) * nk + k] = 1.f;
   const int in_view = AddView(&model, times.data(), times.size() * sizeof(float), 0);
-  const int in_acc = AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR,
-                                 times.size(), {times.front()}, {times.back()});
+  const int in_acc = AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, times.size(),
+                                 {times.front()}, {times.back()});
   const int out_view = AddView(&model, weights.data(), weights.size() * sizeof(float), 0);
-  const int out_acc = AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                  TINYGLTF_TYPE_SCALAR, weights.size());
+  const int out_acc =
+      AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, weights.size());
   tinygltf::Animation anim;
   anim.name = animation.name + "_performance";
   tinygltf::AnimationSampler sampler;
@@ -242,7 +237,10 @@ std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor, int type, 
   const auto& a = m.accessors[accessor];
   if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.type != type)
     throw Error(path + ": " + what + " is not a float " +
-                (type == TINYGLTF_TYPE_VEC3 ? "VEC3" : type == TINYGLTF_TYPE_VEC4 ? "VEC4" : "SCALAR") + " accessor");
+                (type == TINYGLTF_TYPE_VEC3   ? "VEC3"
+                 : type == TINYGLTF_TYPE_VEC4 ? "VEC4"
+                                              : "SCALAR") +
+                " accessor");
   const int comps = type == TINYGLTF_TYPE_VEC3 ? 3 : type == TINYGLTF_TYPE_VEC4 ? 4 : 1;
   std::vector<float> out(a.count * comps, 0.f);
   if (a.bufferView >= 0) {
@@ -269,9 +267,14 @@ std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor, int type, 
     for (size_t k = 0; k < n; ++k) {
       uint32_t idx = 0;
       const unsigned char* p = ib.data.data() + istart + k * isize;
-      if (isize == 1) idx = *p;
-      else if (isize == 2) { uint16_t x; std::memcpy(&x, p, 2); idx = x; }
-      else std::memcpy(&idx, p, 4);
+      if (isize == 1)
+        idx = *p;
+      else if (isize == 2) {
+        uint16_t x;
+        std::memcpy(&x, p, 2);
+        idx = x;
+      } else
+        std::memcpy(&idx, p, 4);
       if (idx >= a.count) throw Error(path + ": " + what + ": sparse index " + std::to_string(idx) + " out of range");
       std::memcpy(&out[idx * comps], vb.data.data() + vstart + k * comps * sizeof(float), comps * sizeof(float));
     }
@@ -292,9 +295,17 @@ std::vector<uint32_t> ReadIndices(const tinygltf::Model& m, int accessor, const 
   std::vector<uint32_t> out(a.count);
   for (size_t i = 0; i < a.count; ++i) {
     const unsigned char* p = b.data.data() + start + i * stride;
-    if (size == 1) out[i] = *p;
-    else if (size == 2) { uint16_t x; std::memcpy(&x, p, 2); out[i] = x; }
-    else { uint32_t x; std::memcpy(&x, p, 4); out[i] = x; }
+    if (size == 1)
+      out[i] = *p;
+    else if (size == 2) {
+      uint16_t x;
+      std::memcpy(&x, p, 2);
+      out[i] = x;
+    } else {
+      uint32_t x;
+      std::memcpy(&x, p, 4);
+      out[i] = x;
+    }
   }
   return out;
 }
@@ -320,16 +331,17 @@ GlbAnimation ReadAnimatedGlb(const std::string& path, double units_per_mm) {
   const float mm = static_cast<float>(1.0 / units_per_mm);
   GlbAnimation g;
   if (!prim.attributes.count("POSITION")) throw Error(path + ": the mesh has no POSITION attribute");
-  g.rest_positions_mm = ToPoints(ReadFloats(m, prim.attributes.at("POSITION"), TINYGLTF_TYPE_VEC3, "POSITION", path), mm);
+  g.rest_positions_mm =
+      ToPoints(ReadFloats(m, prim.attributes.at("POSITION"), TINYGLTF_TYPE_VEC3, "POSITION", path), mm);
   if (prim.indices >= 0) {
     const auto idx = ReadIndices(m, prim.indices, path);
-    for (size_t t = 0; t + 2 < idx.size(); t += 3)
-      g.triangles.emplace_back(idx[t], idx[t + 1], idx[t + 2]);
+    for (size_t t = 0; t + 2 < idx.size(); t += 3) g.triangles.emplace_back(idx[t], idx[t + 1], idx[t + 2]);
   }
   for (size_t k = 0; k < prim.targets.size(); ++k) {
-    if (!prim.targets[k].count("POSITION")) throw Error(path + ": morph target " + std::to_string(k) + " has no POSITION");
-    g.target_offsets_mm.push_back(ToPoints(
-        ReadFloats(m, prim.targets[k].at("POSITION"), TINYGLTF_TYPE_VEC3, "morph target POSITION", path), mm));
+    if (!prim.targets[k].count("POSITION"))
+      throw Error(path + ": morph target " + std::to_string(k) + " has no POSITION");
+    g.target_offsets_mm.push_back(
+        ToPoints(ReadFloats(m, prim.targets[k].at("POSITION"), TINYGLTF_TYPE_VEC3, "morph target POSITION", path), mm));
     if (g.target_offsets_mm.back().size() != g.rest_positions_mm.size())
       throw Error(path + ": morph target " + std::to_string(k) + " has the wrong vertex count");
   }
@@ -365,9 +377,9 @@ GlbAnimation ReadAnimatedGlb(const std::string& path, double units_per_mm) {
       g.key_times_s = ReadFloats(m, sm.input, TINYGLTF_TYPE_SCALAR, "animation input", path);
       g.key_weights = ReadFloats(m, sm.output, TINYGLTF_TYPE_SCALAR, "animation output", path);
       if (g.key_weights.size() != g.key_times_s.size() * g.target_offsets_mm.size())
-        throw Error(path + ": the weights animation has " + std::to_string(g.key_weights.size()) +
-                    " values for " + std::to_string(g.key_times_s.size()) + " keys x " +
-                    std::to_string(g.target_offsets_mm.size()) + " targets");
+        throw Error(path + ": the weights animation has " + std::to_string(g.key_weights.size()) + " values for " +
+                    std::to_string(g.key_times_s.size()) + " keys x " + std::to_string(g.target_offsets_mm.size()) +
+                    " targets");
       return g;
     }
   }

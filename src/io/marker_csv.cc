@@ -26,8 +26,10 @@ std::vector<std::string> Split(const std::string& line) {
   std::vector<std::string> out;
   std::string cur;
   for (char c : line) {
-    if (c == ',') out.push_back(cur), cur.clear();
-    else if (c != '\r') cur += c;
+    if (c == ',')
+      out.push_back(cur), cur.clear();
+    else if (c != '\r')
+      cur += c;
   }
   out.push_back(cur);
   return out;
@@ -37,13 +39,12 @@ std::vector<std::string> Split(const std::string& line) {
 
 const std::vector<std::string>& MarkerCsvColumns() {
   static const std::vector<std::string> columns = {
-      "frame", "time_s", "marker", "x_mm", "y_mm", "z_mm", "status",
-      "head_x_mm", "head_y_mm", "head_z_mm", "div_x_mm", "div_y_mm", "div_z_mm", "reproj_px",
-      "left_x_px", "left_y_px", "right_x_px", "right_y_px",
+      "frame", "time_s", "marker", "x_mm", "y_mm", "z_mm", "status", "head_x_mm", "head_y_mm", "head_z_mm", "div_x_mm",
+      "div_y_mm", "div_z_mm", "reproj_px", "left_x_px", "left_y_px", "right_x_px", "right_y_px",
       // Appended (issue 11, 13): the raw triangulation beside the filtered x/y/z, and the head pose
       // camera_from_head of the frame (unit quaternion w x y z, translation in mm).
-      "raw_x_mm", "raw_y_mm", "raw_z_mm",
-      "head_qw", "head_qx", "head_qy", "head_qz", "head_tx_mm", "head_ty_mm", "head_tz_mm"};
+      "raw_x_mm", "raw_y_mm", "raw_z_mm", "head_qw", "head_qx", "head_qy", "head_qz", "head_tx_mm", "head_ty_mm",
+      "head_tz_mm"};
   return columns;
 }
 
@@ -89,9 +90,7 @@ void MarkerCsvWriter::Write(const TrackedFrame& f) {
   }
 }
 
-void MarkerCsvWriter::Close() {
-  out_.Commit();
-}
+void MarkerCsvWriter::Close() { out_.Commit(); }
 
 std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
   std::ifstream in(path);
@@ -110,7 +109,9 @@ std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
     ++line_no;
     if (line.empty()) continue;
     const auto f = Split(line);
-    auto where = [&](size_t c) { return path + ": line " + std::to_string(line_no) + ", column " + std::to_string(c + 1); };
+    auto where = [&](size_t c) {
+      return path + ": line " + std::to_string(line_no) + ", column " + std::to_string(c + 1);
+    };
     if (f.size() < 7) throw Error(where(f.size()) + ": too few fields");
     auto num = [&](size_t c) -> std::optional<double> {
       if (c >= f.size() || f[c].empty()) return std::nullopt;

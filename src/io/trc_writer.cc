@@ -21,8 +21,8 @@ void WriteTrc(const std::string& path, const MarkerTrajectories& t) {
   char buf[128];
   out << "PathFileType\t4\t(X/Y/Z)\t" << std::filesystem::path(path).filename().string() << "\n";
   out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
-  std::snprintf(buf, sizeof buf, "%.6g\t%.6g\t%d\t%d\tmm\t%.6g\t%lld\t%d\n", t.rate_hz, t.rate_hz, frames, n,
-                t.rate_hz, static_cast<long long>(t.first_frame), frames);
+  std::snprintf(buf, sizeof buf, "%.6g\t%.6g\t%d\t%d\tmm\t%.6g\t%lld\t%d\n", t.rate_hz, t.rate_hz, frames, n, t.rate_hz,
+                static_cast<long long>(t.first_frame), frames);
   out << buf;
   out << "Frame#\tTime";
   for (const auto& l : t.labels) out << "\t" << l << "\t\t";
@@ -30,16 +30,14 @@ void WriteTrc(const std::string& path, const MarkerTrajectories& t) {
   for (int m = 1; m <= n; ++m) out << "\tX" << m << "\tY" << m << "\tZ" << m;
   out << "\n\n";
   for (int f = 0; f < frames; ++f) {
-    std::snprintf(buf, sizeof buf, "%lld\t%.6f", static_cast<long long>(t.first_frame + f),
-                  f / t.rate_hz);
+    std::snprintf(buf, sizeof buf, "%lld\t%.6f", static_cast<long long>(t.first_frame + f), f / t.rate_hz);
     out << buf;
     for (const auto& s : t.frames[f]) {
       if (!s.position_mm) {
         out << "\t\t\t";
         continue;
       }
-      std::snprintf(buf, sizeof buf, "\t%.5f\t%.5f\t%.5f", s.position_mm->x(), s.position_mm->y(),
-                    s.position_mm->z());
+      std::snprintf(buf, sizeof buf, "\t%.5f\t%.5f\t%.5f", s.position_mm->x(), s.position_mm->y(), s.position_mm->z());
       out << buf;
     }
     out << "\n";

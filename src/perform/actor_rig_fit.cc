@@ -126,8 +126,8 @@ face::MuscleRig FitRigToActor(const face::FaceModel& model, const std::vector<in
   for (size_t e = 0; e < held_targets_mm.size(); ++e)
     if (held_targets_mm[e].size() != marker_vertices.size())
       throw Error("actor rig fit: held expression " + std::to_string(e) + " has " +
-                  std::to_string(held_targets_mm[e].size()) + " targets for " +
-                  std::to_string(marker_vertices.size()) + " markers");
+                  std::to_string(held_targets_mm[e].size()) + " targets for " + std::to_string(marker_vertices.size()) +
+                  " markers");
   const face::MuscleRig& base = model.rig();
   const int muscles = static_cast<int>(base.muscles.size());
   std::vector<Params> theta(muscles, Params::Zero());

@@ -31,8 +31,9 @@ std::optional<int> Correspondences::VertexOf(int marker) const {
 
 std::optional<int> Correspondences::Set(int marker, int vertex) {
   CheckMarker(marker, marker_count());
-  if (vertex < 0) throw Error("correspondences: vertex " + std::to_string(vertex) + " for marker '" +
-                              names_[marker] + "' is negative");
+  if (vertex < 0)
+    throw Error("correspondences: vertex " + std::to_string(vertex) + " for marker '" + names_[marker] +
+                "' is negative");
   std::optional<int> displaced;
   for (int i = 0; i < marker_count(); ++i)
     if (i != marker && vertex_[i] == vertex) {
@@ -64,9 +65,8 @@ std::vector<std::pair<int, int>> Correspondences::Pairs() const {
 void Correspondences::CheckAgainstMesh(int vertex_count, const std::string& where) const {
   for (int i = 0; i < marker_count(); ++i)
     if (vertex_[i] >= vertex_count)
-      throw Error(where + ": marker '" + names_[i] + "' is paired with vertex " +
-                  std::to_string(vertex_[i]) + " but the mesh has " + std::to_string(vertex_count) +
-                  " vertices");
+      throw Error(where + ": marker '" + names_[i] + "' is paired with vertex " + std::to_string(vertex_[i]) +
+                  " but the mesh has " + std::to_string(vertex_count) + " vertices");
 }
 
 nlohmann::json Correspondences::ToJson() const {
@@ -95,8 +95,7 @@ Correspondences Correspondences::FromJson(const nlohmann::json& j, const std::st
     if (!seen.insert(name).second) throw Error(at + ".name: duplicate marker '" + name + "'");
     int vertex = -1;
     if (arr[i].contains("vertex") && !arr[i]["vertex"].is_null()) {
-      if (!arr[i]["vertex"].is_number_integer())
-        throw Error(at + ".vertex: must be a non-negative integer or null");
+      if (!arr[i]["vertex"].is_number_integer()) throw Error(at + ".vertex: must be a non-negative integer or null");
       vertex = JsonInt(arr[i]["vertex"], at + ".vertex", 0);
     }
     c.names_.push_back(name);
@@ -105,8 +104,8 @@ Correspondences Correspondences::FromJson(const nlohmann::json& j, const std::st
   std::set<int> used;
   for (size_t i = 0; i < c.vertex_.size(); ++i)
     if (c.vertex_[i] >= 0 && !used.insert(c.vertex_[i]).second)
-      throw Error(where + ".markers[" + std::to_string(i) + "].vertex: vertex " +
-                  std::to_string(c.vertex_[i]) + " is already paired with another marker");
+      throw Error(where + ".markers[" + std::to_string(i) + "].vertex: vertex " + std::to_string(c.vertex_[i]) +
+                  " is already paired with another marker");
   return c;
 }
 
@@ -160,9 +159,8 @@ CorrespondenceSuggestion SuggestCorrespondences(const std::vector<std::string>& 
   if (!options.IsValid(&why)) throw Error("auto-suggest options: " + why);
   const int n = static_cast<int>(marker_names.size());
   if (neutral_in_head_mm.size() != marker_names.size() || canonical_in_mesh_mm.size() != marker_names.size())
-    throw Error("auto-suggest: " + std::to_string(n) + " markers but " +
-                std::to_string(neutral_in_head_mm.size()) + " neutral positions and " +
-                std::to_string(canonical_in_mesh_mm.size()) + " canonical positions");
+    throw Error("auto-suggest: " + std::to_string(n) + " markers but " + std::to_string(neutral_in_head_mm.size()) +
+                " neutral positions and " + std::to_string(canonical_in_mesh_mm.size()) + " canonical positions");
   if (mesh_positions_mm.empty()) throw Error("auto-suggest: the mesh has no vertices");
   std::vector<int> candidates = candidate_vertices;
   if (candidates.empty()) {
@@ -181,8 +179,7 @@ CorrespondenceSuggestion SuggestCorrespondences(const std::vector<std::string>& 
     dst.push_back(canonical_in_mesh_mm[a]);
   }
   if (src.size() < 3)
-    throw Error("auto-suggest: needs at least 3 anchors with a neutral position, has " +
-                std::to_string(src.size()));
+    throw Error("auto-suggest: needs at least 3 anchors with a neutral position, has " + std::to_string(src.size()));
   auto sim = FitSimilarity(src, dst);
   if (!sim) throw Error("auto-suggest: the anchors are collinear; the alignment is undetermined");
 

@@ -122,7 +122,8 @@ ExpressionEvaluator::ExpressionEvaluator(Mesh neutral, EvaluationOptions options
   if (options_.rig) {
     rig = *options_.rig;
   } else {
-    const face::MuscleRig source = face::LoadMuscleRig(options_.rig_path.empty() ? DefaultRigPath() : options_.rig_path);
+    const face::MuscleRig source =
+        face::LoadMuscleRig(options_.rig_path.empty() ? DefaultRigPath() : options_.rig_path);
     rig = is_default ? source : TransferRigToMesh(source, default_face, neutral);
   }
   face_ = std::make_unique<face::FaceModel>(neutral, std::move(rig));
@@ -249,8 +250,9 @@ EvaluationReport ExpressionEvaluator::EvaluateAll(const std::vector<ExpressionSh
 std::string EvaluationReport::Markdown() const {
   std::string md;
   char line[512];
-  md += "| expression | marker move (mm) | vertices | explained | RBF baseline | IK residual (mm RMS) | "
-        "after corrective (mm RMS) | vertex RMS error (mm) |\n|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| expression | marker move (mm) | vertices | explained | RBF baseline | IK residual (mm RMS) | "
+      "after corrective (mm RMS) | vertex RMS error (mm) |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : expressions) {
     std::snprintf(line, sizeof line, "| %s | %.1f | %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", e.name.c_str(),
                   e.max_marker_move_mm, e.all.vertices, e.all.Explained(), e.all.BaselineExplained(), e.ik_rms_mm,

@@ -22,8 +22,8 @@ std::vector<Eigen::Vector3d> LayoutPositionsOnMesh(const MarkerLayout& layout, c
 }
 
 CorrespondenceSuggestion SuggestFromLayout(const MarkerLayout& layout, const std::vector<std::string>& marker_names,
-                                           const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
-                                           const Mesh& mesh, const Mesh& layout_face, bool mesh_is_layout_face) {
+                                           const std::vector<Eigen::Vector3d>& neutral_in_head_mm, const Mesh& mesh,
+                                           const Mesh& layout_face, bool mesh_is_layout_face) {
   const auto on_mesh = LayoutPositionsOnMesh(layout, mesh, layout_face, mesh_is_layout_face);
   std::vector<Eigen::Vector3d> canonical(marker_names.size(),
                                          Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));

@@ -11,9 +11,7 @@
 
 namespace facecap::perform {
 
-const char* IkSolverName(IkSolverKind kind) {
-  return kind == IkSolverKind::kJacobianTranspose ? "jt" : "dls";
-}
+const char* IkSolverName(IkSolverKind kind) { return kind == IkSolverKind::kJacobianTranspose ? "jt" : "dls"; }
 
 std::optional<IkSolverKind> ParseIkSolver(const std::string& name) {
   if (name == "jt") return IkSolverKind::kJacobianTranspose;
@@ -154,11 +152,11 @@ void CheckProblem(const IkModel& model, const IkProblem& p, const IkOptions& opt
     throw Error("IK: " + std::to_string(p.vertices.size()) + " marker vertices but " +
                 std::to_string(p.targets_mm.size()) + " targets");
   if (!p.weights.empty() && p.weights.size() != p.vertices.size())
-    throw Error("IK: " + std::to_string(p.weights.size()) + " weights for " +
-                std::to_string(p.vertices.size()) + " markers");
+    throw Error("IK: " + std::to_string(p.weights.size()) + " weights for " + std::to_string(p.vertices.size()) +
+                " markers");
   if (x.size() != model.DofCount())
-    throw Error("IK: " + std::to_string(x.size()) + " DOF values for a model with " +
-                std::to_string(model.DofCount()) + " DOFs");
+    throw Error("IK: " + std::to_string(x.size()) + " DOF values for a model with " + std::to_string(model.DofCount()) +
+                " DOFs");
   for (size_t j = 0; j < p.vertices.size(); ++j) {
     if (p.vertices[j] < 0) throw Error("IK: marker " + std::to_string(j) + " has no vertex");
     if (!p.targets_mm[j].allFinite() && (p.weights.empty() || p.weights[j] != 0))
@@ -168,8 +166,8 @@ void CheckProblem(const IkModel& model, const IkProblem& p, const IkOptions& opt
   }
 }
 
-void Finish(Evaluator& ev, const std::vector<Eigen::Vector3d>& r, const Eigen::VectorXd& x,
-            const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, IkSummary* s) {
+void Finish(Evaluator& ev, const std::vector<Eigen::Vector3d>& r, const Eigen::VectorXd& x, const Eigen::VectorXd& lo,
+            const Eigen::VectorXd& hi, IkSummary* s) {
   s->residual_mm.resize(r.size());
   for (size_t j = 0; j < r.size(); ++j)
     s->residual_mm[j] = ev.w[j] > 0 ? r[j].norm() : std::numeric_limits<double>::quiet_NaN();
@@ -216,9 +214,9 @@ IkSummary SolveJacobianTranspose(Evaluator& ev, const IkOptions& o, Eigen::Vecto
       for (int k : affecting[j]) {
         const Eigen::Vector3d Jk = model.Joint(k, *x).Entry(ej);
         const Eigen::Vector3d de = beta * (p.targets_mm[j] - ej);  // eq. 4
-        const double dphi = Jk.dot(de);                             // eq. 1
-        (*x)(k) = std::clamp((*x)(k) + dphi, lo(k), hi(k));         // line 7, with bounds
-        model.DeformVertices(*x, vertex, &one);                     // line 8: the new e_j
+        const double dphi = Jk.dot(de);                            // eq. 1
+        (*x)(k) = std::clamp((*x)(k) + dphi, lo(k), hi(k));        // line 7, with bounds
+        model.DeformVertices(*x, vertex, &one);                    // line 8: the new e_j
         ++ev.evaluations;
         ej = one[0];
       }
@@ -249,8 +247,8 @@ IkSummary SolveJacobianTranspose(Evaluator& ev, const IkOptions& o, Eigen::Vecto
 }
 
 // The targets with the head-frame correction z = (rotation vector, shift): pivot + R (g - pivot) + t.
-void CorrectTargets(const std::vector<Eigen::Vector3d>& g, const Eigen::Vector3d& pivot, const Eigen::Matrix<double, 6, 1>& z,
-                    std::vector<Eigen::Vector3d>* out) {
+void CorrectTargets(const std::vector<Eigen::Vector3d>& g, const Eigen::Vector3d& pivot,
+                    const Eigen::Matrix<double, 6, 1>& z, std::vector<Eigen::Vector3d>* out) {
   const Eigen::Vector3d omega = z.head<3>();
   const double angle = omega.norm();
   const Eigen::Matrix3d R =
@@ -295,8 +293,10 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
     return z;
   };
   auto set_targets = [&](const Eigen::VectorXd& yy) {
-    if (rigid) CorrectTargets(p.targets_mm, pivot, z_of(yy), &ev.targets);
-    else ev.targets = p.targets_mm;
+    if (rigid)
+      CorrectTargets(p.targets_mm, pivot, z_of(yy), &ev.targets);
+    else
+      ev.targets = p.targets_mm;
   };
   const double wt = previous ? o.temporal_weight : 0.0;
   const double we = o.effort_weight + (n > 3 * used ? o.effort_weight_underdetermined : 0.0);
@@ -305,7 +305,9 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
     double c = ev.DataCost(r);
     if (we > 0) c += 0.5 * we * (yy.head(n) - rest).squaredNorm();
     if (wt > 0) c += 0.5 * wt * (yy.head(n) - *previous).squaredNorm();
-    if (rigid) c += 0.5 * (o.head_rotation_prior * yy.segment<3>(n).squaredNorm() + o.head_shift_prior * yy.tail<3>().squaredNorm());
+    if (rigid)
+      c += 0.5 *
+           (o.head_rotation_prior * yy.segment<3>(n).squaredNorm() + o.head_shift_prior * yy.tail<3>().squaredNorm());
     return c;
   };
   IkSummary s;
@@ -460,8 +462,8 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
 }
 }  // namespace
 
-IkSummary SolveMuscleIk(const IkModel& model, const IkProblem& problem, const IkOptions& options,
-                        Eigen::VectorXd* dofs, const Eigen::VectorXd* previous) {
+IkSummary SolveMuscleIk(const IkModel& model, const IkProblem& problem, const IkOptions& options, Eigen::VectorXd* dofs,
+                        const Eigen::VectorXd* previous) {
   if (!dofs) throw Error("IK: no DOF vector given");
   CheckProblem(model, problem, options, *dofs);
   if (previous && previous->size() != model.DofCount())

@@ -15,8 +15,7 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
-                         const Correspondences& correspondences,
+Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm, const Correspondences& correspondences,
                          const std::vector<Eigen::Vector3f>& rest_positions_mm, const RbfOptions& options,
                          RbfFitSummary* summary) {
   if (static_cast<int>(neutral_in_head_mm.size()) != correspondences.marker_count())
@@ -77,8 +76,8 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
                                 : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
-PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eigen::Vector3d>>& markers,
-                                            int64_t index, double time_s, double capture_time_s) {
+PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eigen::Vector3d>>& markers, int64_t index,
+                                            double time_s, double capture_time_s) {
   if (static_cast<int>(markers.size()) != marker_count())
     throw Error("pipeline: frame " + std::to_string(index) + " has " + std::to_string(markers.size()) +
                 " markers, the setup has " + std::to_string(marker_count()));
@@ -109,9 +108,11 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
   const auto t1 = std::chrono::steady_clock::now();
   out.ik = ik_.Solve(problem);
   out.dofs = ik_.dofs();
-  for (size_t k = 0; k < which.size() && k < out.ik.residual_mm.size(); ++k) out.residual_mm[which[k]] = out.ik.residual_mm[k];
+  for (size_t k = 0; k < which.size() && k < out.ik.residual_mm.size(); ++k)
+    out.residual_mm[which[k]] = out.ik.residual_mm[k];
   // The targets the solution fits: with the head frame refined, the corrected ones.
-  for (size_t k = 0; k < which.size() && k < out.ik.targets_mm.size(); ++k) out.targets_mm[which[k]] = out.ik.targets_mm[k];
+  for (size_t k = 0; k < which.size() && k < out.ik.targets_mm.size(); ++k)
+    out.targets_mm[which[k]] = out.ik.targets_mm[k];
   out.timings.ik_ms = MsSince(t1);
 
   const auto t2 = std::chrono::steady_clock::now();

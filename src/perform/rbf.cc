@@ -36,8 +36,8 @@ const char* RbfKernelName(RbfKernel kernel) {
 }
 
 std::optional<RbfKernel> ParseRbfKernel(const std::string& name) {
-  for (RbfKernel k : {RbfKernel::kBiharmonic, RbfKernel::kTriharmonic, RbfKernel::kThinPlate,
-                      RbfKernel::kGaussian, RbfKernel::kMultiquadric})
+  for (RbfKernel k : {RbfKernel::kBiharmonic, RbfKernel::kTriharmonic, RbfKernel::kThinPlate, RbfKernel::kGaussian,
+                      RbfKernel::kMultiquadric})
     if (name == RbfKernelName(k)) return k;
   return std::nullopt;
 }
@@ -49,8 +49,7 @@ bool RbfOptions::IsValid(std::string* error) const {
   };
   if (!(shape_mm >= 0) || !std::isfinite(shape_mm))
     return fail("shape_mm must be >= 0 (0 = automatic), got " + Num(shape_mm));
-  if (!(smoothing >= 0) || !std::isfinite(smoothing))
-    return fail("smoothing must be >= 0, got " + Num(smoothing));
+  if (!(smoothing >= 0) || !std::isfinite(smoothing)) return fail("smoothing must be >= 0, got " + Num(smoothing));
   if (!(coincident_tolerance_mm >= 0) || !std::isfinite(coincident_tolerance_mm))
     return fail("coincident_tolerance_mm must be >= 0, got " + Num(coincident_tolerance_mm));
   if (!(coplanar_tolerance >= 0) || !(coplanar_tolerance < 1))
@@ -120,11 +119,13 @@ Rbf3d FitRbf(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen
   if (!options.IsValid(&why)) throw Error("RBF options: " + why);
   const int n = static_cast<int>(source.size());
   if (source.size() != target.size())
-    throw Error("RBF: " + std::to_string(source.size()) + " source points but " +
-                std::to_string(target.size()) + " target points; they must pair up");
+    throw Error("RBF: " + std::to_string(source.size()) + " source points but " + std::to_string(target.size()) +
+                " target points; they must pair up");
   if (n < 4)
-    throw Error("RBF: needs at least 4 point pairs (a linear polynomial has 4 coefficients per "
-                "axis), got " + std::to_string(n));
+    throw Error(
+        "RBF: needs at least 4 point pairs (a linear polynomial has 4 coefficients per "
+        "axis), got " +
+        std::to_string(n));
   for (int i = 0; i < n; ++i) {
     if (!AllFinite(source[i])) throw Error("RBF: source point " + std::to_string(i) + " is NaN or infinite");
     if (!AllFinite(target[i])) throw Error("RBF: target point " + std::to_string(i) + " is NaN or infinite");
@@ -132,9 +133,8 @@ Rbf3d FitRbf(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
       if ((source[i] - source[j]).norm() <= options.coincident_tolerance_mm)
-        throw Error("RBF: source points " + std::to_string(i) + " and " + std::to_string(j) +
-                    " coincide (" + Num((source[i] - source[j]).norm()) +
-                    " mm apart); each point must be distinct");
+        throw Error("RBF: source points " + std::to_string(i) + " and " + std::to_string(j) + " coincide (" +
+                    Num((source[i] - source[j]).norm()) + " mm apart); each point must be distinct");
 
   Rbf3d rbf;
   rbf.options_ = options;
@@ -216,8 +216,8 @@ Rbf3d FitRbf(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen
   s.rms_residual_mm = std::sqrt(sum_sq / n);
   s.message = s.converged ? "solved " + std::to_string(n) + " pairs with the " +
                                 std::string(RbfKernelName(options.kernel)) + " kernel"
-                          : "the RBF system is rank deficient (rank " + std::to_string(qr.rank()) +
-                                " of " + std::to_string(m) + "); the fit is a least-squares compromise";
+                          : "the RBF system is rank deficient (rank " + std::to_string(qr.rank()) + " of " +
+                                std::to_string(m) + "); the fit is a least-squares compromise";
   if (!sol.allFinite()) throw Error("RBF: the fit produced non-finite coefficients (" + s.message + ")");
   if (summary) *summary = s;
   return rbf;
@@ -288,8 +288,7 @@ Rbf3d Rbf3d::FromJson(const nlohmann::json& j, const std::string& where) {
   const auto& w = j["weights"];
   if (c.size() < 4) throw Error(where + ".centres_mm: needs at least 4 centres, has " + std::to_string(c.size()));
   if (w.size() != c.size())
-    throw Error(where + ".weights: " + std::to_string(w.size()) + " rows for " +
-                std::to_string(c.size()) + " centres");
+    throw Error(where + ".weights: " + std::to_string(w.size()) + " rows for " + std::to_string(c.size()) + " centres");
   if (j["affine"].size() != 4) throw Error(where + ".affine: expected 4 rows");
   const int n = static_cast<int>(c.size());
   rbf.centres_mm_.resize(n, 3);

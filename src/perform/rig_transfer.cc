@@ -107,7 +107,8 @@ face::MuscleRig TransferRig(const face::MuscleRig& rig, const std::vector<Eigen:
                             const std::vector<Eigen::Vector3d>& target_mm, const RbfOptions& options,
                             RbfFitSummary* summary) {
   const Rbf3d rbf = FitRbf(source_mm, target_mm, options, summary);
-  return face::WarpRig(rig, [&rbf](const Eigen::Vector3f& p) -> Eigen::Vector3f { return rbf.Map(p.cast<double>()).cast<float>(); });
+  return face::WarpRig(
+      rig, [&rbf](const Eigen::Vector3f& p) -> Eigen::Vector3f { return rbf.Map(p.cast<double>()).cast<float>(); });
 }
 
 face::MuscleRig TransferRigToMesh(const face::MuscleRig& rig, const Mesh& source, const Mesh& target,

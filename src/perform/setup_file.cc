@@ -6,19 +6,16 @@
 #include <limits>
 #include <sstream>
 
-
 #include "facecap/capture/rig_json.h"
 #include "facecap/core/error.h"
-#include "facecap/core/json_file.h"
 #include "facecap/core/file_io.h"
+#include "facecap/core/json_file.h"
 #include "facecap/tracking/marker_layout.h"
 #include "facecap/tracking/marker_tracker.h"
 
 namespace facecap::perform {
 
-const char* DeformModeName(DeformMode mode) {
-  return mode == DeformMode::kPhysical ? "physical" : "geometric";
-}
+const char* DeformModeName(DeformMode mode) { return mode == DeformMode::kPhysical ? "physical" : "geometric"; }
 
 std::optional<DeformMode> ParseDeformMode(const std::string& name) {
   if (name == "geometric") return DeformMode::kGeometric;
@@ -61,8 +58,10 @@ json SetupToJson(const SetupFile& s) {
   j["tracker_options"] = s.tracker_options;
   json neutral = json::array();
   for (const auto& p : s.neutral_in_head_mm) {
-    if (p.allFinite()) neutral.push_back({p.x(), p.y(), p.z()});
-    else neutral.push_back(nullptr);
+    if (p.allFinite())
+      neutral.push_back({p.x(), p.y(), p.z()});
+    else
+      neutral.push_back(nullptr);
   }
   j["neutral_in_head_mm"] = neutral;
   j["mesh_path"] = s.mesh_path;
@@ -86,8 +85,7 @@ json SetupToJson(const SetupFile& s) {
 SetupFile SetupFromJson(const json& j, const std::string& where) {
   const std::string w = where + ": ";
   if (!j.is_object()) throw Error(where + ": the setup must be a JSON object");
-  if (j.contains("format") && j["format"] != "facecap-setup")
-    throw Error(w + "format: expected \"facecap-setup\"");
+  if (j.contains("format") && j["format"] != "facecap-setup") throw Error(w + "format: expected \"facecap-setup\"");
   if (!j.contains("version") || !j["version"].is_number_integer())
     throw Error(w + "version: missing or not an integer");
   if (JsonInt(j["version"], w + "version") != SetupFile::kVersion)
@@ -114,8 +112,8 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
       }
     }
     if (!s.template_right_px.empty() && s.template_right_px.size() != s.template_left_px.size())
-      throw Error(w + "marker_template.right_px: " + std::to_string(s.template_right_px.size()) +
-                  " positions for " + std::to_string(s.template_left_px.size()) + " in left_px");
+      throw Error(w + "marker_template.right_px: " + std::to_string(s.template_right_px.size()) + " positions for " +
+                  std::to_string(s.template_left_px.size()) + " in left_px");
   }
   s.tracker_options = OpaqueField(j, "tracker_options", w);
   // Checked by their own parsers now, so a bad field is named when the setup is loaded.
@@ -130,8 +128,7 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
         s.neutral_in_head_mm.push_back(Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
         continue;
       }
-      if (!a[i].is_array() || a[i].size() != 3 || !a[i][0].is_number() || !a[i][1].is_number() ||
-          !a[i][2].is_number())
+      if (!a[i].is_array() || a[i].size() != 3 || !a[i][0].is_number() || !a[i][1].is_number() || !a[i][2].is_number())
         throw Error(at + ": must be [x, y, z] (mm) or null");
       s.neutral_in_head_mm.emplace_back(a[i][0].get<double>(), a[i][1].get<double>(), a[i][2].get<double>());
     }
@@ -150,7 +147,9 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
     if (!o.is_object()) throw Error(w + "rbf_options: must be an object");
     if (o.contains("kernel")) {
       const auto k = o["kernel"].is_string() ? ParseRbfKernel(o["kernel"].get<std::string>()) : std::nullopt;
-      if (!k) throw Error(w + "rbf_options.kernel: must be one of biharmonic, triharmonic, thin_plate, gaussian, multiquadric");
+      if (!k)
+        throw Error(w +
+                    "rbf_options.kernel: must be one of biharmonic, triharmonic, thin_plate, gaussian, multiquadric");
       s.rbf_options.kernel = *k;
     }
     for (const char* key : {"shape_mm", "smoothing"}) {
@@ -181,11 +180,13 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
       if (!c[key].is_number()) throw Error(w + "corrective." + key + ": must be a number");
       const double v = c[key].get<double>();
       const std::string k(key);
-      (k == "radius_mm" ? s.corrective.radius_mm : k == "regularisation" ? s.corrective.regularisation
-                                                                        : s.corrective.bound_factor) = v;
+      (k == "radius_mm"        ? s.corrective.radius_mm
+       : k == "regularisation" ? s.corrective.regularisation
+                               : s.corrective.bound_factor) = v;
     }
     if (c.contains("to_measured_targets")) {
-      if (!c["to_measured_targets"].is_boolean()) throw Error(w + "corrective.to_measured_targets: must be true or false");
+      if (!c["to_measured_targets"].is_boolean())
+        throw Error(w + "corrective.to_measured_targets: must be true or false");
       s.corrective.to_measured_targets = c["to_measured_targets"].get<bool>();
     }
     std::string why;
@@ -199,9 +200,7 @@ void SaveSetup(const SetupFile& setup, const std::string& path) {
   WriteFileAtomically(path, text);
 }
 
-SetupFile LoadSetup(const std::string& path) {
-  return SetupFromJson(ReadJsonFile(path, "setup file"), path);
-}
+SetupFile LoadSetup(const std::string& path) { return SetupFromJson(ReadJsonFile(path, "setup file"), path); }
 
 std::string ResolveSetupPath(const std::string& setup_path, const std::string& relative) {
   namespace fs = std::filesystem;

@@ -71,8 +71,10 @@ std::vector<StaticSphereFit> FitStaticSpheresToMesh(face::MuscleRig* rig, const 
     double far_pinned = -1, near_free = inf;
     for (int c = 0; c < parts; ++c) {
       pinned[c] = far_mm[c] < options.reach * s.radius_mm;
-      if (pinned[c]) far_pinned = std::max(far_pinned, far_mm[c]);
-      else near_free = std::min(near_free, near_mm[c]);
+      if (pinned[c])
+        far_pinned = std::max(far_pinned, far_mm[c]);
+      else
+        near_free = std::min(near_free, near_mm[c]);
     }
     double radius;
     if (far_pinned >= 0) {
@@ -80,7 +82,8 @@ std::vector<StaticSphereFit> FitStaticSpheresToMesh(face::MuscleRig* rig, const 
       radius = far_pinned + options.margin_mm;
     } else {
       // No eyeball here: pin nothing (just short of the nearest skin; Validate wants a radius > 0).
-      radius = std::min(s.radius_mm, near_free > 2.0 * options.margin_mm ? near_free - options.margin_mm : 0.5 * near_free);
+      radius =
+          std::min(s.radius_mm, near_free > 2.0 * options.margin_mm ? near_free - options.margin_mm : 0.5 * near_free);
       radius = std::max(radius, 1e-6);
     }
     StaticSphereFit fit;

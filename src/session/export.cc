@@ -105,8 +105,8 @@ std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const 
     case ExportKind::kGlb: {
       if (!model) throw Error("the face has no muscle rig: nothing to animate");
       // The head's rigid motion as the node's animation when the take measured it (live runs).
-      const bool head = std::any_of(rec.frames.begin(), rec.frames.end(),
-                                    [](const RecordedFrame& f) { return f.head_tracked; });
+      const bool head =
+          std::any_of(rec.frames.begin(), rec.frames.end(), [](const RecordedFrame& f) { return f.head_tracked; });
       if (options.max_keyframes == 0) {
         // Default, as `facecap perform` writes it: a compact deformation basis of the take with
         // every vertex of every frame within 0.05 mm, and one animated weights channel.

@@ -31,8 +31,10 @@ std::vector<int> Hungarian(const Eigen::MatrixXd& a) {
         if (minv[j] < delta) delta = minv[j], j1 = j;
       }
       for (int j = 0; j <= n; ++j) {
-        if (used[j]) u[p[j]] += delta, v[j] -= delta;
-        else minv[j] -= delta;
+        if (used[j])
+          u[p[j]] += delta, v[j] -= delta;
+        else
+          minv[j] -= delta;
       }
       j0 = j1;
     } while (p[j0] != 0);
@@ -50,12 +52,10 @@ std::vector<int> Hungarian(const Eigen::MatrixXd& a) {
 
 }  // namespace
 
-std::vector<int> SolveGatedAssignment(const Eigen::MatrixXd& cost,
-                                      const std::vector<double>& gate_per_row) {
+std::vector<int> SolveGatedAssignment(const Eigen::MatrixXd& cost, const std::vector<double>& gate_per_row) {
   const int r = static_cast<int>(cost.rows()), c = static_cast<int>(cost.cols());
   if (static_cast<int>(gate_per_row.size()) != r)
-    throw Error("assignment: " + std::to_string(gate_per_row.size()) + " gates for " +
-                std::to_string(r) + " rows");
+    throw Error("assignment: " + std::to_string(gate_per_row.size()) + " gates for " + std::to_string(r) + " rows");
   for (double g : gate_per_row)
     if (!(g > 0) || !std::isfinite(g)) throw Error("assignment: gates must be positive and finite");
   if (cost.hasNaN()) throw Error("assignment: the cost matrix holds NaN");

@@ -54,8 +54,7 @@ void ColourTrainingOptions::Check() const {
     throw Error("colour training: positive_spread_bins must be in [0, 8)");
   if (!(negative_spread_bins >= 0 && negative_spread_bins < 8))
     throw Error("colour training: negative_spread_bins must be in [0, 8)");
-  if (!(accept_score > 0 && accept_score < 1))
-    throw Error("colour training: accept_score must be in (0, 1)");
+  if (!(accept_score > 0 && accept_score < 1)) throw Error("colour training: accept_score must be in (0, 1)");
   if (!(negative_prior > 0)) throw Error("colour training: negative_prior must be positive");
   if (!(brightness_margin > 0 && brightness_margin <= 1))
     throw Error("colour training: brightness_margin must be in (0, 1]");
@@ -64,8 +63,7 @@ void ColourTrainingOptions::Check() const {
 ColourPredicate::ColourPredicate() : table_(kBins * kBins, 0), lut_(kLutSize, 0) {}
 
 ColourPredicate ColourPredicate::Train(const std::vector<cv::Vec3b>& positive_bgr,
-                                       const std::vector<cv::Vec3b>& negative_bgr,
-                                       const ColourTrainingOptions& options,
+                                       const std::vector<cv::Vec3b>& negative_bgr, const ColourTrainingOptions& options,
                                        ColourSeparability* separability) {
   options.Check();
   if (positive_bgr.empty()) throw Error("colour training: no positive (marker) samples");
@@ -82,8 +80,8 @@ ColourPredicate ColourPredicate::Train(const std::vector<cv::Vec3b>& positive_bg
     pos_sum += cv::Vec3d(c[0], c[1], c[2]);
   }
   if (sums.empty())
-    throw Error("colour training: every positive sample is too dark (R+G+B < " +
-                std::to_string(kMinChromaBrightness) + ") to have a chromaticity");
+    throw Error("colour training: every positive sample is too dark (R+G+B < " + std::to_string(kMinChromaBrightness) +
+                ") to have a chromaticity");
   int neg_used = 0;
   for (const cv::Vec3b& c : negative_bgr) {
     neg_sum += cv::Vec3d(c[0], c[1], c[2]);
@@ -97,8 +95,7 @@ ColourPredicate ColourPredicate::Train(const std::vector<cv::Vec3b>& positive_bg
   std::sort(sums.begin(), sums.end());
   const int lo = sums[static_cast<size_t>(0.01 * (sums.size() - 1))];
   const int hi = sums[static_cast<size_t>(0.99 * (sums.size() - 1))];
-  pred.min_brightness_ = std::max(kMinChromaBrightness,
-                                  static_cast<int>(std::floor(lo * options.brightness_margin)));
+  pred.min_brightness_ = std::max(kMinChromaBrightness, static_cast<int>(std::floor(lo * options.brightness_margin)));
   pred.max_brightness_ = std::min(765, static_cast<int>(std::ceil(hi / options.brightness_margin)));
   pred.positive_mean_bgr_ = cv::Vec3f(pos_sum / static_cast<double>(sums.size()));
   pred.negative_mean_bgr_ = cv::Vec3f(neg_sum / static_cast<double>(negative_bgr.size()));
@@ -149,8 +146,7 @@ void ColourPredicate::Bake() {
               const int score = table_[ChromaCell(b, g, r)];
               if (score > 0) ++accepted, total += score;
             }
-        lut_[(b5 << 10) | (g5 << 5) | r5] =
-            accepted >= 4 ? static_cast<uint8_t>(total / accepted) : 0;
+        lut_[(b5 << 10) | (g5 << 5) | r5] = accepted >= 4 ? static_cast<uint8_t>(total / accepted) : 0;
       }
 }
 
@@ -175,8 +171,7 @@ ColourSeparability ColourPredicate::Evaluate(const std::vector<cv::Vec3b>& posit
   for (const auto& c : negative_bgr) fp += Accepts(c);
   s.recall = s.positive_count ? static_cast<double>(tp) / s.positive_count : 0.0;
   s.false_positive_rate = s.negative_count ? static_cast<double>(fp) / s.negative_count : 0.0;
-  s.precision = (s.recall + s.false_positive_rate) > 0
-                    ? s.recall / (s.recall + s.false_positive_rate) : 0.0;
+  s.precision = (s.recall + s.false_positive_rate) > 0 ? s.recall / (s.recall + s.false_positive_rate) : 0.0;
   return s;
 }
 
@@ -208,8 +203,7 @@ nlohmann::json ColourPredicate::ToJson() const {
 ColourPredicate ColourPredicate::FromJson(const nlohmann::json& j, const std::string& source) {
   auto fail = [&](const std::string& what) { throw Error(source + ": " + what); };
   if (!j.is_object()) fail("not a JSON object");
-  if (j.value("format", "") != "facecap-colour-predicate")
-    fail("\"format\" is not \"facecap-colour-predicate\"");
+  if (j.value("format", "") != "facecap-colour-predicate") fail("\"format\" is not \"facecap-colour-predicate\"");
   if (j.value("version", 0) != 1) fail("unsupported \"version\" (expected 1)");
   if (j.value("space", "") != "rg-chromaticity") fail("\"space\" must be \"rg-chromaticity\"");
   if (j.value("bins", 0) != kBins) fail("\"bins\" must be " + std::to_string(kBins));
@@ -231,8 +225,7 @@ ColourPredicate ColourPredicate::FromJson(const nlohmann::json& j, const std::st
       const auto& row = rows[g];
       if (row.empty()) continue;
       if (row.size() != static_cast<size_t>(kBins))
-        fail("\"table\" row " + std::to_string(g) + " must be empty or hold " +
-             std::to_string(kBins) + " values");
+        fail("\"table\" row " + std::to_string(g) + " must be empty or hold " + std::to_string(kBins) + " values");
       for (int r = 0; r < kBins; ++r) {
         const int v = JsonInt(row[r], source + ": \"table\" row " + std::to_string(g), 0, 255);
         pred.table_[g * kBins + r] = static_cast<uint8_t>(v);
@@ -241,17 +234,14 @@ ColourPredicate ColourPredicate::FromJson(const nlohmann::json& j, const std::st
   } catch (const nlohmann::json::exception& e) {
     fail(std::string("malformed field: ") + e.what());
   }
-  if (pred.min_brightness_ < 0 || pred.max_brightness_ > 765 ||
-      pred.min_brightness_ >= pred.max_brightness_)
+  if (pred.min_brightness_ < 0 || pred.max_brightness_ > 765 || pred.min_brightness_ >= pred.max_brightness_)
     fail("brightness gates must satisfy 0 <= min_brightness < max_brightness <= 765");
   pred.trained_ = true;
   pred.Bake();
   return pred;
 }
 
-void ColourPredicate::Save(const std::string& path) const {
-  WriteFileAtomically(path, ToJson().dump(1) + "\n");
-}
+void ColourPredicate::Save(const std::string& path) const { WriteFileAtomically(path, ToJson().dump(1) + "\n"); }
 
 ColourPredicate ColourPredicate::Load(const std::string& path) {
   return FromJson(ReadJsonFile(path, "colour predicate"), path);
@@ -260,8 +250,7 @@ ColourPredicate ColourPredicate::Load(const std::string& path) {
 ColourPredicate ColourPredicate::LoadPresetOrFile(const std::string& name_or_path) {
   static const char* kPresets[] = {"blue", "green", "red", "yellow"};
   for (const char* preset : kPresets)
-    if (name_or_path == preset)
-      return Load(AssetPath(std::string("colours/") + preset + ".json"));
+    if (name_or_path == preset) return Load(AssetPath(std::string("colours/") + preset + ".json"));
   return Load(name_or_path);
 }
 

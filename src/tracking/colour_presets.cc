@@ -15,8 +15,7 @@ cv::Vec3b Lit(const cv::Vec3f& bgr, std::mt19937& rng, float gain_lo, float gain
   const float g = gain(rng), t = tint(rng);
   const float scale[3] = {g * (1 - t), g, g * (1 + t)};  // warm light: more red, less blue
   cv::Vec3b out;
-  for (int i = 0; i < 3; ++i)
-    out[i] = cv::saturate_cast<uint8_t>(bgr[i] * scale[i] + noise(rng));
+  for (int i = 0; i < 3; ++i) out[i] = cv::saturate_cast<uint8_t>(bgr[i] * scale[i] + noise(rng));
   return out;
 }
 
@@ -33,8 +32,7 @@ const char* StickerColourName(StickerColour colour) {
 }
 
 StickerColour StickerColourFromName(const std::string& name) {
-  for (StickerColour c : {StickerColour::kBlue, StickerColour::kGreen, StickerColour::kRed,
-                          StickerColour::kYellow})
+  for (StickerColour c : {StickerColour::kBlue, StickerColour::kGreen, StickerColour::kRed, StickerColour::kYellow})
     if (name == StickerColourName(c)) return c;
   throw Error("unknown sticker colour '" + name + "' (expected blue, green, red or yellow)");
 }
@@ -69,10 +67,9 @@ std::vector<cv::Vec3b> SyntheticBackgroundSamples(int count, uint32_t seed) {
   std::mt19937 rng(seed);
   // Reflectances, BGR: skin from pale to dark (the bulk), lips, hair, eye whites/iris, backgrounds.
   const std::vector<std::pair<cv::Vec3f, float>> kinds = {
-      {{170, 190, 235}, 3}, {{140, 165, 220}, 3}, {{110, 140, 200}, 3}, {{80, 110, 170}, 2},
-      {{55, 75, 120}, 2},   {{40, 55, 90}, 1},    {{110, 100, 190}, 1},  {{30, 35, 45}, 1},
-      {{40, 60, 90}, 1},    {{210, 215, 220}, 1}, {{90, 80, 70}, 0.5},   {{128, 128, 128}, 1},
-      {{235, 235, 235}, 1}, {{160, 190, 210}, 1}, {{60, 60, 60}, 1}};
+      {{170, 190, 235}, 3}, {{140, 165, 220}, 3}, {{110, 140, 200}, 3}, {{80, 110, 170}, 2},  {{55, 75, 120}, 2},
+      {{40, 55, 90}, 1},    {{110, 100, 190}, 1}, {{30, 35, 45}, 1},    {{40, 60, 90}, 1},    {{210, 215, 220}, 1},
+      {{90, 80, 70}, 0.5},  {{128, 128, 128}, 1}, {{235, 235, 235}, 1}, {{160, 190, 210}, 1}, {{60, 60, 60}, 1}};
   std::vector<float> weights;
   for (const auto& k : kinds) weights.push_back(k.second);
   std::discrete_distribution<int> pick(weights.begin(), weights.end());
@@ -82,8 +79,7 @@ std::vector<cv::Vec3b> SyntheticBackgroundSamples(int count, uint32_t seed) {
   for (int i = 0; i < count; ++i) {
     const cv::Vec3f& base = kinds[pick(rng)].first;
     const float v = vary(rng);
-    const cv::Vec3f c(base[0] + v + vary(rng) * 0.3f, base[1] + v + vary(rng) * 0.3f,
-                      base[2] + v + vary(rng) * 0.3f);
+    const cv::Vec3f c(base[0] + v + vary(rng) * 0.3f, base[1] + v + vary(rng) * 0.3f, base[2] + v + vary(rng) * 0.3f);
     out.push_back(Lit(c, rng, 0.3f, 1.3f));
   }
   return out;
@@ -92,8 +88,7 @@ std::vector<cv::Vec3b> SyntheticBackgroundSamples(int count, uint32_t seed) {
 ColourPredicate TrainPresetPredicate(StickerColour colour, ColourSeparability* separability) {
   const uint32_t seed = 1000u + static_cast<uint32_t>(colour);
   ColourPredicate pred = ColourPredicate::Train(SyntheticStickerSamples(colour, 20000, seed),
-                                                SyntheticBackgroundSamples(60000, seed + 77), {},
-                                                separability);
+                                                SyntheticBackgroundSamples(60000, seed + 77), {}, separability);
   pred.set_name(StickerColourName(colour));
   return pred;
 }

@@ -53,7 +53,7 @@ DeformationFn ProceduralExpressions(const Mesh& rest, const std::vector<MarkerSp
   struct Handle {
     Eigen::Vector3f centre, direction;  // direction: displacement at full strength, mm
     float sigma_mm;
-    int channel;                        // 0 brows, 1 smile
+    int channel;  // 0 brows, 1 smile
   };
   std::vector<Handle> handles;
   for (const char* b : {"brow_l", "brow_r"})

@@ -38,18 +38,18 @@ std::optional<Rigid3d> HeadFrameFromFourAnchors(const Eigen::Vector3d& a1, const
 std::optional<std::array<int, 4>> PaperAnchorOrder(const MarkerLayout& layout) {
   const std::vector<int> anchors = layout.AnchorIndices();
   if (anchors.size() != 4) return std::nullopt;
-  const auto a1 = layout.IndexOf("nose_base"), a2 = layout.IndexOf("eye_outer_l"),
-             a3 = layout.IndexOf("forehead"), a4 = layout.IndexOf("eye_outer_r");
-  if (a1 && a2 && a3 && a4 && layout.markers[*a1].anchor && layout.markers[*a2].anchor &&
-      layout.markers[*a3].anchor && layout.markers[*a4].anchor)
+  const auto a1 = layout.IndexOf("nose_base"), a2 = layout.IndexOf("eye_outer_l"), a3 = layout.IndexOf("forehead"),
+             a4 = layout.IndexOf("eye_outer_r");
+  if (a1 && a2 && a3 && a4 && layout.markers[*a1].anchor && layout.markers[*a2].anchor && layout.markers[*a3].anchor &&
+      layout.markers[*a4].anchor)
     return std::array<int, 4>{*a1, *a2, *a3, *a4};
   // By geometry: the widest pair in X are the eye corners.
   int best_i = 0, best_j = 1;
   double best = -1;
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) {
-      const double dx = std::abs(layout.markers[anchors[i]].position_mm.x() -
-                                 layout.markers[anchors[j]].position_mm.x());
+      const double dx =
+          std::abs(layout.markers[anchors[i]].position_mm.x() - layout.markers[anchors[j]].position_mm.x());
       if (dx > best) best = dx, best_i = i, best_j = j;
     }
   int left = anchors[best_i], right = anchors[best_j];
@@ -62,11 +62,10 @@ std::optional<std::array<int, 4>> PaperAnchorOrder(const MarkerLayout& layout) {
   return std::array<int, 4>{bottom, left, top, right};
 }
 
-std::optional<RigidFit> FitRigid(const std::vector<Eigen::Vector3d>& a,
-                                 const std::vector<Eigen::Vector3d>& b) {
+std::optional<RigidFit> FitRigid(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
   if (a.size() != b.size())
-    throw Error("rigid fit: " + std::to_string(a.size()) + " source points but " +
-                std::to_string(b.size()) + " target points");
+    throw Error("rigid fit: " + std::to_string(a.size()) + " source points but " + std::to_string(b.size()) +
+                " target points");
   const int n = static_cast<int>(a.size());
   if (n < 3) return std::nullopt;
   Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
@@ -103,14 +102,11 @@ void HeadPoseOptions::Check() const {
 
 std::optional<HeadPose> EstimateHeadPose(const std::vector<std::optional<Eigen::Vector3d>>& anchors,
                                          const std::vector<Eigen::Vector3d>& neutral_in_head,
-                                         const std::array<int, 4>* paper_order,
-                                         const std::vector<std::string>& names,
-                                         const HeadPoseOptions& options,
-                                         const std::optional<Rigid3d>& previous) {
+                                         const std::array<int, 4>* paper_order, const std::vector<std::string>& names,
+                                         const HeadPoseOptions& options, const std::optional<Rigid3d>& previous) {
   options.Check();
   const int n = static_cast<int>(anchors.size());
-  if (static_cast<int>(names.size()) != n)
-    throw Error("head pose: anchor names and positions differ in count");
+  if (static_cast<int>(names.size()) != n) throw Error("head pose: anchor names and positions differ in count");
   HeadPose pose;
   pose.anchor_residual_mm.assign(n, std::nan(""));
   if (options.method == HeadFrameMethod::kPaperAnchors) {
@@ -187,8 +183,8 @@ std::optional<HeadPose> EstimateHeadPose(const std::vector<std::optional<Eigen::
     for (int k : used)
       if (pose.anchor_residual_mm[k] > options.slide_warning_mm) {
         char msg[200];
-        std::snprintf(msg, sizeof msg, "anchors do not fit rigidly (%.1f mm at '%s')",
-                      pose.anchor_residual_mm[k], names[k].c_str());
+        std::snprintf(msg, sizeof msg, "anchors do not fit rigidly (%.1f mm at '%s')", pose.anchor_residual_mm[k],
+                      names[k].c_str());
         pose.warnings.push_back(msg);
         break;
       }

@@ -11,8 +11,8 @@ namespace facecap {
 namespace {
 
 // Umeyama 1991: b ~ s R a + t, least squares.
-void Similarity(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
-                Eigen::Matrix3d* R, Eigen::Vector3d* t, double* s) {
+void Similarity(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, Eigen::Matrix3d* R,
+                Eigen::Vector3d* t, double* s) {
   const int n = static_cast<int>(a.size());
   Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i) ca += a[i], cb += b[i];

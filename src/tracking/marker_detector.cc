@@ -30,7 +30,7 @@ void Unite(std::vector<int>& parent, int a, int b) {
 }
 
 bool BoxesWithin(const cv::Rect& a, const cv::Rect& b, double gap) {
-  const double dx = std::max({0, a.x - (b.x + b.width - 1), b.x - (a.x + a.width - 1)}) ;
+  const double dx = std::max({0, a.x - (b.x + b.width - 1), b.x - (a.x + a.width - 1)});
   const double dy = std::max({0, a.y - (b.y + b.height - 1), b.y - (a.y + a.height - 1)});
   return std::hypot(std::max(0.0, dx - 1), std::max(0.0, dy - 1)) <= gap;
 }
@@ -91,8 +91,8 @@ void PredicateMask(const cv::Mat& bgr, const uint8_t* __restrict lut, const cv::
       for (int i = 0; i < n; ++i, p += 3) word |= static_cast<uint64_t>(lut[PackedIndex(p)] != 0) << i;
       b[x0 >> 6] = word;
     }
-    if (last_row) b[(w - 1) >> 6] |= static_cast<uint64_t>(lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0)
-                                     << ((w - 1) & 63);
+    if (last_row)
+      b[(w - 1) >> 6] |= static_cast<uint64_t>(lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0) << ((w - 1) & 63);
   }
 }
 
@@ -144,8 +144,7 @@ int MarkerDetector::LabelBitRuns(const uint64_t* bits, int words, int h, std::ve
     for (size_t c = cur_begin; c < cur_end; ++c) {
       Run& cr = (*runs)[c];
       while (p < prev_end && (*runs)[p].x1 < cr.x0 - 1) ++p;
-      for (size_t q = p; q < prev_end && (*runs)[q].x0 <= cr.x1 + 1; ++q)
-        Unite(*parent, cr.label, (*runs)[q].label);
+      for (size_t q = p; q < prev_end && (*runs)[q].x0 <= cr.x1 + 1; ++q) Unite(*parent, cr.label, (*runs)[q].label);
     }
     prev_begin = cur_begin;
     prev_end = cur_end;
@@ -165,15 +164,13 @@ void DetectionOptions::Check() const {
   if (region_step < 1 || region_step > 4) throw Error("detection: region_step must be 1..4");
   if (region_dense_half_px < 0 || region_dense_half_px > 64)
     throw Error("detection: region_dense_half_px must be 0..64");
-  if (!(min_area_px >= 1 && max_area_px > min_area_px))
-    throw Error("detection: need 1 <= min_area_px < max_area_px");
+  if (!(min_area_px >= 1 && max_area_px > min_area_px)) throw Error("detection: need 1 <= min_area_px < max_area_px");
   if (!(max_elongation >= 1)) throw Error("detection: max_elongation must be >= 1");
   if (!(min_coreless_elongation >= 1)) throw Error("detection: min_coreless_elongation must be >= 1");
   if (!(min_fill >= 0 && min_fill <= 1)) throw Error("detection: min_fill must be in [0, 1]");
   if (!(merge_distance_px >= 0)) throw Error("detection: merge_distance_px must be >= 0");
   if (!(merge_max_elongation >= 1)) throw Error("detection: merge_max_elongation must be >= 1");
-  if (window_margin_px < 1 || window_margin_px > 32)
-    throw Error("detection: window_margin_px must be 1..32");
+  if (window_margin_px < 1 || window_margin_px > 32) throw Error("detection: window_margin_px must be 1..32");
 }
 
 MarkerDetector::MarkerDetector(DetectionOptions options) : options_(options) { options_.Check(); }
@@ -184,9 +181,8 @@ static void CheckInputs(const cv::Mat& bgr, const ColourPredicate& predicate) {
   if (!predicate.IsTrained()) throw Error("marker detection: the colour predicate is not trained");
 }
 
-void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas,
-                                   int s, bool tall, const std::vector<cv::Rect>& searched,
-                                   std::vector<cv::Rect>* windows) {
+void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas, int s,
+                                   bool tall, const std::vector<cv::Rect>& searched, std::vector<cv::Rect>* windows) {
   // The search lattice, anchored at the image origin so overlapping areas share its points: rows
   // y = rs * cy, columns x = cs * k + offset(cy), odd lattice rows shifted by half a column step.
   // Both patterns test 1/(2 s^2) of the pixels: the brick (rs = s, cs = 2s) holds a point in every
@@ -243,7 +239,8 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
   const int n = LabelBitRuns(coarse_bits_.data(), words, ch, &runs_, &parent_, &compact_);
   if (n == 0) return;
   bounds_.assign(5 * static_cast<size_t>(n), 0);
-  for (int i = 0; i < n; ++i) bounds_[5 * i] = 1 << 30, bounds_[5 * i + 1] = 1 << 30, bounds_[5 * i + 2] = -1, bounds_[5 * i + 3] = -1;
+  for (int i = 0; i < n; ++i)
+    bounds_[5 * i] = 1 << 30, bounds_[5 * i + 1] = 1 << 30, bounds_[5 * i + 2] = -1, bounds_[5 * i + 3] = -1;
   for (const Run& r : runs_) {
     int* b = &bounds_[5 * static_cast<size_t>(r.label)];
     b[0] = std::min(b[0], r.x0);
@@ -267,7 +264,8 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
     bool seen = false;
     for (const cv::Rect& d : searched) seen |= (points & d) == points;
     if (seen) continue;
-    const cv::Rect w = cv::Rect(points.x - pad_x, points.y - pad_y, points.width + 2 * pad_x, points.height + 2 * pad_y) & image;
+    const cv::Rect w =
+        cv::Rect(points.x - pad_x, points.y - pad_y, points.width + 2 * pad_x, points.height + 2 * pad_y) & image;
     if (w.area() > 0) windows->push_back(w);
   }
 }
@@ -295,20 +293,17 @@ void MarkerDetector::DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const 
   }
 }
 
-std::vector<MarkerCandidate> MarkerDetector::Detect(const cv::Mat& bgr,
-                                                    const ColourPredicate& predicate) {
+std::vector<MarkerCandidate> MarkerDetector::Detect(const cv::Mat& bgr, const ColourPredicate& predicate) {
   CheckInputs(bgr, predicate);
   windows_.clear();
-  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, false, {},
-                &windows_);
+  CoarseWindows(bgr, predicate.Lut(), {cv::Rect(0, 0, bgr.cols, bgr.rows)}, options_.search_step, false, {}, &windows_);
   MergeOverlapping(&windows_);
   std::vector<MarkerCandidate> out;
   for (const cv::Rect& w : windows_) DetectInWindow(bgr, predicate.Lut(), w, 0, &out);
   return out;
 }
 
-std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
-                                                             const ColourPredicate& predicate,
+std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr, const ColourPredicate& predicate,
                                                              const std::vector<cv::Rect>& regions) {
   CheckInputs(bgr, predicate);
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
@@ -345,8 +340,8 @@ std::vector<MarkerCandidate> MarkerDetector::DetectInRegions(const cv::Mat& bgr,
   return out;
 }
 
-void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& win,
-                                    int depth, std::vector<MarkerCandidate>* out) {
+void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, const cv::Rect& win, int depth,
+                                    std::vector<MarkerCandidate>* out) {
   const bool regrow = depth == 0;
   Scratch& sc = scratch_[depth];
   const int w = win.width, h = win.height;
@@ -434,7 +429,12 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
           Component& b = comps[j];
           if (b.n <= 0 || !BoxesWithin(box(a), box(b), options_.merge_distance_px)) continue;
           Component u = a;
-          u.n += b.n; u.sx += b.sx; u.sy += b.sy; u.sxx += b.sxx; u.syy += b.syy; u.sxy += b.sxy;
+          u.n += b.n;
+          u.sx += b.sx;
+          u.sy += b.sy;
+          u.sxx += b.sxx;
+          u.syy += b.syy;
+          u.sxy += b.sxy;
           u.score += b.score;
           if (u.n > options_.max_area_px) continue;
           const double mx = u.sx / u.n, my = u.sy / u.n;
@@ -444,8 +444,10 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
           const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
           const double el = std::sqrt((tr / 2 + disc) / std::max(1e-6, tr / 2 - disc));
           if (el > options_.merge_max_elongation) continue;
-          u.x0 = std::min(a.x0, b.x0); u.x1 = std::max(a.x1, b.x1);
-          u.y0 = std::min(a.y0, b.y0); u.y1 = std::max(a.y1, b.y1);
+          u.x0 = std::min(a.x0, b.x0);
+          u.x1 = std::max(a.x1, b.x1);
+          u.y0 = std::min(a.y0, b.y0);
+          u.y1 = std::max(a.y1, b.y1);
           a = u;
           b.n = 0;
           b.merged_into = i;
@@ -485,12 +487,11 @@ void MarkerDetector::DetectInWindow(const cv::Mat& bgr, const uint8_t* lut, cons
     const Component& c = comps[ci];
     if (c.n <= 0) continue;
     // A component cut by the window's edge (not the image's) gets a second look in a larger window.
-    const bool cut = (c.x0 == 0 && win.x > 0) || (c.y0 == 0 && win.y > 0) ||
-                     (c.x1 == w - 1 && win.x + w < bgr.cols) || (c.y1 == h - 1 && win.y + h < bgr.rows);
+    const bool cut = (c.x0 == 0 && win.x > 0) || (c.y0 == 0 && win.y > 0) || (c.x1 == w - 1 && win.x + w < bgr.cols) ||
+                     (c.y1 == h - 1 && win.y + h < bgr.rows);
     if (cut && regrow) {
       const int grow = std::max(8, std::max(c.x1 - c.x0, c.y1 - c.y0));
-      cv::Rect bigger(win.x + c.x0 - grow, win.y + c.y0 - grow, c.x1 - c.x0 + 1 + 2 * grow,
-                      c.y1 - c.y0 + 1 + 2 * grow);
+      cv::Rect bigger(win.x + c.x0 - grow, win.y + c.y0 - grow, c.x1 - c.x0 + 1 + 2 * grow, c.y1 - c.y0 + 1 + 2 * grow);
       bigger &= image;
       // The grown window re-finds this component; drop candidates it would duplicate later.
       again_.clear();
@@ -521,99 +522,99 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
   const int rim = 2;
   const int bx0 = std::max(0, win.x + c.x0 - rim), by0 = std::max(0, win.y + c.y0 - rim);
   const int bx1 = std::min(bgr.cols - 1, win.x + c.x1 + rim), by1 = std::min(bgr.rows - 1, win.y + c.y1 + rim);
-    bool contrast = options_.weighting == CentroidWeighting::kContrast;
-    Eigen::Vector3d bg(0, 0, 0), fg(0, 0, 0);
-    Eigen::Matrix3d bg_plane = Eigen::Matrix3d::Zero();  // rows: b0, bx, by; columns: B, G, R
-    double bg_cx = 0, bg_cy = 0;
-    if (contrast) {
-      // Local background: a plane per channel, b(x, y) = b0 + bx (x - cx) + by (y - cy), fitted to
-      // the ring just outside the weighted box (predicate-rejected pixels only), so shading
-      // across the sticker does not pull the rim weights one way.
-      const int rx0 = bx0 - 1, ry0 = by0 - 1, rx1 = bx1 + 1, ry1 = by1 + 1;
-      const double cx = 0.5 * (rx0 + rx1), cy = 0.5 * (ry0 + ry1);
-      // Two passes: the second drops ring pixels far from the first plane (a dark crease, the
-      // edge of the face, a neighbouring sticker's rim), so they do not tilt the plane.
-      // The ring's pixels (border of the box, inside the image, rejected by the predicate).
-      Ring& ring = ring_;
-      ring.Clear();
-      auto add = [&](int ix, int iy) {
-        if (ix < 0 || iy < 0 || ix >= bgr.cols || iy >= bgr.rows) return;
-        const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
-        const int x = ix - win.x, y = iy - win.y;
-        const bool accepted = x >= 0 && y >= 0 && x < w && y < h ? Bit(sc.bits.data() + static_cast<size_t>(y) * words, x)
-                                                                 : lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0;
-        if (!accepted) ring.Add(static_cast<float>(ix - cx), static_cast<float>(iy - cy), p);
-      };
-      for (int ix = rx0; ix <= rx1; ++ix) add(ix, ry0), add(ix, ry1);
-      for (int iy = ry0 + 1; iy < ry1; ++iy) add(rx0, iy), add(rx1, iy);
-      const int nr = static_cast<int>(ring.x.size());
-      int nb = 0;
-      float plane[3][3];  // [channel][b0, bx, by] of the first pass
-      for (int pass = 0; pass < 2; ++pass) {
-        // Normal equations of [1 x y] b = colour, accumulated in scalars.
-        double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sc3[3] = {0, 0, 0}, sxc[3] = {0, 0, 0},
-               syc[3] = {0, 0, 0};
-        nb = 0;
-        for (int i = 0; i < nr; ++i) {
-          const float x = ring.x[i], y = ring.y[i];
-          const float c0 = ring.c[0][i], c1 = ring.c[1][i], c2 = ring.c[2][i];
-          if (pass == 1 && ring.outlier[i]) continue;
-          s1 += 1, sx += x, sy += y, sxx += x * x, sxy += x * y, syy += y * y;
-          sc3[0] += c0, sc3[1] += c1, sc3[2] += c2;
-          sxc[0] += x * c0, sxc[1] += x * c1, sxc[2] += x * c2;
-          syc[0] += y * c0, syc[1] += y * c1, syc[2] += y * c2;
-          ++nb;
-        }
-        if (nb == 0) break;
-        Eigen::Matrix3d A;
-        A << s1, sx, sy, sx, sxx, sxy, sy, sxy, syy;
-        Eigen::Matrix3d B;
-        for (int k = 0; k < 3; ++k) B(0, k) = sc3[k], B(1, k) = sxc[k], B(2, k) = syc[k];
-        if (nb >= 8 && std::abs(A.determinant()) > 1e-6) {
-          bg_plane = A.inverse() * B;
-        } else {
-          bg_plane.setZero();
-          for (int k = 0; k < 3; ++k) bg_plane(0, k) = sc3[k] / s1;
-        }
-        if (pass == 1) break;
-        // Ring pixels more than 20 grey levels from the first plane; none: the second pass is the first.
-        for (int k = 0; k < 3; ++k)
-          for (int j = 0; j < 3; ++j) plane[k][j] = static_cast<float>(bg_plane(j, k));
-        ring.outlier.resize(nr);
-        int outliers = 0;
-        for (int i = 0; i < nr; ++i) {
-          const float x = ring.x[i], y = ring.y[i];
-          const float e0 = ring.c[0][i] - (plane[0][0] + plane[0][1] * x + plane[0][2] * y);
-          const float e1 = ring.c[1][i] - (plane[1][0] + plane[1][1] * x + plane[1][2] * y);
-          const float e2 = ring.c[2][i] - (plane[2][0] + plane[2][1] * x + plane[2][2] * y);
-          ring.outlier[i] = e0 * e0 + e1 * e1 + e2 * e2 > 400.0f;
-          outliers += ring.outlier[i];
-        }
-        if (outliers == 0) break;
+  bool contrast = options_.weighting == CentroidWeighting::kContrast;
+  Eigen::Vector3d bg(0, 0, 0), fg(0, 0, 0);
+  Eigen::Matrix3d bg_plane = Eigen::Matrix3d::Zero();  // rows: b0, bx, by; columns: B, G, R
+  double bg_cx = 0, bg_cy = 0;
+  if (contrast) {
+    // Local background: a plane per channel, b(x, y) = b0 + bx (x - cx) + by (y - cy), fitted to
+    // the ring just outside the weighted box (predicate-rejected pixels only), so shading
+    // across the sticker does not pull the rim weights one way.
+    const int rx0 = bx0 - 1, ry0 = by0 - 1, rx1 = bx1 + 1, ry1 = by1 + 1;
+    const double cx = 0.5 * (rx0 + rx1), cy = 0.5 * (ry0 + ry1);
+    // Two passes: the second drops ring pixels far from the first plane (a dark crease, the
+    // edge of the face, a neighbouring sticker's rim), so they do not tilt the plane.
+    // The ring's pixels (border of the box, inside the image, rejected by the predicate).
+    Ring& ring = ring_;
+    ring.Clear();
+    auto add = [&](int ix, int iy) {
+      if (ix < 0 || iy < 0 || ix >= bgr.cols || iy >= bgr.rows) return;
+      const uint8_t* p = bgr.ptr<uint8_t>(iy) + 3 * ix;
+      const int x = ix - win.x, y = iy - win.y;
+      const bool accepted = x >= 0 && y >= 0 && x < w && y < h ? Bit(sc.bits.data() + static_cast<size_t>(y) * words, x)
+                                                               : lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0;
+      if (!accepted) ring.Add(static_cast<float>(ix - cx), static_cast<float>(iy - cy), p);
+    };
+    for (int ix = rx0; ix <= rx1; ++ix) add(ix, ry0), add(ix, ry1);
+    for (int iy = ry0 + 1; iy < ry1; ++iy) add(rx0, iy), add(rx1, iy);
+    const int nr = static_cast<int>(ring.x.size());
+    int nb = 0;
+    float plane[3][3];  // [channel][b0, bx, by] of the first pass
+    for (int pass = 0; pass < 2; ++pass) {
+      // Normal equations of [1 x y] b = colour, accumulated in scalars.
+      double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sc3[3] = {0, 0, 0}, sxc[3] = {0, 0, 0},
+             syc[3] = {0, 0, 0};
+      nb = 0;
+      for (int i = 0; i < nr; ++i) {
+        const float x = ring.x[i], y = ring.y[i];
+        const float c0 = ring.c[0][i], c1 = ring.c[1][i], c2 = ring.c[2][i];
+        if (pass == 1 && ring.outlier[i]) continue;
+        s1 += 1, sx += x, sy += y, sxx += x * x, sxy += x * y, syy += y * y;
+        sc3[0] += c0, sc3[1] += c1, sc3[2] += c2;
+        sxc[0] += x * c0, sxc[1] += x * c1, sxc[2] += x * c2;
+        syc[0] += y * c0, syc[1] += y * c1, syc[2] += y * c2;
+        ++nb;
       }
-      bg_cx = cx;
-      bg_cy = cy;
-      bg = bg_plane.row(0).transpose();
-      int nf = 0;
-      for (int pass = 0; pass < 2 && nf == 0; ++pass) {
-        const std::vector<uint64_t>& mask = pass == 0 ? sc.eroded : sc.bits;
-        double f0 = 0, f1 = 0, f2 = 0;
-        for (int y = c.y0; y <= c.y1; ++y) {
-          const uint64_t* mrow = mask.data() + static_cast<size_t>(y) * words;
-          const uint8_t* p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
-          for (int x = c.x0; x <= c.x1; ++x)
-            if (Bit(mrow, x)) f0 += p[3 * x], f1 += p[3 * x + 1], f2 += p[3 * x + 2], ++nf;
-        }
-        fg = Eigen::Vector3d(f0, f1, f2);
-      }
-      if (nb < 4 || nf == 0) {
-        contrast = false;
+      if (nb == 0) break;
+      Eigen::Matrix3d A;
+      A << s1, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+      Eigen::Matrix3d B;
+      for (int k = 0; k < 3; ++k) B(0, k) = sc3[k], B(1, k) = sxc[k], B(2, k) = syc[k];
+      if (nb >= 8 && std::abs(A.determinant()) > 1e-6) {
+        bg_plane = A.inverse() * B;
       } else {
-        fg /= nf;
-        if ((fg - bg).squaredNorm() < 100) contrast = false;  // too little contrast to weigh by
+        bg_plane.setZero();
+        for (int k = 0; k < 3; ++k) bg_plane(0, k) = sc3[k] / s1;
       }
+      if (pass == 1) break;
+      // Ring pixels more than 20 grey levels from the first plane; none: the second pass is the first.
+      for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j) plane[k][j] = static_cast<float>(bg_plane(j, k));
+      ring.outlier.resize(nr);
+      int outliers = 0;
+      for (int i = 0; i < nr; ++i) {
+        const float x = ring.x[i], y = ring.y[i];
+        const float e0 = ring.c[0][i] - (plane[0][0] + plane[0][1] * x + plane[0][2] * y);
+        const float e1 = ring.c[1][i] - (plane[1][0] + plane[1][1] * x + plane[1][2] * y);
+        const float e2 = ring.c[2][i] - (plane[2][0] + plane[2][1] * x + plane[2][2] * y);
+        ring.outlier[i] = e0 * e0 + e1 * e1 + e2 * e2 > 400.0f;
+        outliers += ring.outlier[i];
+      }
+      if (outliers == 0) break;
     }
-    const Eigen::Vector3d d = fg - bg;
+    bg_cx = cx;
+    bg_cy = cy;
+    bg = bg_plane.row(0).transpose();
+    int nf = 0;
+    for (int pass = 0; pass < 2 && nf == 0; ++pass) {
+      const std::vector<uint64_t>& mask = pass == 0 ? sc.eroded : sc.bits;
+      double f0 = 0, f1 = 0, f2 = 0;
+      for (int y = c.y0; y <= c.y1; ++y) {
+        const uint64_t* mrow = mask.data() + static_cast<size_t>(y) * words;
+        const uint8_t* p = bgr.ptr<uint8_t>(win.y + y) + 3 * win.x;
+        for (int x = c.x0; x <= c.x1; ++x)
+          if (Bit(mrow, x)) f0 += p[3 * x], f1 += p[3 * x + 1], f2 += p[3 * x + 2], ++nf;
+      }
+      fg = Eigen::Vector3d(f0, f1, f2);
+    }
+    if (nb < 4 || nf == 0) {
+      contrast = false;
+    } else {
+      fg /= nf;
+      if ((fg - bg).squaredNorm() < 100) contrast = false;  // too little contrast to weigh by
+    }
+  }
+  const Eigen::Vector3d d = fg - bg;
   const double d2 = d.squaredNorm();
   const double inv_d2 = contrast ? 1.0 / d2 : 0.0;
   const double max_mix_residual = 12.0 + 0.2 * std::sqrt(d2);

@@ -93,8 +93,6 @@ MarkerLayout LoadTrackingLayout(const std::string& path) {
   return MarkerLayoutFromJson(ReadJsonFile(path, "marker layout"), path);
 }
 
-MarkerLayout LoadDefaultTrackingLayout() {
-  return LoadTrackingLayout(AssetPath("markers/default_12.json"));
-}
+MarkerLayout LoadDefaultTrackingLayout() { return LoadTrackingLayout(AssetPath("markers/default_12.json")); }
 
 }  // namespace facecap

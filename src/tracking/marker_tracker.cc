@@ -144,13 +144,15 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
   return o;
 }
 
-MarkerTracker::MarkerTracker(StereoRig rig, MarkerLayout layout, ColourPredicate predicate,
-                             TrackerOptions options)
-    : rig_(std::move(rig)), layout_(std::move(layout)), predicate_(std::move(predicate)),
-      options_(options), detector_(options.detection),
+MarkerTracker::MarkerTracker(StereoRig rig, MarkerLayout layout, ColourPredicate predicate, TrackerOptions options)
+    : rig_(std::move(rig)),
+      layout_(std::move(layout)),
+      predicate_(std::move(predicate)),
+      options_(options),
+      detector_(options.detection),
       neutral_(std::max(3, layout_.size()),
-               layout_.AnchorIndices().size() >= 3 ? layout_.AnchorIndices() : std::vector<int>{0, 1, 2},
-               std::nullopt, options.neutral_frames) {
+               layout_.AnchorIndices().size() >= 3 ? layout_.AnchorIndices() : std::vector<int>{0, 1, 2}, std::nullopt,
+               options.neutral_frames) {
   options_.Check();
   if (!rig_.left.IsValid() || !rig_.right.IsValid())
     throw Error("tracker: the rig's intrinsics are invalid (focal lengths or image size)");
@@ -237,8 +239,10 @@ std::vector<int> MarkerTracker::AssignView(const std::vector<Eigen::Vector2d>& p
   std::vector<int> rows, cols;
   std::vector<char> taken(m, 0);
   for (int i = 0; i < n; ++i)
-    if (result[i] >= 0) taken[result[i]] = 1;
-    else rows.push_back(i);
+    if (result[i] >= 0)
+      taken[result[i]] = 1;
+    else
+      rows.push_back(i);
   for (int j = 0; j < m; ++j)
     if (!taken[j]) cols.push_back(j);
   if (rows.empty() || cols.empty()) return result;
@@ -252,8 +256,8 @@ std::vector<int> MarkerTracker::AssignView(const std::vector<Eigen::Vector2d>& p
 }
 
 bool MarkerTracker::TryAutoInitialise(const std::vector<MarkerCandidate>& left,
-                                      const std::vector<MarkerCandidate>& right,
-                                      std::vector<int>* left_of_marker, std::vector<int>* right_of_marker) {
+                                      const std::vector<MarkerCandidate>& right, std::vector<int>* left_of_marker,
+                                      std::vector<int>* right_of_marker) {
   const int n = layout_.size();
   // With the body model, a few markers may be missing (hidden, turned away): their place comes
   // from the layout fit until they are seen.
@@ -285,8 +289,7 @@ bool MarkerTracker::TryAutoInitialise(const std::vector<MarkerCandidate>& left,
   return true;
 }
 
-TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, int64_t index,
-                                    double time_s) {
+TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, int64_t index, double time_s) {
   for (const auto* img : {&left, &right}) {
     const CameraIntrinsics& cam = img == &left ? rig_.left : rig_.right;
     const char* which = img == &left ? "left" : "right";
@@ -580,8 +583,8 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
   for (int i = 0; i < n; ++i) all[i] = i;
   std::vector<double> gates(n);
   for (int i = 0; i < n; ++i)
-    gates[i] = std::max(1.0, std::min(options_.label_gate_mm,
-                                      options_.neighbour_gate_fraction * nearest_among(i, all)));
+    gates[i] =
+        std::max(1.0, std::min(options_.label_gate_mm, options_.neighbour_gate_fraction * nearest_among(i, all)));
   std::vector<int> take = SolveGatedAssignment(cost, gates);
   // Second pass: markers left without a candidate, among themselves, for the candidates nobody
   // took; a candidate nearer an assigned marker's measurement than this marker's prediction is
@@ -589,8 +592,10 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
   std::vector<int> rows, cols;
   std::vector<char> taken(m, 0);
   for (int i = 0; i < n; ++i)
-    if (take[i] >= 0) taken[take[i]] = 1;
-    else if (has_model[i]) rows.push_back(i);
+    if (take[i] >= 0)
+      taken[take[i]] = 1;
+    else if (has_model[i])
+      rows.push_back(i);
   for (int c = 0; c < m; ++c)
     if (!taken[c]) cols.push_back(c);
   if (!rows.empty() && !cols.empty()) {
@@ -604,8 +609,8 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
       }
     std::vector<double> g2;
     for (int i : rows)
-      g2.push_back(std::max(1.0, std::min(options_.reacquire_gate_mm,
-                                          options_.neighbour_gate_fraction * nearest_among(i, rows))));
+      g2.push_back(std::max(
+          1.0, std::min(options_.reacquire_gate_mm, options_.neighbour_gate_fraction * nearest_among(i, rows))));
     const std::vector<int> second = SolveGatedAssignment(sub, g2);
     // Far from its prediction is only believable while the body is seen: with fewer than four
     // markers where they belong (a hand over the face), a stray blob would take a hidden label.
@@ -745,8 +750,7 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     const std::vector<Eigen::Vector3d> neutral_anchors =
         neutral_.ready() ? neutral_.AnchorsInHead() : std::vector<Eigen::Vector3d>{};
     HeadPoseOptions ho = options_.head;
-    pose = EstimateHeadPose(anchors_now, neutral_anchors,
-                            paper_order_in_anchors_ ? &*paper_order_in_anchors_ : nullptr,
+    pose = EstimateHeadPose(anchors_now, neutral_anchors, paper_order_in_anchors_ ? &*paper_order_in_anchors_ : nullptr,
                             anchor_names_, ho, last_camera_from_head_);
   } else if (paper_order_in_anchors_) {
     // Before the neutral reference exists, the paper's construction gives a provisional frame.
@@ -766,8 +770,10 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
   if (raw_head) last_camera_from_head_ = raw_head;
   const bool head_filter = options_.filter_in_head_frame;
   std::optional<Rigid3d> head;  // filtered
-  if (raw_head) head = head_filter ? pose_filter_.Update(*raw_head, time_s) : *raw_head;
-  else pose_filter_.Reset();
+  if (raw_head)
+    head = head_filter ? pose_filter_.Update(*raw_head, time_s) : *raw_head;
+  else
+    pose_filter_.Reset();
   out.raw_camera_from_head = raw_head;
   out.camera_from_head = head;
   const std::optional<Rigid3d> camera_from_head = head ? head : last_camera_from_head_;
@@ -797,9 +803,12 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
       // carried through"): with the body model, its body-frame position under this frame's body
       // pose; else its last head-frame position, or its last camera-frame position.
       std::optional<Eigen::Vector3d> carried;
-      if (options_.relabel_3d && camera_from_ref_ && s.model_in_ref) carried = *camera_from_ref_ * *s.model_in_ref;
-      else if (s.last_in_head && camera_from_head) carried = *camera_from_head * *s.last_in_head;
-      else if (s.last_in_camera) carried = s.last_in_camera;
+      if (options_.relabel_3d && camera_from_ref_ && s.model_in_ref)
+        carried = *camera_from_ref_ * *s.model_in_ref;
+      else if (s.last_in_head && camera_from_head)
+        carried = *camera_from_head * *s.last_in_head;
+      else if (s.last_in_camera)
+        carried = s.last_in_camera;
       if (carried && s.carried_run <= options_.max_carried_frames) {
         m.status = MarkerStatus::kCarried;
         m.point_in_left_mm = carried;
@@ -829,9 +838,12 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     s.status = m.status;
     if (m.point_in_left_mm && camera_from_head) m.point_in_head_mm = camera_from_head->Inverse() * *m.point_in_left_mm;
     MarkerStats& st = stats_[i];
-    if (m.status == MarkerStatus::kTracked) ++st.tracked;
-    else if (m.status == MarkerStatus::kCarried) ++st.carried;
-    else ++st.lost, ++lost_count;
+    if (m.status == MarkerStatus::kTracked)
+      ++st.tracked;
+    else if (m.status == MarkerStatus::kCarried)
+      ++st.carried;
+    else
+      ++st.lost, ++lost_count;
   }
   // Neutral reference (from the raw positions), then divergences (paper, sec. 4).
   if (!neutral_.ready() && neutral_.Add(tracked)) {
@@ -882,14 +894,16 @@ std::optional<std::string> MarkerTracker::InitialiseFromClicks(const std::vector
   std::vector<int> lom(n, -1), rom(n, -1);
   for (int i = 0; i < n; ++i) {
     lom[i] = snap(last_left_, left_clicks[i], used_l);
-    if (lom[i] < 0) return "no candidate within " + std::to_string(snap_radius_px) + " px of the click for '" +
-                           layout_.markers[i].name + "' in the left view";
+    if (lom[i] < 0)
+      return "no candidate within " + std::to_string(snap_radius_px) + " px of the click for '" +
+             layout_.markers[i].name + "' in the left view";
   }
   if (!right_clicks.empty()) {
     for (int i = 0; i < n; ++i) {
       rom[i] = snap(last_right_, right_clicks[i], used_r);
-      if (rom[i] < 0) return "no candidate within " + std::to_string(snap_radius_px) + " px of the click for '" +
-                             layout_.markers[i].name + "' in the right view";
+      if (rom[i] < 0)
+        return "no candidate within " + std::to_string(snap_radius_px) + " px of the click for '" +
+               layout_.markers[i].name + "' in the right view";
     }
   } else {
     std::vector<Eigen::Vector2d> lp, rp;

@@ -9,7 +9,9 @@ namespace facecap {
 
 NeutralReference::NeutralReference(int marker_count, std::vector<int> anchors,
                                    std::optional<std::array<int, 4>> paper_order, int frames_needed)
-    : marker_count_(marker_count), anchors_(std::move(anchors)), paper_order_(paper_order),
+    : marker_count_(marker_count),
+      anchors_(std::move(anchors)),
+      paper_order_(paper_order),
       frames_needed_(frames_needed) {
   if (marker_count_ < 3) throw Error("neutral reference: need at least 3 markers");
   if (anchors_.size() < 3) throw Error("neutral reference: need at least 3 anchors");

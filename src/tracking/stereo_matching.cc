@@ -15,8 +15,7 @@ void CheckRig(const StereoRig& rig) {
     throw Error("stereo: the rig's intrinsics are invalid (focal lengths or image size)");
 }
 
-double UndistortedEpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector2d& l,
-                                   const Eigen::Vector2d& r) {
+double UndistortedEpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector2d& l, const Eigen::Vector2d& r) {
   const Eigen::Vector3d lh = l.homogeneous(), rh = r.homogeneous();
   const Eigen::Vector3d line_r = F * lh, line_l = F.transpose() * rh;
   const double e = rh.dot(line_r);
@@ -27,16 +26,14 @@ double UndistortedEpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector
 
 }  // namespace
 
-double EpipolarDistancePx(const StereoRig& rig, const Eigen::Vector2d& left_px,
-                          const Eigen::Vector2d& right_px) {
+double EpipolarDistancePx(const StereoRig& rig, const Eigen::Vector2d& left_px, const Eigen::Vector2d& right_px) {
   CheckRig(rig);
   return UndistortedEpipolarDistance(rig.Fundamental(), rig.left.UndistortPixel(left_px),
                                      rig.right.UndistortPixel(right_px));
 }
 
 std::vector<Eigen::Vector2d> EpipolarCurveInRight(const StereoRig& rig, const Eigen::Vector2d& left_px,
-                                                  double min_depth_mm, double max_depth_mm,
-                                                  int samples) {
+                                                  double min_depth_mm, double max_depth_mm, int samples) {
   CheckRig(rig);
   if (!(min_depth_mm > 0 && max_depth_mm > min_depth_mm) || samples < 2)
     throw Error("epipolar curve: need 0 < min_depth_mm < max_depth_mm and at least 2 samples");
@@ -83,8 +80,7 @@ std::vector<std::pair<int, int>> MatchStereoCandidates(const StereoRig& rig,
       if (!p || p->point_in_left_mm.z() > options.max_depth_mm) continue;
       cost(i, j) = d;
     }
-  std::vector<int> match =
-      SolveGatedAssignment(cost, std::vector<double>(nl, options.max_epipolar_px));
+  std::vector<int> match = SolveGatedAssignment(cost, std::vector<double>(nl, options.max_epipolar_px));
   // Scan order: two matches whose crossed pairs are also admissible lie on a shared epipolar
   // band; keep them in the same left-to-right order in both images.
   for (int pass = 0; pass < nl; ++pass) {

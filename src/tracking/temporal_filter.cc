@@ -120,8 +120,7 @@ Eigen::Vector3d PointFilter::Update(const Eigen::Vector3d& x, double t_s) {
   return x;
 }
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 PoseFilter::PoseFilter(FilterSettings settings) : settings_(settings), translation_(settings) { settings_.Check(); }
 
@@ -137,9 +136,7 @@ Rigid3d PoseFilter::Update(const Rigid3d& pose, double t_s) {
   out.t_mm = translation_.Update(pose.t_mm, t_s);
   switch (settings_.kind) {
     case FilterKind::kNone:
-    case FilterKind::kCentred:
-      out.R = pose.R;
-      break;
+    case FilterKind::kCentred: out.R = pose.R; break;
     case FilterKind::kMean3: {
       window_.push_back(pose.R);
       while (static_cast<int>(window_.size()) > settings_.mean_window) window_.pop_front();

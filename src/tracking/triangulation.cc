@@ -22,8 +22,8 @@ Eigen::Matrix<double, 3, 4> ProjectionRight(const StereoRig& rig) {
 }
 
 // Residuals (4) and Jacobian (4x3) of the undistorted-pixel reprojection of X in both views.
-void Residuals(const Eigen::Matrix<double, 3, 4>* P, const Eigen::Vector2d* obs,
-               const Eigen::Vector3d& X, Eigen::Vector4d* r, Eigen::Matrix<double, 4, 3>* J) {
+void Residuals(const Eigen::Matrix<double, 3, 4>* P, const Eigen::Vector2d* obs, const Eigen::Vector3d& X,
+               Eigen::Vector4d* r, Eigen::Matrix<double, 4, 3>* J) {
   for (int v = 0; v < 2; ++v) {
     const Eigen::Vector3d h = P[v].leftCols<3>() * X + P[v].col(3);
     const double iz = 1.0 / h.z();
@@ -46,8 +46,7 @@ void TriangulationOptions::Check() const {
 }
 
 std::optional<StereoPoint> TriangulateUndistorted(const StereoRig& rig, const Eigen::Vector2d& l,
-                                                  const Eigen::Vector2d& r,
-                                                  const TriangulationOptions& options) {
+                                                  const Eigen::Vector2d& r, const TriangulationOptions& options) {
   options.Check();
   if (!rig.left.IsValid() || !rig.right.IsValid())
     throw Error("triangulation: the rig's intrinsics are invalid (focal lengths or image size)");
@@ -124,14 +123,11 @@ std::optional<StereoPoint> TriangulateUndistorted(const StereoRig& rig, const Ei
 }
 
 std::optional<StereoPoint> TriangulateStereo(const StereoRig& rig, const Eigen::Vector2d& left_px,
-                                             const Eigen::Vector2d& right_px,
-                                             const TriangulationOptions& options) {
-  if (!left_px.allFinite() || !right_px.allFinite())
-    throw Error("triangulation: non-finite pixel coordinates");
+                                             const Eigen::Vector2d& right_px, const TriangulationOptions& options) {
+  if (!left_px.allFinite() || !right_px.allFinite()) throw Error("triangulation: non-finite pixel coordinates");
   if (!rig.left.IsValid() || !rig.right.IsValid())
     throw Error("triangulation: the rig's intrinsics are invalid (focal lengths or image size)");
-  return TriangulateUndistorted(rig, rig.left.UndistortPixel(left_px),
-                                rig.right.UndistortPixel(right_px), options);
+  return TriangulateUndistorted(rig, rig.left.UndistortPixel(left_px), rig.right.UndistortPixel(right_px), options);
 }
 
 }  // namespace facecap

@@ -42,15 +42,17 @@ TEST(CalibrateCommand, StereoFromImagePairsJson) {
   o.noise_sigma = 1.5;
   for (size_t i = 0; i < poses.size(); ++i) {
     o.noise_seed = 2 * i;
-    cv::imwrite(dir + "/left_" + std::to_string(i) + ".png", facecap::capture::RenderTarget(target, rig.left, poses[i], o));
+    cv::imwrite(dir + "/left_" + std::to_string(i) + ".png",
+                facecap::capture::RenderTarget(target, rig.left, poses[i], o));
     o.noise_seed = 2 * i + 1;
     cv::imwrite(dir + "/right_" + std::to_string(i) + ".png",
                 facecap::capture::RenderTarget(target, rig.right, rig.right_from_left * poses[i], o));
   }
   int status = 0;
-  const std::string out = RunFacecap("calibrate --method zhang --pattern circles30 --left '" + dir + "/left_*.png' --right '" +
-                                  dir + "/right_*.png' --out " + dir + "/rig.yml --json",
-                              &status);
+  const std::string out =
+      RunFacecap("calibrate --method zhang --pattern circles30 --left '" + dir + "/left_*.png' --right '" + dir +
+                     "/right_*.png' --out " + dir + "/rig.yml --json",
+                 &status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(Keys(j), (std::set<std::string>{"left", "right", "baseline_mm", "T_mm", "epipolar_rms_px", "views_used",
@@ -66,8 +68,8 @@ TEST(CalibrateCommand, StereoFromImagePairsJson) {
   RunFacecap("calibrate --method zhang --pattern circles30 --left '" + dir + "/none_*.png' --right x --out y", &status);
   EXPECT_NE(status, 0);
   RunFacecap("calibrate --method dlt --pattern circles30 --left '" + dir + "/left_*.png' --right '" + dir +
-          "/right_*.png' --out " + dir + "/r.yml",
-      &status);
+                 "/right_*.png' --out " + dir + "/r.yml",
+             &status);
   EXPECT_NE(status, 0);
 }
 
@@ -88,13 +90,14 @@ TEST(CalibrateCommand, SingleCameraTsaiFromPointFile) {
     }
   facecap::calib::SaveTsaiPoints(dir + "/points.txt", pts);
   int status = 0;
-  const std::string out =
-      RunFacecap("calibrate --method tsai --points " + dir +
-              "/points.txt --sensor Ncx=640,Nfx=640,dx=0.0056,dy=0.0056,dpx=0.0056,dpy=0.0056,Cx=320,Cy=240,sx=1 --json",
-          &status);
+  const std::string out = RunFacecap(
+      "calibrate --method tsai --points " + dir +
+          "/points.txt --sensor Ncx=640,Nfx=640,dx=0.0056,dy=0.0056,dpx=0.0056,dpy=0.0056,Cx=320,Cy=240,sx=1 --json",
+      &status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
-  EXPECT_EQ(Keys(j), (std::set<std::string>{"f_mm", "kappa1", "sx", "cx_px", "cy_px", "T_mm", "R_deg", "coplanar", "rms_px"}));
+  EXPECT_EQ(Keys(j),
+            (std::set<std::string>{"f_mm", "kappa1", "sx", "cx_px", "cy_px", "T_mm", "R_deg", "coplanar", "rms_px"}));
   EXPECT_NEAR(j["f_mm"].get<double>(), 4.3, 1e-6);
   EXPECT_NEAR(j["kappa1"].get<double>(), 5e-3, 1e-8);
   EXPECT_NEAR(j["R_deg"][0].get<double>(), 0.5 * 180 / M_PI, 1e-5);

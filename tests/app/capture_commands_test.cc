@@ -30,7 +30,10 @@ TEST(CaptureCommandsTest, SynthThenRecordFromTheTake) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string out;
-  ASSERT_EQ(RunFacecap("synth --out " + dir + "/synth --frames 4 --seed 9 --calib-views 2 --pattern chessboard:9x6:25", &out), 0) << out;
+  ASSERT_EQ(
+      RunFacecap("synth --out " + dir + "/synth --frames 4 --seed 9 --calib-views 2 --pattern chessboard:9x6:25", &out),
+      0)
+      << out;
   TakeSource take(dir + "/synth");
   ASSERT_TRUE(take.Open().ok());
   EXPECT_EQ(take.Info().frame_count, 4);
@@ -69,7 +72,8 @@ TEST(CaptureCommandsTest, BadArgumentsFailWithAMessage) {
   EXPECT_NE(out.find("unknown source"), std::string::npos) << out;
   EXPECT_NE(RunFacecap("record --source dc1394 --out " + std::string(FACECAP_TEST_TMP) + "/no_dc1394", &out), 0);
   EXPECT_NE(out.find("no IIDC cameras found on the Firewire bus"), std::string::npos) << out;
-  EXPECT_NE(RunFacecap("synth --out " + std::string(FACECAP_TEST_TMP) + "/bad_markers --markers /nonexistent.json", &out), 0);
+  EXPECT_NE(
+      RunFacecap("synth --out " + std::string(FACECAP_TEST_TMP) + "/bad_markers --markers /nonexistent.json", &out), 0);
   EXPECT_NE(out.find("/nonexistent.json"), std::string::npos) << out;
 }
 

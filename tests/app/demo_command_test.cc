@@ -47,7 +47,7 @@ TEST(DemoCommand, WholeSystemOnTheVirtualSubject) {
   EXPECT_LT(r["head_rotation_error_deg"].get<double>(), 1.5);
   EXPECT_EQ(r["correspondences_correct"], 12);
   EXPECT_LT(r["ik_residual_mm"].get<double>(), 0.5);
-  EXPECT_LT(r["vertex_rms_mm"].get<double>(), 1.0);  // issue 7's goal (measured 0.38 mm)
+  EXPECT_LT(r["vertex_rms_mm"].get<double>(), 1.0);      // issue 7's goal (measured 0.38 mm)
   EXPECT_LT(r["vertex_rms_max_mm"].get<double>(), 2.0);  // worst frame (measured 0.95 mm)
   EXPECT_LT(r["contraction_rmse"].get<double>(), 0.3);
   EXPECT_GE(r["expression_accuracy"].get<double>(), 0.7);
@@ -55,7 +55,8 @@ TEST(DemoCommand, WholeSystemOnTheVirtualSubject) {
   const io::GlbAnimation glb = io::ReadAnimatedGlb(dir + "/anim.glb");
   EXPECT_EQ(glb.key_times_s.size(), 42u);  // every frame a key of the compact basis' weights
   EXPECT_GT(glb.target_offsets_mm.size(), 0u);
-  for (const char* f : {"curves.csv", "markers.csv", "setup.json", "report.json"}) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  for (const char* f : {"curves.csv", "markers.csv", "setup.json", "report.json"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
 }
 
 TEST(DemoCommand, BadArgumentsFail) {

@@ -82,7 +82,8 @@ Take MakeTake(const face::FaceModel& model, const std::string& dir, int frames) 
       TrackedMarker m;
       const bool lost = (f == 12 && i == 6);
       m.status = lost ? MarkerStatus::kLost : MarkerStatus::kTracked;
-      const Eigen::Vector3d head = head_from_mesh * pos[i].cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      const Eigen::Vector3d head =
+          head_from_mesh * pos[i].cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
       m.point_in_left_mm = head + Eigen::Vector3d(0, 0, 600);
       m.point_in_head_mm = head;
       m.divergence_mm = head - neutral[i];

@@ -62,8 +62,11 @@ TEST(PerformLayout, AutoSuggestUsesTheTrackersLayout) {
   EXPECT_FALSE(std::filesystem::exists(glb_default));
   // With it: correspondences for every marker, a glb, and the layout kept in the saved setup.
   const std::string glb = dir + "/mine.glb", setup = dir + "/setup.json";
-  ASSERT_EQ(RunFacecap("perform --markers " + csv + " --layout " + layout_path + " --out " + glb + " --save-setup " + setup,
-                &out), 0) << out;
+  ASSERT_EQ(
+      RunFacecap("perform --markers " + csv + " --layout " + layout_path + " --out " + glb + " --save-setup " + setup,
+                 &out),
+      0)
+      << out;
   EXPECT_TRUE(std::filesystem::exists(glb));
   std::ifstream in(setup);
   const nlohmann::json j = nlohmann::json::parse(in);
@@ -71,7 +74,8 @@ TEST(PerformLayout, AutoSuggestUsesTheTrackersLayout) {
   EXPECT_EQ(j["marker_layout"]["name"], "my-stickers");
   // A layout file that is not one: the error names it.
   std::ofstream(dir + "/bad.json") << "{\"markers\": 3}";
-  EXPECT_NE(RunFacecap("perform --markers " + csv + " --layout " + dir + "/bad.json --out " + dir + "/bad.glb", &out), 0);
+  EXPECT_NE(RunFacecap("perform --markers " + csv + " --layout " + dir + "/bad.json --out " + dir + "/bad.glb", &out),
+            0);
   EXPECT_NE(out.find("bad.json"), std::string::npos) << out;
 }
 

@@ -82,14 +82,14 @@ TEST(Robustness, AFullDiskKeepsEveryPreviousOutput) {
   const std::string csv = Bytes(dir + "/m.csv"), c3d = Bytes(dir + "/m.c3d"), trc = Bytes(dir + "/m.trc");
   const Outcome full = Facecap(TrackArgs(dir) + outs, dir, 4);
   EXPECT_NE(full.exit_code, 0);
-  EXPECT_NE(full.output.find("m.csv: write failed (File too large); " + dir + "/m.csv is unchanged"),
-            std::string::npos) << full.output;
+  EXPECT_NE(full.output.find("m.csv: write failed (File too large); " + dir + "/m.csv is unchanged"), std::string::npos)
+      << full.output;
   EXPECT_EQ(Bytes(dir + "/m.csv"), csv);
   EXPECT_EQ(Bytes(dir + "/m.c3d"), c3d);
   EXPECT_EQ(Bytes(dir + "/m.trc"), trc);
   // TRC alone failing (the CSV fits): the TRC stays, the exit is not 0.
   const Outcome trc_only = Facecap(TrackArgs(dir) + " --out " + dir + "/small.csv --trc " + dir + "/m.trc", dir,
-                               static_cast<int>(csv.size() / 1024 + 1));
+                                   static_cast<int>(csv.size() / 1024 + 1));
   if (trc.size() > csv.size() + 1024) {
     EXPECT_NE(trc_only.exit_code, 0) << trc_only.output;
     EXPECT_NE(trc_only.output.find("m.trc: write failed"), std::string::npos) << trc_only.output;
@@ -257,8 +257,8 @@ TEST(Robustness, CalibrateOnAFullDiskKeepsThePreviousRig) {
   }
   WriteFileAtomically(dir + "/rig.yml", "previous\n");
   const Outcome r = Facecap("calibrate --method zhang --pattern circles30 --left '" + dir + "/l*.png' --right '" + dir +
-                            "/r*.png' --out " + dir + "/rig.yml",
-                        dir, 1);
+                                "/r*.png' --out " + dir + "/rig.yml",
+                            dir, 1);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("rig.yml: write failed"), std::string::npos) << r.output;
   EXPECT_EQ(Bytes(dir + "/rig.yml"), "previous\n");
@@ -289,10 +289,11 @@ TEST(Robustness, FaceCarriesTheRigAndKeepsTheInputsUnits) {
   ASSERT_EQ(joy.VertexCount(), joy_cm.VertexCount());
   double worst_mm = 0, moved_mm = 0;
   for (int v = 0; v < joy.VertexCount(); ++v) {
-    worst_mm = std::max(worst_mm, static_cast<double>((joy_cm.positions_mm[v] * 10.f - offset_mm - joy.positions_mm[v]).norm()));
+    worst_mm = std::max(worst_mm,
+                        static_cast<double>((joy_cm.positions_mm[v] * 10.f - offset_mm - joy.positions_mm[v]).norm()));
     moved_mm = std::max(moved_mm, static_cast<double>((joy.positions_mm[v] - rest.positions_mm[v]).norm()));
   }
-  EXPECT_GT(moved_mm, 1.0);     // joy deforms the face ...
+  EXPECT_GT(moved_mm, 1.0);  // joy deforms the face ...
   // ... alike on both (the carried rig is re-fitted to the mesh, not copied: within 10 %; the default
   // rig applied where the face is not would leave the moved face undeformed, a difference of 100 %).
   EXPECT_LT(worst_mm, 0.1 * moved_mm) << "largest difference " << worst_mm << " mm of " << moved_mm;

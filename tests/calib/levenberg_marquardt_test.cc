@@ -48,9 +48,7 @@ TEST(LevenbergMarquardt, FitsNoisyExponentialWithAnalyticJacobian) {
     t[i] = i * 0.02;
     y[i] = 2.5 * std::exp(-1.3 * t[i]) + noise(rng);
   }
-  auto f = [&](const Eigen::VectorXd& p, Eigen::VectorXd* r) {
-    *r = (p[0] * (-p[1] * t.array()).exp()).matrix() - y;
-  };
+  auto f = [&](const Eigen::VectorXd& p, Eigen::VectorXd* r) { *r = (p[0] * (-p[1] * t.array()).exp()).matrix() - y; };
   auto J = [&](const Eigen::VectorXd& p, Eigen::MatrixXd* jac) {
     jac->resize(m, 2);
     jac->col(0) = (-p[1] * t.array()).exp().matrix();

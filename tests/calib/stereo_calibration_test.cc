@@ -40,8 +40,9 @@ void ExpectIntrinsicsNear(const CameraIntrinsics& est, const CameraIntrinsics& t
   double worst = 0;
   for (double u = 70; u < 600; u += 100)
     for (double v = 40; v < 450; v += 100)
-      worst = std::max(worst, (est.UndistortToNormalised({u, v}) * truth.fx_px -
-                               truth.UndistortToNormalised({u, v}) * truth.fx_px).norm());
+      worst = std::max(
+          worst,
+          (est.UndistortToNormalised({u, v}) * truth.fx_px - truth.UndistortToNormalised({u, v}) * truth.fx_px).norm());
   EXPECT_LT(worst, 0.5) << "distortion differs by up to " << worst << " px";
 }
 
@@ -115,19 +116,23 @@ void CheckResult(const StereoCalibrationResult& r, const StereoRig& truth, const
   EXPECT_LT(r.rig.errors.target_error_mean_mm, 0.3);
   EXPECT_LT(r.rig.errors.target_error_std_mm, 0.2);
   const auto held = HeldOutErrors(truth, est, t);
-  std::printf("[%s] fx %.2f/%.2f baseline %.3f (truth %.3f) stereo %.3f px epi %.3f px target %.3f +- %.3f mm, "
-              "held-out 40-100 cm %.3f +- %.3f mm (max %.3f)\n",
-              label, est.left.fx_px, est.right.fx_px, est.BaselineMm(), truth.BaselineMm(), r.rig.errors.stereo_rms_px,
-              r.rig.errors.epipolar_rms_px, r.rig.errors.target_error_mean_mm, r.rig.errors.target_error_std_mm,
-              Mean(held), Std(held), *std::max_element(held.begin(), held.end()));
+  std::printf(
+      "[%s] fx %.2f/%.2f baseline %.3f (truth %.3f) stereo %.3f px epi %.3f px target %.3f +- %.3f mm, "
+      "held-out 40-100 cm %.3f +- %.3f mm (max %.3f)\n",
+      label, est.left.fx_px, est.right.fx_px, est.BaselineMm(), truth.BaselineMm(), r.rig.errors.stereo_rms_px,
+      r.rig.errors.epipolar_rms_px, r.rig.errors.target_error_mean_mm, r.rig.errors.target_error_std_mm, Mean(held),
+      Std(held), *std::max_element(held.begin(), held.end()));
   EXPECT_LT(Mean(held), 0.5);
   EXPECT_LT(Std(held), 0.48);
 }
 
 TEST_F(StereoCalibrationTest, ZhangRecoversTheRig) {
   std::vector<double> fractions;
-  const auto r = CalibrateStereoImages(scene_->left, scene_->right, *target_, {}, {},
-                                       [&](double f, const std::string&) { fractions.push_back(f); return true; });
+  const auto r =
+      CalibrateStereoImages(scene_->left, scene_->right, *target_, {}, {}, [&](double f, const std::string&) {
+        fractions.push_back(f);
+        return true;
+      });
   CheckResult(r, *rig_, *target_, "zhang");
   EXPECT_EQ(r.rig.method, "zhang");
   ASSERT_GE(fractions.size(), 5u);
@@ -148,8 +153,8 @@ TEST_F(StereoCalibrationTest, BiasCorrectionHelpsCircleTargets) {
   o.correct_circle_bias = false;
   const auto raw = CalibrateStereoImages(scene_->left, scene_->right, *target_, o);
   const auto corrected = CalibrateStereoImages(scene_->left, scene_->right, *target_);
-  std::printf("stereo RMS without / with ellipse-bias correction: %.4f / %.4f px\n",
-              raw.rig.errors.stereo_rms_px, corrected.rig.errors.stereo_rms_px);
+  std::printf("stereo RMS without / with ellipse-bias correction: %.4f / %.4f px\n", raw.rig.errors.stereo_rms_px,
+              corrected.rig.errors.stereo_rms_px);
   EXPECT_LT(corrected.rig.errors.stereo_rms_px, raw.rig.errors.stereo_rms_px);
 }
 
@@ -213,7 +218,9 @@ TEST(StereoCalibration, MetricHelpers) {
   CameraIntrinsics pinhole = rig.left;
   pinhole.dist = {0, 0, 0, 0, 0};
   EXPECT_LT((ImagedCircleCentroid(pinhole, front, Eigen::Vector3d::Zero(), 10) -
-             Eigen::Vector2d(pinhole.cx_px, pinhole.cy_px)).norm(), 1e-9);
+             Eigen::Vector2d(pinhole.cx_px, pinhole.cy_px))
+                .norm(),
+            1e-9);
   EXPECT_THROW(ParseCalibrationMethod("dlt"), Error);
 }
 

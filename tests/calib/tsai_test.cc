@@ -37,8 +37,7 @@ Eigen::VectorXd Params(const TsaiCamera& c, const TsaiCamera& truth) {
 
 // Cramer-Rao standard deviations of the free parameters for isotropic pixel noise sigma:
 // sqrt(diag(sigma^2 (J^T J)^-1)) at the truth; fixed parameters get 0.
-Eigen::VectorXd CramerRaoSigma(const TsaiCamera& truth, const std::vector<TsaiPoint>& pts,
-                               double sigma, bool free_sx) {
+Eigen::VectorXd CramerRaoSigma(const TsaiCamera& truth, const std::vector<TsaiPoint>& pts, double sigma, bool free_sx) {
   std::vector<int> free = {0, 1, 2, 3, 5, 6, 7, 8, 9, 10};
   if (free_sx) free.push_back(4);
   const Eigen::VectorXd p0 = Params(truth, truth);
@@ -198,9 +197,8 @@ TEST(Tsai, MultiViewSharesIntrinsics) {
   std::vector<std::vector<TsaiPoint>> views;
   TsaiCamera truth = TruthCamera(1.0);
   // Six views whose grids reach into different parts of the image (corners fix kappa1).
-  const double poses[6][5] = {{0.6, -0.25, 0.15, 0, 0},     {-0.5, 0.3, -0.2, 0, 0},
-                              {0.2, 0.6, 1.2, -60, -40},    {-0.3, -0.5, 2.0, 60, 40},
-                              {0.4, 0.4, -0.5, 60, -40},    {-0.4, -0.3, 0.7, -60, 40}};
+  const double poses[6][5] = {{0.6, -0.25, 0.15, 0, 0},  {-0.5, 0.3, -0.2, 0, 0},   {0.2, 0.6, 1.2, -60, -40},
+                              {-0.3, -0.5, 2.0, 60, 40}, {0.4, 0.4, -0.5, 60, -40}, {-0.4, -0.3, 0.7, -60, 40}};
   for (const auto& a : poses) {
     TsaiCamera v = truth;
     v.camera_from_world.R = RotationFromEulerXyz(a[0], a[1], a[2]);

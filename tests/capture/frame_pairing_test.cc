@@ -96,8 +96,10 @@ TEST(FramePairingTest, StreamingEqualsBatch) {
   std::vector<std::pair<double, double>> streamed;
   while (i < left.size() || j < right.size()) {
     const bool take_left = j >= right.size() || (i < left.size() && left[i] <= right[j]);
-    if (take_left) pairer.PushLeft(left[i++], cv::Mat());
-    else pairer.PushRight(right[j++], cv::Mat());
+    if (take_left)
+      pairer.PushLeft(left[i++], cv::Mat());
+    else
+      pairer.PushRight(right[j++], cv::Mat());
     while (auto f = pairer.Pop()) streamed.emplace_back(f->left_time_s, f->right_time_s);
   }
   pairer.Flush();

@@ -92,10 +92,11 @@ TEST(SyntheticSubjectTest, MarkerCentroidsMatchTruthProjectionsSubPixel) {
   SyntheticOptions blurred = CleanOptions();
   blurred.blur_sigma_px = 0.8;
   const CentroidErrors soft = MeasureCentroids(blurred, DefaultHeadMotion);
-  std::printf("marker centroid vs truth projection: frontal max %.4f mean %.4f px (%d views); "
-              "turned max %.4f mean %.4f px (%d); blurred max %.4f mean %.4f px (%d)\n",
-              frontal.max_px, frontal.mean_px, frontal.measured, turned.max_px, turned.mean_px,
-              turned.measured, soft.max_px, soft.mean_px, soft.measured);
+  std::printf(
+      "marker centroid vs truth projection: frontal max %.4f mean %.4f px (%d views); "
+      "turned max %.4f mean %.4f px (%d); blurred max %.4f mean %.4f px (%d)\n",
+      frontal.max_px, frontal.mean_px, frontal.measured, turned.max_px, turned.mean_px, turned.measured, soft.max_px,
+      soft.mean_px, soft.measured);
   EXPECT_GE(frontal.measured, 20);  // 12 markers x 2 cameras, nearly all visible head-on
   EXPECT_GE(turned.measured, 12);
   EXPECT_LT(frontal.max_px, 0.05);
@@ -205,12 +206,14 @@ TEST(SyntheticSubjectTest, RigGeometryAndTruthConsistency) {
     const Eigen::Vector3d expect = f.truth.left_from_mesh * head.positions_mm[m.vertex].cast<double>();
     EXPECT_LT((m.position_mm - expect).norm(), 1e-4);
     EXPECT_LT((*subject.rig().left.Project(m.position_mm) - m.left.pixel).norm(), 1e-9);
-    EXPECT_LT((*subject.rig().right.Project(subject.rig().right_from_left * m.position_mm) - m.right.pixel).norm(), 1e-9);
+    EXPECT_LT((*subject.rig().right.Project(subject.rig().right_from_left * m.position_mm) - m.right.pixel).norm(),
+              1e-9);
     EXPECT_GT(m.position_mm.z(), 550);  // the face is ~65 cm away
     EXPECT_LT(m.position_mm.z(), 760);
   }
   // At rest the front of the face is face_distance_mm from the rig centre.
-  const SyntheticSubject still(head, DefaultMarkerLayoutFor(head), CleanOptions(), [](int64_t, double) { return Rigid3d{}; });
+  const SyntheticSubject still(head, DefaultMarkerLayoutFor(head), CleanOptions(),
+                               [](int64_t, double) { return Rigid3d{}; });
   const SyntheticFrame r = still.Render(0);
   const Eigen::Vector3d tip_centre = still.left_from_centre().Inverse() * r.truth.markers[5].position_mm;  // nose_tip
   EXPECT_NEAR(tip_centre.z(), 650.0, 2.0);
@@ -235,7 +238,11 @@ TEST(SyntheticSubjectTest, DeformationIsAppliedAndContractionsPassThrough) {
   const Eigen::Vector3d expect = f0.truth.left_from_mesh.R * Eigen::Vector3d(0, -10, 0);
   EXPECT_LT((moved - expect).norm(), 1e-3);
   EXPECT_EQ(f2.truth.contractions, (std::vector<double>{0.2, 0.5}));
-  auto bad = [&](int64_t, double) { Deformation d; d.positions_mm.resize(3); return d; };
+  auto bad = [&](int64_t, double) {
+    Deformation d;
+    d.positions_mm.resize(3);
+    return d;
+  };
   const SyntheticSubject broken(head, markers, CleanOptions(), still, bad);
   EXPECT_THROW(broken.Render(0), Error);
 }

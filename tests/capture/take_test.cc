@@ -173,14 +173,17 @@ TEST(TakeTest, MalformedMetadataNamesTheField) {
     std::string expect;
   };
   const std::vector<Case> cases = {
-      {"rate_hz", "fast", "'rate_hz'"},       {"rate_hz", nullptr, "'rate_hz' is missing"},
-      {"width_px", 0, "'width_px'"},          {"frame_count", 1.5, "'frame_count'"},
-      {"format", "other", "'format'"},        {"version", 99, "'version'"},
-      {"complete", "yes", "'complete'"},      {"start_time_utc", 3, "'start_time_utc'"},
+      {"rate_hz", "fast", "'rate_hz'"},  {"rate_hz", nullptr, "'rate_hz' is missing"},
+      {"width_px", 0, "'width_px'"},     {"frame_count", 1.5, "'frame_count'"},
+      {"format", "other", "'format'"},   {"version", 99, "'version'"},
+      {"complete", "yes", "'complete'"}, {"start_time_utc", 3, "'start_time_utc'"},
   };
   for (const Case& c : cases) {
     nlohmann::json j = good;
-    if (c.value.is_null()) j.erase(c.key); else j[c.key] = c.value;
+    if (c.value.is_null())
+      j.erase(c.key);
+    else
+      j[c.key] = c.value;
     const std::string dir = FreshDir("malformed_" + c.key);
     WriteText(TakeMetadataPath(dir), j.dump());
     TakeSource source(dir);
@@ -248,7 +251,7 @@ TEST(TakeTest, WriterRefusesExistingTakeAndWrongFrames) {
     TakeWriter writer({dir}, SmallMetadata());
     writer.Open();
     EXPECT_THROW(writer.Push(MakeFrame(0, 32, 32)), Error);  // wrong size
-    EXPECT_THROW(writer.Push(StereoFrame{}), Error);          // empty
+    EXPECT_THROW(writer.Push(StereoFrame{}), Error);         // empty
     writer.Close();
   }
   TakeWriter again({dir}, SmallMetadata());
@@ -326,7 +329,7 @@ TEST(TakeTest, WriterKilledMidwayReopensWithEveryFlushedFrame) {
   ASSERT_TRUE(open.ok()) << open.message;
   EXPECT_FALSE(source.metadata().complete);
   const int64_t n = source.Info().frame_count;
-  EXPECT_GE(n, static_cast<int64_t>(seen));  // every line seen before the kill is readable
+  EXPECT_GE(n, static_cast<int64_t>(seen));     // every line seen before the kill is readable
   EXPECT_LE(source.metadata().frame_count, n);  // take.json may lag, never leads
   ASSERT_TRUE(source.Start().ok());
   for (int64_t i = 0; i < n; ++i) {
@@ -411,8 +414,8 @@ TEST(VideoPairTest, Ffv1WriteAndPairPlayback) {
   const int n = 5;
   bool wrote = true;
   for (const char* side : {"left", "right"}) {
-    cv::VideoWriter out(dir + "/" + side + ".mkv", cv::CAP_FFMPEG,
-                        cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 30.0, cv::Size(64, 48));
+    cv::VideoWriter out(dir + "/" + side + ".mkv", cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 30.0,
+                        cv::Size(64, 48));
     if (!out.isOpened()) {
       wrote = false;
       break;

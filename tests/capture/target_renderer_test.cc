@@ -27,8 +27,8 @@ Rigid3d FrontoParallel(const Eigen::Vector3d& target_origin_in_cam_mm) {
 }
 
 // Darkness-weighted centroid and total darkness (in px^2) in a window.
-void DarkMoments(const cv::Mat& img, const TargetRenderOptions& o, cv::Rect roi,
-                 Eigen::Vector2d* centroid, double* area_px) {
+void DarkMoments(const cv::Mat& img, const TargetRenderOptions& o, cv::Rect roi, Eigen::Vector2d* centroid,
+                 double* area_px) {
   double sum = 0, su = 0, sv = 0;
   for (int v = roi.y; v < roi.y + roi.height; ++v)
     for (int u = roi.x; u < roi.x + roi.width; ++u) {
@@ -68,7 +68,8 @@ TEST(TargetRenderer, AntiAliasedCircleHasExactAreaAndCentre) {
   const Eigen::Vector2d truth = *cam.Project(pose * c);
   Eigen::Vector2d centroid;
   double area = 0;
-  DarkMoments(img, o, cv::Rect(static_cast<int>(truth.x()) - 12, static_cast<int>(truth.y()) - 12, 25, 25), &centroid, &area);
+  DarkMoments(img, o, cv::Rect(static_cast<int>(truth.x()) - 12, static_cast<int>(truth.y()) - 12, 25, 25), &centroid,
+              &area);
   const double radius_px = cam.fx_px * t.circle_radius_mm / z;  // 5.6 px
   EXPECT_NEAR(area, M_PI * radius_px * radius_px, 0.01 * M_PI * radius_px * radius_px);
   EXPECT_NEAR((centroid - truth).norm(), 0.0, 0.02);
@@ -99,11 +100,13 @@ TEST(TargetRenderer, DistortionMovesFeaturesWhereProjectSaysTheyAre) {
     const Eigen::Vector2d truth = *cam.Project(pose * t.points_mm[idx]);
     Eigen::Vector2d centroid;
     double area = 0;
-    DarkMoments(img, o, cv::Rect(static_cast<int>(truth.x()) - 9, static_cast<int>(truth.y()) - 9, 19, 19), &centroid, &area);
+    DarkMoments(img, o, cv::Rect(static_cast<int>(truth.x()) - 9, static_cast<int>(truth.y()) - 9, 19, 19), &centroid,
+                &area);
     // Centroid vs projected centre: perspective/distortion bias of a 5 px ellipse is < 0.1 px.
     EXPECT_LT((centroid - truth).norm(), 0.1) << "circle " << idx << " at " << truth.transpose();
-    const Eigen::Vector2d undistorted_guess = cam.K().topLeftCorner<2, 2>() *
-        (pose * t.points_mm[idx]).head<2>() / (pose * t.points_mm[idx]).z() + Eigen::Vector2d(cam.cx_px, cam.cy_px);
+    const Eigen::Vector2d undistorted_guess =
+        cam.K().topLeftCorner<2, 2>() * (pose * t.points_mm[idx]).head<2>() / (pose * t.points_mm[idx]).z() +
+        Eigen::Vector2d(cam.cx_px, cam.cy_px);
     if (idx == 29) {
       EXPECT_GT((undistorted_guess - truth).norm(), 0.5);  // distortion is visible
     }

@@ -5,8 +5,8 @@
 #include <sys/resource.h>
 
 #include <cmath>
-#include <filesystem>
 #include <csignal>
+#include <filesystem>
 
 #include "facecap/core/error.h"
 #include "test_util.h"
@@ -123,7 +123,8 @@ TEST(LoadMesh, HugeHeaderCountsAreRefusedBeforeAnyAllocation) {
   // Within the limit but more than the body holds (binary and ASCII), or not a count at all.
   WriteText(dir + "/many.ply",
             "ply\nformat binary_little_endian 1.0\nelement vertex 40000000\nproperty float x\nproperty float y\n"
-            "property float z\nend_header\n" + std::string(1000, '\0'));
+            "property float z\nend_header\n" +
+                std::string(1000, '\0'));
   EXPECT_NE(ErrorOf(dir + "/many.ply").find("truncated PLY file"), std::string::npos) << ErrorOf(dir + "/many.ply");
   WriteText(dir + "/faces.ply",
             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
@@ -146,14 +147,16 @@ TEST(LoadMesh, OutOfRangeFacesAreRefusedWithTheirCount) {
   WriteText(dir + "/range.obj", obj);
   const std::string range = ErrorOf(dir + "/range.obj");
   EXPECT_NE(range.find("range.obj: 347 faces refer to vertices that do not exist (first at line 6: vertex 5 of 4)"),
-            std::string::npos) << range;
+            std::string::npos)
+      << range;
   WriteText(dir + "/zero.obj", std::string(kQuadObj) + "f 0 1 2\n");
   EXPECT_NE(ErrorOf(dir + "/zero.obj").find("1 face refer"), std::string::npos) << ErrorOf(dir + "/zero.obj");
   WriteText(dir + "/word.obj", std::string(kQuadObj) + "f 1 x 2\n");
   EXPECT_NE(ErrorOf(dir + "/word.obj").find("line 6: face corner 'x'"), std::string::npos);
   WriteText(dir + "/range.off", "OFF\n3 2 0\n0 0 0\n100 0 0\n0 100 0\n3 0 1 2\n3 0 1 3\n");
   EXPECT_NE(ErrorOf(dir + "/range.off").find("1 face refer to vertices that do not exist (first at line 7: vertex 3"),
-            std::string::npos) << ErrorOf(dir + "/range.off");
+            std::string::npos)
+      << ErrorOf(dir + "/range.off");
   WriteText(dir + "/range.ply",
             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
             "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n100 0 0\n0 100 0\n"
@@ -189,7 +192,8 @@ TEST(LoadMesh, FuzzFoundInputsAreRefused) {
   EXPECT_NE(ErrorOf(dir + "/magic.off").find("not an OFF header"), std::string::npos);
   WriteText(dir + "/early.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n");
   EXPECT_NE(ErrorOf(dir + "/early.ply").find("line 3: malformed PLY header (a property before any element)"),
-            std::string::npos) << ErrorOf(dir + "/early.ply");
+            std::string::npos)
+      << ErrorOf(dir + "/early.ply");
   WriteText(dir + "/type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty flaot x\nend_header\n0\n");
   EXPECT_NE(ErrorOf(dir + "/type.ply").find("property type 'flaot'"), std::string::npos) << ErrorOf(dir + "/type.ply");
 }
@@ -202,8 +206,7 @@ TEST(SaveObj, RoundTripsAndNeverLeavesAHalfFile) {
   const Mesh back = LoadMesh(dir + "/out.obj");
   ASSERT_EQ(back.VertexCount(), mesh.VertexCount());
   ASSERT_EQ(back.TriangleCount(), mesh.TriangleCount());
-  for (int i = 0; i < mesh.VertexCount(); ++i)
-    EXPECT_LT((back.positions_mm[i] - mesh.positions_mm[i]).norm(), 1e-5f);
+  for (int i = 0; i < mesh.VertexCount(); ++i) EXPECT_LT((back.positions_mm[i] - mesh.positions_mm[i]).norm(), 1e-5f);
   for (int i = 0; i < mesh.TriangleCount(); ++i) EXPECT_EQ(back.triangles[i], mesh.triangles[i]);
   EXPECT_THROW(SaveObj(mesh, dir + "/no/such/folder/out.obj"), Error);
 }

@@ -25,8 +25,8 @@ Mesh TwoLayers() {
 TEST(PickVertex, RayThroughAVertexSelectsIt) {
   const Mesh m = TwoLayers();
   const int vertex = 2 * 5 + 3;  // (30, 20, 0)
-  const auto hit = PickVertex(m.positions_mm, m.triangles, Eigen::Vector3f(30.f, 20.f, 500.f),
-                              Eigen::Vector3f(0, 0, -1));
+  const auto hit =
+      PickVertex(m.positions_mm, m.triangles, Eigen::Vector3f(30.f, 20.f, 500.f), Eigen::Vector3f(0, 0, -1));
   ASSERT_TRUE(hit.has_value());
   EXPECT_EQ(hit->vertex, vertex);
   EXPECT_NEAR(hit->distance_mm, 500.f, 1e-3f);

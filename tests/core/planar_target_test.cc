@@ -36,10 +36,10 @@ TEST(PlanarTarget, AsymmetricCirclesMatchOpenCvLayout) {
   // OpenCV's sample layout: ((2j + i % 2) * s, i * s).
   EXPECT_DOUBLE_EQ(t.points_mm[4 * 3 + 2].x(), (2 * 2 + 1) * 20.0);
   EXPECT_DOUBLE_EQ(t.points_mm[4 * 3 + 2].y(), 3 * 20.0);
-  EXPECT_EQ(t.IntensityAt(100, 60), 0.0f);          // that circle's centre
-  EXPECT_EQ(t.IntensityAt(100 + 5.9, 60), 0.0f);    // inside radius 6
+  EXPECT_EQ(t.IntensityAt(100, 60), 0.0f);        // that circle's centre
+  EXPECT_EQ(t.IntensityAt(100 + 5.9, 60), 0.0f);  // inside radius 6
   EXPECT_EQ(t.IntensityAt(100 + 6.1, 60), 1.0f);
-  EXPECT_EQ(t.IntensityAt(80, 60), 1.0f);           // between circles
+  EXPECT_EQ(t.IntensityAt(80, 60), 1.0f);  // between circles
 }
 
 TEST(PlanarTarget, Circles30HasThirtyPointsAndAnLOfMarks) {

@@ -19,7 +19,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 struct Fixture {
   Mesh mesh = LoadMesh(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj", {MeshUnits::kMillimetres});
-  FaceLandmarks landmarks = LoadLandmarks(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face_landmarks.json");
+  FaceLandmarks landmarks =
+      LoadLandmarks(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face_landmarks.json");
 };
 
 const Fixture& F() {
@@ -71,7 +72,7 @@ TEST(AnatomicalRig, EachMuscleMovesItsPartOfTheFace) {
   EXPECT_GT(puff.x(), 1.0f);
   EXPECT_GT(puff.z(), 1.5f);
   EXPECT_EQ(Moves("cheek_puff_l", 1, "cheek_r").norm(), 0.0f);
-  EXPECT_LT(Moves("orbicularis_oculi_palpebral_l", 1, "upper_lid_l").y(), -2.0f);  // closes
+  EXPECT_LT(Moves("orbicularis_oculi_palpebral_l", 1, "upper_lid_l").y(), -2.0f);    // closes
   EXPECT_GT(Moves("orbicularis_oculi_palpebral_l", -0.5, "upper_lid_l").y(), 1.0f);  // opens (levator)
   EXPECT_GT(Moves("buccinator_l", 1, "mouth_marker_l").x(), 2.0f);
   // Every DOF moves something.
@@ -86,7 +87,7 @@ TEST(AnatomicalRig, TheJawOpensTo28Degrees) {
   std::vector<Eigen::Vector3f> out;
   m.DeformVertices(dofs, {lip}, &out);
   EXPECT_GT((out[0] - m.rest().positions_mm[lip]).norm(), 40.0f);  // ICT's jawOpen drops the lower lip 41 mm
-  dofs[m.JawDof()] = 1.0;  // clamped to the range
+  dofs[m.JawDof()] = 1.0;                                          // clamped to the range
   std::vector<Eigen::Vector3f> clamped;
   m.DeformVertices(dofs, {lip}, &clamped);
   EXPECT_LT((clamped[0] - out[0]).norm(), 1e-4f);

@@ -66,7 +66,7 @@ TEST(FaceGenerator, OutwardNormals) {
   EXPECT_GT(normal_at("nose_tip").z(), 0.8f);
   EXPECT_GT(normal_at("forehead").z(), 0.8f);
   EXPECT_GT(normal_at("chin").z(), 0.6f);
-  EXPECT_GT(normal_at("cheek_l").x(), 0.1f);   // the left cheek faces left (+X)
+  EXPECT_GT(normal_at("cheek_l").x(), 0.1f);  // the left cheek faces left (+X)
   EXPECT_LT(normal_at("cheek_r").x(), -0.1f);
   EXPECT_LT(normal_at("chin_bottom").y(), 0.0f);  // under the chin faces down
   // The eyeballs' normals point away from their centres.

@@ -77,7 +77,8 @@ TEST(LinearMuscle, OutsideZoneDoesNotMove) {
   const std::vector<int>& affected = model.AffectedVertices(0);
   int moved_outside = 0;
   for (int v = 0; v < model.rest().VertexCount(); ++v)
-    if (!std::binary_search(affected.begin(), affected.end(), v) && p[v] != model.rest().positions_mm[v]) ++moved_outside;
+    if (!std::binary_search(affected.begin(), affected.end(), v) && p[v] != model.rest().positions_mm[v])
+      ++moved_outside;
   EXPECT_EQ(moved_outside, 0);
   EXPECT_GT(affected.size(), 100u);
 }
@@ -155,7 +156,8 @@ TEST(FaceModel, ZeroContractionIsRestExactlyAndClamps) {
 
 TEST(Sphincter, MovesVerticesTowardItsCentre) {
   const Muscle m = TestRig().muscles[1];
-  for (const Eigen::Vector3f& q : {Eigen::Vector3f(26, 20, 0), Eigen::Vector3f(20, 24, 0), Eigen::Vector3f(16, 17, 0)}) {
+  for (const Eigen::Vector3f& q :
+       {Eigen::Vector3f(26, 20, 0), Eigen::Vector3f(20, 24, 0), Eigen::Vector3f(16, 17, 0)}) {
     const Eigen::Vector3f d = SphincterDisplacement(m, q);
     const Eigen::Vector3f in_plane(d.x(), d.y(), 0);
     EXPECT_GT(in_plane.normalized().dot((m.centre_mm - q).normalized()), 0.999f);
@@ -235,7 +237,8 @@ TEST(FaceModel, AnalyticJacobianMatchesFiniteDifferences) {
       model.DeformVertices(minus, ids, &b);
       for (size_t i = 0; i < ids.size(); ++i) {
         const Eigen::Vector3d fd = (a[i] - b[i]).cast<double>() / 2e-3;
-        EXPECT_LT((fd - J.block<3, 1>(3 * i, k)).norm(), 2e-2 + 1e-3 * fd.norm()) << "dof " << k << " vertex " << ids[i];
+        EXPECT_LT((fd - J.block<3, 1>(3 * i, k)).norm(), 2e-2 + 1e-3 * fd.norm())
+            << "dof " << k << " vertex " << ids[i];
       }
     }
   }
@@ -255,7 +258,8 @@ TEST(FaceModel, DeformVerticesEqualsFullDeformation) {
 // The default face and its committed rig.
 struct DefaultFace {
   Mesh mesh = LoadMesh(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj", {MeshUnits::kMillimetres});
-  FaceLandmarks landmarks = LoadLandmarks(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face_landmarks.json");
+  FaceLandmarks landmarks =
+      LoadLandmarks(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face_landmarks.json");
   MuscleRig rig = LoadMuscleRig(std::string(FACECAP_SOURCE_DIR) + "/assets/rigs/default_rig.json");
 };
 
@@ -296,8 +300,8 @@ TEST(DefaultRig, ThirtySevenMusclesAndAJawThatOpensTheMouthTo28Degrees) {
   const int up = f.landmarks.Get("upper_lip_inner").vertex, lo = f.landmarks.Get("lower_lip_inner").vertex;
   const float rest_gap = f.mesh.positions_mm[up].y() - f.mesh.positions_mm[lo].y();
   const float open_gap = p[up].y() - p[lo].y();
-  EXPECT_GT(open_gap - rest_gap, 10.0f);  // mouth opens by centimetres ...
-  EXPECT_LT(open_gap - rest_gap, 40.0f);  // ... not decimetres
+  EXPECT_GT(open_gap - rest_gap, 10.0f);                      // mouth opens by centimetres ...
+  EXPECT_LT(open_gap - rest_gap, 40.0f);                      // ... not decimetres
   EXPECT_LT((p[up] - f.mesh.positions_mm[up]).norm(), 0.5f);  // the upper lip stays
   const int forehead = f.landmarks.Get("forehead").vertex;
   EXPECT_EQ(p[forehead], f.mesh.positions_mm[forehead]);
@@ -318,12 +322,12 @@ TEST(DefaultRig, MusclesMoveTheirLandmarksTheRightWay) {
     model.DeformVertices(dofs, {f.landmarks.Get(landmark).vertex}, &p);
     return Eigen::Vector3f(p[0] - f.landmarks.Position(landmark));
   };
-  EXPECT_GT(moved("frontalis_inner_l", "brow_inner_l").y(), 2.0f);          // brow up
-  EXPECT_GT(moved("zygomatic_major_l", "mouth_l").y(), 2.0f);               // corner up ...
-  EXPECT_GT(moved("zygomatic_major_l", "mouth_l").x(), 2.0f);               // ... and out (+X)
-  EXPECT_LT(moved("zygomatic_major_r", "mouth_r").x(), -2.0f);              // mirrored
-  EXPECT_LT(moved("depressor_anguli_oris_l", "mouth_l").y(), -1.0f);        // corner down
-  {  // upper lip up, at the levator's insertion
+  EXPECT_GT(moved("frontalis_inner_l", "brow_inner_l").y(), 2.0f);    // brow up
+  EXPECT_GT(moved("zygomatic_major_l", "mouth_l").y(), 2.0f);         // corner up ...
+  EXPECT_GT(moved("zygomatic_major_l", "mouth_l").x(), 2.0f);         // ... and out (+X)
+  EXPECT_LT(moved("zygomatic_major_r", "mouth_r").x(), -2.0f);        // mirrored
+  EXPECT_LT(moved("depressor_anguli_oris_l", "mouth_l").y(), -1.0f);  // corner down
+  {                                                                   // upper lip up, at the levator's insertion
     const int k = model.FindDof("levator_labii_superioris_l");
     int nearest = 0;
     for (int v = 0; v < f.mesh.VertexCount(); ++v)
@@ -336,10 +340,10 @@ TEST(DefaultRig, MusclesMoveTheirLandmarksTheRightWay) {
     model.DeformVertices(dofs, {nearest}, &p);
     EXPECT_GT(p[0].y() - f.mesh.positions_mm[nearest].y(), 2.0f);
   }
-  EXPECT_LT(moved("corrugator_l", "brow_inner_l").x(), -0.5f);              // brows together
-  EXPECT_LT(moved("orbicularis_oris", "mouth_l").x(), -1.0f);               // lips purse inward
-  EXPECT_LT(moved("orbicularis_oculi_l", "upper_lid_l").y(), -0.5f);        // lid down
-  EXPECT_LT(moved("zygomatic_major_l", "mouth_l").norm(), 20.0f);           // millimetres, not metres
+  EXPECT_LT(moved("corrugator_l", "brow_inner_l").x(), -0.5f);        // brows together
+  EXPECT_LT(moved("orbicularis_oris", "mouth_l").x(), -1.0f);         // lips purse inward
+  EXPECT_LT(moved("orbicularis_oculi_l", "upper_lid_l").y(), -0.5f);  // lid down
+  EXPECT_LT(moved("zygomatic_major_l", "mouth_l").norm(), 20.0f);     // millimetres, not metres
 }
 
 TEST(MuscleRigFile, RoundTripAndWarp) {
@@ -350,7 +354,8 @@ TEST(MuscleRigFile, RoundTripAndWarp) {
   EXPECT_EQ(back.FindMuscle("jaw"), 2);
   EXPECT_EQ(back.FindMuscle("nope"), -1);
   // Warping by a similarity (x2, shifted) scales lengths and keeps angles.
-  const MuscleRig warped = WarpRig(rig, [](const Eigen::Vector3f& p) { return Eigen::Vector3f(2 * p + Eigen::Vector3f(1, 2, 3)); });
+  const MuscleRig warped =
+      WarpRig(rig, [](const Eigen::Vector3f& p) { return Eigen::Vector3f(2 * p + Eigen::Vector3f(1, 2, 3)); });
   EXPECT_NEAR(warped.muscles[0].falloff_end_mm, 80.0, 1e-4);
   EXPECT_NEAR(warped.muscles[0].zone_half_angle_rad, rig.muscles[0].zone_half_angle_rad, 1e-9);
   EXPECT_NEAR(warped.muscles[1].semi_axes_mm.x(), 24.0f, 1e-4f);
@@ -397,7 +402,8 @@ TEST(MuscleRigFile, BadFieldsAreNamed) {
 int InvertedTriangles(const Mesh& rest, const std::vector<Eigen::Vector3f>& p) {
   int count = 0;
   for (const Eigen::Vector3i& t : rest.triangles) {
-    const Eigen::Vector3f n0 = (rest.positions_mm[t[1]] - rest.positions_mm[t[0]]).cross(rest.positions_mm[t[2]] - rest.positions_mm[t[0]]);
+    const Eigen::Vector3f n0 =
+        (rest.positions_mm[t[1]] - rest.positions_mm[t[0]]).cross(rest.positions_mm[t[2]] - rest.positions_mm[t[0]]);
     const Eigen::Vector3f n1 = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
     if (!(n0.dot(n1) > 0)) ++count;
   }
@@ -426,7 +432,8 @@ TEST(DefaultRig, JawOpensAcrossItsRangeWithoutFolds) {
   model.DeformVertices(open, {chin}, &p);
   const Eigen::Vector3f r = f.mesh.positions_mm[chin] - f.rig.jaw.hinge_mm;
   const Eigen::Vector3f hinge_only =
-      f.rig.jaw.hinge_mm + Eigen::AngleAxisf(static_cast<float>(open[jaw] * model.JawWeights()[chin]), f.rig.jaw.axis) * r;
+      f.rig.jaw.hinge_mm +
+      Eigen::AngleAxisf(static_cast<float>(open[jaw] * model.JawWeights()[chin]), f.rig.jaw.axis) * r;
   EXPECT_GT(p[0].z() - hinge_only.z(), 3.0f);
   EXPECT_LT(p[0].z() - hinge_only.z(), 10.0f);
 }

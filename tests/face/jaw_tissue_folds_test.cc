@@ -17,7 +17,8 @@ TEST(TissueFolds, JawAcrossItsRange) {
   TissueModel tissue(Model());
   for (const double deg : {-2.0, 5.0, 10.0, 15.0, 20.0}) {
     std::vector<double> dofs = Model().RestDofs();
-    dofs[Model().JawDof()] = std::clamp(deg * M_PI / 180.0, Model().DofMin(Model().JawDof()), Model().DofMax(Model().JawDof()));
+    dofs[Model().JawDof()] =
+        std::clamp(deg * M_PI / 180.0, Model().DofMin(Model().JawDof()), Model().DofMax(Model().JawDof()));
     EXPECT_EQ(SettledFolds(&tissue, dofs, "jaw_" + std::to_string(static_cast<int>(deg))), 0) << deg << " deg";
   }
 }

@@ -69,10 +69,11 @@ TEST(Expressions, EstimateFindsTheNearestWithConfidence) {
   EXPECT_EQ(rest.name, "neutral");
   EXPECT_NEAR(rest.confidence, 1.0, 1e-9);
   // An even blend of two is less certain than either alone.
-  const std::vector<double> mix =
-      BlendExpressions(rig, {{&FindExpression(Expressions(), "joy"), 0.5}, {&FindExpression(Expressions(), "sadness"), 0.5}});
+  const std::vector<double> mix = BlendExpressions(
+      rig, {{&FindExpression(Expressions(), "joy"), 0.5}, {&FindExpression(Expressions(), "sadness"), 0.5}});
   const ExpressionEstimate m = EstimateExpression(rig, Expressions(), mix);
-  EXPECT_LT(m.confidence, EstimateExpression(rig, Expressions(), ExpressionDofs(rig, Expressions()[0], 0.7)).confidence);
+  EXPECT_LT(m.confidence,
+            EstimateExpression(rig, Expressions(), ExpressionDofs(rig, Expressions()[0], 0.7)).confidence);
   EXPECT_THROW(EstimateExpression(rig, Expressions(), {1.0}), Error);
 }
 
@@ -167,7 +168,7 @@ TEST(Tissue, ChangedDofsUpdateTheHeldForcesExactly) {
     dofs[Model().JawDof()] = 0.05 * (change + 1);
     tissue.SetDofs(dofs);
     const double fresh = tissue.RecomputedResidualForce();
-    EXPECT_GT(fresh, 1.0) << change;  // a real change of load
+    EXPECT_GT(fresh, 1.0) << change;                             // a real change of load
     EXPECT_LT(tissue.HeldForceDrift(), 1e-4 * fresh) << change;  // node by node
     EXPECT_NEAR(tissue.ResidualForce(), fresh, 1e-4 * fresh) << change;
     tissue.StepFrame();

@@ -32,8 +32,8 @@ inline int InvertedTriangles(const std::vector<Eigen::Vector3f>& p) {
   int inverted = 0;
   for (const Eigen::Vector3i& t : Model().rest().triangles) {
     const Eigen::Vector3f n0 = (r[t[1]] - r[t[0]]).cross(r[t[2]] - r[t[0]]);
-    const float longest2 = std::max({(r[t[1]] - r[t[0]]).squaredNorm(), (r[t[2]] - r[t[1]]).squaredNorm(),
-                                     (r[t[0]] - r[t[2]]).squaredNorm()});
+    const float longest2 = std::max(
+        {(r[t[1]] - r[t[0]]).squaredNorm(), (r[t[2]] - r[t[1]]).squaredNorm(), (r[t[0]] - r[t[2]]).squaredNorm()});
     if (0.5f * n0.norm() < 0.02f * longest2) continue;
     if (!((p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).dot(n0) > 0)) ++inverted;
   }

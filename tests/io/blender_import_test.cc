@@ -124,8 +124,9 @@ TEST(BlenderImport, BlenderPlaysTheCompactGlbWithin0p05mmAtEveryKey) {
   const Eigen::Matrix3f R = a.head_rotations.back().toRotationMatrix();
   double worst_world = 0;
   for (size_t i = 0; i < a.rest_positions_mm.size(); ++i)
-    worst_world = std::max(worst_world, double((world.positions_mm[0][i] -
-                                                (R * a.frames_mm.back()[i] + a.head_translations_mm.back())).norm()));
+    worst_world = std::max(
+        worst_world,
+        double((world.positions_mm[0][i] - (R * a.frames_mm.back()[i] + a.head_translations_mm.back())).norm()));
   std::printf("in the scene (head motion on the node): worst vertex %.5f mm\n", worst_world);
   EXPECT_LE(worst_world, 0.05);
 }
@@ -152,7 +153,8 @@ TEST(BlenderImport, BlenderPlaysACharactersOwnShapeKeysByName) {
   EXPECT_EQ(s.names, c.target_names);  // Blender's shape keys carry the character's own names
   double worst = 0;
   const int frame_of[3] = {0, 4, 9};
-  for (int k = 0; k < 3; ++k) worst = std::max(worst, MaxError(s.positions_mm[k], c.PositionsFor(a.weights[frame_of[k]])));
+  for (int k = 0; k < 3; ++k)
+    worst = std::max(worst, MaxError(s.positions_mm[k], c.PositionsFor(a.weights[frame_of[k]])));
   std::printf("character: worst vertex Blender vs facecap %.5f mm\n", worst);
   EXPECT_LE(worst, 0.05);
 }

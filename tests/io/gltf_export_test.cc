@@ -88,7 +88,8 @@ TEST(GltfExport, ReadBackMatchesEveryFrameWithin0p1mm) {
 // tinygltf and compared at sampled frames with facecap's own deformation: <= 0.1 mm.
 TEST(GltfExport, DefaultFacePerformanceReadBackMatchesFacecapsDeformation) {
   const auto model = perform::LoadFaceModel();
-  const auto expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+  const auto expressions =
+      face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
   MeshAnimation a;
   a.rest_positions_mm = model->rest().positions_mm;
   a.triangles = model->rest().triangles;
@@ -148,15 +149,21 @@ TEST(GltfExport, RejectsBadInputWithAMessage) {
     }
   };
   MeshAnimation a = MakeAnimation(3);
-  auto b = a; b.frames_mm[1].pop_back();
+  auto b = a;
+  b.frames_mm[1].pop_back();
   expect(b, "frame 1 has 399 vertices");
-  auto c = a; c.times_s[2] = c.times_s[1];
+  auto c = a;
+  c.times_s[2] = c.times_s[1];
   expect(c, "times must increase");
-  auto d = a; d.triangles[4](1) = 999;
+  auto d = a;
+  d.triangles[4](1) = 999;
   expect(d, "triangle 4 refers to vertex 999");
-  auto e = a; e.frames_mm[2][10].x() = std::nanf("");
+  auto e = a;
+  e.frames_mm[2][10].x() = std::nanf("");
   expect(e, "frame 2 vertex 10");
-  auto f = a; f.frames_mm.clear(); f.times_s.clear();
+  auto f = a;
+  f.frames_mm.clear();
+  f.times_s.clear();
   expect(f, "no frames");
   EXPECT_THROW(ExportAnimatedGlb(a, "/nonexistent_dir/x.glb"), Error);
   GltfExportOptions bad;

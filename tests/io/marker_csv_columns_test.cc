@@ -67,13 +67,13 @@ TEST(MarkerCsvColumns, RawAndHeadPoseBesideTheFiltered) {
   EXPECT_DOUBLE_EQ(std::stod(a[3]), 10);     // filtered
   EXPECT_DOUBLE_EQ(std::stod(a[18]), 10.5);  // raw
   EXPECT_DOUBLE_EQ(std::stod(a[20]), 601);
-  EXPECT_TRUE(b[18].empty());                // carried: no raw triangulation
+  EXPECT_TRUE(b[18].empty());  // carried: no raw triangulation
   const Eigen::Quaterniond q(std::stod(a[21]), std::stod(a[22]), std::stod(a[23]), std::stod(a[24]));
   EXPECT_LT(RotationAngleBetween(q.toRotationMatrix(), head.R), 1e-6);
   EXPECT_DOUBLE_EQ(std::stod(a[25]), 1.5);
   EXPECT_DOUBLE_EQ(std::stod(a[26]), -2.25);
   EXPECT_EQ(a.begin() + 21 == a.end() ? "" : a[21], b[21]);  // the same pose on each row of a frame
-  EXPECT_TRUE(c[21].empty() && c[27].empty());  // no head pose: empty fields
+  EXPECT_TRUE(c[21].empty() && c[27].empty());               // no head pose: empty fields
   // The reader still parses the file (first 18 columns).
   const auto rows = ReadMarkerCsv(path);
   ASSERT_EQ(rows.size(), 4u);

@@ -66,10 +66,8 @@ TEST(ReadMarkerCsv, FramesMustBeWholeNumbers) {
   // A frame of 1e30 was undefined behaviour (a cast to int64).
   const std::string huge = ErrorOf(std::string(kHeader) + "1e30,0,chin,1,2,3,tracked\n");
   EXPECT_NE(huge.find("line 2, column 1: frame '1e30' is not a whole number >= 0"), std::string::npos) << huge;
-  EXPECT_NE(ErrorOf(std::string(kHeader) + "2.5,0,chin,1,2,3,tracked\n").find("not a whole number"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf(std::string(kHeader) + "-1,0,chin,1,2,3,tracked\n").find("not a whole number"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kHeader) + "2.5,0,chin,1,2,3,tracked\n").find("not a whole number"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kHeader) + "-1,0,chin,1,2,3,tracked\n").find("not a whole number"), std::string::npos);
   EXPECT_NE(ErrorOf(std::string(kHeader) + "0,nan,chin,1,2,3,tracked\n").find("column 2"), std::string::npos);
   EXPECT_NE(ErrorOf("").find("empty file"), std::string::npos);
   EXPECT_NE(ErrorOf("frame,time_s\n").find("column 3 must be 'marker'"), std::string::npos);

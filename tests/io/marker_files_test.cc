@@ -107,12 +107,12 @@ TEST(C3d, HeaderParametersScaleAndResidualsFollowTheSpecification) {
   const std::vector<uint8_t> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_EQ(b.size() % 512, 0u);
   // Header words (spec, "The header section").
-  EXPECT_EQ(b[0], 2);     // parameters start at block 2
-  EXPECT_EQ(b[1], 0x50);  // key
-  EXPECT_EQ(Word(b, 2), 3);   // points
-  EXPECT_EQ(Word(b, 3), 0);   // analog
-  EXPECT_EQ(Word(b, 4), 1);   // first frame
-  EXPECT_EQ(Word(b, 5), 6);   // last frame
+  EXPECT_EQ(b[0], 2);                               // parameters start at block 2
+  EXPECT_EQ(b[1], 0x50);                            // key
+  EXPECT_EQ(Word(b, 2), 3);                         // points
+  EXPECT_EQ(Word(b, 3), 0);                         // analog
+  EXPECT_EQ(Word(b, 4), 1);                         // first frame
+  EXPECT_EQ(Word(b, 5), 6);                         // last frame
   EXPECT_FLOAT_EQ(FloatAt(b, 12), kC3dPointScale);  // words 7-8, negative = float data
   const int data_start = Word(b, 9);
   EXPECT_FLOAT_EQ(FloatAt(b, 20), 30.0f);  // words 11-12

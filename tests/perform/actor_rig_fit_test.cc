@@ -19,7 +19,8 @@ using testing::Face;
 TEST(ActorRigFit, MovesTheRigTowardsTheActorsMarkers) {
   const auto& f = Face();
   const face::FaceModel& model = *f.model;
-  const auto expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+  const auto expressions =
+      face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
   for (unsigned seed : {3u, 8u}) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(-3.f, 3.f);

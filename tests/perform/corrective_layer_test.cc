@@ -83,8 +83,8 @@ TEST(CorrectiveLayer, UnusedMarkersAndNoneKindChangeNothing) {
   const Mesh sheet = Sheet(21, 2.f);
   const CorrectiveLayer layer(sheet, {50, 200, -1});
   std::vector<Eigen::Vector3f> p = sheet.positions_mm;
-  layer.Apply({Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Constant(NAN), Eigen::Vector3d(9, 9, 9)},
-              {false, true, true}, &p);
+  layer.Apply({Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Constant(NAN), Eigen::Vector3d(9, 9, 9)}, {false, true, true},
+              &p);
   for (int v = 0; v < sheet.VertexCount(); ++v) EXPECT_EQ(p[v], sheet.positions_mm[v]);
   CorrectiveOptions none;
   none.kind = CorrectiveKind::kNone;

@@ -33,8 +33,8 @@ Scene MakeScene(const std::vector<Eigen::Vector3f>& mesh, double canonical_error
   // 12 markers on well separated vertices; the first four are anchors (forehead, eyes, nose).
   const int grid_w = 71;
   auto vid = [&](int i, int j) { return (j + 40) * grid_w + (i + 35); };
-  const std::vector<std::pair<int, int>> ij = {{0, 30}, {-18, 12}, {18, 12}, {0, -2}, {-10, 22}, {10, 22},
-                                               {-20, -5}, {20, -5}, {-9, -15}, {9, -15}, {0, -22}, {0, -32}};
+  const std::vector<std::pair<int, int>> ij = {{0, 30},   {-18, 12}, {18, 12},  {0, -2},  {-10, 22}, {10, 22},
+                                               {-20, -5}, {20, -5},  {-9, -15}, {9, -15}, {0, -22},  {0, -32}};
   // head_from_mesh: a similarity (head frame mm of a subject 5 % larger, turned and shifted).
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, -0.2).normalized()).toRotationMatrix();
   const double scale = 1.05;
@@ -146,8 +146,8 @@ TEST(Correspondences, TwoMarkersNearOneVertexGetDifferentVertices) {
   const auto mesh = Dome();
   Scene s = MakeScene(mesh, 0.0, 3);
   s.neutral_in_head[5] = s.neutral_in_head[4] + Eigen::Vector3d(0.3, 0, 0);
-  const auto r = SuggestCorrespondences(s.names, s.neutral_in_head, s.canonical, s.anchors, mesh, {},
-                                        SuggestOptions{false});
+  const auto r =
+      SuggestCorrespondences(s.names, s.neutral_in_head, s.canonical, s.anchors, mesh, {}, SuggestOptions{false});
   EXPECT_NE(*r.correspondences.VertexOf(4), *r.correspondences.VertexOf(5));
   EXPECT_LT(r.distance_mm[5], 3.0);  // the next nearest vertex, one grid step away
 }

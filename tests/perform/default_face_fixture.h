@@ -22,8 +22,8 @@ struct DefaultFace {
   std::unique_ptr<face::FaceModel> model;
   std::vector<int> marker_vertices;
   std::vector<std::string> marker_names;
-  std::vector<int> anchors;                      // layout indices of the anchor markers
-  std::vector<Eigen::Vector3d> canonical_mm;     // the layout's position_mm
+  std::vector<int> anchors;                   // layout indices of the anchor markers
+  std::vector<Eigen::Vector3d> canonical_mm;  // the layout's position_mm
 };
 
 inline const DefaultFace& Face() {

@@ -22,7 +22,8 @@ const Mesh& DefaultFaceMesh() {
 
 // An expression the evaluator's own rig makes (known truth on the default face).
 ExpressionShape RigShape(const face::FaceModel& model, const std::string& expression, double intensity) {
-  const auto expressions = face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
+  const auto expressions =
+      face::LoadExpressions(std::string(FACECAP_SOURCE_DIR) + "/assets/expressions/universal.json");
   ExpressionShape s;
   s.name = expression;
   model.DeformGeometric(face::ExpressionDofs(model.rig(), face::FindExpression(expressions, expression), intensity),
@@ -236,7 +237,8 @@ TEST(ExpressionEvaluation, DenseLayoutsGetTheirMarkersOnDistinctVertices) {
     // Each canonical position is on the default face's surface (a vertex within 0.05 mm).
     for (const auto& m : o.layout.markers) {
       float best = 1e9f;
-      for (const auto& p : DefaultFaceMesh().positions_mm) best = std::min(best, (p.cast<double>() - m.position_mm).cast<float>().norm());
+      for (const auto& p : DefaultFaceMesh().positions_mm)
+        best = std::min(best, (p.cast<double>() - m.position_mm).cast<float>().norm());
       EXPECT_LT(best, 0.05f) << name << " " << m.name;
     }
   }

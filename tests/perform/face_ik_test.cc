@@ -70,7 +70,8 @@ TEST(FaceIk, PaperJawEntryIsTheJawDerivativeOnTheRigidJaw) {
     model.DeformVertices(x, rigid, &e);
     const PaperJoint joint = model.Joint(jaw, x);
     for (size_t i = 0; i < rigid.size(); ++i)
-      EXPECT_LT((joint.Entry(e[i]) - J.block<3, 1>(3 * i, jaw)).norm(), 1e-3) << "vertex " << rigid[i] << " at " << angle;
+      EXPECT_LT((joint.Entry(e[i]) - J.block<3, 1>(3 * i, jaw)).norm(), 1e-3)
+          << "vertex " << rigid[i] << " at " << angle;
   }
   // A muscle's entry is eq. 2: from the point to the muscle's origin.
   const PaperJoint m = model.Joint(0, model.RestDofs());
@@ -114,7 +115,10 @@ TEST(FaceIk, DlsReachesTheJtResidualInTenTimesFewerIterations) {
   const IkSummary sd = SolveMuscleIk(model, p, {}, &xd);
   int dls_iters = -1;
   for (size_t i = 0; i < sd.rms_history_mm.size(); ++i)
-    if (sd.rms_history_mm[i] <= sj.rms_residual_mm) { dls_iters = static_cast<int>(i); break; }
+    if (sd.rms_history_mm[i] <= sj.rms_residual_mm) {
+      dls_iters = static_cast<int>(i);
+      break;
+    }
   std::printf("JT: %d iterations to %.4f mm (from %.3f); DLS: %d iterations to the same, %.5f mm final\n",
               sj.iterations, sj.rms_residual_mm, sj.rms_history_mm.front(), dls_iters, sd.rms_residual_mm);
   ASSERT_GT(dls_iters, 0);
@@ -138,7 +142,7 @@ TEST(FaceIk, RefinesAHeadFrameThatIsOff) {
   const auto& f = Face();
   const FaceIkModel model(*f.model);
   const Eigen::Vector3d rotation(0.04, -0.02, 0.01);  // 2.6 deg
-  const Eigen::Vector3d shift(1.0, -1.5, 0.5);         // 1.9 mm
+  const Eigen::Vector3d shift(1.0, -1.5, 0.5);        // 1.9 mm
   IkOptions off;
   off.refine_head_frame = false;
   IkOptions exact;  // no prior: the frame is free within its bounds
@@ -155,11 +159,12 @@ TEST(FaceIk, RefinesAHeadFrameThatIsOff) {
     const IkSummary s_off = SolveMuscleIk(model, p, off, &x_off);
     const IkSummary s_on = SolveMuscleIk(model, p, exact, &x_on);
     const IkSummary s_prior = SolveMuscleIk(model, p, {}, &x_prior);  // the defaults: gated, with priors
-    std::printf("seed %u: fixed frame %.3f mm (vertex %.3f); refined %.4f mm (vertex %.3f, %.2f deg); "
-                "default priors %.3f mm (vertex %.3f, %.2f deg)\n",
-                seed, s_off.rms_residual_mm, VertexRms(*f.model, x_off, truth), s_on.rms_residual_mm,
-                VertexRms(*f.model, x_on, truth), s_on.HeadRotationDeg(), s_prior.rms_residual_mm,
-                VertexRms(*f.model, x_prior, truth), s_prior.HeadRotationDeg());
+    std::printf(
+        "seed %u: fixed frame %.3f mm (vertex %.3f); refined %.4f mm (vertex %.3f, %.2f deg); "
+        "default priors %.3f mm (vertex %.3f, %.2f deg)\n",
+        seed, s_off.rms_residual_mm, VertexRms(*f.model, x_off, truth), s_on.rms_residual_mm,
+        VertexRms(*f.model, x_on, truth), s_on.HeadRotationDeg(), s_prior.rms_residual_mm,
+        VertexRms(*f.model, x_prior, truth), s_prior.HeadRotationDeg());
     EXPECT_GT(s_off.rms_residual_mm, 0.5);
     EXPECT_EQ(s_off.HeadRotationDeg(), 0.0);
     // Without a prior the correction is the inverse of the misframing, and the face is recovered.

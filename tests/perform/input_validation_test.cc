@@ -22,10 +22,12 @@ std::string ErrorOf(const nlohmann::json& j) {
 TEST(SetupValidation, IntegersOutOfRangeAreRefusedNotTruncated) {
   nlohmann::json j = SetupToJson(SetupFile{});
   EXPECT_EQ(ErrorOf(j), "");
-  j["correspondences"] = {{"markers", {{{"name", "chin"}, {"vertex", 12}}, {{"name", "nose"}, {"vertex", 1099511627776}}}}};
+  j["correspondences"] = {
+      {"markers", {{{"name", "chin"}, {"vertex", 12}}, {{"name", "nose"}, {"vertex", 1099511627776}}}}};
   const std::string vertex = ErrorOf(j);
   EXPECT_NE(vertex.find("correspondences.markers[1].vertex: 1099511627776 is outside [0, 2147483647]"),
-            std::string::npos) << vertex;
+            std::string::npos)
+      << vertex;
   j["correspondences"]["markers"][1]["vertex"] = 18446744073709551615ull;
   EXPECT_NE(ErrorOf(j).find("markers[1].vertex: 18446744073709551615 is outside"), std::string::npos) << ErrorOf(j);
   j["correspondences"]["markers"][1]["vertex"] = 3.5;

@@ -68,8 +68,10 @@ TEST(LayoutOnMesh, AnotherFaceGetsTheLayoutCarriedOntoIt) {
   double worst = 0;
   for (size_t i = 0; i < names.size(); ++i) {
     exact += *r.correspondences.VertexOf(static_cast<int>(i)) == vertex[i];
-    worst = std::max(worst, static_cast<double>((big.positions_mm[*r.correspondences.VertexOf(static_cast<int>(i))] -
-                                                 big.positions_mm[vertex[i]]).norm()));
+    worst = std::max(
+        worst,
+        static_cast<double>(
+            (big.positions_mm[*r.correspondences.VertexOf(static_cast<int>(i))] - big.positions_mm[vertex[i]]).norm()));
   }
   EXPECT_GE(exact, 12);
   EXPECT_LT(worst, 1.0);

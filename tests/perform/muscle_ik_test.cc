@@ -15,7 +15,7 @@ using testing::ToyFaceModel;
 // Twelve marker vertices spread over the toy face, at least one under every muscle and the jaw.
 std::vector<int> Markers(const ToyFaceModel& m) {
   const std::vector<std::pair<double, double>> xy = {{22, -22}, {-22, -22}, {18, 42}, {-18, 42}, {20, -35}, {-20, -35},
-                                                     {0, -50}, {0, 60}, {35, 10}, {-35, 10}, {10, -26}, {-10, -26}};
+                                                     {0, -50},  {0, 60},    {35, 10}, {-35, 10}, {10, -26}, {-10, -26}};
   std::vector<int> v;
   for (auto [x, y] : xy) v.push_back(m.VertexNear(x, y));
   return v;
@@ -77,9 +77,13 @@ TEST(MuscleIk, JacobianTransposeBaselineConvergesButSlowly) {
   const IkSummary sd = SolveMuscleIk(model, p, {}, &xd);
   int dls_iters = -1;
   for (size_t i = 0; i < sd.rms_history_mm.size(); ++i)
-    if (sd.rms_history_mm[i] <= sj.rms_residual_mm) { dls_iters = static_cast<int>(i); break; }
+    if (sd.rms_history_mm[i] <= sj.rms_residual_mm) {
+      dls_iters = static_cast<int>(i);
+      break;
+    }
   ASSERT_GT(dls_iters, 0);
-  std::printf("JT: %d iterations to %.4f mm; DLS: %d iterations to the same\n", sj.iterations, sj.rms_residual_mm, dls_iters);
+  std::printf("JT: %d iterations to %.4f mm; DLS: %d iterations to the same\n", sj.iterations, sj.rms_residual_mm,
+              dls_iters);
   EXPECT_GE(sj.iterations, 10 * dls_iters);
 }
 

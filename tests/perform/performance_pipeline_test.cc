@@ -106,7 +106,8 @@ TEST(PerformancePipeline, PhysicalModeDrivesTheTissueTowardsTheGeometricFace) {
     for (size_t i = 0; i < geometric.size(); ++i) {
       ASSERT_TRUE(out.positions_mm[i].allFinite());
       sum += (out.positions_mm[i] - geometric[i]).squaredNorm();
-      max_move = std::max(max_move, static_cast<double>((out.positions_mm[i] - f.model->rest().positions_mm[i]).norm()));
+      max_move =
+          std::max(max_move, static_cast<double>((out.positions_mm[i] - f.model->rest().positions_mm[i]).norm()));
     }
     const double rms = std::sqrt(sum / geometric.size());
     if (frame == 0) first = rms;

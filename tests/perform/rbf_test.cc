@@ -28,8 +28,8 @@ Eigen::Vector3d Warp(const Eigen::Vector3d& x) {
   return y;
 }
 
-const RbfKernel kAll[] = {RbfKernel::kBiharmonic, RbfKernel::kTriharmonic, RbfKernel::kThinPlate,
-                          RbfKernel::kGaussian, RbfKernel::kMultiquadric};
+const RbfKernel kAll[] = {RbfKernel::kBiharmonic, RbfKernel::kTriharmonic, RbfKernel::kThinPlate, RbfKernel::kGaussian,
+                          RbfKernel::kMultiquadric};
 
 TEST(Rbf, ExactAtCentresForEveryKernel) {
   const auto src = RandomPoints(30, 1);
@@ -181,13 +181,17 @@ TEST(Rbf, MalformedJsonNamesTheField) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  auto a = j; a["kernel"] = "cubic";
+  auto a = j;
+  a["kernel"] = "cubic";
   expect(a, "setup.rbf.kernel");
-  auto b = j; b["weights"].erase(0);
+  auto b = j;
+  b["weights"].erase(0);
   expect(b, "setup.rbf.weights");
-  auto c = j; c["centres_mm"][3] = {1, "x", 2};
+  auto c = j;
+  c["centres_mm"][3] = {1, "x", 2};
   expect(c, "setup.rbf.centres_mm[3]");
-  auto d = j; d.erase("affine");
+  auto d = j;
+  d.erase("affine");
   expect(d, "setup.rbf.affine");
   EXPECT_THROW(Rbf3d().Map(Eigen::Vector3d::Zero()), Error);
 }

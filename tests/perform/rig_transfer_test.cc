@@ -41,7 +41,8 @@ std::vector<int> InvertedTriangles(const Mesh& rest, const std::vector<Eigen::Ve
   for (const auto& v : p) nan += !v.allFinite();
   for (int i = 0; i < rest.TriangleCount(); ++i) {
     const auto& t = rest.triangles[i];
-    const Eigen::Vector3f n0 = (rest.positions_mm[t(1)] - rest.positions_mm[t(0)]).cross(rest.positions_mm[t(2)] - rest.positions_mm[t(0)]);
+    const Eigen::Vector3f n0 =
+        (rest.positions_mm[t(1)] - rest.positions_mm[t(0)]).cross(rest.positions_mm[t(2)] - rest.positions_mm[t(0)]);
     const Eigen::Vector3f n1 = (p[t(1)] - p[t(0)]).cross(p[t(2)] - p[t(0)]);
     if (n0.norm() > 1e-9f && n0.dot(n1) <= 0.f) inverted.push_back(i);
   }
@@ -111,13 +112,14 @@ TEST(RigTransfer, IctFaceMakesTheSixExpressionsWithoutNanOrFolds) {
     for (int i : folds) {
       const auto& t = ict.triangles[i];
       std::printf("  %s: inverted triangle %d at (%.1f %.1f %.1f) mm, jaw weights %.2f %.2f %.2f\n", name.c_str(), i,
-                  ict.positions_mm[t(0)].x(), ict.positions_mm[t(0)].y(), ict.positions_mm[t(0)].z(),
-                  jaw_weight[t(0)], jaw_weight[t(1)], jaw_weight[t(2)]);
+                  ict.positions_mm[t(0)].x(), ict.positions_mm[t(0)].y(), ict.positions_mm[t(0)].z(), jaw_weight[t(0)],
+                  jaw_weight[t(1)], jaw_weight[t(2)]);
     }
     std::printf("%-9s inverted triangles: %zu of %d\n", name.c_str(), folds.size(), ict.TriangleCount());
     EXPECT_TRUE(folds.empty()) << name;
     double max_move = 0;
-    for (size_t i = 0; i < p.size(); ++i) max_move = std::max(max_move, static_cast<double>((p[i] - ict.positions_mm[i]).norm()));
+    for (size_t i = 0; i < p.size(); ++i)
+      max_move = std::max(max_move, static_cast<double>((p[i] - ict.positions_mm[i]).norm()));
     EXPECT_GT(max_move, 1.0) << name;  // the expression does something
     EXPECT_LT(max_move, 40.0) << name;
   }

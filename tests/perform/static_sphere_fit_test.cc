@@ -18,7 +18,8 @@ void AddShell(Mesh* m, const Eigen::Vector3f& centre, float radius_mm) {
   for (int i = 0; i <= rings; ++i)
     for (int j = 0; j < sectors; ++j) {
       const float th = static_cast<float>(M_PI) * i / rings, ph = 2.f * static_cast<float>(M_PI) * j / sectors;
-      m->positions_mm.push_back(centre + radius_mm * Eigen::Vector3f(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
+      m->positions_mm.push_back(
+          centre + radius_mm * Eigen::Vector3f(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
     }
   for (int i = 0; i < rings; ++i)
     for (int j = 0; j < sectors; ++j) {
@@ -32,7 +33,8 @@ void AddShell(Mesh* m, const Eigen::Vector3f& centre, float radius_mm) {
 void AddSkin(Mesh* m, float z_mm, int half_mm) {
   const int base = m->VertexCount(), n = 2 * half_mm + 1;
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) m->positions_mm.emplace_back(static_cast<float>(j - half_mm), static_cast<float>(i - half_mm), z_mm);
+    for (int j = 0; j < n; ++j)
+      m->positions_mm.emplace_back(static_cast<float>(j - half_mm), static_cast<float>(i - half_mm), z_mm);
   for (int i = 0; i + 1 < n; ++i)
     for (int j = 0; j + 1 < n; ++j) {
       const int a = base + i * n + j;
@@ -64,7 +66,7 @@ int Straddling(const Mesh& m, const face::MuscleRig& rig) {
 TEST(StaticSphereFit, PinsTheEyeballAndTheSkinRestingOnIt) {
   Mesh m;
   AddShell(&m, Eigen::Vector3f::Zero(), 10.f);
-  AddSkin(&m, 10.2f, 20);  // a lid 0.2 mm off the eyeball's pole
+  AddSkin(&m, 10.2f, 20);                     // a lid 0.2 mm off the eyeball's pole
   face::MuscleRig rig = RigWithSphere(12.f);  // warped too big: it cuts the skin
   const int cut_before = Straddling(m, rig);
   EXPECT_GT(cut_before, 50);
@@ -109,7 +111,7 @@ TEST(StaticSphereFit, OnTheDefaultFaceTheEyeballsStayPinnedAsRigged) {
     same += face::IsStatic(rig, p) == face::IsStatic(fitted, p);
   }
   for (const auto& f : fits) {
-    EXPECT_EQ(f.pinned_parts, 1) << f.name;  // the eyeball shell
+    EXPECT_EQ(f.pinned_parts, 1) << f.name;                        // the eyeball shell
     EXPECT_NEAR(f.radius_mm, f.warped_radius_mm, 0.15) << f.name;  // the cornea reaches 13.26 mm
   }
   EXPECT_GT(before, 1600);

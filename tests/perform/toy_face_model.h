@@ -59,7 +59,8 @@ class ToyFaceModel : public IkModel {
     return std::clamp(t, 0.0, 1.0);
   }
 
-  Eigen::Vector3d Deform(const Eigen::VectorXd& x, int vertex, Eigen::Matrix<double, 3, Eigen::Dynamic>* J = nullptr) const {
+  Eigen::Vector3d Deform(const Eigen::VectorXd& x, int vertex,
+                         Eigen::Matrix<double, 3, Eigen::Dynamic>* J = nullptr) const {
     const Eigen::Vector3d v = rest_[vertex];
     const int nm = static_cast<int>(muscles_.size());
     Eigen::Vector3d u = v;

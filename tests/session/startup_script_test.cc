@@ -87,7 +87,7 @@ TEST(StartupScript, StreamOpensBeforeTheRunAndAnUnknownHostEndsTheScript) {
   ASSERT_FALSE(script.Report().empty());
   EXPECT_EQ(script.Report().back(), "Stream: failed");
   EXPECT_NE(s.streaming().error.find("no-such-host.invalid"), std::string::npos);
-  EXPECT_FALSE(s.run().Active());  // the run after it never started
+  EXPECT_FALSE(s.run().Active());    // the run after it never started
   EXPECT_TRUE(s.mapping().Ready());  // what ran before it stays
 }
 

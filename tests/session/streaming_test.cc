@@ -51,9 +51,7 @@ class UdpReceiver {
   int fd_ = -1, port_ = 0;
 };
 
-bool Contains(const std::string& datagram, const std::string& text) {
-  return datagram.find(text) != std::string::npos;
-}
+bool Contains(const std::string& datagram, const std::string& text) { return datagram.find(text) != std::string::npos; }
 
 void MapSyntheticTake(Session& s) {
   ASSERT_TRUE(s.Wait(s.LoadMesh(DefaultFacePath())));

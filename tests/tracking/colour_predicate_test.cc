@@ -25,8 +25,8 @@ TEST(ColourPredicate, TrainsSeparableSamples) {
   EXPECT_GT(sep.precision, 0.99);
   EXPECT_LT(sep.bhattacharyya, 0.05);
   // Held-out samples generalise.
-  const ColourSeparability held = pred.Evaluate(SyntheticStickerSamples(StickerColour::kBlue, 4000, 9),
-                                                SyntheticBackgroundSamples(12000, 10));
+  const ColourSeparability held =
+      pred.Evaluate(SyntheticStickerSamples(StickerColour::kBlue, 4000, 9), SyntheticBackgroundSamples(12000, 10));
   EXPECT_GT(held.recall, 0.97);
   EXPECT_LT(held.false_positive_rate, 0.003);
   // Brightness separation: a dark blue and a bright blue both pass, black does not.
@@ -79,26 +79,23 @@ TEST(ColourPredicate, JsonRoundTripKeepsTheTable) {
   j.erase("min_brightness");
   EXPECT_THROW(ColourPredicate::FromJson(j, "x.json"), Error);
   EXPECT_THROW(ColourPredicate::Load(dir + "/does_not_exist.json"), Error);
-  {
-    std::ofstream(dir + "/broken.json") << "{ not json";
-  }
+  { std::ofstream(dir + "/broken.json") << "{ not json"; }
   EXPECT_THROW(ColourPredicate::Load(dir + "/broken.json"), Error);
 }
 
 TEST(ColourPredicate, ShippedPresetsSeparateTheirColour) {
-  for (StickerColour c : {StickerColour::kBlue, StickerColour::kGreen, StickerColour::kRed,
-                          StickerColour::kYellow}) {
+  for (StickerColour c : {StickerColour::kBlue, StickerColour::kGreen, StickerColour::kRed, StickerColour::kYellow}) {
     const std::string name = StickerColourName(c);
     const std::string path = std::string(FACECAP_SOURCE_DIR) + "/assets/colours/" + name + ".json";
     if (!std::filesystem::exists(path)) GTEST_SKIP() << "preset " << path << " not generated yet";
     const ColourPredicate pred = ColourPredicate::LoadPresetOrFile(name);
-    const ColourSeparability s = pred.Evaluate(SyntheticStickerSamples(c, 3000, 42),
-                                               SyntheticBackgroundSamples(9000, 43));
+    const ColourSeparability s =
+        pred.Evaluate(SyntheticStickerSamples(c, 3000, 42), SyntheticBackgroundSamples(9000, 43));
     EXPECT_GT(s.recall, 0.95) << name;
     EXPECT_LT(s.false_positive_rate, 0.01) << name;
     // Presets do not confuse one sticker colour with another.
-    for (StickerColour other : {StickerColour::kBlue, StickerColour::kGreen, StickerColour::kRed,
-                                StickerColour::kYellow}) {
+    for (StickerColour other :
+         {StickerColour::kBlue, StickerColour::kGreen, StickerColour::kRed, StickerColour::kYellow}) {
       if (other == c) continue;
       EXPECT_FALSE(pred.Accepts(StickerNominalBgr(other))) << name << " accepts " << StickerColourName(other);
     }

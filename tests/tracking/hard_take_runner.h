@@ -16,7 +16,6 @@
 
 namespace facecap::testing {
 
-
 inline bool HaveLayout() { return std::filesystem::exists(AssetPath("markers/default_12.json")); }
 
 // Tracks one take with each configuration (frames rendered once), scores each. A configuration
@@ -56,7 +55,7 @@ inline TrackerOptions Offline() {
 }
 
 inline void Report(HardTakeKind kind, uint64_t seed, const HardTake& take, const std::vector<TakeScore>& s,
-            const std::vector<std::string>& names) {
+                   const std::vector<std::string>& names) {
   std::printf("%s seed %llu (%s)\n", HardTakeKindName(kind), static_cast<unsigned long long>(seed),
               take.description.c_str());
   for (size_t c = 0; c < s.size(); ++c) std::printf("  %-8s %s\n", names[c].c_str(), s[c].Summary().c_str());

@@ -34,7 +34,8 @@ std::pair<std::vector<Eigen::Vector3d>, std::vector<std::string>> PaperAnchors()
   const MarkerLayout layout = testing::PaperLayout();
   std::vector<Eigen::Vector3d> head;
   std::vector<std::string> names;
-  for (int a : layout.AnchorIndices()) head.push_back(layout.markers[a].position_mm), names.push_back(layout.markers[a].name);
+  for (int a : layout.AnchorIndices())
+    head.push_back(layout.markers[a].position_mm), names.push_back(layout.markers[a].name);
   return {head, names};
 }
 
@@ -137,8 +138,8 @@ TEST(HeadFrame, TheSlidingAnchorIsFoundByLeavingEachOut) {
       const auto pose = EstimateHeadPose(now, head, nullptr, names, {}, previous);
       ASSERT_TRUE(pose);
       ASSERT_EQ(pose->sliding.size(), 1u) << "trial " << trial;
-      EXPECT_EQ(pose->sliding[0], slider) << "trial " << trial << ": " << names[slider] << " slid "
-                                          << slide.transpose() << " mm";
+      EXPECT_EQ(pose->sliding[0], slider)
+          << "trial " << trial << ": " << names[slider] << " slid " << slide.transpose() << " mm";
       EXPECT_LT(RotationAngleBetween(pose->camera_from_head.R, truth.R), 1e-6) << "trial " << trial;
     }
   }
@@ -252,7 +253,8 @@ TEST(LayoutFit, LabelsShuffledPointsOfARotatedScaledFace) {
   std::normal_distribution<double> noise(0, 1.5);
   const Eigen::Matrix3d facing = Eigen::Vector3d(1, -1, -1).asDiagonal();
   for (double yaw : {-25.0, 0.0, 30.0}) {
-    const Eigen::Matrix3d R = facing * Eigen::AngleAxisd(yaw * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+    const Eigen::Matrix3d R = facing *
+                              Eigen::AngleAxisd(yaw * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() *
                               Eigen::AngleAxisd(0.15, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     std::vector<int> perm(12);
     std::iota(perm.begin(), perm.end(), 0);

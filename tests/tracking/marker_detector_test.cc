@@ -119,13 +119,12 @@ TEST(MarkerDetector, GrazingStickerWithoutAMedianCoreIsFound) {
   cv::Mat img = testing::SkinBackground(320, 240, 2.0, 13);
   const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
   // Tilted 80, 78 and 76 deg: 1.0-1.5 px wide, 6-7 px tall, one predicate-positive column.
-  const std::vector<Disc> grazing = {{{80.0, 60.6}, 3.6, blue, 0.16},
-                                     {{160.1, 120.2}, 3.2, blue, 0.2},
-                                     {{240.2, 180.4}, 3.0, blue, 0.25}};
+  const std::vector<Disc> grazing = {
+      {{80.0, 60.6}, 3.6, blue, 0.16}, {{160.1, 120.2}, 3.2, blue, 0.2}, {{240.2, 180.4}, 3.0, blue, 0.25}};
   for (const Disc& d : grazing) testing::DrawDisc(&img, d);
   testing::DrawDisc(&img, {{280.4, 100.3}, 1.6, blue});  // a round speck 3 px across: no median core
-  cv::GaussianBlur(img, img, cv::Size(5, 5), 0.6);  // the optical blur of the virtual subject's cameras
-  img.at<cv::Vec3b>(30, 250) = blue;  // a 2 px speck
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 0.6);       // the optical blur of the virtual subject's cameras
+  img.at<cv::Vec3b>(30, 250) = blue;                     // a 2 px speck
   img.at<cv::Vec3b>(30, 251) = blue;
   cv::line(img, cv::Point(20, 200), cv::Point(90, 215), cv::Scalar(blue), 1);  // a hair
   for (int step : {1, 2}) {
@@ -153,8 +152,10 @@ TEST(MarkerDetector, GrazingStickerWithoutAMedianCoreIsFound) {
 TEST(MarkerDetector, RegionCentresAreSearchedDensely) {
   cv::Mat img = testing::SkinBackground(320, 240, 2.0, 14);
   const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
-  const std::vector<Disc> grazing = {{{81.0, 61.0}, 3.4, blue, 0.2}, {{161.0, 122.0}, 3.4, blue, 0.2},
-                                     {{201.0, 183.0}, 3.4, blue, 0.2}, {{61.0, 181.0}, 3.4, blue, 0.2}};
+  const std::vector<Disc> grazing = {{{81.0, 61.0}, 3.4, blue, 0.2},
+                                     {{161.0, 122.0}, 3.4, blue, 0.2},
+                                     {{201.0, 183.0}, 3.4, blue, 0.2},
+                                     {{61.0, 181.0}, 3.4, blue, 0.2}};
   for (const Disc& d : grazing) testing::DrawDisc(&img, d);
   cv::GaussianBlur(img, img, cv::Size(5, 5), 0.6);
   std::vector<cv::Rect> regions;
@@ -196,8 +197,8 @@ TEST(MarkerDetector, RegionsFindTheSameCentroidsAsTheFullImage) {
 TEST(MarkerDetector, StickersAtTheImageCorners) {
   cv::Mat img = testing::SkinBackground(160, 120, 2.0, 15);
   const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);
-  const std::vector<Disc> corners = {{{157.0, 117.0}, 5.0, blue}, {{2.0, 2.0}, 5.0, blue},
-                                     {{157.0, 2.0}, 5.0, blue}, {{2.0, 117.0}, 5.0, blue}};
+  const std::vector<Disc> corners = {
+      {{157.0, 117.0}, 5.0, blue}, {{2.0, 2.0}, 5.0, blue}, {{157.0, 2.0}, 5.0, blue}, {{2.0, 117.0}, 5.0, blue}};
   for (const Disc& d : corners) testing::DrawDisc(&img, d);
   ASSERT_TRUE(Blue().Accepts(img.at<cv::Vec3b>(119, 159)));
   std::vector<cv::Rect> regions;

@@ -98,7 +98,7 @@ TEST(MarkerTracker, HandOcclusionOf15FramesCarriesWithoutSwapsAndReacquires) {
   take.expression_mm = 2.0;
   take.occluded = {5, 8, 10};  // cheek_l, mouth_l, lip_lower under the hand
   take.occlude_from = 12;
-  take.occlude_to = 26;        // 15 frames
+  take.occlude_to = 26;  // 15 frames
   const RunResult r = RunTake(&tracker, rig, layout, 36, take);
   EXPECT_EQ(r.swaps, 0);
   EXPECT_EQ(r.occluded_frames, 3 * 15);

@@ -89,7 +89,7 @@ TEST(Triangulation, RecoversPointsWithinMicronsAndRefinesNoisyOnes) {
     EXPECT_LE(b->reprojection_error_px, a->reprojection_error_px + 1e-9);
   }
   EXPECT_LT(gn_reproj, dlt_reproj);  // the refinement lowers the reprojection error it minimises
-  EXPECT_LT(gn_err / n, 2.2);  // 0.3 px noise at 0.45-0.9 m, 120 mm baseline: depth sigma ~ z^2 / (f b) * 0.42 px
+  EXPECT_LT(gn_err / n, 2.2);        // 0.3 px noise at 0.45-0.9 m, 120 mm baseline: depth sigma ~ z^2 / (f b) * 0.42 px
   EXPECT_LT(gn_err, 1.05 * dlt_err);
 }
 

@@ -3,8 +3,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <opencv2/core.hpp>
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <random>
 #include <vector>
 

@@ -3,10 +3,10 @@
 // synthetic views of a chessboard; then tracking against the subject's truth.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <Eigen/Geometry>
 #include <filesystem>
 
 #include "facecap/calib/stereo_calibration.h"
@@ -61,11 +61,12 @@ const StereoRig& CalibratedRig(const SyntheticSubject& subject) {
     for (const auto& v : views) l.push_back(v.frame.left), r.push_back(v.frame.right);
     const auto result = calib::CalibrateStereoImages(l, r, target);
     const StereoRig& truth = subject.rig();
-    std::printf("calibrated: baseline %.3f (truth %.3f) mm, fx %.2f/%.2f (truth %.2f/%.2f), "
-                "left cx %.2f cy %.2f (truth %.2f %.2f), stereo rms %.3f px\n",
-                result.rig.rig.BaselineMm(), truth.BaselineMm(), result.rig.rig.left.fx_px, result.rig.rig.right.fx_px,
-                truth.left.fx_px, truth.right.fx_px, result.rig.rig.left.cx_px, result.rig.rig.left.cy_px,
-                truth.left.cx_px, truth.left.cy_px, result.summary.rms_px);
+    std::printf(
+        "calibrated: baseline %.3f (truth %.3f) mm, fx %.2f/%.2f (truth %.2f/%.2f), "
+        "left cx %.2f cy %.2f (truth %.2f %.2f), stereo rms %.3f px\n",
+        result.rig.rig.BaselineMm(), truth.BaselineMm(), result.rig.rig.left.fx_px, result.rig.rig.right.fx_px,
+        truth.left.fx_px, truth.right.fx_px, result.rig.rig.left.cx_px, result.rig.rig.left.cy_px, truth.left.cx_px,
+        truth.left.cy_px, result.summary.rms_px);
     return result.rig.rig;
   }();
   return rig;

@@ -35,25 +35,25 @@ inline MarkerLayout PaperLayout() {
 
 struct TakeFrame {
   cv::Mat left, right;
-  Rigid3d camera_from_head;                 // truth (head = layout frame)
-  std::vector<Eigen::Vector3d> in_camera;   // truth marker centres
-  std::vector<Eigen::Vector3d> in_head;     // truth, deformed, head frame
+  Rigid3d camera_from_head;                // truth (head = layout frame)
+  std::vector<Eigen::Vector3d> in_camera;  // truth marker centres
+  std::vector<Eigen::Vector3d> in_head;    // truth, deformed, head frame
   std::vector<bool> visible_left, visible_right;
 };
 
 struct TakeOptions {
   double distance_mm = 650;
-  double yaw_deg = 12, pitch_deg = 6, roll_deg = 4;   // amplitudes of the head motion
+  double yaw_deg = 12, pitch_deg = 6, roll_deg = 4;  // amplitudes of the head motion
   double sway_mm = 10;
-  double expression_mm = 0;                           // amplitude of non-anchor motion
-  std::set<int> occluded;                             // markers hidden ...
-  int occlude_from = -1, occlude_to = -1;             // ... in frames [from, to]
+  double expression_mm = 0;                // amplitude of non-anchor motion
+  std::set<int> occluded;                  // markers hidden ...
+  int occlude_from = -1, occlude_to = -1;  // ... in frames [from, to]
   double noise_sigma = 2.0;
   double marker_radius_mm = 3.5;
 };
 
-inline TakeFrame RenderTakeFrame(const StereoRig& rig, const MarkerLayout& layout, int frame,
-                                 const TakeOptions& o, uint32_t seed = 1) {
+inline TakeFrame RenderTakeFrame(const StereoRig& rig, const MarkerLayout& layout, int frame, const TakeOptions& o,
+                                 uint32_t seed = 1) {
   TakeFrame f;
   const double t = frame / 30.0, k = M_PI / 180;
   const Eigen::Matrix3d facing = Eigen::Vector3d(1, -1, -1).asDiagonal();
@@ -64,9 +64,9 @@ inline TakeFrame RenderTakeFrame(const StereoRig& rig, const MarkerLayout& layou
           .toRotationMatrix();
   f.camera_from_head.R = facing * motion;
   // The layout origin sits ~90 mm behind the face front; keep the face at distance_mm.
-  f.camera_from_head.t_mm = Eigen::Vector3d(o.sway_mm * std::sin(2 * M_PI * 0.2 * t),
-                                            o.sway_mm * 0.6 * std::sin(2 * M_PI * 0.33 * t),
-                                            o.distance_mm + 90 + o.sway_mm * std::sin(2 * M_PI * 0.15 * t));
+  f.camera_from_head.t_mm =
+      Eigen::Vector3d(o.sway_mm * std::sin(2 * M_PI * 0.2 * t), o.sway_mm * 0.6 * std::sin(2 * M_PI * 0.33 * t),
+                      o.distance_mm + 90 + o.sway_mm * std::sin(2 * M_PI * 0.15 * t));
   f.left = SkinBackground(rig.left.width_px, rig.left.height_px, o.noise_sigma, seed * 7919 + frame * 2);
   f.right = SkinBackground(rig.right.width_px, rig.right.height_px, o.noise_sigma, seed * 7919 + frame * 2 + 1);
   const cv::Vec3b blue = StickerNominalBgr(StickerColour::kBlue);

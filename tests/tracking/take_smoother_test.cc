@@ -26,7 +26,8 @@ Eigen::Vector3d MarkerInHead(int m, double t) {  // expressions: up to ~25 mm/s
 
 // A take of `frames` frames at 30 Hz with noisy raw positions (sigma_mm per axis), tracked with a
 // pass-through filter: head-frame positions and the pose as the tracker reports them.
-std::vector<TrackedFrame> NoisyTake(int frames, double sigma_mm, uint32_t seed, std::vector<std::vector<Eigen::Vector3d>>* truth) {
+std::vector<TrackedFrame> NoisyTake(int frames, double sigma_mm, uint32_t seed,
+                                    std::vector<std::vector<Eigen::Vector3d>>* truth) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0, sigma_mm);
   std::vector<TrackedFrame> out;
@@ -152,8 +153,9 @@ TEST(PoseFilter, OneEuroFollowsATurnAndStillsJitter) {
     Rigid3d p;
     p.R = Eigen::AngleAxisd(noise(rng), Eigen::Vector3d::UnitX()).toRotationMatrix();
     const Rigid3d out = filter.Update(p, f / 30.0);
-    if (f > 20) still_err += RotationAngleBetween(out.R, Eigen::Matrix3d::Identity()),
-                raw_err += RotationAngleBetween(p.R, Eigen::Matrix3d::Identity());
+    if (f > 20)
+      still_err += RotationAngleBetween(out.R, Eigen::Matrix3d::Identity()),
+          raw_err += RotationAngleBetween(p.R, Eigen::Matrix3d::Identity());
   }
   EXPECT_LT(still_err, 0.7 * raw_err);
   // A fast turn (2 rad/s): the filtered pose stays within 2 degrees of the head.

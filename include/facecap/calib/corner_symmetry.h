@@ -17,8 +17,8 @@ struct CornerSymmetryOptions {
   double presmooth_sigma_px = 1.2;  // Gaussian applied before sampling (bilinear interpolation noise)
   int radius_px = 7;                // half-size of the square window; keep below half the corner spacing
   int max_iterations = 10;
-  double max_shift_px = 2.0;        // a refinement moving further than this from the guess fails
-  void Check() const;               // throws facecap::Error naming the bad option
+  double max_shift_px = 2.0;  // a refinement moving further than this from the guess fails
+  void Check() const;         // throws facecap::Error naming the bad option
 };
 
 // Refines corners (pixels) of a CV_8UC1 image in place. Returns, per corner, whether it converged

@@ -17,9 +17,9 @@ struct LmOptions {
   double parameter_tolerance = 1e-12;  // ... or the step is below this relative to |x|
   double gradient_tolerance = 1e-14;   // ... or max |J^T r| is below this
   double initial_lambda = 1e-3;
-  Eigen::VectorXd lower, upper;  // box bounds (empty = none); same size as x when set
-  Eigen::VectorXd typical;       // typical |x_j| for the difference step (empty = 1)
-  double difference_step = 1e-6; // relative central-difference step
+  Eigen::VectorXd lower, upper;   // box bounds (empty = none); same size as x when set
+  Eigen::VectorXd typical;        // typical |x_j| for the difference step (empty = 1)
+  double difference_step = 1e-6;  // relative central-difference step
   // False with a reason when sizes or values are inconsistent for a problem of n parameters.
   bool IsValid(int n, std::string* error) const;
 };
@@ -33,8 +33,7 @@ using IterationCallback = std::function<bool(int iteration, double cost)>;
 
 // Minimises from *x (projected into the bounds first); *x holds the best point found. Invalid
 // options give converged = false with the reason in message (nothing thrown).
-Summary SolveLeastSquares(const ResidualFunction& residuals, Eigen::VectorXd* x,
-                          const LmOptions& options = {}, const JacobianFunction& jacobian = {},
-                          const IterationCallback& callback = {});
+Summary SolveLeastSquares(const ResidualFunction& residuals, Eigen::VectorXd* x, const LmOptions& options = {},
+                          const JacobianFunction& jacobian = {}, const IterationCallback& callback = {});
 
 }  // namespace facecap::calib

@@ -16,7 +16,7 @@
 namespace facecap::calib {
 
 struct RigErrors {
-  double left_rms_px = -1;           // reprojection RMS of the left camera
+  double left_rms_px = -1;  // reprojection RMS of the left camera
   double right_rms_px = -1;
   double stereo_rms_px = -1;         // joint stereo reprojection RMS
   double epipolar_rms_px = -1;       // distance of right points to their epipolar lines

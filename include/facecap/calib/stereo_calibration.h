@@ -55,10 +55,10 @@ struct ViewReport {
 };
 
 struct StereoCalibrationResult {
-  RigFile rig;                          // cameras, right_from_left, method, errors
-  std::vector<ViewReport> views;        // one per observation, in input order
+  RigFile rig;                            // cameras, right_from_left, method, errors
+  std::vector<ViewReport> views;          // one per observation, in input order
   std::vector<Rigid3d> left_from_target;  // per used view
-  Summary summary;                      // converged / message of the stereo refinement; rms_px = stereo RMS
+  Summary summary;                        // converged / message of the stereo refinement; rms_px = stereo RMS
 };
 
 // Called with (fraction done in [0, 1], stage); return false to cancel (throws facecap::Error
@@ -68,16 +68,14 @@ using ProgressCallback = std::function<bool(double fraction, const std::string& 
 // Calibrates from detections. Views where either side was not found are listed as rejected with
 // the detector's reason. Throws facecap::Error for mismatched image sizes, fewer than
 // options.min_views usable views, or a failed solve.
-StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& observations,
-                                        const PlanarTarget& target, cv::Size image_size,
-                                        const StereoCalibrationOptions& options = {},
+StereoCalibrationResult CalibrateStereo(const std::vector<StereoObservation>& observations, const PlanarTarget& target,
+                                        cv::Size image_size, const StereoCalibrationOptions& options = {},
                                         const ProgressCallback& progress = {});
 
 // Detects the target in image pairs (CV_8UC1/CV_8UC3, same size) and calibrates. names[i] labels
 // pair i in the report (may be empty).
 StereoCalibrationResult CalibrateStereoImages(const std::vector<cv::Mat>& left_images,
-                                              const std::vector<cv::Mat>& right_images,
-                                              const PlanarTarget& target,
+                                              const std::vector<cv::Mat>& right_images, const PlanarTarget& target,
                                               const StereoCalibrationOptions& options = {},
                                               const std::vector<std::string>& names = {},
                                               const ProgressCallback& progress = {});

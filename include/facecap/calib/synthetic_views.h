@@ -20,18 +20,18 @@ struct TargetPoseOptions {
   double max_tilt_rad = 0.6;                            // target normal vs the viewing direction
   double max_roll_rad = 3.14159;                        // in-plane rotation
   double margin_px = 12;                                // every sheet corner this far inside both images
-  void Check() const;  // throws facecap::Error when out of range
+  void Check() const;                                   // throws facecap::Error when out of range
 };
 
 // `count` poses left_from_target (target frame: plane z = 0, mm) at which the whole sheet of
 // `target` is inside both images of `rig` with the printed side facing both cameras. Deterministic
 // for a seed. Throws facecap::Error if the options admit no such pose (after many tries).
-std::vector<Rigid3d> RandomTargetPoses(const StereoRig& rig, const PlanarTarget& target, int count,
-                                       uint64_t seed, const TargetPoseOptions& options = {});
+std::vector<Rigid3d> RandomTargetPoses(const StereoRig& rig, const PlanarTarget& target, int count, uint64_t seed,
+                                       const TargetPoseOptions& options = {});
 
 // True when every corner of the target's sheet projects inside `camera` with `margin_px` and the
 // printed side faces it.
-bool SheetFullyVisible(const CameraIntrinsics& camera, const Rigid3d& camera_from_target,
-                       const PlanarTarget& target, double margin_px);
+bool SheetFullyVisible(const CameraIntrinsics& camera, const Rigid3d& camera_from_target, const PlanarTarget& target,
+                       double margin_px);
 
 }  // namespace facecap::calib

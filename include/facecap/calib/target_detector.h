@@ -32,12 +32,10 @@ struct TargetDetection {
 
 // Detects `target` in a CV_8UC1 or CV_8UC3 image. Throws facecap::Error for an empty image or an
 // unsupported type; not finding the target is not an error.
-TargetDetection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
-                             const DetectionOptions& options = {});
+TargetDetection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const DetectionOptions& options = {});
 
 // The circles30 detector on its own (grey CV_8UC1 image).
-TargetDetection DetectCircles30(const cv::Mat& grey, const PlanarTarget& target,
-                                const DetectionOptions& options = {});
+TargetDetection DetectCircles30(const cv::Mat& grey, const PlanarTarget& target, const DetectionOptions& options = {});
 
 // Sub-pixel centre of a dark blob near `guess_px` by grey-level moments: weights (paper - I) /
 // (paper - ink) inside radius `radius_px` around the guess, with paper and ink levels estimated

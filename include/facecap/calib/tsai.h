@@ -62,13 +62,12 @@ double TsaiRmsPx(const TsaiCamera& camera, const std::vector<TsaiPoint>& points)
 // Tsai for the start, then LM over the shared f, kappa1, Cx, Cy and every view's pose. sx stays at
 // the sensor's value. views[i] are the points of view i (target frame, zw = 0).
 struct TsaiMultiViewResult {
-  TsaiCamera camera;                      // intrinsics; camera_from_world = view 0's pose
+  TsaiCamera camera;                        // intrinsics; camera_from_world = view 0's pose
   std::vector<Rigid3d> camera_from_target;  // per view
   std::vector<double> view_rms_px;
   Summary summary;
 };
-TsaiMultiViewResult CalibrateTsaiMultiView(const std::vector<std::vector<TsaiPoint>>& views,
-                                           const TsaiSensor& sensor, const TsaiOptions& options = {},
-                                           const IterationCallback& callback = {});
+TsaiMultiViewResult CalibrateTsaiMultiView(const std::vector<std::vector<TsaiPoint>>& views, const TsaiSensor& sensor,
+                                           const TsaiOptions& options = {}, const IterationCallback& callback = {});
 
 }  // namespace facecap::calib

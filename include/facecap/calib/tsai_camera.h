@@ -19,12 +19,12 @@ namespace facecap::calib {
 
 // The sensor constants of a camera (from its data sheet), and the a-priori image centre and scale.
 struct TsaiSensor {
-  double Ncx = 0;     // sensor elements in X
-  double Nfx = 0;     // pixels in a frame-grabber line
-  double dx_mm = 0;   // centre-to-centre distance of sensor elements in X
-  double dy_mm = 0;   // ... in Y
-  double dpx_mm = 0;  // effective X pixel size, dx * Ncx / Nfx
-  double dpy_mm = 0;  // effective Y pixel size (= dy)
+  double Ncx = 0;               // sensor elements in X
+  double Nfx = 0;               // pixels in a frame-grabber line
+  double dx_mm = 0;             // centre-to-centre distance of sensor elements in X
+  double dy_mm = 0;             // ... in Y
+  double dpx_mm = 0;            // effective X pixel size, dx * Ncx / Nfx
+  double dpy_mm = 0;            // effective Y pixel size (= dy)
   double cx_px = 0, cy_px = 0;  // initial image centre (usually the frame centre)
   double sx = 1.0;              // initial horizontal scale factor
   // Throws facecap::Error naming the bad constant (non-positive, or dpx inconsistent with dx Ncx/Nfx).

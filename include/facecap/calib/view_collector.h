@@ -16,19 +16,19 @@
 namespace facecap::calib {
 
 struct ViewCollectorOptions {
-  double min_sharpness = 0.2;        // contrast-normalised edge gradient (1/px); a Gaussian blur of
-                                     // sigma gives ~0.4 / sigma, so 0.2 rejects sigma > ~2 px
-  double min_pose_change = 0.08;     // mean point displacement vs every kept view, as a fraction of
-                                     // the image diagonal (left image)
+  double min_sharpness = 0.2;                // contrast-normalised edge gradient (1/px); a Gaussian blur of
+                                             // sigma gives ~0.4 / sigma, so 0.2 rejects sigma > ~2 px
+  double min_pose_change = 0.08;             // mean point displacement vs every kept view, as a fraction of
+                                             // the image diagonal (left image)
   int coverage_cols = 8, coverage_rows = 6;  // coverage map cells
-  void Check() const;                // throws facecap::Error when out of range
+  void Check() const;                        // throws facecap::Error when out of range
 };
 
 struct ViewVerdict {
   bool accepted = false;
-  std::string reason;       // why not ("left: target not fully seen: ...", "blurry (0.12 < 0.2)", "same pose as view 3")
-  double sharpness = 0;     // the lower of the two images
-  double pose_change = 0;   // to the nearest kept view (fraction of the diagonal); 1 when none kept
+  std::string reason;      // why not ("left: target not fully seen: ...", "blurry (0.12 < 0.2)", "same pose as view 3")
+  double sharpness = 0;    // the lower of the two images
+  double pose_change = 0;  // to the nearest kept view (fraction of the diagonal); 1 when none kept
 };
 
 // Contrast-normalised sharpness of the target region: the 98th-percentile gradient magnitude divided

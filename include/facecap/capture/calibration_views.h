@@ -18,17 +18,17 @@ struct CalibrationViewOptions {
   int views = 12;
   uint64_t seed = 1;
   double min_distance_mm = 450, max_distance_mm = 850;  // target centre, along the rig axis
-  double max_tilt_rad = 0.6;       // about the target's x and y axes
-  double max_roll_rad = 0.3;       // about its normal
-  double margin_px = 15;           // every feature at least this far inside both images
-  capture::TargetRenderOptions render;  // supersampling, blur, noise (seeded per view)
-  void Check() const;              // throws facecap::Error naming the bad option
+  double max_tilt_rad = 0.6;                            // about the target's x and y axes
+  double max_roll_rad = 0.3;                            // about its normal
+  double margin_px = 15;                                // every feature at least this far inside both images
+  capture::TargetRenderOptions render;                  // supersampling, blur, noise (seeded per view)
+  void Check() const;                                   // throws facecap::Error naming the bad option
 };
 
 struct CalibrationView {
-  StereoFrame frame;                          // BGR images, index = view number
-  Rigid3d left_from_target;                   // target frame: plane z = 0, mm
-  std::vector<Eigen::Vector2d> left_px;       // target.points_mm projected, distorted pixels
+  StereoFrame frame;                     // BGR images, index = view number
+  Rigid3d left_from_target;              // target frame: plane z = 0, mm
+  std::vector<Eigen::Vector2d> left_px;  // target.points_mm projected, distorted pixels
   std::vector<Eigen::Vector2d> right_px;
 };
 

@@ -24,15 +24,15 @@ const char* SessionStateName(SessionState state);
 // A snapshot of the session for the UI.
 struct SessionStats {
   SessionState state = SessionState::kIdle;
-  std::string message;            // last error or end-of-stream reason
-  SourceInfo info;                // valid from kRunning on
-  double fps = 0;                 // delivered frames per second, smoothed over ~1 s
-  int64_t frames = 0;             // frames delivered by the source
-  int64_t source_dropped = 0;     // the source's own drops (unpaired frames)
-  double skew_ms = 0;             // right - left timestamp of the latest frame
-  double max_abs_skew_ms = 0;     // since Start
+  std::string message;         // last error or end-of-stream reason
+  SourceInfo info;             // valid from kRunning on
+  double fps = 0;              // delivered frames per second, smoothed over ~1 s
+  int64_t frames = 0;          // frames delivered by the source
+  int64_t source_dropped = 0;  // the source's own drops (unpaired frames)
+  double skew_ms = 0;          // right - left timestamp of the latest frame
+  double max_abs_skew_ms = 0;  // since Start
   bool recording = false;
-  TakeWriterStats writer;         // of the current or last recording
+  TakeWriterStats writer;  // of the current or last recording
   double recording_seconds = 0;
 };
 

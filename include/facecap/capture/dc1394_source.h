@@ -12,23 +12,23 @@
 #include <thread>
 #include <vector>
 
-#include "facecap/capture/live_pair_queue.h"
 #include "facecap/capture/iidc_format.h"
+#include "facecap/capture/live_pair_queue.h"
 #include "facecap/capture/stereo_source.h"
 
 namespace facecap {
 
 struct Dc1394Options {
-  uint64_t left_guid = 0;    // 0 = the first camera on the bus
-  uint64_t right_guid = 0;   // 0 = the second camera on the bus
+  uint64_t left_guid = 0;   // 0 = the first camera on the bus
+  uint64_t right_guid = 0;  // 0 = the second camera on the bus
   int width_px = 640, height_px = 480;
   IidcColorCoding coding = IidcColorCoding::kYuv422;
-  double rate_hz = 30;       // 15 or 30 for the Fire-i
+  double rate_hz = 30;  // 15 or 30 for the Fire-i
   int iso_speed_mbps = 400;
-  int dma_buffers = 4;       // ring buffer depth per camera
+  int dma_buffers = 4;                       // ring buffer depth per camera
   std::vector<IidcFeatureSetting> features;  // set in manual mode (locked), in order
-  double timeout_s = 2.0;    // no frame for this long = camera gone
-  void Check() const;        // throws facecap::Error naming the bad option
+  double timeout_s = 2.0;                    // no frame for this long = camera gone
+  void Check() const;                        // throws facecap::Error naming the bad option
 };
 
 struct IidcCameraInfo {

@@ -25,8 +25,8 @@ struct PairingResult {
 // is dropped. With flush = false, frames whose decision depends on a frame not yet seen are left
 // pending (consumed_* stop before them); flush = true decides everything (end of stream).
 // Throws facecap::Error for unsorted or non-finite timestamps or max_skew_s <= 0.
-PairingResult PairByTimestamp(const std::vector<double>& left_s, const std::vector<double>& right_s,
-                              double max_skew_s, bool flush);
+PairingResult PairByTimestamp(const std::vector<double>& left_s, const std::vector<double>& right_s, double max_skew_s,
+                              bool flush);
 
 // Streaming use of PairByTimestamp: push frames from each camera's thread (under the caller's
 // lock), pop completed stereo frames. At most max_pending frames wait per side (a camera that

@@ -25,8 +25,8 @@ size_t IidcFrameBytes(int width_px, int height_px, IidcColorCoding coding);
 // Converts a raw IIDC frame to 8-bit BGR (`bgr` is (re)allocated). YUV uses the IIDC byte order
 // (U Y V Y for 4:2:2) and ITU-R BT.601 with full-range Y, as libdc1394's own converter.
 // Throws facecap::Error when `bytes` does not match the size and coding.
-void ConvertIidcToBgr(const uint8_t* data, size_t bytes, int width_px, int height_px,
-                      IidcColorCoding coding, cv::Mat* bgr);
+void ConvertIidcToBgr(const uint8_t* data, size_t bytes, int width_px, int height_px, IidcColorCoding coding,
+                      cv::Mat* bgr);
 
 // Format-0 video mode for a size and coding; nullopt when IIDC format 0 has no such mode.
 std::optional<dc1394video_mode_t> IidcVideoMode(int width_px, int height_px, IidcColorCoding coding);

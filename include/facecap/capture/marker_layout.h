@@ -18,12 +18,12 @@ namespace facecap {
 
 struct MarkerSpec {
   std::string name;
-  std::string anchor;                       // landmark it was placed from, when "anchor" is a name
-  bool is_anchor = false;                   // "anchor": true = a rigid marker (head-pose reference)
-  std::string colour = "blue";              // as written in the file (a name, "#RRGGBB" or "[r, g, b]")
-  Eigen::Vector3d colour_bgr{200, 90, 25};  // printed sticker colour, 0..255 reflectance
+  std::string anchor;                                     // landmark it was placed from, when "anchor" is a name
+  bool is_anchor = false;                                 // "anchor": true = a rigid marker (head-pose reference)
+  std::string colour = "blue";                            // as written in the file (a name, "#RRGGBB" or "[r, g, b]")
+  Eigen::Vector3d colour_bgr{200, 90, 25};                // printed sticker colour, 0..255 reflectance
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  // mesh frame, before snapping
-  int vertex = -1;                          // mesh vertex it sits on, after SnapMarkersToMesh
+  int vertex = -1;                                        // mesh vertex it sits on, after SnapMarkersToMesh
 };
 
 // Parses a colour as described above; throws facecap::Error naming `where` when malformed.

@@ -12,7 +12,7 @@ namespace facecap {
 enum class PlaybackRate { kAsFastAsPossible, kRecorded };
 
 struct PlaybackOptions {
-  bool loop = false;                                // wrap to frame 0 instead of ending
+  bool loop = false;  // wrap to frame 0 instead of ending
   PlaybackRate rate = PlaybackRate::kAsFastAsPossible;
 };
 

@@ -1,8 +1,8 @@
 // One stereo frame as every capture source yields it, and the description of a source.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 
 namespace facecap {
@@ -10,11 +10,11 @@ namespace facecap {
 // A synchronised pair of images. Timestamps are seconds on the source's clock (steady clock for
 // live cameras, the recorded times for takes, frame / rate for the synthetic subject).
 struct StereoFrame {
-  cv::Mat left;                 // CV_8UC3, BGR
-  cv::Mat right;                // CV_8UC3, BGR, same size as left
-  double left_time_s = 0.0;     // capture time of the left image
-  double right_time_s = 0.0;    // capture time of the right image
-  int64_t index = 0;            // frame number in the stream, from 0
+  cv::Mat left;               // CV_8UC3, BGR
+  cv::Mat right;              // CV_8UC3, BGR, same size as left
+  double left_time_s = 0.0;   // capture time of the left image
+  double right_time_s = 0.0;  // capture time of the right image
+  int64_t index = 0;          // frame number in the stream, from 0
 
   double SkewS() const { return right_time_s - left_time_s; }
   // True when both images are non-empty 8-bit BGR of the same size.

@@ -34,8 +34,8 @@ const char* StatusCodeName(SourceStatus::Code code);
 // Counters a source keeps while streaming (what the Capture panel shows).
 struct SourceCounters {
   int64_t frames_delivered = 0;
-  int64_t frames_dropped = 0;   // unpaired or lost frames, summed over both cameras
-  double last_skew_s = 0.0;     // right - left timestamp of the last delivered pair
+  int64_t frames_dropped = 0;  // unpaired or lost frames, summed over both cameras
+  double last_skew_s = 0.0;    // right - left timestamp of the last delivered pair
 };
 
 // A stereo source. Life cycle: Open -> Start -> Read* -> Stop (-> Start ...) -> destructor.

@@ -12,8 +12,7 @@ namespace facecap {
 class SyntheticSource : public PlaybackSource {
  public:
   // `frame_count` frames (>= 1). Throws facecap::Error for a null subject or frame_count < 1.
-  SyntheticSource(std::shared_ptr<const SyntheticSubject> subject, int64_t frame_count,
-                  PlaybackOptions options = {});
+  SyntheticSource(std::shared_ptr<const SyntheticSubject> subject, int64_t frame_count, PlaybackOptions options = {});
 
   SourceStatus Open() override;
   SourceInfo Info() const override;
@@ -24,9 +23,7 @@ class SyntheticSource : public PlaybackSource {
  protected:
   int64_t FrameCount() const override { return frame_count_; }
   SourceStatus LoadFrame(int64_t index, StereoFrame* frame) override;
-  double FrameTimeS(int64_t index) const override {
-    return static_cast<double>(index) / subject_->options().rate_hz;
-  }
+  double FrameTimeS(int64_t index) const override { return static_cast<double>(index) / subject_->options().rate_hz; }
 
  private:
   std::shared_ptr<const SyntheticSubject> subject_;

@@ -26,11 +26,11 @@ namespace facecap {
 // intrinsics, mild radial distortion.
 struct VirtualRigOptions {
   int width_px = 640, height_px = 480;
-  double focal_px = 770;            // left camera; the right one is 0.6 % longer
+  double focal_px = 770;  // left camera; the right one is 0.6 % longer
   std::array<double, 5> dist = {-0.08, 0.05, 0.0, 0.0, 0.0};
   double baseline_mm = 120;
-  double vergence_rad = 0.15;       // total angle between the optical axes
-  void Check() const;               // throws facecap::Error naming the bad option
+  double vergence_rad = 0.15;  // total angle between the optical axes
+  void Check() const;          // throws facecap::Error naming the bad option
 };
 // The rig and the pose of the rig-centre frame (midway between the cameras, z forward).
 struct VirtualRig {
@@ -57,10 +57,10 @@ struct OccluderOptions {
 // gain(t) = 1 + gain_amplitude * sin(2 pi t / period_s + phase_rad), and blended towards the
 // colour cast by w(t) = (1 - cos(2 pi t / period_s)) / 2: channel k x (1 + w (cast_bgr[k] - 1)).
 struct LightDriftOptions {
-  double gain_amplitude = 0;                 // 0.4 = +-40 % brightness
+  double gain_amplitude = 0;  // 0.4 = +-40 % brightness
   double period_s = 4;
   double phase_rad = 0;
-  Eigen::Vector3d cast_bgr{1, 1, 1};         // channel gains at full cast (e.g. {0.9, 1, 1.1}: warmer)
+  Eigen::Vector3d cast_bgr{1, 1, 1};  // channel gains at full cast (e.g. {0.9, 1, 1.1}: warmer)
   bool enabled() const { return gain_amplitude != 0 || cast_bgr != Eigen::Vector3d(1, 1, 1); }
   // Per-channel BGR multiplier at time t_s.
   Eigen::Vector3d GainAt(double t_s) const;
@@ -68,27 +68,27 @@ struct LightDriftOptions {
 
 struct SyntheticOptions {
   VirtualRigOptions rig;
-  double face_distance_mm = 650;     // from the rig centre to the front of the face at rest
+  double face_distance_mm = 650;  // from the rig centre to the front of the face at rest
   double marker_diameter_mm = 7;
-  int marker_supersample = 8;        // s x s coverage samples per pixel for marker discs (2..16)
-  double min_facing_cos = 0.1;       // a disc whose normal is further from the view ray is hidden
+  int marker_supersample = 8;                 // s x s coverage samples per pixel for marker discs (2..16)
+  double min_facing_cos = 0.1;                // a disc whose normal is further from the view ray is hidden
   double visible_fraction_threshold = 0.999;  // truth "visible": this much of the disc is unoccluded
   Eigen::Vector3d skin_bgr{110, 145, 205};    // skin reflectance, 0..255
-  double skin_texture = 0.05;        // relative albedo variation (pores/freckles), deterministic
+  double skin_texture = 0.05;                 // relative albedo variation (pores/freckles), deterministic
   Eigen::Vector3d background_bgr{55, 60, 62};
   Eigen::Vector3d light_direction_in_centre{-0.35, -0.45, -0.82};  // towards the light, rig-centre frame
-  double ambient = 0.35, diffuse = 0.7;   // Lambert: ambient + diffuse * max(0, n.l)
-  double blur_sigma_px = 0.6;        // optical blur (Gaussian), 0 = none
-  double noise_sigma = 2.0;          // additive Gaussian sensor noise, grey levels, 0 = none
-  double motion_blur_exposure = 0;   // exposure as a fraction of the frame interval (0 = none): the
-                                     // image is smeared along the head's image motion over
-                                     // [t - e/2, t + e/2] (centred, so a blurred centroid stays at t)
+  double ambient = 0.35, diffuse = 0.7;                            // Lambert: ambient + diffuse * max(0, n.l)
+  double blur_sigma_px = 0.6;                                      // optical blur (Gaussian), 0 = none
+  double noise_sigma = 2.0;         // additive Gaussian sensor noise, grey levels, 0 = none
+  double motion_blur_exposure = 0;  // exposure as a fraction of the frame interval (0 = none): the
+                                    // image is smeared along the head's image motion over
+                                    // [t - e/2, t + e/2] (centred, so a blurred centroid stays at t)
   LightDriftOptions light_drift;
-  double rate_hz = 30;               // frame i is at time i / rate_hz
+  double rate_hz = 30;  // frame i is at time i / rate_hz
   uint64_t seed = 1;
-  bool draw_markers = true;          // false renders the bare face (tests, marker-free plates)
+  bool draw_markers = true;  // false renders the bare face (tests, marker-free plates)
   OccluderOptions occluder;
-  void Check() const;                // throws facecap::Error naming the bad option
+  void Check() const;  // throws facecap::Error naming the bad option
 };
 
 // Per-frame input from the caller: the deformed face (mesh frame, mm; empty = rest shape) and an
@@ -120,10 +120,10 @@ void PerturbMarkerPlacement(std::vector<MarkerSpec>* markers, double max_offset_
 // What one camera sees of one marker.
 struct MarkerView {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // disc centre, distorted pixels (as detected)
-  bool in_image = false;        // projects inside the image
-  bool facing = false;          // normal towards the camera (cos > min_facing_cos)
-  double visible_fraction = 0;  // unoccluded share of the disc's covered area (0 when not facing)
-  bool visible = false;         // facing, in image and visible_fraction >= threshold
+  bool in_image = false;                            // projects inside the image
+  bool facing = false;                              // normal towards the camera (cos > min_facing_cos)
+  double visible_fraction = 0;                      // unoccluded share of the disc's covered area (0 when not facing)
+  bool visible = false;                             // facing, in image and visible_fraction >= threshold
 };
 
 struct MarkerTruth {
@@ -137,9 +137,9 @@ struct MarkerTruth {
 struct SyntheticTruth {
   int64_t frame = 0;
   double time_s = 0;
-  Rigid3d left_from_mesh;             // head pose
+  Rigid3d left_from_mesh;  // head pose
   std::vector<MarkerTruth> markers;
-  std::vector<double> contractions;   // as given by the deformation callback
+  std::vector<double> contractions;  // as given by the deformation callback
   bool occluder_present = false;
 };
 nlohmann::json SyntheticTruthToJson(const SyntheticTruth& truth);

@@ -29,13 +29,13 @@ struct TakeMetadata {
   std::string source_description;
   int width_px = 0;
   int height_px = 0;
-  double rate_hz = 0.0;              // nominal rate of the source; 0 = unknown
-  std::string start_time_utc;        // ISO 8601, "2024-05-01T12:00:00.123Z"
-  int64_t frame_count = 0;           // frames written so far (may lag the timestamps after a crash)
-  int64_t dropped_frames = 0;        // frames the writer's queue refused
-  bool complete = false;             // true once the writer closed normally
-  std::string error;                 // why recording stopped early, empty otherwise
-  std::optional<StereoRig> rig;      // when the cameras were calibrated / synthetic
+  double rate_hz = 0.0;                             // nominal rate of the source; 0 = unknown
+  std::string start_time_utc;                       // ISO 8601, "2024-05-01T12:00:00.123Z"
+  int64_t frame_count = 0;                          // frames written so far (may lag the timestamps after a crash)
+  int64_t dropped_frames = 0;                       // frames the writer's queue refused
+  bool complete = false;                            // true once the writer closed normally
+  std::string error;                                // why recording stopped early, empty otherwise
+  std::optional<StereoRig> rig;                     // when the cameras were calibrated / synthetic
   nlohmann::json extra = nlohmann::json::object();  // source settings (synthetic seed, ...)
   // "png" (lossless, compressed) or "bmp" (lossless, raw 24-bit BGR: the fastest to write,
   // issue 15); the frames' file extension.

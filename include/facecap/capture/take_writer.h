@@ -20,14 +20,14 @@
 namespace facecap {
 
 struct TakeWriterOptions {
-  std::string directory;            // created if missing; must not already hold a take
-  int queue_capacity = 16;          // frames waiting to be written; >= 1
+  std::string directory;    // created if missing; must not already hold a take
+  int queue_capacity = 16;  // frames waiting to be written; >= 1
   // zlib level 0..9, lossless at every level. 0 (stored, no deflate search) takes about half the
   // CPU of level 1 per frame at ~1.7x its disk (issue 15; docs/benchmarks.md).
   int png_compression = 0;
-  bool sync_to_disk = false;        // fsync each file: survives power loss, not only a crash
-  int metadata_every_frames = 15;   // how often take.json's frame_count is refreshed; >= 1
-  bool block_when_full = false;     // offline sources (synthetic, files): Push waits instead of dropping
+  bool sync_to_disk = false;       // fsync each file: survives power loss, not only a crash
+  int metadata_every_frames = 15;  // how often take.json's frame_count is refreshed; >= 1
+  bool block_when_full = false;    // offline sources (synthetic, files): Push waits instead of dropping
   // "png" or "bmp": raw 24-bit BGR frames, lossless with no encoding cost (several times faster than
   // PNG level 0, ~1.7x its disk); live recording (`record` from cameras) uses "bmp".
   std::string image_format = "png";
@@ -36,13 +36,13 @@ struct TakeWriterOptions {
 };
 
 struct TakeWriterStats {
-  int64_t frames_pushed = 0;    // Push calls
-  int64_t frames_written = 0;   // frames whose timestamps line is on disk
-  int64_t frames_dropped = 0;   // refused because the queue was full or the writer had failed
-  int64_t bytes_written = 0;    // image + truth bytes
+  int64_t frames_pushed = 0;   // Push calls
+  int64_t frames_written = 0;  // frames whose timestamps line is on disk
+  int64_t frames_dropped = 0;  // refused because the queue was full or the writer had failed
+  int64_t bytes_written = 0;   // image + truth bytes
   int queue_depth = 0;
-  bool failed = false;          // a write failed; recording stopped
-  std::string error;            // the failure ("disk full: ...")
+  bool failed = false;  // a write failed; recording stopped
+  std::string error;    // the failure ("disk full: ...")
 };
 
 class TakeWriter {

@@ -14,8 +14,8 @@ struct TestHeadOptions {
   double nose_height_mm = 22;   // Gaussian bump along +Z at (0, nose_y_mm)
   double nose_sigma_mm = 11;
   double nose_y_mm = -5;
-  int columns = 64;             // samples in longitude (-100 deg .. +100 deg)
-  int rows = 56;                // samples in latitude (-70 deg .. +75 deg)
+  int columns = 64;  // samples in longitude (-100 deg .. +100 deg)
+  int rows = 56;     // samples in latitude (-70 deg .. +75 deg)
   // Throws facecap::Error for non-positive sizes or fewer than 4 rows/columns.
   void Check() const;
 };

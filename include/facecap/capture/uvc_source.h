@@ -17,23 +17,23 @@
 namespace facecap {
 
 struct UvcOptions {
-  int left_device = 0;            // /dev/videoN
+  int left_device = 0;  // /dev/videoN
   int right_device = 1;
   int width_px = 640, height_px = 480;
   double rate_hz = 30;
-  std::string fourcc = "MJPG";    // requested pixel format ("" = driver default)
-  bool manual_exposure = true;    // auto exposure off
-  double exposure = -1;           // driver units; < 0 keeps the current value
+  std::string fourcc = "MJPG";  // requested pixel format ("" = driver default)
+  bool manual_exposure = true;  // auto exposure off
+  double exposure = -1;         // driver units; < 0 keeps the current value
   bool autofocus_off = true;
   bool auto_white_balance_off = true;
-  double gone_after_s = 2.0;      // no frame from a camera for this long = camera gone
-  void Check() const;             // throws facecap::Error naming the bad option
+  double gone_after_s = 2.0;  // no frame from a camera for this long = camera gone
+  void Check() const;         // throws facecap::Error naming the bad option
 };
 
 // A V4L2 video node found on this machine.
 struct UvcDevice {
-  int index = 0;          // N of /dev/videoN
-  std::string name;       // from /sys/class/video4linux/videoN/name
+  int index = 0;     // N of /dev/videoN
+  std::string name;  // from /sys/class/video4linux/videoN/name
 };
 // Lists /dev/video* nodes (metadata nodes included: opening one simply fails). Empty when none.
 std::vector<UvcDevice> ListUvcDevices();

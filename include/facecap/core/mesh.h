@@ -28,8 +28,7 @@ struct Mesh {
 std::vector<Eigen::Vector3f> ComputeVertexNormals(const Mesh& mesh);
 // Same, for deformed positions sharing the mesh's triangles (per frame, no allocation if sized).
 void ComputeVertexNormals(const std::vector<Eigen::Vector3f>& positions_mm,
-                          const std::vector<Eigen::Vector3i>& triangles,
-                          std::vector<Eigen::Vector3f>* normals);
+                          const std::vector<Eigen::Vector3i>& triangles, std::vector<Eigen::Vector3f>* normals);
 
 // Bounds of the mesh's vertices; all zero for an empty mesh.
 Bounds ComputeBounds(const std::vector<Eigen::Vector3f>& positions_mm);

@@ -13,15 +13,15 @@ enum class TargetKind { kChessboard, kAsymmetricCircles, kCircles30 };
 
 struct PlanarTarget {
   TargetKind kind = TargetKind::kChessboard;
-  std::string spec;                       // e.g. "chessboard:9x6:25" or "circles30"
-  std::vector<Eigen::Vector3d> points_mm; // features in detection order, z = 0 (target frame)
-  int cols = 0, rows = 0;                 // inner corners / grid size, where the kind has a grid
-  double pitch_mm = 0;                    // square size or circle spacing
-  double circle_radius_mm = 0;            // circle targets
-  std::vector<double> radii_mm;           // per-point circle radius (circle kinds; circles30 has
-                                          // larger orientation marks), same order as points_mm
-  double width_mm = 0, height_mm = 0;     // printed extent, margins included; the sheet spans
-  Eigen::Vector2d sheet_origin_mm{0, 0};  // [origin, origin + (width, height)] in target x, y
+  std::string spec;                        // e.g. "chessboard:9x6:25" or "circles30"
+  std::vector<Eigen::Vector3d> points_mm;  // features in detection order, z = 0 (target frame)
+  int cols = 0, rows = 0;                  // inner corners / grid size, where the kind has a grid
+  double pitch_mm = 0;                     // square size or circle spacing
+  double circle_radius_mm = 0;             // circle targets
+  std::vector<double> radii_mm;            // per-point circle radius (circle kinds; circles30 has
+                                           // larger orientation marks), same order as points_mm
+  double width_mm = 0, height_mm = 0;      // printed extent, margins included; the sheet spans
+  Eigen::Vector2d sheet_origin_mm{0, 0};   // [origin, origin + (width, height)] in target x, y
 
   // Printed reflectance at a point of the plane (target frame, mm): 0 = black ink, 1 = white paper;
   // outside the sheet returns -1. Used to print the target and to render it synthetically.

@@ -57,9 +57,9 @@ class FaceModel {
   void CheckDofs(const std::vector<double>& dofs) const;
   Mesh rest_;
   MuscleRig rig_;
-  std::vector<std::vector<int>> affected_;                   // per DOF
+  std::vector<std::vector<int>> affected_;                       // per DOF
   std::vector<std::vector<Eigen::Vector3f>> unit_displacement_;  // per muscle, parallel to affected_
-  std::vector<float> jaw_weight_;                            // per vertex
+  std::vector<float> jaw_weight_;                                // per vertex
   // By vertex: the muscles that move it and their unit displacements (CSR).
   std::vector<int> vertex_begin_;
   std::vector<int> vertex_muscle_;

@@ -50,7 +50,7 @@ struct Muscle {
   Eigen::Vector3f semi_axes_mm = Eigen::Vector3f::Ones();
   Eigen::Vector3f major_axis = Eigen::Vector3f::UnitX();  // unit
   Eigen::Vector3f minor_axis = Eigen::Vector3f::UnitY();  // unit, orthogonal to major_axis
-  double squeeze = 0.3;   // 0..0.95: never pulls a vertex across the centre
+  double squeeze = 0.3;                                   // 0..0.95: never pulls a vertex across the centre
   // Squeeze along the minor axis when it differs (NaN: the same as squeeze); -0.95..0.95, negative
   // opens (the lips' funnel, the eyelids' widening).
   double squeeze_minor = std::numeric_limits<double>::quiet_NaN();
@@ -82,7 +82,7 @@ struct Jaw {
   Eigen::Vector3f neck_point_mm = Eigen::Vector3f::Zero();
   Eigen::Vector3f neck_normal = -Eigen::Vector3f::UnitY();  // unit, pointing away from the jaw
   double neck_blend_mm = 12.0;
-  double neck_fade_mm = 0.0;                           // > 0: geodesic neck fade over this length
+  double neck_fade_mm = 0.0;                                   // > 0: geodesic neck fade over this length
   Eigen::Vector3f slide_mm_per_rad = Eigen::Vector3f::Zero();  // hinge translation per rad (0: a pure hinge)
 };
 

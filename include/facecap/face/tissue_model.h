@@ -30,34 +30,36 @@ namespace facecap::face {
 
 struct TissueOptions {
   double fascia_depth_mm = 3.0;
-  double skull_depth_mm = 8.0;         // (kept for the file format; the anchor sits at the fascia)
-  double node_mass = 1.0;              // per node (arbitrary units; only ratios matter)
-  double k_epidermis = 40.0;           // per epidermis edge
-  double k_fascia = 20.0;              // per fascia edge
-  double k_dermis = 30.0;              // epidermis-fascia vertical
-  double k_dermis_shear = 10.0;        // epidermis-fascia cross springs
-  double k_dermis_offset = 30.0;       // epidermis-fascia offset: E = k/2 |(e - f) - (its rest, carried by the jaw)|^2
-  double k_fascia_skull = 20.0;        // fascia-skull anchor
-  double k_bend = 0.0;                 // springs across each epidermis edge (its two opposite vertices; was 10, k_smooth replaces them)
-  double k_volume = 100.0;             // per epidermis-fascia prism: E = k/2 (V - V0)^2 / |dV0/dx|^2 (0 = off)
-  double k_area = 70.0;                // per epidermis triangle: E = k/2 (s0 - s)^2 / |ds/dx|^2 at rest, below s0 (0 = off)
-  double k_smooth = 100.0;             // linearised bending: E = k/2 sum_v |(L u)_v|^2, u = skin - its skull-carried rest (0 = off)
-  double area_floor = 0.6;             // s0: the signed area ratio (along the rest normal) below which it acts
-  double biphasic_strain = 0.15;       // beyond this stretch a spring is ...
-  double biphasic_factor = 3.0;        // ... this many times stiffer (tension only: collagen)
-  double compression_yield = 0.1;      // sheet springs saturate in compression at k * this * rest (0 = linear)
+  double skull_depth_mm = 8.0;    // (kept for the file format; the anchor sits at the fascia)
+  double node_mass = 1.0;         // per node (arbitrary units; only ratios matter)
+  double k_epidermis = 40.0;      // per epidermis edge
+  double k_fascia = 20.0;         // per fascia edge
+  double k_dermis = 30.0;         // epidermis-fascia vertical
+  double k_dermis_shear = 10.0;   // epidermis-fascia cross springs
+  double k_dermis_offset = 30.0;  // epidermis-fascia offset: E = k/2 |(e - f) - (its rest, carried by the jaw)|^2
+  double k_fascia_skull = 20.0;   // fascia-skull anchor
+  double k_bend =
+      0.0;  // springs across each epidermis edge (its two opposite vertices; was 10, k_smooth replaces them)
+  double k_volume = 100.0;  // per epidermis-fascia prism: E = k/2 (V - V0)^2 / |dV0/dx|^2 (0 = off)
+  double k_area = 70.0;     // per epidermis triangle: E = k/2 (s0 - s)^2 / |ds/dx|^2 at rest, below s0 (0 = off)
+  double k_smooth =
+      100.0;  // linearised bending: E = k/2 sum_v |(L u)_v|^2, u = skin - its skull-carried rest (0 = off)
+  double area_floor = 0.6;         // s0: the signed area ratio (along the rest normal) below which it acts
+  double biphasic_strain = 0.15;   // beyond this stretch a spring is ...
+  double biphasic_factor = 3.0;    // ... this many times stiffer (tension only: collagen)
+  double compression_yield = 0.1;  // sheet springs saturate in compression at k * this * rest (0 = linear)
   double muscle_gain = 2.0;
-  double damping_per_s = 4.0;          // linear drag on every node's velocity (about 2 sqrt(lambda_min): docs/face.md)
+  double damping_per_s = 4.0;  // linear drag on every node's velocity (about 2 sqrt(lambda_min): docs/face.md)
   double frame_dt_s = 1.0 / 60.0;
-  double safety = 0.45;                // fraction of the stability limit dt*omega < 2
+  double safety = 0.45;  // fraction of the stability limit dt*omega < 2
   // Static settle (tissue_settle.cc), once the DOFs are held:
-  int settle_after_frames = 45;        // frames of unchanged DOFs before it starts (0 = never: dynamics only)
-  int settle_work_per_frame = 2;       // passes (Hessian products, force/energy evaluations) per frame, about 6 ms
-  double settle_tolerance = 0.01;      // residual force (max-norm) at which it stops
-  int settle_cg_iterations = 300;      // conjugate-gradient iterations per Newton step, at most
-  double settle_cg_tolerance = 0.01;   // relative (L2) residual that ends a Newton step's CG solve
-  double settle_max_step_mm = 1.0;     // initial trust radius: largest node move of a Newton step (adapts 1/64..16x)
-  void Check() const;                  // throws facecap::Error naming a field out of range
+  int settle_after_frames = 45;       // frames of unchanged DOFs before it starts (0 = never: dynamics only)
+  int settle_work_per_frame = 2;      // passes (Hessian products, force/energy evaluations) per frame, about 6 ms
+  double settle_tolerance = 0.01;     // residual force (max-norm) at which it stops
+  int settle_cg_iterations = 300;     // conjugate-gradient iterations per Newton step, at most
+  double settle_cg_tolerance = 0.01;  // relative (L2) residual that ends a Newton step's CG solve
+  double settle_max_step_mm = 1.0;    // initial trust radius: largest node move of a Newton step (adapts 1/64..16x)
+  void Check() const;                 // throws facecap::Error naming a field out of range
 };
 
 // What a frame did.
@@ -65,8 +67,8 @@ struct TissueFrameSummary {
   int substeps = 0;
   double residual_force = 0.0;  // max |net force| over free nodes at the end of the frame
   double kinetic_energy = 0.0;
-  bool finite = true;           // false: a non-finite state was rolled back (never expected)
-  bool settling = false;        // the static settle ran this frame (held DOFs; velocities zero)
+  bool finite = true;     // false: a non-finite state was rolled back (never expected)
+  bool settling = false;  // the static settle ran this frame (held DOFs; velocities zero)
 };
 
 // Settling to equilibrium (an iterative solve).
@@ -153,8 +155,8 @@ class TissueModel {
   struct SettleState {
     SettlePhase phase = SettlePhase::kOff;
     std::vector<Eigen::Vector3f> step, r, z, p, q, trial, trial_force;
-    double energy = 0;                       // U at pos_
-    double rz = 0, r0 = 0, previous_r0 = 0, eta = 0.5;  // CG
+    double energy = 0;                                       // U at pos_
+    double rz = 0, r0 = 0, previous_r0 = 0, eta = 0.5;       // CG
     double radius = 1, slope = 0, curvature = 0, alpha = 1;  // trust region (mm) and line search
     int cg = 0, halvings = 0, newton_steps = 0;
   };
@@ -162,35 +164,35 @@ class TissueModel {
   const FaceModel& model_;
   TissueOptions options_;
   int vertex_count_ = 0;
-  std::vector<int> free_vertices_;            // simulated skin vertices
-  std::vector<int> node_of_vertex_;           // mesh vertex -> free index (-1: static)
-  std::vector<int> jaw_skull_;                // free indices whose skull anchor the jaw moves
-  std::vector<Eigen::Vector3f> pos_, vel_;    // free nodes (epidermis then fascia)
-  std::vector<Eigen::Vector3f> skull_rest_, skull_;  // one per free vertex
-  std::vector<Spring> springs_;               // between free nodes
-  std::vector<Spring> skull_springs_;         // a = fascia node, b = skull index
-  std::vector<Prism> prisms_;                 // volume (layer thickness) preservation
-  std::vector<SkinTriangle> triangles_;       // in-plane area/orientation of the epidermis
+  std::vector<int> free_vertices_;                     // simulated skin vertices
+  std::vector<int> node_of_vertex_;                    // mesh vertex -> free index (-1: static)
+  std::vector<int> jaw_skull_;                         // free indices whose skull anchor the jaw moves
+  std::vector<Eigen::Vector3f> pos_, vel_;             // free nodes (epidermis then fascia)
+  std::vector<Eigen::Vector3f> skull_rest_, skull_;    // one per free vertex
+  std::vector<Spring> springs_;                        // between free nodes
+  std::vector<Spring> skull_springs_;                  // a = fascia node, b = skull index
+  std::vector<Prism> prisms_;                          // volume (layer thickness) preservation
+  std::vector<SkinTriangle> triangles_;                // in-plane area/orientation of the epidermis
   std::vector<int> smooth_offset_, smooth_neighbour_;  // per epidermis node: its free mesh neighbours (CSR)
-  std::vector<float> smooth_weight_;          // per epidermis node: 1 / its mesh degree
-  std::vector<float> smooth_diagonal_;        // per epidermis node: (L^T L)_ii
-  std::vector<Eigen::Vector3f> skin_reference_;  // per epidermis node: its rest position carried by the jaw
+  std::vector<float> smooth_weight_;                   // per epidermis node: 1 / its mesh degree
+  std::vector<float> smooth_diagonal_;                 // per epidermis node: (L^T L)_ii
+  std::vector<Eigen::Vector3f> skin_reference_;        // per epidermis node: its rest position carried by the jaw
   mutable std::vector<Eigen::Vector3f> smooth_u_, smooth_r_;  // scratch
-  std::vector<Eigen::Vector3f> muscle_force_; // per fascia node (index f)
-  std::vector<Eigen::Vector3f> previous_load_;  // SetDofs' scratch: the muscle forces before
-  std::vector<Eigen::Vector3f> epidermis_;    // output, per mesh vertex
+  std::vector<Eigen::Vector3f> muscle_force_;                 // per fascia node (index f)
+  std::vector<Eigen::Vector3f> previous_load_;                // SetDofs' scratch: the muscle forces before
+  std::vector<Eigen::Vector3f> epidermis_;                    // output, per mesh vertex
   std::vector<double> dofs_;
   int substeps_ = 1;
   double dt_ = 0.0;
   mutable std::vector<Eigen::Vector3f> force_;
-  mutable bool force_valid_ = false;  // force_ holds the forces at pos_ (reused by the next substep)
-  std::vector<SpringCurvature> curvature_;                 // per spring, at the linearisation point
+  mutable bool force_valid_ = false;        // force_ holds the forces at pos_ (reused by the next substep)
+  std::vector<SpringCurvature> curvature_;  // per spring, at the linearisation point
   std::vector<std::array<Eigen::Vector3f, 6>> prism_gradient_;  // per prism, dV/dx there
-  std::vector<float> prism_excess_;                        // per prism, V - V0 there
-  std::vector<float> triangle_ratio_;                      // per skin triangle, s there
+  std::vector<float> prism_excess_;                             // per prism, V - V0 there
+  std::vector<float> triangle_ratio_;                           // per skin triangle, s there
   SettleState settle_;
-  int held_frames_ = 0;  // frames stepped since the DOFs last changed
-  std::vector<Eigen::Matrix3f> block_inverse_;             // per node, inverse 3x3 diagonal block
+  int held_frames_ = 0;                         // frames stepped since the DOFs last changed
+  std::vector<Eigen::Matrix3f> block_inverse_;  // per node, inverse 3x3 diagonal block
 };
 
 }  // namespace facecap::face

@@ -29,7 +29,7 @@ struct C3dFile {
   int parameter_block = 0, key = 0, point_count = 0, analog_per_frame = 0;
   int first_frame = 0, last_frame = 0, max_gap = 0, data_start_block = 0;
   float header_scale = 0, header_rate = 0;
-  int processor_type = 0;     // 84 Intel, 85 DEC, 86 MIPS
+  int processor_type = 0;  // 84 Intel, 85 DEC, 86 MIPS
   int parameter_blocks = 0;
   std::map<std::string, C3dParameter> parameters;  // "POINT:RATE", ...
   MarkerTrajectories trajectories;                 // residual in |scale| units; -1 gaps

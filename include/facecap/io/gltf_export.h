@@ -20,8 +20,8 @@ struct MeshAnimation {
   std::string name = "face";
   std::vector<Eigen::Vector3f> rest_positions_mm;
   std::vector<Eigen::Vector3i> triangles;
-  std::vector<double> times_s;                             // increasing, one per frame
-  std::vector<std::vector<Eigen::Vector3f>> frames_mm;     // positions per frame, same count as rest
+  std::vector<double> times_s;                          // increasing, one per frame
+  std::vector<std::vector<Eigen::Vector3f>> frames_mm;  // positions per frame, same count as rest
   // The head's rigid motion (perform/head_motion.h: world_from_mesh, translation relative to the
   // first frame), animated on the mesh's node: empty, or one per frame.
   std::vector<Eigen::Quaternionf> head_rotations;
@@ -42,7 +42,7 @@ struct GltfExportReport {
   int keyframes = 0;
   int vertices = 0;
   int triangles = 0;
-  size_t bytes = 0;            // file size
+  size_t bytes = 0;  // file size
   double duration_s = 0.0;
 };
 
@@ -83,22 +83,22 @@ GlbAnimation ReadAnimatedGlb(const std::string& path, double units_per_mm = 0.00
 
 // Options for the compact export.
 struct CompactGlbOptions {
-  double tolerance_mm = 0.05;   // every vertex of every frame stays within this of the input
-  int subsample_frames = 160;   // frames the first basis is computed from (principal components)
-  int max_components = 400;     // the basis never grows beyond this (then the error is reported)
-  bool write_normals = true;    // rest normals and per-component normal offsets (least squares)
+  double tolerance_mm = 0.05;  // every vertex of every frame stays within this of the input
+  int subsample_frames = 160;  // frames the first basis is computed from (principal components)
+  int max_components = 400;    // the basis never grows beyond this (then the error is reported)
+  bool write_normals = true;   // rest normals and per-component normal offsets (least squares)
   double units_per_mm = 0.001;
   bool IsValid(std::string* error) const;
 };
 
 struct CompactGlbReport {
   int frames = 0;
-  int components = 0;          // morph targets written (a component whose weights take both signs
-                               // is two: players clamp weights to [0, 1])
-  int components_grown = 0;    // added while verifying frames outside the subsample
-  int moving_vertices = 0;     // vertices that move at all (the sparse targets' entries)
+  int components = 0;        // morph targets written (a component whose weights take both signs
+                             // is two: players clamp weights to [0, 1])
+  int components_grown = 0;  // added while verifying frames outside the subsample
+  int moving_vertices = 0;   // vertices that move at all (the sparse targets' entries)
   int vertices = 0;
-  double max_error_mm = 0;     // worst vertex of any frame, reconstruction vs input
+  double max_error_mm = 0;  // worst vertex of any frame, reconstruction vs input
   size_t bytes = 0;
   double duration_s = 0;
 };

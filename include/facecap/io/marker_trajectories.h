@@ -17,9 +17,9 @@ struct MarkerTrajectories {
   int64_t first_frame = 1;  // 1-based frame number of frames[0] (C3D and TRC count from 1)
   struct Sample {
     std::optional<Eigen::Vector3d> position_mm;  // nullopt = gap
-    double residual = -1;                         // >0 measured, 0 carried, -1 gap
+    double residual = -1;                        // >0 measured, 0 carried, -1 gap
   };
-  std::vector<std::vector<Sample>> frames;        // frames x labels
+  std::vector<std::vector<Sample>> frames;  // frames x labels
 
   int frame_count() const { return static_cast<int>(frames.size()); }
   // Throws facecap::Error for no labels, duplicate/empty labels, rows of the wrong length,

@@ -20,12 +20,12 @@
 namespace facecap::perform {
 
 struct ActorFitOptions {
-  int outer_iterations = 4;        // IK / rig alternations
-  double max_shift_mm = 6.0;       // bound on each attachment point's move (mesh mm)
-  double shift_sigma_mm = 3.0;     // prior: a shift of this size costs as much as 1 mm^2 of residual per marker
+  int outer_iterations = 4;     // IK / rig alternations
+  double max_shift_mm = 6.0;    // bound on each attachment point's move (mesh mm)
+  double shift_sigma_mm = 3.0;  // prior: a shift of this size costs as much as 1 mm^2 of residual per marker
   double min_scale = 0.7, max_scale = 1.4;  // bounds on the zone and fall-off scales
-  double scale_sigma = 0.15;       // prior on log-free scale change
-  double min_activation = 0.05;    // a muscle is fitted only when some expression uses it this much
+  double scale_sigma = 0.15;                // prior on log-free scale change
+  double min_activation = 0.05;             // a muscle is fitted only when some expression uses it this much
   bool IsValid(std::string* error) const;
 };
 

@@ -19,14 +19,14 @@ namespace facecap::perform {
 
 // Which layer follows the IK: none (pure muscles) or the surface RBF above.
 enum class CorrectiveKind { kNone, kSurface };
-const char* CorrectiveKindName(CorrectiveKind kind);                        // "none", "surface"
+const char* CorrectiveKindName(CorrectiveKind kind);                         // "none", "surface"
 std::optional<CorrectiveKind> ParseCorrectiveKind(const std::string& name);  // nullopt for unknown
 
 struct CorrectiveOptions {
   CorrectiveKind kind = CorrectiveKind::kSurface;
-  double radius_mm = 70.0;        // R: support of the kernel, surface mm (docs/perform.md: 35-90 mm measured)
-  double regularisation = 1e-3;   // added to the kernel matrix' diagonal (relative; 0 = exact)
-  double bound_factor = 1.0;      // a vertex's correction <= this x the frame's largest residual
+  double radius_mm = 70.0;       // R: support of the kernel, surface mm (docs/perform.md: 35-90 mm measured)
+  double regularisation = 1e-3;  // added to the kernel matrix' diagonal (relative; 0 = exact)
+  double bound_factor = 1.0;     // a vertex's correction <= this x the frame's largest residual
   // The pipeline: spread the residual to the markers as measured (true), or to the targets the IK
   // fitted after its head-frame refinement (false; the face then follows that rigid correction).
   bool to_measured_targets = true;

@@ -26,7 +26,7 @@ class Correspondences {
   // or a negative vertex. Two markers may not share a vertex: the earlier one is cleared and its
   // index returned, so the UI can say so.
   std::optional<int> Set(int marker, int vertex);
-  void Clear(int marker);   // throws for a marker out of range
+  void Clear(int marker);  // throws for a marker out of range
   void ClearAll();
   int AssignedCount() const;
   bool IsComplete() const { return AssignedCount() == marker_count(); }
@@ -71,13 +71,12 @@ struct CorrespondenceSuggestion {
 // vertex: the marker nearest its vertex keeps it, the other takes its next nearest. Markers whose neutral
 // position is NaN (never seen) stay unassigned. Throws facecap::Error for mismatched sizes, fewer
 // than 3 usable anchors, collinear anchors, an empty mesh or a candidate vertex out of range.
-CorrespondenceSuggestion SuggestCorrespondences(
-    const std::vector<std::string>& marker_names,
-    const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
-    const std::vector<Eigen::Vector3d>& canonical_in_mesh_mm,
-    const std::vector<int>& anchor_indices,
-    const std::vector<Eigen::Vector3f>& mesh_positions_mm,
-    const std::vector<int>& candidate_vertices = {},
-    const SuggestOptions& options = {});
+CorrespondenceSuggestion SuggestCorrespondences(const std::vector<std::string>& marker_names,
+                                                const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
+                                                const std::vector<Eigen::Vector3d>& canonical_in_mesh_mm,
+                                                const std::vector<int>& anchor_indices,
+                                                const std::vector<Eigen::Vector3f>& mesh_positions_mm,
+                                                const std::vector<int>& candidate_vertices = {},
+                                                const SuggestOptions& options = {});
 
 }  // namespace facecap::perform

@@ -51,38 +51,36 @@ ExpressionShape MixExpressions(const Mesh& neutral, const std::vector<const Expr
                                const std::vector<double>& weights);
 
 struct EvaluationOptions {
-  MarkerLayout layout;              // empty (no markers) = the default 12 (assets/markers/default_12.json)
+  MarkerLayout layout;                 // empty (no markers) = the default 12 (assets/markers/default_12.json)
   std::optional<face::MuscleRig> rig;  // a rig for the neutral mesh; none = the default rig carried onto it
-  std::string rig_path;             // or a rig file for the default face, carried onto the neutral ("" = default)
-  PipelineOptions pipeline;         // as `facecap perform` uses them by default
-  double moved_threshold_mm = 0.5;  // vertices moved less than this are not compared
+  std::string rig_path;                // or a rig file for the default face, carried onto the neutral ("" = default)
+  PipelineOptions pipeline;            // as `facecap perform` uses them by default
+  double moved_threshold_mm = 0.5;     // vertices moved less than this are not compared
   bool IsValid(std::string* error) const;
 };
 
 // Sums for one set of compared vertices.
 struct ScoreSums {
   int vertices = 0;
-  double displacement_sq = 0;  // sum |scan - neutral|^2, mm^2
-  double error_sq = 0;         // sum |solved - scan|^2, mm^2
+  double displacement_sq = 0;    // sum |scan - neutral|^2, mm^2
+  double error_sq = 0;           // sum |solved - scan|^2, mm^2
   double baseline_error_sq = 0;  // sum |rbf - scan|^2, mm^2
   double Explained() const { return displacement_sq > 0 ? 1.0 - error_sq / displacement_sq : 1.0; }
-  double BaselineExplained() const {
-    return displacement_sq > 0 ? 1.0 - baseline_error_sq / displacement_sq : 1.0;
-  }
+  double BaselineExplained() const { return displacement_sq > 0 ? 1.0 - baseline_error_sq / displacement_sq : 1.0; }
   void Add(const ScoreSums& o);
 };
 
 struct ExpressionScore {
   std::string name;
   ScoreSums all;
-  std::vector<ScoreSums> regions;   // parallel to ExpressionEvaluator::RegionNames()
-  double max_marker_move_mm = 0;    // the largest marker displacement of the expression
-  double ik_rms_mm = 0;             // muscle IK residual at the markers (RMS)
-  double final_rms_mm = 0;          // residual of the output mesh at the markers (after the corrective layer)
-  double rms_error_mm = 0;          // RMS error over the compared vertices
+  std::vector<ScoreSums> regions;             // parallel to ExpressionEvaluator::RegionNames()
+  double max_marker_move_mm = 0;              // the largest marker displacement of the expression
+  double ik_rms_mm = 0;                       // muscle IK residual at the markers (RMS)
+  double final_rms_mm = 0;                    // residual of the output mesh at the markers (after the corrective layer)
+  double rms_error_mm = 0;                    // RMS error over the compared vertices
   std::vector<double> marker_ik_residual_mm;  // per marker, the muscle IK's |vertex - target|
   std::vector<double> marker_move_mm;         // per marker, how far the expression moves it
-  Eigen::VectorXd dofs;             // the solved contractions and jaw
+  Eigen::VectorXd dofs;                       // the solved contractions and jaw
 };
 
 struct EvaluationReport {
@@ -90,9 +88,9 @@ struct EvaluationReport {
   ScoreSums overall;
   std::vector<ScoreSums> regions;
   std::vector<std::string> region_names;
-  double mean_ik_rms_mm = 0;      // mean over the expressions
+  double mean_ik_rms_mm = 0;  // mean over the expressions
   double mean_final_rms_mm = 0;
-  int worse_than_baseline = 0;    // expressions whose explained is below the baseline's
+  int worse_than_baseline = 0;  // expressions whose explained is below the baseline's
   int markers = 0;
   // A markdown table (one row per expression, then the overall and per-region rows).
   std::string Markdown() const;

@@ -19,8 +19,7 @@ std::string DefaultLayoutPath();    // assets/markers/default_12.json
 // the default with no rig gets the default rig carried onto it by TransferRigToMesh
 // (rig_transfer.h). `mesh_report` (optional) receives what LoadMesh found (units, scale to mm).
 // Throws facecap::Error naming the file that cannot be read.
-std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path = "",
-                                               const std::string& rig_path = "",
+std::unique_ptr<face::FaceModel> LoadFaceModel(const std::string& mesh_path = "", const std::string& rig_path = "",
                                                MeshLoadReport* mesh_report = nullptr);
 // The same for a mesh already loaded (a character's neutral): the rig file, or the default rig
 // carried onto the mesh when rig_path is "".

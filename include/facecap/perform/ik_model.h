@@ -18,15 +18,15 @@ enum class DofKind { kMuscle, kJaw };
 struct DofInfo {
   std::string name;
   DofKind kind = DofKind::kMuscle;
-  double lower = 0.0;   // contraction range (muscle) or jaw angle range (rad)
+  double lower = 0.0;  // contraction range (muscle) or jaw angle range (rad)
   double upper = 1.0;
 };
 
 // The joint of one DOF as Algorithm 2 sees it, in mesh coordinates (mm).
 struct PaperJoint {
   DofKind kind = DofKind::kMuscle;
-  Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();  // muscle: the origin o of eq. 2
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();      // jaw: unit axis a' of eq. 3
+  Eigen::Vector3d origin_mm = Eigen::Vector3d::Zero();      // muscle: the origin o of eq. 2
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();          // jaw: unit axis a' of eq. 3
   Eigen::Vector3d axis_point_mm = Eigen::Vector3d::Zero();  // jaw: a point r' on the axis (now)
   // jaw: how fast the axis itself moves (mm/rad; the condyle's forward slide, 0 for a pure hinge).
   Eigen::Vector3d axis_velocity_mm_per_rad = Eigen::Vector3d::Zero();
@@ -53,7 +53,9 @@ class IkModel {
   // the model has no analytic derivative; the solver then uses finite differences.
   virtual bool VertexJacobian(const Eigen::VectorXd& dofs, const std::vector<int>& vertices,
                               Eigen::MatrixXd* jacobian) const {
-    (void)dofs; (void)vertices; (void)jacobian;
+    (void)dofs;
+    (void)vertices;
+    (void)jacobian;
     return false;
   }
   // Whether DOF `dof` can move vertex `vertex` at all (its zone of influence, at rest).

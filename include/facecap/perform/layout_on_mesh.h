@@ -23,7 +23,7 @@ std::vector<Eigen::Vector3d> LayoutPositionsOnMesh(const MarkerLayout& layout, c
 // name the layout lacks gets a nearest vertex but does not steer the alignment. Throws
 // facecap::Error when fewer than 3 of the layout's anchors are among the names.
 CorrespondenceSuggestion SuggestFromLayout(const MarkerLayout& layout, const std::vector<std::string>& marker_names,
-                                           const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
-                                           const Mesh& mesh, const Mesh& layout_face, bool mesh_is_layout_face);
+                                           const std::vector<Eigen::Vector3d>& neutral_in_head_mm, const Mesh& mesh,
+                                           const Mesh& layout_face, bool mesh_is_layout_face);
 
 }  // namespace facecap::perform

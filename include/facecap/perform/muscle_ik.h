@@ -30,21 +30,21 @@
 namespace facecap::perform {
 
 enum class IkSolverKind { kJacobianTranspose, kDampedLeastSquares };
-const char* IkSolverName(IkSolverKind kind);                      // "jt", "dls"
+const char* IkSolverName(IkSolverKind kind);                         // "jt", "dls"
 std::optional<IkSolverKind> ParseIkSolver(const std::string& name);  // nullopt for unknown
 
 // Options for SolveMuscleIk (archived in the setup file).
 struct IkOptions {
   IkSolverKind solver = IkSolverKind::kDampedLeastSquares;
-  int max_iterations = 40;           // DLS: Jacobian evaluations; JT: outer loops of Algorithm 2
-  double tolerance_mm = 1e-4;        // stop when an iteration improves the RMS residual by less
-  double target_rms_mm = 0.0;        // stop as soon as the RMS residual is at or below this
+  int max_iterations = 40;     // DLS: Jacobian evaluations; JT: outer loops of Algorithm 2
+  double tolerance_mm = 1e-4;  // stop when an iteration improves the RMS residual by less
+  double target_rms_mm = 0.0;  // stop as soon as the RMS residual is at or below this
   // Jacobian transpose (Algorithm 2).
-  int jt_max_iterations = 2000;      // the JT baseline needs many more iterations
-  double jt_beta = 0.5;              // eq. 4 scale, normalised per marker (see above)
+  int jt_max_iterations = 2000;  // the JT baseline needs many more iterations
+  double jt_beta = 0.5;          // eq. 4 scale, normalised per marker (see above)
   // Damped least squares.
-  double initial_damping = 1e-3;     // LM lambda, relative to diag(J^T J)
-  double temporal_weight = 0.05;     // w_t, mm^2 per (DOF unit)^2, against the previous frame
+  double initial_damping = 1e-3;  // LM lambda, relative to diag(J^T J)
+  double temporal_weight = 0.05;  // w_t, mm^2 per (DOF unit)^2, against the previous frame
   // w_e, mm^2 per (DOF unit)^2: a small effort prior 0.5 w_e |phi - rest|^2 (the least muscle
   // activity that explains the markers), so a rig with more DOFs than marker coordinates picks
   // the plainest mix instead of an arbitrary one (0 = off).
@@ -53,9 +53,9 @@ struct IkOptions {
   // the default 37-muscle rig with the 12 markers). 3 mm^2: on ICT's shapes it raised the explained
   // variance on each half of the shapes alike (docs/perform.md, "Real expressions").
   double effort_weight_underdetermined = 3.0;
-  bool analytic_jacobian = true;     // use the model's derivative when it has one
+  bool analytic_jacobian = true;         // use the model's derivative when it has one
   double finite_difference_step = 1e-5;  // DOF units
-  bool warm_start = true;            // MuscleIk: start from the previous frame's solution
+  bool warm_start = true;                // MuscleIk: start from the previous frame's solution
   // DLS: refine the head frame (a small rigid correction of the targets, see above). The priors
   // are the MAP weights sigma_marker^2 / sigma^2 for a marker noise of 0.3 mm and a head-frame
   // error of sigma = 1 deg (rotation) and 0.4 mm (shift); the refinement runs only when the
@@ -65,7 +65,7 @@ struct IkOptions {
   double head_rotation_prior = 300.0;       // mu_r, mm^2 per rad^2
   double head_shift_prior = 0.5;            // mu_t, mm^2 per mm^2
   double refine_head_frame_above_mm = 0.3;  // refine only above this fixed-frame RMS (0: always)
-  double max_head_rotation_rad = 0.1;    // bounds of the correction
+  double max_head_rotation_rad = 0.1;       // bounds of the correction
   double max_head_shift_mm = 10.0;
 
   bool IsValid(std::string* error) const;
@@ -87,13 +87,13 @@ struct IkProblem {
 struct IkSummary {
   bool converged = false;
   int iterations = 0;
-  double final_cost = 0.0;              // 0.5 * sum w |e - g|^2 (+ temporal term, + head-frame prior), mm^2
+  double final_cost = 0.0;  // 0.5 * sum w |e - g|^2 (+ temporal term, + head-frame prior), mm^2
   std::string message;
-  double rms_residual_mm = 0.0;         // over the weighted markers
-  std::vector<double> residual_mm;      // per marker |e - g| at the solution (NaN when weight 0)
-  std::vector<double> rms_history_mm;   // RMS after each iteration (index 0 = the start)
-  int model_evaluations = 0;            // calls of DeformVertices / VertexJacobian
-  int active_bounds = 0;                // DOFs at a bound at the end
+  double rms_residual_mm = 0.0;        // over the weighted markers
+  std::vector<double> residual_mm;     // per marker |e - g| at the solution (NaN when weight 0)
+  std::vector<double> rms_history_mm;  // RMS after each iteration (index 0 = the start)
+  int model_evaluations = 0;           // calls of DeformVertices / VertexJacobian
+  int active_bounds = 0;               // DOFs at a bound at the end
   // The head-frame correction (refine_head_frame): targets used = pivot + R(rotation) (g - pivot)
   // + shift, mesh frame; zero when not refined. residual_mm is against the corrected targets.
   Eigen::Vector3d head_rotation_rad = Eigen::Vector3d::Zero();  // rotation vector
@@ -106,8 +106,8 @@ struct IkSummary {
 // Solves from `dofs` (in: the start, out: the solution). `previous` (optional) is the previous
 // frame's solution for the DLS temporal term. Throws facecap::Error for invalid options, mismatched
 // problem sizes, a vertex the model rejects, or `dofs` of the wrong size.
-IkSummary SolveMuscleIk(const IkModel& model, const IkProblem& problem, const IkOptions& options,
-                        Eigen::VectorXd* dofs, const Eigen::VectorXd* previous = nullptr);
+IkSummary SolveMuscleIk(const IkModel& model, const IkProblem& problem, const IkOptions& options, Eigen::VectorXd* dofs,
+                        const Eigen::VectorXd* previous = nullptr);
 
 // Frame-to-frame IK: warm start and the temporal term from the last solution. Not thread-safe;
 // one per performance (the live worker owns one).

@@ -13,8 +13,8 @@
 #include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
 #include "facecap/face/tissue_model.h"
-#include "facecap/perform/correspondences.h"
 #include "facecap/perform/corrective_layer.h"
+#include "facecap/perform/correspondences.h"
 #include "facecap/perform/face_ik_model.h"
 #include "facecap/perform/muscle_ik.h"
 #include "facecap/perform/rbf.h"
@@ -26,10 +26,9 @@ namespace facecap::perform {
 // neutral position (head frame, mm) maps to its rest vertex (mesh frame, mm). Throws
 // facecap::Error when fewer than 4 markers qualify or they are degenerate (FitRbf's messages),
 // or a correspondence names a vertex outside the mesh.
-Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm,
-                         const Correspondences& correspondences,
-                         const std::vector<Eigen::Vector3f>& rest_positions_mm,
-                         const RbfOptions& options = {}, RbfFitSummary* summary = nullptr);
+Rbf3d FitMarkerToMeshRbf(const std::vector<Eigen::Vector3d>& neutral_in_head_mm, const Correspondences& correspondences,
+                         const std::vector<Eigen::Vector3f>& rest_positions_mm, const RbfOptions& options = {},
+                         RbfFitSummary* summary = nullptr);
 
 // The pipeline's input from one tracked frame: head-frame positions of the tracked markers (layout
 // order); carried markers too when `use_carried` (their positions are stale), lost ones never.
@@ -65,10 +64,10 @@ struct PerformedFrame {
   int64_t index = 0;
   double time_s = 0;
   double capture_time_s = std::numeric_limits<double>::quiet_NaN();  // host steady clock (frame_latency.h); NaN unknown
-  Eigen::VectorXd dofs;                    // muscle contractions, then the jaw angle (rad)
+  Eigen::VectorXd dofs;                                              // muscle contractions, then the jaw angle (rad)
   std::vector<Eigen::Vector3f> positions_mm;  // the deformed mesh (empty unless deform_full_mesh)
-  std::vector<Eigen::Vector3d> targets_mm; // per marker, IK target in mesh space (NaN if unused)
-  std::vector<double> residual_mm;         // per marker |vertex - target| after IK (NaN if unused)
+  std::vector<Eigen::Vector3d> targets_mm;    // per marker, IK target in mesh space (NaN if unused)
+  std::vector<double> residual_mm;            // per marker |vertex - target| after IK (NaN if unused)
   // per marker |vertex - target| of the output mesh, after the corrective layer (NaN if unused or
   // the mesh is not deformed); the IK's residual_mm when there is no corrective layer.
   std::vector<double> final_residual_mm;
@@ -89,9 +88,8 @@ class PerformancePipeline {
   // One frame: markers in the head frame (layout order; nullopt or NaN = not tracked), the frame's
   // index and time on the source's clock, and its capture time on the host's steady clock (kept in
   // the result for the capture -> display latency). Throws facecap::Error for the wrong number of markers.
-  PerformedFrame Process(const std::vector<std::optional<Eigen::Vector3d>>& markers_in_head_mm,
-                         int64_t index = 0, double time_s = 0.0,
-                         double capture_time_s = std::numeric_limits<double>::quiet_NaN());
+  PerformedFrame Process(const std::vector<std::optional<Eigen::Vector3d>>& markers_in_head_mm, int64_t index = 0,
+                         double time_s = 0.0, double capture_time_s = std::numeric_limits<double>::quiet_NaN());
   void Reset();  // forget the previous frame (IK warm start)
 
   int marker_count() const { return static_cast<int>(neutral_in_head_mm_.size()); }
@@ -109,7 +107,7 @@ class PerformancePipeline {
   std::vector<Eigen::Vector3d> neutral_mapped_mm_;  // RBF(neutral): targets are rest + offsets
   PipelineOptions options_;
   MuscleIk ik_;
-  std::unique_ptr<face::TissueModel> tissue_;  // physical mode only
+  std::unique_ptr<face::TissueModel> tissue_;    // physical mode only
   std::unique_ptr<CorrectiveLayer> corrective_;  // when options.corrective.kind is not kNone
   std::vector<int> marker_vertex_;               // per marker, its vertex (-1: none)
 };

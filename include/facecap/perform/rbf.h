@@ -45,11 +45,11 @@ struct RbfOptions {
 
 // What a fit did (STYLE.md: iterative or numeric solves report a Summary).
 struct RbfFitSummary {
-  bool converged = false;       // the linear system was solved to working precision
-  int iterations = 1;           // a direct solve
-  double final_cost = 0.0;      // max |s(x_i) - g_i| over the pairs, mm (0 up to rounding
-                                // without smoothing)
-  double rms_residual_mm = 0.0; // RMS of the same
+  bool converged = false;        // the linear system was solved to working precision
+  int iterations = 1;            // a direct solve
+  double final_cost = 0.0;       // max |s(x_i) - g_i| over the pairs, mm (0 up to rounding
+                                 // without smoothing)
+  double rms_residual_mm = 0.0;  // RMS of the same
   std::string message;
 };
 
@@ -77,17 +77,17 @@ class Rbf3d {
   static Rbf3d FromJson(const nlohmann::json& j, const std::string& where = "rbf");
 
  private:
-  friend Rbf3d FitRbf(const std::vector<Eigen::Vector3d>&, const std::vector<Eigen::Vector3d>&,
-                      const RbfOptions&, RbfFitSummary*);
+  friend Rbf3d FitRbf(const std::vector<Eigen::Vector3d>&, const std::vector<Eigen::Vector3d>&, const RbfOptions&,
+                      RbfFitSummary*);
   double Kernel(double r_normalised) const;
   double KernelDerivative(double r_normalised) const;  // dw/dr
 
   RbfOptions options_;
-  double shape_mm_ = 0.0;                 // resolved kernel width, mm
+  double shape_mm_ = 0.0;  // resolved kernel width, mm
   Eigen::Vector3d centre_mm_ = Eigen::Vector3d::Zero();
-  double scale_mm_ = 1.0;                 // normalised x = (x - centre) / scale
-  Eigen::Matrix<double, Eigen::Dynamic, 3> centres_mm_;   // x_i (N x 3)
-  Eigen::Matrix<double, Eigen::Dynamic, 3> weights_;      // lambda_i (N x 3)
+  double scale_mm_ = 1.0;                                                     // normalised x = (x - centre) / scale
+  Eigen::Matrix<double, Eigen::Dynamic, 3> centres_mm_;                       // x_i (N x 3)
+  Eigen::Matrix<double, Eigen::Dynamic, 3> weights_;                          // lambda_i (N x 3)
   Eigen::Matrix<double, 4, 3> affine_ = Eigen::Matrix<double, 4, 3>::Zero();  // p: [1 xn yn zn]
 };
 

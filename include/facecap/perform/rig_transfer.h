@@ -17,17 +17,17 @@
 namespace facecap::perform {
 
 struct LandmarkPairOptions {
-  double grid_step_mm = 15.0;         // ray spacing on the source mesh
-  double half_width_mm = 48.0;        // grid extent either side of the nose tip (source mm)
-  double above_nose_mm = 65.0;        // grid extent above ...
-  double below_nose_mm = 80.0;        // ... and below the nose tip
-  double front_depth_mm = 60.0;       // depth behind the nose tip that counts as "the front"
+  double grid_step_mm = 15.0;    // ray spacing on the source mesh
+  double half_width_mm = 48.0;   // grid extent either side of the nose tip (source mm)
+  double above_nose_mm = 65.0;   // grid extent above ...
+  double below_nose_mm = 80.0;   // ... and below the nose tip
+  double front_depth_mm = 60.0;  // depth behind the nose tip that counts as "the front"
   bool IsValid(std::string* error) const;
 };
 
 struct LandmarkPairs {
   std::vector<Eigen::Vector3d> source_mm, target_mm;
-  double scale = 1.0;                 // target size / source size
+  double scale = 1.0;  // target size / source size
   Eigen::Vector3d source_nose_mm = Eigen::Vector3d::Zero(), target_nose_mm = Eigen::Vector3d::Zero();
 };
 

@@ -21,36 +21,36 @@
 namespace facecap::perform {
 
 enum class DeformMode { kGeometric, kPhysical };
-const char* DeformModeName(DeformMode mode);                        // "geometric", "physical"
+const char* DeformModeName(DeformMode mode);                         // "geometric", "physical"
 std::optional<DeformMode> ParseDeformMode(const std::string& name);  // nullopt for unknown
 
 struct SetupFile {
   static constexpr int kVersion = 1;
 
   // Cameras and tracking (paper secs. 3-4).
-  std::optional<StereoRig> rig;          // "rig": capture/rig_json.h layout
-  std::string rig_path;                  // where the rig came from (informative)
+  std::optional<StereoRig> rig;                     // "rig": capture/rig_json.h layout
+  std::string rig_path;                             // where the rig came from (informative)
   std::optional<ColourPredicate> colour_predicate;  // "colour_predicate": its own JSON form
-  nlohmann::json marker_layout;          // tracking's layout JSON; null = the default 12 markers
+  nlohmann::json marker_layout;                     // tracking's layout JSON; null = the default 12 markers
   // The marker template (sec. 4): each marker's image position (distorted px) in the left and right
   // views when the template was initialised, layout order; MarkerTracker::InitialiseFromClicks
   // re-creates it. Empty = initialise automatically.
   std::vector<Eigen::Vector2d> template_left_px, template_right_px;
-  nlohmann::json tracker_options;        // tracking's TrackerOptions JSON; null = defaults
+  nlohmann::json tracker_options;                   // tracking's TrackerOptions JSON; null = defaults
   std::vector<Eigen::Vector3d> neutral_in_head_mm;  // neutral reference, layout order; NaN = never seen
 
   // Face (sec. 5). Paths are as written; relative ones are resolved against the setup file's folder.
-  std::string mesh_path;                 // empty = the default face
-  std::string muscle_rig_path;           // empty = the rig in `muscle_rig`, or the default rig
-  nlohmann::json muscle_rig;             // face's rig JSON (MuscleRigToJsonText); null = by path
+  std::string mesh_path;        // empty = the default face
+  std::string muscle_rig_path;  // empty = the rig in `muscle_rig`, or the default rig
+  nlohmann::json muscle_rig;    // face's rig JSON (MuscleRigToJsonText); null = by path
 
   // Mapping and IK (sec. 6).
   Correspondences correspondences;
   RbfOptions rbf_options;
-  std::optional<Rbf3d> rbf;              // fitted coefficients (neutral markers -> vertices)
+  std::optional<Rbf3d> rbf;  // fitted coefficients (neutral markers -> vertices)
   IkOptions ik;
   DeformMode mode = DeformMode::kGeometric;
-  CorrectiveOptions corrective;          // the layer after the IK (corrective_layer.h)
+  CorrectiveOptions corrective;  // the layer after the IK (corrective_layer.h)
 };
 
 nlohmann::json SetupToJson(const SetupFile& setup);

@@ -12,7 +12,6 @@ namespace facecap {
 // cost: rows x cols, finite entries (use +inf for forbidden pairs); gate_per_row: size rows, > 0.
 // Returns for each row the column it takes, or -1. Throws facecap::Error on a size mismatch,
 // a NaN cost or a non-positive gate.
-std::vector<int> SolveGatedAssignment(const Eigen::MatrixXd& cost,
-                                      const std::vector<double>& gate_per_row);
+std::vector<int> SolveGatedAssignment(const Eigen::MatrixXd& cost, const std::vector<double>& gate_per_row);
 
 }  // namespace facecap

@@ -10,10 +10,10 @@
 // five bits of B, G and R of a packed BGR pixel (one load per pixel, see marker_detector.h).
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <array>
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -21,22 +21,22 @@ namespace facecap {
 
 // Options for ColourPredicate::Train.
 struct ColourTrainingOptions {
-  double positive_spread_bins = 1.0;   // Gaussian sigma spreading each positive sample (K&K)
-  double negative_spread_bins = 0.7;   // narrower for negatives, so nearby hues stay positive
-  double accept_score = 0.5;           // P/(P+N) at or above which a cell is "marker"
-  double negative_prior = 1.0;         // weight of the negative histogram (higher = stricter)
-  double brightness_margin = 0.6;      // gate = [margin * 1st pct, 1/margin * 99th pct] of positives
-  void Check() const;                  // throws facecap::Error when out of range
+  double positive_spread_bins = 1.0;  // Gaussian sigma spreading each positive sample (K&K)
+  double negative_spread_bins = 0.7;  // narrower for negatives, so nearby hues stay positive
+  double accept_score = 0.5;          // P/(P+N) at or above which a cell is "marker"
+  double negative_prior = 1.0;        // weight of the negative histogram (higher = stricter)
+  double brightness_margin = 0.6;     // gate = [margin * 1st pct, 1/margin * 99th pct] of positives
+  void Check() const;                 // throws facecap::Error when out of range
 };
 
 // How well the training samples separate (reported to the user after training).
 struct ColourSeparability {
   int positive_count = 0;
   int negative_count = 0;
-  double recall = 0;          // fraction of positive samples the trained predicate accepts
-  double precision = 0;       // accepted positives / all accepted samples (class counts equalised)
+  double recall = 0;               // fraction of positive samples the trained predicate accepts
+  double precision = 0;            // accepted positives / all accepted samples (class counts equalised)
   double false_positive_rate = 0;  // fraction of negative samples accepted
-  double bhattacharyya = 0;   // overlap of the smoothed P and N histograms, 0 = disjoint, 1 = equal
+  double bhattacharyya = 0;        // overlap of the smoothed P and N histograms, 0 = disjoint, 1 = equal
 };
 
 class ColourPredicate {
@@ -48,18 +48,14 @@ class ColourPredicate {
 
   // Trains from BGR samples (CV_8UC3 pixels as cv::Vec3b). Throws facecap::Error when either
   // set is empty or no positive sample is bright enough to have a chromaticity.
-  static ColourPredicate Train(const std::vector<cv::Vec3b>& positive_bgr,
-                               const std::vector<cv::Vec3b>& negative_bgr,
-                               const ColourTrainingOptions& options = {},
-                               ColourSeparability* separability = nullptr);
+  static ColourPredicate Train(const std::vector<cv::Vec3b>& positive_bgr, const std::vector<cv::Vec3b>& negative_bgr,
+                               const ColourTrainingOptions& options = {}, ColourSeparability* separability = nullptr);
 
   // Score 0..255 of one BGR pixel (255 = certainly marker); 0 when rejected.
   uint8_t Score(const cv::Vec3b& bgr) const { return lut_[LutIndex(bgr[0], bgr[1], bgr[2])]; }
   bool Accepts(const cv::Vec3b& bgr) const { return Score(bgr) != 0; }
   // The packed-pixel table: index = (B>>3)<<10 | (G>>3)<<5 | (R>>3).
-  static int LutIndex(uint8_t b, uint8_t g, uint8_t r) {
-    return ((b >> 3) << 10) | ((g >> 3) << 5) | (r >> 3);
-  }
+  static int LutIndex(uint8_t b, uint8_t g, uint8_t r) { return ((b >> 3) << 10) | ((g >> 3) << 5) | (r >> 3); }
   const uint8_t* Lut() const { return lut_.data(); }
 
   // Score image (CV_8UC1, 0 = rejected) of a BGR image, for the live mask preview.
@@ -96,7 +92,7 @@ class ColourPredicate {
   int min_brightness_ = 0, max_brightness_ = 765;  // gates on R+G+B
   std::vector<uint8_t> table_;                     // kChromaBins^2 scores, [g_bin * bins + r_bin]
   cv::Vec3f positive_mean_bgr_{0, 0, 0}, negative_mean_bgr_{0, 0, 0};
-  std::vector<uint8_t> lut_;                       // 32^3 packed-pixel scores
+  std::vector<uint8_t> lut_;  // 32^3 packed-pixel scores
 };
 
 // Collects the BGR pixels of `bgr` where `mask` is non-zero (the user's brush strokes).

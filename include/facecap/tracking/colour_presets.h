@@ -4,8 +4,8 @@
 // `facecap colour-preset --colour NAME --out assets/colours/NAME.json`.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 

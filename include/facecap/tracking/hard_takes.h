@@ -24,9 +24,9 @@ enum class HardTakeKind {
 const char* HardTakeKindName(HardTakeKind kind);  // "clean", "hand", "fast-light-noise-hand"
 
 struct HardTake {
-  std::string description;                     // what the seed chose (head, hand path, ...)
+  std::string description;  // what the seed chose (head, hand path, ...)
   std::shared_ptr<const SyntheticSubject> subject;
-  MarkerLayout layout;                         // what the tracker is given (the nominal layout)
+  MarkerLayout layout;  // what the tracker is given (the nominal layout)
   int frames = 0;
 };
 

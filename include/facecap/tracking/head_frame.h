@@ -25,8 +25,8 @@
 namespace facecap {
 
 enum class HeadFrameMethod { kPaperAnchors, kRigidFit };
-const char* HeadFrameMethodName(HeadFrameMethod method);            // "paper", "rigid"
-HeadFrameMethod HeadFrameMethodFromName(const std::string& name);   // throws facecap::Error
+const char* HeadFrameMethodName(HeadFrameMethod method);           // "paper", "rigid"
+HeadFrameMethod HeadFrameMethodFromName(const std::string& name);  // throws facecap::Error
 
 // The paper's frame: camera_from_head with R = (r1 r2 r3) and t = centre of the four anchors
 // (all in the camera frame, mm). nullopt when a2 = a4, a3 = a1 or a3 - a1 is parallel to r1.
@@ -62,9 +62,9 @@ struct HeadPose {
 // Options for EstimateHeadPose.
 struct HeadPoseOptions {
   HeadFrameMethod method = HeadFrameMethod::kRigidFit;
-  double slide_warning_mm = 2.0;   // an anchor farther than this from the rigid fit slides
-  bool drop_sliding_anchor = true; // refit without the worst sliding anchor when >= 4 anchors
-  void Check() const;              // throws facecap::Error when out of range
+  double slide_warning_mm = 2.0;    // an anchor farther than this from the rigid fit slides
+  bool drop_sliding_anchor = true;  // refit without the worst sliding anchor when >= 4 anchors
+  void Check() const;               // throws facecap::Error when out of range
 };
 
 // anchors_in_camera: the current anchor positions (nullopt = not seen), in layout anchor order.

@@ -15,18 +15,18 @@
 namespace facecap {
 
 struct LayoutFitOptions {
-  double max_rms_mm = 12.0;       // reject fits worse than this (the layout is only a rough face)
+  double max_rms_mm = 12.0;                 // reject fits worse than this (the layout is only a rough face)
   double min_scale = 0.6, max_scale = 1.6;  // the subject's face vs. the canonical one
-  int iterations = 8;             // assignment / fit rounds per start
-  void Check() const;             // throws facecap::Error when out of range
+  int iterations = 8;                       // assignment / fit rounds per start
+  void Check() const;                       // throws facecap::Error when out of range
 };
 
 struct LayoutFit {
-  std::vector<int> point_of_marker;  // per layout marker, index into the points (-1: none, partial fits)
+  std::vector<int> point_of_marker;                 // per layout marker, index into the points (-1: none, partial fits)
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // camera_from_layout rotation
   Eigen::Vector3d t_mm{0, 0, 0};
   double scale = 1;
-  double rms_mm = 0;                 // after the fit, in the camera frame
+  double rms_mm = 0;  // after the fit, in the camera frame
 };
 
 // points_in_camera must hold exactly layout.size() points; nullopt when no start gives a fit

@@ -10,8 +10,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <opencv2/core.hpp>
 #include <functional>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
 
@@ -36,25 +36,25 @@ enum class CentroidWeighting {
 
 // Options for MarkerDetector.
 struct DetectionOptions {
-  int search_step = 2;             // full-image lattice step s (1..4; 1 = every pixel): rows every s,
-                                   // columns every 2s, odd rows shifted by s (every s x 2s and 2s x s
-                                   // rectangle holds a point); 3 is faster but steps over 2 px stickers
-  int region_step = 2;             // lattice step in the windows around template markers (rows every
-                                   // 2s, columns every s, odd rows shifted by s/2) ...
-  int region_dense_half_px = 6;    // ... and every pixel within this many px of each window's centre
-                                   // (the predicted marker; one positive pixel of a grazing sticker)
-  bool median_filter = true;       // 3x3 median (majority) on the binary mask
-  double min_area_px = 5;          // gating: specks below this are dropped
+  int search_step = 2;           // full-image lattice step s (1..4; 1 = every pixel): rows every s,
+                                 // columns every 2s, odd rows shifted by s (every s x 2s and 2s x s
+                                 // rectangle holds a point); 3 is faster but steps over 2 px stickers
+  int region_step = 2;           // lattice step in the windows around template markers (rows every
+                                 // 2s, columns every s, odd rows shifted by s/2) ...
+  int region_dense_half_px = 6;  // ... and every pixel within this many px of each window's centre
+                                 // (the predicted marker; one positive pixel of a grazing sticker)
+  bool median_filter = true;     // 3x3 median (majority) on the binary mask
+  double min_area_px = 5;        // gating: specks below this are dropped
   double max_area_px = 4000;
-  double max_elongation = 5.0;     // hair and edges are long and thin (a disc seen at 78 deg: 5)
+  double max_elongation = 5.0;           // hair and edges are long and thin (a disc seen at 78 deg: 5)
   double min_coreless_elongation = 1.5;  // no 3x3-majority core: a line this elongated is a sticker
                                          // seen edge-on (min_area_px); rounder, a speck (2 x min_area_px)
-  double min_fill = 0.45;          // ragged or hollow shapes are not stickers
-  double merge_distance_px = 4.0;  // components whose boxes are this close merge (split stickers) ...
-  double merge_max_elongation = 1.6;  // ... when their union is still this round
-  int window_margin_px = 3;        // margin around a coarse component for the fine stage
+  double min_fill = 0.45;                // ragged or hollow shapes are not stickers
+  double merge_distance_px = 4.0;        // components whose boxes are this close merge (split stickers) ...
+  double merge_max_elongation = 1.6;     // ... when their union is still this round
+  int window_margin_px = 3;              // margin around a coarse component for the fine stage
   CentroidWeighting weighting = CentroidWeighting::kContrast;
-  void Check() const;              // throws facecap::Error when out of range
+  void Check() const;  // throws facecap::Error when out of range
 };
 
 // Reusable detector; keeps its scratch buffers between calls (not thread-safe; one per thread).
@@ -76,14 +76,14 @@ class MarkerDetector {
   struct Component {  // a connected component of a window's mask: pixel moments, score sum, box
     double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, score = 0;
     int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;  // window coordinates, inclusive
-    int merged_into = -1;                               // component merging: the survivor's index
+    int merged_into = -1;                              // component merging: the survivor's index
   };
   struct Run {
     int y, x0, x1;  // inclusive
     int label;
   };
   struct Scratch {  // one per window depth, kept between calls (no allocation per frame)
-    std::vector<uint64_t> bits, dilated, eroded, tmp;    // masks, one bit per pixel, rows of words
+    std::vector<uint64_t> bits, dilated, eroded, tmp;  // masks, one bit per pixel, rows of words
     std::vector<Run> runs;
     std::vector<int> parent, compact;
     std::vector<Component> comps;
@@ -92,8 +92,8 @@ class MarkerDetector {
                           std::vector<int>* compact);
   // Lattice search of `areas` at step s (brick or tall pattern); appends fine windows around what
   // it finds, except lattice components lying wholly inside a `searched` (densely tested) rectangle.
-  void CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas, int s,
-                     bool tall, const std::vector<cv::Rect>& searched, std::vector<cv::Rect>* windows);
+  void CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& areas, int s, bool tall,
+                     const std::vector<cv::Rect>& searched, std::vector<cv::Rect>* windows);
   // Every pixel of `cores`; appends a fine window around the predicate-positive pixels of each, and
   // lists the cores in `searched`.
   void DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const std::vector<cv::Rect>& cores,

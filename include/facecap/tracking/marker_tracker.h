@@ -50,27 +50,27 @@ const char* MarkerStatusName(MarkerStatus status);  // "tracked", "carried", "lo
 // One marker in one frame.
 struct TrackedMarker {
   MarkerStatus status = MarkerStatus::kLost;
-  bool relabelled = false;                           // the 3D assignment changed or restored its label
-  bool seen_left = false, seen_right = false;      // assigned a candidate in that view this frame
-  std::optional<Eigen::Vector2d> left_px, right_px;  // detected, else predicted (distorted pixels)
-  std::optional<Eigen::Vector3d> point_in_left_mm;   // filtered, left camera frame
+  bool relabelled = false;                              // the 3D assignment changed or restored its label
+  bool seen_left = false, seen_right = false;           // assigned a candidate in that view this frame
+  std::optional<Eigen::Vector2d> left_px, right_px;     // detected, else predicted (distorted pixels)
+  std::optional<Eigen::Vector3d> point_in_left_mm;      // filtered, left camera frame
   std::optional<Eigen::Vector3d> raw_point_in_left_mm;  // triangulated, before the filter
   std::optional<Eigen::Vector3d> point_in_head_mm;
-  std::optional<Eigen::Vector3d> divergence_mm;      // point_in_head - neutral_in_head
-  double reprojection_error_px = -1;                 // -1 unless tracked
-  double epipolar_distance_px = -1;                  // -1 unless seen in both views
+  std::optional<Eigen::Vector3d> divergence_mm;  // point_in_head - neutral_in_head
+  double reprojection_error_px = -1;             // -1 unless tracked
+  double epipolar_distance_px = -1;              // -1 unless seen in both views
 };
 
 struct TrackedFrame {
   int64_t index = 0;
   double time_s = 0;
   bool template_initialised = false;
-  std::vector<TrackedMarker> markers;                 // layout order
-  std::optional<Rigid3d> camera_from_head;          // filtered like the head-frame positions
-  std::optional<Rigid3d> raw_camera_from_head;      // from this frame's anchors, before the filter
+  std::vector<TrackedMarker> markers;           // layout order
+  std::optional<Rigid3d> camera_from_head;      // filtered like the head-frame positions
+  std::optional<Rigid3d> raw_camera_from_head;  // from this frame's anchors, before the filter
   bool neutral_ready = false;
   std::vector<MarkerCandidate> left_candidates, right_candidates;  // for the overlays
-  std::vector<std::string> warnings;                  // sliding anchors, re-initialisation ...
+  std::vector<std::string> warnings;                               // sliding anchors, re-initialisation ...
 };
 
 // Per-marker frame counts since the template was (re-)initialised.
@@ -88,14 +88,14 @@ struct TrackerOptions {
   LayoutFitOptions layout_fit;
   FilterSettings filter;
   HeadPoseOptions head;
-  double search_radius_px = 24;       // half-size of the window searched around a marker
-  double reacquire_radius_px = 40;    // ... around a lost marker
-  double max_jump_px = 20;            // assignment gate: farthest a marker moves between frames
-  double neighbour_gate_fraction = 0.45;  // gate <= this x distance to the nearest other marker
-  int max_carried_frames = 45;        // carried longer than this: lost
-  int neutral_frames = 30;            // frames averaged into the neutral reference
-  bool auto_initialise = true;        // initialise when the layout's count is seen in both views
-  bool region_search = true;          // false: search the whole image every frame
+  double search_radius_px = 24;             // half-size of the window searched around a marker
+  double reacquire_radius_px = 40;          // ... around a lost marker
+  double max_jump_px = 20;                  // assignment gate: farthest a marker moves between frames
+  double neighbour_gate_fraction = 0.45;    // gate <= this x distance to the nearest other marker
+  int max_carried_frames = 45;              // carried longer than this: lost
+  int neutral_frames = 30;                  // frames averaged into the neutral reference
+  bool auto_initialise = true;              // initialise when the layout's count is seen in both views
+  bool region_search = true;                // false: search the whole image every frame
   int reinitialise_after_lost_frames = 30;  // every marker lost this long: back to full search
   // Filter head-frame positions and the head pose (issue 11); false = camera-frame positions (the paper).
   bool filter_in_head_frame = true;
@@ -150,8 +150,8 @@ class MarkerTracker {
 
  private:
   struct State {
-    bool known = false;               // part of an initialised template
-    Eigen::Vector2d pred_left{0, 0}, pred_right{0, 0};  // search centres for the next frame
+    bool known = false;                                              // part of an initialised template
+    Eigen::Vector2d pred_left{0, 0}, pred_right{0, 0};               // search centres for the next frame
     std::optional<Eigen::Vector2d> last_seen_left, last_seen_right;  // detections in the last frame
     std::optional<Eigen::Vector3d> last_in_camera, last_in_head;
     int carried_run = 0;
@@ -207,7 +207,7 @@ class MarkerTracker {
   std::optional<LayoutFit> init_fit_;     // the last (re-)initialisation's layout fit
   bool refit_pending_ = false;            // fit the layout again on the next frame
   PoseFilter pose_filter_{FilterSettings{}};
-  double score_baseline_ = 0;             // mean predicate score of tracked stickers, first frames
+  double score_baseline_ = 0;  // mean predicate score of tracked stickers, first frames
   int score_frames_ = 0;
   bool separability_warned_ = false;
 };

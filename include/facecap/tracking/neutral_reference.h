@@ -17,8 +17,8 @@ class NeutralReference {
  public:
   // marker_count markers, of which `anchors` (layout indices, >= 3) define the head; frames_needed >= 1.
   // Throws facecap::Error on bad arguments.
-  NeutralReference(int marker_count, std::vector<int> anchors,
-                   std::optional<std::array<int, 4>> paper_order, int frames_needed);
+  NeutralReference(int marker_count, std::vector<int> anchors, std::optional<std::array<int, 4>> paper_order,
+                   int frames_needed);
 
   // Adds one frame (camera frame, nullopt = not tracked). Frames with fewer than 3 anchors (or,
   // for the first frame, not every anchor) are skipped. Returns true when this frame completed it.

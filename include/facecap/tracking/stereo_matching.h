@@ -13,8 +13,7 @@ namespace facecap {
 
 // Symmetric epipolar distance (px, the larger of the two point-to-line distances) between a left
 // and a right pixel, both distorted as detected. Throws facecap::Error for an invalid rig.
-double EpipolarDistancePx(const StereoRig& rig, const Eigen::Vector2d& left_px,
-                          const Eigen::Vector2d& right_px);
+double EpipolarDistancePx(const StereoRig& rig, const Eigen::Vector2d& left_px, const Eigen::Vector2d& right_px);
 
 // The epipolar line of left_px drawn in the right image as a polyline of distorted pixels,
 // sampling depths min_depth_mm..max_depth_mm along the left ray (a curve when lenses distort).
@@ -28,7 +27,7 @@ struct StereoMatchOptions {
   double max_epipolar_px = 2.0;  // reject pairs farther than this from each other's epipolar line
   double min_depth_mm = 250;     // the triangulated point must lie in this depth range
   double max_depth_mm = 2000;
-  void Check() const;            // throws facecap::Error when out of range
+  void Check() const;  // throws facecap::Error when out of range
 };
 
 // Pairs (left index, right index) of unlabelled candidates: gated one-to-one assignment on the

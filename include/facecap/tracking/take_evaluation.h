@@ -13,17 +13,17 @@
 namespace facecap {
 
 struct TakeScore {
-  int frames = 0;                  // frames scored (template initialised)
-  int visible_marker_frames = 0;   // truth: fully visible in both views
-  int tracked_visible = 0;         // ... and reported tracked
-  int swapped_marker_frames = 0;   // tracked, but a detection lies nearer another marker's truth
-  int hidden_marker_frames = 0;    // truth: under a fifth of the disc visible in either view
+  int frames = 0;                 // frames scored (template initialised)
+  int visible_marker_frames = 0;  // truth: fully visible in both views
+  int tracked_visible = 0;        // ... and reported tracked
+  int swapped_marker_frames = 0;  // tracked, but a detection lies nearer another marker's truth
+  int hidden_marker_frames = 0;   // truth: under a fifth of the disc visible in either view
   int hidden_reported_tracked = 0;
-  int tracked_marker_frames = 0;   // all reported tracked
-  double mean_error_mm = 0;        // filtered points (point_in_left_mm), after one rigid alignment
-  double raw_mean_error_mm = 0;    // raw triangulations, after one rigid alignment
+  int tracked_marker_frames = 0;  // all reported tracked
+  double mean_error_mm = 0;       // filtered points (point_in_left_mm), after one rigid alignment
+  double raw_mean_error_mm = 0;   // raw triangulations, after one rigid alignment
   double coverage() const { return visible_marker_frames ? double(tracked_visible) / visible_marker_frames : 0; }
-  std::string Summary() const;     // one line
+  std::string Summary() const;  // one line
 };
 
 // Collects (tracked frame, truth) pairs; truth markers are matched to the tracked ones by index

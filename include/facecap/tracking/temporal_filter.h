@@ -16,7 +16,7 @@
 namespace facecap {
 
 enum class FilterKind { kNone, kMean3, kOneEuro, kCentred };
-const char* FilterKindName(FilterKind kind);            // "none", "mean3", "oneeuro", "centred"
+const char* FilterKindName(FilterKind kind);             // "none", "mean3", "oneeuro", "centred"
 FilterKind FilterKindFromName(const std::string& name);  // throws facecap::Error
 
 // Filter choice and settings (saved with the setup file).
@@ -25,12 +25,12 @@ FilterKind FilterKindFromName(const std::string& name);  // throws facecap::Erro
 // `facecap track` on a recorded take defaults to kCentred.
 struct FilterSettings {
   FilterKind kind = FilterKind::kOneEuro;
-  int mean_window = 3;              // frames in the moving mean (the paper: 3)
-  double min_cutoff_hz = 1.5;       // One Euro: cutoff at rest
-  double beta = 1.0;                // One Euro: cutoff gain per mm/s of speed
+  int mean_window = 3;         // frames in the moving mean (the paper: 3)
+  double min_cutoff_hz = 1.5;  // One Euro: cutoff at rest
+  double beta = 1.0;           // One Euro: cutoff gain per mm/s of speed
   double derivative_cutoff_hz = 1.0;
-  int centred_half_window = 3;      // centred: frames each side of the local quadratic fit (1..15)
-  void Check() const;               // throws facecap::Error when out of range
+  int centred_half_window = 3;  // centred: frames each side of the local quadratic fit (1..15)
+  void Check() const;           // throws facecap::Error when out of range
   nlohmann::json ToJson() const;
   static FilterSettings FromJson(const nlohmann::json& json, const std::string& source);
 };

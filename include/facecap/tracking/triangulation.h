@@ -30,12 +30,10 @@ struct StereoPoint {
 // undistorted here). Returns nullopt for nearly parallel rays or a point behind either camera.
 // Throws facecap::Error for an invalid rig or non-finite pixels.
 std::optional<StereoPoint> TriangulateStereo(const StereoRig& rig, const Eigen::Vector2d& left_px,
-                                             const Eigen::Vector2d& right_px,
-                                             const TriangulationOptions& options = {});
+                                             const Eigen::Vector2d& right_px, const TriangulationOptions& options = {});
 
 // The same, for pixels already undistorted (e.g. reused across calls).
-std::optional<StereoPoint> TriangulateUndistorted(const StereoRig& rig,
-                                                  const Eigen::Vector2d& left_undist_px,
+std::optional<StereoPoint> TriangulateUndistorted(const StereoRig& rig, const Eigen::Vector2d& left_undist_px,
                                                   const Eigen::Vector2d& right_undist_px,
                                                   const TriangulationOptions& options = {});
 

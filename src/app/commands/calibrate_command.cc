@@ -48,8 +48,8 @@ int RunSingle(const Args& args) {
   } else {
     std::printf("Tsai (%s, %zu points): %s after %d iterations\n", r.coplanar ? "coplanar" : "non-coplanar",
                 points.size(), r.summary.message.c_str(), r.summary.iterations);
-    std::printf("  f = %.6f mm  kappa1 = %.6g /mm^2  sx = %.6f  Cx, Cy = %.3f, %.3f px\n", c.f_mm,
-                c.kappa1_per_mm2, c.sx, c.cx_px, c.cy_px);
+    std::printf("  f = %.6f mm  kappa1 = %.6g /mm^2  sx = %.6f  Cx, Cy = %.3f, %.3f px\n", c.f_mm, c.kappa1_per_mm2,
+                c.sx, c.cx_px, c.cy_px);
     std::printf("  T = [%.3f %.3f %.3f] mm  R (Rx Ry Rz, R = Rz Ry Rx) = [%.4f %.4f %.4f] deg\n",
                 c.camera_from_world.t_mm.x(), c.camera_from_world.t_mm.y(), c.camera_from_world.t_mm.z(), euler.x(),
                 euler.y(), euler.z());
@@ -59,8 +59,12 @@ int RunSingle(const Args& args) {
 }
 
 nlohmann::json CameraJson(const CameraIntrinsics& k, double rms) {
-  return {{"fx_px", k.fx_px}, {"fy_px", k.fy_px}, {"cx_px", k.cx_px}, {"cy_px", k.cy_px},
-          {"dist", {k.dist[0], k.dist[1], k.dist[2], k.dist[3], k.dist[4]}}, {"rms_px", rms}};
+  return {{"fx_px", k.fx_px},
+          {"fy_px", k.fy_px},
+          {"cx_px", k.cx_px},
+          {"cy_px", k.cy_px},
+          {"dist", {k.dist[0], k.dist[1], k.dist[2], k.dist[3], k.dist[4]}},
+          {"rms_px", rms}};
 }
 
 int RunStereo(const Args& args) {
@@ -127,19 +131,20 @@ int Run(const std::vector<std::string>& argv) {
   return RunStereo(args);
 }
 
-FACECAP_COMMAND({"calibrate", "calibrate a stereo rig (Tsai or Zhang) or one camera from a Tsai point file",
-                 "facecap calibrate --method tsai|zhang --pattern chessboard:NXxNY:SQUARE_MM|acircles:NXxNY:MM|circles30\n"
-                 "                  --left GLOB --right GLOB --out RIG.yml [--json]\n"
-                 "    calibrates a stereo rig from image pairs (sorted file names pair up); views where the\n"
-                 "    target is not fully seen in both images are listed with the reason.\n"
-                 "facecap calibrate --method tsai --points FILE\n"
-                 "                  --sensor Ncx=..,Nfx=..,dx=..,dy=..,dpx=..,dpy=..,Cx=..,Cy=..,sx=.. [--json]\n"
-                 "    calibrates one camera from a point file: lines 'xw yw zw Xf Yf' (mm, pixels);\n"
-                 "    coplanar when every zw is 0.\n"
-                 "--json prints one JSON object on stdout (single camera: f_mm kappa1 sx cx_px cy_px T_mm R_deg\n"
-                 "coplanar rms_px; rig: left right baseline_mm T_mm epipolar_rms_px views_used views_rejected\n"
-                 "target_error_mm).",
-                 Run});
+FACECAP_COMMAND(
+    {"calibrate", "calibrate a stereo rig (Tsai or Zhang) or one camera from a Tsai point file",
+     "facecap calibrate --method tsai|zhang --pattern chessboard:NXxNY:SQUARE_MM|acircles:NXxNY:MM|circles30\n"
+     "                  --left GLOB --right GLOB --out RIG.yml [--json]\n"
+     "    calibrates a stereo rig from image pairs (sorted file names pair up); views where the\n"
+     "    target is not fully seen in both images are listed with the reason.\n"
+     "facecap calibrate --method tsai --points FILE\n"
+     "                  --sensor Ncx=..,Nfx=..,dx=..,dy=..,dpx=..,dpy=..,Cx=..,Cy=..,sx=.. [--json]\n"
+     "    calibrates one camera from a point file: lines 'xw yw zw Xf Yf' (mm, pixels);\n"
+     "    coplanar when every zw is 0.\n"
+     "--json prints one JSON object on stdout (single camera: f_mm kappa1 sx cx_px cy_px T_mm R_deg\n"
+     "coplanar rms_px; rig: left right baseline_mm T_mm epipolar_rms_px views_used views_rejected\n"
+     "target_error_mm).",
+     Run});
 
 }  // namespace
 }  // namespace facecap::app

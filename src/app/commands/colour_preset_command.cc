@@ -14,9 +14,8 @@ int Run(const std::vector<std::string>& argv) {
   ColourSeparability sep;
   const ColourPredicate pred = TrainPresetPredicate(colour, &sep);
   pred.Save(args.Require("out"));
-  std::printf("%s: recall %.4f, false positives %.5f, precision %.4f, Bhattacharyya %.4f\n",
-              StickerColourName(colour), sep.recall, sep.false_positive_rate, sep.precision,
-              sep.bhattacharyya);
+  std::printf("%s: recall %.4f, false positives %.5f, precision %.4f, Bhattacharyya %.4f\n", StickerColourName(colour),
+              sep.recall, sep.false_positive_rate, sep.precision, sep.bhattacharyya);
   return 0;
 }
 

@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "app/command.h"
-#include "facecap/core/assets.h"
 #include "facecap/calib/stereo_calibration.h"
 #include "facecap/capture/calibration_views.h"
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
+#include "facecap/core/assets.h"
 #include "facecap/core/error.h"
 #include "facecap/core/file_io.h"
 #include "facecap/face/expressions.h"
@@ -52,9 +52,7 @@ const char* kUsage =
     "  --json               print one JSON object: marker_error_mm, ik_residual_mm, vertex_rms_mm,\n"
     "                       head_rotation_error_deg, contraction_rmse, calibration, stage_ms {...}\n";
 
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 double Rms(const std::vector<double>& v) {
   if (v.empty()) return 0.0;
@@ -89,7 +87,8 @@ int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"out", "frames", "neutral-frames", "calib-views", "solver", "seed", "filter"}, {"json", "verbose"});
   const bool verbose = args.Has("verbose");
   const std::string out_dir = args.Get("out", "facecap_demo");
-  const int frames = args.GetInt("frames", 48, 1, 1000000), neutral_frames = args.GetInt("neutral-frames", 8, 1, 100000);
+  const int frames = args.GetInt("frames", 48, 1, 1000000),
+            neutral_frames = args.GetInt("neutral-frames", 8, 1, 100000);
   const int calib_views = args.GetInt("calib-views", 8, 1, 1000), seed = args.GetInt("seed", 1, 0);
   if (frames < 1) throw Error("--frames must be >= 1");
   if (neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
@@ -144,7 +143,8 @@ int Run(const std::vector<std::string>& argv) {
   CalibrationViewOptions cv;
   cv.views = calib_views;
   cv.seed = static_cast<uint64_t>(seed);
-  const std::vector<CalibrationView> views = RenderCalibrationViews(target, subject.rig(), subject.left_from_centre(), cv);
+  const std::vector<CalibrationView> views =
+      RenderCalibrationViews(target, subject.rig(), subject.left_from_centre(), cv);
   std::vector<cv::Mat> left, right;
   for (const auto& v : views) {
     left.push_back(v.frame.left);
@@ -159,9 +159,11 @@ int Run(const std::vector<std::string>& argv) {
   nlohmann::json calib_report = {
       {"stereo_rms_px", calibration.summary.rms_px},
       {"baseline_error_mm", std::abs(rig.BaselineMm() - true_rig.BaselineMm())},
-      {"focal_error_px", std::max(std::abs(rig.left.fx_px - true_rig.left.fx_px), std::abs(rig.right.fx_px - true_rig.right.fx_px))},
+      {"focal_error_px",
+       std::max(std::abs(rig.left.fx_px - true_rig.left.fx_px), std::abs(rig.right.fx_px - true_rig.right.fx_px))},
       {"rotation_error_deg", RotationAngleBetween(rig.right_from_left.R, true_rig.right_from_left.R) * 180.0 / M_PI},
-      {"views_used", std::count_if(calibration.views.begin(), calibration.views.end(), [](const auto& v) { return v.used; })}};
+      {"views_used",
+       std::count_if(calibration.views.begin(), calibration.views.end(), [](const auto& v) { return v.used; })}};
 
   // The take: render, then track with the calibrated rig.
   const int total = neutral_frames + frames;
@@ -218,11 +220,12 @@ int Run(const std::vector<std::string>& argv) {
   // Map: auto correspondences from the layout, the RBF on the neutral.
   t0 = Clock::now();
   std::vector<Eigen::Vector3d> neutral = tracker.neutral().neutral_in_head();
-  const auto suggestion = perform::SuggestFromLayout(layout, layout.Names(), neutral, face_model->rest(),
-                                                     face_model->rest(), true);
+  const auto suggestion =
+      perform::SuggestFromLayout(layout, layout.Names(), neutral, face_model->rest(), face_model->rest(), true);
   int correct_pairs = 0;
   for (size_t i = 0; i < marker_specs.size(); ++i)
-    correct_pairs += suggestion.correspondences.VertexOf(static_cast<int>(i)) == std::optional<int>(marker_specs[i].vertex);
+    correct_pairs +=
+        suggestion.correspondences.VertexOf(static_cast<int>(i)) == std::optional<int>(marker_specs[i].vertex);
   perform::RbfFitSummary rbf_summary;
   const perform::Rbf3d rbf = perform::FitMarkerToMeshRbf(neutral, suggestion.correspondences,
                                                          face_model->rest().positions_mm, {}, &rbf_summary);
@@ -292,7 +295,8 @@ int Run(const std::vector<std::string>& argv) {
             const MarkerCandidate* c = nullptr;
             for (const auto& k : cands)
               if ((k.centre_px - truth_px).norm() < best) best = (k.centre_px - truth_px).norm(), c = &k;
-            std::fprintf(stderr, "      %s: truth (%.1f %.1f), search centre %.1f px away; nearest candidate %.2f px "
+            std::fprintf(stderr,
+                         "      %s: truth (%.1f %.1f), search centre %.1f px away; nearest candidate %.2f px "
                          "from truth (area %.0f, elong %.2f, fill %.2f), %zu candidates\n",
                          v == 0 ? "left" : "right", truth_px.x(), truth_px.y(), (pred_px - truth_px).norm(), best,
                          c ? c->area_px : 0.0, c ? c->elongation : 0.0, c ? c->fill : 0.0, cands.size());
@@ -360,11 +364,11 @@ int Run(const std::vector<std::string>& argv) {
               calib_report["views_used"].get<int>(), calibration.summary.rms_px,
               calib_report["baseline_error_mm"].get<double>(), calib_report["focal_error_px"].get<double>(),
               stage_ms["calibrate"].get<double>());
-  std::printf("  track      3D marker error %.3f mm RMS raw (max %.3f), %.3f mm filtered (%s); %d/%d visible "
-              "markers tracked; head rotation error %.3f deg  (%.0f ms)\n",
-              Rms(marker_err), report["marker_error_max_mm"].get<double>(), Rms(filtered_err),
-              FilterKindName(topt.filter.kind), visible_tracked, visible_both, Rms(rot_err_deg),
-              stage_ms["track"].get<double>());
+  std::printf(
+      "  track      3D marker error %.3f mm RMS raw (max %.3f), %.3f mm filtered (%s); %d/%d visible "
+      "markers tracked; head rotation error %.3f deg  (%.0f ms)\n",
+      Rms(marker_err), report["marker_error_max_mm"].get<double>(), Rms(filtered_err), FilterKindName(topt.filter.kind),
+      visible_tracked, visible_both, Rms(rot_err_deg), stage_ms["track"].get<double>());
   std::printf("  map        %d/%zu correspondences as placed, RBF residual %.2g mm  (%.1f ms)\n", correct_pairs,
               marker_specs.size(), rbf_summary.final_cost, stage_ms["map_setup"].get<double>());
   std::printf("  IK (%s)   marker residual %.3f mm RMS, %.1f iterations/frame  (%.1f ms)\n",

@@ -46,15 +46,19 @@ std::set<std::string> SplitList(const std::string& s) {
 }
 
 nlohmann::json SumsJson(const ScoreSums& s) {
-  return {{"vertices", s.vertices}, {"explained", s.Explained()}, {"baseline_explained", s.BaselineExplained()},
-          {"displacement_sq_mm2", s.displacement_sq}, {"error_sq_mm2", s.error_sq},
+  return {{"vertices", s.vertices},
+          {"explained", s.Explained()},
+          {"baseline_explained", s.BaselineExplained()},
+          {"displacement_sq_mm2", s.displacement_sq},
+          {"error_sq_mm2", s.error_sq},
           {"baseline_error_sq_mm2", s.baseline_error_sq}};
 }
 
 int Run(const std::vector<std::string>& argv) {
-  Args args(argv, {"neutral", "expressions", "shapes", "exclude", "layout", "rig", "mesh-rig", "corrective", "radius",
-                   "markdown"},
-            {"json", "no-head-refine"});
+  Args args(
+      argv,
+      {"neutral", "expressions", "shapes", "exclude", "layout", "rig", "mesh-rig", "corrective", "radius", "markdown"},
+      {"json", "no-head-refine"});
   const ExpressionSet set = LoadExpressionSet(args.Require("neutral"), args.Require("expressions"));
   std::vector<ExpressionShape> shapes;
   const std::set<std::string> only = SplitList(args.Get("shapes")), exclude = SplitList(args.Get("exclude"));
@@ -95,7 +99,8 @@ int Run(const std::vector<std::string>& argv) {
       for (size_t r = 0; r < e.regions.size(); ++r) je["regions"][report.region_names[r]] = SumsJson(e.regions[r]);
       j["expressions"].push_back(je);
     }
-    for (size_t r = 0; r < report.regions.size(); ++r) j["regions"][report.region_names[r]] = SumsJson(report.regions[r]);
+    for (size_t r = 0; r < report.regions.size(); ++r)
+      j["regions"][report.region_names[r]] = SumsJson(report.regions[r]);
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s", report.Markdown().c_str());

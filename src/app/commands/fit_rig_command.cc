@@ -64,10 +64,11 @@ int Run(const std::vector<std::string>& argv) {
     setup.muscle_rig = nlohmann::json::parse(face::MuscleRigToJsonText(rig));
     SaveSetup(setup, args.Get("save-setup"));
   }
-  std::printf("fitted %d muscles to %zu held expressions, %zu markers: IK residual %.3f -> %.3f mm RMS "
-              "(%d iterations, %s)\n",
-              summary.muscles_fitted, held.size(), evaluator.marker_vertices().size(), summary.initial_rms_mm,
-              summary.final_rms_mm, summary.iterations, summary.message.c_str());
+  std::printf(
+      "fitted %d muscles to %zu held expressions, %zu markers: IK residual %.3f -> %.3f mm RMS "
+      "(%d iterations, %s)\n",
+      summary.muscles_fitted, held.size(), evaluator.marker_vertices().size(), summary.initial_rms_mm,
+      summary.final_rms_mm, summary.iterations, summary.message.c_str());
   return 0;
 }
 

@@ -29,12 +29,18 @@ void WriteMarkerLayout(const face::FaceLandmarks& lm, const std::string& path) {
     const char* landmark;
     bool anchor;
   };
-  const Site sites[] = {{"forehead", "forehead", true},          {"eye_outer_l", "eye_outer_skin_l", true},
-                        {"eye_outer_r", "eye_outer_skin_r", true}, {"nose_base", "nose_base", true},
-                        {"brow_l", "brow_marker_l", false},        {"brow_r", "brow_marker_r", false},
-                        {"cheek_l", "cheek_marker_l", false},      {"cheek_r", "cheek_marker_r", false},
-                        {"mouth_l", "mouth_marker_l", false},      {"mouth_r", "mouth_marker_r", false},
-                        {"upper_lip", "upper_lip_marker", false},  {"lower_lip", "lower_lip_marker", false}};
+  const Site sites[] = {{"forehead", "forehead", true},
+                        {"eye_outer_l", "eye_outer_skin_l", true},
+                        {"eye_outer_r", "eye_outer_skin_r", true},
+                        {"nose_base", "nose_base", true},
+                        {"brow_l", "brow_marker_l", false},
+                        {"brow_r", "brow_marker_r", false},
+                        {"cheek_l", "cheek_marker_l", false},
+                        {"cheek_r", "cheek_marker_r", false},
+                        {"mouth_l", "mouth_marker_l", false},
+                        {"mouth_r", "mouth_marker_r", false},
+                        {"upper_lip", "upper_lip_marker", false},
+                        {"lower_lip", "lower_lip_marker", false}};
   nlohmann::ordered_json j;
   j["name"] = "default-12";
   j["units"] = "mm";
@@ -63,8 +69,8 @@ int Run(const std::vector<std::string>& argv) {
   face::SaveLandmarks(generated.landmarks, "default_face", landmarks);
   const Bounds b = ComputeBounds(generated.mesh.positions_mm);
   std::cout << "wrote " << out << ": " << generated.mesh.VertexCount() << " vertices, "
-            << generated.mesh.TriangleCount() << " triangles, " << b.Size().x() << " x " << b.Size().y()
-            << " x " << b.Size().z() << " mm\n"
+            << generated.mesh.TriangleCount() << " triangles, " << b.Size().x() << " x " << b.Size().y() << " x "
+            << b.Size().z() << " mm\n"
             << "wrote " << landmarks << ": " << generated.landmarks.by_name.size() << " landmarks\n";
   if (args.Has("markers")) {
     WriteMarkerLayout(generated.landmarks, args.Get("markers"));

@@ -35,7 +35,8 @@ const char* kUsage =
     "facecap perform --markers MARKERS.csv [--setup S | --mesh M --rig R --correspondences FILE|auto]\n"
     "                [--solver jt|dls] [--mode geometric|physical] --out ANIM.glb [--curves CURVES.csv]\n"
     "                [--kernel biharmonic|triharmonic|thin_plate|gaussian|multiquadric]\n"
-    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--corrective none|surface] [--json] [--arkit-csv OUT.csv]\n"
+    "                [--max-keyframes N] [--save-setup S] [--use-carried] [--corrective none|surface] [--json] "
+    "[--arkit-csv OUT.csv]\n"
     "                [--stream osc://HOST:PORT[?from=LOCAL_PORT]] [--stream-format vmc|facecap] [--realtime]\n"
     "                [--mesh CHARACTER.glb | --mesh NEUTRAL.obj --shapes A.obj,B.obj|FOLDER]\n"
     "  Drives the muscle face from tracked markers (paper sec. 6): the neutral markers are mapped onto\n"
@@ -80,7 +81,7 @@ struct MarkerTake {
   // Every row's head-frame and camera-frame positions and status (head pose, streaming).
   std::vector<std::vector<std::optional<Eigen::Vector3d>>> any_in_head, in_left;
   std::vector<std::vector<std::string>> status;
-  std::vector<Eigen::Vector3d> neutral_in_head;                       // NaN when never known
+  std::vector<Eigen::Vector3d> neutral_in_head;  // NaN when never known
 };
 
 MarkerTake ReadTake(const std::string& path, bool use_carried) {
@@ -126,7 +127,8 @@ MarkerTake ReadTake(const std::string& path, bool use_carried) {
   }
   for (size_t f = 1; f < take.times_s.size(); ++f)
     if (!(take.times_s[f] > take.times_s[f - 1]))
-      throw Error(path + ": frame " + std::to_string(take.frame_numbers[f]) + " does not come later than the one before");
+      throw Error(path + ": frame " + std::to_string(take.frame_numbers[f]) +
+                  " does not come later than the one before");
   take.neutral_in_head.assign(nl, Eigen::Vector3d::Constant(std::nan("")));
   for (size_t m = 0; m < nl; ++m) {
     if (count[m] > 0) {
@@ -143,7 +145,8 @@ MarkerTake ReadTake(const std::string& path, bool use_carried) {
 }
 
 // Reorders correspondences (by name) onto the take's labels.
-Correspondences ForLabels(const Correspondences& given, const std::vector<std::string>& labels, const std::string& where) {
+Correspondences ForLabels(const Correspondences& given, const std::vector<std::string>& labels,
+                          const std::string& where) {
   Correspondences out(labels);
   for (int i = 0; i < given.marker_count(); ++i) {
     const auto v = given.VertexOf(i);
@@ -175,14 +178,16 @@ double Median(std::vector<double> v) {
 }
 
 int Run(const std::vector<std::string>& argv) {
-  Args args(argv, {"markers", "setup", "mesh", "rig", "correspondences", "solver", "mode", "out", "curves",
-                   "kernel", "max-keyframes", "save-setup", "layout", "corrective",
-                   "arkit-csv", "stream", "stream-format", "shapes"},
+  Args args(argv,
+            {"markers", "setup", "mesh", "rig", "correspondences", "solver", "mode", "out", "curves", "kernel",
+             "max-keyframes", "save-setup", "layout", "corrective", "arkit-csv", "stream", "stream-format", "shapes"},
             {"json", "use-carried", "realtime"});
   const std::string markers_path = args.Require("markers");
   const std::string out_path = args.Require("out");
   if (args.Has("setup") && (args.Has("mesh") || args.Has("rig") || args.Has("correspondences")))
-    throw Error("--setup already names the mesh, rig and correspondences; do not combine it with --mesh/--rig/--correspondences");
+    throw Error(
+        "--setup already names the mesh, rig and correspondences; do not combine it with "
+        "--mesh/--rig/--correspondences");
 
   SetupFile setup;
   std::string setup_path;
@@ -190,8 +195,7 @@ int Run(const std::vector<std::string>& argv) {
     setup_path = args.Get("setup");
     setup = LoadSetup(setup_path);
   }
-  const std::string mesh_path =
-      args.Has("setup") ? ResolveSetupPath(setup_path, setup.mesh_path) : args.Get("mesh");
+  const std::string mesh_path = args.Has("setup") ? ResolveSetupPath(setup_path, setup.mesh_path) : args.Get("mesh");
   const std::string rig_path =
       args.Has("setup") ? ResolveSetupPath(setup_path, setup.muscle_rig_path) : args.Get("rig");
   if (args.Has("solver")) {
@@ -243,8 +247,8 @@ int Run(const std::vector<std::string>& argv) {
 
   // Neutral: the setup's when it has one for these markers, else the marker file's.
   std::vector<Eigen::Vector3d> neutral = take.neutral_in_head;
-  if (!setup.neutral_in_head_mm.empty() && setup.correspondences.marker_count() ==
-                                               static_cast<int>(setup.neutral_in_head_mm.size())) {
+  if (!setup.neutral_in_head_mm.empty() &&
+      setup.correspondences.marker_count() == static_cast<int>(setup.neutral_in_head_mm.size())) {
     for (int i = 0; i < setup.correspondences.marker_count(); ++i) {
       const auto it = std::find(take.labels.begin(), take.labels.end(), setup.correspondences.marker_names()[i]);
       if (it != take.labels.end() && setup.neutral_in_head_mm[i].allFinite())
@@ -279,9 +283,9 @@ int Run(const std::vector<std::string>& argv) {
   corr.CheckAgainstMesh(mesh.VertexCount(), "correspondences");
 
   RbfFitSummary rbf_summary;
-  Rbf3d rbf = setup.rbf && setup.rbf->IsFitted() ? *setup.rbf
-                                                 : FitMarkerToMeshRbf(neutral, corr, mesh.positions_mm,
-                                                                      setup.rbf_options, &rbf_summary);
+  Rbf3d rbf = setup.rbf && setup.rbf->IsFitted()
+                  ? *setup.rbf
+                  : FitMarkerToMeshRbf(neutral, corr, mesh.positions_mm, setup.rbf_options, &rbf_summary);
 
   PipelineOptions options;
   options.ik = setup.ik;
@@ -327,7 +331,8 @@ int Run(const std::vector<std::string>& argv) {
   double worst_rms = 0;
   // --max-keyframes N: only the keys' meshes are kept (bounded memory on long takes: keyframe_plan.h).
   const int frame_count = static_cast<int>(take.in_head.size());
-  const std::vector<int> keys = compact || character ? std::vector<int>{} : EvenlySpacedKeyframes(frame_count, max_keys);
+  const std::vector<int> keys =
+      compact || character ? std::vector<int>{} : EvenlySpacedKeyframes(frame_count, max_keys);
   size_t next_key = 0;
   for (size_t f = 0; f < take.in_head.size(); ++f) {
     const double capture_s = args.Has("realtime") ? replay.WaitUntil(take.times_s[f]) : SteadyClockNowS();
@@ -435,36 +440,43 @@ int Run(const std::vector<std::string>& argv) {
     j["bytes"] = report.bytes;
     if (args.Has("curves")) j["curves"] = args.Get("curves");
     if (compact_report)
-      j["glb"] = {{"components", compact_report->components}, {"max_error_mm", compact_report->max_error_mm},
-                  {"moving_vertices", compact_report->moving_vertices}, {"grown", compact_report->components_grown}};
+      j["glb"] = {{"components", compact_report->components},
+                  {"max_error_mm", compact_report->max_error_mm},
+                  {"moving_vertices", compact_report->moving_vertices},
+                  {"grown", compact_report->components_grown}};
     if (args.Has("arkit-csv")) j["arkit_csv"] = args.Get("arkit-csv");
     if (character) {
       int named = 0;
       for (int i : shape_solver->arkit_index()) named += i >= 0;
-      j["character"] = {{"targets", character->target_names.size()}, {"arkit_named", named},
+      j["character"] = {{"targets", character->target_names.size()},
+                        {"arkit_named", named},
                         {"marker_rms_mm", {{"median", Median(shape_rms)}}}};
     }
     if (stream_url) {
-      j["stream"] = {{"url", stream_url->ToString()}, {"format", stream::StreamFormatName(*stream_format)},
-                     {"frames_sent", stream_stats.frames_sent}, {"send_errors", stream_stats.send_errors},
-                     {"bytes_sent", stream_stats.bytes_sent}, {"packets_per_s", stream_stats.packets_per_s},
+      j["stream"] = {{"url", stream_url->ToString()},
+                     {"format", stream::StreamFormatName(*stream_format)},
+                     {"frames_sent", stream_stats.frames_sent},
+                     {"send_errors", stream_stats.send_errors},
+                     {"bytes_sent", stream_stats.bytes_sent},
+                     {"packets_per_s", stream_stats.packets_per_s},
                      {"replay_slips", replay.slips()},
-                     {"latency_ms", {{"median", NanToNull(stream_stats.latency_median_ms)},
-                                     {"p95", NanToNull(stream_stats.latency_p95_ms)},
-                                     {"max", NanToNull(stream_stats.latency_max_ms)}}}};
+                     {"latency_ms",
+                      {{"median", NanToNull(stream_stats.latency_median_ms)},
+                       {"p95", NanToNull(stream_stats.latency_p95_ms)},
+                       {"max", NanToNull(stream_stats.latency_max_ms)}}}};
       if (!stream_error.empty()) j["stream"]["error"] = stream_error;
     }
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf("%zu frames, %zu markers (%d paired, correspondences: %s), solver %s, %s mode\n",
-                take.in_head.size(), take.labels.size(), corr.AssignedCount(), corr_source.c_str(),
-                IkSolverName(options.ik.solver), DeformModeName(setup.mode));
-    std::printf("IK residual: median %.3f mm, worst %.3f mm RMS; %.1f iterations per frame\n", Median(rms),
-                worst_rms, mean_iters);
+    std::printf("%zu frames, %zu markers (%d paired, correspondences: %s), solver %s, %s mode\n", take.in_head.size(),
+                take.labels.size(), corr.AssignedCount(), corr_source.c_str(), IkSolverName(options.ik.solver),
+                DeformModeName(setup.mode));
+    std::printf("IK residual: median %.3f mm, worst %.3f mm RMS; %.1f iterations per frame\n", Median(rms), worst_rms,
+                mean_iters);
     std::printf("median per frame: map %.3f ms, IK %.3f ms, deform %.3f ms\n", Median(map_ms), Median(ik_ms),
                 Median(deform_ms));
-    std::printf("wrote %s: %d keyframes, %d vertices, %.1f MB\n", out_path.c_str(), report.keyframes,
-                report.vertices, report.bytes / 1e6);
+    std::printf("wrote %s: %d keyframes, %d vertices, %.1f MB\n", out_path.c_str(), report.keyframes, report.vertices,
+                report.bytes / 1e6);
     if (character)
       std::printf("character %s: %zu own targets, weights solved per frame (marker RMS median %.3f mm)\n",
                   character->name.c_str(), character->target_names.size(), Median(shape_rms));
@@ -474,11 +486,12 @@ int Run(const std::vector<std::string>& argv) {
     if (args.Has("curves")) std::printf("wrote %s\n", args.Get("curves").c_str());
     if (args.Has("arkit-csv")) std::printf("wrote %s\n", args.Get("arkit-csv").c_str());
     if (streamer)
-      std::printf("streamed %lld frames (%s) to %s: %.1f packets/s, capture -> sent latency median %.3f ms, "
-                  "p95 %.3f ms\n",
-                  static_cast<long long>(stream_stats.frames_sent), stream::StreamFormatName(*stream_format),
-                  stream_url->ToString().c_str(), stream_stats.packets_per_s, stream_stats.latency_median_ms,
-                  stream_stats.latency_p95_ms);
+      std::printf(
+          "streamed %lld frames (%s) to %s: %.1f packets/s, capture -> sent latency median %.3f ms, "
+          "p95 %.3f ms\n",
+          static_cast<long long>(stream_stats.frames_sent), stream::StreamFormatName(*stream_format),
+          stream_url->ToString().c_str(), stream_stats.packets_per_s, stream_stats.latency_median_ms,
+          stream_stats.latency_p95_ms);
   }
   if (!stream_error.empty()) {
     std::fprintf(stderr, "stream failed: %s; the other outputs were written\n", stream_error.c_str());

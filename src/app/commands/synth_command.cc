@@ -10,12 +10,12 @@
 #include <random>
 
 #include "app/command.h"
-#include "facecap/core/assets.h"
 #include "facecap/capture/calibration_views.h"
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/capture/take_writer.h"
 #include "facecap/capture/test_head_mesh.h"
+#include "facecap/core/assets.h"
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/default_rig.h"
@@ -110,8 +110,8 @@ int Run(const std::vector<std::string>& argv) {
       performance.freq_hz.push_back(f(rng));
       performance.phase_rad.push_back(p(rng));
     }
-    performance_kind = "rigid head motion + geometric muscle performance (" +
-                       std::to_string(performance.model->DofCount()) + " DOFs)";
+    performance_kind =
+        "rigid head motion + geometric muscle performance (" + std::to_string(performance.model->DofCount()) + " DOFs)";
   }
   DeformationFn deformation;
   if (performance.model) {
@@ -136,8 +136,8 @@ int Run(const std::vector<std::string>& argv) {
 
   TakeMetadata meta;
   meta.source_kind = SourceKind::kSynthetic;
-  meta.source_description = "facecap synth: " + mesh_name + ", " + std::to_string(markers.size()) + " markers, " +
-                            performance_kind;
+  meta.source_description =
+      "facecap synth: " + mesh_name + ", " + std::to_string(markers.size()) + " markers, " + performance_kind;
   meta.width_px = subject.rig().left.width_px;
   meta.height_px = subject.rig().left.height_px;
   meta.rate_hz = options.rate_hz;
@@ -176,11 +176,14 @@ int Run(const std::vector<std::string>& argv) {
     cv_options.render.blur_sigma_px = options.blur_sigma_px;
     cv_options.render.noise_seed = static_cast<uint64_t>(seed) + 1;
     VirtualRig vr{subject.rig(), subject.left_from_centre()};
-    const std::vector<CalibrationView> rendered = RenderCalibrationViews(target, vr.rig, vr.left_from_centre, cv_options);
+    const std::vector<CalibrationView> rendered =
+        RenderCalibrationViews(target, vr.rig, vr.left_from_centre, cv_options);
     TakeMetadata cmeta = meta;
     cmeta.source_description = "facecap synth: calibration views of " + target.spec;
     cmeta.rate_hz = 1;
-    cmeta.extra = {{"generator", "facecap synthetic calibration views"}, {"target", target.spec}, {"seed", seed},
+    cmeta.extra = {{"generator", "facecap synthetic calibration views"},
+                   {"target", target.spec},
+                   {"seed", seed},
                    {"views", views}};
     TakeWriterOptions calib_options{out + "/calibration"};
     calib_options.block_when_full = true;

@@ -50,15 +50,15 @@ bool IsVideo(const std::string& path) {
 }
 
 int Run(const std::vector<std::string>& argv) {
-  Args args(argv, {"rig", "left", "right", "colour", "layout", "filter", "head-frame", "neutral-frames",
-                   "fps", "out", "c3d", "trc"},
+  Args args(argv,
+            {"rig", "left", "right", "colour", "layout", "filter", "head-frame", "neutral-frames", "fps", "out", "c3d",
+             "trc"},
             {"quiet", "paper"});
   const calib::RigFile rig = calib::LoadRig(args.Require("rig"));
   const std::string left = args.Require("left"), right = args.Require("right");
   const std::string out_csv = args.Require("out");
   const ColourPredicate predicate = ColourPredicate::LoadPresetOrFile(args.Get("colour", "blue"));
-  const MarkerLayout layout =
-      args.Has("layout") ? LoadTrackingLayout(args.Get("layout")) : LoadDefaultTrackingLayout();
+  const MarkerLayout layout = args.Has("layout") ? LoadTrackingLayout(args.Get("layout")) : LoadDefaultTrackingLayout();
   TrackerOptions options = args.Has("paper") ? TrackerOptions::Paper() : TrackerOptions{};
   options.filter.kind = FilterKindFromName(args.Get("filter", args.Has("paper") ? "mean3" : "centred"));
   options.head.method = HeadFrameMethodFromName(args.Get("head-frame", "rigid"));
@@ -69,8 +69,10 @@ int Run(const std::vector<std::string>& argv) {
 
   std::unique_ptr<StereoSource> source;
   if (IsVideo(left) != IsVideo(right)) throw Error("--left and --right must both be videos or both image patterns");
-  if (IsVideo(left)) source = std::make_unique<VideoPairSource>(left, right);
-  else source = std::make_unique<ImageSequenceSource>(left, right, fps);
+  if (IsVideo(left))
+    source = std::make_unique<VideoPairSource>(left, right);
+  else
+    source = std::make_unique<ImageSequenceSource>(left, right, fps);
   SourceStatus st = source->Open();
   if (!st.ok()) throw Error("cannot open the take: " + st.message);
   st = source->Start();
@@ -113,15 +115,15 @@ int Run(const std::vector<std::string>& argv) {
     std::printf("%-16s %8s %8s %8s %7s\n", "marker", "tracked", "carried", "lost", "gap %");
     for (int i = 0; i < layout.size(); ++i) {
       const MarkerStats& s = tracker.stats()[i];
-      std::printf("%-16s %8lld %8lld %8lld %7.2f\n", layout.markers[i].name.c_str(),
-                  static_cast<long long>(s.tracked), static_cast<long long>(s.carried),
-                  static_cast<long long>(s.lost), s.GapPercent());
+      std::printf("%-16s %8lld %8lld %8lld %7.2f\n", layout.markers[i].name.c_str(), static_cast<long long>(s.tracked),
+                  static_cast<long long>(s.carried), static_cast<long long>(s.lost), s.GapPercent());
     }
   }
   if (first_init < 0) {
     // Every non-zero exit says why: no frame showed the whole layout in both views.
     const std::string doubts = calib::RigDoubts(rig.rig);
-    std::fprintf(stderr, "facecap track: error: the marker template was never initialised: none of the %zu frames "
+    std::fprintf(stderr,
+                 "facecap track: error: the marker template was never initialised: none of the %zu frames "
                  "showed all %d markers of the layout in both views (check --colour, --layout and the rig%s%s)\n",
                  frames.size(), layout.size(), doubts.empty() ? "" : ": ", doubts.c_str());
     return 2;
