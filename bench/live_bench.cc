@@ -93,10 +93,14 @@ BENCHMARK(BM_OscSendVmcBundle)->Unit(benchmark::kMicrosecond);
 
 void BM_CompactGlbOneMinute(benchmark::State& state) {
   const int frames = static_cast<int>(state.range(0));
+  const bool regenerate = state.range(1) != 0;  // frames made again from their DOFs (issue 13), else spilled
   const std::string path = (std::filesystem::temp_directory_path() / "facecap_bench_compact.glb").string();
   io::CompactGlbReport r;
   for (auto _ : state) {
     io::CompactGlbWriter w(path, "face", Model().rest().positions_mm, Model().rest().triangles);
+    if (regenerate)
+      w.RegenerateFramesWith(
+          [](int f, std::vector<Eigen::Vector3f>* out) { Model().DeformGeometric(Dofs(f / 30.0, 11), out); });
     std::vector<Eigen::Vector3f> p;
     for (int f = 0; f < frames; ++f) {
       Model().DeformGeometric(Dofs(f / 30.0, 11), &p);
@@ -109,8 +113,9 @@ void BM_CompactGlbOneMinute(benchmark::State& state) {
   state.counters["MB"] = r.bytes / 1e6;
   state.counters["components"] = r.components;
   state.counters["max_error_mm"] = r.max_error_mm;
+  state.counters["temp_MB"] = r.temp_bytes / 1e6;
   std::filesystem::remove(path);
 }
-BENCHMARK(BM_CompactGlbOneMinute)->Arg(1800)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_CompactGlbOneMinute)->Args({1800, 0})->Args({1800, 1})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

@@ -68,6 +68,16 @@ CompactGlbWriter::~CompactGlbWriter() {
   std::filesystem::remove(temp_path_, ec);
 }
 
+void CompactGlbWriter::RegenerateFramesWith(FrameSource source) {
+  if (frames_ > 0) throw Error(path_ + ": RegenerateFramesWith after the first frame");
+  if (!source) throw Error(path_ + ": RegenerateFramesWith needs a frame source");
+  source_ = std::move(source);
+  if (temp_) std::fclose(temp_);
+  temp_ = nullptr;
+  std::error_code ec;
+  std::filesystem::remove(temp_path_, ec);
+}
+
 void CompactGlbWriter::AddFrame(double time_s, const std::vector<Eigen::Vector3f>& positions_mm,
                                 const Eigen::Quaternionf* head_rotation, const Eigen::Vector3f* head_translation_mm) {
   if (finished_) throw Error(path_ + ": AddFrame after Finish");
@@ -90,8 +100,11 @@ void CompactGlbWriter::AddFrame(double time_s, const std::vector<Eigen::Vector3f
     for (int c = 0; c < 3; ++c) d[3 * i + c] = off(c);
     max_offset_mm_[i] = std::max(max_offset_mm_[i], off.norm());
   }
-  if (std::fwrite(d.data(), sizeof(float), d.size(), temp_) != d.size())
-    throw Error(path_ + ": cannot write the temporary frame file " + temp_path_ + " (disk full?)");
+  if (!source_) {
+    if (std::fwrite(d.data(), sizeof(float), d.size(), temp_) != d.size())
+      throw Error(path_ + ": cannot write the temporary frame file " + temp_path_ + " (disk full?)");
+    temp_bytes_ += sizeof(float) * d.size();
+  }
   if (head_rotation) {
     if (!head_rotation->coeffs().allFinite() || head_rotation->norm() < 1e-6f)
       throw Error(path_ + ": head rotation of frame " + std::to_string(frames_) + " is not a rotation");
@@ -123,15 +136,26 @@ CompactGlbReport CompactGlbWriter::Finish() {
   }
   const Eigen::Index m = 3 * static_cast<Eigen::Index>(moving.size());
   std::vector<float> raw(3 * static_cast<size_t>(nv));
+  std::vector<Eigen::Vector3f> regenerated;
   auto read_frame = [&](int f, Eigen::VectorXd* d) {
-    if (std::fseek(temp_, static_cast<long>(sizeof(float) * raw.size() * f), SEEK_SET) != 0 ||
-        std::fread(raw.data(), sizeof(float), raw.size(), temp_) != raw.size())
+    if (source_) {  // the frame made again (the same arithmetic as AddFrame's offsets)
+      regenerated.clear();
+      source_(f, &regenerated);
+      if (regenerated.size() != rest_.size())
+        throw Error(path_ + ": the frame source gave " + std::to_string(regenerated.size()) + " vertices for frame " +
+                    std::to_string(f) + ", the mesh has " + std::to_string(rest_.size()));
+      for (size_t i = 0; i < rest_.size(); ++i) {
+        const Eigen::Vector3f off = regenerated[i] - rest_[i];
+        for (int c = 0; c < 3; ++c) raw[3 * i + c] = off(c);
+      }
+    } else if (std::fseek(temp_, static_cast<long>(sizeof(float) * raw.size() * f), SEEK_SET) != 0 ||
+               std::fread(raw.data(), sizeof(float), raw.size(), temp_) != raw.size())
       throw Error(path_ + ": cannot read back frame " + std::to_string(f) + " from " + temp_path_);
     d->resize(m);
     for (size_t k = 0; k < moving.size(); ++k)
       for (int c = 0; c < 3; ++c) (*d)(3 * k + c) = raw[3 * moving[k] + c];
   };
-  std::fflush(temp_);
+  if (temp_) std::fflush(temp_);
 
   // 1. Principal components of a subsample spread over the take (eigenvectors of the Gram matrix).
   Eigen::MatrixXd basis(m, 0);
@@ -366,6 +390,7 @@ CompactGlbReport CompactGlbWriter::Finish() {
   WriteFileAtomically(path_, bytes);
   report.bytes = bytes.size();
   report.duration_s = times.back();
+  report.temp_bytes = temp_bytes_;
   return report;
 }
 

@@ -84,7 +84,8 @@ std::string LiveLinkName(const std::string& arkit_name) {
 }
 
 bool ArkitMappingOptions::IsValid(std::string* error) const {
-  for (double v : {lateral_full_mm, forward_full_mm, puff_full_mm, roll_full_mm, shrug_full_mm})
+  for (double v : {lateral_full_mm, forward_full_mm, puff_full_mm, roll_full_mm, shrug_full_mm, lid_drop_full_mm,
+                   lid_rise_full_mm})
     if (!(v > 0) || !std::isfinite(v)) {
       if (error) *error = "ARKit mapping: full-scale displacements must be positive";
       return false;
@@ -158,8 +159,8 @@ ArkitMapper::ArkitMapper(const face::FaceModel& face, const Correspondences& cor
                 paired(FindLabel(labels, {"eyelid_lower_l", "lower_lid_l", "lid_lower_l"}))};
   eyelid_[1] = {paired(FindLabel(labels, {"eyelid_upper_r", "upper_lid_r", "lid_upper_r"})),
                 paired(FindLabel(labels, {"eyelid_lower_r", "lower_lid_r", "lid_lower_r"}))};
-  for (auto& eye : eyelid_)
-    if (eye[0] < 0 || eye[1] < 0) eye = {-1, -1};
+  for (auto& eye : eyelid_)  // a lower lid alone says nothing; an upper lid alone is read by its drop
+    if (eye[0] < 0) eye = {-1, -1};
 }
 
 ArkitValues ArkitMapper::Map(const Eigen::VectorXd& dofs, const std::vector<Eigen::Vector3d>& targets_mm) const {
@@ -237,8 +238,15 @@ ArkitValues ArkitMapper::Map(const Eigen::VectorXd& dofs, const std::vector<Eige
   const char* wide[2] = {"eyeWideLeft", "eyeWideRight"};
   for (int e = 0; e < 2; ++e) {
     const int up = eyelid_[e][0], lo = eyelid_[e][1];
-    if (up < 0 || !have(up) || !have(lo)) continue;
+    if (up < 0 || !have(up)) continue;
     const auto& rest = face_.rest().positions_mm;
+    if (lo < 0) {  // the upper lid alone: its drop below (or rise above) its rest vertex
+      const double drop_mm = rest[marker_vertex_[up]].y() - target[up].y();
+      v[Index(blink[e])] = Clamp01(drop_mm / o.lid_drop_full_mm);
+      v[Index(wide[e])] = Clamp01(-drop_mm / o.lid_rise_full_mm);
+      continue;
+    }
+    if (!have(lo)) continue;
     const double gap0 = (rest[marker_vertex_[up]] - rest[marker_vertex_[lo]]).cast<double>().norm();
     if (!(gap0 > 1e-6)) continue;
     const double ratio = (target[up] - target[lo]).norm() / gap0;

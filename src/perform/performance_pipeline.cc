@@ -135,7 +135,11 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
       missed[marker] = goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
       used[marker] = missed[marker].allFinite();
     }
-    if (corrective_) corrective_->Apply(missed, used, &out.positions_mm);
+    if (corrective_) {
+      corrective_->Apply(missed, used, &out.positions_mm);
+      out.corrective_residual_mm = missed;
+      out.corrective_used = used;
+    }
     for (int marker : which)
       out.final_residual_mm[marker] = (goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>()).norm();
   }

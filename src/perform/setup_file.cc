@@ -67,6 +67,8 @@ json SetupToJson(const SetupFile& s) {
   j["mesh_path"] = s.mesh_path;
   j["muscle_rig_path"] = s.muscle_rig_path;
   j["muscle_rig"] = s.muscle_rig;
+  j["character"] =
+      s.character_path.empty() ? json(nullptr) : json{{"path", s.character_path}, {"shapes", s.character_shapes}};
   j["correspondences"] = s.correspondences.ToJson();
   j["rbf_options"] = {{"kernel", RbfKernelName(s.rbf_options.kernel)},
                       {"shape_mm", s.rbf_options.shape_mm},
@@ -136,6 +138,21 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
   s.mesh_path = StringField(j, "mesh_path", w);
   s.muscle_rig_path = StringField(j, "muscle_rig_path", w);
   s.muscle_rig = OpaqueField(j, "muscle_rig", w);
+  if (j.contains("character") && !j["character"].is_null()) {
+    const json& c = j["character"];
+    if (!c.is_object() || !c.contains("path") || !c["path"].is_string() || c["path"].get<std::string>().empty())
+      throw Error(w + "character: must be {\"path\": \"CHARACTER.glb or NEUTRAL.obj\", \"shapes\": [...]} or null");
+    s.character_path = c["path"].get<std::string>();
+    if (c.contains("shapes") && !c["shapes"].is_null()) {
+      if (!c["shapes"].is_array()) throw Error(w + "character.shapes: must be an array of OBJ paths");
+      for (size_t i = 0; i < c["shapes"].size(); ++i) {
+        if (!c["shapes"][i].is_string())
+          throw Error(w + "character.shapes[" + std::to_string(i) + "]: must be a path (string)");
+        s.character_shapes.push_back(c["shapes"][i].get<std::string>());
+      }
+    }
+    if (!s.mesh_path.empty()) throw Error(w + "character: a setup names a mesh_path or a character, not both");
+  }
   if (j.contains("correspondences") && !j["correspondences"].is_null())
     s.correspondences = Correspondences::FromJson(j["correspondences"], w + "correspondences");
   if (!s.neutral_in_head_mm.empty() && s.correspondences.marker_count() > 0 &&

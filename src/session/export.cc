@@ -6,6 +6,7 @@
 
 #include "facecap/core/error.h"
 #include "facecap/io/c3d_writer.h"
+#include "facecap/io/character_glb.h"
 #include "facecap/io/contraction_csv.h"
 #include "facecap/io/gltf_export.h"
 #include "facecap/io/marker_csv.h"
@@ -107,10 +108,36 @@ std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const 
       // The head's rigid motion as the node's animation when the take measured it (live runs).
       const bool head =
           std::any_of(rec.frames.begin(), rec.frames.end(), [](const RecordedFrame& f) { return f.head_tracked; });
+      if (rec.character) {
+        // A character with its own blendshapes: its targets and one animated weights channel.
+        io::CharacterAnimation anim;
+        for (const RecordedFrame& f : rec.frames) {
+          if (f.character_weights.size() != rec.character->target_names.size())
+            throw Error("frame " + std::to_string(f.index) + " has no weights for the character's " +
+                        std::to_string(rec.character->target_names.size()) + " blendshapes");
+          anim.times_s.push_back(f.time_s);
+          anim.weights.push_back(f.character_weights);
+          if (head) {
+            anim.head_rotations.push_back(f.head_rotation.cast<float>());
+            anim.head_translations_mm.push_back(f.head_translation_mm.cast<float>());
+          }
+        }
+        context.progress = 0.5f;
+        const io::GltfExportReport report = io::ExportCharacterGlb(*rec.character, anim, path);
+        char line[200];
+        std::snprintf(line, sizeof(line), "character %s: %zu own blendshapes x %d frames, %.1f kB%s",
+                      rec.character->name.c_str(), rec.character->target_names.size(), rec.frame_count(),
+                      report.bytes / 1e3, head ? ", head motion" : "");
+        summary = line;
+        break;
+      }
       if (options.max_keyframes == 0) {
         // Default, as `facecap perform` writes it: a compact deformation basis of the take with
         // every vertex of every frame within 0.05 mm, and one animated weights channel.
         io::CompactGlbWriter writer(path, "facecap_performance", model->rest().positions_mm, model->rest().triangles);
+        // Finish reads the frames back: made again from their DOFs (nothing spilled to disk).
+        writer.RegenerateFramesWith(
+            [&](int f, std::vector<Eigen::Vector3f>* out_mm) { model->DeformGeometric(rec.frames[f].dofs, out_mm); });
         std::vector<Eigen::Vector3f> positions_mm;
         for (int f = 0; f < rec.frame_count() && !context.cancelled; ++f) {
           model->DeformGeometric(rec.frames[f].dofs, &positions_mm);

@@ -53,13 +53,15 @@ std::string RigPathForMesh(const std::string& mesh_path) {
 Session::Session() = default;
 
 Session::~Session() {
-  run_.worker.reset();
   CloseSource();
+  live_feed_->Attach(nullptr, 0);  // a tracker thread may still push: it must not reach the worker
+  run_.worker.reset();
 }
 
 void Session::Poll() {
   jobs_.Poll();
   PollRun();
+  PollStream();
 }
 
 bool Session::Wait(const JobHandle& handle) {
@@ -84,6 +86,8 @@ JobHandle Session::OpenSource(const SourceRequest& request) {
         source_.truth_rig = built->truth_rig;
         source_.label = built->label;
         ++source_.revision;
+        frame_tap_->Reset();  // a new clock to learn
+        source_.capture->set_frame_callback([tap = frame_tap_](const StereoFrame& f) { tap->Deliver(f); });
         source_.capture->Start();
         log_.Info("opened " + source_.label);
       });
@@ -244,6 +248,9 @@ JobHandle Session::LoadMesh(const std::string& path, const MeshLoadOptions& opti
         face_.rig_edited = false;
         ++face_.revision;
         ++face_.mesh_revision;
+        if (character_.character) {  // a plain mesh replaces the character
+          character_ = CharacterPart{{}, {}, {}, character_.revision + 1};
+        }
         ResetPose();
         const Eigen::Vector3f s = face_.report.bounds_mm.Size();
         log_.Info("opened " + path + ": " + std::to_string(face_.rest.VertexCount()) + " vertices, " +

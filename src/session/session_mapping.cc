@@ -240,7 +240,13 @@ Status Session::SaveSetup(const std::string& path) {
   try {
     setup.marker_layout = MarkerLayoutToJson(LoadDefaultTrackingLayout());
     setup.neutral_in_head_mm = m.neutral_in_head_mm;
-    if (!IsDefaultFace(face_.mesh_path)) setup.mesh_path = fs::absolute(face_.mesh_path).string();
+    if (character_.loaded()) {  // recorded as the character (issue 13), not as a mesh
+      setup.character_path = fs::absolute(character_.path).string();
+      for (const std::string& shape : character_.shape_paths)
+        setup.character_shapes.push_back(fs::absolute(shape).string());
+    } else if (!IsDefaultFace(face_.mesh_path)) {
+      setup.mesh_path = fs::absolute(face_.mesh_path).string();
+    }
     if (face_.model) setup.muscle_rig = nlohmann::json::parse(face::MuscleRigToJsonText(face_.model->rig()));
     setup.correspondences = m.correspondences;
     setup.rbf_options = m.rbf_options;
@@ -261,7 +267,8 @@ Status Session::SaveSetup(const std::string& path) {
 JobHandle Session::LoadSetup(const std::string& path) {
   const std::string name = "Load setup " + fs::path(path).filename().string();
   MappingPart& m = mapping_;
-  std::string mesh;
+  std::string mesh, character;
+  std::vector<std::string> character_shapes;
   try {
     const perform::SetupFile setup = perform::LoadSetup(path);
     const auto& names = setup.correspondences.marker_names();
@@ -281,11 +288,16 @@ JobHandle Session::LoadSetup(const std::string& path) {
     SetIkSolver(setup.ik.solver);
     SetDeformMode(setup.mode);
     mesh = perform::ResolveSetupPath(path, setup.mesh_path);
+    character = perform::ResolveSetupPath(path, setup.character_path);
+    for (const std::string& shape : setup.character_shapes)
+      character_shapes.push_back(perform::ResolveSetupPath(path, shape));
     log_.Info("loaded the setup " + path + ": " + std::to_string(m.correspondences.AssignedCount()) + " pairs" +
               (m.rbf ? ", fitted RBF" : ""));
   } catch (const std::exception& e) {
     return jobs_.Finished("loading the setup", e.what());  // logged
   }
+  if (!character.empty() && (!character_.loaded() || fs::absolute(character) != fs::absolute(character_.path)))
+    return LoadCharacter(character, character_shapes);
   if (!mesh.empty() && fs::absolute(mesh) != fs::absolute(face_.mesh_path)) return LoadMesh(mesh);
   return jobs_.Finished(name);
 }

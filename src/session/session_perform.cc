@@ -27,6 +27,10 @@ RecordedFrame ToRecorded(const PerformOutput& out, const face::FaceModel* model 
   r.residual_mm = out.frame.residual_mm;
   r.ik_rms_mm = out.frame.ik.rms_residual_mm;
   r.ik_iterations = out.frame.ik.iterations;
+  r.character_weights = out.character_weights;
+  r.head_tracked = out.head.tracked;
+  r.head_rotation = out.head.rotation;
+  r.head_translation_mm = out.head.translation_mm;
   if (out.frame.expression)
     r.expression = *out.frame.expression;
   else if (model && expressions && !expressions->empty())
@@ -37,15 +41,6 @@ RecordedFrame ToRecorded(const PerformOutput& out, const face::FaceModel* model 
 constexpr int kDrainPolls = 30;  // polls after Stop that still collect the worker's results
 
 }  // namespace
-
-perform::HeadSample PerformRun::HeadFor(int64_t frame_index) {
-  std::optional<Rigid3d> camera_from_head;
-  while (!pending_head.empty() && pending_head.front().first <= frame_index) {
-    if (pending_head.front().first == frame_index) camera_from_head = pending_head.front().second;
-    pending_head.pop_front();
-  }
-  return head.Add(camera_from_head);
-}
 
 void Session::SetIkSolver(perform::IkSolverKind solver) {
   if (ik_.solver == solver) return;
@@ -66,6 +61,10 @@ perform::PipelineOptions Session::PipelineOptions() const {
   // Physical mode: the worker solves the IK only; the view's tissue integrates the skin.
   o.deform_full_mesh = ik_.mode != perform::DeformMode::kPhysical;
   o.expressions = face_.expressions;
+  if (character_.character) {  // the character's blended shapes are the output mesh, not the muscles'
+    o.deform_full_mesh = false;
+    o.corrective.kind = perform::CorrectiveKind::kNone;
+  }
   return o;
 }
 
@@ -76,6 +75,7 @@ std::shared_ptr<PerformanceRecording> Session::NewRecording() const {
   const bool live = mapping_.source == MarkerSource::kLive;
   r->source = live ? "live" : (mapping_.take ? mapping_.take->source : "take");
   r->rate_hz = !live && mapping_.take ? mapping_.take->rate_hz : 30.0;
+  r->character = character_.character;
   return r;
 }
 
@@ -92,14 +92,25 @@ JobHandle Session::ProcessTake() {
   const auto neutral = mapping_.neutral_in_head_mm;
   perform::PipelineOptions options = PipelineOptions();
   options.deform_full_mesh = false;  // the recording keeps contractions; the face is deformed when shown
+  auto character = character_.character;
   return jobs_.Submit(
       name,
       [=](JobContext& context) {
         perform::PerformancePipeline pipeline(*model, corr, rbf, neutral, options);
+        std::unique_ptr<perform::BlendshapeSolver> shapes;
+        std::unique_ptr<perform::ArkitMapper> arkit;
+        if (character) {
+          shapes = std::make_unique<perform::BlendshapeSolver>(*character, CharacterMarkerVertices(corr));
+          arkit = std::make_unique<perform::ArkitMapper>(*model, corr);
+        }
         for (int f = 0; f < take->frame_count() && !context.cancelled; ++f) {
           PerformOutput out;
           out.frame = pipeline.Process(take->in_head_mm[f], take->frame_numbers[f], take->times_s[f]);
           out.markers_in_head_mm = take->in_head_mm[f];
+          if (shapes) {
+            const perform::ArkitValues prior = arkit->Map(out.frame);
+            out.character_weights = shapes->Solve(out.frame.targets_mm, &prior).weights;
+          }
           recording->frames.push_back(ToRecorded(out));
           context.progress = static_cast<float>(f + 1) / take->frame_count();
         }
@@ -127,7 +138,11 @@ void Session::ShowRecordedFrame(int k) {
   if (recording_.shown_frame == k) return;
   recording_.shown_frame = k;
   ++recording_.revision;
-  SetPose(rec->frames[k].dofs);
+  const RecordedFrame& r = rec->frames[k];
+  if (character_.character && r.character_weights.size() == character_.character->target_names.size())
+    SetPose(r.dofs, character_.character->PositionsFor(r.character_weights));  // the character's own shapes
+  else
+    SetPose(r.dofs);
 }
 
 Status Session::StartRun(const RunOptions& options) {
@@ -143,8 +158,9 @@ Status Session::StartRun(const RunOptions& options) {
     log_.Warning("cannot perform: " + why);
     return {false, why};
   }
+  live_feed_->Attach(nullptr, 0);
   if (!p.worker || p.worker_mapping != mapping_.revision || p.worker_ik != ik_.revision ||
-      p.worker_face != face_.revision) {
+      p.worker_face != face_.revision || p.worker_character != character_.revision) {
     p.worker.reset();
     try {
       PerformConfig config;
@@ -153,6 +169,8 @@ Status Session::StartRun(const RunOptions& options) {
       config.rbf = *mapping_.rbf;
       config.neutral_in_head_mm = mapping_.neutral_in_head_mm;
       config.options = PipelineOptions();
+      config.character = character_.character;
+      config.on_solved = [link = streaming_.link](const PerformOutput& out) { link->Send(out); };
       p.worker = std::make_unique<PerformWorker>(std::move(config));
     } catch (const std::exception& e) {
       log_.Error(std::string("performance pipeline: ") + e.what());
@@ -161,7 +179,14 @@ Status Session::StartRun(const RunOptions& options) {
     p.worker_mapping = mapping_.revision;
     p.worker_ik = ik_.revision;
     p.worker_face = face_.revision;
+    p.worker_character = character_.revision;
   }
+  LiveLinkNames names;
+  for (int d = 0; d < face_.model->DofCount(); ++d) names.dof_names.push_back(face_.model->DofName(d));
+  names.marker_labels = mapping_.names;
+  if (character_.character) names.character_targets = character_.character->target_names;
+  streaming_.link->Configure(std::move(names));
+  p.worker->RestartHead();
   p.options = options;
   p.running = true;
   p.draining_polls = 0;
@@ -173,9 +198,8 @@ Status Session::StartRun(const RunOptions& options) {
   p.shown_times.clear();
   p.first_result_logged = false;
   p.current.reset();
-  p.head = perform::HeadMotion(
-      perform::MeshFromHead(mapping_.neutral_in_head_mm, mapping_.correspondences, face_.model->rest().positions_mm));
-  p.pending_head.clear();
+  // Live: the tracker's thread may hand frames straight to the worker (live_feed.h).
+  if (mapping_.source == MarkerSource::kLive) live_feed_->Attach(p.worker.get(), mapping_.names.size());
   p.last_tick = PerformClock::now();
   p.recording.reset();
   if (options.record) {
@@ -189,6 +213,7 @@ Status Session::StartRun(const RunOptions& options) {
 
 void Session::StopRun() {
   if (!run_.running) return;
+  live_feed_->Attach(nullptr, 0);
   run_.running = false;
   run_.draining_polls = kDrainPolls;
 }
@@ -208,14 +233,11 @@ void Session::PollRun() {
   if (p.running) {
     if (mapping_.source == MarkerSource::kLive) {
       const TrackedMarkers& tm = markers_;
-      if (tm.frame_index != p.last_live_frame && tm.frame_index >= 0 && tm.in_head_mm.size() == mapping_.names.size()) {
+      // A frame the tracker's thread already handed to the worker (live_feed.h) is not sent again.
+      if (tm.frame_index != p.last_live_frame && tm.frame_index > live_feed_->last_forwarded() && tm.frame_index >= 0 &&
+          tm.in_head_mm.size() == mapping_.names.size()) {
         p.last_live_frame = tm.frame_index;
-        // The camera frame's capture time (host clock); unknown (no source clock seen): now.
-        const double captured_s = std::isfinite(tm.capture_time_s) ? tm.capture_time_s : perform::SteadyClockNowS();
-        p.worker->Submit({tm.frame_index, tm.time_s, tm.in_head_mm, captured_s, false});
-        // This frame's head pose from the markers seen in both the camera and the head frame.
-        p.pending_head.emplace_back(tm.frame_index, perform::CameraFromHeadFromMarkers(tm.in_head_mm, tm.in_camera_mm));
-        if (p.pending_head.size() > 64) p.pending_head.pop_front();
+        p.worker->Submit(LiveInput(tm));
       }
     } else if (const auto& take = mapping_.take; take && take->frame_count() > 0) {
       p.take_clock_s += dt_s * p.options.speed;
@@ -236,7 +258,7 @@ void Session::PollRun() {
         const int first = p.take_frame < 0 ? 0 : (f < p.take_frame ? f : p.take_frame + 1);
         for (int k = first; k <= f; ++k)  // a marker take's frame is "captured" when it is emitted
           p.worker->Submit({take->frame_numbers[k], take->times_s[k], take->in_head_mm[k], perform::SteadyClockNowS(),
-                            reset && k == first});
+                            reset && k == first, std::nullopt});
         p.take_frame = f;
       }
     }
@@ -244,18 +266,10 @@ void Session::PollRun() {
   const std::string error = p.worker->TakeError();
   if (!error.empty()) log_.Error("performing: " + error);
   std::vector<PerformOutput> results = p.worker->TakeResults();
-  for (const PerformOutput& out : results) {
-    const perform::HeadSample head = p.HeadFor(out.frame.index);
-    if (streaming_.on()) StreamResult(out, head);  // every performed frame leaves as one bundle, oldest first
-    if (p.recording && p.Active()) {
-      RecordedFrame r = ToRecorded(out, face_.model.get(), &face_.expressions);
-      r.head_tracked = head.tracked;
-      r.head_rotation = head.rotation;
-      r.head_translation_mm = head.translation_mm;
-      p.recording->frames.push_back(std::move(r));
-    }
-  }
-  if (streaming_.on()) streaming_.stats = streaming_.streamer->stats();
+  // Each frame already left as one bundle from the worker's thread (PerformConfig::on_solved).
+  for (const PerformOutput& out : results)
+    if (p.recording && p.Active())
+      p.recording->frames.push_back(ToRecorded(out, face_.model.get(), &face_.expressions));
   if (p.recording && p.Active() && !results.empty()) ++recording_.revision;
   if (p.draining_polls > 0 && --p.draining_polls == 0 && p.recording) {
     char line[220];

@@ -78,7 +78,9 @@ StartupScript MakeStartupScript(const StartupOptions& o) {
   }
   const std::string mesh = o.mesh_path.empty() ? DefaultFacePath() : o.mesh_path;
   const MeshLoadOptions mesh_options = o.mesh_options;
-  script.Add(Step("Load mesh", [mesh, mesh_options](Session& s) { return s.LoadMesh(mesh, mesh_options); }));
+  script.Add(Step("Load mesh", [mesh, mesh_options](Session& s) {
+    return IsCharacterPath(mesh) ? s.LoadCharacter(mesh) : s.LoadMesh(mesh, mesh_options);
+  }));
   if (!o.expression.empty()) {
     const std::string expression = o.expression;
     script.Add(Step("Show expression " + expression, [expression](Session& s) {

@@ -240,16 +240,21 @@ bool OscStreamer::Send(const StreamFrame& f) {
   return true;
 }
 
-StreamStats OscStreamer::stats() const {
+StreamStats OscStreamer::counts() const {
   StreamStats s = stats_;
-  s.latency_median_ms = Percentile(latencies_ms_, 0.5);
-  s.latency_p95_ms = Percentile(latencies_ms_, 0.95);
-  s.latency_max_ms = latencies_ms_.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                           : *std::max_element(latencies_ms_.begin(), latencies_ms_.end());
   if (recent_send_s_.size() >= 2) {
     const double span = recent_send_s_.back() - recent_send_s_.front();
     s.packets_per_s = span > 0 ? (recent_send_s_.size() - 1) / span : 0.0;
   }
+  return s;
+}
+
+StreamStats OscStreamer::stats() const {
+  StreamStats s = counts();
+  s.latency_median_ms = Percentile(latencies_ms_, 0.5);
+  s.latency_p95_ms = Percentile(latencies_ms_, 0.95);
+  s.latency_max_ms = latencies_ms_.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                           : *std::max_element(latencies_ms_.begin(), latencies_ms_.end());
   return s;
 }
 

@@ -305,6 +305,57 @@ TEST(PerformLive, DrivesACharactersOwnArkitShapes) {
   EXPECT_FALSE(fs::exists(dir + "/x.glb"));
 }
 
+// --save-setup with a character records it as the character (not as a mesh) and --setup drives it again.
+TEST(PerformLive, ASetupSavedWithACharacterReloadsTheCharacter) {
+  const std::string dir = facecap::testing::ScratchDir("perform_character_setup");
+  const std::string take = MakeTake(Model(), dir);
+  const perform::Character c = perform::BakeArkitCharacter(Model());
+  io::CharacterAnimation still;
+  still.times_s = {0.0};
+  still.weights = {std::vector<double>(c.target_names.size(), 0.0)};
+  io::ExportCharacterGlb(c, still, dir + "/character.glb");
+  std::string out;
+  ASSERT_EQ(RunFacecapLogged("perform --markers " + take + " --mesh " + dir + "/character.glb --out " + dir +
+                                 "/first.glb --save-setup " + dir + "/setup.json --json",
+                             &out, dir + "/first.log"),
+            0)
+      << out;
+  const auto first = Json(out);
+  std::ifstream in(dir + "/setup.json");
+  const nlohmann::json setup = nlohmann::json::parse(in);
+  EXPECT_EQ(setup["mesh_path"], "");
+  ASSERT_TRUE(setup["character"].is_object()) << setup.dump();
+  EXPECT_EQ(fs::path(setup["character"]["path"].get<std::string>()).filename(), "character.glb");
+  EXPECT_TRUE(setup["character"]["shapes"].empty());
+  ASSERT_EQ(RunFacecapLogged(
+                "perform --markers " + take + " --setup " + dir + "/setup.json --out " + dir + "/again.glb --json",
+                &out, dir + "/again.log"),
+            0)
+      << out;
+  const auto again = Json(out);
+  ASSERT_TRUE(again.contains("character")) << out;
+  EXPECT_EQ(again["character"]["targets"], c.target_names.size());
+  EXPECT_EQ(io::LoadCharacterGlb(dir + "/again.glb").target_names, c.target_names);
+  // The same pairs and RBF: the same weights, frame by frame.
+  const io::GlbAnimation a = io::ReadAnimatedGlb(dir + "/first.glb");
+  const io::GlbAnimation b = io::ReadAnimatedGlb(dir + "/again.glb");
+  ASSERT_EQ(a.key_weights.size(), b.key_weights.size());
+  double worst = 0;
+  for (size_t i = 0; i < a.key_weights.size(); ++i)
+    worst = std::max(worst, std::abs(a.key_weights[i] - b.key_weights[i]));
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_NEAR(first["character"]["marker_rms_mm"]["median"].get<double>(),
+              again["character"]["marker_rms_mm"]["median"].get<double>(), 1e-3);
+  // A setup whose character is missing says so.
+  nlohmann::json broken = setup;
+  broken["character"]["path"] = dir + "/nowhere.glb";
+  std::ofstream(dir + "/broken.json") << broken.dump();
+  EXPECT_NE(RunFacecapLogged("perform --markers " + take + " --setup " + dir + "/broken.json --out " + dir + "/x.glb",
+                             &out, dir + "/broken.log"),
+            0);
+  EXPECT_NE(out.find("nowhere.glb"), std::string::npos) << out;
+}
+
 TEST(PerformLive, DrivesIctFaceKitsArkitNamedExpressions) {
   const fs::path ict = fs::path(FACECAP_SHARED_DIR) / "meshes";
   if (!fs::exists(ict / "ict_neutral.obj") || !fs::exists(ict / "ict_expressions"))

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -203,6 +204,73 @@ TEST(CharacterGlb, IctFaceKitExpressionsAreDrivenByName) {
   CharacterAnimation a = Ramp(c, 10);
   ExportCharacterGlb(c, a, dir + "/ict.glb");
   EXPECT_EQ(LoadCharacterGlb(dir + "/ict.glb").target_names, c.target_names);
+}
+
+// ICT's eyeBlink shapes move the lids and almost nothing else: a layout without eyelid markers
+// cannot see them (the fit leaves them to whatever the eye-corner markers suggest; docs/perform.md),
+// a layout with upper-lid markers drives them from the lids. Three seeds of marker noise.
+TEST(CharacterGlb, IctBlinksFollowUpperLidMarkersWhenTheLayoutHasThem) {
+  const fs::path ict = fs::path(FACECAP_SHARED_DIR) / "meshes";
+  if (!fs::exists(ict / "ict_neutral.obj") || !fs::exists(ict / "ict_expressions"))
+    GTEST_SKIP() << "ICT-FaceKit meshes are not in " << ict;
+  const perform::Character c =
+      LoadCharacterObjs((ict / "ict_neutral.obj").string(), ListShapeObjs((ict / "ict_expressions").string()));
+  const auto index = [&](const std::string& n) {
+    return static_cast<int>(std::find(c.target_names.begin(), c.target_names.end(), n) - c.target_names.begin());
+  };
+  const int blink_l = index("eyeBlink_L"), blink_r = index("eyeBlink_R");
+  ASSERT_LT(blink_l, static_cast<int>(c.target_names.size()));
+  ASSERT_LT(blink_r, static_cast<int>(c.target_names.size()));
+  // 16 markers spread over the moving face, none on a lid (what the blinks move by more than 1 mm).
+  std::vector<float> motion(c.neutral.positions_mm.size(), 0.f);
+  std::vector<bool> lid(c.neutral.positions_mm.size(), false);
+  for (size_t k = 0; k < c.target_offsets_mm.size(); ++k)
+    for (size_t i = 0; i < motion.size(); ++i) {
+      motion[i] = std::max(motion[i], c.target_offsets_mm[k][i].norm());
+      if ((static_cast<int>(k) == blink_l || static_cast<int>(k) == blink_r) && c.target_offsets_mm[k][i].norm() > 1.f)
+        lid[i] = true;
+    }
+  std::vector<int> markers;
+  while (markers.size() < 16) {
+    int best = -1;
+    float best_d = -1;
+    for (size_t i = 0; i < motion.size(); ++i) {
+      if (motion[i] < 1.0f || lid[i]) continue;
+      float d = 1e30f;
+      for (int m : markers) d = std::min(d, (c.neutral.positions_mm[i] - c.neutral.positions_mm[m]).norm());
+      if (d > best_d) best_d = d, best = static_cast<int>(i);
+    }
+    markers.push_back(best);
+  }
+  // The upper lids: where each blink moves the skin most.
+  std::vector<int> with_lids = markers;
+  for (int k : {blink_l, blink_r}) {
+    const auto& t = c.target_offsets_mm[k];
+    with_lids.push_back(static_cast<int>(
+        std::max_element(t.begin(), t.end(), [](const auto& a, const auto& b) { return a.norm() < b.norm(); }) -
+        t.begin()));
+  }
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, 0.1);
+    std::vector<double> truth(c.target_names.size(), 0.0);
+    truth[blink_l] = 0.7;
+    truth[index("jawOpen")] = 0.4;
+    truth[index("mouthSmile_L")] = 0.3;
+    const auto p = c.PositionsFor(truth);
+    auto targets = [&](const std::vector<int>& on) {
+      std::vector<Eigen::Vector3d> t;
+      for (int m : on) t.push_back(p[m].cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+      return t;
+    };
+    perform::BlendshapeSolver blind(c, markers), seeing(c, with_lids);
+    const auto without = blind.Solve(targets(markers));
+    const auto with = seeing.Solve(targets(with_lids));
+    std::printf("ICT seed %u: eyeBlink_L truth 0.70, no lid markers %.2f, upper-lid markers %.2f (eyeBlink_R %.2f)\n",
+                seed, without.weights[blink_l], with.weights[blink_l], with.weights[blink_r]);
+    EXPECT_NEAR(with.weights[blink_l], 0.7, 0.1) << "seed " << seed;
+    EXPECT_LT(with.weights[blink_r], 0.1) << "seed " << seed;
+  }
 }
 
 }  // namespace

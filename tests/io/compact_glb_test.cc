@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "facecap/core/error.h"
@@ -151,6 +153,66 @@ TEST(CompactGlb, BadInputThrowsAndLeavesTheOldFile) {
   EXPECT_THROW(empty.Finish(), Error);
   EXPECT_THROW(CompactGlbWriter("/nonexistent_dir/x.glb", "f", model.rest().positions_mm, model.rest().triangles),
                Error);
+}
+
+}  // namespace
+}  // namespace facecap::io
+
+namespace facecap::io {
+namespace {
+
+// Frames made again from their source when Finish reads them back (issue 13: nothing on disk) give
+// the same file, byte for byte, as frames spilled to the temporary file; on two seeds.
+TEST(CompactGlb, RegeneratedFramesGiveTheSameFileWithNothingSpilled) {
+  for (unsigned seed : {4u, 5u}) {
+    const MeshAnimation a = Performance(60, seed);
+    const std::string spilled = TmpPath("compact_spilled.glb"), regen = TmpPath("compact_regen.glb");
+    CompactGlbWriter w1(spilled, "face", a.rest_positions_mm, a.triangles);
+    CompactGlbWriter w2(regen, "face", a.rest_positions_mm, a.triangles);
+    int calls = 0;
+    w2.RegenerateFramesWith([&](int f, std::vector<Eigen::Vector3f>* p) {
+      ++calls;
+      *p = a.frames_mm.at(f);
+    });
+    EXPECT_FALSE(std::filesystem::exists(regen + ".frames.tmp"));
+    for (size_t f = 0; f < a.frames_mm.size(); ++f) {
+      w1.AddFrame(a.times_s[f], a.frames_mm[f], &a.head_rotations[f], &a.head_translations_mm[f]);
+      w2.AddFrame(a.times_s[f], a.frames_mm[f], &a.head_rotations[f], &a.head_translations_mm[f]);
+    }
+    const CompactGlbReport r1 = w1.Finish(), r2 = w2.Finish();
+    EXPECT_EQ(r1.temp_bytes, 12u * a.rest_positions_mm.size() * a.frames_mm.size());
+    EXPECT_EQ(r2.temp_bytes, 0u);
+    EXPECT_GE(calls, static_cast<int>(a.frames_mm.size()));
+    EXPECT_EQ(r1.components, r2.components);
+    EXPECT_EQ(r1.max_error_mm, r2.max_error_mm);
+    std::ifstream f1(spilled, std::ios::binary), f2(regen, std::ios::binary);
+    const std::string b1((std::istreambuf_iterator<char>(f1)), {}), b2((std::istreambuf_iterator<char>(f2)), {});
+    EXPECT_EQ(b1.size(), r1.bytes);
+    EXPECT_TRUE(b1 == b2) << "seed " << seed;
+  }
+}
+
+TEST(CompactGlb, AFrameSourceIsRefusedLateAndCheckedWhenRead) {
+  const auto& model = Model();
+  const std::string path = TmpPath("compact_source_bad.glb");
+  {
+    CompactGlbWriter w(path, "face", model.rest().positions_mm, model.rest().triangles);
+    w.AddFrame(0.0, model.rest().positions_mm);
+    EXPECT_THROW(w.RegenerateFramesWith([](int, std::vector<Eigen::Vector3f>*) {}), Error);  // after a frame
+  }
+  CompactGlbWriter w(path, "face", model.rest().positions_mm, model.rest().triangles);
+  EXPECT_THROW(w.RegenerateFramesWith(nullptr), Error);
+  w.RegenerateFramesWith([](int, std::vector<Eigen::Vector3f>* p) { p->assign(3, Eigen::Vector3f::Zero()); });
+  std::vector<Eigen::Vector3f> moved = model.rest().positions_mm;
+  moved[0].x() += 1.f;
+  w.AddFrame(0.0, moved);
+  try {
+    w.Finish();
+    FAIL() << "a source with the wrong vertex count must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame source gave 3 vertices"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 }  // namespace

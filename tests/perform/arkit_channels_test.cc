@@ -159,6 +159,44 @@ TEST(ArkitChannels, EyelidMarkersDriveBlinkAndWide) {
   EXPECT_EQ(std::find(driven.begin(), driven.end(), "eyeBlinkRight"), driven.end());
 }
 
+// The 24-marker layout has upper lids only: the lid's drop below its rest vertex reads as a blink.
+TEST(ArkitChannels, AnUpperLidAloneDrivesBlinkByItsDrop) {
+  const auto& model = *Face().model;
+  const Eigen::Vector3f lid(33.0f, 34.6f, 80.0f);
+  int up = 0;
+  for (int v = 0; v < model.rest().VertexCount(); ++v)
+    if ((model.rest().positions_mm[v] - lid).norm() < (model.rest().positions_mm[up] - lid).norm()) up = v;
+  Correspondences c({"upper_lid_l", "lower_lip"});
+  c.Set(0, up);
+  c.Set(1, Face().marker_vertices[11]);
+  const ArkitMapper mapper(model, c);
+  EXPECT_TRUE(mapper.has_eyelid_markers());
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(model.DofCount());
+  const Eigen::Vector3d pu = model.rest().positions_mm[up].cast<double>();
+  const Eigen::Vector3d lip = model.rest().positions_mm[Face().marker_vertices[11]].cast<double>();
+  for (double drop_mm : {0.0, 2.0, 4.0, 6.0}) {  // 8 mm is a full blink
+    const ArkitValues v = mapper.Map(rest, {pu - Eigen::Vector3d(0, drop_mm, 0), lip});
+    EXPECT_NEAR(Channel(v, "eyeBlinkLeft"), drop_mm / 8.0, 1e-6) << drop_mm;
+    EXPECT_EQ(Channel(v, "eyeWideLeft"), 0.0);
+    EXPECT_EQ(Channel(v, "eyeBlinkRight"), 0.0);
+  }
+  ArkitValues v = mapper.Map(rest, {pu + Eigen::Vector3d(0, 1.5, 0), lip});  // raised 1.5 of 3 mm
+  EXPECT_NEAR(Channel(v, "eyeWideLeft"), 0.5, 1e-6);
+  EXPECT_EQ(Channel(v, "eyeBlinkLeft"), 0.0);
+  v = mapper.Map(rest, {pu - Eigen::Vector3d(0, 20, 0), lip});  // clamped
+  EXPECT_EQ(Channel(v, "eyeBlinkLeft"), 1.0);
+  v = mapper.Map(rest, {Eigen::Vector3d::Constant(std::nan("")), lip});  // lid not seen: 0
+  EXPECT_EQ(Channel(v, "eyeBlinkLeft"), 0.0);
+  // A lower lid alone says nothing.
+  Correspondences lower({"lower_lid_l", "lower_lip"});
+  lower.Set(0, up);
+  lower.Set(1, Face().marker_vertices[11]);
+  EXPECT_FALSE(ArkitMapper(model, lower).has_eyelid_markers());
+  ArkitMappingOptions bad;
+  bad.lid_drop_full_mm = 0;
+  EXPECT_THROW(ArkitMapper(model, c, bad), Error);
+}
+
 TEST(ArkitChannels, UntrackedMarkersAndBadInput) {
   const auto& model = *Face().model;
   const ArkitMapper mapper(model, DefaultCorrespondences());

@@ -99,6 +99,36 @@ TEST(SetupFile, CorrectiveLayerRoundTrip) {
   EXPECT_EQ(SetupFromJson(old, "setup").corrective.kind, CorrectiveKind::kSurface);
 }
 
+TEST(SetupFile, ACharacterRoundTripsInsteadOfAMesh) {
+  SetupFile s = Sample();
+  s.mesh_path.clear();
+  s.character_path = "chars/neutral.obj";
+  s.character_shapes = {"chars/neutral_shapes/jawOpen.obj", "chars/neutral_shapes/mouthSmile_L.obj"};
+  const SetupFile back = SetupFromJson(SetupToJson(s), "setup");
+  EXPECT_EQ(back.character_path, s.character_path);
+  EXPECT_EQ(back.character_shapes, s.character_shapes);
+  EXPECT_TRUE(back.mesh_path.empty());
+  // None: null, and an older file without the field.
+  EXPECT_TRUE(SetupToJson(Sample())["character"].is_null());
+  nlohmann::json old = SetupToJson(Sample());
+  old.erase("character");
+  EXPECT_TRUE(SetupFromJson(old, "setup").character_path.empty());
+  // Bad input is named.
+  nlohmann::json j = SetupToJson(s);
+  j["character"] = {{"path", ""}};
+  EXPECT_THROW(SetupFromJson(j, "setup"), Error);
+  j["character"] = {{"path", "c.glb"}, {"shapes", {1, 2}}};
+  try {
+    SetupFromJson(j, "setup.json");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("character.shapes[0]"), std::string::npos) << e.what();
+  }
+  j = SetupToJson(s);
+  j["mesh_path"] = "face.obj";  // both: ambiguous
+  EXPECT_THROW(SetupFromJson(j, "setup"), Error);
+}
+
 TEST(SetupFile, EmptySetupIsValid) {
   const std::string path = TmpPath("empty_setup.json");
   SaveSetup(SetupFile{}, path);

@@ -76,7 +76,7 @@ TEST(StartupScript, StreamOpensBeforeTheRunAndAnUnknownHostEndsTheScript) {
     Play(s, script);
     EXPECT_FALSE(script.Failed());
     EXPECT_TRUE(s.streaming().on());
-    EXPECT_EQ(s.streaming().streamer->url().port, 39642);
+    EXPECT_EQ(s.streaming().url.port, 39642);
   }
   o.stream->host = "no-such-host.invalid";
   o.perform_run = true;

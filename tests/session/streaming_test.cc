@@ -153,7 +153,7 @@ TEST(SessionStreaming, ABadHostOrPortFailsWithTheMessageAndDisturbsNothing) {
   EXPECT_EQ(s.streaming().error, st.message);
   // The stream already open is kept, and the project is as it was.
   ASSERT_TRUE(s.streaming().on());
-  EXPECT_EQ(s.streaming().streamer->url().port, rx.port());
+  EXPECT_EQ(s.streaming().url.port, rx.port());
   EXPECT_EQ(s.mapping().revision, mapping_revision);
   EXPECT_TRUE(s.mapping().Ready());
 

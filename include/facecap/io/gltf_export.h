@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -101,6 +102,7 @@ struct CompactGlbReport {
   double max_error_mm = 0;  // worst vertex of any frame, reconstruction vs input
   size_t bytes = 0;
   double duration_s = 0;
+  size_t temp_bytes = 0;  // the temporary frame file at its largest (0 when frames were regenerated)
 };
 
 // The muscle-mode performance as a compact .glb: a deformation basis of the take (the principal
@@ -128,6 +130,13 @@ class CompactGlbWriter {
                 const Eigen::Quaternionf* head_rotation = nullptr,
                 const Eigen::Vector3f* head_translation_mm = nullptr);
   int frame_count() const { return frames_; }
+  // Regenerates frame f's positions (exactly as they were given to AddFrame) when Finish reads the
+  // frames back, instead of spilling every frame to the temporary file: e.g. the geometric face
+  // deformed again from the frame's DOFs (issue 13: 12 bytes per vertex per frame on disk, 3.8 GB
+  // for a 10-minute take of the default face, become nothing). Set before the first AddFrame;
+  // throws facecap::Error after it. Finish calls it up to three times per frame.
+  using FrameSource = std::function<void(int frame, std::vector<Eigen::Vector3f>* positions_mm)>;
+  void RegenerateFramesWith(FrameSource source);
   // Writes the .glb atomically and returns what it wrote. Throws facecap::Error for no frames or an
   // unwritable file. Call once.
   CompactGlbReport Finish();
@@ -138,6 +147,8 @@ class CompactGlbWriter {
   std::vector<Eigen::Vector3i> triangles_;
   CompactGlbOptions options_;
   std::FILE* temp_ = nullptr;
+  FrameSource source_;
+  size_t temp_bytes_ = 0;
   int frames_ = 0;
   std::vector<double> times_s_;
   std::vector<float> max_offset_mm_;  // per vertex, over the frames so far

@@ -44,6 +44,10 @@ struct ArkitMappingOptions {
   double shrug_full_mm = 3.0;          // mouthShrugUpper/Lower (a lip pushed up)
   double blink_closed_fraction = 0.2;  // eyelid gap / neutral gap at which eyeBlink reads 1
   double wide_open_fraction = 1.3;     // ... at which eyeWide reads 1
+  // An upper-lid marker without a lower one (the 24-marker layout): the lid's drop below its rest
+  // place (mesh -Y) at which eyeBlink reads 1, and its rise at which eyeWide reads 1 (mm).
+  double lid_drop_full_mm = 8.0;
+  double lid_rise_full_mm = 3.0;
   bool IsValid(std::string* error) const;
 };
 

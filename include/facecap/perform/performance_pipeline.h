@@ -71,6 +71,11 @@ struct PerformedFrame {
   // per marker |vertex - target| of the output mesh, after the corrective layer (NaN if unused or
   // the mesh is not deformed); the IK's residual_mm when there is no corrective layer.
   std::vector<double> final_residual_mm;
+  // What the corrective layer was applied with (CorrectiveLayer::Apply's residuals and flags), so
+  // the output mesh can be made again from the DOFs alone (io::CompactGlbWriter::RegenerateFramesWith);
+  // empty when no layer ran.
+  std::vector<Eigen::Vector3d> corrective_residual_mm;
+  std::vector<bool> corrective_used;
   int markers_used = 0;
   IkSummary ik;
   std::optional<face::ExpressionEstimate> expression;  // when PipelineOptions::expressions is set
@@ -97,6 +102,7 @@ class PerformancePipeline {
   const face::FaceModel& face() const { return face_; }
   const IkModel& ik_model() const { return ik_model_; }
   const PipelineOptions& options() const { return options_; }
+  const CorrectiveLayer* corrective_layer() const { return corrective_.get(); }  // null: none
 
  private:
   const face::FaceModel& face_;

@@ -43,6 +43,11 @@ struct SetupFile {
   std::string mesh_path;        // empty = the default face
   std::string muscle_rig_path;  // empty = the rig in `muscle_rig`, or the default rig
   nlohmann::json muscle_rig;    // face's rig JSON (MuscleRigToJsonText); null = by path
+  // A character with its own blendshapes (issue 13) instead of a plain mesh: its .glb, or its
+  // neutral OBJ with the shape OBJs (`character_shapes`); mesh_path is then empty. Saved as
+  // "character": {"path": ..., "shapes": [...]} (null: none), paths like mesh_path.
+  std::string character_path;
+  std::vector<std::string> character_shapes;
 
   // Mapping and IK (sec. 6).
   Correspondences correspondences;

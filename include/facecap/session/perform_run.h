@@ -10,7 +10,6 @@
 #include <utility>
 
 #include "facecap/perform/frame_latency.h"
-#include "facecap/perform/head_motion.h"
 #include "facecap/session/perform_worker.h"
 #include "facecap/session/performance_recording.h"
 
@@ -25,6 +24,7 @@ struct RunOptions {
 struct PerformRun {
   std::unique_ptr<PerformWorker> worker;
   int worker_mapping = -1, worker_ik = -1, worker_face = -1;  // the revisions it was built from
+  int worker_character = -1;
   bool running = false;
   int draining_polls = 0;  // after Stop: polls that still collect the worker's last results
   RunOptions options;
@@ -38,13 +38,6 @@ struct PerformRun {
   bool first_result_logged = false;
   std::optional<PerformOutput> current;             // the newest result shown
   std::shared_ptr<PerformanceRecording> recording;  // being recorded (null: not recording)
-  // The head's rigid motion (perform/head_motion.h): live frames carry camera and head-frame
-  // positions, so each submitted frame's camera_from_head waits here for its result; a marker take
-  // has head-frame positions only, and its head holds identity (tracked = false).
-  perform::HeadMotion head;
-  std::deque<std::pair<int64_t, std::optional<Rigid3d>>> pending_head;
-  perform::HeadSample HeadFor(int64_t frame_index);  // pops the frame's pose (and older ones)
-
   bool Active() const { return running || draining_polls > 0; }
   int64_t Dropped() const { return worker ? worker->dropped() - dropped_at_start : 0; }
   double FacesPerSecond() const { return running ? static_cast<double>(shown_times.size()) : 0.0; }

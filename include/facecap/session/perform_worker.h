@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -16,7 +17,11 @@
 #include <thread>
 #include <vector>
 
+#include "facecap/core/camera.h"
 #include "facecap/face/face_model.h"
+#include "facecap/perform/arkit_channels.h"
+#include "facecap/perform/character.h"
+#include "facecap/perform/head_motion.h"
 #include "facecap/perform/performance_pipeline.h"
 
 namespace facecap::session {
@@ -29,11 +34,17 @@ struct PerformInput {
   std::vector<std::optional<Eigen::Vector3d>> markers_in_head_mm;
   double capture_time_s = 0;  // capture time on the host's steady clock (perform/frame_latency.h)
   bool reset = false;         // forget the IK warm start first (a jump in the take)
+  // Live frames: the head's pose from the markers seen in both the camera and the head frame
+  // (perform::CameraFromHeadFromMarkers); nullopt for a marker take (the head holds identity).
+  std::optional<Rigid3d> camera_from_head;
 };
 
 struct PerformOutput {
   perform::PerformedFrame frame;
   std::vector<std::optional<Eigen::Vector3d>> markers_in_head_mm;
+  perform::HeadSample head;                   // the head's motion (perform::HeadMotion), made on the worker
+  std::optional<perform::ArkitValues> arkit;  // the 52 ARKit channels (none when the mapper could not be built)
+  std::vector<double> character_weights;      // a character's own blendshape weights (one per target), or empty
 };
 
 // Everything the pipeline is built from; the model is shared with the Face step (read-only).
@@ -43,6 +54,13 @@ struct PerformConfig {
   perform::Rbf3d rbf;
   std::vector<Eigen::Vector3d> neutral_in_head_mm;
   perform::PipelineOptions options;
+  // A character with its own blendshapes (issue 13): its weights are solved every frame from the
+  // same marker targets (perform::BlendshapeSolver, the ARKit channels as the prior) and its
+  // blended mesh is the frame's positions_mm. The face model is then the rig carried onto its neutral.
+  std::shared_ptr<const perform::Character> character;
+  // Called on the worker's thread the moment a frame is solved, before it is queued for
+  // TakeResults (the live link sends it from here: no wait for the UI's poll). Must not throw.
+  std::function<void(const PerformOutput&)> on_solved;
 };
 
 class PerformWorker {
@@ -60,11 +78,17 @@ class PerformWorker {
   int64_t dropped() const;
   std::string TakeError();  // a frame's error message, once
   const PerformConfig& config() const { return config_; }
+  // The head's motion starts again (relative to the next measured frame): a new run.
+  void RestartHead();
 
  private:
   void Run();
   PerformConfig config_;
   std::unique_ptr<perform::PerformancePipeline> pipeline_;
+  std::unique_ptr<perform::ArkitMapper> arkit_;              // null when it could not be built
+  std::unique_ptr<perform::BlendshapeSolver> shape_solver_;  // with a character only
+  perform::HeadMotion head_;
+  bool restart_head_ = false;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<PerformInput> pending_;

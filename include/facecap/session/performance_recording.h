@@ -5,11 +5,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "facecap/face/expressions.h"
+#include "facecap/perform/character.h"
 
 namespace facecap::session {
 
@@ -28,6 +30,7 @@ struct RecordedFrame {
   bool head_tracked = false;
   Eigen::Quaterniond head_rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d head_translation_mm = Eigen::Vector3d::Zero();
+  std::vector<double> character_weights;  // a character's own blendshape weights (Session::LoadCharacter), or empty
 };
 
 struct PerformanceRecording {
@@ -35,6 +38,8 @@ struct PerformanceRecording {
   std::vector<std::string> marker_names;
   double rate_hz = 30;
   std::string source;  // the marker file, "synthetic" or "live"
+  // The character whose weights the frames carry (the .glb export writes its own targets); null: none.
+  std::shared_ptr<const perform::Character> character;
   std::vector<RecordedFrame> frames;
   int frame_count() const { return static_cast<int>(frames.size()); }
   double duration_s() const { return frames.size() < 2 ? 0.0 : frames.back().time_s - frames.front().time_s; }

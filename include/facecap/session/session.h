@@ -30,8 +30,10 @@
 #include "facecap/perform/frame_latency.h"
 #include "facecap/perform/rbf.h"
 #include "facecap/perform/setup_file.h"
+#include "facecap/session/character.h"
 #include "facecap/session/export.h"
 #include "facecap/session/jobs.h"
+#include "facecap/session/live_feed.h"
 #include "facecap/session/log.h"
 #include "facecap/session/marker_take.h"
 #include "facecap/session/perform_run.h"
@@ -190,6 +192,11 @@ class Session {
   const PerformRun& run() const { return run_; }
   const ExportsPart& exports() const { return exports_; }
   const StreamingPart& streaming() const { return streaming_; }
+  const CharacterPart& character() const { return character_; }
+  // The live path off the UI thread (live_feed.h): the open source's frames on the capture thread,
+  // and the tracker's results straight into a live run's worker. Thread-safe; kept across sources.
+  FrameTap& frame_tap() { return *frame_tap_; }
+  std::shared_ptr<LiveFeed> live_feed() { return live_feed_; }
 
   // --- Source and rig ---
   JobHandle OpenSource(const SourceRequest& request);  // builds it on a worker, then starts it
@@ -220,6 +227,12 @@ class Session {
   void ResetPose();
   // Poses the face as a named expression at an intensity (0..1); false when there is no such one.
   bool ShowExpression(const std::string& name, double intensity);
+
+  // A character with its own named blendshapes (issue 13; character.h): a .glb with morph targets,
+  // or a neutral OBJ + one OBJ per shape. Its neutral becomes the face (the default rig carried onto
+  // it, as TransferRig does); from then on the run solves its weights every frame, the viewport
+  // shows them, the stream carries them by name and the .glb export writes its own targets.
+  JobHandle LoadCharacter(const std::string& path, const std::vector<std::string>& shape_objs = {});
 
   // --- Markers and mapping ---
   // Loads a marker take ("synth" = the virtual subject performing on the current face's rig).
@@ -271,7 +284,7 @@ class Session {
   std::shared_ptr<PerformanceRecording> NewRecording() const;
   perform::PipelineOptions PipelineOptions() const;
   void PollRun();
-  void StreamResult(const PerformOutput& out, const perform::HeadSample& head);
+  void PollStream();
 
   Log log_;
   JobQueue jobs_{&log_};
@@ -288,6 +301,9 @@ class Session {
   PerformRun run_;
   ExportsPart exports_;
   StreamingPart streaming_;
+  CharacterPart character_;
+  std::shared_ptr<FrameTap> frame_tap_ = std::make_shared<FrameTap>();
+  std::shared_ptr<LiveFeed> live_feed_ = std::make_shared<LiveFeed>();
 };
 
 // The rig file used for a mesh: assets/rigs/default_rig.json for the default face, else

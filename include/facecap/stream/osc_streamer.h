@@ -98,6 +98,9 @@ class OscStreamer {
   // counted and kept in stats().last_error, and later frames are still tried.
   bool Send(const StreamFrame& frame);
   StreamStats stats() const;
+  // The counts, the last latency and packets/s without the run's percentiles (no sort: cheap
+  // enough to call after every send).
+  StreamStats counts() const;
   const OscUrl& url() const { return url_; }
   StreamFormat format() const { return format_; }
 

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -66,7 +67,8 @@ const char* kUsage =
     "  --max-keyframes N    one morph target per key, at most N keys (default: the compact export, a\n"
     "                       deformation basis with every vertex within 0.05 mm of every frame); only the\n"
     "                       keys' meshes are kept, evenly spaced, so memory stays bounded\n"
-    "  --save-setup FILE    write the setup used (correspondences, RBF, options) for reuse\n"
+    "  --save-setup FILE    write the setup used (correspondences, RBF, options; a character as the\n"
+    "                       character) for reuse with --setup\n"
     "  --use-carried        also use markers the tracker carried (stale positions); default: tracked only\n"
     "  --corrective KIND    after the IK: surface (default: what the muscles miss at the markers spread\n"
     "                       over the surface, so the face passes through them) or none (pure muscles)\n"
@@ -230,15 +232,26 @@ int Run(const std::vector<std::string>& argv) {
 
   const MarkerTake take = ReadTake(markers_path, args.Has("use-carried"));
   std::unique_ptr<face::FaceModel> face_model;
-  std::optional<Character> character;  // --mesh CHARACTER.glb: drive its own blendshapes
-  if (args.Has("setup") && rig_path.empty() && !setup.muscle_rig.is_null()) {
+  std::optional<Character> character;                        // --mesh CHARACTER.glb: drive its own blendshapes
+  std::vector<std::string> character_shapes;                 // --mesh NEUTRAL.obj --shapes ...: the shape OBJs
+  if (args.Has("setup") && !setup.character_path.empty()) {  // a setup saved with a character (issue 13)
+    const std::string path = ResolveSetupPath(setup_path, setup.character_path);
+    std::vector<std::string> shapes;
+    for (const std::string& shape : setup.character_shapes) shapes.push_back(ResolveSetupPath(setup_path, shape));
+    character = io::IsCharacterGlbPath(path) ? io::LoadCharacterGlb(path) : io::LoadCharacterObjs(path, shapes);
+    if (!setup.muscle_rig.is_null())
+      face_model = std::make_unique<face::FaceModel>(
+          character->neutral, face::MuscleRigFromJsonText(setup.muscle_rig.dump(), setup_path + ": muscle_rig"));
+    else
+      face_model = FaceModelOnMesh(character->neutral, rig_path);
+  } else if (args.Has("setup") && rig_path.empty() && !setup.muscle_rig.is_null()) {
     Mesh mesh = mesh_path.empty() ? LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres}) : LoadMesh(mesh_path);
     face_model = std::make_unique<face::FaceModel>(
         std::move(mesh), face::MuscleRigFromJsonText(setup.muscle_rig.dump(), setup_path + ": muscle_rig"));
   } else if (!args.Has("setup") && (io::IsCharacterGlbPath(mesh_path) || args.Has("shapes"))) {
-    character = io::IsCharacterGlbPath(mesh_path)
-                    ? io::LoadCharacterGlb(mesh_path)
-                    : io::LoadCharacterObjs(mesh_path, io::ListShapeObjs(args.Get("shapes")));
+    if (!io::IsCharacterGlbPath(mesh_path)) character_shapes = io::ListShapeObjs(args.Get("shapes"));
+    character = io::IsCharacterGlbPath(mesh_path) ? io::LoadCharacterGlb(mesh_path)
+                                                  : io::LoadCharacterObjs(mesh_path, character_shapes);
     face_model = FaceModelOnMesh(character->neutral, rig_path);
   } else {
     face_model = LoadFaceModel(mesh_path, rig_path);
@@ -276,7 +289,8 @@ int Run(const std::vector<std::string>& argv) {
                                     : MarkerLayoutFromJson(setup.marker_layout, setup_path + ": marker_layout");
     if (args.Has("layout")) setup.marker_layout = MarkerLayoutToJson(layout);  // kept by --save-setup
     const Mesh default_face = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
-    corr = SuggestFromLayout(layout, take.labels, neutral, mesh, default_face, mesh_path.empty()).correspondences;
+    corr = SuggestFromLayout(layout, take.labels, neutral, mesh, default_face, mesh_path.empty() && !character)
+               .correspondences;
     corr_source = "auto";
     setup.rbf.reset();
   }
@@ -309,6 +323,17 @@ int Run(const std::vector<std::string>& argv) {
   std::unique_ptr<io::CompactGlbWriter> compact;
   if (max_keys == 0 && !character)
     compact = std::make_unique<io::CompactGlbWriter>(out_path, "facecap_face", mesh.positions_mm, mesh.triangles);
+  // Geometric frames are made again from their DOFs (and the corrective layer's residuals) when the
+  // compact writer reads them back, instead of spilling every vertex of every frame to disk.
+  std::vector<std::vector<double>> frame_dofs;
+  std::vector<std::vector<Eigen::Vector3d>> frame_residual_mm;
+  std::vector<std::vector<bool>> frame_used;
+  if (compact && !options.physical)
+    compact->RegenerateFramesWith([&](int f, std::vector<Eigen::Vector3f>* positions_mm) {
+      face_model->DeformGeometric(frame_dofs[f], positions_mm);
+      if (pipeline.corrective_layer() && !frame_used[f].empty())
+        pipeline.corrective_layer()->Apply(frame_residual_mm[f], frame_used[f], positions_mm);
+    });
   io::ArkitTake arkit_take;
   std::unique_ptr<BlendshapeSolver> shape_solver;
   io::CharacterAnimation character_anim;
@@ -361,6 +386,11 @@ int Run(const std::vector<std::string>& argv) {
     const Eigen::Quaternionf head_rotation = head.rotation.cast<float>();
     const Eigen::Vector3f head_translation = head.translation_mm.cast<float>();
     if (compact) {
+      if (!options.physical) {
+        frame_dofs.push_back(ToStdVector(out.dofs));
+        frame_residual_mm.push_back(out.corrective_residual_mm);
+        frame_used.push_back(out.corrective_used);
+      }
       compact->AddFrame(take.times_s[f], out.positions_mm, &head_rotation, &head_translation);
     } else if (!character && next_key < keys.size() && keys[next_key] == static_cast<int>(f)) {
       anim.times_s.push_back(take.times_s[f]);
@@ -415,7 +445,15 @@ int Run(const std::vector<std::string>& argv) {
     setup.correspondences = corr;
     setup.neutral_in_head_mm = neutral;
     setup.rbf = rbf;
-    if (setup.mesh_path.empty()) setup.mesh_path = mesh_path;
+    if (character && setup.character_path.empty()) {  // recorded as the character, not as a mesh
+      setup.character_path = std::filesystem::absolute(mesh_path).string();
+      setup.character_shapes.clear();
+      for (const std::string& shape : character_shapes)
+        setup.character_shapes.push_back(std::filesystem::absolute(shape).string());
+      setup.mesh_path.clear();
+    } else if (setup.mesh_path.empty() && !character) {
+      setup.mesh_path = mesh_path;
+    }
     if (setup.muscle_rig_path.empty() && setup.muscle_rig.is_null())
       setup.muscle_rig = nlohmann::json::parse(face::MuscleRigToJsonText(face_model->rig()));
     SaveSetup(setup, args.Get("save-setup"));
@@ -443,7 +481,8 @@ int Run(const std::vector<std::string>& argv) {
       j["glb"] = {{"components", compact_report->components},
                   {"max_error_mm", compact_report->max_error_mm},
                   {"moving_vertices", compact_report->moving_vertices},
-                  {"grown", compact_report->components_grown}};
+                  {"grown", compact_report->components_grown},
+                  {"temp_bytes", compact_report->temp_bytes}};
     if (args.Has("arkit-csv")) j["arkit_csv"] = args.Get("arkit-csv");
     if (character) {
       int named = 0;

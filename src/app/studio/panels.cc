@@ -23,11 +23,16 @@ void SubmitLoadMesh(Studio& studio, const std::string& path) {
   MeshLoadOptions options;
   options.units = studio.units;
   options.extra_scale = studio.extra_scale;
-  studio.session.LoadMesh(path, options);
+  if (session::IsCharacterPath(path))  // a character with its own blendshapes (a .glb, or an OBJ + shapes)
+    studio.session.LoadCharacter(path);
+  else
+    studio.session.LoadMesh(path, options);
 }
 
 void DrawMeshSection(Studio& studio) {
-  ImGui::TextWrapped("Mesh (OBJ, PLY, OFF, STL), or drop a file on the window");
+  ImGui::TextWrapped("Mesh (OBJ, PLY, OFF, STL) or a character (.glb with blendshapes), or drop a file on the window");
+  Tip("A character's own named blendshapes are solved from the markers every frame, streamed by name and "
+      "exported; an OBJ with a '<name>_shapes' folder beside it opens as a character too");
   ImGui::SetNextItemWidth(-60);
   const bool enter = ImGui::InputText("##mesh_path", &studio.mesh_path_field, ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
@@ -45,7 +50,16 @@ void DrawMeshSection(Studio& studio) {
     ImGui::Text("%d vertices, %d triangles", f.rest.VertexCount(), f.rest.TriangleCount());
     ImGui::Text("units %s (x%.0f), %.0f x %.0f x %.0f mm", MeshUnitsName(f.report.units_detected), f.report.scale_to_mm,
                 s.x(), s.y(), s.z());
-    if (ImGui::Button("Reload with these units")) SubmitLoadMesh(studio, f.mesh_path);
+    if (const session::CharacterPart& c = studio.session.character(); c.loaded()) {
+      int arkit = 0;
+      for (const std::string& n : c.character->target_names) arkit += perform::ArkitChannelIndex(n).has_value();
+      ImGui::TextColored(kGood, "character: %zu blendshapes (%d ARKit-named)", c.character->target_names.size(), arkit);
+      std::string names;
+      for (const std::string& n : c.character->target_names) names += (names.empty() ? "" : ", ") + n;
+      Tip(names.c_str());
+    } else if (ImGui::Button("Reload with these units")) {
+      SubmitLoadMesh(studio, f.mesh_path);
+    }
   }
 }
 

@@ -160,7 +160,8 @@ void DrawStream(Studio& studio) {
       ImGui::Text("%.1f / %.1f ms", st.latency_median_ms, st.latency_p95_ms);
     else
       ImGui::TextDisabled("-");
-    Tip("capture timestamp -> bundle sent, median / 95th percentile over the stream");
+    Tip("capture timestamp -> bundle sent (from the Perform worker's thread, the moment each frame is solved), "
+        "median / 95th percentile over the last 600 packets");
     ImGui::TableNextColumn();
     ImGui::TextDisabled("sent");
     ImGui::Text("%lld", static_cast<long long>(st.frames_sent));
@@ -170,6 +171,14 @@ void DrawStream(Studio& studio) {
     Tip(tip);
     ImGui::EndTable();
   }
+  if (session.mapping().source == MarkerSource::kLive && session.run().running) {
+    const int64_t direct = session.live_feed()->forwarded();
+    ImGui::TextDisabled("live path: %lld frames straight from the tracker's thread", static_cast<long long>(direct));
+    Tip("capture thread -> tracker -> Perform worker -> OSC, without waiting for the UI (session/live_feed.h)");
+  }
+  if (session.character().loaded())
+    ImGui::TextDisabled("blend channels: the character's %zu own blendshapes, by name",
+                        session.character().character->target_names.size());
   if (!st.last_error.empty()) ImGui::TextColored(kBad, "send: %s", st.last_error.c_str());
   if (s.on() && !session.run().running) ImGui::TextDisabled("Run to stream the performed frames");
 }

@@ -79,7 +79,10 @@ void EnsureLayout(Studio& studio) {
   }
 }
 
-void ResetWorker(TrackStepState& t) {
+void ResetWorker(Studio& studio) {
+  TrackStepState& t = studio.track;
+  if (t.tap_token) studio.session.frame_tap().Unsubscribe(t.tap_token);
+  t.tap_token = 0;
   t.worker.reset();
   t.snapshot.reset();
   t.worker_source = nullptr;
@@ -113,6 +116,15 @@ void MakeWorker(Studio& studio) {
     auto tracker = std::make_unique<MarkerTracker>(std::move(rig), t.layout, studio.session.ColourInUse(), options);
     t.worker = std::make_shared<TrackWorker>(std::move(tracker));
     t.worker_source = studio.session.capture();
+    // The live path (issue 13): frames from the capture thread, results straight into a live run's
+    // worker (session/live_feed.h), so capture -> solved -> streamed never waits for a UI frame.
+    t.worker->set_on_tracked([feed = studio.session.live_feed()](const TrackedFrame& frame, double captured_s) {
+      feed->Push(session::LiveMarkers(frame, captured_s));
+    });
+    t.tap_token = studio.session.frame_tap().Subscribe(
+        [weak = std::weak_ptr<TrackWorker>(t.worker)](const StereoFrame& frame, double captured_s) {
+          if (auto worker = weak.lock()) worker->SubmitFrame(frame.Clone(), captured_s);
+        });
     t.history.assign(t.layout.size(), {});
     if (t.selected >= t.layout.size()) t.selected = 0;
     studio.log.Info("tracking " + std::to_string(t.layout.size()) + " markers (" + t.layout.name + ") with " +
@@ -135,7 +147,9 @@ void PublishMarkers(Studio& studio, const TrackSnapshot& s) {
   }
   out.frame_index = s.result.index;
   out.time_s = s.result.time_s;  // the left image's capture timestamp (TrackedFrame::time_s)
-  out.capture_time_s = studio.preview.clock.ToHost(s.result.time_s);
+  // The capture thread's stamp (session::FrameTap) when the frame came that way, else the preview's.
+  out.capture_time_s =
+      std::isfinite(s.capture_time_s) ? s.capture_time_s : studio.preview.clock.ToHost(s.result.time_s);
   out.in_camera_mm.assign(s.result.markers.size(), std::nullopt);
   out.in_head_mm.assign(s.result.markers.size(), std::nullopt);
   for (size_t i = 0; i < s.result.markers.size(); ++i) {
@@ -432,7 +446,7 @@ void DrawTemplateSection(Studio& studio) {
             t.layout_path_field.empty() ? LoadDefaultTrackingLayout() : LoadTrackingLayout(t.layout_path_field);
         t.layout = std::move(layout);
         t.layout_path = t.layout_path_field;
-        ResetWorker(t);
+        ResetWorker(studio);
         studio.session.ClearTrackedMarkers();
         studio.log.Info("marker layout " + t.layout.name + " loaded");
       } catch (const std::exception& e) {
@@ -646,7 +660,7 @@ void TickTrackStep(Studio& studio) {
   FollowColour(studio);
   if (!studio.session.capture() || (t.worker && t.worker_source != studio.session.capture())) {
     if (t.worker) {
-      ResetWorker(t);
+      ResetWorker(studio);
       studio.session.ClearTrackedMarkers();
     }
     if (!studio.session.capture()) return;
@@ -659,8 +673,8 @@ void TickTrackStep(Studio& studio) {
     else
       studio.log.Info(m.text);
   }
-  t.worker->SetFrozen(t.labelling || t.freeze);
-  if (t.enabled && !t.labelling && !t.freeze && studio.preview.last_index != t.last_submitted_index &&
+  t.worker->SetFrozen(t.labelling || t.freeze || (t.tap_token && !t.enabled));
+  if (!t.tap_token && t.enabled && !t.labelling && !t.freeze && studio.preview.last_index != t.last_submitted_index &&
       studio.preview.frame.IsValid()) {
     t.last_submitted_index = studio.preview.last_index;
     t.worker->SubmitFrame(studio.preview.frame.Clone());

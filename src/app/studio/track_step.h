@@ -58,6 +58,7 @@ struct TrackStepState {
   std::string worker_error;                       // why no worker could be made
   std::shared_ptr<const TrackSnapshot> snapshot;  // the latest result (read each UI frame)
   int64_t last_submitted_index = -1;
+  int tap_token = 0;  // the session's frame tap feeds the worker from the capture thread (0: not subscribed)
 
   std::optional<StereoRig> rig;  // what the running tracker uses (epipolar overlays)
   std::string rig_description;   // what the running tracker uses

@@ -44,14 +44,20 @@ TrackWorker::~TrackWorker() {
   if (thread_.joinable()) thread_.join();
 }
 
-void TrackWorker::SubmitFrame(StereoFrame frame) {
+void TrackWorker::SubmitFrame(StereoFrame frame, double capture_time_s) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (pending_ || frozen_) ++dropped_;
     if (frozen_) return;
     pending_ = std::move(frame);
+    pending_capture_s_ = capture_time_s;
   }
   wake_.notify_one();
+}
+
+void TrackWorker::set_on_tracked(OnTracked on_tracked) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  on_tracked_ = std::move(on_tracked);
 }
 
 void TrackWorker::Post(Command command) {
@@ -124,6 +130,8 @@ void TrackWorker::Run() {
     std::deque<Command> commands;
     std::optional<StereoFrame> frame;
     bool want_mask = false;
+    double capture_s = std::numeric_limits<double>::quiet_NaN();
+    OnTracked on_tracked;
     std::shared_ptr<const TrackSnapshot> current;
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -134,6 +142,8 @@ void TrackWorker::Run() {
       if (stop_) return;
       commands.swap(commands_);
       frame.swap(pending_);
+      capture_s = pending_capture_s_;
+      on_tracked = on_tracked_;
       want_mask = mask_requested_;
       current = snapshot_;
     }
@@ -156,6 +166,8 @@ void TrackWorker::Run() {
         continue;
       }
       s->process_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      s->capture_time_s = capture_s;
+      if (on_tracked) on_tracked(s->result, capture_s);  // before the masks: the live path first
       if (want_mask) {
         s->mask_left = MaskOverlayBgra(tracker_->predicate().Mask(frame->left));
         s->mask_right = MaskOverlayBgra(tracker_->predicate().Mask(frame->right));

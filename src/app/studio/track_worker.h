@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -33,8 +34,9 @@ struct TrackSnapshot {
   cv::Mat mask_left, mask_right;                 // BGRA predicate masks (alpha = score) when requested
   FilterSettings filter;
   std::string predicate_name;
-  double process_ms = 0;               // the last Process call
-  int64_t processed = 0, dropped = 0;  // frames since the worker started
+  double process_ms = 0;                                             // the last Process call
+  double capture_time_s = std::numeric_limits<double>::quiet_NaN();  // the frame's, host clock (NaN unknown)
+  int64_t processed = 0, dropped = 0;                                // frames since the worker started
   bool frozen = false;
 };
 
@@ -53,7 +55,12 @@ class TrackWorker {
   TrackWorker& operator=(const TrackWorker&) = delete;
 
   // Queues a frame for tracking; replaces (drops) a frame still waiting. Never blocks on tracking.
-  void SubmitFrame(StereoFrame frame);
+  // `capture_time_s`: the frame's capture time on the host's steady clock (session::FrameTap), NaN unknown.
+  void SubmitFrame(StereoFrame frame, double capture_time_s = std::numeric_limits<double>::quiet_NaN());
+  // Called on the worker thread with each tracked frame and its capture time, right after Process
+  // (the live path: session::LiveFeed hands it to the Perform worker without the UI's poll).
+  using OnTracked = std::function<void(const TrackedFrame& frame, double capture_time_s)>;
+  void set_on_tracked(OnTracked on_tracked);
   // Runs `command` on the worker thread between frames; a non-empty return is logged as info.
   // An exception thrown by it is logged as an error.
   using Command = std::function<std::string(MarkerTracker&)>;
@@ -75,6 +82,8 @@ class TrackWorker {
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::optional<StereoFrame> pending_;
+  double pending_capture_s_ = std::numeric_limits<double>::quiet_NaN();
+  OnTracked on_tracked_;
   std::deque<Command> commands_;
   bool stop_ = false, frozen_ = false, mask_requested_ = false;
   int64_t dropped_ = 0;
