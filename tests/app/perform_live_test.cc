@@ -342,7 +342,7 @@ TEST(PerformLive, ASetupSavedWithACharacterReloadsTheCharacter) {
   ASSERT_EQ(a.key_weights.size(), b.key_weights.size());
   double worst = 0;
   for (size_t i = 0; i < a.key_weights.size(); ++i)
-    worst = std::max(worst, std::abs(a.key_weights[i] - b.key_weights[i]));
+    worst = std::max(worst, static_cast<double>(std::abs(a.key_weights[i] - b.key_weights[i])));
   EXPECT_LT(worst, 1e-4);
   EXPECT_NEAR(first["character"]["marker_rms_mm"]["median"].get<double>(),
               again["character"]["marker_rms_mm"]["median"].get<double>(), 1e-3);
