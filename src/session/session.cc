@@ -238,6 +238,7 @@ JobHandle Session::LoadMesh(const std::string& path, const MeshLoadOptions& opti
       },
       [this, loaded, path, rig_path] {
         run_.running = false;
+        live_feed_->Attach(nullptr, 0);  // before the worker goes: a tracker thread may still push
         run_.worker.reset();
         face_.mesh_path = path;
         face_.rest = std::move(loaded->rest);
