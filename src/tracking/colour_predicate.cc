@@ -129,8 +129,16 @@ ColourPredicate ColourPredicate::Train(const std::vector<cv::Vec3b>& positive_bg
 
 void ColourPredicate::Bake() {
   // Each 8x8x8 cell of the packed table takes the mean score of 8 sub-points when at least half
-  // of them are accepted, so the table's boundary follows the chromaticity boundary.
+  // of them are accepted, so the table's boundary follows the chromaticity boundary. Under other
+  // light (UnderLight) a sub-point is scored as its value divided by the light's gain.
   const int q = 1 << (8 - kLutBits);
+  float value[3][64];  // per channel: the two sub-points of each of the 32 cells, light removed
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < 32; ++c)
+      for (int sub = 0; sub < 2; ++sub)
+        value[k][2 * c + sub] = static_cast<float>((c * q + (sub ? 0.75 : 0.25) * q) / light_gain_bgr_[k]);
+  const float lo = static_cast<float>(min_brightness_), hi = static_cast<float>(max_brightness_);
+  const bool as_trained = light_gain_bgr_ == cv::Vec3d(1, 1, 1);
   for (int b5 = 0; b5 < 32; ++b5)
     for (int g5 = 0; g5 < 32; ++g5)
       for (int r5 = 0; r5 < 32; ++r5) {
@@ -138,16 +146,33 @@ void ColourPredicate::Bake() {
         for (int sb = 0; sb < 2; ++sb)
           for (int sg = 0; sg < 2; ++sg)
             for (int sr = 0; sr < 2; ++sr) {
-              const double b = b5 * q + (sb ? 0.75 : 0.25) * q;
-              const double g = g5 * q + (sg ? 0.75 : 0.25) * q;
-              const double r = r5 * q + (sr ? 0.75 : 0.25) * q;
-              const double s = b + g + r;
-              if (s < min_brightness_ || s > max_brightness_) continue;
-              const int score = table_[ChromaCell(b, g, r)];
+              const float b = value[0][2 * b5 + sb], g = value[1][2 * g5 + sg], r = value[2][2 * r5 + sr];
+              const float s = b + g + r;
+              if (s < lo || s > hi) continue;
+              int score;
+              if (as_trained) {  // the exact cells of training (ChromaCell), bit for bit
+                score = table_[ChromaCell(b, g, r)];
+              } else {
+                const float inv = kBins / s;
+                const int rb = std::min(kBins - 1, static_cast<int>(r * inv));
+                const int gb = std::min(kBins - 1, static_cast<int>(g * inv));
+                score = table_[gb * kBins + rb];
+              }
               if (score > 0) ++accepted, total += score;
             }
         lut_[(b5 << 10) | (g5 << 5) | r5] = accepted >= 4 ? static_cast<uint8_t>(total / accepted) : 0;
       }
+}
+
+ColourPredicate ColourPredicate::UnderLight(const cv::Vec3d& gain_bgr) const {
+  for (int k = 0; k < 3; ++k)
+    if (!(gain_bgr[k] >= 0.05 && gain_bgr[k] <= 20))
+      throw Error("colour predicate: light gain " + std::to_string(gain_bgr[k]) + " of channel " + "BGR"[k] +
+                  " is outside [0.05, 20]");
+  ColourPredicate p = *this;
+  p.light_gain_bgr_ = gain_bgr;
+  if (p.trained_) p.Bake();
+  return p;
 }
 
 cv::Mat ColourPredicate::Mask(const cv::Mat& bgr) const {

@@ -37,6 +37,7 @@ const char* HardTakeKindName(HardTakeKind kind) {
     case HardTakeKind::kClean: return "clean";
     case HardTakeKind::kHand: return "hand";
     case HardTakeKind::kFastLightNoiseHand: return "fast-light-noise-hand";
+    case HardTakeKind::kLight: return "light";
   }
   return "?";
 }
@@ -165,7 +166,7 @@ HardTake MakeHardTake(HardTakeKind kind, uint64_t seed, int frames) {
   o.face_distance_mm = Between(seed, 6, 600, 700);
   o.skin_bgr = Eigen::Vector3d(Between(seed, 7, 80, 130), Between(seed, 8, 110, 160), Between(seed, 9, 160, 215));
   HeadMotionFn motion = TurningHeadMotion(14 * M_PI / 180, Between(seed, 10, 0.35, 0.6));
-  if (kind != HardTakeKind::kClean) {
+  if (kind == HardTakeKind::kHand || kind == HardTakeKind::kFastLightNoiseHand) {
     o.occluder.enabled = true;
     const int duration = kind == HardTakeKind::kHand && seed == 1 ? 15 : static_cast<int>(Between(seed, 11, 5, 30.99));
     o.occluder.first_frame = static_cast<int64_t>(Between(seed, 12, 40, std::max(41, frames - duration - 10)));
@@ -194,12 +195,29 @@ HardTake MakeHardTake(HardTakeKind kind, uint64_t seed, int frames) {
     o.light_drift.period_s = Between(seed, 21, 2.5, 4);
     o.light_drift.phase_rad = Between(seed, 22, 0, 2 * M_PI);
     const double cast = Between(seed, 23, -0.1, 0.1);
-    o.light_drift.cast_bgr = Eigen::Vector3d(1 - cast, 1, 1 + cast);
+    o.light_drift.cast_bgr = Eigen::Vector3d(1 - cast, 1 + Between(seed, 24, -0.05, 0.05), 1 + cast);
     char fast[200];
     std::snprintf(fast, sizeof fast,
                   "; turns %.0f deg at %.2f rad/s peak, light +-40 %% cast %+.2f, noise %.1f, blur 0.5",
                   amplitude * 180 / M_PI, peak, cast, o.noise_sigma);
     take.description += fast;
+  }
+  if (kind == HardTakeKind::kLight) {
+    motion = TurningHeadMotion(Between(seed, 30, 12, 20) * M_PI / 180, Between(seed, 31, 0.6, 1.2));
+    o.noise_sigma = 3;
+    o.light_drift.gain_amplitude = 0.4;
+    o.light_drift.period_s = Between(seed, 32, 2, 3);
+    o.light_drift.phase_rad = Between(seed, 33, 0, 2 * M_PI);
+    // A cast of 10-15 % in a random direction of the chromaticity plane (blue-red and green-magenta).
+    const double size = Between(seed, 34, 0.10, 0.15), angle = Between(seed, 35, 0, 2 * M_PI);
+    const Eigen::Vector3d u = std::cos(angle) * Eigen::Vector3d(-1, 0, 1).normalized() +
+                              std::sin(angle) * Eigen::Vector3d(-1, 2, -1).normalized();
+    o.light_drift.cast_bgr = Eigen::Vector3d::Ones() + size * u;
+    char light[200];
+    std::snprintf(light, sizeof light, "; light +-40 %% over %.1f s, cast BGR %.2f/%.2f/%.2f, noise 3",
+                  o.light_drift.period_s, o.light_drift.cast_bgr[0], o.light_drift.cast_bgr[1],
+                  o.light_drift.cast_bgr[2]);
+    take.description += light;
   }
   take.subject = std::make_shared<SyntheticSubject>(mesh, specs, o, motion, ProceduralExpressions(mesh, specs));
   return take;

@@ -697,6 +697,13 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
   m.fill = fill;
   m.mean_score = c.score / c.n;
   m.box = cv::Rect(win.x + c.x0, win.y + c.y0, c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
+  if (contrast) {
+    m.marker_bgr = fg.cast<float>();
+    // The background plane at the centroid.
+    for (int k = 0; k < 3; ++k)
+      m.background_bgr[k] =
+          static_cast<float>(bg_plane(0, k) + bg_plane(1, k) * (mx - bg_cx) + bg_plane(2, k) * (my - bg_cy));
+  }
   return m;
 }
 

@@ -28,6 +28,10 @@ void TrackerOptions::Check() const {
   layout_fit.Check();
   filter.Check();
   head.Check();
+  colour_adaptation.Check();
+  faint.Check();
+  if (!(faint_gate_mm > 0)) throw Error("tracker: faint_gate_mm must be positive");
+  if (!(faint_min_elongation >= 1)) throw Error("tracker: faint_min_elongation must be >= 1");
   if (!(search_radius_px >= 4)) throw Error("tracker: search_radius_px must be >= 4");
   if (!(reacquire_radius_px >= search_radius_px))
     throw Error("tracker: reacquire_radius_px must be >= search_radius_px");
@@ -52,6 +56,8 @@ TrackerOptions TrackerOptions::Paper() {
   o.filter.kind = FilterKind::kMean3;
   o.filter_in_head_frame = false;
   o.relabel_3d = false;
+  o.colour_adaptation.enabled = false;
+  o.faint_search = false;
   return o;
 }
 
@@ -90,6 +96,10 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["refit_after_frames"] = refit_after_frames;
   j["init_max_missing"] = init_max_missing;
   j["separability_warning"] = separability_warning;
+  j["colour_adaptation"] = colour_adaptation.ToJson();
+  j["faint_search"] = faint_search;
+  j["faint_gate_mm"] = faint_gate_mm;
+  j["faint_min_elongation"] = faint_min_elongation;
   return j;
 }
 
@@ -133,6 +143,11 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.refit_after_frames = j.value("refit_after_frames", o.refit_after_frames);
     o.init_max_missing = j.value("init_max_missing", o.init_max_missing);
     o.separability_warning = j.value("separability_warning", o.separability_warning);
+    o.faint_search = j.value("faint_search", o.faint_search);
+    o.faint_gate_mm = j.value("faint_gate_mm", o.faint_gate_mm);
+    o.faint_min_elongation = j.value("faint_min_elongation", o.faint_min_elongation);
+    if (j.contains("colour_adaptation"))
+      o.colour_adaptation = ColourAdaptationOptions::FromJson(j["colour_adaptation"], source + ": colour_adaptation");
     o.Check();
   } catch (const nlohmann::json::exception& e) {
     throw Error(source + ": malformed tracker options (" + e.what() + ")");
@@ -148,7 +163,9 @@ MarkerTracker::MarkerTracker(StereoRig rig, MarkerLayout layout, ColourPredicate
     : rig_(std::move(rig)),
       layout_(std::move(layout)),
       predicate_(std::move(predicate)),
+      detect_predicate_(predicate_),
       options_(options),
+      adaptation_(std::max(0, layout_.size()), options.colour_adaptation),
       detector_(options.detection),
       neutral_(std::max(3, layout_.size()),
                layout_.AnchorIndices().size() >= 3 ? layout_.AnchorIndices() : std::vector<int>{0, 1, 2}, std::nullopt,
@@ -177,6 +194,11 @@ MarkerTracker::MarkerTracker(StereoRig rig, MarkerLayout layout, ColourPredicate
 void MarkerTracker::set_predicate(ColourPredicate predicate) {
   if (!predicate.IsTrained()) throw Error("tracker: the colour predicate is not trained");
   predicate_ = std::move(predicate);
+  detect_predicate_ = predicate_;
+  adaptation_ = ColourAdaptation(layout_.size(), options_.colour_adaptation);
+  score_baseline_ = 0;
+  score_frames_ = 0;
+  separability_warned_ = false;
 }
 
 void MarkerTracker::set_filter(const FilterSettings& filter) {
@@ -310,8 +332,8 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     // The body fit broke: fit the layout to the whole image again (template initialisation),
     // keeping the neutral reference and the stats.
     refit_pending_ = false;
-    lc = detector_.Detect(left, predicate_);
-    rc = detector_.Detect(right, predicate_);
+    lc = detector_.Detect(left, detect_predicate_);
+    rc = detector_.Detect(right, detect_predicate_);
     full_image_searched = true;
     if (TryAutoInitialise(lc, rc, &lom, &rom)) {
       refitted = true;
@@ -328,8 +350,8 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     }
   }
   if (!initialised_) {
-    lc = detector_.Detect(left, predicate_);
-    rc = detector_.Detect(right, predicate_);
+    lc = detector_.Detect(left, detect_predicate_);
+    rc = detector_.Detect(right, detect_predicate_);
     if (options_.auto_initialise && TryAutoInitialise(lc, rc, &lom, &rom)) {
       initialised_ = true;
       stats_.assign(n, MarkerStats{});
@@ -372,11 +394,11 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     if (full_image_searched) {
       // The refit found no layout: the whole image's candidates go to the usual assignment.
     } else if (options_.region_search) {
-      lc = detector_.DetectInRegions(left, predicate_, wl);
-      rc = detector_.DetectInRegions(right, predicate_, wr);
+      lc = detector_.DetectInRegions(left, detect_predicate_, wl);
+      rc = detector_.DetectInRegions(right, detect_predicate_, wr);
     } else {
-      lc = detector_.Detect(left, predicate_);
-      rc = detector_.Detect(right, predicate_);
+      lc = detector_.Detect(left, detect_predicate_);
+      rc = detector_.Detect(right, detect_predicate_);
     }
     if (options_.relabel_3d && options_.region_search && !full_image_searched) {
       // A window found fewer blobs than markers tracked last frame (one moved out of its window,
@@ -384,7 +406,7 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
       int expected = 0;
       for (const State& s : state_) expected += s.status == MarkerStatus::kTracked;
       auto add_whole_image = [&](const cv::Mat& img, std::vector<MarkerCandidate>* cands) {
-        for (const MarkerCandidate& c : detector_.Detect(img, predicate_)) {
+        for (const MarkerCandidate& c : detector_.Detect(img, detect_predicate_)) {
           bool dup = false;
           for (const MarkerCandidate& d : *cands) dup |= (d.centre_px - c.centre_px).norm() < 2.0;
           if (!dup) cands->push_back(c);
@@ -395,6 +417,7 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     }
     lom = AssignView(pl, lc);
     rom = AssignView(pr, rc);
+    if (options_.relabel_3d && options_.faint_search) AddFaintCandidates(left, right, pl, pr, &lc, &rc);
   }
   std::vector<char> relabelled(n, 0);
   if (initialised_ && options_.relabel_3d) AssignInThreeD(&lom, &rom, lc, rc, time_s, &relabelled, &warnings);
@@ -404,6 +427,41 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
   for (int i = 0; i < n && i < static_cast<int>(out.markers.size()); ++i) out.markers[i].relabelled = relabelled[i];
   out.warnings.insert(out.warnings.begin(), warnings.begin(), warnings.end());
   return out;
+}
+
+void MarkerTracker::AddFaintCandidates(const cv::Mat& left, const cv::Mat& right,
+                                       const std::vector<Eigen::Vector2d>& pl, const std::vector<Eigen::Vector2d>& pr,
+                                       std::vector<MarkerCandidate>* lc, std::vector<MarkerCandidate>* rc) {
+  // A marker predicted in 3D with a blob near its prediction in one view and none in the other:
+  // turned edge-on to that camera, it may be there, too faint for the predicate.
+  const size_t nl = lc->size(), nr = rc->size();
+  auto near = [](const std::vector<MarkerCandidate>& cands, size_t count, const Eigen::Vector2d& px, double r) {
+    for (size_t k = 0; k < count; ++k)
+      if ((cands[k].centre_px - px).squaredNorm() <= r * r) return true;
+    return false;
+  };
+  for (size_t i = 0; i < state_.size(); ++i) {
+    const State& s = state_[i];
+    if (!s.predicted_in_camera || s.status == MarkerStatus::kLost) continue;
+    const double r = options_.faint.max_offset_px + 1;
+    const bool in_left = near(*lc, nl, pl[i], r), in_right = near(*rc, nr, pr[i], r);
+    if (in_left == in_right) continue;
+    // The view that misses it must have seen it edge-on before (an elongated blob) or faint.
+    const bool left_missing = !in_left;
+    const double elongation = left_missing ? s.elongation_left : s.elongation_right;
+    const std::optional<Eigen::Vector3f>& colour = left_missing ? s.colour_left : s.colour_right;
+    if (!colour || elongation < options_.faint_min_elongation) continue;
+    const Eigen::Vector3d& g = adaptation_.baked_gain_bgr();
+    const Eigen::Vector3f light = (g.cwiseQuotient(s.colour_gain)).cast<float>();
+    const auto found = FindFaintMarker(left_missing ? left : right, left_missing ? pl[i] : pr[i],
+                                       colour->cwiseProduct(light), options_.faint);
+    if (!found) continue;
+    std::vector<MarkerCandidate>* into = left_missing ? lc : rc;
+    bool dup = false;
+    for (size_t k = left_missing ? nl : nr; k < into->size(); ++k)
+      dup |= ((*into)[k].centre_px - found->centre_px).norm() < 1.0;
+    if (!dup) into->push_back(*found);
+  }
 }
 
 std::optional<Rigid3d> MarkerTracker::PredictedBodyPose(double time_s) const {
@@ -467,11 +525,13 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
   };
   std::vector<Cand> cands;
   std::vector<char> used_l(lc.size(), 0), used_r(rc.size(), 0);
+  // (A faint candidate's area is its sum of marker fractions: blur keeps it, a hand cuts it.)
   auto part_hidden = [&](int i, int l, int r) {
     const State& s = state_[i];
     return (l >= 0 && s.area_left_px > 0 && lc[l].area_px < options_.min_area_ratio * s.area_left_px) ||
            (r >= 0 && s.area_right_px > 0 && rc[r].area_px < options_.min_area_ratio * s.area_right_px);
   };
+  auto faint = [&](int l, int r) { return (l >= 0 && lc[l].faint) || (r >= 0 && rc[r].faint); };
   for (int i = 0; i < n; ++i) {
     const int l = (*lom)[i], r = (*rom)[i];
     if (l < 0 || r < 0) continue;
@@ -491,6 +551,7 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
       if (!used_r[j]) fr.push_back(static_cast<int>(j)), pr.push_back(rc[j].centre_px);
     if (!pl.empty() && !pr.empty())
       for (const auto& [a, b] : MatchStereoCandidates(rig_, pl, pr, options_.stereo)) {
+        if (lc[fl[a]].faint && rc[fr[b]].faint) continue;  // one view at least sees it whole
         const auto p = TriangulateStereo(rig_, pl[a], pr[b], options_.triangulation);
         if (p) cands.push_back({fl[a], fr[b], -1, p->point_in_left_mm});
       }
@@ -569,7 +630,9 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
       if (state_[i].template_in_ref &&
           (ref_from_camera * cands[c].p - *state_[i].template_in_ref).norm() > options_.max_divergence_mm)
         continue;  // implausible for this marker's place on the face
-      cost(i, c) = (cands[c].p - x[i]).norm();
+      const double d = (cands[c].p - x[i]).norm();
+      if (faint(cands[c].l, cands[c].r) && d > options_.faint_gate_mm) continue;
+      cost(i, c) = d;
     }
   }
   if (m == 0) cost.resize(n, 0);
@@ -673,8 +736,19 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     s.model_velocity = v;
     s.model_in_ref = now;
     if (!s.template_in_ref) s.template_in_ref = now;
-    s.area_left_px = lc[cands[take[i]].l].area_px;
-    s.area_right_px = rc[cands[take[i]].r].area_px;
+    const MarkerCandidate& l = lc[cands[take[i]].l];
+    const MarkerCandidate& r = rc[cands[take[i]].r];
+    s.area_left_px = l.area_px;
+    s.area_right_px = r.area_px;
+    const Eigen::Vector3d& gain = adaptation_.baked_gain_bgr();
+    if (!l.faint) {
+      s.elongation_left = l.elongation;
+      if (l.marker_bgr.sum() > 0) s.colour_left = l.marker_bgr, s.colour_gain = gain;
+    }
+    if (!r.faint) {
+      s.elongation_right = r.elongation;
+      if (r.marker_bgr.sum() > 0) s.colour_right = r.marker_bgr, s.colour_gain = gain;
+    }
   }
 }
 
@@ -722,9 +796,30 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     score_sum += lc[lom[i]].mean_score + rc[rom[i]].mean_score;
     score_count += 2;
   }
+  // Light adaptation from the stickers tracked in both views with a small reprojection error (whole,
+  // well-matched blobs): their interiors' and the skin's colours against their first frames'.
+  if (options_.colour_adaptation.enabled) {
+    std::vector<ColourSample> samples;
+    for (int i = 0; i < n; ++i) {
+      const TrackedMarker& m = out.markers[i];
+      if (m.status != MarkerStatus::kTracked || m.reprojection_error_px > 0.7) continue;
+      const MarkerCandidate& l = lc[lom[i]];
+      const MarkerCandidate& r = rc[rom[i]];
+      if (l.faint || r.faint) continue;
+      samples.push_back({i, 0, l.marker_bgr, l.background_bgr});
+      samples.push_back({i, 1, r.marker_bgr, r.background_bgr});
+    }
+    if (adaptation_.Update(samples)) {
+      const Eigen::Vector3d& g = adaptation_.light_gain_bgr();
+      detect_predicate_ = predicate_.UnderLight(cv::Vec3d(g[0], g[1], g[2]));
+      adaptation_.MarkBaked();
+    }
+    out.light_gain_bgr = adaptation_.baked_gain_bgr();
+  }
   // Colour separability: the stickers' mean predicate score against its level in the first frames.
   if (score_count > 0) {
     const double score = score_sum / score_count;
+    if (score_frames_ >= 30 && score_baseline_ > 0) out.colour_score_ratio = score / score_baseline_;
     if (score_frames_ < 30) {
       score_baseline_ = (score_baseline_ * score_frames_ + score) / (score_frames_ + 1);
       ++score_frames_;

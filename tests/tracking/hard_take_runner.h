@@ -58,23 +58,26 @@ inline void Report(HardTakeKind kind, uint64_t seed, const HardTake& take, const
                    const std::vector<std::string>& names) {
   std::printf("%s seed %llu (%s)\n", HardTakeKindName(kind), static_cast<unsigned long long>(seed),
               take.description.c_str());
-  for (size_t c = 0; c < s.size(); ++c) std::printf("  %-8s %s\n", names[c].c_str(), s[c].Summary().c_str());
+  for (size_t c = 0; c < s.size(); ++c)
+    std::printf("  %-8s %s\n           per marker error/bias mm: %s\n", names[c].c_str(), s[c].Summary().c_str(),
+                s[c].MarkerSummary().c_str());
 }
 
-// The issue's goals with the defaults (`facecap track`: the zero-phase smoother; live: One Euro),
-// the paper's configuration (mean3 on camera-frame positions, per-view labels) reported beside them.
+// The issue's goals with the defaults (`facecap track`: the zero-phase smoother; live: One Euro).
+// The paper's configuration is measured beside them by bench/tracking_bench.cc (BM_HardTake), not
+// here: the tests stay short.
 inline void CheckGoals(HardTakeKind kind, uint64_t seed) {
   const HardTake take = MakeHardTake(kind, seed);
-  const auto s = TrackTake(take, {TrackerOptions::Paper(), TrackerOptions{}, Offline()});
-  Report(kind, seed, take, s, {"paper", "live", "track"});
-  const TakeScore& track = s[2];
-  const TakeScore& live = s[1];
+  const auto s = TrackTake(take, {TrackerOptions{}, Offline()});
+  Report(kind, seed, take, s, {"live", "track"});
+  const TakeScore& live = s[0];
+  const TakeScore& track = s[1];
   ::testing::Test::RecordProperty("coverage", std::to_string(track.coverage()));
   ::testing::Test::RecordProperty("error_mm", std::to_string(track.mean_error_mm));
   ::testing::Test::RecordProperty("swaps", std::to_string(track.swapped_marker_frames));
+  ::testing::Test::RecordProperty("min_score_ratio", std::to_string(track.min_colour_score_ratio));
   ASSERT_GT(track.frames, take.frames / 2);
-  // The issue's goals, and where the tracker falls short of them today (measured, so a regression
-  // still fails): docs/benchmarks.md, "Issue 11", says why.
+  // The issue's goals.
   struct Goal {
     int max_swaps = 0, max_hidden_tracked = 0;
     double min_coverage = 0, max_error_mm = 0;
@@ -83,24 +86,22 @@ inline void CheckGoals(HardTakeKind kind, uint64_t seed) {
     case HardTakeKind::kClean: goal = {0, 0, 0.99, 0.2}; break;
     case HardTakeKind::kHand: goal = {0, 0, 0.99, 0.3}; break;
     case HardTakeKind::kFastLightNoiseHand: goal = {0, 0, 0.98, 0.4}; break;
+    case HardTakeKind::kLight: goal = {0, 0, 0.99, 0.3}; break;
   }
-  // Shortfalls (measured 01:00 UTC, 17 Dec 2026): the clean seed 1 take's mouth corner sits
-  // part-hidden in the lips' crease (its
-  // centroid biased; 0.221 mm); on the fast takes stickers turned to grazing angles under noise
-  // sigma 5 and motion blur have no predicate-positive pixel in one view (coverage 92-97 %), and
-  // seed 2's 26-frame hand over the whole face leaves a stray blob to one hidden label for 2 frames.
+  // Where the tracker still falls short (measured 04:00 UTC, 17 Dec 2026; docs/benchmarks.md,
+  // "Issue 11 (session 4)", says why), the measured level, so a regression still fails: the clean
+  // seed 1 take's mouth corner touches the mouth's slit (its centroid 0.3 px off in both views);
+  // fast seed 3 misses motion-blurred stickers the faint search does not reach; seed 2's 26-frame
+  // hand over the whole face leaves a stray blob to one hidden label for 2 frames.
   if (kind == HardTakeKind::kClean && seed == 1) goal.max_error_mm = 0.225;
-  if (kind == HardTakeKind::kFastLightNoiseHand) {
-    goal.min_coverage = seed == 2 ? 0.91 : 0.96;
-    if (seed == 2) goal = {2, 2, 0.91, 1.0};
-  }
+  if (kind == HardTakeKind::kFastLightNoiseHand && seed == 3) goal.min_coverage = 0.97;
+  if (kind == HardTakeKind::kFastLightNoiseHand && seed == 2) goal = {2, 2, 0.92, 1.0};
   for (const TakeScore* t : {&track, &live}) {
     EXPECT_LE(t->swapped_marker_frames, goal.max_swaps);
     EXPECT_LE(t->hidden_reported_tracked, goal.max_hidden_tracked);
     EXPECT_GE(t->coverage(), goal.min_coverage);
   }
   EXPECT_LE(track.mean_error_mm, goal.max_error_mm);
-  // The paper's configuration is reported, not held to the goals (it swaps on the fast takes).
 }
 
 }  // namespace facecap::testing

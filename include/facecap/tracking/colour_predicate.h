@@ -74,6 +74,14 @@ class ColourPredicate {
   const cv::Vec3f& positive_mean_bgr() const { return positive_mean_bgr_; }
   const cv::Vec3f& negative_mean_bgr() const { return negative_mean_bgr_; }
 
+  // The same predicate under other light (issue 11): von Kries' diagonal model, each channel of
+  // the light scaled by gain_bgr against the light it was trained in, so a pixel scores as
+  // pixel / gain would have (chromaticity and brightness gates both follow the light). Gains are
+  // absolute (against training), not relative to this predicate's. Throws facecap::Error for a
+  // gain outside [0.05, 20].
+  ColourPredicate UnderLight(const cv::Vec3d& gain_bgr) const;
+  const cv::Vec3d& light_gain_bgr() const { return light_gain_bgr_; }  // {1, 1, 1} as trained
+
   // JSON form {"format":"facecap-colour-predicate","version":1,...}; FromJson throws
   // facecap::Error naming `source` and the bad field.
   nlohmann::json ToJson() const;
@@ -85,7 +93,7 @@ class ColourPredicate {
   static ColourPredicate LoadPresetOrFile(const std::string& name_or_path);
 
  private:
-  void Bake();  // table_ + gates -> lut_
+  void Bake();  // table_ + gates + light_gain_bgr_ -> lut_
 
   std::string name_;
   bool trained_ = false;
@@ -93,6 +101,7 @@ class ColourPredicate {
   std::vector<uint8_t> table_;                     // kChromaBins^2 scores, [g_bin * bins + r_bin]
   cv::Vec3f positive_mean_bgr_{0, 0, 0}, negative_mean_bgr_{0, 0, 0};
   std::vector<uint8_t> lut_;  // 32^3 packed-pixel scores
+  cv::Vec3d light_gain_bgr_{1, 1, 1};
 };
 
 // Collects the BGR pixels of `bgr` where `mask` is non-zero (the user's brush strokes).

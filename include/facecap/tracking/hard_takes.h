@@ -20,8 +20,10 @@ enum class HardTakeKind {
   kHand,                // ... and a hand crossing part of the face for 5-30 frames
   kFastLightNoiseHand,  // turns up to 2.5 rad/s and +-35 deg, light +-40 % with a cast, noise 4-5,
                         // motion blur, and the hand
+  kLight,               // the clean take's motion, faster, under light ramping +-40 % with a cast of
+                        // 10-15 % in a random direction (green too); noise sigma 3
 };
-const char* HardTakeKindName(HardTakeKind kind);  // "clean", "hand", "fast-light-noise-hand"
+const char* HardTakeKindName(HardTakeKind kind);  // "clean", "hand", "fast-light-noise-hand", "light"
 
 struct HardTake {
   std::string description;  // what the seed chose (head, hand path, ...)

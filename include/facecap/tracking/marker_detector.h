@@ -27,6 +27,10 @@ struct MarkerCandidate {
   double fill = 1;                  // area / area of the moment ellipse (1 for a filled disc)
   double mean_score = 0;            // mean predicate score of its pixels, 0..255
   cv::Rect box;                     // bounding box, full resolution
+  // Mean colour (BGR) of its interior and the local background under its centre (kContrast
+  // weighting; zero otherwise): the light adaptation's evidence (colour_adaptation.h).
+  Eigen::Vector3f marker_bgr{0, 0, 0}, background_bgr{0, 0, 0};
+  bool faint = false;  // found by FindFaintMarker (contrast along the marker's colour), not the predicate
 };
 
 enum class CentroidWeighting {

@@ -32,7 +32,9 @@
 
 #include "facecap/capture/stereo_frame.h"
 #include "facecap/core/camera.h"
+#include "facecap/tracking/colour_adaptation.h"
 #include "facecap/tracking/colour_predicate.h"
+#include "facecap/tracking/faint_marker.h"
 #include "facecap/tracking/head_frame.h"
 #include "facecap/tracking/layout_fit.h"
 #include "facecap/tracking/marker_detector.h"
@@ -71,6 +73,11 @@ struct TrackedFrame {
   bool neutral_ready = false;
   std::vector<MarkerCandidate> left_candidates, right_candidates;  // for the overlays
   std::vector<std::string> warnings;                               // sliding anchors, re-initialisation ...
+  // Colour (issue 11): the light the predicate is adapted to (against the first frames'), and the
+  // stickers' mean predicate score against its level in the first frames (0 until known): the
+  // separability the user is warned about when it falls.
+  Eigen::Vector3d light_gain_bgr{1, 1, 1};
+  double colour_score_ratio = 0;
 };
 
 // Per-marker frame counts since the template was (re-)initialised.
@@ -88,26 +95,34 @@ struct TrackerOptions {
   LayoutFitOptions layout_fit;
   FilterSettings filter;
   HeadPoseOptions head;
-  double search_radius_px = 24;             // half-size of the window searched around a marker
-  double reacquire_radius_px = 40;          // ... around a lost marker
-  double max_jump_px = 20;                  // assignment gate: farthest a marker moves between frames
-  double neighbour_gate_fraction = 0.45;    // gate <= this x distance to the nearest other marker
-  int max_carried_frames = 45;              // carried longer than this: lost
-  int neutral_frames = 30;                  // frames averaged into the neutral reference
-  bool auto_initialise = true;              // initialise when the layout's count is seen in both views
-  bool region_search = true;                // false: search the whole image every frame
-  int reinitialise_after_lost_frames = 30;  // every marker lost this long: back to full search
+  ColourAdaptationOptions colour_adaptation;  // light adaptation of the predicate (issue 11)
+  double search_radius_px = 24;               // half-size of the window searched around a marker
+  double reacquire_radius_px = 40;            // ... around a lost marker
+  double max_jump_px = 20;                    // assignment gate: farthest a marker moves between frames
+  double neighbour_gate_fraction = 0.45;      // gate <= this x distance to the nearest other marker
+  int max_carried_frames = 45;                // carried longer than this: lost
+  int neutral_frames = 30;                    // frames averaged into the neutral reference
+  bool auto_initialise = true;                // initialise when the layout's count is seen in both views
+  bool region_search = true;                  // false: search the whole image every frame
+  int reinitialise_after_lost_frames = 30;    // every marker lost this long: back to full search
   // Filter head-frame positions and the head pose (issue 11); false = camera-frame positions (the paper).
   bool filter_in_head_frame = true;
   // Labels from the 3D body model (issue 11); false = the paper's per-view labelling only.
   bool relabel_3d = true;
-  double label_gate_mm = 8;           // 3D assignment gate (first pass), at most 0.45 x the distance
-                                      // between two markers' predictions
-  double reacquire_gate_mm = 15;      // second pass: markers left without a candidate
-  double max_divergence_mm = 35;      // farthest a marker moves from its place at initialisation (body frame)
-  double min_area_ratio = 0.45;       // a blob smaller than this x the marker's last area is part-hidden
-  int refit_after_frames = 3;         // the body fits fewer than 3 markers this long: fit the layout again
-  int init_max_missing = 2;           // initialise with up to this many markers unseen (relabel_3d)
+  double label_gate_mm = 8;       // 3D assignment gate (first pass), at most 0.45 x the distance
+                                  // between two markers' predictions
+  double reacquire_gate_mm = 15;  // second pass: markers left without a candidate
+  double max_divergence_mm = 35;  // farthest a marker moves from its place at initialisation (body frame)
+  double min_area_ratio = 0.45;   // a blob smaller than this x the marker's last area is part-hidden
+  int refit_after_frames = 3;     // the body fits fewer than 3 markers this long: fit the layout again
+  int init_max_missing = 2;       // initialise with up to this many markers unseen (relabel_3d)
+  // Faint stickers (edge-on, blurred: no pixel passes the predicate) looked for by their colour
+  // contrast at the predicted pixel in one view while the other sees them (relabel_3d only).
+  bool faint_search = true;
+  FaintMarkerOptions faint;
+  double faint_gate_mm = 3;           // a faint candidate is taken only this near the 3D prediction
+  double faint_min_elongation = 1.0;  // ... for a marker whose last whole blob in that view was this
+                                      // elongated (turning edge-on: a disc at >= 48 deg)
   double separability_warning = 0.6;  // warn when the stickers' mean predicate score falls below
                                       // this fraction of its value in the first frames
   void Check() const;                 // throws facecap::Error naming the bad field
@@ -141,8 +156,11 @@ class MarkerTracker {
   const MarkerLayout& layout() const { return layout_; }
   const StereoRig& rig() const { return rig_; }
   const TrackerOptions& options() const { return options_; }
-  const ColourPredicate& predicate() const { return predicate_; }
-  void set_predicate(ColourPredicate predicate);  // after retraining; throws if untrained
+  const ColourPredicate& predicate() const { return predicate_; }  // as trained
+  // What detection uses now: the trained predicate under the adapted light.
+  const ColourPredicate& adapted_predicate() const { return detect_predicate_; }
+  void set_predicate(
+      ColourPredicate predicate);  // after retraining (the light adaptation restarts); throws if untrained
   // Changes the temporal filter from the next frame on (each marker's filter restarts); keeps the
   // template, stats and neutral. Throws facecap::Error for invalid settings.
   void set_filter(const FilterSettings& filter);
@@ -165,12 +183,21 @@ class MarkerTracker {
     std::optional<Eigen::Vector3d> template_in_ref;
     std::optional<Eigen::Vector3d> predicted_in_camera;  // this frame's prediction
     double area_left_px = 0, area_right_px = 0;
+    // Last whole (predicate-found) blob per view: its elongation and interior colour, for the
+    // faint-marker search when it turns edge-on (faint_marker.h).
+    double elongation_left = 1, elongation_right = 1;
+    std::optional<Eigen::Vector3f> colour_left, colour_right;
+    Eigen::Vector3d colour_gain{1, 1, 1};  // the adapted light when they were seen
   };
   // The 3D stages of relabel_3d: assignment of all triangulated candidates to the predictions.
   void AssignInThreeD(std::vector<int>* left_of_marker, std::vector<int>* right_of_marker,
                       const std::vector<MarkerCandidate>& left, const std::vector<MarkerCandidate>& right,
                       double time_s, std::vector<char>* relabelled, std::vector<std::string>* warnings);
   std::optional<Rigid3d> PredictedBodyPose(double time_s) const;
+  // Appends faint candidates (FindFaintMarker) for markers predicted in 3D whose blob one view misses.
+  void AddFaintCandidates(const cv::Mat& left, const cv::Mat& right, const std::vector<Eigen::Vector2d>& pl,
+                          const std::vector<Eigen::Vector2d>& pr, std::vector<MarkerCandidate>* lc,
+                          std::vector<MarkerCandidate>* rc);
   // Assignment of candidates (indices) to markers in both views, then the shared 3D stages.
   TrackedFrame Finish(int64_t index, double time_s, const std::vector<int>& left_of_marker,
                       const std::vector<int>& right_of_marker, std::vector<MarkerCandidate> left,
@@ -183,7 +210,9 @@ class MarkerTracker {
   StereoRig rig_;
   MarkerLayout layout_;
   ColourPredicate predicate_;
+  ColourPredicate detect_predicate_;  // predicate_ under the adapted light
   TrackerOptions options_;
+  ColourAdaptation adaptation_;
   std::vector<int> anchors_;
   std::vector<std::string> anchor_names_;
   std::optional<std::array<int, 4>> paper_order_;  // layout indices

@@ -22,8 +22,16 @@ struct TakeScore {
   int tracked_marker_frames = 0;  // all reported tracked
   double mean_error_mm = 0;       // filtered points (point_in_left_mm), after one rigid alignment
   double raw_mean_error_mm = 0;   // raw triangulations, after one rigid alignment
+  // Per marker (layout order), filtered points after the same alignment: mean error, and the norm
+  // of the mean residual vector (its bias: what no smoothing removes), mm; 0 when never tracked.
+  std::vector<double> marker_error_mm, marker_bias_mm;
+  // Colour: the lowest stickers' predicate score against the first frames' (TrackedFrame::
+  // colour_score_ratio; 0 when never known) and the range of the adapted light, per channel.
+  double min_colour_score_ratio = 0;
+  double min_light_gain = 1, max_light_gain = 1;
   double coverage() const { return visible_marker_frames ? double(tracked_visible) / visible_marker_frames : 0; }
-  std::string Summary() const;  // one line
+  std::string Summary() const;        // one line
+  std::string MarkerSummary() const;  // per marker: "error/bias" in mm, layout order
 };
 
 // Collects (tracked frame, truth) pairs; truth markers are matched to the tracked ones by index
@@ -36,6 +44,8 @@ class TakeEvaluator {
  private:
   TakeScore counts_;
   std::vector<Eigen::Vector3d> filtered_, raw_, truth_filtered_, truth_raw_;
+  std::vector<int> marker_of_filtered_;
+  int markers_ = 0;
 };
 
 }  // namespace facecap

@@ -36,6 +36,8 @@ const char* kUsage =
     "                             unless --filter says otherwise) on camera-frame positions\n"
     "  --head-frame rigid|paper   head frame: rigid fit of all anchors (default) or the paper's\n"
     "                             four-anchor construction\n"
+    "  --colour-adaptation on|off follow changing light (exposure, a colour cast) from the tracked\n"
+    "                             stickers and the skin around them (default on; off with --paper)\n"
     "  --neutral-frames N         frames averaged into the neutral reference (default 30)\n"
     "  --fps HZ                   frame rate of image sequences (default 30)\n"
     "  --c3d OUT.c3d              also write C3D (residual = reprojection error, px)\n"
@@ -52,7 +54,7 @@ bool IsVideo(const std::string& path) {
 int Run(const std::vector<std::string>& argv) {
   Args args(argv,
             {"rig", "left", "right", "colour", "layout", "filter", "head-frame", "neutral-frames", "fps", "out", "c3d",
-             "trc"},
+             "trc", "colour-adaptation"},
             {"quiet", "paper"});
   const calib::RigFile rig = calib::LoadRig(args.Require("rig"));
   const std::string left = args.Require("left"), right = args.Require("right");
@@ -62,6 +64,11 @@ int Run(const std::vector<std::string>& argv) {
   TrackerOptions options = args.Has("paper") ? TrackerOptions::Paper() : TrackerOptions{};
   options.filter.kind = FilterKindFromName(args.Get("filter", args.Has("paper") ? "mean3" : "centred"));
   options.head.method = HeadFrameMethodFromName(args.Get("head-frame", "rigid"));
+  if (args.Has("colour-adaptation")) {
+    const std::string a = args.Get("colour-adaptation");
+    if (a != "on" && a != "off") throw Error("--colour-adaptation must be on or off, not '" + a + "'");
+    options.colour_adaptation.enabled = a == "on";
+  }
   options.neutral_frames = args.GetInt("neutral-frames", options.neutral_frames, 1, 1000000);
   if (options.neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
   const double fps = args.GetDouble("fps", 30.0, 0.01, 10000.0);
@@ -118,6 +125,22 @@ int Run(const std::vector<std::string>& argv) {
       std::printf("%-16s %8lld %8lld %8lld %7.2f\n", layout.markers[i].name.c_str(), static_cast<long long>(s.tracked),
                   static_cast<long long>(s.carried), static_cast<long long>(s.lost), s.GapPercent());
     }
+    // The light the colour predicate followed and the separability it kept (issue 11).
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(1e9), high = Eigen::Vector3d::Constant(-1e9);
+    double worst_ratio = 0;
+    for (const TrackedFrame& f : frames) {
+      if (!f.template_initialised) continue;
+      low = low.cwiseMin(f.light_gain_bgr);
+      high = high.cwiseMax(f.light_gain_bgr);
+      if (f.colour_score_ratio > 0 && (worst_ratio == 0 || f.colour_score_ratio < worst_ratio))
+        worst_ratio = f.colour_score_ratio;
+    }
+    if (high.x() > 0)
+      std::printf(
+          "colour: light B %.2f-%.2f, G %.2f-%.2f, R %.2f-%.2f of the first frames' (%s); stickers' "
+          "predicate score at least %.0f %% of its level at the start\n",
+          low.x(), high.x(), low.y(), high.y(), low.z(), high.z(),
+          options.colour_adaptation.enabled ? "adapted" : "not adapted", 100 * worst_ratio);
   }
   if (first_init < 0) {
     // Every non-zero exit says why: no frame showed the whole layout in both views.

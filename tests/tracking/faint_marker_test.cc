@@ -1,0 +1,96 @@
+// Faint stickers found by their colour contrast at the predicted pixel (issue 11): edge-on,
+// blurred and noisy, where the colour predicate sees no pixel.
+#include "facecap/tracking/faint_marker.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "facecap/core/error.h"
+#include "facecap/tracking/colour_predicate.h"
+#include "synthetic_images.h"
+
+namespace facecap {
+namespace {
+
+using testing::Disc;
+
+const cv::Vec3b kBlue(190, 90, 40);
+
+cv::Mat Blurred(cv::Mat img, double sigma, double noise, uint32_t seed) {
+  cv::GaussianBlur(img, img, cv::Size(0, 0), sigma);
+  cv::Mat n(img.size(), CV_32FC3);
+  cv::RNG rng(seed);
+  rng.fill(n, cv::RNG::NORMAL, 0.0, noise);
+  cv::Mat f;
+  img.convertTo(f, CV_32FC3);
+  f += n;
+  f.convertTo(img, CV_8UC3);
+  return img;
+}
+
+TEST(FaintMarker, FindsEdgeOnStickersThePredicateMisses) {
+  const ColourPredicate blue = ColourPredicate::LoadPresetOrFile("blue");
+  int found = 0, predicate_found = 0, trials = 0;
+  double worst = 0;
+  for (uint32_t seed = 1; seed <= 12; ++seed) {
+    cv::Mat img = testing::SkinBackground(80, 80, 0, seed);
+    const Eigen::Vector2d centre(40.3 + 0.07 * seed, 39.6 - 0.05 * seed);
+    // A 7 mm disc at ~82-85 deg: 0.3-0.6 px wide, 8 px tall.
+    DrawDisc(&img, Disc{centre, 4.0, kBlue, 0.08 + 0.02 * (seed % 4)});
+    img = Blurred(img, 0.6, 4.0, seed);
+    ++trials;
+    const std::vector<MarkerCandidate> seen = DetectMarkers(img, blue);
+    predicate_found += !seen.empty();
+    const auto m = FindFaintMarker(img, centre + Eigen::Vector2d(0.8, -0.9), Eigen::Vector3f(190, 90, 40));
+    if (!m) continue;
+    ++found;
+    EXPECT_TRUE(m->faint);
+    worst = std::max(worst, (m->centre_px - centre).norm());
+  }
+  std::printf("faint markers: %d of %d found (the predicate: %d), worst centroid error %.3f px\n", found, trials,
+              predicate_found, worst);
+  EXPECT_GE(found, trials - 1);
+  EXPECT_LT(predicate_found, trials / 2);  // the case it exists for
+  EXPECT_LT(worst, 0.4);
+}
+
+TEST(FaintMarker, IgnoresSkinShadingCreasesAndEmptyWindows) {
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    // Bare skin.
+    cv::Mat img = Blurred(testing::SkinBackground(80, 80, 0, seed), 0.6, 4.0, seed);
+    EXPECT_FALSE(FindFaintMarker(img, {40, 40}, Eigen::Vector3f(190, 90, 40))) << seed;
+    // A dark crease (skin 35 % darker, a line 1.5 px wide through the prediction).
+    cv::Mat crease = testing::SkinBackground(80, 80, 0, seed);
+    cv::line(crease, {30, 36 + static_cast<int>(seed)}, {50, 44}, cv::Scalar(78, 98, 133), 2, cv::LINE_AA);
+    crease = Blurred(crease, 0.6, 4.0, seed);
+    EXPECT_FALSE(FindFaintMarker(crease, {40, 40}, Eigen::Vector3f(190, 90, 40))) << seed;
+    // A long blue edge through the window (a sleeve, a lip's edge): reaches the window's border.
+    cv::Mat edge = testing::SkinBackground(80, 80, 0, seed);
+    cv::line(edge, {40, 10}, {40, 70}, cv::Scalar(190, 90, 40), 1, cv::LINE_AA);
+    edge = Blurred(edge, 0.6, 4.0, seed);
+    EXPECT_FALSE(FindFaintMarker(edge, {40, 40}, Eigen::Vector3f(190, 90, 40))) << seed;
+  }
+}
+
+TEST(FaintMarker, DegenerateAndBadInput) {
+  cv::Mat img = testing::SkinBackground(80, 80, 2, 1);
+  DrawDisc(&img, Disc{{40, 40}, 3.0, kBlue, 0.2});
+  EXPECT_TRUE(FindFaintMarker(img, {40, 40}, Eigen::Vector3f(190, 90, 40)));
+  // Window leaving the image, a colour like the skin (no contrast), a prediction far from it.
+  EXPECT_FALSE(FindFaintMarker(img, {3, 40}, Eigen::Vector3f(190, 90, 40)));
+  EXPECT_FALSE(FindFaintMarker(img, {40, 40}, Eigen::Vector3f(125, 155, 210)));
+  EXPECT_FALSE(FindFaintMarker(img, {45, 40}, Eigen::Vector3f(190, 90, 40)));
+  EXPECT_FALSE(FindFaintMarker(img, {NAN, 40}, Eigen::Vector3f(190, 90, 40)));
+  EXPECT_THROW(FindFaintMarker(cv::Mat(), {40, 40}, Eigen::Vector3f(190, 90, 40)), Error);
+  EXPECT_THROW(FindFaintMarker(cv::Mat(80, 80, CV_8UC1), {40, 40}, Eigen::Vector3f(190, 90, 40)), Error);
+  FaintMarkerOptions bad;
+  bad.min_peak = 0.1;  // below min_fraction
+  EXPECT_THROW(bad.Check(), Error);
+  bad = {};
+  bad.half_window_px = 1;
+  EXPECT_THROW(bad.Check(), Error);
+}
+
+}  // namespace
+}  // namespace facecap
