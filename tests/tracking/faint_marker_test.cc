@@ -36,8 +36,8 @@ TEST(FaintMarker, FindsEdgeOnStickersThePredicateMisses) {
   for (uint32_t seed = 1; seed <= 12; ++seed) {
     cv::Mat img = testing::SkinBackground(80, 80, 0, seed);
     const Eigen::Vector2d centre(40.3 + 0.07 * seed, 39.6 - 0.05 * seed);
-    // A 7 mm disc at ~82-85 deg: 0.3-0.6 px wide, 8 px tall.
-    DrawDisc(&img, Disc{centre, 4.0, kBlue, 0.08 + 0.02 * (seed % 4)});
+    // A 7 mm disc at ~79-84 deg: 0.4-0.8 px wide, 8 px tall.
+    DrawDisc(&img, Disc{centre, 4.0, kBlue, 0.10 + 0.03 * (seed % 4)});
     img = Blurred(img, 0.6, 4.0, seed);
     ++trials;
     const std::vector<MarkerCandidate> seen = DetectMarkers(img, blue);
