@@ -3,6 +3,8 @@
 #include <chrono>
 #include <exception>
 
+#include "facecap/core/error.h"
+
 namespace facecap::session {
 
 namespace internal {
@@ -13,11 +15,17 @@ struct JobRecord {
   std::atomic<bool> work_finished{false};
   std::atomic<JobState> state{JobState::kRunning};
   mutable std::mutex mutex;
-  std::string message;  // the failure
+  std::string message;           // the failure
+  std::exception_ptr exception;  // what the work or `done` threw (null: refused, or ok)
   std::thread thread;
-  void Fail(const std::string& text) {
+  void Fail(const std::string& text, std::exception_ptr thrown = nullptr) {
     std::lock_guard<std::mutex> lock(mutex);
     message = text;
+    exception = std::move(thrown);
+  }
+  std::exception_ptr Exception() const {
+    std::lock_guard<std::mutex> lock(mutex);
+    return exception;
   }
   std::string Message() const {
     std::lock_guard<std::mutex> lock(mutex);
@@ -58,6 +66,13 @@ float JobHandle::progress() const {
   return ok() ? 1.f : record_->context.progress.load();
 }
 std::string JobHandle::stage() const { return record_ ? record_->context.Stage() : std::string(); }
+void JobHandle::RethrowIfFailed() const {
+  if (!record_ || state() == JobState::kSucceeded) return;
+  if (state() == JobState::kRunning) throw Error(name() + ": still running");
+  if (state() == JobState::kCancelled) throw Error(name() + ": cancelled");
+  if (const std::exception_ptr thrown = record_->Exception()) std::rethrow_exception(thrown);
+  throw Error(record_->Message());
+}
 void JobHandle::Cancel() const {
   if (record_) record_->context.cancelled = true;
 }
@@ -82,9 +97,9 @@ JobHandle JobQueue::Submit(const std::string& name, std::function<void(JobContex
     try {
       work(raw->context);
     } catch (const std::exception& e) {
-      raw->Fail(e.what());
+      raw->Fail(e.what(), std::current_exception());
     } catch (...) {
-      raw->Fail("unknown error");
+      raw->Fail("unknown error", std::current_exception());
     }
     raw->work_finished = true;
   });
@@ -129,7 +144,7 @@ void JobQueue::Poll() {
         job->done();
       } catch (const std::exception& e) {
         failure = e.what();
-        job->Fail(failure);
+        job->Fail(failure, std::current_exception());
       }
     }
     if (!failure.empty()) log_->Error(job->name + ": " + failure);

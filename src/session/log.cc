@@ -12,6 +12,7 @@ void Log::Add(LogLevel level, const std::string& text) {
   std::lock_guard<std::mutex> lock(mutex_);
   entries_.push_back({level, stamp, text});
   if (level == LogLevel::kError) pending_errors_.push_back(text);
+  if (!echo_) return;
   FILE* out = level == LogLevel::kInfo ? stdout : stderr;
   std::fprintf(out, "[%s] %s%s\n", stamp,
                level == LogLevel::kError     ? "error: "
@@ -19,6 +20,11 @@ void Log::Add(LogLevel level, const std::string& text) {
                                              : "",
                text.c_str());
   std::fflush(out);  // a line at a time, also into a pipe or a file (tee, tests that watch the log)
+}
+
+void Log::SetEcho(bool echo) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  echo_ = echo;
 }
 
 std::vector<LogEntry> Log::Snapshot() const {

@@ -54,11 +54,13 @@ Session::Session() = default;
 
 Session::~Session() {
   run_.worker.reset();
+  tracking_.worker.reset();
   CloseSource();
 }
 
 void Session::Poll() {
   jobs_.Poll();
+  PollTracking();
   PollRun();
 }
 
@@ -69,6 +71,11 @@ bool Session::Wait(const JobHandle& handle) {
   }
   Poll();
   return handle.ok();
+}
+
+void Session::WaitOrThrow(const JobHandle& handle) {
+  Wait(handle);
+  handle.RethrowIfFailed();
 }
 
 // --- Source and rig ---
@@ -103,7 +110,8 @@ JobHandle Session::Calibrate(std::vector<calib::StereoObservation> views, const 
                              cv::Size image_size, const calib::StereoCalibrationOptions& options) {
   const std::string name =
       "Calibrate (" + calib::MethodName(options.method) + ", " + std::to_string(views.size()) + " views)";
-  if (views.size() < 3) return jobs_.Finished(name, "needs at least 3 views of the target");
+  // Fewer than options.min_views usable views: the solve says how many were usable and why not.
+  if (views.empty()) return jobs_.Finished(name, "no views of the target");
   auto result = std::make_shared<calib::StereoCalibrationResult>();
   return jobs_.Submit(
       name,
@@ -346,6 +354,7 @@ void Session::SetPose(std::vector<double> dofs, std::vector<Eigen::Vector3f> pos
 void Session::ResetPose() {
   pose_.dofs = face_.model ? face_.model->RestDofs() : std::vector<double>{};
   pose_.positions_mm.clear();
+  ++pose_.reset_revision;
   ++pose_.revision;
 }
 

@@ -3,6 +3,8 @@
 // overlapping jobs never read each other's outcome.
 #include "facecap/session/jobs.h"
 
+#include "facecap/core/error.h"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -164,6 +166,48 @@ TEST(Jobs, DestroyingTheQueueCancelsRunningJobs) {
   }
   EXPECT_FALSE(done);
   EXPECT_TRUE(h.cancelled());
+}
+
+}  // namespace
+}  // namespace facecap::session
+
+namespace facecap::session {
+namespace {
+
+// A failed job rethrows what its work threw (type and text), a refused one a facecap::Error with
+// its message, a cancelled one says so; an ok or default handle throws nothing. The command-line
+// tools rely on it to report as if the work had run inline.
+TEST(Jobs, RethrowIfFailedGivesTheWorksOwnException) {
+  Log log;
+  log.SetEcho(false);
+  JobQueue jobs(&log);
+  const JobHandle bad_range = jobs.Submit("range", [](JobContext&) { throw std::out_of_range("index 7 of 3"); });
+  jobs.Wait(bad_range);
+  EXPECT_THROW(bad_range.RethrowIfFailed(), std::out_of_range);
+  try {
+    bad_range.RethrowIfFailed();
+  } catch (const std::out_of_range& e) {
+    EXPECT_STREQ(e.what(), "index 7 of 3");
+  }
+  const JobHandle refused = jobs.Finished("Fit RBF", "needs at least 4 pairs");
+  try {
+    refused.RethrowIfFailed();
+    ADD_FAILURE() << "no exception";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "needs at least 4 pairs");
+  }
+  const JobHandle cancelled = jobs.Submit("slow", [](JobContext& c) {
+    while (!c.cancelled) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  cancelled.Cancel();
+  jobs.Wait(cancelled);
+  EXPECT_THROW(cancelled.RethrowIfFailed(), Error);
+  const JobHandle fine = jobs.Submit("fine", [](JobContext&) {});
+  jobs.Wait(fine);
+  EXPECT_NO_THROW(fine.RethrowIfFailed());
+  EXPECT_NO_THROW(JobHandle().RethrowIfFailed());
+  // With the echo off the log still keeps every entry (the failures above).
+  EXPECT_EQ(log.Snapshot().size(), 2u);
 }
 
 }  // namespace

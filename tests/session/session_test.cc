@@ -11,6 +11,7 @@
 #include <random>
 
 #include "facecap/calib/synthetic_views.h"
+#include "facecap/core/error.h"
 #include "facecap/io/contraction_csv.h"
 #include "test_util.h"
 
@@ -338,9 +339,16 @@ TEST(Session, CalibrateSolvesTheRigOfSyntheticViewsAndFewViewsAreRefused) {
     EXPECT_EQ(s.rig().revision, 1);
   }
   Session s;
+  // Too few views: the solve says how many it needs (as `facecap calibrate` reports it).
   const JobHandle few = s.Calibrate(SyntheticViews(truth, target, 2, 3), target, size, {});
+  EXPECT_FALSE(s.Wait(few));
   EXPECT_TRUE(few.failed());
-  EXPECT_NE(few.message().find("3 views"), std::string::npos);
+  EXPECT_NE(few.message().find("at least 3 views"), std::string::npos) << few.message();
+  EXPECT_THROW(few.RethrowIfFailed(), Error);
+  EXPECT_FALSE(s.calibration().result.has_value());
+  const JobHandle none = s.Calibrate({}, target, size, {});
+  EXPECT_TRUE(none.failed());
+  EXPECT_THROW(s.WaitOrThrow(none), Error);
 }
 
 }  // namespace

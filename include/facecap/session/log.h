@@ -23,6 +23,9 @@ class Log {
   void Warning(const std::string& text) { Add(LogLevel::kWarning, text); }
   // Errors also raise the modal until the user dismisses it.
   void Error(const std::string& text) { Add(LogLevel::kError, text); }
+  // Each entry is also printed (info on stdout, warnings and errors on stderr) unless switched off:
+  // the command-line tools print their own messages and keep the log to themselves.
+  void SetEcho(bool echo);
   std::vector<LogEntry> Snapshot() const;
   // The oldest error not yet shown in the modal, taken off the queue; empty when none.
   std::string TakePendingError();
@@ -31,6 +34,7 @@ class Log {
   mutable std::mutex mutex_;
   std::vector<LogEntry> entries_;
   std::vector<std::string> pending_errors_;
+  bool echo_ = true;
 };
 
 }  // namespace facecap::session

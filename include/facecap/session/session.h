@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "facecap/calib/stereo_calibration.h"
+#include "facecap/calib/view_collector.h"
 #include "facecap/capture/capture_session.h"
 #include "facecap/core/camera.h"
 #include "facecap/core/mesh.h"
@@ -39,6 +40,7 @@
 #include "facecap/session/source_request.h"
 #include "facecap/session/streaming.h"
 #include "facecap/session/tracked_markers.h"
+#include "facecap/session/tracking.h"
 #include "facecap/tracking/colour_predicate.h"
 
 namespace facecap::session {
@@ -53,9 +55,20 @@ struct SourcePart {
 };
 
 // The last stereo calibration solved (Calibrate's wizard shows it; saving it makes it the rig in use).
+// The wizard's kept views are Session::calibration_views() (calib/view_collector.h).
 struct CalibrationPart {
   std::optional<calib::StereoCalibrationResult> result;
-  int revision = 0;
+  // The verdict on the last view offered (OfferCalibrationView).
+  struct Offer {
+    int number = 0;    // 1 for the first view offered
+    std::string name;  // "view 3 (frame 120)"
+    calib::ViewVerdict verdict;
+    bool automatic = false;
+  };
+  std::optional<Offer> last_offer;
+  int offers = 0;          // views offered so far (each offer's number)
+  int views_revision = 0;  // grows with every view judged, removed or dropped (not with a solve)
+  int revision = 0;        // grows with every solve
 };
 
 // The colour predicate the tracker segments the markers with (paper sec. 4, Kjeldsen & Kender):
@@ -92,6 +105,7 @@ struct FacePart {
 struct PosePart {
   std::vector<double> dofs;
   std::vector<Eigen::Vector3f> positions_mm;  // empty, or one per rest vertex
+  int reset_revision = 0;                     // grows with ResetPose: a simulated skin snaps to rest
   int revision = 0;
 };
 
@@ -171,17 +185,24 @@ class Session {
   void Poll();
   // Polls until `handle` finished; then true when it succeeded.
   bool Wait(const JobHandle& handle);
+  // For the command-line tools, which run each operation to its end: Wait, then rethrow the
+  // failure as the work threw it (JobHandle::RethrowIfFailed), so a command's messages and exit
+  // codes are those of the same work run inline.
+  void WaitOrThrow(const JobHandle& handle);
 
   const SourcePart& source() const { return source_; }
   CaptureSession* capture() { return source_.capture.get(); }  // playback and recording controls
   const CaptureSession* capture() const { return source_.capture.get(); }
   const CalibrationPart& calibration() const { return calibration_; }
+  // The calibration wizard's kept views and their coverage; null before the first view offered.
+  const calib::ViewCollector* calibration_views() const { return view_collector_.get(); }
   const RigPart& rig() const { return rig_; }
   const ColourPart& colour() const { return colour_; }
   // The predicate in use (the "blue" preset until another is chosen); throws facecap::Error when
   // the preset file cannot be read.
   ColourPredicate ColourInUse() const;
   const TrackedMarkers& markers() const { return markers_; }
+  const TrackingPart& tracking() const { return tracking_; }
   const FacePart& face() const { return face_; }
   const PosePart& pose() const { return pose_; }
   const MappingPart& mapping() const { return mapping_; }
@@ -199,18 +220,60 @@ class Session {
   JobHandle Calibrate(std::vector<calib::StereoObservation> views, const PlanarTarget& target, cv::Size image_size,
                       const calib::StereoCalibrationOptions& options);
   void UseRig(const StereoRig& rig, const std::string& path);
+  // The target the wizard's views are of; another target drops the views taken (logged).
+  void UseCalibrationTarget(const PlanarTarget& target);
+  // Detects the target in both images of `frame` at full precision (on a worker), then keeps the
+  // view when the collector accepts it (fully seen, sharp, a new pose); the verdict goes to
+  // calibration().last_offer. Refused with no target or no frame.
+  JobHandle OfferCalibrationView(const StereoFrame& frame, bool automatic);
+  void RemoveCalibrationView(int index);
+  // Calibrate on the kept views (refused when there are none).
+  JobHandle CalibrateViews(const calib::StereoCalibrationOptions& options);
   // A preset sticker colour ("blue", "green", "red", "yellow") or a predicate file.
   Status UseColourPreset(const std::string& name_or_path);
   Status UseTrainedColour();  // the last trained predicate again
   // Trains a predicate from marker (positive) and background (negative) samples, BGR, and uses it.
   JobHandle TrainColour(std::vector<cv::Vec3b> positive_bgr, std::vector<cv::Vec3b> negative_bgr);
   // The Track step's latest frame; a first neutral makes it the markers to map when no take is loaded.
+  // (The live tracker publishes its own results in Poll; this stays for other trackers and tests.)
   void PublishTrackedMarkers(TrackedMarkers markers);
   void ClearTrackedMarkers();
+
+  // --- Tracking (tracking(); paper sec. 4) ---
+  // The live tracker runs on a worker thread over the open source's frames: TrackFrame hands it
+  // the newest (dropped when it is busy or frozen; the first frame builds it), Poll publishes its
+  // results as markers(). Changing the source, the layout or the options drops the worker.
+  void TrackFrame(const StereoFrame& frame, int64_t sequence, const perform::CaptureClock& clock);
+  void SetTrackingEnabled(bool enabled);
+  // A marker layout file ("" = the default layout); a bad file fails with its message, the layout
+  // in use stays.
+  Status UseTrackingLayout(const std::string& path);
+  void SetTrackerOptions(const TrackerOptions& options);  // throws facecap::Error for bad options
+  void SetTrackingFilter(const FilterSettings& filter);   // the running tracker takes it between frames
+  void SetNeutralFrames(int frames);                      // for the next neutral (>= 1)
+  void CaptureNeutral(int frames);                        // records the neutral over the next frames
+  void ResetTrackingTemplate();                           // initialise again from the layout
+  // Initialises the template from clicked marker pixels in layout order (right empty: epipolar
+  // matching); a click that finds no candidate within 10 px is logged as the error.
+  void LabelFromClicks(std::vector<Eigen::Vector2d> left_px, std::vector<Eigen::Vector2d> right_px);
+  void FreezeTracking(bool frozen);           // frozen: frames are dropped, the last result stays
+  void RequestTrackingMasks(bool requested);  // the predicate's masks in each snapshot
+  void RetryTracking();                       // after a failure to build the tracker
+  // Tracks every frame of a recorded take (opened and started by the job; none dropped) with a
+  // tracker built like the live one from the rig in use, the colour predicate in use and the
+  // tracking layout and options; a centred filter smooths the whole take afterwards (zero phase).
+  // `fallback_rate_hz` is the rate of a source that reports none. The frames go to `out` (also
+  // the warnings when the take fails part way). Refused with no rig in use.
+  JobHandle TrackTake(std::shared_ptr<StereoSource> source, double fallback_rate_hz, std::shared_ptr<TrackedTake> out);
 
   // --- Mesh and face model ---
   // Loads a mesh and, when its rig file exists (RigPathForMesh), builds the face model on it.
   JobHandle LoadMesh(const std::string& path, const MeshLoadOptions& options = {});
+  // As the command-line tools load a face (perform::LoadFaceModel): "" is the default face; the rig
+  // from `rig_path`, or when it is "" the default rig (the default face) or the default rig carried
+  // onto the mesh (rig_transfer.h; marked edited, unsaved). An unreadable mesh or rig fails the
+  // handle with the file's name (RethrowIfFailed gives the loader's own exception).
+  JobHandle LoadMeshAndRig(const std::string& mesh_path, const std::string& rig_path);
   // Rebuilds the face model from an edited rig (Validate()d first: a bad rig fails the handle).
   JobHandle EditRig(const face::MuscleRig& rig);
   // Carries the default rig onto a mesh that has none (landmark pairs + RBF warp; rig_transfer.h).
@@ -272,14 +335,23 @@ class Session {
   perform::PipelineOptions PipelineOptions() const;
   void PollRun();
   void StreamResult(const PerformOutput& out, const perform::HeadSample& head);
+  const MarkerLayout& TrackingLayout();  // loads the layout at its first use; throws facecap::Error
+  TrackerInputs TrackerInputsFor(StereoRig rig);
+  StereoRig ChooseTrackingRig(std::string* description, bool* fallback) const;
+  void MakeTrackingWorker(const StereoFrame& frame);
+  void DropTrackingWorker();
+  void PollTracking();
 
   Log log_;
   JobQueue jobs_{&log_};
   SourcePart source_;
   CalibrationPart calibration_;
+  std::optional<PlanarTarget> calibration_target_;
+  std::unique_ptr<calib::ViewCollector> view_collector_;
   RigPart rig_;
   ColourPart colour_;
   TrackedMarkers markers_;
+  TrackingPart tracking_;
   FacePart face_;
   PosePart pose_;
   MappingPart mapping_;

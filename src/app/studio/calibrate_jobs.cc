@@ -62,11 +62,8 @@ void SetCalibrationTarget(Studio& studio, const std::string& spec) {
     const bool changed = !s.target || s.target->spec != target.spec;
     s.target = std::move(target);
     s.target_error.clear();
-    if (changed && s.collector && !s.collector->views().empty())
-      studio.log.Warning("calibration target changed: the " + std::to_string(s.collector->views().size()) +
-                         " views taken of the previous target were dropped");
+    studio.session.UseCalibrationTarget(*s.target);  // another target drops the session's views
     if (changed) {
-      s.collector.reset();
       s.recent.clear();
       s.live = {};
       s.rejected.clear();
@@ -81,47 +78,17 @@ void SetCalibrationTarget(Studio& studio, const std::string& spec) {
 void SubmitCaptureView(Studio& studio, bool automatic) {
   CalibrateStepState& s = studio.calibrate;
   if (!s.target || s.capture_job.running() || studio.preview.frame.left.empty()) return;
-  const StereoFrame frame = studio.preview.frame;  // shares pixels; the pump replaces, never overwrites
-  if (!s.collector || s.collector->image_size() != frame.left.size())
-    s.collector = std::make_unique<calib::ViewCollector>(*s.target, frame.left.size());
   s.last_attempt_left = s.live.left.image_points_px;
-  auto detections = std::make_shared<std::pair<calib::TargetDetection, calib::TargetDetection>>();
-  const PlanarTarget target = *s.target;
-  const std::string name = "view " + std::to_string(++s.views_offered) + " (frame " + std::to_string(frame.index) + ")";
-  s.capture_job = studio.jobs.Submit(
-      automatic ? "Capture view (auto)" : "Capture view",
-      [frame, target, detections](JobContext&) {
-        detections->first = calib::DetectTarget(frame.left, target);
-        detections->second = calib::DetectTarget(frame.right, target);
-      },
-      [&studio, frame, detections, name, automatic] {
-        CalibrateStepState& s = studio.calibrate;
-        if (!s.collector) return;  // the target changed meanwhile
-        const calib::ViewVerdict v =
-            s.collector->Offer(frame.left, frame.right, detections->first, detections->second, name);
-        s.last_accepted = v.accepted;
-        if (v.accepted) {
-          s.last_verdict = name + " kept: sharpness " + std::to_string(v.sharpness).substr(0, 4) + ", pose change " +
-                           std::to_string(v.pose_change).substr(0, 4);
-          studio.log.Info("calibration " + s.last_verdict);
-        } else {
-          s.last_verdict = name + " rejected: " + v.reason;
-          s.rejected.push_front({name, v.reason});
-          while (s.rejected.size() > 12) s.rejected.pop_back();
-          if (!automatic) studio.log.Warning("calibration " + s.last_verdict);
-        }
-      });
+  // Shares pixels; the pump replaces the preview's frame, never overwrites it.
+  s.capture_job = studio.session.OfferCalibrationView(studio.preview.frame, automatic);
 }
 
 void SubmitSolve(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
-  if (!s.collector || !s.target || s.solve_job.running()) return;
-  const std::vector<calib::StereoObservation> views = s.collector->views();
-  const PlanarTarget target = *s.target;
-  const cv::Size size = s.collector->image_size();
+  if (!studio.session.calibration_views() || !s.target || s.solve_job.running()) return;
   calib::StereoCalibrationOptions options;
   options.method = s.method;
-  s.solve_job = studio.session.Calibrate(views, target, size, options);
+  s.solve_job = studio.session.CalibrateViews(options);
 }
 
 void SubmitVerify(Studio& studio) {
@@ -219,6 +186,23 @@ void TickCalibrateStep(Studio& studio) {
     s.page = WizardPage::kResults;
   }
   if (!s.target && s.target_error.empty()) SetCalibrationTarget(studio, s.target_spec);
+  // The verdict on a view just offered: the panel's line, and the recent rejections.
+  if (s.views_revision != calibration.views_revision) {
+    s.views_revision = calibration.views_revision;
+    if (calibration.last_offer && calibration.last_offer->number != s.verdict_seen) {
+      const session::CalibrationPart::Offer& o = *calibration.last_offer;
+      s.verdict_seen = o.number;
+      s.last_accepted = o.verdict.accepted;
+      if (o.verdict.accepted) {
+        s.last_verdict = o.name + " kept: sharpness " + std::to_string(o.verdict.sharpness).substr(0, 4) +
+                         ", pose change " + std::to_string(o.verdict.pose_change).substr(0, 4);
+      } else {
+        s.last_verdict = o.name + " rejected: " + o.verdict.reason;
+        s.rejected.push_front({o.name, o.verdict.reason});
+        while (s.rejected.size() > 12) s.rejected.pop_back();
+      }
+    }
+  }
   // Collect a finished live detection.
   if (s.detecting.valid() && s.detecting.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
     try {
@@ -265,7 +249,8 @@ void TickCalibrateStep(Studio& studio) {
       SubmitCaptureView(studio, true);
   }
   // Demo: solve once enough views are in, then show the results.
-  if (s.demo && views_page && s.collector && static_cast<int>(s.collector->views().size()) >= s.demo_views &&
+  const calib::ViewCollector* views = studio.session.calibration_views();
+  if (s.demo && views_page && views && static_cast<int>(views->views().size()) >= s.demo_views &&
       !s.solve_job.running() && !s.capture_job.running() && !s.result) {
     s.page = WizardPage::kSolve;
     SubmitSolve(studio);
@@ -275,14 +260,14 @@ void TickCalibrateStep(Studio& studio) {
       s.live.left.found && s.live.right.found && (!s.verify || s.verify->frame_index != frame.index))
     SubmitVerify(studio);
 
-  // The undistorted preview: replace the textures (this step only; the frame keeps its pixels).
+  // The undistorted preview: the step's own textures, drawn over the preview's (calibrate_overlay.cc).
   if (s.undistort_preview && s.result && !s.undistort_maps[0][0].empty() && !frame.left.empty() &&
       frame.index != s.undistorted_index && frame.left.size() == s.undistort_maps[0][0].size()) {
     cv::Mat undistorted;
     cv::remap(frame.left, undistorted, s.undistort_maps[0][0], s.undistort_maps[0][1], cv::INTER_LINEAR);
-    studio.preview.left.Upload(undistorted);
+    s.undistorted[0].Upload(undistorted);
     cv::remap(frame.right, undistorted, s.undistort_maps[1][0], s.undistort_maps[1][1], cv::INTER_LINEAR);
-    studio.preview.right.Upload(undistorted);
+    s.undistorted[1].Upload(undistorted);
     s.undistorted_index = frame.index;
   }
 }

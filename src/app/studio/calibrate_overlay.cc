@@ -42,10 +42,14 @@ void DrawCalibrationOverlay(Studio& studio, ImDrawList* draw, int camera, const 
     return place.ToScreen(intrinsics ? intrinsics->UndistortPixel(px) : px);
   };
   const float w = place.scale * place.width_px, h = place.scale * place.height_px;
+  if (undistorted && s.undistorted_index >= 0 && !s.undistorted[camera].Empty())
+    draw->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(s.undistorted[camera].Id())), place.min,
+                   ImVec2(place.min.x + w, place.min.y + h));
 
   // Coverage of the kept views (cells tinted by how many points fell in them).
-  if (s.show_coverage && s.collector && s.page == WizardPage::kViews && !s.collector->views().empty()) {
-    const cv::Mat& cov = camera == 0 ? s.collector->left_coverage() : s.collector->right_coverage();
+  const calib::ViewCollector* views = studio.session.calibration_views();
+  if (s.show_coverage && views && s.page == WizardPage::kViews && !views->views().empty()) {
+    const cv::Mat& cov = camera == 0 ? views->left_coverage() : views->right_coverage();
     int max_count = 1;
     for (int r = 0; r < cov.rows; ++r)
       for (int c = 0; c < cov.cols; ++c) max_count = std::max(max_count, cov.at<int>(r, c));

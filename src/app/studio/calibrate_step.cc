@@ -175,7 +175,8 @@ void DrawPrintPage(Studio& studio) {
 void DrawViewsPage(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
   DrawLiveStatus(studio);
-  const int kept = s.collector ? static_cast<int>(s.collector->views().size()) : 0;
+  const calib::ViewCollector* views = studio.session.calibration_views();
+  const int kept = views ? static_cast<int>(views->views().size()) : 0;
   ImGui::Spacing();
   const bool can_capture =
       studio.session.capture() && s.target && !studio.preview.frame.left.empty() && !s.capture_job.running();
@@ -196,8 +197,8 @@ void DrawViewsPage(Studio& studio) {
   }
   Heading("Coverage");
   ImGui::SameLine();
-  ImGui::TextDisabled("%d views, %.0f%% of cells", kept, s.collector ? 100.0 * s.collector->CoverageFraction() : 0.0);
-  DrawCoverageMaps(s.collector.get(), ImGui::GetContentRegionAvail().x);
+  ImGui::TextDisabled("%d views, %.0f%% of cells", kept, views ? 100.0 * views->CoverageFraction() : 0.0);
+  DrawCoverageMaps(views, ImGui::GetContentRegionAvail().x);
   ImGui::Checkbox("Show on the images", &s.show_coverage);
   ImGui::SameLine();
   ImGui::Checkbox("Point order", &s.show_ordering);
@@ -206,13 +207,13 @@ void DrawViewsPage(Studio& studio) {
     for (int i = 0; i < kept; ++i) {
       ImGui::PushID(i);
       if (ImGui::SmallButton("x")) {
-        s.collector->Remove(i);
+        studio.session.RemoveCalibrationView(i);
         ImGui::PopID();
         break;
       }
       Tip("Drop this view");
       ImGui::SameLine();
-      ImGui::TextUnformatted(s.collector->views()[i].name.c_str());
+      ImGui::TextUnformatted(views->views()[i].name.c_str());
       ImGui::PopID();
     }
     ImGui::TreePop();
@@ -236,7 +237,8 @@ void DrawViewsPage(Studio& studio) {
 
 void DrawSolvePage(Studio& studio) {
   CalibrateStepState& s = studio.calibrate;
-  const int kept = s.collector ? static_cast<int>(s.collector->views().size()) : 0;
+  const calib::ViewCollector* views = studio.session.calibration_views();
+  const int kept = views ? static_cast<int>(views->views().size()) : 0;
   LabelValue("Views", std::to_string(kept));
   LabelValue("Method", s.method == calib::CalibrationMethod::kTsai ? "Tsai 1987" : "Zhang (OpenCV)");
   LabelValue("Target", s.target ? s.target->spec : "-");

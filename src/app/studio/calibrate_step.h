@@ -82,23 +82,23 @@ struct CalibrateStepState {
   std::deque<std::pair<int64_t, std::vector<Eigen::Vector2d>>> recent;  // recent left detections
   bool show_ordering = true;
   bool show_coverage = true;
-  // Views.
-  std::unique_ptr<calib::ViewCollector> collector;
+  // Views (the kept views are the session's: Session::calibration_views()).
   bool auto_capture = false;
   session::JobHandle capture_job;
   std::vector<Eigen::Vector2d> last_attempt_left;  // auto capture re-arms once the target moves away
   std::deque<RejectedView> rejected;
   std::string last_verdict;
   bool last_accepted = false;
-  int views_offered = 0;
+  int views_revision = -1, verdict_seen = 0;  // the session's views and last verdict this panel shows
   // Solve.
   session::JobHandle solve_job;
   const calib::StereoCalibrationResult* result = nullptr;  // the session's calibration, this frame
   int calibration_revision = 0;                            // the solve the pages show
   // Results.
   bool undistort_preview = false;
-  cv::Mat undistort_maps[2][2];  // [camera][map1, map2] for the current result
-  int64_t undistorted_index = -1;
+  cv::Mat undistort_maps[2][2];    // [camera][map1, map2] for the current result
+  int64_t undistorted_index = -1;  // the frame in `undistorted`; -1: none yet
+  ImageTexture undistorted[2];     // the preview's frame undistorted (left, right)
   // Verify.
   bool verify_continuous = true;
   session::JobHandle verify_job;

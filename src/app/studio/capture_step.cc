@@ -373,7 +373,6 @@ void TickCaptureStep(Studio& studio) {
     s.stats = {};
     s.fps_history.clear();
     s.stop_at_frame = -1;
-    studio.preview.last_index = -1;
   }
   if (!studio.session.capture()) return;
   s.stats = studio.session.capture()->Stats();

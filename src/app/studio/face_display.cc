@@ -22,6 +22,10 @@ bool UpdateFaceDisplay(FaceDisplay& d, const session::Session& session) {
     d.tissue = std::make_unique<face::TissueModel>(*face.model);
     d.pose_revision = -1;
   }
+  if (d.reset_revision != pose.reset_revision) {  // the pose was reset: the skin snaps to rest, no dynamics
+    d.reset_revision = pose.reset_revision;
+    if (d.tissue) d.tissue->Reset();
+  }
   if (d.pose_revision != pose.revision) {
     d.pose_revision = pose.revision;
     if (physical) {

@@ -18,7 +18,7 @@ struct FaceDisplay {
   bool geometry_dirty = false;                // positions changed: re-upload
   bool mesh_dirty = false;                    // a new mesh: re-upload everything
   std::unique_ptr<face::TissueModel> tissue;  // physical mode only
-  int face_revision = -1, mesh_revision = -1, pose_revision = -1;
+  int face_revision = -1, mesh_revision = -1, pose_revision = -1, reset_revision = -1;
 };
 
 // Brings `display` up to the session's face and pose. Returns true when a new mesh arrived.

@@ -190,10 +190,7 @@ void DrawFaceStep(Studio& studio) {
     if (ImGui::SliderFloat("Intensity", &f.intensity, 0.f, 1.f, "%.2f"))
       session.ShowExpression(expressions[f.expression].name, f.intensity);
     ImGui::SameLine();
-    if (ImGui::Button("Reset")) {
-      session.ResetPose();
-      if (studio.face.tissue) studio.face.tissue->Reset();
-    }
+    if (ImGui::Button("Reset")) session.ResetPose();  // the display's tissue snaps to rest too
     if (!dofs.empty()) {
       const auto estimate = face::EstimateExpression(model->rig(), expressions, dofs);
       ImGui::TextDisabled("Reads as %s (intensity %.2f, confidence %.0f%%)", estimate.name.c_str(), estimate.intensity,

@@ -54,6 +54,11 @@ void DrawStereoView(Studio& studio, float x, float y, float width, float height)
 }
 
 void PumpPreviewFrames(Studio& studio) {
+  StereoPreview& preview = studio.preview;
+  if (preview.source_revision != studio.session.source().revision) {  // another source (or none)
+    preview.source_revision = studio.session.source().revision;
+    preview.last_index = -1;
+  }
   if (!studio.session.capture()) return;
   if (studio.session.capture()->LatestFrame(&studio.preview.frame, &studio.preview.last_index)) {
     studio.preview.clock.Observe(studio.preview.frame.left_time_s, perform::SteadyClockNowS());

@@ -47,6 +47,7 @@ inline constexpr int kStepCount = 7;
 struct StereoPreview {
   StereoFrame frame;  // the pixels, for steps that process them
   int64_t last_index = -1;
+  int source_revision = -1;     // the session's source the frame came from
   bool frame_is_new = false;    // set when a frame arrives; steps that consume frames clear it
   perform::CaptureClock clock;  // the source's timestamps on the host's steady clock (latency)
   ImageTexture left, right;

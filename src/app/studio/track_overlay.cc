@@ -6,7 +6,6 @@
 
 #include "app/studio/studio_state.h"
 #include "app/studio/track_ui.h"
-#include "app/studio/track_worker.h"
 #include "facecap/tracking/stereo_matching.h"
 
 namespace facecap::app {
@@ -81,8 +80,9 @@ Eigen::Vector2d Snap(const TrackSnapshot& s, View view, const Eigen::Vector2d& p
 
 void OnClick(Studio& studio, View view, const Eigen::Vector2d& px, int button) {
   TrackStepState& t = studio.track;
+  const session::TrackingPart& tracking = studio.session.tracking();
   if (!t.snapshot || !t.snapshot->has_frame) return;
-  const int n = t.layout.size();
+  const int n = tracking.layout.size();
   if (t.labelling) {
     std::vector<Eigen::Vector2d>& clicks = view == View::kLeft ? t.label_left : t.label_right;
     if (button == 1) {
@@ -107,6 +107,7 @@ void OnClick(Studio& studio, View view, const Eigen::Vector2d& px, int button) {
 
 void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlacement& place) {
   TrackStepState& t = studio.track;
+  const session::TrackingPart& tracking = studio.session.tracking();
   const TrackSnapshot* s = t.snapshot.get();
   const bool left = view == View::kLeft;
   const ImVec2 max = Max(place);
@@ -130,11 +131,12 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
       draw->AddCircle(place.ToScreen(c.centre_px), radius, kOverlayCandidate, 16, 1.f);
     }
   // The selected marker's epipolar line, from its pixel in the other view.
-  if (t.show_epipolar && t.rig && t.selected < static_cast<int>(r.markers.size())) {
+  if (t.show_epipolar && tracking.rig && t.selected < static_cast<int>(r.markers.size())) {
     const TrackedMarker& m = r.markers[t.selected];
     const auto& other = left ? m.right_px : m.left_px;
     if (other) {
-      const auto curve = left ? EpipolarCurveInRight(Swapped(*t.rig), *other) : EpipolarCurveInRight(*t.rig, *other);
+      const auto curve =
+          left ? EpipolarCurveInRight(Swapped(*tracking.rig), *other) : EpipolarCurveInRight(*tracking.rig, *other);
       std::vector<ImVec2> points;
       for (const Eigen::Vector2d& p : curve) points.push_back(place.ToScreen(p));
       if (points.size() >= 2)
@@ -155,7 +157,7 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
     if (!px || m.status == MarkerStatus::kLost) continue;
     const ImVec2 c = place.ToScreen(*px);
     const bool seen = left ? m.seen_left : m.seen_right;
-    const bool anchor = i < t.layout.size() && t.layout.markers[i].anchor;
+    const bool anchor = i < tracking.layout.size() && tracking.layout.markers[i].anchor;
     const ImU32 colour = m.status == MarkerStatus::kTracked && seen ? kOverlayTracked : kOverlayCarried;
     if (m.status == MarkerStatus::kTracked && seen) {
       if (anchor)
@@ -166,8 +168,8 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
       DashedCircle(draw, c, ring + 1, colour, 2.f);
     }
     if (i == t.selected) draw->AddCircle(c, ring + 5, kOverlaySelected, 24, 2.f);
-    if (t.show_labels && i < t.layout.size()) {
-      const char* name = t.layout.markers[i].name.c_str();
+    if (t.show_labels && i < tracking.layout.size()) {
+      const char* name = tracking.layout.markers[i].name.c_str();
       const ImVec2 size = ImGui::CalcTextSize(name);
       const bool to_left = px->x() < centre.x() - 2;
       const float x = to_left ? c.x - ring - 4 - size.x : c.x + ring + 4;
@@ -196,16 +198,17 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
       bool snapped = false;
       const ImVec2 c = place.ToScreen(Snap(*s, view, clicks[k], 10.0, &snapped));
       draw->AddCircleFilled(c, 4.f, snapped ? kOverlayClick : IM_COL32(255, 80, 80, 255));
-      if (k < static_cast<size_t>(t.layout.size()))
-        Label(draw, ImVec2(c.x + 7, c.y - 7), t.layout.markers[k].name.c_str(), kOverlayClick);
+      if (k < static_cast<size_t>(tracking.layout.size()))
+        Label(draw, ImVec2(c.x + 7, c.y - 7), tracking.layout.markers[k].name.c_str(), kOverlayClick);
     }
     const ImVec2 mouse = ImGui::GetIO().MousePos;
     const bool active = left || t.label_right_too;
-    if (active && place.Contains(mouse) && clicks.size() < static_cast<size_t>(t.layout.size())) {
+    if (active && place.Contains(mouse) && clicks.size() < static_cast<size_t>(tracking.layout.size())) {
       bool snapped = false;
       const Eigen::Vector2d target = Snap(*s, view, place.ToImage(mouse), 10.0, &snapped);
       if (snapped) draw->AddCircle(place.ToScreen(target), ring + 3, kOverlayClick, 20, 1.5f);
-      Label(draw, ImVec2(mouse.x + 14, mouse.y + 10), t.layout.markers[clicks.size()].name.c_str(), kOverlayClick);
+      Label(draw, ImVec2(mouse.x + 14, mouse.y + 10), tracking.layout.markers[clicks.size()].name.c_str(),
+            kOverlayClick);
     }
     const char* banner = left ? "FROZEN  -  labelling by clicks"
                               : (t.label_right_too ? "FROZEN" : "FROZEN  -  matched by epipolar lines");

@@ -10,11 +10,9 @@
 
 #include "app/studio/studio_state.h"
 #include "app/studio/track_ui.h"
-#include "app/studio/track_worker.h"
 #include "app/studio/widgets.h"
-#include "facecap/calib/synthetic_views.h"
-#include "facecap/capture/synthetic_subject.h"
 #include "facecap/core/error.h"
+#include "facecap/session/track_worker.h"
 #include "facecap/tracking/colour_presets.h"
 
 namespace facecap::app {
@@ -46,109 +44,21 @@ const char* PresetName(StickerColour colour) {
   return "blue";
 }
 
-// The rig the tracker uses: the studio's calibrated rig (Calibrate step), else the rig that rendered
-// a synthetic source, else the synthetic subject's default truth rig for a synthetic source, else
-// calib's reference rig (flagged).
-StereoRig ChooseRig(const Studio& studio, std::string* description, bool* fallback) {
-  *fallback = false;
-  if (studio.session.rig().rig) {
-    *description = "the calibrated rig " +
-                   (studio.session.rig().path.empty() ? std::string("(this session)") : studio.session.rig().path);
-    return *studio.session.rig().rig;
-  }
-  if (studio.session.source().truth_rig) {
-    *description = "the synthetic source's truth rig";
-    return *studio.session.source().truth_rig;
-  }
-  if (studio.session.capture() && studio.session.capture()->Stats().info.kind == SourceKind::kSynthetic) {
-    *description = "the synthetic subject's truth rig (default options)";
-    return MakeVirtualRig().rig;
-  }
-  *fallback = true;
-  *description = "calib's reference rig: not this camera pair's calibration (3D is approximate)";
-  return calib::ReferenceStereoRig();
-}
-
-void EnsureLayout(Studio& studio) {
+// The session dropped or rebuilt its tracker (a new source, layout or options): the view's history
+// and clicks belong to the old one.
+void FollowTracker(Studio& studio) {
   TrackStepState& t = studio.track;
-  if (!t.layout.markers.empty()) return;
-  try {
-    t.layout = t.layout_path.empty() ? LoadDefaultTrackingLayout() : LoadTrackingLayout(t.layout_path);
-  } catch (const std::exception& e) {
-    t.worker_error = e.what();
-  }
-}
-
-void ResetWorker(TrackStepState& t) {
-  t.worker.reset();
-  t.snapshot.reset();
-  t.worker_source = nullptr;
-  t.last_submitted_index = -1;
-  t.history.clear();
+  const session::TrackingPart& tracking = studio.session.tracking();
+  if (t.worker_revision == tracking.worker_revision) return;
+  t.worker_revision = tracking.worker_revision;
+  t.history.assign(tracking.worker ? tracking.layout.size() : 0, {});
   t.history_serial = -1;
   t.uploaded_serial = -1;
   t.labelling = false;
   t.label_left.clear();
   t.label_right.clear();
   t.camera_from_head_ref.reset();
-}
-
-void MakeWorker(Studio& studio) {
-  TrackStepState& t = studio.track;
-  EnsureLayout(studio);
-  if (t.layout.markers.empty()) return;
-  try {
-    StereoRig rig = ChooseRig(studio, &t.rig_description, &t.rig_is_fallback);
-    const StereoFrame& f = studio.preview.frame;
-    if (f.left.cols != rig.left.width_px || f.left.rows != rig.left.height_px)
-      throw Error("the rig (" + t.rig_description + ") is for " + std::to_string(rig.left.width_px) + "x" +
-                  std::to_string(rig.left.height_px) + " images but the source delivers " +
-                  std::to_string(f.left.cols) + "x" + std::to_string(f.left.rows) +
-                  ": calibrate this camera pair in the Calibrate step");
-    TrackerOptions options;
-    options.filter = t.filter;
-    options.neutral_frames = t.neutral_frames;
-    t.rig = rig;
-    t.colour_revision = studio.session.colour().revision;
-    auto tracker = std::make_unique<MarkerTracker>(std::move(rig), t.layout, studio.session.ColourInUse(), options);
-    t.worker = std::make_shared<TrackWorker>(std::move(tracker));
-    t.worker_source = studio.session.capture();
-    t.history.assign(t.layout.size(), {});
-    if (t.selected >= t.layout.size()) t.selected = 0;
-    studio.log.Info("tracking " + std::to_string(t.layout.size()) + " markers (" + t.layout.name + ") with " +
-                    t.rig_description);
-    if (t.rig_is_fallback) studio.log.Warning("tracking uses " + t.rig_description);
-  } catch (const std::exception& e) {
-    t.worker_error = e.what();
-    studio.log.Error(std::string("cannot start tracking: ") + e.what());
-  }
-}
-
-// The latest tracked frame for the Map and Perform steps (the session's markers).
-void PublishMarkers(Studio& studio, const TrackSnapshot& s) {
-  const TrackStepState& t = studio.track;
-  session::TrackedMarkers out = studio.session.markers();
-  if (static_cast<int>(out.names.size()) != t.layout.size()) {
-    out.names = t.layout.Names();
-    out.anchors.clear();
-    for (const LayoutMarker& m : t.layout.markers) out.anchors.push_back(m.anchor);
-  }
-  out.frame_index = s.result.index;
-  out.time_s = s.result.time_s;  // the left image's capture timestamp (TrackedFrame::time_s)
-  out.capture_time_s = studio.preview.clock.ToHost(s.result.time_s);
-  out.in_camera_mm.assign(s.result.markers.size(), std::nullopt);
-  out.in_head_mm.assign(s.result.markers.size(), std::nullopt);
-  for (size_t i = 0; i < s.result.markers.size(); ++i) {
-    const TrackedMarker& m = s.result.markers[i];
-    if (m.status == MarkerStatus::kLost) continue;
-    out.in_camera_mm[i] = m.point_in_left_mm;
-    out.in_head_mm[i] = m.point_in_head_mm;
-  }
-  if (s.neutral_ready)
-    out.neutral_in_head_mm = s.neutral_in_head;
-  else
-    out.neutral_in_head_mm.clear();
-  studio.session.PublishTrackedMarkers(std::move(out));
+  if (t.selected >= tracking.layout.size()) t.selected = 0;
 }
 
 void AppendHistory(Studio& studio) {
@@ -165,21 +75,11 @@ void AppendHistory(Studio& studio) {
     h.push_back({s.result.time_s, m.status, m.point_in_left_mm, m.point_in_head_mm, m.divergence_mm});
     while (static_cast<int>(h.size()) > t.history_length) h.pop_front();
   }
-  PublishMarkers(studio, s);
   // The camera-frame view of the viewport is anchored on the head pose when the neutral is ready.
   if (!s.neutral_ready)
     t.camera_from_head_ref.reset();
   else if (!t.camera_from_head_ref && s.result.camera_from_head)
     t.camera_from_head_ref = s.result.camera_from_head;
-}
-
-void PostFilter(TrackStepState& t) {
-  if (!t.worker) return;
-  const FilterSettings f = t.filter;
-  t.worker->Post([f](MarkerTracker& tracker) {
-    tracker.set_filter(f);
-    return std::string("temporal filter: ") + FilterKindName(f.kind);
-  });
 }
 
 void SubmitTrain(Studio& studio) {
@@ -201,51 +101,43 @@ void ChoosePreset(Studio& studio, StickerColour choice) {
   }
 }
 
-// The session's predicate changed (chosen or trained): the tracker gets it.
+// The session's predicate changed (chosen or trained): the panel shows it (the session's tracker
+// takes it itself).
 void FollowColour(Studio& studio) {
   TrackStepState& t = studio.track;
   const session::ColourPart& colour = studio.session.colour();
   if (t.colour_revision == colour.revision) return;
   t.colour_revision = colour.revision;
-  const bool trained = colour.predicate && colour.trained && colour.predicate->name() == "trained";
-  if (trained) {
+  if (colour.predicate && colour.trained && colour.predicate->name() == "trained") {
     t.colour = StickerColour::kTrained;
     t.separability = colour.trained_separability;
-  }
-  if (!t.worker) return;
-  try {
-    const ColourPredicate p = studio.session.ColourInUse();
-    t.worker->Post([p, trained](MarkerTracker& tracker) {
-      tracker.set_predicate(p);
-      return trained ? std::string() : "colour predicate: " + p.name();
-    });
-  } catch (const std::exception& e) {
-    studio.log.Error(e.what());
   }
 }
 
 void DrawStatus(Studio& studio) {
   TrackStepState& t = studio.track;
+  const session::TrackingPart& tracking = studio.session.tracking();
   if (!studio.session.capture()) {
     ImGui::TextColored(kWarn, "No source.");
     ImGui::TextWrapped("Open cameras or a take in the Capture step (or start the studio with --source synth).");
     return;
   }
-  ImGui::Checkbox("Track live frames", &t.enabled);
+  bool enabled = tracking.enabled;
+  if (ImGui::Checkbox("Track live frames", &enabled)) studio.session.SetTrackingEnabled(enabled);
   Tip("Runs the tracker on every new frame on a worker thread. Frames that arrive while it is busy are skipped.");
-  if (!t.worker) {
-    if (!t.worker_error.empty()) {
+  if (!tracking.worker) {
+    if (!tracking.error.empty()) {
       ImGui::PushStyleColor(ImGuiCol_Text, kBad);
-      ImGui::TextWrapped("%s", t.worker_error.c_str());
+      ImGui::TextWrapped("%s", tracking.error.c_str());
       ImGui::PopStyleColor();
-      if (ImGui::Button("Retry")) t.worker_error.clear();
+      if (ImGui::Button("Retry")) studio.session.RetryTracking();
     } else {
       ImGui::TextDisabled("Waiting for the first frame...");
     }
     return;
   }
-  ImGui::TextColored(t.rig_is_fallback ? kWarn : kMuted, "Rig: %s", t.rig_description.c_str());
-  if (t.rig_is_fallback)
+  ImGui::TextColored(tracking.rig_is_fallback ? kWarn : kMuted, "Rig: %s", tracking.rig_description.c_str());
+  if (tracking.rig_is_fallback)
     Tip("No calibrated rig for this source yet. 2D tracking works; 3D positions, epipolar checks "
         "and the head frame are only as good as this stand-in rig.");
   if (!t.snapshot || !t.snapshot->has_frame) {
@@ -344,11 +236,13 @@ void DrawColourSection(Studio& studio) {
 
 void DrawTemplateSection(Studio& studio) {
   TrackStepState& t = studio.track;
+  const session::TrackingPart& tracking = studio.session.tracking();
+  const MarkerLayout& layout = tracking.layout;
   if (!ImGui::CollapsingHeader("Marker template", ImGuiTreeNodeFlags_DefaultOpen)) return;
-  const int n = t.layout.size();
-  ImGui::Text("Layout %s: %d markers, %zu anchors", t.layout.name.c_str(), n, t.layout.AnchorIndices().size());
+  const int n = layout.size();
+  ImGui::Text("Layout %s: %d markers, %zu anchors", layout.name.c_str(), n, layout.AnchorIndices().size());
   const TrackSnapshot* s = t.snapshot.get();
-  if (!t.worker) {
+  if (!tracking.worker) {
     ImGui::TextDisabled("(starts with the source)");
     return;
   }
@@ -358,10 +252,10 @@ void DrawTemplateSection(Studio& studio) {
     ImGui::PushStyleColor(ImGuiCol_ChildBg, ImVec4(0.16f, 0.20f, 0.28f, 1.f));
     ImGui::BeginChild("labelbox", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 3.6f), true);
     if (!left_done)
-      ImGui::TextColored(kHeading, "Click '%s' in the LEFT view  (%d/%d)", t.layout.markers[done_left].name.c_str(),
+      ImGui::TextColored(kHeading, "Click '%s' in the LEFT view  (%d/%d)", layout.markers[done_left].name.c_str(),
                          done_left + 1, n);
     else if (!right_done)
-      ImGui::TextColored(kHeading, "Click '%s' in the RIGHT view  (%d/%d)", t.layout.markers[done_right].name.c_str(),
+      ImGui::TextColored(kHeading, "Click '%s' in the RIGHT view  (%d/%d)", layout.markers[done_right].name.c_str(),
                          done_right + 1, n);
     else
       ImGui::TextColored(kGood, "All markers clicked: apply the labels.");
@@ -372,11 +266,7 @@ void DrawTemplateSection(Studio& studio) {
     Tip("Off: the right view's markers are found along each left marker's epipolar line.");
     ImGui::BeginDisabled(!left_done || !right_done);
     if (ImGui::Button("Apply labels")) {
-      const auto left = t.label_left, right = t.label_right_too ? t.label_right : std::vector<Eigen::Vector2d>{};
-      t.worker->Post([left, right](MarkerTracker& tracker) {
-        if (auto error = tracker.InitialiseFromClicks(left, right, 10.0)) throw Error("labelling: " + *error);
-        return std::string("template initialised from clicks");
-      });
+      studio.session.LabelFromClicks(t.label_left, t.label_right_too ? t.label_right : std::vector<Eigen::Vector2d>{});
       t.labelling = false;
     }
     ImGui::EndDisabled();
@@ -405,10 +295,7 @@ void DrawTemplateSection(Studio& studio) {
     ImGui::TextWrapped("Waits until all %d markers are seen in both views, then labels them by fitting the layout.", n);
   }
   if (ImGui::Button("Auto-initialise")) {
-    t.worker->Post([](MarkerTracker& tracker) {
-      tracker.ResetTemplate();
-      return std::string("template reset: automatic initialisation from the layout");
-    });
+    studio.session.ResetTrackingTemplate();
   }
   Tip("Forgets the template; the next frame with every marker visible in both views is labelled by fitting the layout "
       "(Umeyama similarity + Hungarian assignment).");
@@ -427,17 +314,7 @@ void DrawTemplateSection(Studio& studio) {
     ImGui::InputTextWithHint("##layout", "assets/markers/default_12.json", &t.layout_path_field);
     ImGui::SameLine();
     if (ImGui::Button("Load")) {
-      try {
-        MarkerLayout layout =
-            t.layout_path_field.empty() ? LoadDefaultTrackingLayout() : LoadTrackingLayout(t.layout_path_field);
-        t.layout = std::move(layout);
-        t.layout_path = t.layout_path_field;
-        ResetWorker(t);
-        studio.session.ClearTrackedMarkers();
-        studio.log.Info("marker layout " + t.layout.name + " loaded");
-      } catch (const std::exception& e) {
-        studio.log.Error(e.what());
-      }
+      studio.session.UseTrackingLayout(t.layout_path_field);
     }
     ImGui::TreePop();
   }
@@ -457,61 +334,59 @@ void DrawNeutralSection(Studio& studio) {
     std::snprintf(text, sizeof(text), "neutral %d / %d frames", s->neutral_collected, s->neutral_needed);
     ImGui::ProgressBar(f, ImVec2(-1, 0), text);
   }
+  const session::TrackingPart& tracking = studio.session.tracking();
+  int neutral_frames = tracking.options.neutral_frames;
   ImGui::SetNextItemWidth(120);
-  ImGui::SliderInt("Frames", &t.neutral_frames, 1, 120);
+  if (ImGui::SliderInt("Frames", &neutral_frames, 1, 120)) studio.session.SetNeutralFrames(neutral_frames);
   Tip("Frames averaged into the neutral reference (30 = 1 s at 30 Hz). Hold a neutral expression meanwhile.");
   ImGui::SameLine();
-  ImGui::BeginDisabled(!t.worker || !s || !s->initialised);
+  ImGui::BeginDisabled(!tracking.worker || !s || !s->initialised);
   if (ImGui::Button("Capture neutral")) {
-    const int frames = t.neutral_frames;
     t.camera_from_head_ref.reset();
-    t.worker->Post([frames](MarkerTracker& tracker) {
-      tracker.CaptureNeutral(frames);
-      return "recording the neutral over the next " + std::to_string(frames) + " frames";
-    });
+    studio.session.CaptureNeutral(neutral_frames);
   }
   ImGui::EndDisabled();
   Tip("Records the marker positions at rest in the head frame; each frame's divergences are measured from them.");
-  if (t.worker && s) {
+  if (tracking.worker && s) {
     ImGui::TextDisabled("Head frame: %s", s->result.camera_from_head ? "rigid fit of the anchors" : "not known yet");
   }
 }
 
 void DrawFilterSection(Studio& studio) {
-  TrackStepState& t = studio.track;
   if (!ImGui::CollapsingHeader("Temporal filter", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  FilterSettings filter = studio.session.tracking().options.filter;
   static constexpr EnumChoice<FilterKind> kFilters[] = {
       {FilterKind::kNone, "none"}, {FilterKind::kMean3, "mean of 3 (paper)"}, {FilterKind::kOneEuro, "One Euro"}};
   ImGui::SetNextItemWidth(150);
-  bool changed = EnumCombo("Filter", &t.filter.kind, kFilters);
+  bool changed = EnumCombo("Filter", &filter.kind, kFilters);
   Tip("Smooths each marker's 3D position. The paper averages the last 3 frames; One Euro (Casiez et al. 2012) "
       "cuts jitter at rest and lag in motion.");
-  if (t.filter.kind == FilterKind::kMean3) {
+  if (filter.kind == FilterKind::kMean3) {
     ImGui::SetNextItemWidth(150);
-    changed |= ImGui::SliderInt("Window (frames)", &t.filter.mean_window, 1, 15);
-  } else if (t.filter.kind == FilterKind::kOneEuro) {
-    float min_cutoff = static_cast<float>(t.filter.min_cutoff_hz), beta = static_cast<float>(t.filter.beta);
-    float dcut = static_cast<float>(t.filter.derivative_cutoff_hz);
+    changed |= ImGui::SliderInt("Window (frames)", &filter.mean_window, 1, 15);
+  } else if (filter.kind == FilterKind::kOneEuro) {
+    float min_cutoff = static_cast<float>(filter.min_cutoff_hz), beta = static_cast<float>(filter.beta);
+    float dcut = static_cast<float>(filter.derivative_cutoff_hz);
     ImGui::SetNextItemWidth(150);
     if (ImGui::SliderFloat("Min cutoff (Hz)", &min_cutoff, 0.05f, 10.f, "%.2f", ImGuiSliderFlags_Logarithmic)) {
-      t.filter.min_cutoff_hz = min_cutoff;
+      filter.min_cutoff_hz = min_cutoff;
       changed = true;
     }
     Tip("Cutoff at rest: lower = less jitter when still, more lag.");
     ImGui::SetNextItemWidth(150);
     if (ImGui::SliderFloat("Beta (1/mm)", &beta, 0.f, 1.f, "%.3f", ImGuiSliderFlags_Logarithmic)) {
-      t.filter.beta = beta;
+      filter.beta = beta;
       changed = true;
     }
     Tip("How fast the cutoff rises with speed (Hz per mm/s): higher = less lag in fast motion.");
     ImGui::SetNextItemWidth(150);
     if (ImGui::SliderFloat("Speed cutoff (Hz)", &dcut, 0.1f, 10.f, "%.2f", ImGuiSliderFlags_Logarithmic)) {
-      t.filter.derivative_cutoff_hz = dcut;
+      filter.derivative_cutoff_hz = dcut;
       changed = true;
     }
     Tip("Cutoff of the speed estimate itself.");
   }
-  if (changed) PostFilter(t);
+  if (changed) studio.session.SetTrackingFilter(filter);
 }
 
 ImVec4 StatusColour(MarkerStatus s) {
@@ -520,6 +395,7 @@ ImVec4 StatusColour(MarkerStatus s) {
 
 void DrawMarkerTable(Studio& studio) {
   TrackStepState& t = studio.track;
+  const MarkerLayout& layout = studio.session.tracking().layout;
   if (!ImGui::CollapsingHeader("Markers", ImGuiTreeNodeFlags_DefaultOpen)) return;
   const TrackSnapshot* s = t.snapshot.get();
   if (!s || s->result.markers.empty()) {
@@ -542,14 +418,14 @@ void DrawMarkerTable(Studio& studio) {
     const MarkerStats st = i < s->stats.size() ? s->stats[i] : MarkerStats{};
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
-    const bool anchor = i < t.layout.markers.size() && t.layout.markers[i].anchor;
+    const bool anchor = i < layout.markers.size() && layout.markers[i].anchor;
     char label[96];
-    std::snprintf(label, sizeof(label), "%s%s##row%zu", t.layout.markers[i].name.c_str(), anchor ? " (A)" : "", i);
+    std::snprintf(label, sizeof(label), "%s%s##row%zu", layout.markers[i].name.c_str(), anchor ? " (A)" : "", i);
     if (ImGui::Selectable(label, t.selected == static_cast<int>(i), ImGuiSelectableFlags_SpanAllColumns))
       t.selected = static_cast<int>(i);
     if (ImGui::IsItemHovered()) {
       ImGui::BeginTooltip();
-      ImGui::Text("%s%s", t.layout.markers[i].name.c_str(), anchor ? " - anchor (defines the head frame)" : "");
+      ImGui::Text("%s%s", layout.markers[i].name.c_str(), anchor ? " - anchor (defines the head frame)" : "");
       ImGui::Text("tracked %lld, carried %lld, lost %lld frames", static_cast<long long>(st.tracked),
                   static_cast<long long>(st.carried), static_cast<long long>(st.lost));
       if (m.epipolar_distance_px >= 0) ImGui::Text("epipolar distance %.2f px", m.epipolar_distance_px);
@@ -577,16 +453,17 @@ void DrawMarkerTable(Studio& studio) {
 
 void DrawPlots(Studio& studio) {
   TrackStepState& t = studio.track;
+  const MarkerLayout& layout = studio.session.tracking().layout;
   if (!ImGui::CollapsingHeader("Trajectory and jitter", ImGuiTreeNodeFlags_DefaultOpen)) return;
-  if (t.layout.markers.empty() || t.history.empty()) {
+  if (layout.markers.empty() || t.history.empty()) {
     ImGui::TextDisabled("No tracked frame yet.");
     return;
   }
-  t.selected = std::clamp(t.selected, 0, t.layout.size() - 1);
+  t.selected = std::clamp(t.selected, 0, layout.size() - 1);
   ImGui::SetNextItemWidth(140);
-  if (ImGui::BeginCombo("##plotmarker", t.layout.markers[t.selected].name.c_str())) {
-    for (int i = 0; i < t.layout.size(); ++i)
-      if (ImGui::Selectable(t.layout.markers[i].name.c_str(), i == t.selected)) t.selected = i;
+  if (ImGui::BeginCombo("##plotmarker", layout.markers[t.selected].name.c_str())) {
+    for (int i = 0; i < layout.size(); ++i)
+      if (ImGui::Selectable(layout.markers[i].name.c_str(), i == t.selected)) t.selected = i;
     ImGui::EndCombo();
   }
   ImGui::SameLine();
@@ -644,29 +521,11 @@ void DrawDisplaySection(Studio& studio) {
 void TickTrackStep(Studio& studio) {
   TrackStepState& t = studio.track;
   FollowColour(studio);
-  if (!studio.session.capture() || (t.worker && t.worker_source != studio.session.capture())) {
-    if (t.worker) {
-      ResetWorker(t);
-      studio.session.ClearTrackedMarkers();
-    }
-    if (!studio.session.capture()) return;
-  }
-  if (!t.worker && t.enabled && t.worker_error.empty() && studio.preview.frame.IsValid()) MakeWorker(studio);
-  if (!t.worker) return;
-  for (const TrackMessage& m : t.worker->TakeMessages()) {
-    if (m.error)
-      studio.log.Error(m.text);
-    else
-      studio.log.Info(m.text);
-  }
-  t.worker->SetFrozen(t.labelling || t.freeze);
-  if (t.enabled && !t.labelling && !t.freeze && studio.preview.last_index != t.last_submitted_index &&
-      studio.preview.frame.IsValid()) {
-    t.last_submitted_index = studio.preview.last_index;
-    t.worker->SubmitFrame(studio.preview.frame.Clone());
-  }
-  t.worker->SetMaskRequested(studio.step == Step::kTrack && t.mask != TrackMaskMode::kOff);
-  t.snapshot = t.worker->Snapshot();
+  studio.session.FreezeTracking(t.labelling || t.freeze);
+  studio.session.TrackFrame(studio.preview.frame, studio.preview.last_index, studio.preview.clock);
+  studio.session.RequestTrackingMasks(studio.step == Step::kTrack && t.mask != TrackMaskMode::kOff);
+  FollowTracker(studio);
+  t.snapshot = studio.session.tracking().snapshot;
   if (t.snapshot) AppendHistory(studio);
 }
 

@@ -1,7 +1,8 @@
 // The Track step of the studio's workflow: its panel (left column) and its per-frame work.
-// The tracker runs on its own thread (track_worker.h); this state holds what the user edits
-// (colour samples, labelling clicks, filter, display choices) and what the UI keeps of the
-// results (per-marker history for the plots, textures of the tracked frame and its masks).
+// The tracker belongs to the session (Session::tracking(): layout, options, the worker thread and
+// its results); this state holds only what the view edits before it becomes an operation (colour
+// samples, labelling clicks, display choices) and what the view keeps of the results (per-marker
+// history for the plots, textures of the tracked frame and its masks).
 #pragma once
 
 #include <Eigen/Core>
@@ -14,6 +15,7 @@
 #include "app/studio/gl_renderer.h"
 #include "app/studio/stereo_view.h"
 #include "facecap/core/camera.h"
+#include "facecap/session/tracking.h"
 #include "facecap/tracking/colour_predicate.h"
 #include "facecap/tracking/marker_layout.h"
 #include "facecap/tracking/marker_tracker.h"
@@ -21,8 +23,7 @@
 namespace facecap::app {
 
 struct Studio;
-class TrackWorker;
-struct TrackSnapshot;
+using session::TrackSnapshot;
 
 // What a click or drag on the camera images does.
 enum class TrackTool { kSelect, kBrush, kLabel };
@@ -52,25 +53,15 @@ struct TrackHistorySample {
 
 // What the Track step keeps between frames.
 struct TrackStepState {
-  bool enabled = true;                            // track the live source's frames
-  std::shared_ptr<TrackWorker> worker;            // null until a source runs (or after a failure)
-  const void* worker_source = nullptr;            // the CaptureSession the worker was made for
-  std::string worker_error;                       // why no worker could be made
-  std::shared_ptr<const TrackSnapshot> snapshot;  // the latest result (read each UI frame)
-  int64_t last_submitted_index = -1;
+  // The session's latest tracking result, read at each tick: what this UI frame draws.
+  std::shared_ptr<const session::TrackSnapshot> snapshot;
+  int worker_revision = -1;  // the session's tracker the history below belongs to
 
-  std::optional<StereoRig> rig;  // what the running tracker uses (epipolar overlays)
-  std::string rig_description;   // what the running tracker uses
-  bool rig_is_fallback = false;  // the reference rig, not this source's calibration
-
-  // Marker layout.
-  MarkerLayout layout;
-  std::string layout_path;  // empty: assets/markers/default_12.json
-  std::string layout_path_field;
+  std::string layout_path_field;  // typed, not loaded yet
 
   // Colour predicate: a preset or trained from brushed samples.
   StickerColour colour = StickerColour::kBlue;
-  int colour_revision = -1;  // the session's predicate the worker has
+  int colour_revision = -1;  // the session's predicate this view followed
   std::optional<ColourSeparability> separability;
   std::vector<cv::Vec3b> positive_samples, negative_samples;
   std::vector<TrackBrushDab> dabs;
@@ -91,11 +82,6 @@ struct TrackStepState {
   bool freeze = false;           // the user froze the frame (to brush samples on it)
   bool label_right_too = false;  // also click the right view (else epipolar matching)
   std::vector<Eigen::Vector2d> label_left, label_right;
-
-  // Filter and neutral.
-  FilterSettings filter;
-  bool filter_dirty = false;
-  int neutral_frames = 30;
 
   // History for the plots (per marker, newest last) and the plot's choices.
   std::vector<std::deque<TrackHistorySample>> history;

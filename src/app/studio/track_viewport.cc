@@ -7,7 +7,6 @@
 
 #include "app/studio/studio_state.h"
 #include "app/studio/track_ui.h"
-#include "app/studio/track_worker.h"
 #include "facecap/tracking/head_frame.h"
 
 namespace facecap::app {
@@ -21,24 +20,24 @@ const Eigen::Vector4f kSelected(1.f, 0.88f, 0.16f, 1.f);
 const Eigen::Vector4f kNeutral(0.75f, 0.78f, 0.85f, 0.9f);
 
 // mesh_from_head from the neutral anchors (head frame) and the layout's anchors (mesh frame).
-std::optional<Rigid3d> MeshFromHead(const TrackStepState& t, const TrackSnapshot& s) {
+std::optional<Rigid3d> MeshFromHead(const MarkerLayout& layout, const TrackSnapshot& s) {
   if (!s.neutral_ready) return std::nullopt;
   std::vector<Eigen::Vector3d> in_head, in_mesh;
-  for (int a : t.layout.AnchorIndices())
+  for (int a : layout.AnchorIndices())
     if (a < static_cast<int>(s.neutral_in_head.size()) && s.neutral_in_head[a].allFinite())
-      in_head.push_back(s.neutral_in_head[a]), in_mesh.push_back(t.layout.markers[a].position_mm);
+      in_head.push_back(s.neutral_in_head[a]), in_mesh.push_back(layout.markers[a].position_mm);
   const auto fit = FitRigid(in_head, in_mesh);
   if (!fit) return std::nullopt;
   return fit->b_from_a;
 }
 
 // mesh_from_camera from this frame's tracked markers (no neutral yet).
-std::optional<Rigid3d> MeshFromCameraNow(const TrackStepState& t, const TrackSnapshot& s) {
+std::optional<Rigid3d> MeshFromCameraNow(const MarkerLayout& layout, const TrackSnapshot& s) {
   std::vector<Eigen::Vector3d> in_camera, in_mesh;
-  for (int i = 0; i < static_cast<int>(s.result.markers.size()) && i < t.layout.size(); ++i) {
+  for (int i = 0; i < static_cast<int>(s.result.markers.size()) && i < layout.size(); ++i) {
     const TrackedMarker& m = s.result.markers[i];
     if (m.status == MarkerStatus::kTracked && m.point_in_left_mm)
-      in_camera.push_back(*m.point_in_left_mm), in_mesh.push_back(t.layout.markers[i].position_mm);
+      in_camera.push_back(*m.point_in_left_mm), in_mesh.push_back(layout.markers[i].position_mm);
   }
   const auto fit = FitRigid(in_camera, in_mesh);
   if (!fit) return std::nullopt;
@@ -56,12 +55,12 @@ void DrawMarkers3d(Studio& studio, OverlayRenderer& o) {
   TrackStepState& t = studio.track;
   if (!t.snapshot || !t.snapshot->has_frame) return;
   const TrackSnapshot& s = *t.snapshot;
-  const auto mesh_from_head = MeshFromHead(t, s);
+  const auto mesh_from_head = MeshFromHead(studio.session.tracking().layout, s);
   const bool camera_view = t.viewport_frame == TrackViewportFrame::kCamera;
   std::optional<Rigid3d> mesh_from_camera;
   if (mesh_from_head && camera_view && t.camera_from_head_ref)
     mesh_from_camera = *mesh_from_head * t.camera_from_head_ref->Inverse();
-  if (!mesh_from_head) mesh_from_camera = MeshFromCameraNow(t, s);
+  if (!mesh_from_head) mesh_from_camera = MeshFromCameraNow(studio.session.tracking().layout, s);
   const bool use_head = mesh_from_head && !camera_view;
   if (!use_head && !mesh_from_camera) return;
 

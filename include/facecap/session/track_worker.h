@@ -17,7 +17,7 @@
 #include "facecap/capture/stereo_frame.h"
 #include "facecap/tracking/marker_tracker.h"
 
-namespace facecap::app {
+namespace facecap::session {
 
 // One processed frame and the tracker's state after it (read-only once published).
 struct TrackSnapshot {
@@ -88,4 +88,4 @@ class TrackWorker {
 // alpha rising with the score, rejected pixels transparent.
 cv::Mat MaskOverlayBgra(const cv::Mat& score);
 
-}  // namespace facecap::app
+}  // namespace facecap::session

@@ -1,9 +1,9 @@
-#include "app/studio/track_worker.h"
+#include "facecap/session/track_worker.h"
 
 #include <chrono>
 #include <exception>
 
-namespace facecap::app {
+namespace facecap::session {
 namespace {
 
 std::string Join(const std::vector<std::string>& lines) {
@@ -186,4 +186,4 @@ void TrackWorker::Run() {
   }
 }
 
-}  // namespace facecap::app
+}  // namespace facecap::session
