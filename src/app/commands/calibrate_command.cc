@@ -1,5 +1,6 @@
-// facecap calibrate: Tsai or Zhang calibration of a stereo rig from image pairs, or of one camera
-// from a Tsai point file (issue 5).
+// facecap calibrate: Tsai or Zhang calibration of a stereo rig from image pairs (the session's
+// Calibrate and UseRig operations, as the studio's wizard solves and saves), or of one camera from
+// a Tsai point file (issue 5).
 #include <glob.h>
 
 #include <cmath>
@@ -10,8 +11,10 @@
 #include "app/command.h"
 #include "facecap/calib/rig_file.h"
 #include "facecap/calib/stereo_calibration.h"
+#include "facecap/calib/target_detector.h"
 #include "facecap/calib/tsai.h"
 #include "facecap/core/error.h"
+#include "facecap/session/session.h"
 
 namespace facecap::app {
 namespace {
@@ -85,10 +88,23 @@ int RunStereo(const Args& args) {
     if (right.back().empty()) throw Error(right_files[i] + ": cannot read image");
     names.push_back(left_files[i] + " | " + right_files[i]);
   }
+  // The views as the studio's wizard hands them to the solve: the target detected in both images
+  // of each pair (every pair the first pair's size).
+  const cv::Size size = left[0].size();
+  std::vector<calib::StereoObservation> views;
+  for (size_t i = 0; i < left.size(); ++i) {
+    if (left[i].size() != size || right[i].size() != size)
+      throw Error("calibration: " + names[i] + " has a different image size from the first pair");
+    views.push_back({names[i], calib::DetectTarget(left[i], target), calib::DetectTarget(right[i], target)});
+  }
   calib::StereoCalibrationOptions options;
   options.method = method;
-  const calib::StereoCalibrationResult r = calib::CalibrateStereoImages(left, right, target, options, names);
+  session::Session session;
+  session.log().SetEcho(false);  // the command prints its own messages
+  session.WaitOrThrow(session.Calibrate(std::move(views), target, size, options));
+  const calib::StereoCalibrationResult& r = *session.calibration().result;
   calib::SaveRig(out, r.rig);
+  session.UseRig(r.rig.rig, out);
   const StereoRig& rig = r.rig.rig;
   const calib::RigErrors& e = r.rig.errors;
   FILE* log = args.Has("json") ? stderr : stdout;
