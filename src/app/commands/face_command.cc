@@ -1,21 +1,19 @@
 // `facecap face`: deforms a face mesh by its muscle rig (geometric or layered-tissue mode) and
-// writes the result with the input's vertex order.
+// writes the result with the input's vertex order. The face is loaded and posed through the
+// session's operations (LoadMeshAndRig, SetPose), as the studio's Face step poses it.
 #include <cmath>
 #include <iostream>
 
 #include "app/command.h"
-#include "facecap/core/assets.h"
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
 #include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
 #include "facecap/face/tissue_model.h"
-#include "facecap/perform/face_loading.h"
+#include "facecap/session/session.h"
 
 namespace facecap::app {
 namespace {
-
-const std::string kAssets = AssetsDirectory();
 
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"mesh", "rig", "expressions", "expression", "intensity", "set", "mode", "frames", "out"}, {});
@@ -28,12 +26,15 @@ int Run(const std::vector<std::string>& argv) {
   if (args.Has("expression") && args.Has("set"))
     throw Error("give either --expression NAME [--intensity X] or --set muscle=value, not both");
   if (args.Has("intensity") && !args.Has("expression")) throw Error("--intensity needs --expression NAME");
-  MeshLoadReport mesh_report;
-  const std::unique_ptr<face::FaceModel> loaded = perform::LoadFaceModel(mesh_path, rig_path, &mesh_report);
-  const face::FaceModel& model = *loaded;
+  session::Session session;
+  session.log().SetEcho(false);  // the command prints its own messages
+  session.WaitOrThrow(session.LoadMeshAndRig(mesh_path, rig_path));
+  const face::FaceModel& model = *session.face().model;
+  const MeshLoadReport& mesh_report = session.face().report;
   std::vector<double> dofs = model.RestDofs();
   if (args.Has("expression")) {
-    const auto expressions = face::LoadExpressions(args.Get("expressions", kAssets + "/expressions/universal.json"));
+    const auto expressions =
+        args.Has("expressions") ? face::LoadExpressions(args.Get("expressions")) : session.face().expressions;
     const double intensity = args.GetDouble("intensity", 1.0, 0.0, 10.0);
     dofs = face::ExpressionDofs(model.rig(), face::FindExpression(expressions, args.Get("expression")), intensity);
   }
@@ -49,7 +50,8 @@ int Run(const std::vector<std::string>& argv) {
       throw Error("--set '" + item + "': '" + item.substr(eq + 1) + "' is not a number");
     dofs[k] = value;
   }
-  const std::vector<double> clamped = model.ClampDofs(dofs);
+  session.SetPose(dofs);  // clamped to the rig's ranges
+  const std::vector<double>& clamped = session.pose().dofs;
   for (int k = 0; k < model.DofCount(); ++k)
     if (clamped[k] != dofs[k])
       std::cerr << "note: " << model.DofName(k) << " = " << dofs[k] << " clamped to " << clamped[k] << "\n";
