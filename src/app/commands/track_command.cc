@@ -1,5 +1,7 @@
 // `facecap track`: runs the marker tracker over a recorded take (no window) and writes the
-// per-frame, per-marker CSV, and optionally C3D and TRC files (issue 6).
+// per-frame, per-marker CSV, and optionally C3D and TRC files (issue 6). The tracker is the
+// session's (UseRig, UseColourPreset, UseTrackingLayout, SetTrackerOptions, TrackTake): built as
+// the studio's Track step builds it, run over every frame.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,8 +14,8 @@
 #include "facecap/io/c3d_writer.h"
 #include "facecap/io/marker_csv.h"
 #include "facecap/io/trc_writer.h"
+#include "facecap/session/session.h"
 #include "facecap/tracking/marker_tracker.h"
-#include "facecap/tracking/take_smoother.h"
 
 namespace facecap::app {
 namespace {
@@ -57,8 +59,12 @@ int Run(const std::vector<std::string>& argv) {
   const calib::RigFile rig = calib::LoadRig(args.Require("rig"));
   const std::string left = args.Require("left"), right = args.Require("right");
   const std::string out_csv = args.Require("out");
-  const ColourPredicate predicate = ColourPredicate::LoadPresetOrFile(args.Get("colour", "blue"));
-  const MarkerLayout layout = args.Has("layout") ? LoadTrackingLayout(args.Get("layout")) : LoadDefaultTrackingLayout();
+  session::Session session;
+  session.log().SetEcho(false);  // the command prints its own messages
+  session.UseRig(rig.rig, args.Get("rig"));
+  if (const session::Status st = session.UseColourPreset(args.Get("colour", "blue")); !st.ok) throw Error(st.message);
+  if (const session::Status st = session.UseTrackingLayout(args.Get("layout")); !st.ok) throw Error(st.message);
+  const MarkerLayout& layout = session.tracking().layout;
   TrackerOptions options = args.Has("paper") ? TrackerOptions::Paper() : TrackerOptions{};
   options.filter.kind = FilterKindFromName(args.Get("filter", args.Has("paper") ? "mean3" : "centred"));
   options.head.method = HeadFrameMethodFromName(args.Get("head-frame", "rigid"));
@@ -66,43 +72,24 @@ int Run(const std::vector<std::string>& argv) {
   if (options.neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
   const double fps = args.GetDouble("fps", 30.0, 0.01, 10000.0);
   if (!(fps > 0)) throw Error("--fps must be positive");
+  session.SetTrackerOptions(options);
 
-  std::unique_ptr<StereoSource> source;
+  std::shared_ptr<StereoSource> source;
   if (IsVideo(left) != IsVideo(right)) throw Error("--left and --right must both be videos or both image patterns");
   if (IsVideo(left))
-    source = std::make_unique<VideoPairSource>(left, right);
+    source = std::make_shared<VideoPairSource>(left, right);
   else
-    source = std::make_unique<ImageSequenceSource>(left, right, fps);
-  SourceStatus st = source->Open();
-  if (!st.ok()) throw Error("cannot open the take: " + st.message);
-  st = source->Start();
-  if (!st.ok()) throw Error("cannot start the take: " + st.message);
-  double rate = source->Info().rate_hz > 0 ? source->Info().rate_hz : fps;
-
-  MarkerTracker tracker(rig.rig, layout, predicate, options);
+    source = std::make_shared<ImageSequenceSource>(left, right, fps);
+  auto take = std::make_shared<session::TrackedTake>();
+  const session::JobHandle job = session.TrackTake(source, fps, take);
+  session.Wait(job);
+  for (const auto& [frame, warning] : take->warnings)
+    std::fprintf(stderr, "frame %lld: %s\n", static_cast<long long>(frame), warning.c_str());
+  job.RethrowIfFailed();
+  const std::vector<TrackedFrame>& frames = take->frames;
+  const double rate = take->rate_hz;
+  const int64_t first_init = take->first_initialised;
   MarkerCsvWriter csv(out_csv, layout.Names());
-  std::vector<TrackedFrame> frames;
-  std::vector<std::string> warnings_seen;
-  int64_t first_init = -1;
-  for (;;) {
-    StereoFrame frame;
-    st = source->Read(&frame);
-    if (st.code == SourceStatus::Code::kEndOfStream) break;
-    if (!st.ok()) throw Error("reading frame " + std::to_string(frames.size()) + ": " + st.message);
-    TrackedFrame out = tracker.Process(frame);
-    if (out.template_initialised && first_init < 0) first_init = out.index;
-    for (const std::string& w : out.warnings)
-      if (warnings_seen.size() < 20) {
-        std::fprintf(stderr, "frame %lld: %s\n", static_cast<long long>(out.index), w.c_str());
-        warnings_seen.push_back(w);
-      }
-    out.left_candidates.clear();
-    out.right_candidates.clear();
-    frames.push_back(std::move(out));
-  }
-  if (frames.empty()) throw Error("the take has no frames");
-  // A recorded take: zero-phase smoothing over the whole take (head frame), then the files.
-  if (options.filter.kind == FilterKind::kCentred) SmoothTakeZeroPhase(&frames, options.filter.centred_half_window);
   for (const TrackedFrame& f : frames) csv.Write(f);
   csv.Close();
   const MarkerTrajectories traj = TrajectoriesFromTrackedFrames(layout.Names(), frames, rate);
@@ -114,7 +101,7 @@ int Run(const std::vector<std::string>& argv) {
                 static_cast<long long>(first_init));
     std::printf("%-16s %8s %8s %8s %7s\n", "marker", "tracked", "carried", "lost", "gap %");
     for (int i = 0; i < layout.size(); ++i) {
-      const MarkerStats& s = tracker.stats()[i];
+      const MarkerStats& s = take->stats[i];
       std::printf("%-16s %8lld %8lld %8lld %7.2f\n", layout.markers[i].name.c_str(), static_cast<long long>(s.tracked),
                   static_cast<long long>(s.carried), static_cast<long long>(s.lost), s.GapPercent());
     }
