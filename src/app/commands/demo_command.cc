@@ -12,6 +12,7 @@
 
 #include "app/command.h"
 #include "facecap/calib/stereo_calibration.h"
+#include "facecap/calib/target_detector.h"
 #include "facecap/capture/calibration_views.h"
 #include "facecap/capture/marker_layout.h"
 #include "facecap/capture/synthetic_subject.h"
@@ -26,6 +27,7 @@
 #include "facecap/perform/layout_on_mesh.h"
 #include "facecap/perform/performance_pipeline.h"
 #include "facecap/perform/setup_file.h"
+#include "facecap/session/session.h"
 #include "facecap/tracking/marker_tracker.h"
 
 namespace facecap::app {
@@ -145,14 +147,17 @@ int Run(const std::vector<std::string>& argv) {
   cv.seed = static_cast<uint64_t>(seed);
   const std::vector<CalibrationView> views =
       RenderCalibrationViews(target, subject.rig(), subject.left_from_centre(), cv);
-  std::vector<cv::Mat> left, right;
-  for (const auto& v : views) {
-    left.push_back(v.frame.left);
-    right.push_back(v.frame.right);
-  }
   stage_ms["render_calibration"] = MsSince(t0);
+  // As the studio's Calibrate wizard solves its views: the session's Calibrate.
   t0 = Clock::now();
-  const calib::StereoCalibrationResult calibration = calib::CalibrateStereoImages(left, right, target);
+  std::vector<calib::StereoObservation> observations;
+  for (size_t i = 0; i < views.size(); ++i)
+    observations.push_back({"pair " + std::to_string(i), calib::DetectTarget(views[i].frame.left, target),
+                            calib::DetectTarget(views[i].frame.right, target)});
+  session::Session session;
+  session.log().SetEcho(false);  // the command prints its own messages
+  session.WaitOrThrow(session.Calibrate(std::move(observations), target, views.front().frame.left.size(), {}));
+  const calib::StereoCalibrationResult& calibration = *session.calibration().result;
   stage_ms["calibrate"] = MsSince(t0);
   const StereoRig& rig = calibration.rig.rig;
   const StereoRig& true_rig = subject.rig();
