@@ -256,7 +256,8 @@ JobHandle Session::TrackTake(std::shared_ptr<StereoSource> source, double fallba
   }
   const bool smooth = tracking_.options.filter.kind == FilterKind::kCentred;
   const int half_window = tracking_.options.filter.centred_half_window;
-  return jobs_.Submit(name, [=](JobContext& context) {
+  return jobs_.Submit(name, [source = std::move(source), out = std::move(out), inputs, fallback_rate_hz, smooth,
+                             half_window](JobContext& context) {
     SourceStatus st = source->Open();
     if (!st.ok()) throw Error("cannot open the take: " + st.message);
     st = source->Start();
