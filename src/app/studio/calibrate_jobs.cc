@@ -38,6 +38,7 @@ bool TargetSteady(const CalibrateStepState& s, double px) {
 }
 
 void BuildUndistortMaps(CalibrateStepState& s) {
+  if (!s.result) return;  // a solve that left no result (tidy: clang-analyzer-core.NullDereference)
   const StereoRig& rig = s.result->rig.rig;
   const CameraIntrinsics* cams[2] = {&rig.left, &rig.right};
   for (int c = 0; c < 2; ++c) {
