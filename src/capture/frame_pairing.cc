@@ -112,6 +112,13 @@ void FramePairer::Match(bool flush) {
     f.index = next_index_++;
     ready_.push_back(std::move(f));
   }
+  // Pairs nobody reads are bounded too (a stalled reader must not grow memory without limit):
+  // the oldest waiting pair is dropped and counted on both sides, as a camera's driver would.
+  while (ready_.size() > max_pending_) {
+    ready_.pop_front();
+    ++dropped_left_;
+    ++dropped_right_;
+  }
   dropped_left_ += static_cast<int64_t>(res.dropped_left.size());
   dropped_right_ += static_cast<int64_t>(res.dropped_right.size());
   left_.erase(left_.begin(), left_.begin() + static_cast<long>(res.consumed_left));

@@ -116,29 +116,41 @@ void TakeWriter::Run() {
     } catch (const Error& e) {
       error = e.what();
     }
-    std::lock_guard<std::mutex> lock(mutex_);
+    // take.json is rewritten (atomically, so with an fsync that can take a while on a busy disk)
+    // outside the lock: Push, on the camera's thread, must never wait for the disk (issue 15).
+    TakeMetadata snapshot;
+    bool update = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!error.empty()) {
+        const bool full = error.find(std::strerror(ENOSPC)) != std::string::npos ||
+                          error.find(std::strerror(EDQUOT)) != std::string::npos;
+        stats_.failed = true;
+        space_.notify_all();
+        stats_.error = std::string(full ? "disk full, recording stopped: " : "write failed, recording stopped: ") +
+                       error + " (" + std::to_string(stats_.frames_written) + " frames kept)";
+        ++stats_.frames_dropped;
+        metadata_.error = stats_.error;
+        snapshot = SnapshotMetadataLocked();
+      } else {
+        ++stats_.frames_written;
+        update = stats_.frames_written % options_.metadata_every_frames == 0;
+        if (update) snapshot = SnapshotMetadataLocked();
+      }
+    }
     if (!error.empty()) {
-      const bool full = error.find(std::strerror(ENOSPC)) != std::string::npos ||
-                        error.find(std::strerror(EDQUOT)) != std::string::npos;
-      stats_.failed = true;
-      space_.notify_all();
-      stats_.error = std::string(full ? "disk full, recording stopped: " : "write failed, recording stopped: ") +
-                     error + " (" + std::to_string(stats_.frames_written) + " frames kept)";
-      ++stats_.frames_dropped;
-      metadata_.error = stats_.error;
       try {
-        WriteMetadataLocked(options_.sync_to_disk);
+        WriteTakeMetadata(options_.directory, snapshot, options_.sync_to_disk);
       } catch (const Error&) {
         // The disk is full: take.json keeps its last good contents; the timestamps still count.
       }
-      continue;
-    }
-    ++stats_.frames_written;
-    if (stats_.frames_written % options_.metadata_every_frames == 0) {
+    } else if (update) {
       try {
-        WriteMetadataLocked(false);
+        WriteTakeMetadata(options_.directory, snapshot, false);
       } catch (const Error& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
         stats_.failed = true;
+        space_.notify_all();
         stats_.error = std::string("take.json update failed, recording stopped: ") + e.what();
       }
     }
@@ -182,10 +194,14 @@ void TakeWriter::WriteItem(const Item& item) {
   stats_.bytes_written += bytes;
 }
 
-void TakeWriter::WriteMetadataLocked(bool sync) {
+TakeMetadata TakeWriter::SnapshotMetadataLocked() {
   metadata_.frame_count = stats_.frames_written;
   metadata_.dropped_frames = stats_.frames_dropped;
-  WriteTakeMetadata(options_.directory, metadata_, sync);
+  return metadata_;
+}
+
+void TakeWriter::WriteMetadataLocked(bool sync) {
+  WriteTakeMetadata(options_.directory, SnapshotMetadataLocked(), sync);
 }
 
 TakeWriterStats TakeWriter::Close() {

@@ -126,6 +126,23 @@ TEST(FramePairingTest, DeadCameraCannotGrowTheQueueAndBadInputThrows) {
   EXPECT_THROW(FramePairer(-1), Error);
 }
 
+TEST(FramePairingTest, AReaderThatFallsBehindLosesTheOldestPairsCounted) {
+  // 20 pairs and nobody popping: 4 wait, the 16 oldest are dropped on both sides (issue 15: a slow
+  // reader of a live source loses frames it is told about, and memory stays bounded).
+  FramePairer pairer(0.01, 4);
+  for (int i = 0; i < 20; ++i) {
+    pairer.PushLeft(i * 0.033, cv::Mat());
+    pairer.PushRight(i * 0.033 + 0.001, cv::Mat());
+  }
+  pairer.Flush();
+  std::vector<double> times;
+  while (auto f = pairer.Pop()) times.push_back(f->left_time_s);
+  ASSERT_EQ(times.size(), 4u);
+  EXPECT_DOUBLE_EQ(times.front(), 16 * 0.033);  // the newest four
+  EXPECT_EQ(pairer.dropped_left(), 16);
+  EXPECT_EQ(pairer.dropped_right(), 16);
+}
+
 TEST(UvcSourceTest, MissingDevicesGiveAClearStatus) {
   UvcOptions o;
   o.left_device = 90;

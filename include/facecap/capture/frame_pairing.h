@@ -30,7 +30,9 @@ PairingResult PairByTimestamp(const std::vector<double>& left_s, const std::vect
 
 // Streaming use of PairByTimestamp: push frames from each camera's thread (under the caller's
 // lock), pop completed stereo frames. At most max_pending frames wait per side (a camera that
-// stops delivering cannot make the other side's queue grow without bound).
+// stops delivering cannot make the other side's queue grow without bound), and at most max_pending
+// completed pairs wait to be popped (a reader that falls behind loses the oldest pair, counted as
+// one dropped frame on each side).
 class FramePairer {
  public:
   explicit FramePairer(double max_skew_s, size_t max_pending = 8);

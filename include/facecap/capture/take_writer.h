@@ -74,6 +74,7 @@ class TakeWriter {
   };
   void Run();
   void WriteItem(const Item& item);
+  TakeMetadata SnapshotMetadataLocked();  // the metadata with the current counts (mutex_ held)
   void WriteMetadataLocked(bool sync);
 
   TakeWriterOptions options_;
