@@ -78,29 +78,32 @@ std::string Range(double min, double max, bool whole) {
 
 }  // namespace
 
-int Args::GetInt(const std::string& key, int fallback, int min, int max) const {
-  if (!Has(key)) return fallback;
-  const std::string v = Get(key);
+int ParseIntOption(const std::string& option, const std::string& v, int min, int max) {
   char* end = nullptr;
   errno = 0;
   const long long n = std::strtoll(v.c_str(), &end, 10);
   if (v.empty() || *end != '\0' || std::isspace(static_cast<unsigned char>(v[0])))
-    throw Error("--" + key + " expects a whole number, got '" + v + "'");
-  if (errno == ERANGE || n < min || n > max)
-    throw Error("--" + key + " must be " + Range(min, max, true) + ", got " + v);
+    throw Error(option + " expects a whole number, got '" + v + "'");
+  if (errno == ERANGE || n < min || n > max) throw Error(option + " must be " + Range(min, max, true) + ", got " + v);
   return static_cast<int>(n);
 }
 
-double Args::GetDouble(const std::string& key, double fallback, double min, double max) const {
-  if (!Has(key)) return fallback;
-  const std::string v = Get(key);
+double ParseDoubleOption(const std::string& option, const std::string& v, double min, double max) {
   char* end = nullptr;
   const double x = std::strtod(v.c_str(), &end);
   if (v.empty() || *end != '\0' || std::isspace(static_cast<unsigned char>(v[0])))
-    throw Error("--" + key + " expects a number, got '" + v + "'");
+    throw Error(option + " expects a number, got '" + v + "'");
   if (!std::isfinite(x) || x < min || x > max)
-    throw Error("--" + key + " must be " + Range(min, max, false) + ", got " + v);
+    throw Error(option + " must be " + Range(min, max, false) + ", got " + v);
   return x;
+}
+
+int Args::GetInt(const std::string& key, int fallback, int min, int max) const {
+  return Has(key) ? ParseIntOption("--" + key, Get(key), min, max) : fallback;
+}
+
+double Args::GetDouble(const std::string& key, double fallback, double min, double max) const {
+  return Has(key) ? ParseDoubleOption("--" + key, Get(key), min, max) : fallback;
 }
 
 std::map<std::string, Command>& CommandRegistry() {

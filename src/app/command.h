@@ -36,6 +36,15 @@ class Args {
   std::map<std::string, std::vector<std::string>> values_;
 };
 
+// The strict number parsers behind Args::GetInt/GetDouble, for any option's text (the studio's
+// start-up options too): `option` names it in the message ("--frames expects a whole number, got
+// 'x'"). Trailing characters, wrap-around, NaN/inf and values outside [min, max] throw facecap::Error.
+int ParseIntOption(const std::string& option, const std::string& text, int min = std::numeric_limits<int>::min(),
+                   int max = std::numeric_limits<int>::max());
+double ParseDoubleOption(const std::string& option, const std::string& text,
+                         double min = -std::numeric_limits<double>::max(),
+                         double max = std::numeric_limits<double>::max());
+
 struct Command {
   std::string name;
   std::string summary;  // one line, for `facecap --help`

@@ -156,11 +156,10 @@ SourceRequest ParseSourceRequest(const std::string& spec) {
   const std::string rest = colon == std::string::npos ? "" : spec.substr(colon + 1);
   auto seed = [&](const std::string& text) {
     if (text.empty()) return 1;
-    try {
-      return std::stoi(text);
-    } catch (const std::exception&) {
-      throw Error("--source " + spec + ": the seed must be a whole number");
-    }
+    // Whole text, no wrap (issue 15): "12abc" or 2^40 is refused, not seed 12 or a wrapped seed.
+    const bool digits = text.find_first_not_of("0123456789") == std::string::npos;
+    if (!digits || text.size() > 9) throw Error("--source " + spec + ": the seed must be a whole number 0..999999999");
+    return std::stoi(text);
   };
   if (kind == "synth" || kind == "synth-occluded") {
     r.choice = SourceChoice::kSyntheticSubject;

@@ -76,7 +76,7 @@ void TickSteps(Studio& studio) {
     studio.view.picked_vertex.reset();
     studio.view.camera.Frame(f.report.bounds_mm);
     studio.mesh_path_field = f.mesh_path;
-    studio.recent.Add(f.mesh_path);
+    if (const std::string error = studio.recent.Add(f.mesh_path); !error.empty()) studio.log.Warning(error);
   }
   TickCaptureStep(studio);
   TickCalibrateStep(studio);

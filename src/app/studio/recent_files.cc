@@ -6,6 +6,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
+
 namespace facecap::app {
 namespace {
 
@@ -34,16 +37,22 @@ void RecentFiles::Load() {
   }
 }
 
-void RecentFiles::Add(const std::string& path) {
+std::string RecentFiles::Add(const std::string& path) {
+  if (path.empty()) return {};  // the built-in default face has no file to reopen
   paths_.erase(std::remove(paths_.begin(), paths_.end(), path), paths_.end());
   paths_.insert(paths_.begin(), path);
   if (paths_.size() > 10) paths_.resize(10);
   const std::string file = ConfigPath();
-  if (file.empty()) return;
+  if (file.empty()) return {};
   std::error_code ec;
   std::filesystem::create_directories(std::filesystem::path(file).parent_path(), ec);
-  std::ofstream out(file);
-  if (out) out << nlohmann::json{{"recent", paths_}}.dump(2) << "\n";
+  try {
+    // Atomic (issue 15): a full disk or a crash leaves the previous list, never half of one.
+    WriteFileAtomically(file, nlohmann::json{{"recent", paths_}}.dump(2) + "\n");
+  } catch (const Error& e) {
+    return std::string("recent files not saved: ") + e.what();
+  }
+  return {};
 }
 
 }  // namespace facecap::app

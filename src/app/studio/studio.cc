@@ -7,14 +7,18 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "app/command.h"
 #include "app/studio/gl.h"
 #include "app/studio/studio_state.h"
 #include "facecap/core/assets.h"
 #include "facecap/core/error.h"
+#include "facecap/core/file_io.h"
 #include "facecap/session/startup_script.h"
 
 namespace facecap::app {
@@ -58,11 +62,20 @@ bool WriteScreenshot(int width, int height, const std::string& path, std::string
   cv::Mat bgr;
   cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
   cv::flip(bgr, bgr, 0);
+  // Encoded in memory, then written atomically (issue 15): a full disk leaves any previous file.
+  const std::string extension = std::filesystem::path(path).extension().string();
+  std::vector<uchar> bytes;
   try {
-    if (cv::imwrite(path, bgr)) return true;
-    *error = path + ": cannot write the screenshot (folder missing or disk full?)";
+    if (extension.empty() || !cv::imencode(extension, bgr, bytes)) {
+      *error = path + ": cannot encode the screenshot (use a .png, .bmp or .jpg name)";
+      return false;
+    }
+    WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+    return true;
   } catch (const cv::Exception& e) {
-    *error = path + ": cannot write the screenshot: " + e.what();
+    *error = path + ": cannot encode the screenshot as '" + extension + "': " + e.what();
+  } catch (const Error& e) {
+    *error = std::string("cannot write the screenshot: ") + e.what();
   }
   return false;
 }
@@ -142,26 +155,22 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
     else if (a == "--stream-format")
       o.stream_format = value();
     else if (a == "--perform-frame") {
-      const std::string v = value();
-      o.perform_frame = std::atoi(v.c_str());
-      if (o.perform_frame < 0 || v.empty() || v.find_first_not_of("0123456789") != std::string::npos)
-        throw Error("--perform-frame expects a frame number (0, 1, ...), got '" + v + "'");
-    } else if (a == "--source")
+      o.perform_frame = ParseIntOption(a, value(), 0, std::numeric_limits<int>::max());
+    } else if (a == "--source") {
       o.source_spec = value();
-    else if (a == "--calibrate-demo")
+      session::ParseSourceRequest(o.source_spec);  // a bad spec is refused before a window opens
+    } else if (a == "--calibrate-demo")
       o.calibrate_demo = true;
     else if (a == "--seconds" || a == "--min-seconds") {
-      const std::string v = value();
-      o.min_seconds = std::atof(v.c_str());
-      if (!(o.min_seconds >= 0 && o.min_seconds <= 600)) throw Error(a + " expects 0..600 seconds, got '" + v + "'");
+      o.min_seconds = ParseDoubleOption(a, value(), 0.0, 600.0);
     } else if (a == "--frames") {
-      const std::string v = value();
-      o.frames = std::atoi(v.c_str());
-      if (o.frames < 1) throw Error("--frames expects a positive whole number, got '" + v + "'");
+      o.frames = ParseIntOption(a, value(), 1, 1000000);
     } else if (a == "--size") {
       const std::string v = value();
-      if (std::sscanf(v.c_str(), "%dx%d", &o.width_px, &o.height_px) != 2 || o.width_px < 320 || o.height_px < 240)
-        throw Error("--size expects WxH of at least 320x240, got '" + v + "'");
+      const size_t x = v.find('x');
+      if (x == std::string::npos) throw Error("--size expects WxH (e.g. 1600x900), got '" + v + "'");
+      o.width_px = ParseIntOption("--size (width)", v.substr(0, x), 320, 16384);
+      o.height_px = ParseIntOption("--size (height)", v.substr(x + 1), 240, 16384);
     } else {
       throw Error("unknown studio option '" + a + "' (facecap --help)");
     }
