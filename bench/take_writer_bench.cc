@@ -7,15 +7,22 @@
 #include <benchmark/benchmark.h>
 #include <time.h>
 
+#include <chrono>
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
+#include "facecap/capture/capture_session.h"
+#include "facecap/capture/clocked_source.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/capture/take_writer.h"
 #include "facecap/capture/test_head_mesh.h"
 #include "facecap/core/assets.h"
 #include "facecap/core/mesh_io.h"
+#include "facecap/tracking/colour_presets.h"
+#include "facecap/tracking/live_tracker.h"
+#include "facecap/tracking/marker_layout.h"
 
 namespace facecap {
 namespace {
@@ -97,6 +104,80 @@ BENCHMARK(BM_TakeWriterPairs)
     ->Args({1280, 720, 1})
     ->Args({1280, 720, 0})
     ->Args({1280, 720, -1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The live path of issue 15 end to end: a wall clock at `rate` Hz (ClockedSource, the cameras'
+// hand-over) -> CaptureSession -> TakeWriter (raw BMP, 32-frame queue, never blocking) and a
+// LiveTracker (own thread, 32-frame queue) on every frame, for 3 s of 640x480 synthetic-subject
+// frames. Counters: frames lost anywhere (paired, recorded, tracked), the process's CPU per frame,
+// the tracker's mean Process time. 30 Hz is a webcam; 60 and 90 Hz show the margin.
+void BM_LiveRecordingWithTracking(benchmark::State& state) {
+  const double rate_hz = static_cast<double>(state.range(0));
+  const std::vector<StereoFrame> frames = NoisyFrames(640, 480);
+  const std::string face = AssetPath("faces/default_face.obj");
+  const std::string markers = AssetPath("markers/default_12.json");
+  const SyntheticSubject subject(LoadMesh(face, {MeshUnits::kMillimetres}), LoadMarkerLayout(markers));
+  const MarkerLayout layout = LoadTrackingLayout(markers);
+  const ColourPredicate blue = TrainPresetPredicate(StickerColour::kBlue);
+  const int64_t n = static_cast<int64_t>(3 * rate_hz);
+  double cpu_s = 0, process_ms = 0;
+  int64_t lost = 0, sent = 0, unpaired = 0, unwritten = 0, untracked = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const std::string dir = (std::filesystem::temp_directory_path() / "facecap_live_recording_bench").string();
+    std::filesystem::remove_all(dir);
+    ClockedSourceOptions clock;
+    clock.rate_hz = rate_hz;
+    clock.frame_limit = n;
+    auto owned = std::make_unique<ClockedSource>(frames, clock);
+    ClockedSource* source = owned.get();
+    CaptureSession session(std::move(owned));
+    LiveTracker tracker(std::make_unique<MarkerTracker>(subject.rig(), layout, blue), 32);
+    session.set_frame_callback([&](const StereoFrame& f) { tracker.Submit(f.Clone()); });
+    TakeWriterOptions options{dir};
+    options.image_format = "bmp";
+    options.queue_capacity = 32;
+    session.RecordFromStart(options);
+    const double cpu0 = ProcessCpuSeconds();
+    state.ResumeTiming();
+    session.Start();
+    for (;;) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      const SessionState s = session.Stats().state;
+      if (s != SessionState::kOpening && s != SessionState::kRunning) break;
+    }
+    const TakeWriterStats written = session.StopRecording();
+    session.Stop();
+    const LiveTrackerStats tracked = tracker.Finish();
+    state.PauseTiming();
+    cpu_s += ProcessCpuSeconds() - cpu0;
+    const SessionStats stats = session.Stats();
+    sent += source->produced();
+    lost += (source->produced() - written.frames_written) + (source->produced() - tracked.tracked);
+    unpaired += stats.source_dropped / 2;
+    unwritten += written.frames_dropped;
+    untracked += tracked.dropped;
+    process_ms += tracked.mean_process_ms;
+    std::filesystem::remove_all(dir);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(stats);
+  }
+  const double runs = static_cast<double>(state.iterations());
+  state.counters["frames_lost"] = static_cast<double>(lost) / runs;
+  state.counters["lost_source"] = static_cast<double>(unpaired) / runs;   // pairs not read in time
+  state.counters["lost_writer"] = static_cast<double>(unwritten) / runs;  // the writer's queue was full
+  state.counters["lost_tracker"] = static_cast<double>(untracked) / runs;
+  state.counters["frames_sent"] = static_cast<double>(sent) / runs;
+  state.counters["cpu_ms_per_frame"] = 1e3 * cpu_s / static_cast<double>(sent);
+  state.counters["track_ms"] = process_ms / runs;
+}
+BENCHMARK(BM_LiveRecordingWithTracking)
+    ->ArgNames({"rate_hz"})
+    ->Arg(30)
+    ->Arg(60)
+    ->Arg(90)
+    ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

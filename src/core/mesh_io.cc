@@ -194,10 +194,17 @@ MeshFileFacts ValidateMeshFile(const std::string& path) {
           if (next == "BINARY") throw Error(path + ": binary OFF is not supported (use ASCII OFF, PLY or OBJ)");
           first = next;
         }
-        std::string face_token;
-        fields >> face_token;
+        std::string face_token, edge_token;
+        fields >> face_token >> edge_token;
         vertices = ParseCount(first, kMaxMeshVertices, Line(path, line_number), "vertex");
         faces = ParseCount(face_token, kMaxMeshFaces, Line(path, line_number), "face");
+        // The edge count is part of the header (OpenMesh reads it; a missing one left it reading
+        // garbage); a mesh without vertices or faces made OpenMesh's reader reserve gigabytes
+        // (found by fuzz/mesh_off: "OFF 0 0").
+        ParseCount(edge_token, kMaxMeshFaces * 3, Line(path, line_number), "edge");
+        if (vertices == 0 || faces == 0)
+          throw Error(Line(path, line_number) + ": the OFF header declares " + std::to_string(vertices) +
+                      " vertices and " + std::to_string(faces) + " faces (a mesh needs both)");
         // Each vertex takes at least 6 bytes ("0 0 0\n"), each face at least 8 ("3 0 1 2\n").
         if (vertices > size / 6 || faces > size / 8)
           throw Error(path + ": truncated OFF file (the header announces " + std::to_string(vertices) +

@@ -186,6 +186,13 @@ TEST(LoadMesh, FuzzFoundInputsAreRefused) {
   }
   EXPECT_GE(checked, 2);
   const std::string dir = ScratchDir("mesh_io_headers");
+  // fuzz/mesh_off: an empty header made OpenMesh reserve gigabytes (a vague "out of memory").
+  WriteText(dir + "/empty.off", "OFF 0 0 ");
+  EXPECT_NE(ErrorOf(dir + "/empty.off").find("empty.off: line 1: malformed edge count ''"), std::string::npos)
+      << ErrorOf(dir + "/empty.off");
+  WriteText(dir + "/zero.off", "OFF\n0 0 0\n");
+  EXPECT_NE(ErrorOf(dir + "/zero.off").find("declares 0 vertices and 0 faces"), std::string::npos)
+      << ErrorOf(dir + "/zero.off");
   WriteText(dir + "/binary.off", "OFF BINARY\n3 1 0\n");
   EXPECT_NE(ErrorOf(dir + "/binary.off").find("binary OFF is not supported"), std::string::npos);
   WriteText(dir + "/magic.off", "3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
