@@ -123,6 +123,7 @@ void BM_LiveRecordingWithTracking(benchmark::State& state) {
   const int64_t n = static_cast<int64_t>(3 * rate_hz);
   double cpu_s = 0, process_ms = 0;
   int64_t lost = 0, sent = 0, unpaired = 0, unwritten = 0, untracked = 0;
+  double late_s = 0;  // the clock thread's worst lateness: the process itself starved
   for (auto _ : state) {
     state.PauseTiming();
     const std::string dir = (std::filesystem::temp_directory_path() / "facecap_live_recording_bench").string();
@@ -158,6 +159,7 @@ void BM_LiveRecordingWithTracking(benchmark::State& state) {
     unpaired += stats.source_dropped / 2;
     unwritten += written.frames_dropped;
     untracked += tracked.dropped;
+    late_s = std::max(late_s, source->max_late_s());
     process_ms += tracked.mean_process_ms;
     std::filesystem::remove_all(dir);
     state.ResumeTiming();
@@ -171,6 +173,7 @@ void BM_LiveRecordingWithTracking(benchmark::State& state) {
   state.counters["frames_sent"] = static_cast<double>(sent) / runs;
   state.counters["cpu_ms_per_frame"] = 1e3 * cpu_s / static_cast<double>(sent);
   state.counters["track_ms"] = process_ms / runs;
+  state.counters["clock_late_ms"] = 1e3 * late_s;
 }
 BENCHMARK(BM_LiveRecordingWithTracking)
     ->ArgNames({"rate_hz"})

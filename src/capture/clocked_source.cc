@@ -40,6 +40,7 @@ SourceStatus ClockedSource::Start() {
   if (running_) return SourceStatus::Ok();
   pairs_.Reset(0.5 / options_.rate_hz, options_.max_waiting_pairs);
   produced_ = 0;
+  max_late_s_ = 0;
   running_ = true;
   clock_ = std::thread(&ClockedSource::Tick, this);
   return SourceStatus::Ok();
@@ -60,6 +61,8 @@ void ClockedSource::Tick() {
     // Stamped with the tick (the exposure), not the hand-over: a late clock's catch-up frames keep
     // their own times, as a V4L2 buffer's timestamp does, so pairing sees one period between them.
     const double t_s = std::chrono::duration<double>(tick.time_since_epoch()).count();
+    const double late_s = std::chrono::duration<double>(Clock::now() - tick).count();
+    if (late_s > max_late_s_) max_late_s_ = late_s;
     pairs_.Push(0, t_s, f.left.clone());
     pairs_.Push(1, t_s, f.right.clone());
     ++produced_;

@@ -44,6 +44,9 @@ class ClockedSource : public StereoSource {
   SourceCounters Counters() const override;
 
   int64_t produced() const { return produced_; }  // ticks since Start (frames "the cameras" sent)
+  // The latest a tick was handed over after its time (s): beyond max_waiting_pairs periods, the
+  // machine starved this process itself (no reader could have kept up, with cameras neither).
+  double max_late_s() const { return max_late_s_; }
 
  private:
   void Tick();
@@ -53,6 +56,7 @@ class ClockedSource : public StereoSource {
   bool open_ = false;
   std::atomic<bool> running_{false};
   std::atomic<int64_t> produced_{0};
+  std::atomic<double> max_late_s_{0};
   std::thread clock_;
   LivePairQueue pairs_;
 };
