@@ -1,5 +1,7 @@
 #include "facecap/calib/rig_file.h"
 
+#include <fstream>
+
 #include <algorithm>
 #include <cstdio>
 
@@ -148,7 +150,21 @@ std::string RigDoubts(const StereoRig& rig) {
 
 namespace {
 // LoadRig without the translation of OpenCV's and the standard library's exceptions.
+// OpenCV 4.6's YAML parser never returns on a line that ends with '(' ("%YAML:1.0\n  1 (\n", found
+// by fuzz/rig_yaml in a 2-minute run): such a line is refused before the parser sees it. No rig
+// file facecap writes (or a person would) has one.
+void RefuseParserHangs(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (long n = 1; in && std::getline(in, line); ++n) {
+    while (!line.empty() && (line.back() == ' ' || line.back() == '\t' || line.back() == '\r')) line.pop_back();
+    if (!line.empty() && line.back() == '(')
+      throw Error(path + ": line " + std::to_string(n) + " ends with '(': not a YAML rig file");
+  }
+}
+
 RigFile LoadRigUnchecked(const std::string& path) {
+  RefuseParserHangs(path);
   cv::FileStorage fs;
   bool opened = false;
   try {

@@ -93,6 +93,9 @@ TEST(RigFile, MalformedFilesNameTheField) {
   bad_r.replace(bad_r.find("R: !!opencv-matrix\n   rows: 3"), 29, "R: !!opencv-matrix\n   rows: 1");
   ExpectLoadError(bad_r, "'R'");
   ExpectLoadError("%YAML:1.0\n---\nimage_width: [1, 2\n", "rig");
+  // OpenCV's YAML parser never returns on a line ending with '(' (fuzz/rig_yaml): refused first.
+  ExpectLoadError("%YAML:1.0\n  1 (\n", "line 2 ends with '('");
+  ExpectLoadError("%YAML:1.0\n  x (  \r\n-", "line 2 ends with '('");
   EXPECT_THROW(LoadRig(Dir() + "/missing.yml"), Error);
 }
 
