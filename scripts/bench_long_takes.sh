@@ -5,7 +5,8 @@
 # images as symbolic links), so only facecap's own memory grows with the length.
 # Usage: scripts/bench_long_takes.sh [BUILD_DIR] [MINUTES...]   (default: build 1 5 10)
 # LONG_TAKES=perform|track runs one command only (default both).
-# Prints one markdown row per run: command, minutes, frames, wall s, peak RSS MB, s per 1000 frames.
+# Prints one markdown row per run: command, minutes, frames, wall and CPU s, peak RSS MB, both per
+# 1000 frames, and the load average when the run ended. REPEAT=N runs each N times.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD="${1:-build}"
@@ -56,17 +57,22 @@ with open(out, "w") as f:
 PY
 }
 
+# Each run REPEAT times (default 1); a row per run. CPU = user + system seconds of the process: on
+# a shared machine it is the length-linearity measure (wall time also counts other processes).
 measure() {  # label minutes frames command...
   local label=$1 minutes=$2 frames=$3
   shift 3
-  /usr/bin/time -f "%e %M" -o "$WORK/time.txt" "$@" > "$WORK/out.txt" 2>&1 || { cat "$WORK/out.txt"; exit 1; }
-  read -r wall kb < "$WORK/time.txt"
-  awk -v l="$label" -v m="$minutes" -v f="$frames" -v w="$wall" -v k="$kb" \
-    'BEGIN { printf "| %s | %d | %d | %.1f | %.0f | %.2f |\n", l, m, f, w, k / 1024, 1000 * w / f }'
+  for ((r = 0; r < ${REPEAT:-1}; r++)); do
+    /usr/bin/time -f "%e %U %S %M" -o "$WORK/time.txt" "$@" > "$WORK/out.txt" 2>&1 || { cat "$WORK/out.txt"; exit 1; }
+    read -r wall user sys kb < "$WORK/time.txt"
+    awk -v l="$label" -v m="$minutes" -v f="$frames" -v w="$wall" -v u="$user" -v s="$sys" -v k="$kb" \
+      -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN { printf "| %s | %d | %d | %.1f | %.1f | %.0f | %.2f | %.2f | %s |\n",
+        l, m, f, w, u + s, k / 1024, 1000 * w / f, 1000 * (u + s) / f, load }'
+  done
 }
 
-echo "| command | minutes | frames | wall s | peak RSS MB | s per 1000 frames |"
-echo "|---|---|---|---|---|---|"
+echo "| command | minutes | frames | wall s | CPU s | peak RSS MB | wall s per 1000 frames | CPU s per 1000 frames | load |"
+echo "|---|---|---|---|---|---|---|---|---|"
 WHAT="${LONG_TAKES:-both}"
 for m in "${MINUTES[@]}"; do
   [ "$WHAT" = track ] && break
