@@ -64,15 +64,20 @@ float JawMouthWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
   const double d_hinge = n.dot(p - jaw.hinge_mm);
   // Distance from the slit segment (mouth centre +- half-width along the axis).
   const Eigen::Vector3f rel = p - jaw.mouth_centre_mm;
-  const float along = std::clamp(jaw.axis.dot(rel), -static_cast<float>(jaw.mouth_half_width_mm),
-                                 static_cast<float>(jaw.mouth_half_width_mm));
+  const float along_slit = jaw.axis.dot(rel);
+  const float along =
+      std::clamp(along_slit, -static_cast<float>(jaw.mouth_half_width_mm), static_cast<float>(jaw.mouth_half_width_mm));
   const double from_slit = (rel - along * jaw.axis).norm();
   // Near the slit the divide is the level plane through it (normal = neck_normal, "down"), since
   // the slit curves back around the teeth; farther away it turns into the hinge plane.
   const double d_level = jaw.neck_normal.dot(rel);
   const double t = Smoothstep(8.0, 30.0, from_slit);
   const double d = (1.0 - t) * d_level + t * d_hinge;
-  const double half = jaw.slit_blend_mm + jaw.blend_growth * from_slit;
+  // At the corners (the outer 40 % of the slit's half-width and beyond) the divide widens by corner_blend_mm.
+  const double corner = jaw.corner_blend_mm > 0
+                            ? Smoothstep(0.6 * jaw.mouth_half_width_mm, jaw.mouth_half_width_mm, std::abs(along_slit))
+                            : 0.0;
+  const double half = jaw.slit_blend_mm + jaw.blend_growth * from_slit + jaw.corner_blend_mm * corner;
   return static_cast<float>(Smoothstep(-half, half, d));
 }
 

@@ -130,6 +130,8 @@ void MuscleRig::Validate(const std::string& source) const {
     throw Error(where + ": field 'neck_fade_mm' must be >= 0");
   if (!jaw.slide_mm_per_rad.allFinite() || jaw.slide_mm_per_rad.norm() > 100.0f)
     throw Error(where + ": field 'slide_mm_per_rad' must be finite and at most 100 mm/rad");
+  if (!(jaw.corner_blend_mm >= 0) || !(jaw.corner_blend_mm <= 100))
+    throw Error(where + ": field 'corner_blend_mm' must be within 0..100 mm");
   if (!(jaw.slit_blend_mm > 0) || !(jaw.blend_growth >= 0) || !(jaw.neck_blend_mm > 0))
     throw Error(where + ": fields 'slit_blend_mm', 'neck_blend_mm' must be > 0, 'blend_growth' >= 0");
   const Eigen::Vector3f to_mouth = jaw.mouth_centre_mm - jaw.hinge_mm;
@@ -222,6 +224,7 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
     jaw.mouth_half_width_mm = r.NumberOr("mouth_half_width_mm", 0.0);
     jaw.slit_blend_mm = r.Number("slit_blend_mm");
     jaw.blend_growth = r.Number("blend_growth");
+    jaw.corner_blend_mm = r.NumberOr("corner_blend_mm", 0.0);
     jaw.neck_point_mm = r.Vec3("neck_point_mm");
     const Eigen::Vector3f nn = r.Vec3("neck_normal");
     if (nn.norm() < 1e-6f) throw Error(r.where + ": field 'neck_normal' must be non-zero");
@@ -297,6 +300,7 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
               {"mouth_half_width_mm", R4(jaw.mouth_half_width_mm)},
               {"slit_blend_mm", R4(jaw.slit_blend_mm)},
               {"blend_growth", R4(jaw.blend_growth)},
+              {"corner_blend_mm", R4(jaw.corner_blend_mm)},
               {"neck_point_mm", Arr(jaw.neck_point_mm)},
               {"neck_normal", Arr(jaw.neck_normal)},
               {"neck_blend_mm", R4(jaw.neck_blend_mm)},
@@ -345,6 +349,8 @@ MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(cons
   const Eigen::Vector3f mouth = warp(jaw.mouth_centre_mm);
   jaw.mouth_half_width_mm =
       (warp(jaw.mouth_centre_mm + static_cast<float>(jaw.mouth_half_width_mm) * rig.jaw.axis) - mouth).norm();
+  if (rig.jaw.mouth_half_width_mm > 0)
+    jaw.corner_blend_mm = rig.jaw.corner_blend_mm * (jaw.mouth_half_width_mm / rig.jaw.mouth_half_width_mm);
   jaw.mouth_centre_mm = mouth;
   jaw.neck_point_mm = neck;
   jaw.neck_normal = (neck_end - neck).normalized();

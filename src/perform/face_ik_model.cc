@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "facecap/perform/surface_prior.h"
+
 namespace facecap::perform {
 
 std::vector<double> ToStdVector(const Eigen::VectorXd& x) { return std::vector<double>(x.data(), x.data() + x.size()); }
@@ -9,6 +11,8 @@ std::vector<double> ToStdVector(const Eigen::VectorXd& x) { return std::vector<d
 Eigen::VectorXd ToEigen(const std::vector<double>& x) {
   return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
 }
+
+FaceIkModel::FaceIkModel(const face::FaceModel& face) : face_(face), gram_(SurfaceSmoothnessGram(face)) {}
 
 DofInfo FaceIkModel::Dof(int dof) const {
   DofInfo info;

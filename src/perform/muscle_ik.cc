@@ -34,6 +34,8 @@ bool IkOptions::IsValid(std::string* error) const {
   if (!(effort_weight >= 0) || !std::isfinite(effort_weight)) return fail("effort_weight must be >= 0");
   if (!(effort_weight_underdetermined >= 0) || !std::isfinite(effort_weight_underdetermined))
     return fail("effort_weight_underdetermined must be >= 0");
+  if (!(smoothness_weight_underdetermined >= 0) || !std::isfinite(smoothness_weight_underdetermined))
+    return fail("smoothness_weight_underdetermined must be >= 0");
   if (!(finite_difference_step > 0) || !(finite_difference_step < 0.1))
     return fail("finite_difference_step must be in (0, 0.1)");
   if (!(head_rotation_prior >= 0) || !(head_shift_prior >= 0)) return fail("the head-frame priors must be >= 0");
@@ -55,6 +57,7 @@ nlohmann::json IkOptions::ToJson() const {
           {"temporal_weight", temporal_weight},
           {"effort_weight", effort_weight},
           {"effort_weight_underdetermined", effort_weight_underdetermined},
+          {"smoothness_weight_underdetermined", smoothness_weight_underdetermined},
           {"analytic_jacobian", analytic_jacobian},
           {"finite_difference_step", finite_difference_step},
           {"warm_start", warm_start},
@@ -98,6 +101,7 @@ IkOptions IkOptions::FromJson(const nlohmann::json& j, const std::string& where)
   num("temporal_weight", &o.temporal_weight);
   num("effort_weight", &o.effort_weight);
   num("effort_weight_underdetermined", &o.effort_weight_underdetermined);
+  num("smoothness_weight_underdetermined", &o.smoothness_weight_underdetermined);
   boolean("analytic_jacobian", &o.analytic_jacobian);
   num("finite_difference_step", &o.finite_difference_step);
   boolean("warm_start", &o.warm_start);
@@ -299,11 +303,15 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
       ev.targets = p.targets_mm;
   };
   const double wt = previous ? o.temporal_weight : 0.0;
-  const double we = o.effort_weight + (n > 3 * used ? o.effort_weight_underdetermined : 0.0);
+  const bool underdetermined = n > 3 * used;
+  const double we = o.effort_weight + (underdetermined ? o.effort_weight_underdetermined : 0.0);
+  const Eigen::MatrixXd* gram = model.SmoothnessGram();
+  const double ws = underdetermined && gram && gram->rows() == n ? o.smoothness_weight_underdetermined : 0.0;
   const Eigen::VectorXd rest = model.RestDofs();
   auto total_cost = [&](const std::vector<Eigen::Vector3d>& r, const Eigen::VectorXd& yy) {
     double c = ev.DataCost(r);
     if (we > 0) c += 0.5 * we * (yy.head(n) - rest).squaredNorm();
+    if (ws > 0) c += 0.5 * ws * (yy.head(n) - rest).dot(*gram * (yy.head(n) - rest));
     if (wt > 0) c += 0.5 * wt * (yy.head(n) - *previous).squaredNorm();
     if (rigid)
       c += 0.5 *
@@ -374,6 +382,10 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
     if (we > 0) {
       H.diagonal().head(n).array() += we;
       g.head(n) += we * (xk - rest);
+    }
+    if (ws > 0) {
+      H.topLeftCorner(n, n) += ws * *gram;
+      g.head(n) += ws * (*gram * (xk - rest));
     }
     if (wt > 0) {
       H.diagonal().head(n).array() += wt;

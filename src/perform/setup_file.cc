@@ -67,6 +67,7 @@ json SetupToJson(const SetupFile& s) {
   j["mesh_path"] = s.mesh_path;
   j["muscle_rig_path"] = s.muscle_rig_path;
   j["muscle_rig"] = s.muscle_rig;
+  j["actor_fit"] = s.actor_fit;
   j["correspondences"] = s.correspondences.ToJson();
   j["rbf_options"] = {{"kernel", RbfKernelName(s.rbf_options.kernel)},
                       {"shape_mm", s.rbf_options.shape_mm},
@@ -136,6 +137,7 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
   s.mesh_path = StringField(j, "mesh_path", w);
   s.muscle_rig_path = StringField(j, "muscle_rig_path", w);
   s.muscle_rig = OpaqueField(j, "muscle_rig", w);
+  s.actor_fit = OpaqueField(j, "actor_fit", w);
   if (j.contains("correspondences") && !j["correspondences"].is_null())
     s.correspondences = Correspondences::FromJson(j["correspondences"], w + "correspondences");
   if (!s.neutral_in_head_mm.empty() && s.correspondences.marker_count() > 0 &&

@@ -242,6 +242,7 @@ Status Session::SaveSetup(const std::string& path) {
     setup.neutral_in_head_mm = m.neutral_in_head_mm;
     if (!IsDefaultFace(face_.mesh_path)) setup.mesh_path = fs::absolute(face_.mesh_path).string();
     if (face_.model) setup.muscle_rig = nlohmann::json::parse(face::MuscleRigToJsonText(face_.model->rig()));
+    if (face_.model && face_.model == face_.actor_fit_model) setup.actor_fit = face_.actor_fit;
     setup.correspondences = m.correspondences;
     setup.rbf_options = m.rbf_options;
     setup.rbf = m.rbf;

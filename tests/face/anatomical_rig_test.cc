@@ -149,3 +149,33 @@ TEST(AnatomicalRig, JsonRoundTripAndBadFields) {
 
 }  // namespace
 }  // namespace facecap::face
+
+namespace facecap::face {
+namespace {
+
+// corner_blend_mm widens the jaw's mouth divide at the slit's ends only, round-trips through the
+// rig JSON, follows the mouth's width through WarpRig, and is range-checked.
+TEST(AnatomicalRig, CornerBlendWidensTheDivideAtTheCornersOnly) {
+  MuscleRig rig = MakeDefaultRig(F().mesh, F().landmarks);
+  Jaw& jaw = rig.jaw;
+  ASSERT_GT(jaw.mouth_half_width_mm, 5.0);
+  const Eigen::Vector3f c = jaw.mouth_centre_mm;
+  const float hw = static_cast<float>(jaw.mouth_half_width_mm);
+  // 1 mm below the slit: at the corner and in the middle of the mouth.
+  const Eigen::Vector3f corner = c + hw * jaw.axis + Eigen::Vector3f(0, -1, 0);
+  const Eigen::Vector3f middle = c + Eigen::Vector3f(0, -1, 0);
+  const float sharp_corner = JawMouthWeight(jaw, corner), sharp_middle = JawMouthWeight(jaw, middle);
+  jaw.corner_blend_mm = 8.0;
+  EXPECT_GT(JawMouthWeight(jaw, corner), 0.5f);
+  EXPECT_LT(JawMouthWeight(jaw, corner), sharp_corner - 0.1f);  // blended towards 1/2
+  EXPECT_FLOAT_EQ(JawMouthWeight(jaw, middle), sharp_middle);   // the slit's middle parts as before
+  const MuscleRig back = MuscleRigFromJsonText(MuscleRigToJsonText(rig), "corner.json");
+  EXPECT_NEAR(back.jaw.corner_blend_mm, 8.0, 1e-9);
+  const MuscleRig doubled = WarpRig(rig, [](const Eigen::Vector3f& p) { return Eigen::Vector3f(2.0f * p); });
+  EXPECT_NEAR(doubled.jaw.corner_blend_mm, 16.0, 1e-3);
+  rig.jaw.corner_blend_mm = -1.0;
+  EXPECT_THROW(rig.Validate("corner.json"), Error);
+}
+
+}  // namespace
+}  // namespace facecap::face

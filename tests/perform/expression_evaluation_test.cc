@@ -111,6 +111,8 @@ TEST(ExpressionEvaluationIct, Report) {
     o.pipeline.corrective.kind = kind;
     if (const char* r = std::getenv("FACECAP_EVAL_RADIUS")) o.pipeline.corrective.radius_mm = std::atof(r);
     if (const char* w = std::getenv("FACECAP_EVAL_EFFORT")) o.pipeline.ik.effort_weight = std::atof(w);
+    if (const char* w = std::getenv("FACECAP_EVAL_SMOOTH"))
+      o.pipeline.ik.smoothness_weight_underdetermined = std::atof(w);
     if (std::getenv("FACECAP_EVAL_TOFITTED")) o.pipeline.corrective.to_measured_targets = false;
     if (std::getenv("FACECAP_EVAL_NOREFINE")) o.pipeline.ik.refine_head_frame = false;
     if (const char* rig = std::getenv("FACECAP_EVAL_RIG")) o.rig_path = rig;
@@ -157,7 +159,7 @@ TEST(ExpressionEvaluationIct, ShapesAndMixes) {
   EXPECT_GT(with.overall.Explained(), 0.70);
   EXPECT_GT(without.overall.Explained(), 0.45);
   EXPECT_LT(with.mean_final_rms_mm, 0.05);  // through the markers
-  EXPECT_LT(with.mean_ik_rms_mm, 2.0);
+  EXPECT_LT(with.mean_ik_rms_mm, 2.5);      // the smoothness prior leaves more to the corrective layer (2.17 mm)
   EXPECT_LE(with.worse_than_baseline, 8);
   for (size_t i = 0; i < with.expressions.size(); ++i) {
     const auto& e = with.expressions[i];
@@ -187,6 +189,24 @@ TEST(ExpressionEvaluationIct, ShapesAndMixes) {
   }
   EXPECT_GT(mixed.Explained(), 0.65);
   EXPECT_GT(mixed.Explained(), mixed_pure.Explained());
+}
+
+// The surface smoothness prior (surface_prior.h) on ICT: measured 0.80 -> 0.83 overall at 0.3 mm^2,
+// mouthShrugUpper 0.54 -> 0.95 (above the thin plate's 0.93), browInnerUp 0.09 -> 0.25.
+TEST(ExpressionEvaluationIct, SmoothnessPriorSpreadsSmallShapes) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  EvaluationOptions smooth_options;
+  smooth_options.pipeline.ik.smoothness_weight_underdetermined = 0.3;
+  ExpressionEvaluator plain(Ict().neutral), smooth(Ict().neutral, smooth_options);
+  const EvaluationReport a = plain.EvaluateAll(Ict().shapes), b = smooth.EvaluateAll(Ict().shapes);
+  EXPECT_GT(b.overall.Explained(), a.overall.Explained() + 0.02);
+  EXPECT_LT(b.mean_final_rms_mm, 0.05);
+  for (size_t i = 0; i < b.expressions.size(); ++i) {
+    const auto& e = b.expressions[i];
+    if (e.name == "mouthShrugUpper") EXPECT_GT(e.all.Explained(), e.all.BaselineExplained());
+    if (e.name.rfind("browInnerUp", 0) == 0) EXPECT_GT(e.all.Explained(), a.expressions[i].all.Explained() + 0.1);
+  }
 }
 
 // Held out: the rig is fitted to one half of the shapes (the actor's range-of-motion take) and

@@ -69,6 +69,10 @@ struct Muscle {
 // vertices beyond the neck plane, 0 there and 1 at neck_fade_mm up the neck and under the chin (so
 // the under-chin gathers the chin's motion over that length instead of folding); with
 // neck_fade_mm = 0, a smoothstep across the neck plane itself (half-width neck_blend_mm).
+// corner_blend_mm (issue 12) widens the divide at the mouth's corners, where the slit ends: the
+// commissure follows the jaw part of the way (ICT's jawOpen moves the corners 36 % as far as the
+// lower lip), and the stretch of a mouth opened 30 deg spreads over the corner's skin instead of
+// a few triangles (0 = the sharp divide of older rigs).
 struct Jaw {
   std::string name = "jaw";
   Eigen::Vector3f hinge_mm = Eigen::Vector3f::Zero();
@@ -79,6 +83,7 @@ struct Jaw {
   double mouth_half_width_mm = 0.0;  // the slit runs this far either side of mouth_centre_mm along the axis
   double slit_blend_mm = 0.4;
   double blend_growth = 0.25;
+  double corner_blend_mm = 0.0;  // extra half-width of the divide at and beyond the slit's ends
   Eigen::Vector3f neck_point_mm = Eigen::Vector3f::Zero();
   Eigen::Vector3f neck_normal = -Eigen::Vector3f::UnitY();  // unit, pointing away from the jaw
   double neck_blend_mm = 12.0;

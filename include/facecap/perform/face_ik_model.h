@@ -10,7 +10,8 @@ namespace facecap::perform {
 
 class FaceIkModel : public IkModel {
  public:
-  explicit FaceIkModel(const face::FaceModel& face) : face_(face) {}  // keeps a reference
+  // Keeps a reference; computes the smoothness Gram matrix of the face's DOFs (surface_prior.h).
+  explicit FaceIkModel(const face::FaceModel& face);
 
   int DofCount() const override { return face_.DofCount(); }
   DofInfo Dof(int dof) const override;
@@ -20,11 +21,13 @@ class FaceIkModel : public IkModel {
                       Eigen::MatrixXd* jacobian) const override;
   bool Influences(int dof, int vertex) const override;
   PaperJoint Joint(int dof, const Eigen::VectorXd& dofs) const override;
+  const Eigen::MatrixXd* SmoothnessGram() const override { return &gram_; }
 
   const face::FaceModel& face() const { return face_; }
 
  private:
   const face::FaceModel& face_;
+  Eigen::MatrixXd gram_;
 };
 
 // std::vector <-> Eigen for DOF vectors.

@@ -58,6 +58,9 @@ class IkModel {
     (void)jacobian;
     return false;
   }
+  // The DOFs' surface smoothness Gram matrix G (surface_prior.h: the thin-plate energy of the
+  // surface displacement is c^T G c), for the DLS prior; nullptr when the model has none.
+  virtual const Eigen::MatrixXd* SmoothnessGram() const { return nullptr; }
   // Whether DOF `dof` can move vertex `vertex` at all (its zone of influence, at rest).
   virtual bool Influences(int dof, int vertex) const = 0;
   // The paper's joint description (eqs. 2 and 3) of DOF `dof` at the current DOF values.

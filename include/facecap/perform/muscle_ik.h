@@ -53,6 +53,12 @@ struct IkOptions {
   // the default 37-muscle rig with the 12 markers). 3 mm^2: on ICT's shapes it raised the explained
   // variance on each half of the shapes alike (docs/perform.md, "Real expressions").
   double effort_weight_underdetermined = 3.0;
+  // w_s, mm^2: the surface smoothness prior 0.5 w_s (phi - rest)^T G (phi - rest) (surface_prior.h:
+  // of the mixes that fit the markers, the one whose surface displacement bends least), added when
+  // the solve is underdetermined and the model has a Gram matrix (0 = off, the default). 0.3 lifts
+  // ICT's shapes 0.80 -> 0.83 but leaves held-out groups as they were and lowers the synthetic
+  // subject's own expressions (docs/perform.md, "Real expressions"), so it is an option.
+  double smoothness_weight_underdetermined = 0.0;
   bool analytic_jacobian = true;         // use the model's derivative when it has one
   double finite_difference_step = 1e-5;  // DOF units
   bool warm_start = true;                // MuscleIk: start from the previous frame's solution

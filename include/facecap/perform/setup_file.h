@@ -43,6 +43,9 @@ struct SetupFile {
   std::string mesh_path;        // empty = the default face
   std::string muscle_rig_path;  // empty = the rig in `muscle_rig`, or the default rig
   nlohmann::json muscle_rig;    // face's rig JSON (MuscleRigToJsonText); null = by path
+  // How `muscle_rig` was fitted to the actor (rom_take.h, RomFit::ToJson: the take, its neutral and
+  // holds, the IK residual before and after); null = not fitted.
+  nlohmann::json actor_fit;
 
   // Mapping and IK (sec. 6).
   Correspondences correspondences;

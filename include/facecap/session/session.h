@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@
 #include "facecap/perform/correspondences.h"
 #include "facecap/perform/frame_latency.h"
 #include "facecap/perform/rbf.h"
+#include "facecap/perform/rom_take.h"
 #include "facecap/perform/setup_file.h"
 #include "facecap/session/export.h"
 #include "facecap/session/jobs.h"
@@ -84,6 +86,10 @@ struct FacePart {
   std::string rig_path;                          // where the rig came from / is saved to
   bool rig_edited = false;                       // edited or carried, not saved yet
   std::vector<face::Expression> expressions;
+  // The last actor calibration (FitActorRig): the model it made and its record for the setup file
+  // (perform::RomFit::ToJson); SaveSetup writes the record while that model is the face's.
+  std::shared_ptr<const face::FaceModel> actor_fit_model;
+  nlohmann::json actor_fit;
   int revision = 0;
 };
 
@@ -239,6 +245,13 @@ class Session {
   Status SaveSetup(const std::string& path);
   // Loads a setup file; when it names another mesh, that mesh is loaded (the handle covers it).
   JobHandle LoadSetup(const std::string& path);
+  // Calibrates the rig to the actor (issue 12): the loaded marker take as a range-of-motion take
+  // (perform/rom_take.h: its neutral and held expressions, given as frame ranges or found), carried
+  // into mesh space by the mapping's pairs and RBF, fits each muscle's attachment, zone and fall-off
+  // (perform::FitRigToActor). The fitted rig becomes the face's (unsaved, like an edit) and
+  // SaveSetup stores it inline with the fit's record. Fails with the reason when there is no take,
+  // no face model or no fitted mapping, or the take has no hold.
+  JobHandle FitActorRig(const perform::RomDescription& rom, const perform::ActorFitOptions& options = {});
 
   // --- Performing ---
   void SetIkSolver(perform::IkSolverKind solver);

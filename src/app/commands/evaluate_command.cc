@@ -1,6 +1,7 @@
 // `facecap evaluate`: issue 12's evaluation protocol on a neutral mesh and its expression meshes
 // (perform/expression_evaluation.h): explained variance per expression and region, beside the
 // thin-plate RBF baseline, with perfect tracking.
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -20,7 +21,8 @@ using namespace facecap::perform;
 const char* kUsage =
     "facecap evaluate --neutral NEUTRAL.obj --expressions DIR [--shapes a,b,...] [--exclude a,b,...]\n"
     "                 [--layout LAYOUT.json] [--rig RIG.json | --mesh-rig RIG.json]\n"
-    "                 [--corrective none|surface] [--radius MM] [--no-head-refine] [--markdown OUT.md] [--json]\n"
+    "                 [--corrective none|surface] [--radius MM] [--effort MM2] [--smooth MM2] [--no-head-refine]\n"
+    "                 [--markdown OUT.md] [--json] [--verbose]\n"
     "  Measures how faithfully the face model + IK reproduce real expressions (issue 12): markers on\n"
     "  the vertices auto-suggest picks on the neutral, moved exactly as each expression moves them,\n"
     "  solved as `facecap perform` does; every vertex moved > 0.5 mm is compared with the scan.\n"
@@ -32,9 +34,12 @@ const char* kUsage =
     "  --mesh-rig FILE           a rig already on the neutral mesh (e.g. from facecap fit-rig)\n"
     "  --corrective KIND         the layer after the IK: surface (default) or none (pure muscles)\n"
     "  --radius MM               the corrective layer's support (surface mm)\n"
+    "  --effort MM2              the IK's effort prior for an underdetermined solve (mm^2)\n"
+    "  --smooth MM2              the IK's surface smoothness prior for an underdetermined solve (mm^2)\n"
     "  --no-head-refine          solve without the IK's head-frame refinement\n"
     "  --markdown FILE           also write the tables (markdown) to FILE\n"
-    "  --json                    print a JSON report instead of the tables\n";
+    "  --json                    print a JSON report instead of the tables\n"
+    "  --verbose                 also print each expression's marker moves, IK residuals and DOFs\n";
 
 std::set<std::string> SplitList(const std::string& s) {
   std::set<std::string> out;
@@ -55,10 +60,10 @@ nlohmann::json SumsJson(const ScoreSums& s) {
 }
 
 int Run(const std::vector<std::string>& argv) {
-  Args args(
-      argv,
-      {"neutral", "expressions", "shapes", "exclude", "layout", "rig", "mesh-rig", "corrective", "radius", "markdown"},
-      {"json", "no-head-refine"});
+  Args args(argv,
+            {"neutral", "expressions", "shapes", "exclude", "layout", "rig", "mesh-rig", "corrective", "radius",
+             "markdown", "effort", "smooth"},
+            {"json", "no-head-refine", "verbose"});
   const ExpressionSet set = LoadExpressionSet(args.Require("neutral"), args.Require("expressions"));
   std::vector<ExpressionShape> shapes;
   const std::set<std::string> only = SplitList(args.Get("shapes")), exclude = SplitList(args.Get("exclude"));
@@ -78,6 +83,9 @@ int Run(const std::vector<std::string>& argv) {
   }
   options.pipeline.corrective.radius_mm = args.GetDouble("radius", options.pipeline.corrective.radius_mm);
   if (args.Has("no-head-refine")) options.pipeline.ik.refine_head_frame = false;
+  IkOptions& ik = options.pipeline.ik;
+  ik.effort_weight_underdetermined = args.GetDouble("effort", ik.effort_weight_underdetermined, 0.0, 1e6);
+  ik.smoothness_weight_underdetermined = args.GetDouble("smooth", ik.smoothness_weight_underdetermined, 0.0, 1e9);
 
   ExpressionEvaluator evaluator(set.neutral, options);
   const EvaluationReport report = evaluator.EvaluateAll(shapes);
@@ -105,6 +113,17 @@ int Run(const std::vector<std::string>& argv) {
   } else {
     std::printf("%s", report.Markdown().c_str());
   }
+  if (args.Has("verbose"))
+    for (const auto& e : report.expressions) {
+      std::printf("%-16s", e.name.c_str());
+      for (size_t i = 0; i < e.marker_move_mm.size(); ++i)
+        std::printf(" %s %.1f/%.1f", evaluator.marker_names()[i].substr(0, 7).c_str(), e.marker_move_mm[i],
+                    e.marker_ik_residual_mm[i]);
+      std::printf("\n    dofs:");
+      for (int d = 0; d < e.dofs.size(); ++d)
+        if (std::abs(e.dofs(d)) > 0.05) std::printf(" %s=%.2f", evaluator.face().DofName(d).c_str(), e.dofs(d));
+      std::printf("\n");
+    }
   return 0;
 }
 
