@@ -69,6 +69,7 @@ json SetupToJson(const SetupFile& s) {
   j["muscle_rig"] = s.muscle_rig;
   j["character"] =
       s.character_path.empty() ? json(nullptr) : json{{"path", s.character_path}, {"shapes", s.character_shapes}};
+  j["actor_fit"] = s.actor_fit;
   j["correspondences"] = s.correspondences.ToJson();
   j["rbf_options"] = {{"kernel", RbfKernelName(s.rbf_options.kernel)},
                       {"shape_mm", s.rbf_options.shape_mm},
@@ -153,6 +154,7 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
     }
     if (!s.mesh_path.empty()) throw Error(w + "character: a setup names a mesh_path or a character, not both");
   }
+  s.actor_fit = OpaqueField(j, "actor_fit", w);
   if (j.contains("correspondences") && !j["correspondences"].is_null())
     s.correspondences = Correspondences::FromJson(j["correspondences"], w + "correspondences");
   if (!s.neutral_in_head_mm.empty() && s.correspondences.marker_count() > 0 &&

@@ -48,6 +48,9 @@ struct SetupFile {
   // "character": {"path": ..., "shapes": [...]} (null: none), paths like mesh_path.
   std::string character_path;
   std::vector<std::string> character_shapes;
+  // How `muscle_rig` was fitted to the actor (rom_take.h, RomFit::ToJson: the take, its neutral and
+  // holds, the IK residual before and after); null = not fitted.
+  nlohmann::json actor_fit;
 
   // Mapping and IK (sec. 6).
   Correspondences correspondences;
