@@ -12,7 +12,10 @@ Eigen::VectorXd ToEigen(const std::vector<double>& x) {
   return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
 }
 
-FaceIkModel::FaceIkModel(const face::FaceModel& face) : face_(face), gram_(SurfaceSmoothnessGram(face)) {}
+const Eigen::MatrixXd* FaceIkModel::SmoothnessGram() const {
+  std::call_once(gram_once_, [this] { gram_ = SurfaceSmoothnessGram(face_); });
+  return &gram_;
+}
 
 DofInfo FaceIkModel::Dof(int dof) const {
   DofInfo info;

@@ -305,8 +305,9 @@ IkSummary SolveDampedLeastSquares(Evaluator& ev, const IkOptions& o, Eigen::Vect
   const double wt = previous ? o.temporal_weight : 0.0;
   const bool underdetermined = n > 3 * used;
   const double we = o.effort_weight + (underdetermined ? o.effort_weight_underdetermined : 0.0);
-  const Eigen::MatrixXd* gram = model.SmoothnessGram();
-  const double ws = underdetermined && gram && gram->rows() == n ? o.smoothness_weight_underdetermined : 0.0;
+  const bool smooth = underdetermined && o.smoothness_weight_underdetermined > 0;
+  const Eigen::MatrixXd* gram = smooth ? model.SmoothnessGram() : nullptr;
+  const double ws = smooth && gram && gram->rows() == n ? o.smoothness_weight_underdetermined : 0.0;
   const Eigen::VectorXd rest = model.RestDofs();
   auto total_cost = [&](const std::vector<Eigen::Vector3d>& r, const Eigen::VectorXd& yy) {
     double c = ev.DataCost(r);

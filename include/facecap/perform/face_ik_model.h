@@ -3,6 +3,8 @@
 // muscle's origin is its bone point (eq. 2), a sphincter's its centre, the jaw its hinge axis (eq. 3).
 #pragma once
 
+#include <mutex>
+
 #include "facecap/face/face_model.h"
 #include "facecap/perform/ik_model.h"
 
@@ -10,8 +12,9 @@ namespace facecap::perform {
 
 class FaceIkModel : public IkModel {
  public:
-  // Keeps a reference; computes the smoothness Gram matrix of the face's DOFs (surface_prior.h).
-  explicit FaceIkModel(const face::FaceModel& face);
+  // Keeps a reference. The smoothness Gram matrix of the face's DOFs (surface_prior.h) is computed
+  // at its first use (0.1-0.2 s; only the IK's smoothness prior needs it, off by default).
+  explicit FaceIkModel(const face::FaceModel& face) : face_(face) {}
 
   int DofCount() const override { return face_.DofCount(); }
   DofInfo Dof(int dof) const override;
@@ -21,13 +24,14 @@ class FaceIkModel : public IkModel {
                       Eigen::MatrixXd* jacobian) const override;
   bool Influences(int dof, int vertex) const override;
   PaperJoint Joint(int dof, const Eigen::VectorXd& dofs) const override;
-  const Eigen::MatrixXd* SmoothnessGram() const override { return &gram_; }
+  const Eigen::MatrixXd* SmoothnessGram() const override;  // thread-safe
 
   const face::FaceModel& face() const { return face_; }
 
  private:
   const face::FaceModel& face_;
-  Eigen::MatrixXd gram_;
+  mutable std::once_flag gram_once_;
+  mutable Eigen::MatrixXd gram_;
 };
 
 // std::vector <-> Eigen for DOF vectors.
