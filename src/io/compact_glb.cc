@@ -257,20 +257,21 @@ CompactGlbReport CompactGlbWriter::Finish() {
     normal_basis = q.ldlt().solve(p.transpose()).transpose();
   }
 
-  // 4. One target per component, scaled by its largest |weight| so the animated weights stay in
-  // [-1, 1]: glTF does not bound morph weights, and Blender's importer widens each shape key's
-  // slider range to its animated weights (its sliders allow [-10, 10]). Splitting a component
-  // into a positive and a negated target would store it twice.
+  // 4. Players (Blender's shape keys among them) clamp morph weights to [0, 1]: each component
+  // becomes a target scaled by its largest weight and, where its weights go negative, a negated
+  // one, with weights max(w, 0) / scale and max(-w, 0) / scale. Both are linear in w between
+  // keys, so the blend between keys is unchanged.
   struct SignedTarget {
     int component;
-    double scale;  // > 0: the target is scale * component
+    double scale;  // signed: the target is scale * component
   };
   std::vector<SignedTarget> targets;
   for (int k = 0; k < nk; ++k) {
-    double peak = 0;
+    double lo = 0, hi = 0;
     for (const auto& w : weights)
-      if (k < w.size()) peak = std::max(peak, std::abs(w(k)));
-    if (peak > 1e-12) targets.push_back({k, peak});
+      if (k < w.size()) lo = std::min(lo, w(k)), hi = std::max(hi, w(k));
+    if (hi > 1e-12) targets.push_back({k, hi});
+    if (lo < -1e-12) targets.push_back({k, lo});
   }
   const int nt = static_cast<int>(targets.size());
   report.components = nt;
@@ -327,7 +328,7 @@ CompactGlbReport CompactGlbWriter::Finish() {
     }
     prim.targets.push_back(target);
     char name[32];
-    std::snprintf(name, sizeof(name), "component_%03d", k);
+    std::snprintf(name, sizeof(name), "component_%03d%c", k, scale > 0 ? '+' : '-');
     target_names.emplace_back(std::string(name));
   }
   tinygltf::Mesh mesh;
@@ -366,7 +367,8 @@ CompactGlbReport CompactGlbWriter::Finish() {
       for (int t = 0; t < nt; ++t) {
         const int k = targets[t].component;
         const double wk = k < weights[f].size() ? weights[f](k) : 0.0;
-        w[static_cast<size_t>(f) * nt + t] = static_cast<float>(std::clamp(wk / targets[t].scale, -1.0, 1.0));
+        const double part = targets[t].scale > 0 ? std::max(wk, 0.0) : std::max(-wk, 0.0);
+        w[static_cast<size_t>(f) * nt + t] = static_cast<float>(std::min(1.0, part / std::abs(targets[t].scale)));
       }
     const int out_view = gltf::AddView(&model, w.data(), w.size() * sizeof(float), 0);
     const int out_acc =

@@ -94,7 +94,8 @@ struct CompactGlbOptions {
 
 struct CompactGlbReport {
   int frames = 0;
-  int components = 0;        // morph targets written (one per component; weights in [-1, 1])
+  int components = 0;        // morph targets written (a component whose weights take both signs
+                             // is two: players clamp weights to [0, 1])
   int components_grown = 0;  // added while verifying frames outside the subsample
   int moving_vertices = 0;   // vertices that move at all (the sparse targets' entries)
   int vertices = 0;
