@@ -257,7 +257,8 @@ CompactGlbReport CompactGlbWriter::Finish() {
     normal_basis = q.ldlt().solve(p.transpose()).transpose();
   }
 
-  // 4. Players (Blender's shape keys among them) clamp morph weights to [0, 1]: each component
+  // 4. Players clamp morph weights to [0, 1] (Blender 3.4's importer widens a shape key's range to
+  // its first animated weight only, so a signed weight in [-1, 1] plays up to 7 mm off): each component
   // becomes a target scaled by its largest weight and, where its weights go negative, a negated
   // one, with weights max(w, 0) / scale and max(-w, 0) / scale. Both are linear in w between
   // keys, so the blend between keys is unchanged.

@@ -82,10 +82,11 @@ void Session::MakeTrackingWorker(const StereoFrame& frame) {
     t.worker->set_on_tracked([feed = live_feed_](const TrackedFrame& tracked, double captured_s) {
       feed->Push(LiveMarkers(tracked, captured_s));
     });
-    t.tap_token = frame_tap_->Subscribe(
-        [weak = std::weak_ptr<TrackWorker>(t.worker)](const StereoFrame& frame, double captured_s) {
-          if (auto worker = weak.lock()) worker->SubmitFrame(frame.Clone(), captured_s);
-        });
+    if (t.from_capture)
+      t.tap_token = frame_tap_->Subscribe(
+          [weak = std::weak_ptr<TrackWorker>(t.worker)](const StereoFrame& frame, double captured_s) {
+            if (auto worker = weak.lock()) worker->SubmitFrame(frame.Clone(), captured_s);
+          });
     t.worker->SetFrozen(t.frozen || !t.enabled);
     ++t.worker_revision;
     ++t.revision;
@@ -96,6 +97,13 @@ void Session::MakeTrackingWorker(const StereoFrame& frame) {
     ++t.revision;
     log_.Error(std::string("cannot start tracking: ") + e.what());
   }
+}
+
+void Session::SetTrackingFromCapture(bool from_capture) {
+  if (tracking_.from_capture == from_capture) return;
+  tracking_.from_capture = from_capture;
+  DropTrackingWorker();  // the next frame builds it with the other feed
+  ++tracking_.revision;
 }
 
 void Session::SetTrackingEnabled(bool enabled) {

@@ -2,6 +2,8 @@
 // Xvfb, and the picture checked: both camera images are in the central area and show the face.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "app_test_util.h"
@@ -46,14 +48,18 @@ TEST(CaptureStep, TheSyntheticSubjectShowsInBothCameraPreviews) {
   EXPECT_LT(SkinFraction(shot, cv::Rect(5, 40, kLeftColumnPx - 10, shot.rows - 80)), 0.01);
 }
 
-TEST(CaptureStep, AMalformedSourceSpecIsReportedAndTheStudioRuns) {
+// A typo on the command line is refused with the spec's grammar before a window opens (like every
+// other bad start-up option); a source that is well formed but cannot open is reported in the
+// running studio (below).
+TEST(CaptureStep, AMalformedSourceSpecIsRefusedBeforeAWindowOpens) {
   const std::string dir = ScratchDir("capture_step_bad_source");
   const auto run = RunFacecap("--step Capture --source frobnicate:3 --size 800x600 --screenshot " + dir + "/s.png",
                               dir + "/log.txt", true);
   if (NoStudio(run)) GTEST_SKIP();
-  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("--source 'frobnicate:3'"), std::string::npos) << run.output;
-  EXPECT_FALSE(cv::imread(dir + "/s.png").empty());
+  EXPECT_NE(run.output.find("expected synth[:SEED]"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/s.png"));
 }
 
 TEST(CaptureStep, AMissingTakeIsReportedNotFatal) {

@@ -73,6 +73,7 @@ TEST(CommandPaths, TrackWritesWhatTheStudiosLiveTrackerFindsFrameForFrame) {
   options.filter.kind = FilterKind::kNone;
   options.neutral_frames = 3;
   s.SetTrackerOptions(options);
+  s.SetTrackingFromCapture(false);  // every frame in order, handed over as the view does without a tap
   ImageSequenceSource files(left, right, 30.0);
   ASSERT_TRUE(files.Open().ok());
   ASSERT_TRUE(files.Start().ok());

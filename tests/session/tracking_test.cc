@@ -77,6 +77,7 @@ void Prepare(Session& s, const StereoRig& rig, const MarkerLayout& layout) {
   options.filter.kind = FilterKind::kNone;
   options.neutral_frames = 3;
   s.SetTrackerOptions(options);
+  s.SetTrackingFromCapture(false);  // the test's frames, not the open source's
 }
 
 // Hands one frame to the live tracker and polls until its result is the session's markers.

@@ -256,7 +256,11 @@ class Session {
   // The live tracker runs on a worker thread over the open source's frames: TrackFrame hands it
   // the newest (dropped when it is busy or frozen; the first frame builds it), Poll publishes its
   // results as markers(). Changing the source, the layout or the options drops the worker.
+  // By default the worker takes the source's frames on the capture thread (frame_tap(), the live
+  // path of issue 13) and TrackFrame's frame only builds it; SetTrackingFromCapture(false) makes
+  // TrackFrame its only feed (frames that are not the source's: tests, a filtering UI).
   void TrackFrame(const StereoFrame& frame, int64_t sequence, const perform::CaptureClock& clock);
+  void SetTrackingFromCapture(bool from_capture);
   void SetTrackingEnabled(bool enabled);
   // A marker layout file ("" = the default layout); a bad file fails with its message, the layout
   // in use stays.

@@ -37,6 +37,7 @@ struct TrackingPart {
   // The frame tap feeds the worker from the capture thread (live_feed.h; 0: not subscribed, the
   // UI's TrackFrame submits instead).
   int tap_token = 0;
+  bool from_capture = true;      // subscribe the worker to the frame tap (Session::SetTrackingFromCapture)
   bool frozen = false;           // frames are dropped; the last result stays
   std::optional<StereoRig> rig;  // what the worker uses (epipolar overlays)
   std::string rig_description;   // which rig that is, for the panel
