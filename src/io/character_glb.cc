@@ -152,39 +152,14 @@ GltfExportReport ExportCharacterGlb(const perform::Character& c, const Character
   extras["targetNames"] = tinygltf::Value(names);
   mesh.extras = tinygltf::Value(extras);
   model.meshes.push_back(mesh);
-  tinygltf::Node node;
-  node.name = c.name;
-  node.mesh = 0;
-  model.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.name = "facecap";
-  scene.nodes.push_back(0);
-  model.scenes.push_back(scene);
-  model.defaultScene = 0;
-  std::vector<float> times(nf), w(static_cast<size_t>(nf) * nk);
-  for (int f = 0; f < nf; ++f) {
-    times[f] = static_cast<float>(a.times_s[f] - a.times_s.front());
-    if (f > 0 && !(times[f] > times[f - 1])) times[f] = std::nextafter(times[f - 1], 1e30f);
+  gltf::AddSingleNodeScene(&model, c.name);
+  std::vector<float> w(static_cast<size_t>(nf) * nk);
+  for (int f = 0; f < nf; ++f)
     for (int k = 0; k < nk; ++k) w[static_cast<size_t>(f) * nk + k] = static_cast<float>(a.weights[f][k]);
-  }
   tinygltf::Animation anim;
   anim.name = c.name + "_performance";
-  const int in_view = gltf::AddView(&model, times.data(), times.size() * 4, 0);
-  const int in_acc = gltf::AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, nf,
-                                       {times.front()}, {times.back()});
-  const int out_view = gltf::AddView(&model, w.data(), w.size() * 4, 0);
-  const int out_acc =
-      gltf::AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, w.size());
-  tinygltf::AnimationSampler sampler;
-  sampler.input = in_acc;
-  sampler.output = out_acc;
-  sampler.interpolation = "LINEAR";
-  anim.samplers.push_back(sampler);
-  tinygltf::AnimationChannel channel;
-  channel.sampler = 0;
-  channel.target_node = 0;
-  channel.target_path = "weights";
-  anim.channels.push_back(channel);
+  const int in_acc = gltf::AddKeyTimes(&model, a.times_s);
+  gltf::AddWeightsChannel(&model, &anim, 0, in_acc, w);
   gltf::AddNodeTrsChannels(&model, &anim, 0, in_acc, a.head_rotations, a.head_translations_mm, u);
   model.animations.push_back(anim);
   const std::string bytes = gltf::ToGlbBytes(&model, path);
@@ -194,7 +169,7 @@ GltfExportReport ExportCharacterGlb(const perform::Character& c, const Character
   r.vertices = nv;
   r.triangles = static_cast<int>(c.neutral.triangles.size());
   r.bytes = bytes.size();
-  r.duration_s = times.back();
+  r.duration_s = model.accessors[in_acc].maxValues[0];
   return r;
 }
 

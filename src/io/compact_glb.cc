@@ -342,26 +342,11 @@ CompactGlbReport CompactGlbWriter::Finish() {
     mesh.extras = tinygltf::Value(extras);
   }
   model.meshes.push_back(mesh);
-  tinygltf::Node node;
-  node.name = name_;
-  node.mesh = 0;
-  model.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.name = "facecap";
-  scene.nodes.push_back(0);
-  model.scenes.push_back(scene);
-  model.defaultScene = 0;
+  gltf::AddSingleNodeScene(&model, name_);
 
-  const double t0 = times_s_.front();
-  std::vector<float> times(frames_);
-  for (int f = 0; f < frames_; ++f) times[f] = static_cast<float>(times_s_[f] - t0);
-  for (int f = 1; f < frames_; ++f)  // float rounding must not make two keys equal
-    if (!(times[f] > times[f - 1])) times[f] = std::nextafter(times[f - 1], 1e30f);
   tinygltf::Animation anim;
   anim.name = name_ + "_performance";
-  const int in_view = gltf::AddView(&model, times.data(), times.size() * sizeof(float), 0);
-  const int in_acc = gltf::AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR,
-                                       times.size(), {times.front()}, {times.back()});
+  const int in_acc = gltf::AddKeyTimes(&model, times_s_);
   if (nt > 0) {
     std::vector<float> w(static_cast<size_t>(frames_) * nt, 0.f);
     for (int f = 0; f < frames_; ++f)
@@ -371,26 +356,14 @@ CompactGlbReport CompactGlbWriter::Finish() {
         const double part = targets[t].scale > 0 ? std::max(wk, 0.0) : std::max(-wk, 0.0);
         w[static_cast<size_t>(f) * nt + t] = static_cast<float>(std::min(1.0, part / std::abs(targets[t].scale)));
       }
-    const int out_view = gltf::AddView(&model, w.data(), w.size() * sizeof(float), 0);
-    const int out_acc =
-        gltf::AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, w.size());
-    tinygltf::AnimationSampler sampler;
-    sampler.input = in_acc;
-    sampler.output = out_acc;
-    sampler.interpolation = "LINEAR";
-    anim.samplers.push_back(sampler);
-    tinygltf::AnimationChannel channel;
-    channel.sampler = 0;
-    channel.target_node = 0;
-    channel.target_path = "weights";
-    anim.channels.push_back(channel);
+    gltf::AddWeightsChannel(&model, &anim, 0, in_acc, w);
   }
   gltf::AddNodeTrsChannels(&model, &anim, 0, in_acc, head_rotations_, head_translations_mm_, u);
   if (!anim.channels.empty()) model.animations.push_back(anim);
   const std::string bytes = gltf::ToGlbBytes(&model, path_);
   WriteFileAtomically(path_, bytes);
   report.bytes = bytes.size();
-  report.duration_s = times.back();
+  report.duration_s = model.accessors[in_acc].maxValues[0];
   report.temp_bytes = temp_bytes_;
   return report;
 }

@@ -89,6 +89,44 @@ std::vector<Eigen::Vector3f> UnitVertexNormals(const std::vector<Eigen::Vector3f
   return n;
 }
 
+void AddSingleNodeScene(tinygltf::Model* model, const std::string& name) {
+  tinygltf::Node node;
+  node.name = name;
+  node.mesh = 0;
+  model->nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.name = "facecap";
+  scene.nodes.push_back(static_cast<int>(model->nodes.size()) - 1);
+  model->scenes.push_back(scene);
+  model->defaultScene = 0;
+}
+
+int AddKeyTimes(tinygltf::Model* model, const std::vector<double>& times_s) {
+  std::vector<float> times(times_s.size());
+  for (size_t k = 0; k < times.size(); ++k) {
+    times[k] = static_cast<float>(times_s[k] - times_s.front());
+    if (k > 0 && !(times[k] > times[k - 1])) times[k] = std::nextafter(times[k - 1], 1e30f);
+  }
+  const int view = AddView(model, times.data(), times.size() * sizeof(float), 0);
+  return AddAccessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, times.size(), {times.front()},
+                     {times.back()});
+}
+
+void AddWeightsChannel(tinygltf::Model* model, tinygltf::Animation* animation, int node, int input_accessor,
+                       const std::vector<float>& weights) {
+  const int view = AddView(model, weights.data(), weights.size() * sizeof(float), 0);
+  tinygltf::AnimationSampler sampler;
+  sampler.input = input_accessor;
+  sampler.output = AddAccessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, weights.size());
+  sampler.interpolation = "LINEAR";
+  animation->samplers.push_back(sampler);
+  tinygltf::AnimationChannel channel;
+  channel.sampler = static_cast<int>(animation->samplers.size()) - 1;
+  channel.target_node = node;
+  channel.target_path = "weights";
+  animation->channels.push_back(channel);
+}
+
 void AddNodeTrsChannels(tinygltf::Model* model, tinygltf::Animation* animation, int node, int input_accessor,
                         const std::vector<Eigen::Quaternionf>& rotations,
                         const std::vector<Eigen::Vector3f>& translations, float scale) {

@@ -34,6 +34,14 @@ int AddSparseVec3(tinygltf::Model* model, size_t count, int indices_view, size_t
 // Unit normals for the mesh (a vertex in no triangle gets +Z, as the validator wants unit length).
 std::vector<Eigen::Vector3f> UnitVertexNormals(const std::vector<Eigen::Vector3f>& positions_mm,
                                                const std::vector<Eigen::Vector3i>& triangles);
+// One node showing mesh 0, named `name`, as the default scene ("facecap").
+void AddSingleNodeScene(tinygltf::Model* model, const std::string& name);
+// The animation keys' times in seconds from the first key as a float accessor (an animation
+// sampler's input); float rounding never makes two keys equal. Returns its index.
+int AddKeyTimes(tinygltf::Model* model, const std::vector<double>& times_s);
+// A LINEAR morph-weights channel for `node`: `weights` holds each key's target weights in a row.
+void AddWeightsChannel(tinygltf::Model* model, tinygltf::Animation* animation, int node, int input_accessor,
+                       const std::vector<float>& weights);
 // Adds rotation and translation channels for `node` to `animation` from per-key poses (the
 // sampler input accessor is shared with the weights). Quaternions are normalised.
 void AddNodeTrsChannels(tinygltf::Model* model, tinygltf::Animation* animation, int node, int input_accessor,

@@ -171,40 +171,17 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
   mesh.extras = tinygltf::Value(extras);
   model.meshes.push_back(mesh);
 
-  tinygltf::Node node;
-  node.name = animation.name;
-  node.mesh = 0;
-  model.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.name = "facecap";
-  scene.nodes.push_back(0);
-  model.scenes.push_back(scene);
-  model.defaultScene = 0;
+  gltf::AddSingleNodeScene(&model, animation.name);
 
   // The weights animation: at key time k the weights are one-hot on target k.
-  const double t0 = animation.times_s[keys[0]];
-  std::vector<float> times(nk);
-  for (int k = 0; k < nk; ++k) times[k] = static_cast<float>(animation.times_s[keys[k]] - t0);
+  std::vector<double> key_times_s(nk);
+  for (int k = 0; k < nk; ++k) key_times_s[k] = animation.times_s[keys[k]];
   std::vector<float> weights(static_cast<size_t>(nk) * nk, 0.f);
   for (int k = 0; k < nk; ++k) weights[static_cast<size_t>(k) * nk + k] = 1.f;
-  const int in_view = AddView(&model, times.data(), times.size() * sizeof(float), 0);
-  const int in_acc = AddAccessor(&model, in_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, times.size(),
-                                 {times.front()}, {times.back()});
-  const int out_view = AddView(&model, weights.data(), weights.size() * sizeof(float), 0);
-  const int out_acc =
-      AddAccessor(&model, out_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, weights.size());
   tinygltf::Animation anim;
   anim.name = animation.name + "_performance";
-  tinygltf::AnimationSampler sampler;
-  sampler.input = in_acc;
-  sampler.output = out_acc;
-  sampler.interpolation = "LINEAR";
-  anim.samplers.push_back(sampler);
-  tinygltf::AnimationChannel channel;
-  channel.sampler = 0;
-  channel.target_node = 0;
-  channel.target_path = "weights";
-  anim.channels.push_back(channel);
+  const int in_acc = gltf::AddKeyTimes(&model, key_times_s);
+  gltf::AddWeightsChannel(&model, &anim, 0, in_acc, weights);
   {  // the head's rigid motion at the same keys
     std::vector<Eigen::Quaternionf> rotations;
     std::vector<Eigen::Vector3f> translations;
@@ -223,7 +200,7 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
   report.vertices = nv;
   report.triangles = static_cast<int>(animation.triangles.size());
   report.bytes = bytes.size();
-  report.duration_s = times.back();
+  report.duration_s = model.accessors[in_acc].maxValues[0];
   return report;
 }
 
