@@ -17,21 +17,14 @@
 #include "facecap/face/face_model.h"
 #include "facecap/io/marker_csv.h"
 #include "facecap/tracking/marker_layout.h"
+#include "layout_vertices.h"
 
 namespace facecap::testing {
 
 inline int WriteRomTakeCsv(const face::FaceModel& face, const std::string& path, unsigned seed = 1,
                            double noise_mm = 0.05) {
   const MarkerLayout layout = LoadDefaultTrackingLayout();
-  std::vector<int> vertex;
-  for (const auto& m : layout.markers) {
-    int best = 0;
-    for (int v = 0; v < face.rest().VertexCount(); ++v)
-      if ((face.rest().positions_mm[v].cast<double>() - m.position_mm).squaredNorm() <
-          (face.rest().positions_mm[best].cast<double>() - m.position_mm).squaredNorm())
-        best = v;
-    vertex.push_back(best);
-  }
+  const std::vector<int> vertex = testing::NearestLayoutVertices(face.rest(), layout);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-2.5f, 2.5f);
   std::normal_distribution<double> noise(0.0, noise_mm);

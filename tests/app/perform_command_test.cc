@@ -18,6 +18,7 @@
 #include "facecap/perform/face_ik_model.h"
 #include "facecap/perform/face_loading.h"
 #include "facecap/tracking/marker_layout.h"
+#include "layout_vertices.h"
 
 namespace facecap {
 namespace {
@@ -43,15 +44,7 @@ struct Take {
 // Writes the tracker's CSV for `frames` frames of the default face (first 5 frames neutral).
 Take MakeTake(const face::FaceModel& model, const std::string& dir, int frames) {
   const MarkerLayout layout = LoadDefaultTrackingLayout();
-  std::vector<int> vertex;
-  for (const auto& m : layout.markers) {
-    int best = 0;
-    for (int v = 0; v < model.rest().VertexCount(); ++v)
-      if ((model.rest().positions_mm[v].cast<double>() - m.position_mm).norm() <
-          (model.rest().positions_mm[best].cast<double>() - m.position_mm).norm())
-        best = v;
-    vertex.push_back(best);
-  }
+  const std::vector<int> vertex = testing::NearestLayoutVertices(model.rest(), layout);
   Eigen::Isometry3d head_from_mesh = Eigen::Isometry3d::Identity();
   head_from_mesh.linear() = Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix();
   head_from_mesh.translation() = Eigen::Vector3d(0, -50, -75);

@@ -24,6 +24,7 @@
 #include "facecap/perform/face_loading.h"
 #include "facecap/perform/head_motion.h"
 #include "facecap/tracking/marker_layout.h"
+#include "layout_vertices.h"
 #include "test_util.h"
 
 namespace facecap {
@@ -52,15 +53,7 @@ double YawAt(int f) { return 0.25 * std::sin(2.0 * M_PI * f / kFrames); }
 // The default face smiling and opening its jaw while the head turns (yaw) in front of the camera.
 std::string MakeTake(const face::FaceModel& model, const std::string& dir) {
   const MarkerLayout layout = LoadDefaultTrackingLayout();
-  std::vector<int> vertex;
-  for (const auto& m : layout.markers) {
-    int best = 0;
-    for (int v = 0; v < model.rest().VertexCount(); ++v)
-      if ((model.rest().positions_mm[v].cast<double>() - m.position_mm).norm() <
-          (model.rest().positions_mm[best].cast<double>() - m.position_mm).norm())
-        best = v;
-    vertex.push_back(best);
-  }
+  const std::vector<int> vertex = testing::NearestLayoutVertices(model.rest(), layout);
   Rigid3d head_from_mesh;
   head_from_mesh.R = Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix();
   head_from_mesh.t_mm = Eigen::Vector3d(0, -50, -75);
