@@ -68,7 +68,7 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
   marker_vertex_.assign(correspondences_.marker_count(), -1);
   for (const auto& [marker, vertex] : correspondences_.Pairs()) marker_vertex_[marker] = vertex;
   if (options_.corrective.kind != CorrectiveKind::kNone && options_.deform_full_mesh)
-    corrective_ = std::make_unique<CorrectiveLayer>(face_.rest(), marker_vertex_, options_.corrective);
+    corrective_ = std::make_shared<const CorrectiveLayer>(face_.rest(), marker_vertex_, options_.corrective);
   neutral_mapped_mm_.resize(neutral_in_head_mm_.size());
   for (size_t i = 0; i < neutral_in_head_mm_.size(); ++i)
     neutral_mapped_mm_[i] = neutral_in_head_mm_[i].allFinite()

@@ -1,10 +1,12 @@
 #include "facecap/session/export.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "facecap/core/error.h"
+#include "facecap/io/arkit_csv.h"
 #include "facecap/io/c3d_writer.h"
 #include "facecap/io/character_glb.h"
 #include "facecap/io/contraction_csv.h"
@@ -12,6 +14,7 @@
 #include "facecap/io/marker_csv.h"
 #include "facecap/io/marker_trajectories.h"
 #include "facecap/io/trc_writer.h"
+#include "facecap/perform/keyframe_plan.h"
 
 namespace facecap::session {
 namespace {
@@ -56,18 +59,57 @@ void WriteMarkersCsv(const PerformanceRecording& rec, const std::vector<Eigen::V
   writer.Close();
 }
 
+// The head's motion as the recording keeps it.
+perform::HeadSample HeadOf(const RecordedFrame& f) {
+  perform::HeadSample h;
+  h.tracked = f.head_tracked;
+  h.rotation = f.head_rotation;
+  h.translation_mm = f.head_translation_mm;
+  h.yaw_pitch_roll_rad = f.head_yaw_pitch_roll_rad;
+  return h;
+}
+
+bool EveryFrameHasArkit(const PerformanceRecording& rec) {
+  return std::all_of(rec.frames.begin(), rec.frames.end(), [](const RecordedFrame& f) { return f.arkit.has_value(); });
+}
+
+// Frame f's output mesh: the skin the recording kept, else the face deformed from its DOFs and,
+// when a corrective layer ran, its residuals spread again (exactly the pipeline's mesh).
+void OutputMesh(const PerformanceRecording& rec, const face::FaceModel& model, int f,
+                std::vector<Eigen::Vector3f>* positions_mm) {
+  const RecordedFrame& r = rec.frames[f];
+  if (!r.skin_mm.empty()) {
+    *positions_mm = r.skin_mm;
+    return;
+  }
+  model.DeformGeometric(r.dofs, positions_mm);
+  if (rec.corrective && !r.corrective_used.empty())
+    rec.corrective->Apply(r.corrective_residual_mm, r.corrective_used, positions_mm);
+}
+
 }  // namespace
+
+double FramesPerSecond(const std::vector<double>& times_s) {
+  std::vector<double> dt;
+  for (size_t f = 1; f < times_s.size(); ++f) dt.push_back(times_s[f] - times_s[f - 1]);
+  if (dt.empty()) return 30.0;
+  std::sort(dt.begin(), dt.end());
+  const double d = dt[dt.size() / 2];
+  return d > 0 ? std::max(1.0, std::round(1.0 / d)) : 30.0;
+}
 
 const char* ExportKindName(ExportKind kind) {
   switch (kind) {
     case ExportKind::kCurves: return "contraction curves";
     case ExportKind::kGlb: return "animated face";
     case ExportKind::kMarkers: return "markers";
+    case ExportKind::kArkitCsv: return "ARKit CSV";
   }
   return "?";
 }
 
 std::string ExportPath(const ExportOptions& options, ExportKind kind) {
+  if (!options.path.empty()) return options.path;
   const std::string name = options.base_name.empty() ? "performance" : options.base_name;
   std::string file;
   switch (kind) {
@@ -78,29 +120,48 @@ std::string ExportPath(const ExportOptions& options, ExportKind kind) {
                      : options.marker_format == MarkerFormat::kTrc ? "_markers.trc"
                                                                    : "_markers.csv");
       break;
+    case ExportKind::kArkitCsv: file = name + "_arkit.csv"; break;
   }
   return (fs::path(options.folder) / file).string();
 }
 
-std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const face::FaceModel* model,
-                        const std::vector<Eigen::Vector3d>& neutral, const ExportOptions& options,
-                        JobContext& context) {
+ExportReport WriteExport(ExportKind kind, const PerformanceRecording& rec, const face::FaceModel* model,
+                         const std::vector<Eigen::Vector3d>& neutral, const ExportOptions& options,
+                         JobContext& context) {
   if (rec.frames.empty()) throw Error("nothing recorded to export");
   const std::string path = ExportPath(options, kind);
   const fs::path folder = fs::path(path).parent_path();
   if (!folder.empty() && !fs::is_directory(folder))
     throw Error(folder.string() + ": the folder does not exist (create it, or choose another); nothing was written");
-  std::string summary;
+  ExportReport result;
+  std::string& summary = result.summary;
   switch (kind) {
     case ExportKind::kCurves: {
       io::ContractionCurves curves;
       curves.dof_names = rec.dof_names;
+      const bool extra = EveryFrameHasArkit(rec);  // the ARKit channels and the head pose as more columns
+      if (extra) curves.extra_names = io::CurvesExtraColumns();
       for (const auto& f : rec.frames) {
         curves.times_s.push_back(f.time_s);
         curves.values.push_back(f.dofs);
+        if (extra) curves.extra_values.push_back(io::CurvesExtraRow(*f.arkit, HeadOf(f)));
       }
       io::WriteContractionCsv(curves, path);
-      summary = std::to_string(rec.frame_count()) + " rows x " + std::to_string(rec.dof_names.size()) + " DOFs";
+      summary = std::to_string(rec.frame_count()) + " rows x " + std::to_string(rec.dof_names.size()) + " DOFs" +
+                (extra ? ", ARKit and head columns" : "");
+      break;
+    }
+    case ExportKind::kArkitCsv: {
+      if (!EveryFrameHasArkit(rec)) throw Error("the recording has no ARKit channels to write");
+      io::ArkitTake take;
+      for (const auto& f : rec.frames) {
+        take.times_s.push_back(f.time_s - rec.frames.front().time_s);
+        take.values.push_back(*f.arkit);
+        take.head_yaw_pitch_roll_rad.push_back(f.head_yaw_pitch_roll_rad);
+      }
+      take.fps = FramesPerSecond(take.times_s);
+      io::WriteArkitCsv(take, path);
+      summary = std::to_string(rec.frame_count()) + " frames x 52 ARKit channels and the head";
       break;
     }
     case ExportKind::kGlb: {
@@ -124,6 +185,7 @@ std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const 
         }
         context.progress = 0.5f;
         const io::GltfExportReport report = io::ExportCharacterGlb(*rec.character, anim, path);
+        result.glb = report;
         char line[200];
         std::snprintf(line, sizeof(line), "character %s: %zu own blendshapes x %d frames, %.1f kB%s",
                       rec.character->name.c_str(), rec.character->target_names.size(), rec.frame_count(),
@@ -134,21 +196,30 @@ std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const 
       if (options.max_keyframes == 0) {
         // Default, as `facecap perform` writes it: a compact deformation basis of the take with
         // every vertex of every frame within 0.05 mm, and one animated weights channel.
-        io::CompactGlbWriter writer(path, "facecap_performance", model->rest().positions_mm, model->rest().triangles);
-        // Finish reads the frames back: made again from their DOFs (nothing spilled to disk).
-        writer.RegenerateFramesWith(
-            [&](int f, std::vector<Eigen::Vector3f>* out_mm) { model->DeformGeometric(rec.frames[f].dofs, out_mm); });
+        io::CompactGlbWriter writer(path, options.glb_name, model->rest().positions_mm, model->rest().triangles);
+        // Finish reads the frames back: made again from their DOFs (nothing spilled to disk); a
+        // simulated skin is spilled to the writer's temporary file instead.
+        const bool kept_skin = std::any_of(rec.frames.begin(), rec.frames.end(),
+                                           [](const RecordedFrame& f) { return !f.skin_mm.empty(); });
+        if (!kept_skin)
+          writer.RegenerateFramesWith(
+              [&](int f, std::vector<Eigen::Vector3f>* out_mm) { OutputMesh(rec, *model, f, out_mm); });
         std::vector<Eigen::Vector3f> positions_mm;
         for (int f = 0; f < rec.frame_count() && !context.cancelled; ++f) {
-          model->DeformGeometric(rec.frames[f].dofs, &positions_mm);
+          OutputMesh(rec, *model, f, &positions_mm);
           const Eigen::Quaternionf rotation = rec.frames[f].head_rotation.cast<float>();
           const Eigen::Vector3f translation_mm = rec.frames[f].head_translation_mm.cast<float>();
           writer.AddFrame(rec.frames[f].time_s, positions_mm, head ? &rotation : nullptr,
                           head ? &translation_mm : nullptr);
           context.progress = 0.8f * (f + 1) / rec.frame_count();
         }
-        if (context.cancelled) return "cancelled";
+        if (context.cancelled) return {"cancelled", {}, {}};
         const io::CompactGlbReport report = writer.Finish();
+        result.compact = report;
+        result.glb.keyframes = report.frames;
+        result.glb.vertices = report.vertices;
+        result.glb.bytes = report.bytes;
+        result.glb.duration_s = report.duration_s;
         char line[200];
         std::snprintf(line, sizeof(line), "compact: %d frames, %d components, %d vertices, within %.3f mm, %.1f kB%s",
                       report.frames, report.components, report.vertices, report.max_error_mm, report.bytes / 1e3,
@@ -157,23 +228,27 @@ std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const 
         break;
       }
       io::MeshAnimation anim;
-      anim.name = "facecap_performance";
+      anim.name = options.glb_name;
       anim.rest_positions_mm = model->rest().positions_mm;
       anim.triangles = model->rest().triangles;
-      for (int f = 0; f < rec.frame_count() && !context.cancelled; ++f) {
+      // Only the keys' meshes are made (evenly spaced, keyframe_plan.h), so memory stays bounded.
+      const std::vector<int> keys = perform::EvenlySpacedKeyframes(rec.frame_count(), options.max_keyframes);
+      for (size_t k = 0; k < keys.size() && !context.cancelled; ++k) {
+        const int f = keys[k];
         anim.times_s.push_back(rec.frames[f].time_s);
         anim.frames_mm.emplace_back();
-        model->DeformGeometric(rec.frames[f].dofs, &anim.frames_mm.back());
+        OutputMesh(rec, *model, f, &anim.frames_mm.back());
         if (head) {
           anim.head_rotations.push_back(rec.frames[f].head_rotation.cast<float>());
           anim.head_translations_mm.push_back(rec.frames[f].head_translation_mm.cast<float>());
         }
-        context.progress = 0.8f * (f + 1) / rec.frame_count();
+        context.progress = 0.8f * (k + 1) / keys.size();
       }
-      if (context.cancelled) return "cancelled";
+      if (context.cancelled) return {"cancelled", {}, {}};
       io::GltfExportOptions gltf;
-      gltf.max_keyframes = options.max_keyframes;
+      gltf.max_keyframes = 0;  // the keys were chosen above
       const io::GltfExportReport report = io::ExportAnimatedGlb(anim, path, gltf);
+      result.glb = report;
       summary = std::to_string(report.keyframes) + " keyframes, " + std::to_string(report.vertices) + " vertices";
       break;
     }
@@ -188,7 +263,7 @@ std::string WriteExport(ExportKind kind, const PerformanceRecording& rec, const 
       break;
   }
   context.progress = 1.f;
-  return summary;
+  return result;
 }
 
 }  // namespace facecap::session

@@ -63,6 +63,7 @@ void LiveLink::Send(const PerformOutput& out) {
   try {
     std::vector<std::string> statuses(out.markers_in_head_mm.size());
     for (size_t i = 0; i < statuses.size(); ++i) statuses[i] = out.markers_in_head_mm[i] ? "tracked" : "lost";
+    if (out.marker_status.size() == statuses.size()) statuses = out.marker_status;
     std::vector<std::string> labels = names_.marker_labels;
     labels.resize(out.markers_in_head_mm.size());
     stream::StreamFrame frame = stream::MakeStreamFrame(out.frame, out.arkit.value_or(perform::ArkitValues{}), out.head,

@@ -44,6 +44,8 @@ MarkerTake LoadMarkerTake(const std::string& path, bool use_carried) {
   const size_t nl = take.names.size();
   take.times_s.assign(frame_index.size(), 0.0);
   take.in_head_mm.assign(frame_index.size(), std::vector<std::optional<Eigen::Vector3d>>(nl));
+  take.seen_in_head_mm = take.in_left_mm = take.in_head_mm;
+  take.status.assign(frame_index.size(), std::vector<std::string>(nl, "lost"));
   std::vector<Eigen::Vector3d> sum(nl, Eigen::Vector3d::Zero());
   std::vector<int> count(nl, 0);
   bool any_head = false;
@@ -51,6 +53,11 @@ MarkerTake LoadMarkerTake(const std::string& path, bool use_carried) {
     const int f = frame_index[r.frame], m = label_index[r.marker];
     take.times_s[f] = r.time_s;
     any_head = any_head || r.point_in_head_mm.has_value();
+    take.seen_in_head_mm[f][m] = r.point_in_head_mm;
+    take.in_left_mm[f][m] = r.point_in_left_mm;
+    take.status[f][m] = r.status;
+    // IK targets only from tracked markers (a carried marker holds a stale position; with
+    // use_carried it is used as well); the neutral from every row that has one.
     if (r.status == "tracked" || (use_carried && r.status == "carried")) take.in_head_mm[f][m] = r.point_in_head_mm;
     if (r.point_in_head_mm && r.divergence_mm) {
       sum[m] += *r.point_in_head_mm - *r.divergence_mm;

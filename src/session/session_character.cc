@@ -45,7 +45,14 @@ std::vector<int> CharacterMarkerVertices(const perform::Correspondences& corresp
   return out;
 }
 
-JobHandle Session::LoadCharacter(const std::string& path, const std::vector<std::string>& shape_objs) {
+JobHandle Session::LoadCharacter(const std::string& path, const std::vector<std::string>& shape_objs,
+                                 const std::string& rig_path, const nlohmann::json& inline_rig) {
+  return LoadCharacterThen(path, shape_objs, rig_path, inline_rig, {});
+}
+
+JobHandle Session::LoadCharacterThen(const std::string& path, const std::vector<std::string>& shape_objs,
+                                     const std::string& rig_path, const nlohmann::json& inline_rig,
+                                     std::function<void()> then) {
   const std::string name = "Open character " + fs::path(path).filename().string();
   std::vector<std::string> shapes = shape_objs;
   if (!io::IsCharacterGlbPath(path) && shapes.empty()) shapes = ShapesBesideNeutral(path);
@@ -61,16 +68,21 @@ JobHandle Session::LoadCharacter(const std::string& path, const std::vector<std:
   auto loaded = std::make_shared<Loaded>();
   return jobs_.Submit(
       name,
-      [loaded, path, shapes](JobContext& context) {
+      [loaded, path, shapes, rig_path, inline_rig](JobContext& context) {
         loaded->character = std::make_shared<perform::Character>(
             io::IsCharacterGlbPath(path) ? io::LoadCharacterGlb(path) : io::LoadCharacterObjs(path, shapes));
         context.progress = 0.3f;
         // The default rig carried onto the character's neutral (rig transfer), for the muscle solve
         // whose targets and ARKit channels drive the character's own shapes.
-        loaded->model = perform::FaceModelOnMesh(loaded->character->neutral);
+        // (Or the rig file named, or a setup's rig given inline.)
+        if (rig_path.empty() && !inline_rig.is_null())
+          loaded->model = std::make_shared<const face::FaceModel>(
+              loaded->character->neutral, face::MuscleRigFromJsonText(inline_rig.dump(), "the setup's muscle_rig"));
+        else
+          loaded->model = perform::FaceModelOnMesh(loaded->character->neutral, rig_path);
         loaded->expressions = face::LoadExpressions(AssetPath("expressions/universal.json"));
       },
-      [this, loaded, path, shapes] {
+      [this, loaded, path, shapes, then] {
         run_.running = false;
         live_feed_->Attach(nullptr, 0);
         run_.worker.reset();
@@ -101,6 +113,7 @@ JobHandle Session::LoadCharacter(const std::string& path, const std::vector<std:
           UpdateAlignment();
           PairsChanged();
         }
+        if (then) then();
       });
 }
 

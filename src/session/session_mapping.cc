@@ -97,7 +97,7 @@ void Session::AdoptMarkers(const std::vector<std::string>& names, const std::vec
   PairsChanged();
 }
 
-JobHandle Session::LoadTake(const std::string& path_or_synth) {
+JobHandle Session::LoadTake(const std::string& path_or_synth, bool use_carried) {
   const bool synth = path_or_synth == "synth" || path_or_synth == "synthetic";
   const std::string name = synth ? "Synthetic take" : "Load " + fs::path(path_or_synth).filename().string();
   if (synth && !face_.model) return jobs_.Finished(name, "the synthetic take needs the face's muscle rig (Face step)");
@@ -106,7 +106,9 @@ JobHandle Session::LoadTake(const std::string& path_or_synth) {
   const auto expressions = face_.expressions;
   return jobs_.Submit(
       name,
-      [=](JobContext&) { *take = synth ? MakeSyntheticTake(*model, expressions) : LoadMarkerTake(path_or_synth); },
+      [=](JobContext&) {
+        *take = synth ? MakeSyntheticTake(*model, expressions) : LoadMarkerTake(path_or_synth, use_carried);
+      },
       [this, take] {
         mapping_.take = take;
         mapping_.source = MarkerSource::kTake;
@@ -127,6 +129,19 @@ void Session::UseMarkerSource(MarkerSource source) {
     AdoptMarkers(mapping_.take->names, mapping_.take->anchors, mapping_.take->neutral_in_head_mm);
 }
 
+Status Session::UseMappingLayout(const std::string& path) {
+  try {
+    mapping_.layout = path.empty() ? nullptr : std::make_shared<const MarkerLayout>(LoadTrackingLayout(path));
+  } catch (const std::exception& e) {
+    log_.Error(std::string("marker layout: ") + e.what());
+    return {false, e.what()};
+  }
+  ++mapping_.revision;
+  const std::string line = "mapping layout: " + (path.empty() ? std::string("the default 12 markers") : path);
+  log_.Info(line);
+  return {true, line};
+}
+
 JobHandle Session::Suggest() {
   const std::string name = "Auto-suggest correspondences";
   if (mapping_.names.empty()) return jobs_.Finished(name, "no markers to map: load a take or track a neutral");
@@ -137,10 +152,11 @@ JobHandle Session::Suggest() {
   const auto neutral = mapping_.neutral_in_head_mm;
   auto result = std::make_shared<perform::CorrespondenceSuggestion>();
   const int revision = mapping_.revision;
+  std::shared_ptr<const MarkerLayout> chosen = mapping_.layout;
   return jobs_.Submit(
       name,
       [=](JobContext& context) {
-        const MarkerLayout layout = LoadDefaultTrackingLayout();
+        const MarkerLayout layout = chosen ? *chosen : LoadDefaultTrackingLayout();
         const Mesh layout_face =
             is_layout_face ? *mesh : facecap::LoadMesh(perform::DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
         context.progress = 0.4f;
@@ -166,6 +182,32 @@ JobHandle Session::Suggest() {
                       result->rms_distance_mm);
         log_.Info(line);
       });
+}
+
+Status Session::UseCorrespondences(const Correspondences& given, const std::string& where) {
+  MappingPart& m = mapping_;
+  Correspondences next(m.names);
+  for (int i = 0; i < given.marker_count(); ++i) {
+    const auto v = given.VertexOf(i);
+    const auto it = std::find(m.names.begin(), m.names.end(), given.marker_names()[i]);
+    if (v && it != m.names.end()) next.Set(static_cast<int>(it - m.names.begin()), *v);
+  }
+  if (next.AssignedCount() == 0) {
+    const std::string why = where + ": no marker of the correspondences is in the marker file (names differ?)";
+    log_.Error(why);
+    return {false, why};
+  }
+  m.correspondences = std::move(next);
+  m.pair_state.assign(m.names.size(), PairState::kNone);
+  for (int i = 0; i < m.correspondences.marker_count(); ++i)
+    if (m.correspondences.VertexOf(i)) m.pair_state[i] = PairState::kAccepted;
+  m.has_alignment = false;
+  UpdateAlignment();
+  PairsChanged();
+  const std::string line = "correspondences from " + where + ": " + std::to_string(m.correspondences.AssignedCount()) +
+                           " of " + std::to_string(m.names.size()) + " markers paired";
+  log_.Info(line);
+  return {true, line};
 }
 
 void Session::AcceptPair(int marker) {
@@ -236,10 +278,17 @@ perform::RbfFitSummary Session::FitRbf() {
 
 Status Session::SaveSetup(const std::string& path) {
   const MappingPart& m = mapping_;
-  perform::SetupFile setup;
+  // What the setup loaded holds beyond the session's parts (cameras, colour, tracker) is kept.
+  perform::SetupFile setup = m.loaded_setup ? *m.loaded_setup : perform::SetupFile{};
   try {
-    setup.marker_layout = MarkerLayoutToJson(LoadDefaultTrackingLayout());
+    setup.marker_layout = MarkerLayoutToJson(m.layout ? *m.layout : LoadDefaultTrackingLayout());
     setup.neutral_in_head_mm = m.neutral_in_head_mm;
+    setup.mesh_path.clear();
+    setup.character_path.clear();
+    setup.character_shapes.clear();
+    setup.muscle_rig_path.clear();  // the rig in use goes inline
+    setup.muscle_rig = nullptr;
+    setup.actor_fit = nullptr;
     if (character_.loaded()) {  // recorded as the character (issue 13), not as a mesh
       setup.character_path = fs::absolute(character_.path).string();
       for (const std::string& shape : character_.shape_paths)
@@ -252,8 +301,10 @@ Status Session::SaveSetup(const std::string& path) {
     setup.correspondences = m.correspondences;
     setup.rbf_options = m.rbf_options;
     setup.rbf = m.rbf;
+    setup.ik = ik_.options;
     setup.ik.solver = ik_.solver;
     setup.mode = ik_.mode;
+    setup.corrective = ik_.corrective;
     perform::SaveSetup(setup, path);
   } catch (const std::exception& e) {
     log_.Error(std::string("saving the setup: ") + e.what());
@@ -265,41 +316,84 @@ Status Session::SaveSetup(const std::string& path) {
   return {true, line};
 }
 
-JobHandle Session::LoadSetup(const std::string& path) {
+JobHandle Session::LoadSetup(const std::string& path, const SetupLoadOptions& options) {
   const std::string name = "Load setup " + fs::path(path).filename().string();
   MappingPart& m = mapping_;
-  std::string mesh, character;
+  std::string mesh, rig, character;
   std::vector<std::string> character_shapes;
+  auto setup = std::make_shared<perform::SetupFile>();
   try {
-    const perform::SetupFile setup = perform::LoadSetup(path);
-    const auto& names = setup.correspondences.marker_names();
-    if (names.empty()) throw Error(path + ": no correspondences to map");
-    std::vector<Eigen::Vector3d> neutral = setup.neutral_in_head_mm;
-    if (neutral.size() != names.size()) neutral.assign(names.size(), Eigen::Vector3d::Constant(std::nan("")));
-    m.names.clear();  // take the setup's pairs as they are
-    AdoptMarkers(names, DefaultLayoutAnchorFlags(names), neutral);
-    m.correspondences = setup.correspondences;
-    m.pair_state.assign(names.size(), PairState::kNone);
-    for (int i = 0; i < m.correspondences.marker_count(); ++i)
-      if (m.correspondences.VertexOf(i)) m.pair_state[i] = PairState::kAccepted;
-    m.rbf_options = setup.rbf_options;
+    *setup = perform::LoadSetup(path);
+    const auto& names = setup->correspondences.marker_names();
+    auto layout = setup->marker_layout.is_null() ? nullptr
+                                                 : std::make_shared<const MarkerLayout>(MarkerLayoutFromJson(
+                                                       setup->marker_layout, path + ": marker_layout"));
+    if (options.onto_loaded_markers) {
+      // The markers loaded stay; the setup's neutral (where it has one) and pairs go onto them by name.
+      if (m.names.empty()) throw Error(path + ": load the markers before the setup");
+      std::vector<Eigen::Vector3d> neutral = m.neutral_in_head_mm;
+      if (setup->neutral_in_head_mm.size() == names.size())
+        for (size_t i = 0; i < names.size(); ++i) {
+          const auto it = std::find(m.names.begin(), m.names.end(), names[i]);
+          if (it != m.names.end() && Finite(setup->neutral_in_head_mm[i]))
+            neutral[it - m.names.begin()] = setup->neutral_in_head_mm[i];
+        }
+      AdoptMarkers(m.names, m.anchors, neutral);
+      if (setup->correspondences.AssignedCount() > 0) {
+        const Status paired = UseCorrespondences(setup->correspondences, path);
+        if (!paired.ok) throw Error(paired.message);
+      }
+    } else {
+      if (names.empty()) throw Error(path + ": no correspondences to map");
+      std::vector<Eigen::Vector3d> neutral = setup->neutral_in_head_mm;
+      if (neutral.size() != names.size()) neutral.assign(names.size(), Eigen::Vector3d::Constant(std::nan("")));
+      m.names.clear();  // take the setup's pairs as they are
+      AdoptMarkers(names, DefaultLayoutAnchorFlags(names), neutral);
+      m.correspondences = setup->correspondences;
+      m.pair_state.assign(names.size(), PairState::kNone);
+      for (int i = 0; i < m.correspondences.marker_count(); ++i)
+        if (m.correspondences.VertexOf(i)) m.pair_state[i] = PairState::kAccepted;
+    }
+    m.rbf_options = setup->rbf_options;
     UpdateAlignment();
     PairsChanged();
-    m.rbf = setup.rbf;
-    SetIkSolver(setup.ik.solver);
-    SetDeformMode(setup.mode);
-    mesh = perform::ResolveSetupPath(path, setup.mesh_path);
-    character = perform::ResolveSetupPath(path, setup.character_path);
-    for (const std::string& shape : setup.character_shapes)
+    if (setup->correspondences.AssignedCount() > 0) m.rbf = setup->rbf;  // fitted with these pairs
+    m.layout = layout;
+    m.loaded_setup = setup;
+    SetIkOptions(setup->ik);
+    SetDeformMode(setup->mode);
+    SetCorrective(setup->corrective);
+    mesh = perform::ResolveSetupPath(path, setup->mesh_path);
+    rig = perform::ResolveSetupPath(path, setup->muscle_rig_path);
+    character = perform::ResolveSetupPath(path, setup->character_path);
+    for (const std::string& shape : setup->character_shapes)
       character_shapes.push_back(perform::ResolveSetupPath(path, shape));
     log_.Info("loaded the setup " + path + ": " + std::to_string(m.correspondences.AssignedCount()) + " pairs" +
               (m.rbf ? ", fitted RBF" : ""));
   } catch (const std::exception& e) {
     return jobs_.Finished("loading the setup", e.what());  // logged
   }
+  // After the face it names is loaded: its RBF (fitted on that face) and an actor fit come back.
+  // An inline rig is used when no rig file is named (a fitted actor's, or the rig as it was saved).
+  const nlohmann::json inline_rig = rig.empty() ? setup->muscle_rig : nlohmann::json();
+  auto then = [this, setup, pairs = m.correspondences, from_inline = !inline_rig.is_null()] {
+    const Correspondences& now = mapping_.correspondences;
+    bool same = now.marker_names() == pairs.marker_names();
+    for (int i = 0; same && i < now.marker_count(); ++i) same = now.VertexOf(i) == pairs.VertexOf(i);
+    if (same && setup->correspondences.AssignedCount() > 0 && setup->rbf) {
+      mapping_.rbf = setup->rbf;
+      ++mapping_.revision;
+    }
+    if (from_inline && !setup->actor_fit.is_null() && face_.model) {
+      face_.actor_fit_model = face_.model;
+      face_.actor_fit = setup->actor_fit;
+    }
+  };
   if (!character.empty() && (!character_.loaded() || fs::absolute(character) != fs::absolute(character_.path)))
-    return LoadCharacter(character, character_shapes);
-  if (!mesh.empty() && fs::absolute(mesh) != fs::absolute(face_.mesh_path)) return LoadMesh(mesh);
+    return LoadCharacterThen(character, character_shapes, rig, inline_rig, then);
+  if ((!mesh.empty() && fs::absolute(mesh) != fs::absolute(face_.mesh_path)) ||
+      (character.empty() && face_.rest.VertexCount() == 0))
+    return LoadFace(mesh, rig, inline_rig, then);
   return jobs_.Finished(name);
 }
 

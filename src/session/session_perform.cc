@@ -7,7 +7,9 @@
 
 #include "facecap/core/error.h"
 #include "facecap/perform/face_ik_model.h"
+#include "facecap/perform/head_motion.h"
 #include "facecap/session/session.h"
+#include "facecap/stream/osc_streamer.h"
 
 namespace facecap::session {
 namespace {
@@ -27,6 +29,12 @@ RecordedFrame ToRecorded(const PerformOutput& out, const face::FaceModel* model 
   r.residual_mm = out.frame.residual_mm;
   r.ik_rms_mm = out.frame.ik.rms_residual_mm;
   r.ik_iterations = out.frame.ik.iterations;
+  r.markers_used = out.frame.markers_used;
+  r.timings = out.frame.timings;
+  r.corrective_residual_mm = out.frame.corrective_residual_mm;
+  r.corrective_used = out.frame.corrective_used;
+  r.arkit = out.arkit;
+  r.head_yaw_pitch_roll_rad = out.head.yaw_pitch_roll_rad;
   r.character_weights = out.character_weights;
   r.head_tracked = out.head.tracked;
   r.head_rotation = out.head.rotation;
@@ -55,9 +63,22 @@ void Session::SetDeformMode(perform::DeformMode mode) {
   ++pose_.revision;  // the face is shown another way
 }
 
+void Session::SetIkOptions(const perform::IkOptions& options) {
+  ik_.options = options;
+  ik_.solver = options.solver;
+  ++ik_.revision;
+}
+
+void Session::SetCorrective(const perform::CorrectiveOptions& options) {
+  ik_.corrective = options;
+  ++ik_.revision;
+}
+
 perform::PipelineOptions Session::PipelineOptions() const {
   perform::PipelineOptions o;
+  o.ik = ik_.options;
   o.ik.solver = ik_.solver;
+  o.corrective = ik_.corrective;
   // Physical mode: the worker solves the IK only; the view's tissue integrates the skin.
   o.deform_full_mesh = ik_.mode != perform::DeformMode::kPhysical;
   o.expressions = face_.expressions;
@@ -79,7 +100,7 @@ std::shared_ptr<PerformanceRecording> Session::NewRecording() const {
   return r;
 }
 
-JobHandle Session::ProcessTake() {
+JobHandle Session::ProcessTake(const ProcessOptions& process) {
   const std::string name = "Perform the take";
   if (!face_.model) return jobs_.Finished(name, "the face has no muscle rig yet (Face or Map step)");
   if (!mapping_.take) return jobs_.Finished(name, "no marker take is loaded (Map step)");
@@ -91,29 +112,70 @@ JobHandle Session::ProcessTake() {
   const auto rbf = *mapping_.rbf;
   const auto neutral = mapping_.neutral_in_head_mm;
   perform::PipelineOptions options = PipelineOptions();
-  options.deform_full_mesh = false;  // the recording keeps contractions; the face is deformed when shown
+  options.physical = process.simulate_tissue && ik_.mode == perform::DeformMode::kPhysical && !character_.character;
+  // The recording keeps contractions (the face is deformed again when shown or exported); the
+  // mesh is made here only for what needs it: the tissue, and the corrective layer's residuals.
+  options.deform_full_mesh = options.physical || options.corrective.kind != perform::CorrectiveKind::kNone;
   auto character = character_.character;
+  std::shared_ptr<LiveLink> link = streaming_.link;
+  if (link->on()) {
+    LiveLinkNames names;
+    names.dof_names = recording->dof_names;
+    names.marker_labels = mapping_.names;
+    if (character) names.character_targets = character->target_names;
+    link->Configure(std::move(names));
+  }
   return jobs_.Submit(
       name,
       [=](JobContext& context) {
         perform::PerformancePipeline pipeline(*model, corr, rbf, neutral, options);
+        recording->corrective = pipeline.shared_corrective_layer();
         std::unique_ptr<perform::BlendshapeSolver> shapes;
         std::unique_ptr<perform::ArkitMapper> arkit;
-        if (character) {
-          shapes = std::make_unique<perform::BlendshapeSolver>(*character, CharacterMarkerVertices(corr));
+        try {
           arkit = std::make_unique<perform::ArkitMapper>(*model, corr);
+        } catch (const std::exception&) {
+          // the frames are still solved, without the ARKit channels
         }
+        if (character) shapes = std::make_unique<perform::BlendshapeSolver>(*character, CharacterMarkerVertices(corr));
+        // The head's motion from the markers seen in both the camera and the head frame (a tracker
+        // CSV has both; a synthetic take has neither and the head holds identity).
+        perform::HeadMotion head(perform::MeshFromHead(neutral, corr, model->rest().positions_mm));
+        const bool measure_head = take->in_left_mm.size() == take->in_head_mm.size();
+        stream::ReplayClock replay;
         for (int f = 0; f < take->frame_count() && !context.cancelled; ++f) {
+          const double capture_s = process.realtime ? replay.WaitUntil(take->times_s[f]) : perform::SteadyClockNowS();
           PerformOutput out;
-          out.frame = pipeline.Process(take->in_head_mm[f], take->frame_numbers[f], take->times_s[f]);
+          out.frame = pipeline.Process(take->in_head_mm[f], take->frame_numbers[f], take->times_s[f], capture_s);
           out.markers_in_head_mm = take->in_head_mm[f];
+          if (measure_head)
+            out.head = head.Add(perform::CameraFromHeadFromMarkers(take->seen_in_head_mm[f], take->in_left_mm[f]));
+          if (arkit) out.arkit = arkit->Map(out.frame);
+          double character_rms_mm = std::nan("");
           if (shapes) {
-            const perform::ArkitValues prior = arkit->Map(out.frame);
-            out.character_weights = shapes->Solve(out.frame.targets_mm, &prior).weights;
+            const perform::BlendshapeSolveSummary solved =
+                shapes->Solve(out.frame.targets_mm, out.arkit ? &*out.arkit : nullptr);
+            out.character_weights = solved.weights;
+            if (solved.markers_used > 0) character_rms_mm = solved.rms_residual_mm;
           }
-          recording->frames.push_back(ToRecorded(out));
+          std::vector<Eigen::Vector3f> skin_mm;
+          if (options.physical) skin_mm = std::move(out.frame.positions_mm);
+          out.frame.positions_mm.clear();  // made again from the DOFs when shown or exported
+          if (link->on()) {                // the stream carries every marker seen, with its status
+            PerformOutput sent = out;
+            if (measure_head) {
+              sent.markers_in_head_mm = take->seen_in_head_mm[f];
+              sent.marker_status = take->status[f];
+            }
+            link->Send(sent);
+          }
+          RecordedFrame r = ToRecorded(out);
+          r.character_rms_mm = character_rms_mm;
+          r.skin_mm = std::move(skin_mm);
+          recording->frames.push_back(std::move(r));
           context.progress = static_cast<float>(f + 1) / take->frame_count();
         }
+        recording->replay_slips = replay.slips();
       },
       [this, recording] {
         recording_.recording = recording;
@@ -313,16 +375,18 @@ JobHandle Session::Export(ExportKind kind, const ExportOptions& options) {
   std::shared_ptr<const face::FaceModel> model = face_.model;
   const auto neutral =
       mapping_.names == rec->marker_names ? mapping_.neutral_in_head_mm : std::vector<Eigen::Vector3d>{};
-  auto summary = std::make_shared<std::string>();
+  auto summary = std::make_shared<ExportReport>();
   ExportsPart::Outcome& last = exports_.last[static_cast<int>(kind)];
   last.path = path;
   last.summary.clear();
+  last.report = {};
   last.job = jobs_.Submit(
       name, [=](JobContext& context) { *summary = WriteExport(kind, *rec, model.get(), neutral, options, context); },
       [this, kind, path, summary] {
-        exports_.last[static_cast<int>(kind)].summary = *summary;
+        exports_.last[static_cast<int>(kind)].summary = summary->summary;
+        exports_.last[static_cast<int>(kind)].report = *summary;
         ++exports_.revision;
-        log_.Info("exported " + path + ": " + *summary);
+        log_.Info("exported " + path + ": " + summary->summary);
       });
   ++exports_.revision;
   return last.job;

@@ -21,6 +21,7 @@ Status Session::StartStream(const StreamRequest& request) {
     try {
       url.host = request.host;
       url.port = request.port;
+      url.local_port = request.local_port;
       streamer = std::make_unique<stream::OscStreamer>(url, request.format);
     } catch (const std::exception& e) {
       why = e.what();

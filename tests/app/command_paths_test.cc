@@ -1,21 +1,30 @@
 // A command and the studio take the same path: each command runs the session's operations, so
-// what `facecap track` / `facecap face` write equals what the studio's session makes of the same
-// input through the operations its steps issue (the Track step's live tracker, the Face step's
-// mesh and expression). Known truth: a rendered take through a known rig; the default face.
+// what `facecap track` / `facecap face` / `facecap perform` write equals what the studio's session
+// makes of the same input through the operations its steps issue (the Track step's live tracker,
+// the Face step's mesh and expression, the Map step's suggestion and RBF, Perform's Process take,
+// the Export step). Known truth: a rendered take through a known rig; the default face performing
+// known contractions.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <thread>
 
 #include "facecap/calib/rig_file.h"
 #include "facecap/capture/image_sequence_source.h"
 #include "facecap/core/mesh_io.h"
+#include "facecap/io/contraction_csv.h"
+#include "facecap/io/gltf_export.h"
 #include "facecap/io/marker_csv.h"
+#include "facecap/perform/face_loading.h"
+#include "facecap/perform/setup_file.h"
 #include "facecap/session/session.h"
+#include "performed_take.h"
 #include "tracking/synthetic_take.h"
 
 namespace facecap {
@@ -126,6 +135,81 @@ TEST(CommandPaths, FaceWritesTheFaceStepsExpression) {
     EXPECT_LT(worst_mm, 1e-3) << expression;  // the OBJ's text precision
     EXPECT_GT(moved_mm, 1.0) << expression;   // the expression moved the face
   }
+}
+
+TEST(CommandPaths, PerformWritesWhatTheStudiosSessionRecordsAndExports) {
+  const fs::path dir = fs::path(FACECAP_TEST_TMP) / "command_paths_perform";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "studio");
+  const auto model = perform::LoadFaceModel();
+  const int frames = 14;
+  std::vector<std::vector<double>> truth;
+  const std::string csv = testing::WritePerformedTake(*model, dir.string(), frames, &truth);
+  const std::string glb = (dir / "cli.glb").string(), curves_csv = (dir / "cli_curves.csv").string();
+  const std::string arkit_csv = (dir / "cli_arkit.csv").string(), setup = (dir / "setup.json").string();
+  ASSERT_EQ(RunFacecap("perform --markers " + csv + " --out " + glb + " --curves " + curves_csv + " --arkit-csv " +
+                           arkit_csv + " --save-setup " + setup,
+                       (dir / "log.txt").string()),
+            0);
+
+  // The studio: the default face (Face), the take, auto-suggest accepted and the RBF (Map),
+  // Process take (Perform), and the Export step's curves, .glb and ARKit CSV.
+  session::Session s;
+  ASSERT_TRUE(s.Wait(s.LoadMesh(session::DefaultFacePath())));
+  ASSERT_TRUE(s.Wait(s.LoadTake(csv)));
+  ASSERT_TRUE(s.Wait(s.Suggest()));
+  s.AcceptAllPairs();
+  ASSERT_TRUE(s.FitRbf().converged);
+  ASSERT_TRUE(s.Wait(s.ProcessTake()));
+  session::ExportOptions options;
+  options.folder = (dir / "studio").string();
+  for (session::ExportKind kind :
+       {session::ExportKind::kCurves, session::ExportKind::kGlb, session::ExportKind::kArkitCsv}) {
+    const session::JobHandle h = s.Export(kind, options);
+    ASSERT_TRUE(s.Wait(h)) << h.message();
+  }
+  const io::ContractionCurves cli = io::ReadContractionCsv(curves_csv);
+  const io::ContractionCurves studio = io::ReadContractionCsv(ExportPath(options, session::ExportKind::kCurves));
+  ASSERT_EQ(cli.values.size(), static_cast<size_t>(frames));
+  ASSERT_EQ(studio.values.size(), cli.values.size());
+  EXPECT_EQ(studio.dof_names, cli.dof_names);
+  EXPECT_EQ(studio.extra_names, cli.extra_names);
+  double worst_dof = 0, worst_extra = 0, worst_truth = 0;
+  for (int f = 0; f < frames; ++f) {
+    for (size_t d = 0; d < cli.values[f].size(); ++d) {
+      worst_dof = std::max(worst_dof, std::abs(cli.values[f][d] - studio.values[f][d]));
+      worst_truth = std::max(worst_truth, std::abs(cli.values[f][d] - truth[f][d]));
+    }
+    for (size_t c = 0; c < cli.extra_values[f].size(); ++c)
+      worst_extra = std::max(worst_extra, std::abs(cli.extra_values[f][c] - studio.extra_values[f][c]));
+  }
+  EXPECT_LT(worst_dof, 1e-6);    // the CSV's text precision: the same solve
+  EXPECT_LT(worst_extra, 1e-6);  // the same ARKit channels and head pose
+  EXPECT_LT(worst_truth, 0.15);  // and it is the performance (noise-free markers)
+  // The same face in both .glb files (the compact basis, the corrective layer spread again).
+  const io::GlbAnimation a = io::ReadAnimatedGlb(glb);
+  const io::GlbAnimation b = io::ReadAnimatedGlb(ExportPath(options, session::ExportKind::kGlb));
+  double worst_mm = 0;
+  for (int f : {0, 5, 9, 13}) {
+    const auto pa = a.PositionsAt(f / 30.0), pb = b.PositionsAt(f / 30.0);
+    ASSERT_EQ(pa.size(), pb.size());
+    for (size_t v = 0; v < pa.size(); ++v) worst_mm = std::max(worst_mm, static_cast<double>((pa[v] - pb[v]).norm()));
+  }
+  EXPECT_LT(worst_mm, 1e-3);
+  std::ifstream in_a(arkit_csv), in_b(ExportPath(options, session::ExportKind::kArkitCsv));
+  std::stringstream text_a, text_b;
+  text_a << in_a.rdbuf();
+  text_b << in_b.rdbuf();
+  EXPECT_EQ(text_a.str(), text_b.str());
+
+  // The setup the command saved opens in the studio with the same pairs, RBF and IK settings.
+  session::Session again;
+  ASSERT_TRUE(again.Wait(again.LoadSetup(setup)));
+  EXPECT_TRUE(again.mapping().Ready());
+  EXPECT_EQ(again.mapping().names, s.mapping().names);
+  for (int i = 0; i < s.mapping().correspondences.marker_count(); ++i)
+    EXPECT_EQ(again.mapping().correspondences.VertexOf(i), s.mapping().correspondences.VertexOf(i));
+  EXPECT_EQ(again.ik().corrective.kind, perform::CorrectiveKind::kSurface);
 }
 
 }  // namespace

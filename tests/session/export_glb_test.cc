@@ -87,7 +87,7 @@ TEST(SessionExportGlb, AMeasuredHeadBecomesTheNodesAnimation) {
   ExportOptions options;
   options.folder = testing::ScratchDir("session_export_glb_head");
   JobContext context;
-  const std::string summary = WriteExport(ExportKind::kGlb, rec, &model, {}, options, context);
+  const std::string summary = WriteExport(ExportKind::kGlb, rec, &model, {}, options, context).summary;
   EXPECT_NE(summary.find("head motion"), std::string::npos) << summary;
   const std::string json = GlbJson(ReadAll(ExportPath(options, ExportKind::kGlb)));
   EXPECT_NE(json.find("\"rotation\""), std::string::npos);

@@ -103,6 +103,8 @@ class PerformancePipeline {
   const IkModel& ik_model() const { return ik_model_; }
   const PipelineOptions& options() const { return options_; }
   const CorrectiveLayer* corrective_layer() const { return corrective_.get(); }  // null: none
+  // The same, to keep beyond the pipeline (an export makes the frames again with it).
+  std::shared_ptr<const CorrectiveLayer> shared_corrective_layer() const { return corrective_; }
 
  private:
   const face::FaceModel& face_;
@@ -113,9 +115,9 @@ class PerformancePipeline {
   std::vector<Eigen::Vector3d> neutral_mapped_mm_;  // RBF(neutral): targets are rest + offsets
   PipelineOptions options_;
   MuscleIk ik_;
-  std::unique_ptr<face::TissueModel> tissue_;    // physical mode only
-  std::unique_ptr<CorrectiveLayer> corrective_;  // when options.corrective.kind is not kNone
-  std::vector<int> marker_vertex_;               // per marker, its vertex (-1: none)
+  std::unique_ptr<face::TissueModel> tissue_;          // physical mode only
+  std::shared_ptr<const CorrectiveLayer> corrective_;  // when options.corrective.kind is not kNone
+  std::vector<int> marker_vertex_;                     // per marker, its vertex (-1: none)
 };
 
 }  // namespace facecap::perform

@@ -23,6 +23,12 @@ struct MarkerTake {
   std::vector<double> times_s;
   std::vector<std::vector<std::optional<Eigen::Vector3d>>> in_head_mm;  // frames x markers; nullopt = not tracked
   std::vector<Eigen::Vector3d> neutral_in_head_mm;                      // per marker; NaN when never known
+  // A tracker CSV's every row, whatever its status (frames x markers; empty for a synthetic take):
+  // the head-frame and camera-frame (left camera, mm) positions and the status ("tracked",
+  // "carried", "lost"). The head's motion is measured from both frames' positions
+  // (perform::CameraFromHeadFromMarkers); the stream carries the positions with their status.
+  std::vector<std::vector<std::optional<Eigen::Vector3d>>> seen_in_head_mm, in_left_mm;
+  std::vector<std::vector<std::string>> status;
   std::vector<std::vector<double>> true_dofs;  // synthetic takes only: the performance (frames x DOFs)
 
   int frame_count() const { return static_cast<int>(times_s.size()); }

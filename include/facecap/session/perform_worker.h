@@ -45,6 +45,9 @@ struct PerformOutput {
   perform::HeadSample head;                   // the head's motion (perform::HeadMotion), made on the worker
   std::optional<perform::ArkitValues> arkit;  // the 52 ARKit channels (none when the mapper could not be built)
   std::vector<double> character_weights;      // a character's own blendshape weights (one per target), or empty
+  // Per marker, as the tracker saw it ("tracked", "carried", "lost"), for the stream; empty:
+  // tracked where markers_in_head_mm has a position.
+  std::vector<std::string> marker_status;
 };
 
 // Everything the pipeline is built from; the model is shared with the Face step (read-only).

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -11,7 +12,10 @@
 #include <vector>
 
 #include "facecap/face/expressions.h"
+#include "facecap/perform/arkit_channels.h"
 #include "facecap/perform/character.h"
+#include "facecap/perform/corrective_layer.h"
+#include "facecap/perform/performance_pipeline.h"
 
 namespace facecap::session {
 
@@ -24,13 +28,23 @@ struct RecordedFrame {
   std::vector<double> residual_mm;          // per marker (NaN if unused)
   double ik_rms_mm = 0;
   int ik_iterations = 0;
+  int markers_used = 0;           // markers that drove the IK (0: the IK had nothing to fit)
+  perform::StageTimings timings;  // map, IK, deform (ms)
+  // The corrective layer's residuals and flags (PerformedFrame's): with the recording's layer they
+  // make the output mesh again from the DOFs; empty when no layer ran.
+  std::vector<Eigen::Vector3d> corrective_residual_mm;
+  std::vector<bool> corrective_used;
+  std::vector<Eigen::Vector3f> skin_mm;       // the simulated skin (ProcessOptions::simulate_tissue), or empty
+  std::optional<perform::ArkitValues> arkit;  // the 52 ARKit channels (none when the mapper could not be built)
   face::ExpressionEstimate expression;
   // The head's rigid motion (perform/head_motion.h: world_from_mesh, translation from the first
   // frame's); measured on live runs, identity for a marker take (head_tracked false).
   bool head_tracked = false;
   Eigen::Quaterniond head_rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d head_translation_mm = Eigen::Vector3d::Zero();
-  std::vector<double> character_weights;  // a character's own blendshape weights (Session::LoadCharacter), or empty
+  Eigen::Vector3d head_yaw_pitch_roll_rad = Eigen::Vector3d::Zero();
+  std::vector<double> character_weights;   // a character's own blendshape weights (Session::LoadCharacter), or empty
+  double character_rms_mm = std::nan("");  // their fit at the markers (NaN: no marker used)
 };
 
 struct PerformanceRecording {
@@ -40,6 +54,9 @@ struct PerformanceRecording {
   std::string source;  // the marker file, "synthetic" or "live"
   // The character whose weights the frames carry (the .glb export writes its own targets); null: none.
   std::shared_ptr<const perform::Character> character;
+  // The corrective layer the frames' residuals are spread with (null: none ran).
+  std::shared_ptr<const perform::CorrectiveLayer> corrective;
+  int replay_slips = 0;  // ProcessOptions::realtime: frames sent later than their time
   std::vector<RecordedFrame> frames;
   int frame_count() const { return static_cast<int>(frames.size()); }
   double duration_s() const { return frames.size() < 2 ? 0.0 : frames.back().time_s - frames.front().time_s; }

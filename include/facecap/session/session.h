@@ -46,6 +46,7 @@
 #include "facecap/session/tracked_markers.h"
 #include "facecap/session/tracking.h"
 #include "facecap/tracking/colour_predicate.h"
+#include "facecap/tracking/marker_layout.h"
 
 namespace facecap::session {
 
@@ -141,6 +142,12 @@ struct MappingPart {
   perform::RbfOptions rbf_options;
   std::optional<perform::Rbf3d> rbf;
   perform::RbfFitSummary rbf_summary;
+  // The marker layout the markers come from (the tracker's): Suggest proposes from it, SaveSetup
+  // keeps it. Null: the default 12 markers.
+  std::shared_ptr<const MarkerLayout> layout;
+  // The setup file last loaded: SaveSetup keeps what it holds beyond the session's parts (the
+  // cameras, the colour predicate, the tracker's options and template). Null: none.
+  std::shared_ptr<const perform::SetupFile> loaded_setup;
   int revision = 0;
   // Ready to perform: at least 4 pairs and a fitted RBF.
   bool Ready() const { return rbf.has_value() && correspondences.AssignedCount() >= 4; }
@@ -152,7 +159,27 @@ struct MappingPart {
 struct IkPart {
   perform::IkSolverKind solver = perform::IkSolverKind::kDampedLeastSquares;
   perform::DeformMode mode = perform::DeformMode::kGeometric;  // physical: the layered tissue
+  perform::IkOptions options;                                  // the solver's settings (its `solver` is the one above)
+  perform::CorrectiveOptions corrective;                       // what follows the IK (default: the surface layer)
   int revision = 0;
+};
+
+// How ProcessTake runs the take.
+struct ProcessOptions {
+  bool realtime = false;  // replay the take at its own rate (for a stream); else as fast as it goes
+  // Physical mode (IkPart::mode): the layered tissue is simulated in the job and each frame's skin
+  // is kept for the export (12 bytes per vertex per frame); else the recording keeps contractions
+  // only and a view simulates the skin when it shows them.
+  bool simulate_tissue = false;
+};
+
+// How LoadSetup takes a setup's markers.
+struct SetupLoadOptions {
+  // false (the Map step): the setup's markers, pairs and neutral are taken as they are. true
+  // (`facecap perform --setup`): the markers already loaded (a take) stay; the setup's pairs go
+  // onto them by name, its neutral replaces theirs where it has one, and a setup without pairs is
+  // fine (Suggest next, from the setup's layout).
+  bool onto_loaded_markers = false;
 };
 
 // The recorded performance (what Export writes) and the frame on the face.
@@ -168,8 +195,9 @@ struct ExportsPart {
     JobHandle job;        // running, ok or failed
     std::string path;     // the file it writes
     std::string summary;  // what it wrote ("128 rows x 18 DOFs"), once ok
+    ExportReport report;  // the same with the .glb's numbers, once ok
   };
-  Outcome last[3];  // kExportKinds order
+  Outcome last[kExportKindCount];  // ExportKind order
   int revision = 0;
 };
 
@@ -290,7 +318,9 @@ class Session {
   // from `rig_path`, or when it is "" the default rig (the default face) or the default rig carried
   // onto the mesh (rig_transfer.h; marked edited, unsaved). An unreadable mesh or rig fails the
   // handle with the file's name (RethrowIfFailed gives the loader's own exception).
-  JobHandle LoadMeshAndRig(const std::string& mesh_path, const std::string& rig_path);
+  // `inline_rig` (a setup's muscle_rig JSON; null: none) replaces the rig file when rig_path is "".
+  JobHandle LoadMeshAndRig(const std::string& mesh_path, const std::string& rig_path,
+                           const nlohmann::json& inline_rig = {});
   // Rebuilds the face model from an edited rig (Validate()d first: a bad rig fails the handle).
   JobHandle EditRig(const face::MuscleRig& rig);
   // Carries the default rig onto a mesh that has none (landmark pairs + RBF warp; rig_transfer.h).
@@ -305,14 +335,23 @@ class Session {
   // or a neutral OBJ + one OBJ per shape. Its neutral becomes the face (the default rig carried onto
   // it, as TransferRig does); from then on the run solves its weights every frame, the viewport
   // shows them, the stream carries them by name and the .glb export writes its own targets.
-  JobHandle LoadCharacter(const std::string& path, const std::vector<std::string>& shape_objs = {});
+  // `rig_path` / `inline_rig` choose another rig for its neutral, as LoadMeshAndRig does.
+  JobHandle LoadCharacter(const std::string& path, const std::vector<std::string>& shape_objs = {},
+                          const std::string& rig_path = "", const nlohmann::json& inline_rig = {});
 
   // --- Markers and mapping ---
   // Loads a marker take ("synth" = the virtual subject performing on the current face's rig).
-  JobHandle LoadTake(const std::string& path_or_synth);
+  // `use_carried`: the markers the tracker carried (stale positions) drive the IK too.
+  JobHandle LoadTake(const std::string& path_or_synth, bool use_carried = false);
   void UseMarkerSource(MarkerSource source);
-  // Proposes a vertex per marker from the default layout (perform::SuggestFromLayout).
+  // The marker layout the markers come from (a layout file; "" = the default 12); a bad file
+  // fails with its message and the layout in use stays. Drops no pairs.
+  Status UseMappingLayout(const std::string& path);
+  // Proposes a vertex per marker from the mapping's layout (perform::SuggestFromLayout).
   JobHandle Suggest();
+  // Pairs from a correspondences file (`where` names it in messages), by marker name onto the
+  // markers being mapped, accepted. Fails when none of its markers is among them; the pairs stay.
+  Status UseCorrespondences(const perform::Correspondences& given, const std::string& where);
   void AcceptPair(int marker);
   void AcceptAllPairs();
   // Gives `marker` that vertex (a click); a marker that had it loses it, and is returned.
@@ -324,7 +363,9 @@ class Session {
   perform::RbfFitSummary FitRbf();
   Status SaveSetup(const std::string& path);
   // Loads a setup file; when it names another mesh, that mesh is loaded (the handle covers it).
-  JobHandle LoadSetup(const std::string& path);
+  // Its IK options, corrective layer and marker layout come with it; an inline rig (a fitted
+  // actor's) is the face's when the mesh is loaded.
+  JobHandle LoadSetup(const std::string& path, const SetupLoadOptions& options = {});
   // Calibrates the rig to the actor (issue 12): the loaded marker take as a range-of-motion take
   // (perform/rom_take.h: its neutral and held expressions, given as frame ranges or found), carried
   // into mesh space by the mapping's pairs and RBF, fits each muscle's attachment, zone and fall-off
@@ -336,8 +377,14 @@ class Session {
   // --- Performing ---
   void SetIkSolver(perform::IkSolverKind solver);
   void SetDeformMode(perform::DeformMode mode);
-  // The whole take through a fresh pipeline, as fast as it goes, into a new recording.
-  JobHandle ProcessTake();
+  // Every IK setting (perform::IkOptions::IsValid is checked by the pipeline; its solver too).
+  void SetIkOptions(const perform::IkOptions& options);
+  void SetCorrective(const perform::CorrectiveOptions& options);
+  // The whole take through a fresh pipeline into a new recording: per frame the contractions, the
+  // IK's residuals and timings, the corrective layer's residuals, the 52 ARKit channels, the head's
+  // motion (from the take's camera-frame positions, when it has them) and a character's weights.
+  // While a stream is on (StartStream), every frame is sent the moment it is solved.
+  JobHandle ProcessTake(const ProcessOptions& options = {});
   // Streams the markers (the take at its rate, or the live tracker) through the worker; records
   // each performed frame when `record`. Fails with the reason when the mapping is not ready.
   Status StartRun(const RunOptions& options);
@@ -360,6 +407,11 @@ class Session {
   void AdoptMarkers(const std::vector<std::string>& names, const std::vector<bool>& anchors,
                     const std::vector<Eigen::Vector3d>& neutral);
   void PairsChanged();
+  JobHandle LoadFace(const std::string& mesh_path, const std::string& rig_path, const nlohmann::json& inline_rig,
+                     std::function<void()> then);
+  JobHandle LoadCharacterThen(const std::string& path, const std::vector<std::string>& shape_objs,
+                              const std::string& rig_path, const nlohmann::json& inline_rig,
+                              std::function<void()> then);
   void UpdateAlignment();
   std::shared_ptr<PerformanceRecording> NewRecording() const;
   perform::PipelineOptions PipelineOptions() const;

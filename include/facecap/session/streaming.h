@@ -17,6 +17,7 @@ struct StreamRequest {
   std::string host = "127.0.0.1";
   int port = 39539;  // VMC's usual receiver port (VSeeFace, Warudo)
   stream::StreamFormat format = stream::StreamFormat::kVmc;
+  int local_port = 0;  // the UDP port sent from (osc://HOST:PORT?from=N); 0 = any
 };
 
 struct StreamingPart {
