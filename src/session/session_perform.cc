@@ -366,7 +366,7 @@ JobHandle Session::Export(ExportKind kind, const ExportOptions& options) {
   const std::string path = ExportPath(options, kind);
   const std::string name = std::string("Export ") + ExportKindName(kind) + " to " + fs::path(path).filename().string();
   if (!recording_.recording || recording_.recording->frames.empty()) {
-    exports_.last[static_cast<int>(kind)] = {jobs_.Finished(name, "nothing recorded to export"), path, ""};
+    exports_.last[static_cast<int>(kind)] = {jobs_.Finished(name, "nothing recorded to export"), path, "", {}};
     ++exports_.revision;
     return exports_.last[static_cast<int>(kind)].job;
   }
