@@ -113,6 +113,7 @@ JobHandle Session::ProcessTake(const ProcessOptions& process) {
   const auto neutral = mapping_.neutral_in_head_mm;
   perform::PipelineOptions options = PipelineOptions();
   options.physical = process.simulate_tissue && ik_.mode == perform::DeformMode::kPhysical && !character_.character;
+  if (!process.corrective) options.corrective.kind = perform::CorrectiveKind::kNone;
   // The recording keeps contractions (the face is deformed again when shown or exported); the
   // mesh is made here only for what needs it: the tissue, and the corrective layer's residuals.
   options.deform_full_mesh = options.physical || options.corrective.kind != perform::CorrectiveKind::kNone;

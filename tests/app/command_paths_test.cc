@@ -153,14 +153,16 @@ TEST(CommandPaths, PerformWritesWhatTheStudiosSessionRecordsAndExports) {
             0);
 
   // The studio: the default face (Face), the take, auto-suggest accepted and the RBF (Map),
-  // Process take (Perform), and the Export step's curves, .glb and ARKit CSV.
+  // Process take (Perform) with the corrective layer, and the Export step's curves, .glb and ARKit CSV.
   session::Session s;
   ASSERT_TRUE(s.Wait(s.LoadMesh(session::DefaultFacePath())));
   ASSERT_TRUE(s.Wait(s.LoadTake(csv)));
   ASSERT_TRUE(s.Wait(s.Suggest()));
   s.AcceptAllPairs();
   ASSERT_TRUE(s.FitRbf().converged);
-  ASSERT_TRUE(s.Wait(s.ProcessTake()));
+  session::ProcessOptions process;
+  process.corrective = true;  // as the command does by default (the surface layer after the IK)
+  ASSERT_TRUE(s.Wait(s.ProcessTake(process)));
   session::ExportOptions options;
   options.folder = (dir / "studio").string();
   for (session::ExportKind kind :

@@ -62,7 +62,9 @@ TEST(TakeProcessing, ProcessTakeRecordsArkitHeadAndCorrectiveAndExportsByName) {
   const Fixture f = MakeTake("take_processing_record");
   Session s;
   MapTake(s, f.csv);
-  ASSERT_TRUE(s.Wait(s.ProcessTake()));
+  ProcessOptions process;
+  process.corrective = true;
+  ASSERT_TRUE(s.Wait(s.ProcessTake(process)));
   const PerformanceRecording& rec = *s.recording().recording;
   ASSERT_EQ(rec.frame_count(), 12);
   ASSERT_NE(rec.corrective, nullptr);  // the default surface layer ran
@@ -95,6 +97,11 @@ TEST(TakeProcessing, ProcessTakeRecordsArkitHeadAndCorrectiveAndExportsByName) {
   options.path = f.dir + "/missing/x.glb";  // a folder that does not exist: refused, nothing written
   EXPECT_FALSE(s.Wait(s.Export(ExportKind::kGlb, options)));
   EXPECT_FALSE(fs::exists(options.path));
+
+  // Without the corrective layer (the Perform view's Process take): the muscles alone.
+  ASSERT_TRUE(s.Wait(s.ProcessTake()));
+  EXPECT_EQ(s.recording().recording->corrective, nullptr);
+  EXPECT_TRUE(s.recording().recording->frames[peak].corrective_used.empty());
 
   // A recording without ARKit channels has no ARKit CSV to write.
   PerformanceRecording bare;

@@ -171,6 +171,10 @@ struct ProcessOptions {
   // is kept for the export (12 bytes per vertex per frame); else the recording keeps contractions
   // only and a view simulates the skin when it shows them.
   bool simulate_tissue = false;
+  // What the muscles miss at the markers is spread over the surface (IkPart::corrective) in the
+  // recorded frames, so the exported face passes through its markers (`facecap perform`'s default);
+  // false: the muscles alone, as the Perform view shows a processed frame from its DOFs.
+  bool corrective = false;
 };
 
 // How LoadSetup takes a setup's markers.

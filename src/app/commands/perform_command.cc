@@ -196,6 +196,7 @@ int Run(const std::vector<std::string>& argv) {
   session::ProcessOptions process;
   process.realtime = args.Has("realtime");
   process.simulate_tissue = true;  // physical mode: the glb is the tissue's skin
+  process.corrective = true;       // the setup's / --corrective's layer (default: surface)
   s.WaitOrThrow(s.ProcessTake(process));
 
   session::ExportOptions exported;
