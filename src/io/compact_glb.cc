@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -230,68 +231,127 @@ CompactGlbReport CompactGlbWriter::Finish() {
     }
   }
   const int nk = static_cast<int>(basis.cols());
-  report.components = nk;
   report.max_error_mm = worst;
 
-  // 3. Normal offsets per component: least squares over the frames, sum_f |dn_f - N w_f|^2.
+  // 3. Targets players accept (issue 13, session 5). Players clamp morph weights to [0, 1] (Blender
+  // 3.4's importer widens a shape key's slider only to the first key's weight), so component k's
+  // weight range [lo_k, hi_k] (0 included) is folded into the base: base = rest + sum_k lo_k b_k,
+  // target k = (hi_k - lo_k) b_k, weight (w - lo_k) / (hi_k - lo_k) in [0, 1]: one target per
+  // component instead of a positive and a negated one, the same positions at every key and linear
+  // between keys. The mesh's default weights give the rest face back.
+  // KHR_mesh_quantization: each target is stored as normalized SHORT (a value decodes to q / 32767)
+  // divided by its own scale c_k (its largest coordinate, in file units), and the weight carries
+  // c_k: weight = c_k (w - lo_k) / (hi_k - lo_k) in [0, c_k]. Half a step is c_k / 65534 per
+  // coordinate (0.00015 mm for a 10 mm component); every frame is verified below with the values
+  // as written, and the targets stay float when the quantized file would exceed the tolerance.
   const float u = static_cast<float>(options_.units_per_mm);
-  std::vector<Eigen::Vector3f> rest_normals = gltf::UnitVertexNormals(rest_, triangles_);
-  Eigen::MatrixXd normal_basis;  // 3 nv x nk
-  if (options_.write_normals && nk > 0) {
-    Eigen::MatrixXd p = Eigen::MatrixXd::Zero(3 * nv, nk), q = Eigen::MatrixXd::Zero(nk, nk);
-    std::vector<Eigen::Vector3f> pos(nv);
-    for (int f = 0; f < frames_; ++f) {
-      Eigen::VectorXd dummy;
-      read_frame(f, &dummy);  // fills raw
-      for (int i = 0; i < nv; ++i) pos[i] = rest_[i] + Eigen::Vector3f(raw[3 * i], raw[3 * i + 1], raw[3 * i + 2]);
-      const auto n = gltf::UnitVertexNormals(pos, triangles_);
-      Eigen::VectorXd w = Eigen::VectorXd::Zero(nk);
-      w.head(weights[f].size()) = weights[f];
-      Eigen::VectorXd dn(3 * nv);
-      for (int i = 0; i < nv; ++i)
-        for (int c = 0; c < 3; ++c) dn(3 * i + c) = n[i](c) - rest_normals[i](c);
-      p.noalias() += dn * w.transpose();
-      q.noalias() += w * w.transpose();
-    }
-    q.diagonal().array() += 1e-9 * std::max(1.0, q.diagonal().maxCoeff());
-    normal_basis = q.ldlt().solve(p.transpose()).transpose();
-  }
-
-  // 4. Players clamp morph weights to [0, 1] (Blender 3.4's importer widens a shape key's range to
-  // its first animated weight only, so a signed weight in [-1, 1] plays up to 7 mm off): each component
-  // becomes a target scaled by its largest weight and, where its weights go negative, a negated
-  // one, with weights max(w, 0) / scale and max(-w, 0) / scale. Both are linear in w between
-  // keys, so the blend between keys is unchanged.
-  struct SignedTarget {
+  struct Target {
     int component;
-    double scale;  // signed: the target is scale * component
+    double lo, range;  // weights of the component, lo <= 0 <= lo + range
+    double scale;      // c_k, file units
   };
-  std::vector<SignedTarget> targets;
+  std::vector<Target> targets;
   for (int k = 0; k < nk; ++k) {
     double lo = 0, hi = 0;
     for (const auto& w : weights)
       if (k < w.size()) lo = std::min(lo, w(k)), hi = std::max(hi, w(k));
-    if (hi > 1e-12) targets.push_back({k, hi});
-    if (lo < -1e-12) targets.push_back({k, lo});
+    const double range = hi - lo;
+    const double scale = u * range * basis.col(k).cwiseAbs().maxCoeff();
+    if (range > 1e-12 && scale > 1e-12) targets.push_back({k, lo, range, scale});
   }
   const int nt = static_cast<int>(targets.size());
   report.components = nt;
+  // Base offsets (file units, moving vertices) and each target's stored values (the decoded value
+  // as a player sees it, quantized or float) and weights per frame as written (float, c_k folded).
+  Eigen::VectorXd base_offset = Eigen::VectorXd::Zero(m);
+  for (const auto& t : targets) base_offset += (u * t.lo) * basis.col(t.component);
+  Eigen::MatrixXf decoded_q(m, nt), decoded_f(m, nt);
+  std::vector<std::vector<int16_t>> quantized(nt, std::vector<int16_t>(m));
+  for (int t = 0; t < nt; ++t)
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const double v = u * targets[t].range * basis(r, targets[t].component) / targets[t].scale;  // in [-1, 1]
+      const long q = std::clamp(std::lround(32767.0 * v), -32767L, 32767L);
+      quantized[t][r] = static_cast<int16_t>(q);
+      decoded_q(r, t) = static_cast<float>(q) / 32767.f;
+      decoded_f(r, t) = static_cast<float>(v);
+    }
+  auto written_weights = [&](int f) {
+    Eigen::VectorXf w(nt);
+    for (int t = 0; t < nt; ++t) {
+      const int k = targets[t].component;
+      const double wk = k < weights[f].size() ? weights[f](k) : 0.0;
+      w(t) = static_cast<float>(targets[t].scale * std::clamp((wk - targets[t].lo) / targets[t].range, 0.0, 1.0));
+    }
+    return w;
+  };
+  std::vector<Eigen::Vector3f> base_mm = rest_;
+  for (size_t j = 0; j < moving.size(); ++j)
+    for (int c = 0; c < 3; ++c)
+      base_mm[moving[j]](c) += static_cast<float>(base_offset(3 * static_cast<Eigen::Index>(j) + c) / u);
+  std::vector<float> base_units(3 * static_cast<size_t>(nv));
+  for (int i = 0; i < nv; ++i)
+    for (int c = 0; c < 3; ++c) base_units[3 * i + c] = u * base_mm[i](c);
 
-  // 5. The glTF: rest mesh, sparse targets, weights + head animation.
+  // 4. One pass over the frames: every vertex of every frame as a player rebuilds it from the
+  // stored values (float arithmetic), and the normal offsets per target by least squares over the
+  // frames, sum_f |dn_f - N w_f|^2, with the weights as written (so N is in the targets' scale).
+  const std::vector<Eigen::Vector3f> base_normals = gltf::UnitVertexNormals(base_mm, triangles_);
+  Eigen::MatrixXd normal_basis;  // 3 nv x nt
+  double worst_quantized = static_error;
+  {
+    const bool normals = options_.write_normals && nt > 0;
+    Eigen::MatrixXd p, q;
+    if (normals) p = Eigen::MatrixXd::Zero(3 * nv, nt), q = Eigen::MatrixXd::Zero(nt, nt);
+    Eigen::VectorXf base_moving(m);
+    for (size_t j = 0; j < moving.size(); ++j)
+      for (int c = 0; c < 3; ++c) base_moving(3 * j + c) = base_units[3 * moving[j] + c];
+    std::vector<Eigen::Vector3f> pos(nv);
+    Eigen::VectorXd d;
+    for (int f = 0; f < frames_ && nt > 0; ++f) {
+      read_frame(f, &d);  // also fills raw (every vertex)
+      const Eigen::VectorXf w = written_weights(f);
+      const Eigen::VectorXf played = base_moving + decoded_q * w;
+      for (size_t j = 0; j < moving.size(); ++j) {
+        const Eigen::Index r = 3 * static_cast<Eigen::Index>(j);
+        const Eigen::Vector3f truth_mm = rest_[moving[j]] + d.segment<3>(r).cast<float>();
+        const Eigen::Vector3f played_mm = played.segment<3>(r) / u;
+        worst_quantized = std::max(worst_quantized, static_cast<double>((played_mm - truth_mm).norm()));
+      }
+      if (!normals) continue;
+      for (int i = 0; i < nv; ++i) pos[i] = rest_[i] + Eigen::Vector3f(raw[3 * i], raw[3 * i + 1], raw[3 * i + 2]);
+      const auto n = gltf::UnitVertexNormals(pos, triangles_);
+      Eigen::VectorXd dn(3 * nv);
+      for (int i = 0; i < nv; ++i)
+        for (int c = 0; c < 3; ++c) dn(3 * i + c) = n[i](c) - base_normals[i](c);
+      const Eigen::VectorXd wd = w.cast<double>();
+      p.noalias() += dn * wd.transpose();
+      q.noalias() += wd * wd.transpose();
+    }
+    if (normals) {
+      q.diagonal().array() += 1e-9 * std::max(1e-300, q.diagonal().maxCoeff());
+      normal_basis = q.ldlt().solve(p.transpose()).transpose();
+    }
+  }
+  report.quantized = options_.quantize_targets && nt > 0 && worst_quantized <= tol;
+  if (report.quantized) report.max_error_mm = worst_quantized;
+
+  // 5. The glTF: the base mesh, sparse targets, weights + head animation.
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "facecap (compact deformation basis)";
   model.buffers.resize(1);
+  if (report.quantized && nt > 0) {
+    model.extensionsUsed.push_back("KHR_mesh_quantization");
+    model.extensionsRequired.push_back("KHR_mesh_quantization");
+  }
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   {
-    std::vector<float> xyz(3 * nv);
-    for (int i = 0; i < nv; ++i)
-      for (int k = 0; k < 3; ++k) xyz[3 * i + k] = u * rest_[i](k);
-    prim.attributes["POSITION"] = gltf::AddVec3(&model, xyz, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+    prim.attributes["POSITION"] = gltf::AddVec3(&model, base_units, true, TINYGLTF_TARGET_ARRAY_BUFFER);
     if (options_.write_normals) {
+      std::vector<float> xyz(3 * static_cast<size_t>(nv));
       for (int i = 0; i < nv; ++i)
-        for (int k = 0; k < 3; ++k) xyz[3 * i + k] = rest_normals[i](k);
+        for (int k = 0; k < 3; ++k) xyz[3 * i + k] = base_normals[i](k);
       prim.attributes["NORMAL"] = gltf::AddVec3(&model, xyz, false, TINYGLTF_TARGET_ARRAY_BUFFER);
     }
     std::vector<uint32_t> idx;
@@ -302,10 +362,10 @@ CompactGlbReport CompactGlbWriter::Finish() {
     prim.indices = gltf::AddAccessor(&model, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
                                      idx.size(), {0.0}, {static_cast<double>(nv - 1)});
   }
-  // Normals move on the moving vertices and their neighbours: the rows where any component is
-  // not (nearly) zero.
+  // Normals move on the moving vertices and their neighbours: the rows where any target is not
+  // (nearly) zero.
   std::vector<uint32_t> normal_rows;
-  if (nk > 0 && options_.write_normals)
+  if (nt > 0 && options_.write_normals)
     for (int i = 0; i < nv; ++i)
       if (normal_basis.middleRows(3 * i, 3).cwiseAbs().maxCoeff() > 1e-6)
         normal_rows.push_back(static_cast<uint32_t>(i));
@@ -314,28 +374,32 @@ CompactGlbReport CompactGlbWriter::Finish() {
   const int normal_view =
       normal_rows.empty() ? -1 : gltf::AddView(&model, normal_rows.data(), normal_rows.size() * sizeof(uint32_t), 0);
   tinygltf::Value::Array target_names;
+  std::vector<double> default_weights(nt);
   for (int t = 0; t < nt; ++t) {
-    const int k = targets[t].component;
-    const double scale = targets[t].scale;
     std::map<std::string, int> target;
-    std::vector<float> xyz(m);
-    for (Eigen::Index r = 0; r < m; ++r) xyz[r] = u * static_cast<float>(scale * basis(r, k));
-    target["POSITION"] = gltf::AddSparseVec3(&model, nv, moving_view, moving.size(), xyz, true);
+    if (report.quantized) {
+      target["POSITION"] = gltf::AddSparseShortVec3(&model, nv, moving_view, moving.size(), quantized[t], true);
+    } else {
+      std::vector<float> xyz(m);
+      for (Eigen::Index r = 0; r < m; ++r) xyz[r] = decoded_f(r, t);
+      target["POSITION"] = gltf::AddSparseVec3(&model, nv, moving_view, moving.size(), xyz, true);
+    }
     if (options_.write_normals && normal_view >= 0) {
       std::vector<float> n(3 * normal_rows.size());
       for (size_t j = 0; j < normal_rows.size(); ++j)
-        for (int c = 0; c < 3; ++c) n[3 * j + c] = static_cast<float>(scale * normal_basis(3 * normal_rows[j] + c, k));
+        for (int c = 0; c < 3; ++c) n[3 * j + c] = static_cast<float>(normal_basis(3 * normal_rows[j] + c, t));
       target["NORMAL"] = gltf::AddSparseVec3(&model, nv, normal_view, normal_rows.size(), n, false);
     }
     prim.targets.push_back(target);
     char name[32];
-    std::snprintf(name, sizeof(name), "component_%03d%c", k, scale > 0 ? '+' : '-');
+    std::snprintf(name, sizeof(name), "component_%03d", targets[t].component);
     target_names.emplace_back(std::string(name));
+    default_weights[t] = static_cast<float>(targets[t].scale * std::max(0.0, -targets[t].lo / targets[t].range));
   }
   tinygltf::Mesh mesh;
   mesh.name = name_;
   mesh.primitives.push_back(prim);
-  mesh.weights.assign(nt, 0.0);
+  mesh.weights = default_weights;
   if (nt > 0) {
     tinygltf::Value::Object extras;
     extras["targetNames"] = tinygltf::Value(target_names);
@@ -349,13 +413,10 @@ CompactGlbReport CompactGlbWriter::Finish() {
   const int in_acc = gltf::AddKeyTimes(&model, times_s_);
   if (nt > 0) {
     std::vector<float> w(static_cast<size_t>(frames_) * nt, 0.f);
-    for (int f = 0; f < frames_; ++f)
-      for (int t = 0; t < nt; ++t) {
-        const int k = targets[t].component;
-        const double wk = k < weights[f].size() ? weights[f](k) : 0.0;
-        const double part = targets[t].scale > 0 ? std::max(wk, 0.0) : std::max(-wk, 0.0);
-        w[static_cast<size_t>(f) * nt + t] = static_cast<float>(std::min(1.0, part / std::abs(targets[t].scale)));
-      }
+    for (int f = 0; f < frames_; ++f) {
+      const Eigen::VectorXf wf = written_weights(f);
+      for (int t = 0; t < nt; ++t) w[static_cast<size_t>(f) * nt + t] = wf(t);
+    }
     gltf::AddWeightsChannel(&model, &anim, 0, in_acc, w);
   }
   gltf::AddNodeTrsChannels(&model, &anim, 0, in_acc, head_rotations_, head_translations_mm_, u);

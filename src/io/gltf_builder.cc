@@ -78,6 +78,27 @@ int AddSparseVec3(tinygltf::Model* model, size_t count, int indices_view, size_t
   return a;
 }
 
+int AddSparseShortVec3(tinygltf::Model* model, size_t count, int indices_view, size_t index_count,
+                       const std::vector<int16_t>& xyz, bool with_bounds) {
+  std::vector<double> mn, mx;
+  if (with_bounds) {
+    std::vector<float> as_float(xyz.begin(), xyz.end());
+    Bounds(as_float, index_count < count, &mn, &mx);
+  }
+  const int values_view = AddView(model, xyz.data(), xyz.size() * sizeof(int16_t), 0);
+  const int a = AddAccessor(model, -1, TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_TYPE_VEC3, count, mn, mx);
+  auto& acc = model->accessors[a];
+  acc.normalized = true;
+  acc.sparse.isSparse = true;
+  acc.sparse.count = static_cast<int>(index_count);
+  acc.sparse.indices.bufferView = indices_view;
+  acc.sparse.indices.byteOffset = 0;
+  acc.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  acc.sparse.values.bufferView = values_view;
+  acc.sparse.values.byteOffset = 0;
+  return a;
+}
+
 std::vector<Eigen::Vector3f> UnitVertexNormals(const std::vector<Eigen::Vector3f>& positions_mm,
                                                const std::vector<Eigen::Vector3i>& triangles) {
   std::vector<Eigen::Vector3f> n;

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ int AddVec3(tinygltf::Model* model, const std::vector<float>& xyz, bool with_bou
 // (shared), whose values are xyz (3 per index). Bounds over the whole accessor (zeros included).
 int AddSparseVec3(tinygltf::Model* model, size_t count, int indices_view, size_t index_count,
                   const std::vector<float>& xyz, bool with_bounds);
+// The same with normalized SHORT values (KHR_mesh_quantization: a value q decodes to q / 32767;
+// q in [-32767, 32767]). Bounds (integers, as the accessor stores them) when asked.
+int AddSparseShortVec3(tinygltf::Model* model, size_t count, int indices_view, size_t index_count,
+                       const std::vector<int16_t>& xyz, bool with_bounds);
 // Unit normals for the mesh (a vertex in no triangle gets +Z, as the validator wants unit length).
 std::vector<Eigen::Vector3f> UnitVertexNormals(const std::vector<Eigen::Vector3f>& positions_mm,
                                                const std::vector<Eigen::Vector3i>& triangles);

@@ -206,29 +206,66 @@ GltfExportReport ExportAnimatedGlb(const MeshAnimation& animation, const std::st
 
 namespace {
 
-// Reads an accessor of float scalars / vec3 as a flat vector (honouring byteStride).
+// One component as a float: float as is; an integer as its value, or, normalized, as glTF 2.0
+// sec. 3.11 decodes it (signed: max(c / (2^(n-1) - 1), -1); unsigned: c / (2^n - 1)).
+float DecodeComponent(const unsigned char* p, int component_type, bool normalized) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float x;
+      std::memcpy(&x, p, 4);
+      return x;
+    }
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      int8_t x;
+      std::memcpy(&x, p, 1);
+      return normalized ? std::max(x / 127.f, -1.f) : x;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? *p / 255.f : *p;
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t x;
+      std::memcpy(&x, p, 2);
+      return normalized ? std::max(x / 32767.f, -1.f) : x;
+    }
+    default: {  // UNSIGNED_SHORT (checked by the caller)
+      uint16_t x;
+      std::memcpy(&x, p, 2);
+      return normalized ? x / 65535.f : x;
+    }
+  }
+}
+
+// Reads an accessor of scalars / vec3 / vec4 as a flat float vector (honouring byteStride): float,
+// or 8/16-bit integers, normalized or not (KHR_mesh_quantization); sparse values included.
 std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor, int type, const std::string& what,
                               const std::string& path) {
   if (accessor < 0 || accessor >= static_cast<int>(m.accessors.size()))
     throw Error(path + ": " + what + " refers to a missing accessor");
   const auto& a = m.accessors[accessor];
-  if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.type != type)
-    throw Error(path + ": " + what + " is not a float " +
+  const int ct = a.componentType;
+  const bool known = ct == TINYGLTF_COMPONENT_TYPE_FLOAT || ct == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                     ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || ct == TINYGLTF_COMPONENT_TYPE_SHORT ||
+                     ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+  if (!known || a.type != type)
+    throw Error(path + ": " + what + " is not a float or 8/16-bit " +
                 (type == TINYGLTF_TYPE_VEC3   ? "VEC3"
                  : type == TINYGLTF_TYPE_VEC4 ? "VEC4"
                                               : "SCALAR") +
                 " accessor");
   const int comps = type == TINYGLTF_TYPE_VEC3 ? 3 : type == TINYGLTF_TYPE_VEC4 ? 4 : 1;
+  const size_t csize = static_cast<size_t>(tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(ct)));
+  const size_t esize = comps * csize;
+  auto decode = [&](const unsigned char* p, float* out) {
+    for (int c = 0; c < comps; ++c) out[c] = DecodeComponent(p + c * csize, ct, a.normalized);
+  };
   std::vector<float> out(a.count * comps, 0.f);
   if (a.bufferView >= 0) {
     const auto& v = m.bufferViews.at(a.bufferView);
     const auto& b = m.buffers.at(v.buffer);
-    const size_t stride = v.byteStride ? v.byteStride : comps * sizeof(float);
+    const size_t stride = v.byteStride ? v.byteStride : esize;
     const size_t start = v.byteOffset + a.byteOffset;
-    if (a.count && start + (a.count - 1) * stride + comps * sizeof(float) > b.data.size())
+    if (a.count && start + (a.count - 1) * stride + esize > b.data.size())
       throw Error(path + ": " + what + " runs past the end of its buffer");
-    for (size_t i = 0; i < a.count; ++i)
-      std::memcpy(&out[i * comps], b.data.data() + start + i * stride, comps * sizeof(float));
+    for (size_t i = 0; i < a.count; ++i) decode(b.data.data() + start + i * stride, &out[i * comps]);
   }
   if (a.sparse.isSparse) {  // glTF 2.0 sec. 3.6.2.3: values replace the base at the indices
     const auto& iv = m.bufferViews.at(a.sparse.indices.bufferView);
@@ -239,7 +276,7 @@ std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor, int type, 
     const size_t n = static_cast<size_t>(a.sparse.count);
     const size_t istart = iv.byteOffset + a.sparse.indices.byteOffset;
     const size_t vstart = vv.byteOffset + a.sparse.values.byteOffset;
-    if (isize <= 0 || istart + n * isize > ib.data.size() || vstart + n * comps * sizeof(float) > vb.data.size())
+    if (isize <= 0 || istart + n * isize > ib.data.size() || vstart + n * esize > vb.data.size())
       throw Error(path + ": " + what + ": sparse indices or values run past the end of their buffer");
     for (size_t k = 0; k < n; ++k) {
       uint32_t idx = 0;
@@ -253,7 +290,7 @@ std::vector<float> ReadFloats(const tinygltf::Model& m, int accessor, int type, 
       } else
         std::memcpy(&idx, p, 4);
       if (idx >= a.count) throw Error(path + ": " + what + ": sparse index " + std::to_string(idx) + " out of range");
-      std::memcpy(&out[idx * comps], vb.data.data() + vstart + k * comps * sizeof(float), comps * sizeof(float));
+      decode(vb.data.data() + vstart + k * esize, &out[idx * comps]);
     }
   }
   return out;

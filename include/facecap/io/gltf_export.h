@@ -88,18 +88,21 @@ struct CompactGlbOptions {
   int subsample_frames = 160;  // frames the first basis is computed from (principal components)
   int max_components = 400;    // the basis never grows beyond this (then the error is reported)
   bool write_normals = true;   // rest normals and per-component normal offsets (least squares)
+  // Morph target positions as normalized SHORT (KHR_mesh_quantization, a scale per target carried
+  // by its weight), when every frame, as written, is still within tolerance_mm; else float.
+  bool quantize_targets = true;
   double units_per_mm = 0.001;
   bool IsValid(std::string* error) const;
 };
 
 struct CompactGlbReport {
   int frames = 0;
-  int components = 0;        // morph targets written (a component whose weights take both signs
-                             // is two: players clamp weights to [0, 1])
+  int components = 0;        // morph targets written, one per component (weights in [0, 1] x scale)
   int components_grown = 0;  // added while verifying frames outside the subsample
   int moving_vertices = 0;   // vertices that move at all (the sparse targets' entries)
   int vertices = 0;
-  double max_error_mm = 0;  // worst vertex of any frame, reconstruction vs input
+  double max_error_mm = 0;  // worst vertex of any frame, reconstruction vs input (the stored values)
+  bool quantized = false;   // targets written as normalized SHORT (KHR_mesh_quantization)
   size_t bytes = 0;
   double duration_s = 0;
   size_t temp_bytes = 0;  // the temporary frame file at its largest (0 when frames were regenerated)
