@@ -94,10 +94,15 @@ BENCHMARK(BM_OscSendVmcBundle)->Unit(benchmark::kMicrosecond);
 void BM_CompactGlbOneMinute(benchmark::State& state) {
   const int frames = static_cast<int>(state.range(0));
   const bool regenerate = state.range(1) != 0;  // frames made again from their DOFs (issue 13), else spilled
+  // 0: the defaults (quantized targets, normals); 1: float targets; 2: quantized, no normal targets.
+  const int variant = static_cast<int>(state.range(2));
+  io::CompactGlbOptions options;
+  options.quantize_targets = variant != 1;
+  options.write_normals = variant != 2;
   const std::string path = (std::filesystem::temp_directory_path() / "facecap_bench_compact.glb").string();
   io::CompactGlbReport r;
   for (auto _ : state) {
-    io::CompactGlbWriter w(path, "face", Model().rest().positions_mm, Model().rest().triangles);
+    io::CompactGlbWriter w(path, "face", Model().rest().positions_mm, Model().rest().triangles, options);
     if (regenerate)
       w.RegenerateFramesWith(
           [](int f, std::vector<Eigen::Vector3f>* out) { Model().DeformGeometric(Dofs(f / 30.0, 11), out); });
@@ -114,8 +119,16 @@ void BM_CompactGlbOneMinute(benchmark::State& state) {
   state.counters["components"] = r.components;
   state.counters["max_error_mm"] = r.max_error_mm;
   state.counters["temp_MB"] = r.temp_bytes / 1e6;
+  state.counters["quantized"] = r.quantized;
+  state.counters["moving_vertices"] = r.moving_vertices;
   std::filesystem::remove(path);
 }
-BENCHMARK(BM_CompactGlbOneMinute)->Args({1800, 0})->Args({1800, 1})->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_CompactGlbOneMinute)
+    ->Args({1800, 0, 0})
+    ->Args({1800, 1, 0})
+    ->Args({1800, 1, 1})
+    ->Args({1800, 1, 2})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 }  // namespace

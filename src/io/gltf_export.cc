@@ -359,6 +359,7 @@ GlbAnimation ReadAnimatedGlb(const std::string& path, double units_per_mm) {
     if (g.target_offsets_mm.back().size() != g.rest_positions_mm.size())
       throw Error(path + ": morph target " + std::to_string(k) + " has the wrong vertex count");
   }
+  for (double w : m.meshes[0].weights) g.default_weights.push_back(static_cast<float>(w));
   const auto& ex = m.meshes[0].extras;
   if (ex.IsObject() && ex.Has("targetNames") && ex.Get("targetNames").IsArray())
     for (size_t k = 0; k < ex.Get("targetNames").ArrayLen(); ++k)

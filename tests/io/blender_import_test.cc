@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "facecap/face/expressions.h"
@@ -105,6 +106,9 @@ TEST(BlenderImport, BlenderPlaysTheCompactGlbWithin0p05mmAtEveryKey) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const CompactGlbReport r = ExportCompactGlb(a, (dir / "compact.glb").string());
+  // Blender's importer lists KHR_mesh_quantization and decodes normalized sparse values; each
+  // target's weights stay in [0, 1] (its slider range) with the range folded into the base.
+  EXPECT_TRUE(r.quantized);
   std::vector<double> times;
   for (int f = 0; f < 30; f += 1) times.push_back(f / 30.0);
   BlenderSamples s;
@@ -115,8 +119,8 @@ TEST(BlenderImport, BlenderPlaysTheCompactGlbWithin0p05mmAtEveryKey) {
     ASSERT_EQ(s.positions_mm[k].size(), a.rest_positions_mm.size());
     worst = std::max(worst, MaxError(s.positions_mm[k], a.frames_mm[k]));
   }
-  std::printf("compact glb (%d components): worst vertex Blender vs facecap over %zu keys %.5f mm\n", r.components,
-              times.size(), worst);
+  std::printf("compact glb (%d components, %s targets): worst vertex Blender vs facecap over %zu keys %.5f mm\n",
+              r.components, r.quantized ? "quantized" : "float", times.size(), worst);
   EXPECT_LE(worst, 0.05);
   // In the scene the head's node motion is applied too: the last key is turned and shifted.
   BlenderSamples world;
@@ -129,6 +133,52 @@ TEST(BlenderImport, BlenderPlaysTheCompactGlbWithin0p05mmAtEveryKey) {
         double((world.positions_mm[0][i] - (R * a.frames_mm.back()[i] + a.head_translations_mm.back())).norm()));
   std::printf("in the scene (head motion on the node): worst vertex %.5f mm\n", worst_world);
   EXPECT_LE(worst_world, 0.05);
+}
+
+// The take the one-minute size is measured on (tests/io/compact_glb_test.cc): every DOF on a random
+// walk, so most components' weights take both signs; two seeds, 45 keys each, every key compared.
+TEST(BlenderImport, BlenderPlaysACompactGlbOfEveryDofMovingWithin0p05mm) {
+  const std::string blender = FindBlender();
+  if (blender.empty()) GTEST_SKIP() << "Blender is not installed (scripts/install-deps.sh installs it)";
+  const auto model = perform::LoadFaceModel();
+  const int nd = model->DofCount();
+  for (unsigned seed : {21u, 22u}) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<double> phase(nd), speed(nd), amp(nd);
+    for (int d = 0; d < nd; ++d) {
+      phase[d] = 6.3 * u(rng);
+      speed[d] = 1.0 + 4.0 * u(rng);
+      amp[d] = u(rng) < 0.6 ? u(rng) : 0.0;
+    }
+    MeshAnimation a;
+    a.rest_positions_mm = model->rest().positions_mm;
+    a.triangles = model->rest().triangles;
+    std::vector<double> times;
+    for (int f = 0; f < 45; ++f) {
+      std::vector<double> dofs(nd);
+      for (int d = 0; d < nd; ++d)
+        dofs[d] = model->DofMin(d) + amp[d] * (0.5 + 0.5 * std::sin(speed[d] * f / 30.0 + phase[d])) *
+                                         (model->DofMax(d) - model->DofMin(d));
+      a.times_s.push_back(f / 30.0);
+      times.push_back(f / 30.0);
+      a.frames_mm.emplace_back();
+      model->DeformGeometric(dofs, &a.frames_mm.back());
+    }
+    const fs::path dir = fs::path(FACECAP_TEST_TMP) / ("blender_compact_walk_" + std::to_string(seed));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const CompactGlbReport r = ExportCompactGlb(a, (dir / "compact.glb").string());
+    EXPECT_TRUE(r.quantized);
+    BlenderSamples s;
+    SampleInBlender(blender, dir.string(), (dir / "compact.glb").string(), times, true, &s);
+    ASSERT_EQ(static_cast<int>(s.names.size()), r.components);
+    double worst = 0;
+    for (size_t k = 0; k < times.size(); ++k) worst = std::max(worst, MaxError(s.positions_mm[k], a.frames_mm[k]));
+    std::printf("seed %u: %d components, writer's worst %.5f mm, Blender vs facecap over %zu keys %.5f mm\n", seed,
+                r.components, r.max_error_mm, times.size(), worst);
+    EXPECT_LE(worst, 0.05);
+  }
 }
 
 TEST(BlenderImport, BlenderPlaysACharactersOwnShapeKeysByName) {

@@ -87,6 +87,20 @@ TEST(CompactGlb, EveryVertexOfEveryFrameWithinTolerance) {
     EXPECT_LE(r.max_error_mm, 0.05);
     EXPECT_LT(r.bytes, 0.2 * per_frame_bytes * a.frames_mm.size());
     EXPECT_GT(r.components, 3);
+    EXPECT_TRUE(r.quantized);  // normalized SHORT targets (KHR_mesh_quantization), verified per frame
+    // Without the animation, a player shows the base with the default weights: the rest face.
+    ASSERT_EQ(g.default_weights.size(), g.target_offsets_mm.size());
+    std::vector<Eigen::Vector3f> shown = g.rest_positions_mm;
+    for (size_t k = 0; k < g.target_offsets_mm.size(); ++k) {
+      EXPECT_GE(g.default_weights[k], 0.f);
+      for (size_t i = 0; i < shown.size(); ++i) shown[i] += g.default_weights[k] * g.target_offsets_mm[k][i];
+    }
+    EXPECT_LE(MaxError(shown, a.rest_positions_mm), 0.05);
+    // Every weight is in [0, 1] (players clamp), so one target per component is enough.
+    for (float w : g.key_weights) {
+      EXPECT_GE(w, 0.f);
+      EXPECT_LE(w, 1.f);
+    }
     // The head motion is on the node, at every frame.
     for (size_t f : {size_t(0), size_t(77), a.frames_mm.size() - 1}) {
       EXPECT_LT(g.NodeRotationAt(a.times_s[f]).angularDistance(a.head_rotations[f]), 1e-5);
@@ -108,6 +122,38 @@ TEST(CompactGlb, GrowsTheBasisForFramesTheSubsampleMissed) {
   for (size_t f = 0; f < a.frames_mm.size(); ++f)
     worst = std::max(worst, MaxError(g.PositionsAt(a.times_s[f]), a.frames_mm[f]));
   EXPECT_LE(worst, 0.05);
+}
+
+// A tolerance finer than the quantization step: the writer measures it and keeps float targets (no
+// extension), still within tolerance; asked for float targets, it writes them (a larger file).
+TEST(CompactGlb, KeepsFloatTargetsWhenQuantizingWouldExceedTheTolerance) {
+  for (unsigned seed : {8u, 9u}) {
+    const MeshAnimation a = Performance(20, seed);
+    CompactGlbOptions fine;
+    fine.tolerance_mm = 1e-4;
+    const std::string path = TmpPath("compact_fine.glb");
+    const CompactGlbReport r = ExportCompactGlb(a, path, fine);
+    EXPECT_FALSE(r.quantized) << "seed " << seed;
+    const GlbAnimation g = ReadAnimatedGlb(path);
+    double worst = 0;
+    for (size_t f = 0; f < a.frames_mm.size(); ++f)
+      worst = std::max(worst, MaxError(g.PositionsAt(a.times_s[f]), a.frames_mm[f]));
+    EXPECT_LE(worst, 1e-4) << "seed " << seed;
+    CompactGlbOptions as_float;
+    as_float.quantize_targets = false;
+    const CompactGlbReport rf = ExportCompactGlb(a, TmpPath("compact_float.glb"), as_float);
+    const CompactGlbReport rq = ExportCompactGlb(a, TmpPath("compact_quantized.glb"));
+    EXPECT_FALSE(rf.quantized);
+    EXPECT_TRUE(rq.quantized);
+    EXPECT_EQ(rf.components, rq.components);
+    EXPECT_LT(rq.bytes, rf.bytes);
+    const GlbAnimation gf = ReadAnimatedGlb(TmpPath("compact_float.glb"));
+    const GlbAnimation gq = ReadAnimatedGlb(TmpPath("compact_quantized.glb"));
+    for (size_t f : {size_t(0), size_t(11), a.frames_mm.size() - 1}) {
+      EXPECT_LE(MaxError(gf.PositionsAt(a.times_s[f]), a.frames_mm[f]), 0.05);
+      EXPECT_LE(MaxError(gq.PositionsAt(a.times_s[f]), a.frames_mm[f]), 0.05);
+    }
+  }
 }
 
 TEST(CompactGlb, AStillFaceHasNoComponentsAndOneFrameWorks) {
@@ -213,6 +259,61 @@ TEST(CompactGlb, AFrameSourceIsRefusedLateAndCheckedWhenRead) {
     EXPECT_NE(std::string(e.what()).find("frame source gave 3 vertices"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+}  // namespace
+}  // namespace facecap::io
+
+namespace facecap::io {
+namespace {
+
+// Issue 13's goal: one minute of the default face at 30 fps (every DOF on a random walk, the head
+// turning) in at most 10 MB, every vertex of every frame within 0.05 mm, as read back. Frames are
+// made again from their DOFs (nothing spilled, nothing held): the test costs ~10 s of CPU.
+TEST(CompactGlb, OneMinuteOfTheDefaultFaceIsAtMostTenMegabytes) {
+  const auto& model = Model();
+  const int nd = model.DofCount();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> phase(nd), speed(nd), amp(nd);
+  for (int d = 0; d < nd; ++d) {
+    phase[d] = 6.3 * u(rng);
+    speed[d] = 0.5 + 2.0 * u(rng);
+    amp[d] = u(rng) < 0.6 ? u(rng) : 0.0;
+  }
+  auto frame = [&](int f, std::vector<Eigen::Vector3f>* p) {
+    std::vector<double> dofs(nd);
+    for (int d = 0; d < nd; ++d)
+      dofs[d] = model.DofMin(d) +
+                amp[d] * (0.5 + 0.5 * std::sin(speed[d] * f / 30.0 + phase[d])) * (model.DofMax(d) - model.DofMin(d));
+    model.DeformGeometric(dofs, p);
+  };
+  const int frames = 1800;
+  const std::string path = TmpPath("compact_minute.glb");
+  CompactGlbWriter w(path, "face", model.rest().positions_mm, model.rest().triangles);
+  w.RegenerateFramesWith(frame);
+  std::vector<Eigen::Vector3f> p;
+  for (int f = 0; f < frames; ++f) {
+    frame(f, &p);
+    const Eigen::Quaternionf q(Eigen::AngleAxisf(0.3f * std::sin(f / 30.f), Eigen::Vector3f::UnitY()));
+    const Eigen::Vector3f t(0.2f * f, 0.f, 0.f);
+    w.AddFrame(f / 30.0, p, &q, &t);
+  }
+  const CompactGlbReport r = w.Finish();
+  const GlbAnimation g = ReadAnimatedGlb(path);
+  double worst = 0;
+  for (int f = 0; f < frames; ++f) {
+    frame(f, &p);
+    worst = std::max(worst, MaxError(g.PositionsAt(f / 30.0), p));
+  }
+  std::printf("one minute: %d components, %d moving vertices, %.2f MB, worst vertex %.4f mm (writer %.4f), %s\n",
+              r.components, r.moving_vertices, r.bytes / 1e6, worst, r.max_error_mm,
+              r.quantized ? "quantized" : "float");
+  EXPECT_TRUE(r.quantized);
+  EXPECT_LE(r.bytes, 10'000'000u);
+  EXPECT_LE(worst, 0.05);
+  EXPECT_LE(r.max_error_mm, 0.05);
+  EXPECT_NEAR(worst, r.max_error_mm, 1e-3);
 }
 
 }  // namespace

@@ -73,8 +73,13 @@ TEST_F(GltfValidator, CompactExportIsClean) {
   const auto model = perform::LoadFaceModel();
   const std::string dir = facecap::testing::ScratchDir("gltf_validator_compact");
   const MeshAnimation a = DefaultFacePerformance(*model, 40);
-  ExportCompactGlb(a, dir + "/compact.glb");
+  EXPECT_TRUE(ExportCompactGlb(a, dir + "/compact.glb").quantized);  // KHR_mesh_quantization targets
   ExpectClean(dir + "/compact.glb");
+  CompactGlbOptions as_float;  // float targets (what the writer falls back to) and no normal targets
+  as_float.quantize_targets = false;
+  as_float.write_normals = false;
+  EXPECT_FALSE(ExportCompactGlb(a, dir + "/compact_float.glb", as_float).quantized);
+  ExpectClean(dir + "/compact_float.glb");
   MeshAnimation still = a;
   for (auto& f : still.frames_mm) f = still.rest_positions_mm;  // no components at all
   ExportCompactGlb(still, dir + "/still.glb");

@@ -61,6 +61,7 @@ struct GlbAnimation {
   std::vector<Eigen::Vector3i> triangles;
   std::vector<std::vector<Eigen::Vector3f>> target_offsets_mm;  // one per morph target
   std::vector<std::string> target_names;
+  std::vector<float> default_weights;  // mesh.weights (what a player shows without the animation)
   std::vector<float> key_times_s;
   std::vector<float> key_weights;  // key_times_s.size() x target count, row-major
   std::string interpolation;       // "LINEAR" or "STEP"
