@@ -1,5 +1,6 @@
 // The compact muscle-mode .glb (gltf_export.h, CompactGlbWriter): principal components of the
-// take's offsets from the rest mesh, grown until every frame is within tolerance.
+// take's offsets from the rest mesh, grown until every frame is within tolerance; one quantized
+// target per component, weights in [0, 1] (issue 13, session 5).
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>

@@ -75,11 +75,14 @@ TEST_F(GltfValidator, CompactExportIsClean) {
   const MeshAnimation a = DefaultFacePerformance(*model, 40);
   EXPECT_TRUE(ExportCompactGlb(a, dir + "/compact.glb").quantized);  // KHR_mesh_quantization targets
   ExpectClean(dir + "/compact.glb");
-  CompactGlbOptions as_float;  // float targets (what the writer falls back to) and no normal targets
+  CompactGlbOptions as_float;  // float targets (what the writer falls back to)
   as_float.quantize_targets = false;
-  as_float.write_normals = false;
   EXPECT_FALSE(ExportCompactGlb(a, dir + "/compact_float.glb", as_float).quantized);
   ExpectClean(dir + "/compact_float.glb");
+  CompactGlbOptions no_normals;  // quantized targets, neither rest nor target normals
+  no_normals.write_normals = false;
+  EXPECT_TRUE(ExportCompactGlb(a, dir + "/compact_no_normals.glb", no_normals).quantized);
+  ExpectClean(dir + "/compact_no_normals.glb");
   MeshAnimation still = a;
   for (auto& f : still.frames_mm) f = still.rest_positions_mm;  // no components at all
   ExportCompactGlb(still, dir + "/still.glb");

@@ -116,7 +116,10 @@ struct CompactGlbReport {
 // file beside `path`, so memory holds the subsample and the basis, never the whole take. Finish
 // computes the basis from `subsample_frames` frames spread over the take, then reads every frame
 // back, projects it, and adds its residual as a new component wherever a vertex would be off by
-// more than the tolerance, so every vertex of every frame ends within tolerance_mm.
+// more than the tolerance, so every vertex of every frame ends within tolerance_mm. Each component
+// is one target whose weights stay in [0, 1] (its weight range folded into the base, the mesh's
+// default weights giving the rest face), stored as normalized SHORT (KHR_mesh_quantization) when
+// every frame rebuilt from the stored values is still within tolerance_mm (else float).
 class CompactGlbWriter {
  public:
   // Throws facecap::Error for an empty mesh, a bad triangle, bad options, or a temporary file that
