@@ -94,11 +94,12 @@ BENCHMARK(BM_OscSendVmcBundle)->Unit(benchmark::kMicrosecond);
 void BM_CompactGlbOneMinute(benchmark::State& state) {
   const int frames = static_cast<int>(state.range(0));
   const bool regenerate = state.range(1) != 0;  // frames made again from their DOFs (issue 13), else spilled
-  // 0: the defaults (quantized targets, normals); 1: float targets; 2: quantized, no normal targets.
+  // 0: the defaults (quantized targets, rest normals, no normal targets); 1: float targets with
+  // normal targets (session 4's encoding, folded); 2: quantized with normal targets.
   const int variant = static_cast<int>(state.range(2));
   io::CompactGlbOptions options;
   options.quantize_targets = variant != 1;
-  options.write_normals = variant != 2;
+  options.write_normal_targets = variant != 0;
   const std::string path = (std::filesystem::temp_directory_path() / "facecap_bench_compact.glb").string();
   io::CompactGlbReport r;
   for (auto _ : state) {

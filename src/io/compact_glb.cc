@@ -300,7 +300,7 @@ CompactGlbReport CompactGlbWriter::Finish() {
   Eigen::MatrixXd normal_basis;  // 3 nv x nt
   double worst_quantized = static_error;
   {
-    const bool normals = options_.write_normals && nt > 0;
+    const bool normals = options_.write_normals && options_.write_normal_targets && nt > 0;
     Eigen::MatrixXd p, q;
     if (normals) p = Eigen::MatrixXd::Zero(3 * nv, nt), q = Eigen::MatrixXd::Zero(nt, nt);
     Eigen::VectorXf base_moving(m);
@@ -366,7 +366,7 @@ CompactGlbReport CompactGlbWriter::Finish() {
   // Normals move on the moving vertices and their neighbours: the rows where any target is not
   // (nearly) zero.
   std::vector<uint32_t> normal_rows;
-  if (nt > 0 && options_.write_normals)
+  if (nt > 0 && options_.write_normals && options_.write_normal_targets)
     for (int i = 0; i < nv; ++i)
       if (normal_basis.middleRows(3 * i, 3).cwiseAbs().maxCoeff() > 1e-6)
         normal_rows.push_back(static_cast<uint32_t>(i));
@@ -385,7 +385,7 @@ CompactGlbReport CompactGlbWriter::Finish() {
       for (Eigen::Index r = 0; r < m; ++r) xyz[r] = decoded_f(r, t);
       target["POSITION"] = gltf::AddSparseVec3(&model, nv, moving_view, moving.size(), xyz, true);
     }
-    if (options_.write_normals && normal_view >= 0) {
+    if (normal_view >= 0) {
       std::vector<float> n(3 * normal_rows.size());
       for (size_t j = 0; j < normal_rows.size(); ++j)
         for (int c = 0; c < 3; ++c) n[3 * j + c] = static_cast<float>(normal_basis(3 * normal_rows[j] + c, t));

@@ -75,14 +75,19 @@ TEST_F(GltfValidator, CompactExportIsClean) {
   const MeshAnimation a = DefaultFacePerformance(*model, 40);
   EXPECT_TRUE(ExportCompactGlb(a, dir + "/compact.glb").quantized);  // KHR_mesh_quantization targets
   ExpectClean(dir + "/compact.glb");
-  CompactGlbOptions as_float;  // float targets (what the writer falls back to)
+  CompactGlbOptions as_float;  // float targets (what the writer falls back to), with normal targets
   as_float.quantize_targets = false;
+  as_float.write_normal_targets = true;
   EXPECT_FALSE(ExportCompactGlb(a, dir + "/compact_float.glb", as_float).quantized);
   ExpectClean(dir + "/compact_float.glb");
   CompactGlbOptions no_normals;  // quantized targets, neither rest nor target normals
   no_normals.write_normals = false;
   EXPECT_TRUE(ExportCompactGlb(a, dir + "/compact_no_normals.glb", no_normals).quantized);
   ExpectClean(dir + "/compact_no_normals.glb");
+  CompactGlbOptions normal_targets;  // quantized positions, float normal targets
+  normal_targets.write_normal_targets = true;
+  EXPECT_TRUE(ExportCompactGlb(a, dir + "/compact_normal_targets.glb", normal_targets).quantized);
+  ExpectClean(dir + "/compact_normal_targets.glb");
   MeshAnimation still = a;
   for (auto& f : still.frames_mm) f = still.rest_positions_mm;  // no components at all
   ExportCompactGlb(still, dir + "/still.glb");

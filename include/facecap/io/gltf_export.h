@@ -88,7 +88,11 @@ struct CompactGlbOptions {
   double tolerance_mm = 0.05;  // every vertex of every frame stays within this of the input
   int subsample_frames = 160;  // frames the first basis is computed from (principal components)
   int max_components = 400;    // the basis never grows beyond this (then the error is reported)
-  bool write_normals = true;   // rest normals and per-component normal offsets (least squares)
+  bool write_normals = true;   // rest normals (unit length); without them viewers shade flat
+  // Per-component normal offsets (least squares over the frames, float: ~60 % of the file, 24 MB a
+  // minute of a tracked take with the corrective layer). Off, a viewer that uses the file's normals
+  // shades the moving face with the rest normals; Blender recomputes them and loses nothing.
+  bool write_normal_targets = false;
   // Morph target positions as normalized SHORT (KHR_mesh_quantization, a scale per target carried
   // by its weight), when every frame, as written, is still within tolerance_mm; else float.
   bool quantize_targets = true;
