@@ -61,6 +61,7 @@ struct GlbAnimation {
   std::vector<Eigen::Vector3i> triangles;
   std::vector<std::vector<Eigen::Vector3f>> target_offsets_mm;  // one per morph target
   std::vector<std::string> target_names;
+  std::vector<float> default_weights;  // mesh.weights (what a player shows without the animation)
   std::vector<float> key_times_s;
   std::vector<float> key_weights;  // key_times_s.size() x target count, row-major
   std::string interpolation;       // "LINEAR" or "STEP"
@@ -87,19 +88,26 @@ struct CompactGlbOptions {
   double tolerance_mm = 0.05;  // every vertex of every frame stays within this of the input
   int subsample_frames = 160;  // frames the first basis is computed from (principal components)
   int max_components = 400;    // the basis never grows beyond this (then the error is reported)
-  bool write_normals = true;   // rest normals and per-component normal offsets (least squares)
+  bool write_normals = true;   // rest normals (unit length); without them viewers shade flat
+  // Per-component normal offsets (least squares over the frames, float: ~60 % of the file, 24 MB a
+  // minute of a tracked take with the corrective layer). Off, a viewer that uses the file's normals
+  // shades the moving face with the rest normals; Blender recomputes them and loses nothing.
+  bool write_normal_targets = false;
+  // Morph target positions as normalized SHORT (KHR_mesh_quantization, a scale per target carried
+  // by its weight), when every frame, as written, is still within tolerance_mm; else float.
+  bool quantize_targets = true;
   double units_per_mm = 0.001;
   bool IsValid(std::string* error) const;
 };
 
 struct CompactGlbReport {
   int frames = 0;
-  int components = 0;        // morph targets written (a component whose weights take both signs
-                             // is two: players clamp weights to [0, 1])
+  int components = 0;        // morph targets written, one per component (weights in [0, 1] x scale)
   int components_grown = 0;  // added while verifying frames outside the subsample
   int moving_vertices = 0;   // vertices that move at all (the sparse targets' entries)
   int vertices = 0;
-  double max_error_mm = 0;  // worst vertex of any frame, reconstruction vs input
+  double max_error_mm = 0;  // worst vertex of any frame, reconstruction vs input (the stored values)
+  bool quantized = false;   // targets written as normalized SHORT (KHR_mesh_quantization)
   size_t bytes = 0;
   double duration_s = 0;
   size_t temp_bytes = 0;  // the temporary frame file at its largest (0 when frames were regenerated)
@@ -112,7 +120,10 @@ struct CompactGlbReport {
 // file beside `path`, so memory holds the subsample and the basis, never the whole take. Finish
 // computes the basis from `subsample_frames` frames spread over the take, then reads every frame
 // back, projects it, and adds its residual as a new component wherever a vertex would be off by
-// more than the tolerance, so every vertex of every frame ends within tolerance_mm.
+// more than the tolerance, so every vertex of every frame ends within tolerance_mm. Each component
+// is one target whose weights stay in [0, 1] (its weight range folded into the base, the mesh's
+// default weights giving the rest face), stored as normalized SHORT (KHR_mesh_quantization) when
+// every frame rebuilt from the stored values is still within tolerance_mm (else float).
 class CompactGlbWriter {
  public:
   // Throws facecap::Error for an empty mesh, a bad triangle, bad options, or a temporary file that
