@@ -78,8 +78,9 @@ bool EveryFrameHasArkit(const PerformanceRecording& rec) {
 void OutputMesh(const PerformanceRecording& rec, const face::FaceModel& model, int f,
                 std::vector<Eigen::Vector3f>* positions_mm) {
   const RecordedFrame& r = rec.frames[f];
-  if (!r.skin_mm.empty()) {
-    *positions_mm = r.skin_mm;
+  if (rec.skins && r.skin_frame >= 0) {
+    positions_mm->resize(rec.skins->floats_per_frame() / 3);
+    rec.skins->Read(r.skin_frame, positions_mm->data()->data());
     return;
   }
   model.DeformGeometric(r.dofs, positions_mm);
@@ -197,13 +198,10 @@ ExportReport WriteExport(ExportKind kind, const PerformanceRecording& rec, const
         // Default, as `facecap perform` writes it: a compact deformation basis of the take with
         // every vertex of every frame within 0.05 mm, and one animated weights channel.
         io::CompactGlbWriter writer(path, options.glb_name, model->rest().positions_mm, model->rest().triangles);
-        // Finish reads the frames back: made again from their DOFs (nothing spilled to disk); a
-        // simulated skin is spilled to the writer's temporary file instead.
-        const bool kept_skin = std::any_of(rec.frames.begin(), rec.frames.end(),
-                                           [](const RecordedFrame& f) { return !f.skin_mm.empty(); });
-        if (!kept_skin)
-          writer.RegenerateFramesWith(
-              [&](int f, std::vector<Eigen::Vector3f>* out_mm) { OutputMesh(rec, *model, f, out_mm); });
+        // Finish reads the frames back as the recording keeps them: made again from their DOFs, or
+        // the simulated skin read from the recording's spool (nothing spilled to disk again).
+        writer.RegenerateFramesWith(
+            [&](int f, std::vector<Eigen::Vector3f>* out_mm) { OutputMesh(rec, *model, f, out_mm); });
         std::vector<Eigen::Vector3f> positions_mm;
         for (int f = 0; f < rec.frame_count() && !context.cancelled; ++f) {
           OutputMesh(rec, *model, f, &positions_mm);

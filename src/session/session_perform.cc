@@ -131,6 +131,12 @@ JobHandle Session::ProcessTake(const ProcessOptions& process) {
       [=](JobContext& context) {
         perform::PerformancePipeline pipeline(*model, corr, rbf, neutral, options);
         recording->corrective = pipeline.shared_corrective_layer();
+        // Physical mode: each frame's simulated skin goes to disk, not memory (long takes).
+        std::shared_ptr<FrameSpool> skins;
+        if (options.physical) {
+          skins = std::make_shared<FrameSpool>(3 * model->rest().positions_mm.size());
+          recording->skins = skins;
+        }
         std::unique_ptr<perform::BlendshapeSolver> shapes;
         std::unique_ptr<perform::ArkitMapper> arkit;
         try {
@@ -159,8 +165,9 @@ JobHandle Session::ProcessTake(const ProcessOptions& process) {
             out.character_weights = solved.weights;
             if (solved.markers_used > 0) character_rms_mm = solved.rms_residual_mm;
           }
-          std::vector<Eigen::Vector3f> skin_mm;
-          if (options.physical) skin_mm = std::move(out.frame.positions_mm);
+          int64_t skin_frame = -1;
+          if (skins)
+            skin_frame = skins->Append(out.frame.positions_mm.data()->data(), 3 * out.frame.positions_mm.size());
           out.frame.positions_mm.clear();  // made again from the DOFs when shown or exported
           if (link->on()) {                // the stream carries every marker seen, with its status
             PerformOutput sent = out;
@@ -172,7 +179,7 @@ JobHandle Session::ProcessTake(const ProcessOptions& process) {
           }
           RecordedFrame r = ToRecorded(out);
           r.character_rms_mm = character_rms_mm;
-          r.skin_mm = std::move(skin_mm);
+          r.skin_frame = skin_frame;
           recording->frames.push_back(std::move(r));
           context.progress = static_cast<float>(f + 1) / take->frame_count();
         }

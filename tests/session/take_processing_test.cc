@@ -12,6 +12,7 @@
 #include "facecap/core/error.h"
 #include "facecap/io/arkit_csv.h"
 #include "facecap/io/contraction_csv.h"
+#include "facecap/io/gltf_export.h"
 #include "facecap/perform/face_loading.h"
 #include "facecap/session/session.h"
 #include "performed_take.h"
@@ -68,11 +69,12 @@ TEST(TakeProcessing, ProcessTakeRecordsArkitHeadAndCorrectiveAndExportsByName) {
   const PerformanceRecording& rec = *s.recording().recording;
   ASSERT_EQ(rec.frame_count(), 12);
   ASSERT_NE(rec.corrective, nullptr);  // the default surface layer ran
+  EXPECT_EQ(rec.skins, nullptr);       // geometric: no skins kept
   for (const RecordedFrame& r : rec.frames) {
     ASSERT_TRUE(r.arkit.has_value());
     EXPECT_TRUE(r.head_tracked);  // measured from the camera-frame columns
     EXPECT_EQ(r.corrective_used.size(), 12u);
-    EXPECT_TRUE(r.skin_mm.empty());
+    EXPECT_EQ(r.skin_frame, -1);
   }
   EXPECT_EQ(rec.frames[7].markers_used, 11);
   // The head did not move (a fixed head frame): the same pose in every frame, no translation.
@@ -111,6 +113,37 @@ TEST(TakeProcessing, ProcessTakeRecordsArkitHeadAndCorrectiveAndExportsByName) {
   options.path = f.dir + "/bare_arkit.csv";
   EXPECT_THROW(WriteExport(ExportKind::kArkitCsv, bare, s.face().model.get(), {}, options, context), Error);
   EXPECT_FALSE(fs::exists(options.path));
+}
+
+TEST(TakeProcessing, PhysicalModeKeepsEachSimulatedSkinOnDiskAndExportsIt) {
+  const Fixture f = MakeTake("take_processing_physical", 4);
+  Session s;
+  MapTake(s, f.csv);
+  s.SetDeformMode(perform::DeformMode::kPhysical);
+  ProcessOptions process;
+  process.simulate_tissue = true;
+  ASSERT_TRUE(s.Wait(s.ProcessTake(process)));
+  const PerformanceRecording& rec = *s.recording().recording;
+  ASSERT_NE(rec.skins, nullptr);
+  const size_t vertices = s.face().model->rest().positions_mm.size();
+  EXPECT_EQ(rec.skins->frame_count(), 4);
+  EXPECT_EQ(rec.skins->bytes(), 4 * vertices * 12);  // on disk, not in the recording
+  std::vector<Eigen::Vector3f> skin(vertices);
+  for (int k = 0; k < rec.frame_count(); ++k) {
+    EXPECT_EQ(rec.frames[k].skin_frame, k);
+    rec.skins->Read(k, skin.data()->data());
+    ASSERT_TRUE(skin[0].allFinite());
+  }
+  // The glb's last frame is that skin (within the compact basis' tolerance).
+  ExportOptions options;
+  options.path = f.dir + "/physical.glb";
+  ASSERT_TRUE(s.Wait(s.Export(ExportKind::kGlb, options)));
+  const std::vector<Eigen::Vector3f> played = io::ReadAnimatedGlb(options.path).PositionsAt(rec.frames[3].time_s);
+  ASSERT_EQ(played.size(), vertices);
+  double worst_mm = 0;
+  for (size_t v = 0; v < vertices; ++v)
+    worst_mm = std::max(worst_mm, static_cast<double>((played[v] - skin[v]).norm()));
+  EXPECT_LT(worst_mm, 0.06);
 }
 
 TEST(TakeProcessing, CorrespondencesFromAFileGoOntoTheMarkersByName) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "facecap/core/frame_spool.h"
 #include "facecap/face/expressions.h"
 #include "facecap/perform/arkit_channels.h"
 #include "facecap/perform/character.h"
@@ -34,7 +35,7 @@ struct RecordedFrame {
   // make the output mesh again from the DOFs; empty when no layer ran.
   std::vector<Eigen::Vector3d> corrective_residual_mm;
   std::vector<bool> corrective_used;
-  std::vector<Eigen::Vector3f> skin_mm;       // the simulated skin (ProcessOptions::simulate_tissue), or empty
+  int64_t skin_frame = -1;                    // the simulated skin's frame in PerformanceRecording::skins, or -1 (none)
   std::optional<perform::ArkitValues> arkit;  // the 52 ARKit channels (none when the mapper could not be built)
   face::ExpressionEstimate expression;
   // The head's rigid motion (perform/head_motion.h: world_from_mesh, translation from the first
@@ -57,6 +58,9 @@ struct PerformanceRecording {
   // The corrective layer the frames' residuals are spread with (null: none ran).
   std::shared_ptr<const perform::CorrectiveLayer> corrective;
   int replay_slips = 0;  // ProcessOptions::realtime: frames sent later than their time
+  // The simulated skins (ProcessOptions::simulate_tissue), one frame of 3 floats per vertex each,
+  // spilled to a temporary file (213 kB a frame for the default face); null when none were kept.
+  std::shared_ptr<const FrameSpool> skins;
   std::vector<RecordedFrame> frames;
   int frame_count() const { return static_cast<int>(frames.size()); }
   double duration_s() const { return frames.size() < 2 ? 0.0 : frames.back().time_s - frames.front().time_s; }

@@ -168,8 +168,9 @@ struct IkPart {
 struct ProcessOptions {
   bool realtime = false;  // replay the take at its own rate (for a stream); else as fast as it goes
   // Physical mode (IkPart::mode): the layered tissue is simulated in the job and each frame's skin
-  // is kept for the export (12 bytes per vertex per frame); else the recording keeps contractions
-  // only and a view simulates the skin when it shows them.
+  // is kept for the export (12 bytes per vertex per frame, in a temporary file: memory stays
+  // bounded on long takes); else the recording keeps contractions only and a view simulates the
+  // skin when it shows them.
   bool simulate_tissue = false;
   // What the muscles miss at the markers is spread over the surface (IkPart::corrective) in the
   // recorded frames, so the exported face passes through its markers (`facecap perform`'s default);
