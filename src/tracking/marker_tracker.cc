@@ -47,6 +47,8 @@ void TrackerOptions::Check() const {
   if (!(min_area_ratio >= 0 && min_area_ratio < 1)) throw Error("tracker: min_area_ratio must be in [0, 1)");
   if (refit_after_frames < 1) throw Error("tracker: refit_after_frames must be >= 1");
   if (init_max_missing < 0) throw Error("tracker: init_max_missing must be >= 0");
+  if (body_refit_min_markers < 4) throw Error("tracker: body_refit_min_markers must be >= 4");
+  if (!(body_refit_max_rms_mm > 0)) throw Error("tracker: body_refit_max_rms_mm must be positive");
   if (!(separability_warning >= 0 && separability_warning < 1))
     throw Error("tracker: separability_warning must be in [0, 1)");
 }
@@ -95,6 +97,8 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["min_area_ratio"] = min_area_ratio;
   j["refit_after_frames"] = refit_after_frames;
   j["init_max_missing"] = init_max_missing;
+  j["body_refit_min_markers"] = body_refit_min_markers;
+  j["body_refit_max_rms_mm"] = body_refit_max_rms_mm;
   j["separability_warning"] = separability_warning;
   j["colour_adaptation"] = colour_adaptation.ToJson();
   j["faint_search"] = faint_search;
@@ -142,6 +146,8 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.min_area_ratio = j.value("min_area_ratio", o.min_area_ratio);
     o.refit_after_frames = j.value("refit_after_frames", o.refit_after_frames);
     o.init_max_missing = j.value("init_max_missing", o.init_max_missing);
+    o.body_refit_min_markers = j.value("body_refit_min_markers", o.body_refit_min_markers);
+    o.body_refit_max_rms_mm = j.value("body_refit_max_rms_mm", o.body_refit_max_rms_mm);
     o.separability_warning = j.value("separability_warning", o.separability_warning);
     o.faint_search = j.value("faint_search", o.faint_search);
     o.faint_gate_mm = j.value("faint_gate_mm", o.faint_gate_mm);
@@ -221,6 +227,8 @@ void MarkerTracker::ResetTemplate() {
   broken_run_ = unsupported_run_ = nothing_run_ = 0;
   refit_pending_ = false;
   init_fit_.reset();
+  prior_model_in_ref_.clear();
+  prior_template_in_ref_.clear();
   pose_filter_ = PoseFilter(options_.filter);
 }
 
@@ -311,6 +319,60 @@ bool MarkerTracker::TryAutoInitialise(const std::vector<MarkerCandidate>& left,
   return true;
 }
 
+bool MarkerTracker::TryFitBodyModel(const std::vector<MarkerCandidate>& left, const std::vector<MarkerCandidate>& right,
+                                    std::vector<int>* left_of_marker, std::vector<int>* right_of_marker) {
+  const int n = layout_.size();
+  if (!camera_from_ref_) return false;
+  // The body model as a layout: the markers' body-frame positions (the camera frame at the
+  // initialisation, when the subject faced the cameras) in the layout's axes (+Y up, +Z out of
+  // the face), about their centre.
+  MarkerLayout body = layout_;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const State& s : state_) {
+    if (!s.model_in_ref) return false;
+    centre += *s.model_in_ref;
+  }
+  centre /= n;
+  const Eigen::Matrix3d layout_from_camera = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  for (int i = 0; i < n; ++i) body.markers[i].position_mm = layout_from_camera * (*state_[i].model_in_ref - centre);
+  std::vector<Eigen::Vector2d> lp, rp;
+  for (const auto& c : left) lp.push_back(c.centre_px);
+  for (const auto& c : right) rp.push_back(c.centre_px);
+  const auto pairs = MatchStereoCandidates(rig_, lp, rp, options_.stereo);
+  const int np = static_cast<int>(pairs.size());
+  if (np < options_.body_refit_min_markers || np > n) return false;
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& [i, j] : pairs) {
+    const auto p = TriangulateStereo(rig_, lp[i], rp[j], options_.triangulation);
+    if (!p) return false;
+    points.push_back(p->point_in_left_mm);
+  }
+  // The subject's own shape: rigid up to the expressions (scale within 5 %, RMS a few mm).
+  LayoutFitOptions fit_options = options_.layout_fit;
+  fit_options.max_rms_mm = options_.body_refit_max_rms_mm;
+  fit_options.min_scale = 0.95;
+  fit_options.max_scale = 1.05;
+  const auto fit = FitLayoutToSomePoints(body, points, fit_options);
+  if (!fit) return false;
+  left_of_marker->assign(n, -1);
+  right_of_marker->assign(n, -1);
+  for (int k = 0; k < n; ++k) {
+    if (fit->point_of_marker[k] < 0) continue;
+    (*left_of_marker)[k] = pairs[fit->point_of_marker[k]].first;
+    (*right_of_marker)[k] = pairs[fit->point_of_marker[k]].second;
+  }
+  // camera_from_ref = camera_from_layout x layout_from_ref (the scale left out: a rigid body).
+  Rigid3d pose;
+  pose.R = fit->R * layout_from_camera;
+  pose.t_mm = fit->t_mm - pose.R * centre;
+  camera_from_ref_ = pose;
+  prev_camera_from_ref_.reset();
+  unsupported_run_ = 0;
+  broken_run_ = 0;
+  for (State& s : state_) s.model_velocity.setZero();
+  return true;
+}
+
 TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, int64_t index, double time_s) {
   for (const auto* img : {&left, &right}) {
     const CameraIntrinsics& cam = img == &left ? rig_.left : rig_.right;
@@ -338,6 +400,14 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     if (TryAutoInitialise(lc, rc, &lom, &rom)) {
       refitted = true;
       warnings.push_back("the markers no longer fitted the head: the layout was fitted again");
+      // The body model learned so far (the subject's own placement, closer than the layout)
+      // places the markers this refit does not see (AssignInThreeD's first frame).
+      prior_model_in_ref_.assign(n, std::nullopt);
+      prior_template_in_ref_.assign(n, std::nullopt);
+      for (int i = 0; i < n; ++i) {
+        prior_model_in_ref_[i] = state_[i].model_in_ref;
+        prior_template_in_ref_[i] = state_[i].template_in_ref;
+      }
       for (State& s : state_) {
         s.model_in_ref.reset();
         s.template_in_ref.reset();
@@ -347,6 +417,9 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
       camera_from_ref_.reset();
       prev_camera_from_ref_.reset();
       broken_run_ = 0;
+    } else if (options_.relabel_3d && TryFitBodyModel(lc, rc, &lom, &rom)) {
+      refitted = true;
+      warnings.push_back("the markers were found again by the body model");
     }
   }
   if (!initialised_) {
@@ -573,6 +646,25 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
         s.area_right_px = rc[c.r].area_px;
         ++count;
       }
+    // Markers a refit did not see: where the body model learned before puts them, moved by the
+    // rigid fit of that model to the markers it did see (robust; >= 4 of them within 2.5 mm).
+    if (!prior_model_in_ref_.empty()) {
+      std::vector<Eigen::Vector3d> before, now;
+      for (int i = 0; i < n; ++i)
+        if (prior_model_in_ref_[i] && state_[i].model_in_ref)
+          before.push_back(*prior_model_in_ref_[i]), now.push_back(*state_[i].model_in_ref);
+      std::vector<char> ok;
+      const auto fit = before.size() >= 4 ? RobustRigid(before, now, 2.5, &ok) : std::nullopt;
+      if (fit && std::count(ok.begin(), ok.end(), 1) >= 4)
+        for (int i = 0; i < n; ++i) {
+          State& s = state_[i];
+          if (!s.model_in_ref && prior_model_in_ref_[i]) s.model_in_ref = fit->b_from_a * *prior_model_in_ref_[i];
+          if (!s.template_in_ref && prior_template_in_ref_[i])
+            s.template_in_ref = fit->b_from_a * *prior_template_in_ref_[i];
+        }
+      prior_model_in_ref_.clear();
+      prior_template_in_ref_.clear();
+    }
     // Markers the initialisation did not see: where the layout fit puts them.
     if (init_fit_)
       for (int i = 0; i < n; ++i)
@@ -682,6 +774,14 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     if (first_pass >= 4)
       for (size_t a = 0; a < rows.size(); ++a)
         if (second[a] >= 0) take[rows[a]] = cols[second[a]];
+  }
+  // A held pose (no measured fit for more than 3 frames: a hand over the face) predicts nothing a
+  // few blobs could confirm: fewer than four markers near it are strays or other markers, not
+  // labels (the whole image is searched and the layout fitted again instead).
+  {
+    int assigned = 0;
+    for (int i = 0; i < n; ++i) assigned += take[i] >= 0;
+    if (assigned < 4 && unsupported_run_ > 3) take.assign(n, -1);
   }
   // Part-hidden blobs are not measurements.
   for (int i = 0; i < n; ++i)
@@ -858,8 +958,9 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     raw_head = pose->camera_from_head;
     for (const std::string& w : pose->warnings) out.warnings.push_back(w);
     if (options_.relabel_3d && camera_from_ref_) ref_from_head_ = camera_from_ref_->Inverse() * *raw_head;
-  } else if (options_.relabel_3d && camera_from_ref_ && ref_from_head_) {
-    // Anchors hidden (a hand): the head frame follows the body fit of the markers still seen.
+  } else if (options_.relabel_3d && camera_from_ref_ && ref_from_head_ && unsupported_run_ == 0) {
+    // Anchors hidden (a hand): the head frame follows the body fit of the markers still seen
+    // (a measured fit only: a coasting or held body pose is no head pose).
     raw_head = *camera_from_ref_ * *ref_from_head_;
   }
   if (raw_head) last_camera_from_head_ = raw_head;

@@ -53,8 +53,14 @@ void SmoothTakeZeroPhase(std::vector<TrackedFrame>* frames, int half_window) {
     if (!pose[i]) continue;
     std::vector<double> dt;
     std::vector<Eigen::Vector3d> rot, trans;
-    for (int k = std::max(0, i - half_window); k <= std::min(n - 1, i + half_window); ++k) {
-      if (!pose[k] || segment[k] != segment[i]) continue;
+    // The window, cut at the first frame either side without a pose (the head is not followed
+    // across a gap: after a hand over the anchors it may be found elsewhere), kept centred.
+    int lo = i, hi = i;
+    while (lo - 1 >= std::max(0, i - half_window) && pose[lo - 1] && segment[lo - 1] == segment[i]) --lo;
+    while (hi + 1 <= std::min(n - 1, i + half_window) && pose[hi + 1] && segment[hi + 1] == segment[i]) ++hi;
+    const int reach = std::min(i - lo, hi - i);
+    const int a = i - (lo == i || hi == i ? i - lo : reach), b = i + (lo == i || hi == i ? hi - i : reach);
+    for (int k = a; k <= b; ++k) {
       dt.push_back(f[k].time_s - f[i].time_s);
       rot.push_back(calib::LogSo3(pose[i]->R.transpose() * pose[k]->R));
       trans.push_back(pose[k]->t_mm);

@@ -109,13 +109,15 @@ struct TrackerOptions {
   bool filter_in_head_frame = true;
   // Labels from the 3D body model (issue 11); false = the paper's per-view labelling only.
   bool relabel_3d = true;
-  double label_gate_mm = 8;       // 3D assignment gate (first pass), at most 0.45 x the distance
-                                  // between two markers' predictions
-  double reacquire_gate_mm = 15;  // second pass: markers left without a candidate
-  double max_divergence_mm = 35;  // farthest a marker moves from its place at initialisation (body frame)
-  double min_area_ratio = 0.45;   // a blob smaller than this x the marker's last area is part-hidden
-  int refit_after_frames = 3;     // the body fits fewer than 3 markers this long: fit the layout again
-  int init_max_missing = 2;       // initialise with up to this many markers unseen (relabel_3d)
+  double label_gate_mm = 8;            // 3D assignment gate (first pass), at most 0.45 x the distance
+                                       // between two markers' predictions
+  double reacquire_gate_mm = 15;       // second pass: markers left without a candidate
+  double max_divergence_mm = 35;       // farthest a marker moves from its place at initialisation (body frame)
+  double min_area_ratio = 0.45;        // a blob smaller than this x the marker's last area is part-hidden
+  int refit_after_frames = 3;          // the body fits fewer than 3 markers this long: fit the layout again
+  int init_max_missing = 2;            // initialise with up to this many markers unseen (relabel_3d)
+  int body_refit_min_markers = 5;      // after a broken fit, the learned body model is fitted to this
+  double body_refit_max_rms_mm = 5.0;  // many markers at least, within this RMS (relabel_3d)
   // Faint stickers (edge-on, blurred: no pixel passes the predicate) looked for by their colour
   // contrast at the predicted pixel in one view while the other sees them (relabel_3d only).
   bool faint_search = true;
@@ -204,6 +206,11 @@ class MarkerTracker {
                       std::vector<MarkerCandidate> right);
   std::vector<int> AssignView(const std::vector<Eigen::Vector2d>& predicted,
                               const std::vector<MarkerCandidate>& candidates) const;
+  // After the body fit broke (a hand over the face), when too few markers are seen for the
+  // layout fit: the body model learned so far fitted to the whole image's triangulated pairs
+  // (>= body_refit_min_markers of them); sets the per-view labels and the body pose.
+  bool TryFitBodyModel(const std::vector<MarkerCandidate>& left, const std::vector<MarkerCandidate>& right,
+                       std::vector<int>* left_of_marker, std::vector<int>* right_of_marker);
   bool TryAutoInitialise(const std::vector<MarkerCandidate>& left, const std::vector<MarkerCandidate>& right,
                          std::vector<int>* left_of_marker, std::vector<int>* right_of_marker);
 
@@ -235,6 +242,8 @@ class MarkerTracker {
   int nothing_run_ = 0;                   // frames no marker was assigned
   std::optional<LayoutFit> init_fit_;     // the last (re-)initialisation's layout fit
   bool refit_pending_ = false;            // fit the layout again on the next frame
+  // The body model before a refit (body frame of then), for the markers the refit does not see.
+  std::vector<std::optional<Eigen::Vector3d>> prior_model_in_ref_, prior_template_in_ref_;
   PoseFilter pose_filter_{FilterSettings{}};
   double score_baseline_ = 0;  // mean predicate score of tracked stickers, first frames
   int score_frames_ = 0;
