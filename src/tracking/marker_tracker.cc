@@ -598,11 +598,36 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
   };
   std::vector<Cand> cands;
   std::vector<char> used_l(lc.size(), 0), used_r(rc.size(), 0);
-  // (A faint candidate's area is its sum of marker fractions: blur keeps it, a hand cuts it.)
-  auto part_hidden = [&](int i, int l, int r) {
+  // How squarely marker i faces each camera under a body pose: |cos| between its normal, taken
+  // radially from a head centre 70 mm behind the markers' centre (the body frame is a camera frame
+  // of a frame the subject faced the cameras in), and its ray to that camera. A sticker's
+  // projected area scales with it, so a head turn shrinks a blob that no hand cuts.
+  Eigen::Vector3d head_centre_in_ref = Eigen::Vector3d::Zero();
+  {
+    int k = 0;
+    for (const State& s : state_)
+      if (s.model_in_ref) head_centre_in_ref += *s.model_in_ref, ++k;
+    if (k) head_centre_in_ref = head_centre_in_ref / k + Eigen::Vector3d(0, 0, 70);
+  }
+  const Eigen::Vector3d right_centre_in_left = -(rig_.right_from_left.R.transpose() * rig_.right_from_left.t_mm);
+  auto facing = [&](int i, const Rigid3d& camera_from_ref, const Eigen::Vector3d& camera_centre) {
     const State& s = state_[i];
-    return (l >= 0 && s.area_left_px > 0 && lc[l].area_px < options_.min_area_ratio * s.area_left_px) ||
-           (r >= 0 && s.area_right_px > 0 && rc[r].area_px < options_.min_area_ratio * s.area_right_px);
+    if (!s.model_in_ref) return 1.0;
+    const Eigen::Vector3d normal = camera_from_ref.R * (*s.model_in_ref - head_centre_in_ref).normalized();
+    const Eigen::Vector3d ray = (camera_centre - camera_from_ref * *s.model_in_ref).normalized();
+    return std::max(0.1, std::abs(normal.dot(ray)));
+  };
+  // A blob much smaller than the marker's last one (that area scaled by how the turn since has
+  // foreshortened it) is part-hidden. (A faint candidate's area is its sum of marker fractions:
+  // blur keeps it, a hand cuts it.)
+  auto part_hidden = [&](int i, int l, int r, const Rigid3d& camera_from_ref) {
+    const State& s = state_[i];
+    const double fl =
+        s.facing_left > 0 ? std::min(1.0, facing(i, camera_from_ref, Eigen::Vector3d::Zero()) / s.facing_left) : 1.0;
+    const double fr =
+        s.facing_right > 0 ? std::min(1.0, facing(i, camera_from_ref, right_centre_in_left) / s.facing_right) : 1.0;
+    return (l >= 0 && s.area_left_px > 0 && lc[l].area_px < options_.min_area_ratio * fl * s.area_left_px) ||
+           (r >= 0 && s.area_right_px > 0 && rc[r].area_px < options_.min_area_ratio * fr * s.area_right_px);
   };
   auto faint = [&](int l, int r) { return (l >= 0 && lc[l].faint) || (r >= 0 && rc[r].faint); };
   for (int i = 0; i < n; ++i) {
@@ -644,6 +669,7 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
         s.model_velocity.setZero();
         s.area_left_px = lc[c.l].area_px;
         s.area_right_px = rc[c.r].area_px;
+        s.facing_left = s.facing_right = 0;  // not known until the body has a pose
         ++count;
       }
     // Markers a refit did not see: where the body model learned before puts them, moved by the
@@ -783,9 +809,19 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     for (int i = 0; i < n; ++i) assigned += take[i] >= 0;
     if (assigned < 4 && unsupported_run_ > 3) take.assign(n, -1);
   }
+  std::vector<int> take_before = take;
   // Part-hidden blobs are not measurements.
   for (int i = 0; i < n; ++i)
-    if (take[i] >= 0 && part_hidden(i, cands[take[i]].l, cands[take[i]].r)) take[i] = -1;
+    if (take[i] >= 0 && part_hidden(i, cands[take[i]].l, cands[take[i]].r, *pose)) take[i] = -1;
+  if (std::getenv("FC_DBG3D"))
+    for (int i = 0; i < n; ++i) {
+      if (take[i] >= 0) continue;
+      int best = -1; double bd = 1e9;
+      for (int c = 0; c < m; ++c) if ((cands[c].p - x[i]).norm() < bd) bd = (cands[c].p - x[i]).norm(), best = c;
+      if (best < 0) { fprintf(stderr, "DBG t%.3f m%d no cand\n", time_s, i); continue; }
+      const Cand& cc = cands[best];
+      fprintf(stderr, "DBG t%.3f m%d d %.2f gate %.2f cost %.2f took %d ph %d areas L %.1f/%.1f R %.1f/%.1f faint %d%d unsup %d\n", time_s, i, bd, gates[i], cost(i, best), take_before[i], (int)part_hidden(i, cc.l, cc.r, *pose), lc[cc.l].area_px, state_[i].area_left_px, rc[cc.r].area_px, state_[i].area_right_px, (int)lc[cc.l].faint, (int)rc[cc.r].faint, unsupported_run_);
+    }
 
   // Labels, the body pose refitted on them, the body model.
   std::vector<Eigen::Vector3d> ab, ac;
@@ -840,6 +876,8 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     const MarkerCandidate& r = rc[cands[take[i]].r];
     s.area_left_px = l.area_px;
     s.area_right_px = r.area_px;
+    s.facing_left = facing(i, final_pose, Eigen::Vector3d::Zero());
+    s.facing_right = facing(i, final_pose, right_centre_in_left);
     const Eigen::Vector3d& gain = adaptation_.baked_gain_bgr();
     if (!l.faint) {
       s.elongation_left = l.elongation;

@@ -185,6 +185,7 @@ class MarkerTracker {
     std::optional<Eigen::Vector3d> template_in_ref;
     std::optional<Eigen::Vector3d> predicted_in_camera;  // this frame's prediction
     double area_left_px = 0, area_right_px = 0;
+    double facing_left = 0, facing_right = 0;  // |cos| of its normal to each camera then (0: unknown)
     // Last whole (predicate-found) blob per view: its elongation and interior colour, for the
     // faint-marker search when it turns edge-on (faint_marker.h).
     double elongation_left = 1, elongation_right = 1;
