@@ -741,19 +741,27 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
   const int m = static_cast<int>(cands.size());
   const double inf = std::numeric_limits<double>::infinity();
   Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(n, std::max(m, 1), inf);
+  // The second pass (re-acquisition) measures from the nearer of the prediction and the marker's
+  // place at initialisation under this pose: a last measurement of a sticker turning edge-on (its
+  // depth many mm off) must not keep the marker from being found again where it belongs.
+  Eigen::MatrixXd reacquire_cost = cost;
   const Rigid3d ref_from_camera = pose->Inverse();
   for (int i = 0; i < n; ++i) {
     if (!has_model[i]) continue;
     for (int c = 0; c < m; ++c) {
-      if (state_[i].template_in_ref &&
-          (ref_from_camera * cands[c].p - *state_[i].template_in_ref).norm() > options_.max_divergence_mm)
-        continue;  // implausible for this marker's place on the face
+      const Eigen::Vector3d in_ref = ref_from_camera * cands[c].p;
+      double from_template = inf;
+      if (state_[i].template_in_ref) {
+        from_template = (in_ref - *state_[i].template_in_ref).norm();
+        if (from_template > options_.max_divergence_mm) continue;  // implausible for this marker's place on the face
+      }
       const double d = (cands[c].p - x[i]).norm();
       if (faint(cands[c].l, cands[c].r) && d > options_.faint_gate_mm) continue;
       cost(i, c) = d;
+      reacquire_cost(i, c) = std::min(d, from_template);
     }
   }
-  if (m == 0) cost.resize(n, 0);
+  if (m == 0) cost.resize(n, 0), reacquire_cost.resize(n, 0);
   auto nearest_among = [&](int i, const std::vector<int>& rows) {
     double d = inf;
     for (int k : rows)
@@ -783,7 +791,7 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     Eigen::MatrixXd sub(rows.size(), cols.size());
     for (size_t a = 0; a < rows.size(); ++a)
       for (size_t b = 0; b < cols.size(); ++b) {
-        double v = cost(rows[a], cols[b]);
+        double v = reacquire_cost(rows[a], cols[b]);
         for (int k = 0; k < n && std::isfinite(v); ++k)
           if (take[k] >= 0 && (cands[cols[b]].p - cands[take[k]].p).norm() < v) v = inf;
         sub(a, b) = v;
