@@ -817,20 +817,9 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     for (int i = 0; i < n; ++i) assigned += take[i] >= 0;
     if (assigned < 4 && unsupported_run_ > 3) take.assign(n, -1);
   }
-  std::vector<int> take_before = take;
   // Part-hidden blobs are not measurements.
   for (int i = 0; i < n; ++i)
     if (take[i] >= 0 && part_hidden(i, cands[take[i]].l, cands[take[i]].r, *pose)) take[i] = -1;
-  if (std::getenv("FC_DBG3D"))
-    for (int i = 0; i < n; ++i) {
-      if (take[i] >= 0) continue;
-      int best = -1; double bd = 1e9;
-      for (int c = 0; c < m; ++c) if ((cands[c].p - x[i]).norm() < bd) bd = (cands[c].p - x[i]).norm(), best = c;
-      if (best < 0) { fprintf(stderr, "DBG t%.3f m%d no cand\n", time_s, i); continue; }
-      const Cand& cc = cands[best];
-      fprintf(stderr, "DBG t%.3f m%d d %.2f gate %.2f cost %.2f took %d ph %d areas L %.1f/%.1f R %.1f/%.1f faint %d%d unsup %d\n", time_s, i, bd, gates[i], cost(i, best), take_before[i], (int)part_hidden(i, cc.l, cc.r, *pose), lc[cc.l].area_px, state_[i].area_left_px, rc[cc.r].area_px, state_[i].area_right_px, (int)lc[cc.l].faint, (int)rc[cc.r].faint, unsupported_run_);
-    }
-
   // Labels, the body pose refitted on them, the body model.
   std::vector<Eigen::Vector3d> ab, ac;
   for (int i = 0; i < n; ++i) {

@@ -156,6 +156,12 @@ TEST(MarkerTracker, BadInputAndOptions) {
   TrackerOptions bad;
   bad.neighbour_gate_fraction = 0.8;
   EXPECT_THROW(bad.Check(), Error);
+  bad = TrackerOptions{};
+  bad.body_refit_min_markers = 3;  // three points fit any rigid pose
+  EXPECT_THROW(bad.Check(), Error);
+  bad = TrackerOptions{};
+  bad.body_refit_max_rms_mm = 0;
+  EXPECT_THROW(bad.Check(), Error);
   // Options round trip.
   TrackerOptions o;
   o.filter.kind = FilterKind::kOneEuro;
@@ -164,6 +170,8 @@ TEST(MarkerTracker, BadInputAndOptions) {
   o.detection.region_step = 3;
   o.detection.region_dense_half_px = 9;
   o.detection.min_coreless_elongation = 2.5;
+  o.body_refit_min_markers = 6;
+  o.body_refit_max_rms_mm = 4.5;
   const TrackerOptions back = TrackerOptions::FromJson(o.ToJson(), "setup.json");
   EXPECT_EQ(back.detection.region_step, 3);
   EXPECT_EQ(back.detection.region_dense_half_px, 9);
@@ -171,6 +179,8 @@ TEST(MarkerTracker, BadInputAndOptions) {
   EXPECT_EQ(back.filter.kind, FilterKind::kOneEuro);
   EXPECT_EQ(back.head.method, HeadFrameMethod::kPaperAnchors);
   EXPECT_DOUBLE_EQ(back.max_jump_px, 33);
+  EXPECT_EQ(back.body_refit_min_markers, 6);
+  EXPECT_DOUBLE_EQ(back.body_refit_max_rms_mm, 4.5);
   EXPECT_THROW(TrackerOptions::FromJson({{"head_frame", "magic"}}, "setup.json"), Error);
   // A frame with nothing in it: no template, all lost, no crash.
   const cv::Mat empty = testing::SkinBackground(640, 480, 2, 1);
