@@ -27,7 +27,17 @@ bool CorrectiveOptions::IsValid(std::string* error) const {
   if (!(radius_mm > 0) || !std::isfinite(radius_mm)) return fail("radius_mm must be a positive number of mm");
   if (!(regularisation >= 0) || !std::isfinite(regularisation)) return fail("regularisation must be >= 0");
   if (!(bound_factor > 0) || !std::isfinite(bound_factor)) return fail("bound_factor must be > 0");
+  if (!(min_muscle_weight >= 0 && min_muscle_weight <= 1)) return fail("min_muscle_weight must be in [0, 1]");
+  if (!(trust_full_below >= 0) || !(trust_none_above > trust_full_below) || !std::isfinite(trust_none_above))
+    return fail("trust_full_below and trust_none_above need 0 <= full < none");
   return true;
+}
+
+double CorrectiveOptions::MuscleWeight(double q) const {
+  if (!(q > trust_full_below)) return 1.0;  // NaN (no motion) keeps the muscles
+  if (q >= trust_none_above) return min_muscle_weight;
+  const double t = (q - trust_full_below) / (trust_none_above - trust_full_below);
+  return 1.0 - t * (1.0 - min_muscle_weight);
 }
 
 namespace {

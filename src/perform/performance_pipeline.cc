@@ -131,9 +131,27 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
     std::vector<Eigen::Vector3d> goal = out.targets_mm;
     if (options_.corrective.to_measured_targets)
       for (size_t k = 0; k < which.size(); ++k) goal[which[k]] = problem.targets_mm[k];
+    const auto& rest = face_.rest().positions_mm;
+    double missed_sq = 0, moved_sq = 0;
     for (int marker : which) {
-      missed[marker] = goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
+      const int v = marker_vertex_[marker];
+      missed[marker] = goal[marker] - out.positions_mm[v].cast<double>();
       used[marker] = missed[marker].allFinite();
+      if (!used[marker]) continue;
+      missed_sq += missed[marker].squaredNorm();
+      moved_sq += (goal[marker] - rest[v].cast<double>()).squaredNorm();
+    }
+    // Trust in the muscles (corrective_layer.h): a frame they explain poorly keeps only part of their
+    // displacement, and the spread carries the rest of the marker motion.
+    out.muscle_weight = 1.0;
+    if (corrective_ && moved_sq > 0)
+      out.muscle_weight = options_.corrective.MuscleWeight(std::sqrt(missed_sq / moved_sq));
+    if (out.muscle_weight < 1.0) {
+      const float gamma = static_cast<float>(out.muscle_weight);
+      for (size_t v = 0; v < out.positions_mm.size(); ++v)
+        out.positions_mm[v] = rest[v] + gamma * (out.positions_mm[v] - rest[v]);
+      for (int marker : which)
+        if (used[marker]) missed[marker] = goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
     }
     if (corrective_) {
       corrective_->Apply(missed, used, &out.positions_mm);

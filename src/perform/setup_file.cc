@@ -77,11 +77,11 @@ json SetupToJson(const SetupFile& s) {
   j["rbf"] = s.rbf && s.rbf->IsFitted() ? s.rbf->ToJson() : json(nullptr);
   j["ik"] = s.ik.ToJson();
   j["mode"] = DeformModeName(s.mode);
-  j["corrective"] = {{"kind", CorrectiveKindName(s.corrective.kind)},
-                     {"radius_mm", s.corrective.radius_mm},
-                     {"regularisation", s.corrective.regularisation},
-                     {"bound_factor", s.corrective.bound_factor},
-                     {"to_measured_targets", s.corrective.to_measured_targets}};
+  j["corrective"] = {
+      {"kind", CorrectiveKindName(s.corrective.kind)},           {"radius_mm", s.corrective.radius_mm},
+      {"regularisation", s.corrective.regularisation},           {"bound_factor", s.corrective.bound_factor},
+      {"to_measured_targets", s.corrective.to_measured_targets}, {"min_muscle_weight", s.corrective.min_muscle_weight},
+      {"trust_full_below", s.corrective.trust_full_below},       {"trust_none_above", s.corrective.trust_none_above}};
   return j;
 }
 
@@ -202,6 +202,16 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
       (k == "radius_mm"        ? s.corrective.radius_mm
        : k == "regularisation" ? s.corrective.regularisation
                                : s.corrective.bound_factor) = v;
+    }
+    // Session 5 (issue 12): the muscles' trust; a setup written before keeps the defaults.
+    for (const char* key : {"min_muscle_weight", "trust_full_below", "trust_none_above"}) {
+      if (!c.contains(key)) continue;
+      if (!c[key].is_number()) throw Error(w + "corrective." + key + ": must be a number");
+      const double v = c[key].get<double>();
+      const std::string k(key);
+      (k == "min_muscle_weight"  ? s.corrective.min_muscle_weight
+       : k == "trust_full_below" ? s.corrective.trust_full_below
+                                 : s.corrective.trust_none_above) = v;
     }
     if (c.contains("to_measured_targets")) {
       if (!c["to_measured_targets"].is_boolean())

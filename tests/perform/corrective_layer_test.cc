@@ -94,6 +94,36 @@ TEST(CorrectiveLayer, UnusedMarkersAndNoneKindChangeNothing) {
   EXPECT_EQ(off.SupportedVertexCount(), 0);
 }
 
+// The muscles' trust (issue 12, session 5): gamma = 1 up to trust_full_below, min_muscle_weight from
+// trust_none_above, linear between.
+TEST(CorrectiveLayer, MuscleWeightFollowsHowWellTheMusclesExplainTheMarkers) {
+  CorrectiveOptions o;
+  o.min_muscle_weight = 0.2;
+  o.trust_full_below = 0.2;
+  o.trust_none_above = 0.4;
+  EXPECT_EQ(o.MuscleWeight(0.0), 1.0);
+  EXPECT_EQ(o.MuscleWeight(0.2), 1.0);
+  EXPECT_NEAR(o.MuscleWeight(0.3), 0.6, 1e-12);
+  EXPECT_EQ(o.MuscleWeight(0.4), 0.2);
+  EXPECT_EQ(o.MuscleWeight(5.0), 0.2);
+  EXPECT_EQ(o.MuscleWeight(NAN), 1.0);  // nothing moved: keep the muscles
+  for (double q = 0; q < 1; q += 0.01) EXPECT_GE(o.MuscleWeight(q), o.MuscleWeight(q + 0.01));
+  o.min_muscle_weight = 1.0;  // off: session 4's layer
+  EXPECT_EQ(o.MuscleWeight(3.0), 1.0);
+  std::string why;
+  CorrectiveOptions bad = o;
+  bad.min_muscle_weight = 1.5;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("min_muscle_weight"), std::string::npos);
+  bad = o;
+  bad.trust_none_above = bad.trust_full_below;
+  EXPECT_FALSE(bad.IsValid(&why));
+  bad = o;
+  bad.trust_full_below = -0.1;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_THROW(CorrectiveLayer(Sheet(5, 1.f), {1}, bad), Error);
+}
+
 TEST(CorrectiveLayer, BadInputThrows) {
   const Mesh sheet = Sheet(5, 1.f);
   CorrectiveOptions bad;

@@ -196,9 +196,13 @@ TEST(ExpressionEvaluationIct, ShapesAndMixes) {
 TEST(ExpressionEvaluationIct, SmoothnessPriorSpreadsSmallShapes) {
   if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
     GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
-  EvaluationOptions smooth_options;
+  // Measured with session 4's layer (muscles always kept whole, 70 mm).
+  EvaluationOptions plain_options;
+  plain_options.pipeline.corrective.min_muscle_weight = 1.0;
+  plain_options.pipeline.corrective.radius_mm = 70.0;
+  EvaluationOptions smooth_options = plain_options;
   smooth_options.pipeline.ik.smoothness_weight_underdetermined = 0.3;
-  ExpressionEvaluator plain(Ict().neutral), smooth(Ict().neutral, smooth_options);
+  ExpressionEvaluator plain(Ict().neutral, plain_options), smooth(Ict().neutral, smooth_options);
   const EvaluationReport a = plain.EvaluateAll(Ict().shapes), b = smooth.EvaluateAll(Ict().shapes);
   EXPECT_GT(b.overall.Explained(), a.overall.Explained() + 0.02);
   EXPECT_LT(b.mean_final_rms_mm, 0.05);
@@ -207,6 +211,58 @@ TEST(ExpressionEvaluationIct, SmoothnessPriorSpreadsSmallShapes) {
     if (e.name == "mouthShrugUpper") EXPECT_GT(e.all.Explained(), e.all.BaselineExplained());
     if (e.name.rfind("browInnerUp", 0) == 0) EXPECT_GT(e.all.Explained(), a.expressions[i].all.Explained() + 0.1);
   }
+}
+
+// Session 5: the muscles' trust (CorrectiveOptions::MuscleWeight). A frame whose markers the muscles
+// explain poorly keeps a share of their displacement and the surface spread carries the rest; chosen
+// by leave-one-group-out on ICT (docs/benchmarks.md). Measured: overall 0.80 -> 0.86, worse than the
+// thin plate on 6 -> 5 expressions; browInnerUp 0.09 -> 0.51, mouthShrugUpper 0.54 -> 0.88, smile 0.78
+// -> 0.86; mixes of two or three at partial intensities 0.80 -> 0.85.
+TEST(ExpressionEvaluationIct, MuscleTrustOnShapesAndMixes) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  EvaluationOptions old_options;  // session 3/4's layer: muscles + correction always
+  old_options.pipeline.corrective.min_muscle_weight = 1.0;
+  old_options.pipeline.corrective.radius_mm = 70.0;
+  ExpressionEvaluator now(Ict().neutral), before(Ict().neutral, old_options);
+  const EvaluationReport a = now.EvaluateAll(Ict().shapes), b = before.EvaluateAll(Ict().shapes);
+  std::printf("overall %.3f (before %.3f), worse than the thin plate %d (before %d)\n", a.overall.Explained(),
+              b.overall.Explained(), a.worse_than_baseline, b.worse_than_baseline);
+  EXPECT_GT(a.overall.Explained(), 0.84);
+  EXPECT_GT(a.overall.Explained(), b.overall.Explained() + 0.04);
+  EXPECT_LE(a.worse_than_baseline, 5);
+  EXPECT_LT(a.mean_final_rms_mm, 0.05);  // still through the markers
+  for (size_t i = 0; i < a.expressions.size(); ++i) {
+    const auto& e = a.expressions[i];
+    EXPECT_GE(e.all.Explained(), b.expressions[i].all.Explained() - 0.02) << e.name;
+    if (e.max_marker_move_mm >= 2.0 && e.name.rfind("browInnerUp", 0) != 0) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+    if (e.name.rfind("browInnerUp", 0) == 0) EXPECT_GT(e.all.Explained(), 0.45) << e.name;
+    if (e.name == "mouthShrugUpper") EXPECT_GT(e.all.Explained(), 0.85);
+  }
+  std::map<std::string, const ExpressionShape*> by_name;
+  for (const auto& s : Ict().shapes) by_name[s.name] = &s;
+  const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
+      {{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
+      {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
+      {{"jawOpen", "mouthSmile_R"}, {0.4, 0.8}},
+      {{"mouthPucker", "browInnerUp_R", "cheekPuff_L"}, {0.5, 0.6, 0.3}},
+      {{"mouthClose", "jawLeft"}, {0.5, 0.5}},
+      {{"mouthRollUpper", "mouthSmile_L", "mouthSmile_R"}, {0.6, 0.3, 0.3}}};
+  ScoreSums mixed_now, mixed_before;
+  for (const auto& [names, weights] : mixes) {
+    std::vector<const ExpressionShape*> shapes;
+    for (const auto& n : names) shapes.push_back(by_name.at(n));
+    const ExpressionShape mix = MixExpressions(Ict().neutral, shapes, weights);
+    const ExpressionScore x = now.Evaluate(mix), y = before.Evaluate(mix);
+    std::printf("%-56s explained %.2f (before %.2f, RBF %.2f), after %.3f mm\n", mix.name.c_str(), x.all.Explained(),
+                y.all.Explained(), x.all.BaselineExplained(), x.final_rms_mm);
+    EXPECT_LT(x.final_rms_mm, 0.05) << mix.name;
+    EXPECT_GT(x.all.Explained(), y.all.Explained() - 0.02) << mix.name;
+    mixed_now.Add(x.all);
+    mixed_before.Add(y.all);
+  }
+  std::printf("mixes: %.3f (before %.3f)\n", mixed_now.Explained(), mixed_before.Explained());
+  EXPECT_GT(mixed_now.Explained(), mixed_before.Explained() + 0.02);
 }
 
 // Held out: the rig is fitted to one half of the shapes (the actor's range-of-motion take) and

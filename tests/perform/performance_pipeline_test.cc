@@ -175,6 +175,42 @@ TEST(PerformancePipeline, MarkersInHeadKeepsTrackedAndOptionallyCarried) {
   EXPECT_TRUE(MarkersInHead(TrackedFrame{}).empty());
 }
 
+// The muscles' trust (issue 12, session 5): a frame the muscles explain keeps their whole
+// displacement (the synthetic subject's expressions); markers moved in a way no muscle mix makes
+// (the lower lip pushed 8 mm into the face with nothing else moving) lower it, and the face still
+// passes through its markers.
+TEST(PerformancePipeline, KeepsTheMusclesWhereTheyExplainTheMarkers) {
+  const auto& f = Face();
+  const MappedSetup s = MakeSetup(0.0, 7);
+  PerformancePipeline pipe(*f.model, s.correspondences, s.rbf, s.neutral_in_head);
+  const auto T = HeadFromMesh();
+  for (unsigned seed : {4u, 5u, 8u}) {
+    std::vector<Eigen::Vector3f> true_mesh;
+    f.model->DeformGeometric(ToStdVector(TrueDofs(*f.model, seed)), &true_mesh);
+    std::vector<std::optional<Eigen::Vector3d>> markers;
+    for (int v : f.marker_vertices) markers.push_back(T * true_mesh[v].cast<double>());
+    pipe.Reset();
+    const PerformedFrame out = pipe.Process(markers);
+    EXPECT_EQ(out.muscle_weight, 1.0) << seed;
+  }
+  std::vector<std::optional<Eigen::Vector3d>> odd;
+  const auto& rest = f.model->rest().positions_mm;
+  for (size_t i = 0; i < f.marker_vertices.size(); ++i) {
+    Eigen::Vector3d p = rest[f.marker_vertices[i]].cast<double>();
+    if (f.marker_names[i] == "lower_lip") p += Eigen::Vector3d(6, 0, -8);
+    odd.push_back(T * p);
+  }
+  pipe.Reset();
+  const PerformedFrame out = pipe.Process(odd);
+  EXPECT_LT(out.muscle_weight, 1.0);
+  EXPECT_GE(out.muscle_weight, 0.2);
+  for (size_t i = 0; i < f.marker_vertices.size(); ++i) EXPECT_LT(out.final_residual_mm[i], 0.05) << f.marker_names[i];
+  PipelineOptions off;
+  off.corrective.min_muscle_weight = 1.0;
+  PerformancePipeline always(*f.model, s.correspondences, s.rbf, s.neutral_in_head, off);
+  EXPECT_EQ(always.Process(odd).muscle_weight, 1.0);
+}
+
 TEST(PerformancePipeline, RejectsBadInput) {
   const auto& f = Face();
   const MappedSetup s = MakeSetup(0.0, 6);

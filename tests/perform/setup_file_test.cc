@@ -90,10 +90,16 @@ TEST(SetupFile, CorrectiveLayerRoundTrip) {
   s.corrective.kind = CorrectiveKind::kNone;
   s.corrective.radius_mm = 33;
   s.corrective.to_measured_targets = false;
+  s.corrective.min_muscle_weight = 0.5;
+  s.corrective.trust_full_below = 0.15;
+  s.corrective.trust_none_above = 0.45;
   const SetupFile back = SetupFromJson(SetupToJson(s), "setup");
   EXPECT_EQ(back.corrective.kind, CorrectiveKind::kNone);
   EXPECT_EQ(back.corrective.radius_mm, 33);
   EXPECT_FALSE(back.corrective.to_measured_targets);
+  EXPECT_EQ(back.corrective.min_muscle_weight, 0.5);
+  EXPECT_EQ(back.corrective.trust_full_below, 0.15);
+  EXPECT_EQ(back.corrective.trust_none_above, 0.45);
   nlohmann::json old = SetupToJson(s);
   old.erase("corrective");  // an older setup file: the default layer
   EXPECT_EQ(SetupFromJson(old, "setup").corrective.kind, CorrectiveKind::kSurface);
@@ -206,6 +212,12 @@ TEST(SetupFile, MalformedFieldsAreNamed) {
   j = good;
   j["corrective"]["radius_mm"] = -3;
   expect(j, "corrective: radius_mm");
+  j = good;
+  j["corrective"]["min_muscle_weight"] = "half";
+  expect(j, "corrective.min_muscle_weight");
+  j = good;
+  j["corrective"]["min_muscle_weight"] = 2;
+  expect(j, "corrective: min_muscle_weight");
   std::ofstream(path) << "{\"version\": 1, ";
   EXPECT_THROW(LoadSetup(path), Error);
   EXPECT_THROW(LoadSetup(TmpPath("missing_setup.json")), Error);

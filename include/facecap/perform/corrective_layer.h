@@ -24,12 +24,25 @@ std::optional<CorrectiveKind> ParseCorrectiveKind(const std::string& name);  // 
 
 struct CorrectiveOptions {
   CorrectiveKind kind = CorrectiveKind::kSurface;
-  double radius_mm = 70.0;       // R: support of the kernel, surface mm (docs/perform.md: 35-90 mm measured)
+  double radius_mm = 100.0;      // R: support of the kernel, surface mm (docs/perform.md: 35-140 mm measured)
   double regularisation = 1e-3;  // added to the kernel matrix' diagonal (relative; 0 = exact)
   double bound_factor = 1.0;     // a vertex's correction <= this x the frame's largest residual
   // The pipeline: spread the residual to the markers as measured (true), or to the targets the IK
   // fitted after its head-frame refinement (false; the face then follows that rigid correction).
   bool to_measured_targets = true;
+  // How much of the muscles' displacement the output keeps (gamma; the rest of the marker motion is
+  // then spread like the residual), chosen per frame from how well the muscles explain the markers:
+  // q = RMS |target - muscle vertex| / RMS |target - rest vertex| over the markers; gamma = 1 for
+  // q <= trust_full_below, min_muscle_weight for q >= trust_none_above, linear between. gamma < 1
+  // keeps the face on its markers (the spread interpolates them) and leaves a well explained frame
+  // (q small: the synthetic subject, q ~ 0) exactly as the muscles made it. min_muscle_weight = 1:
+  // muscles + correction always (session 3/4's layer); 0: the surface RBF alone when q is large.
+  // Defaults chosen by leave-one-expression-group-out on ICT-FaceKit (docs/benchmarks.md, issue 12 s5).
+  double min_muscle_weight = 0.2;
+  double trust_full_below = 0.2;
+  double trust_none_above = 0.4;
+  // gamma for a frame's q (see above).
+  double MuscleWeight(double q) const;
   bool IsValid(std::string* error) const;
 };
 

@@ -75,6 +75,7 @@ struct PerformedFrame {
   // the output mesh can be made again from the DOFs alone (io::CompactGlbWriter::RegenerateFramesWith);
   // empty when no layer ran.
   std::vector<Eigen::Vector3d> corrective_residual_mm;
+  double muscle_weight = 1.0;  // the share of the muscles' displacement kept (CorrectiveOptions::MuscleWeight)
   std::vector<bool> corrective_used;
   int markers_used = 0;
   IkSummary ik;

@@ -62,7 +62,7 @@ nlohmann::json SumsJson(const ScoreSums& s) {
 int Run(const std::vector<std::string>& argv) {
   Args args(argv,
             {"neutral", "expressions", "shapes", "exclude", "layout", "rig", "mesh-rig", "corrective", "radius",
-             "markdown", "effort", "smooth"},
+             "markdown", "effort", "smooth", "min-muscle-weight", "trust-full", "trust-none"},
             {"json", "no-head-refine", "verbose"});
   const ExpressionSet set = LoadExpressionSet(args.Require("neutral"), args.Require("expressions"));
   std::vector<ExpressionShape> shapes;
@@ -82,6 +82,10 @@ int Run(const std::vector<std::string>& argv) {
     options.pipeline.corrective.kind = *k;
   }
   options.pipeline.corrective.radius_mm = args.GetDouble("radius", options.pipeline.corrective.radius_mm);
+  CorrectiveOptions& corrective = options.pipeline.corrective;
+  corrective.min_muscle_weight = args.GetDouble("min-muscle-weight", corrective.min_muscle_weight, 0.0, 1.0);
+  corrective.trust_full_below = args.GetDouble("trust-full", corrective.trust_full_below, 0.0, 1e3);
+  corrective.trust_none_above = args.GetDouble("trust-none", corrective.trust_none_above, 0.0, 1e3);
   if (args.Has("no-head-refine")) options.pipeline.ik.refine_head_frame = false;
   IkOptions& ik = options.pipeline.ik;
   ik.effort_weight_underdetermined = args.GetDouble("effort", ik.effort_weight_underdetermined, 0.0, 1e6);
