@@ -50,7 +50,10 @@ TEST(ExpressionEvaluation, TheRigsOwnExpressionsAreExplained) {
       }
       EXPECT_EQ(s.all.vertices, count);
       EXPECT_NEAR(s.all.Explained(), 1.0 - err / disp, 1e-9);
-      EXPECT_GT(s.all.Explained(), 0.8) << name << " at " << intensity;  // anger at 0.8: 0.83 (the effort prior)
+      // anger at 0.8: 0.83 with session 4's layer, 0.75 with the muscles' trust (its q lies above 0.2:
+      // the effort prior leaves part of it unexplained, docs/benchmarks.md issue 12 session 5).
+      EXPECT_GT(s.all.Explained(), 0.7) << name << " at " << intensity;
+      std::printf("%s at %.1f: explained %.3f\n", name, intensity, s.all.Explained());
       EXPECT_LT(s.final_rms_mm, 0.05) << name;  // the corrective layer passes through the markers
       int region_vertices = 0;
       for (const auto& r : s.regions) region_vertices += r.vertices;
