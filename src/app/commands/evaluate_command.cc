@@ -22,6 +22,7 @@ const char* kUsage =
     "facecap evaluate --neutral NEUTRAL.obj --expressions DIR [--shapes a,b,...] [--exclude a,b,...]\n"
     "                 [--layout LAYOUT.json] [--rig RIG.json | --mesh-rig RIG.json]\n"
     "                 [--corrective none|surface] [--radius MM] [--effort MM2] [--smooth MM2] [--no-head-refine]\n"
+    "                 [--min-muscle-weight W] [--trust-full Q] [--trust-none Q]\n"
     "                 [--markdown OUT.md] [--json] [--verbose]\n"
     "  Measures how faithfully the face model + IK reproduce real expressions (issue 12): markers on\n"
     "  the vertices auto-suggest picks on the neutral, moved exactly as each expression moves them,\n"
@@ -37,6 +38,10 @@ const char* kUsage =
     "  --effort MM2              the IK's effort prior for an underdetermined solve (mm^2)\n"
     "  --smooth MM2              the IK's surface smoothness prior for an underdetermined solve (mm^2)\n"
     "  --no-head-refine          solve without the IK's head-frame refinement\n"
+    "  --min-muscle-weight W     the share of the muscles kept where they explain the markers poorly\n"
+    "                            (0..1, default 0.2; 1 = muscles + correction always, session 4's layer)\n"
+    "  --trust-full Q, --trust-none Q  the muscles' miss ratio q at which that share starts to fall\n"
+    "                            (default 0.2) and reaches W (default 0.4)\n"
     "  --markdown FILE           also write the tables (markdown) to FILE\n"
     "  --json                    print a JSON report instead of the tables\n"
     "  --verbose                 also print each expression's marker moves, IK residuals and DOFs\n";
