@@ -22,6 +22,7 @@ const char* kUsage =
     "facecap evaluate --neutral NEUTRAL.obj --expressions DIR [--shapes a,b,...] [--exclude a,b,...]\n"
     "                 [--layout LAYOUT.json] [--rig RIG.json | --mesh-rig RIG.json]\n"
     "                 [--corrective none|surface] [--radius MM] [--effort MM2] [--smooth MM2] [--no-head-refine]\n"
+    "                 [--min-muscle-weight W] [--trust-full Q] [--trust-none Q]\n"
     "                 [--markdown OUT.md] [--json] [--verbose]\n"
     "  Measures how faithfully the face model + IK reproduce real expressions (issue 12): markers on\n"
     "  the vertices auto-suggest picks on the neutral, moved exactly as each expression moves them,\n"
@@ -37,6 +38,10 @@ const char* kUsage =
     "  --effort MM2              the IK's effort prior for an underdetermined solve (mm^2)\n"
     "  --smooth MM2              the IK's surface smoothness prior for an underdetermined solve (mm^2)\n"
     "  --no-head-refine          solve without the IK's head-frame refinement\n"
+    "  --min-muscle-weight W     the share of the muscles kept where they explain the markers poorly\n"
+    "                            (0..1, default 0.2; 1 = muscles + correction always, session 4's layer)\n"
+    "  --trust-full Q, --trust-none Q  the muscles' miss ratio q at which that share starts to fall\n"
+    "                            (default 0.2) and reaches W (default 0.4)\n"
     "  --markdown FILE           also write the tables (markdown) to FILE\n"
     "  --json                    print a JSON report instead of the tables\n"
     "  --verbose                 also print each expression's marker moves, IK residuals and DOFs\n";
@@ -62,7 +67,7 @@ nlohmann::json SumsJson(const ScoreSums& s) {
 int Run(const std::vector<std::string>& argv) {
   Args args(argv,
             {"neutral", "expressions", "shapes", "exclude", "layout", "rig", "mesh-rig", "corrective", "radius",
-             "markdown", "effort", "smooth"},
+             "markdown", "effort", "smooth", "min-muscle-weight", "trust-full", "trust-none"},
             {"json", "no-head-refine", "verbose"});
   const ExpressionSet set = LoadExpressionSet(args.Require("neutral"), args.Require("expressions"));
   std::vector<ExpressionShape> shapes;
@@ -82,6 +87,10 @@ int Run(const std::vector<std::string>& argv) {
     options.pipeline.corrective.kind = *k;
   }
   options.pipeline.corrective.radius_mm = args.GetDouble("radius", options.pipeline.corrective.radius_mm);
+  CorrectiveOptions& corrective = options.pipeline.corrective;
+  corrective.min_muscle_weight = args.GetDouble("min-muscle-weight", corrective.min_muscle_weight, 0.0, 1.0);
+  corrective.trust_full_below = args.GetDouble("trust-full", corrective.trust_full_below, 0.0, 1e3);
+  corrective.trust_none_above = args.GetDouble("trust-none", corrective.trust_none_above, 0.0, 1e3);
   if (args.Has("no-head-refine")) options.pipeline.ik.refine_head_frame = false;
   IkOptions& ik = options.pipeline.ik;
   ik.effort_weight_underdetermined = args.GetDouble("effort", ik.effort_weight_underdetermined, 0.0, 1e6);
