@@ -8,6 +8,11 @@ project(facecap VERSION 0.1.0 LANGUAGES C CXX)
 option(FACECAP_BUILD_STUDIO "Build the Dear ImGui studio (needs GL, GLFW, ImGui)" ON)
 option(FACECAP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FACECAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Parsing OpenCV, Eigen, nlohmann/json, GoogleTest and the standard library is a third of a fresh
+# build's time: precompile them once per build folder (src/ and tests/precompiled_headers.h). Off by
+# default: ccache cannot share precompiled headers between checkouts, and a warm cache is faster
+# still; scripts/build.sh turns it on when the compiler cache is empty (a fresh machine).
+option(FACECAP_PRECOMPILE_HEADERS "Precompile the third-party headers (faster fresh builds)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -18,7 +23,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # ccache caches sources that use a precompiled header only with these sloppiness settings.
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${CCACHE_PROGRAM})
 endif()
 add_compile_options(-Wall -Wextra)
 
@@ -84,6 +91,15 @@ foreach(module IN LISTS FACECAP_MODULES)
     list(APPEND FACECAP_MODULE_TARGETS ${target})
   endif()
 endforeach()
+if(FACECAP_PRECOMPILE_HEADERS)
+  # Every module compiles with the same flags, so they share the core module's precompiled header.
+  target_precompile_headers(facecap_core_core PRIVATE ${CMAKE_SOURCE_DIR}/src/precompiled_headers.h)
+  foreach(target IN LISTS FACECAP_MODULE_TARGETS)
+    if(NOT target STREQUAL "facecap_core_core")
+      target_precompile_headers(${target} REUSE_FROM facecap_core_core)
+    endif()
+  endforeach()
+endif()
 # The source tree's folders are compiled into one file only (core/assets.cc), so that the other
 # sources are the same in every checkout and share the compiler cache.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/assets.cc PROPERTIES
@@ -98,6 +114,9 @@ set(FACECAP_APP_SRCS ${CMAKE_SOURCE_DIR}/src/app/main.cc ${CMAKE_SOURCE_DIR}/src
 add_executable(facecap ${FACECAP_APP_SRCS})
 target_include_directories(facecap PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(facecap PRIVATE facecap_core)
+if(FACECAP_PRECOMPILE_HEADERS)
+  target_precompile_headers(facecap PRIVATE ${CMAKE_SOURCE_DIR}/src/precompiled_headers.h)
+endif()
 
 if(FACECAP_BUILD_STUDIO)
   find_package(OpenGL REQUIRED)
@@ -127,6 +146,18 @@ if(FACECAP_BUILD_TESTS)
     FACECAP_SHARED_DIR_VALUE="${FACECAP_SHARED_DIR}"
     FACECAP_EXE_VALUE="$<TARGET_FILE:facecap>"
     FACECAP_TEST_TMP_VALUE="${CMAKE_BINARY_DIR}/test_tmp")
+  # Test code is glue around the library's hot paths: -O1 halves its compile time (the CI budget).
+  set(FACECAP_TEST_OPTIMIZE $<$<CONFIG:Release>:-O1>)
+  if(FACECAP_PRECOMPILE_HEADERS)
+    # One precompiled header for every test executable (they all compile with the same flags); it
+    # includes tests/test_paths.h, which is otherwise force-included.
+    file(WRITE ${CMAKE_BINARY_DIR}/test_pch_owner.cc "// owns the tests' precompiled header\n")
+    add_library(facecap_test_pch OBJECT ${CMAKE_BINARY_DIR}/test_pch_owner.cc)
+    target_include_directories(facecap_test_pch PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+    target_link_libraries(facecap_test_pch PRIVATE facecap_core_core GTest::gtest)
+    target_compile_options(facecap_test_pch PRIVATE ${FACECAP_TEST_OPTIMIZE})
+    target_precompile_headers(facecap_test_pch PRIVATE ${CMAKE_SOURCE_DIR}/tests/precompiled_headers.h)
+  endif()
   # One executable and one ctest entry per tests/<module>/<name>_test.cc, named "<module>/<name>".
   foreach(module IN LISTS FACECAP_MODULES ITEMS app)
     file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/tests/${module}/*_test.cc")
@@ -143,9 +174,12 @@ if(FACECAP_BUILD_TESTS)
         target_link_libraries(${exe} PRIVATE facecap_core)
       endif()
       target_link_libraries(${exe} PRIVATE facecap_test_paths GTest::gtest GTest::gtest_main)
-      target_compile_options(${exe} PRIVATE -include ${CMAKE_SOURCE_DIR}/tests/test_paths.h)
-      # Test code is glue around the library's hot paths: -O1 halves its compile time (the CI budget).
-      target_compile_options(${exe} PRIVATE $<$<CONFIG:Release>:-O1>)
+      target_compile_options(${exe} PRIVATE ${FACECAP_TEST_OPTIMIZE})
+      if(FACECAP_PRECOMPILE_HEADERS)
+        target_precompile_headers(${exe} REUSE_FROM facecap_test_pch)
+      else()
+        target_compile_options(${exe} PRIVATE -include ${CMAKE_SOURCE_DIR}/tests/test_paths.h)
+      endif()
       add_test(NAME ${module}/${name} COMMAND ${exe})
       set_tests_properties(${module}/${name} PROPERTIES
         WORKING_DIRECTORY ${CMAKE_BINARY_DIR} TIMEOUT 900)
@@ -189,6 +223,9 @@ if(FACECAP_BUILD_FUZZ)
     endif()
     target_link_libraries(fuzz_${name} PRIVATE facecap_core_${_module})
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    if(FACECAP_PRECOMPILE_HEADERS)
+      target_precompile_headers(fuzz_${name} REUSE_FROM facecap_core_core)
+    endif()
     set(_scratch ${CMAKE_BINARY_DIR}/fuzz_corpus/${name})
     file(MAKE_DIRECTORY ${_scratch})
     add_test(NAME fuzz/${name}

@@ -4,5 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFACECAP_PRECOMPILE_HEADERS="$(bash scripts/precompile-headers.sh)" \
+  "$@" >/dev/null
 cmake --build build -j2

@@ -12,12 +12,13 @@ start=$(date +%s)
 # The unit tests that exercise every loader and writer (the modules' parsing code).
 TESTS=(core/file_io core/mesh_io core/json_file core/planar_target io/marker_csv_reader io/marker_files
        perform/input_validation perform/setup_file perform/correspondences calib/rig_file
-       tracking/colour_predicate capture/marker_layout)
+       calib/rig_yaml_subset tracking/colour_predicate capture/marker_layout)
 targets=()
 for t in "${TESTS[@]}"; do targets+=("test_${t//\//_}"); done
 for f in fuzz/*_fuzz.cc; do n=$(basename "$f" _fuzz.cc); targets+=("fuzz_$n"); done
 
 CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" \
+  -DFACECAP_PRECOMPILE_HEADERS="$(bash scripts/precompile-headers.sh)" \
   -DFACECAP_SANITIZE=ON -DFACECAP_BUILD_FUZZ=ON -DFACECAP_FUZZ_SECONDS="$SECONDS_EACH" \
   -DFACECAP_BUILD_STUDIO=OFF -DFACECAP_BUILD_BENCH=OFF -DFACECAP_BUILD_TESTS=ON > "$BUILD.configure.log"
 cmake --build "$BUILD" -j2 --target "${targets[@]}"

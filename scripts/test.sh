@@ -5,6 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh --test-tools
+# Decided once, before the first build fills the compiler cache (the sanitized build follows it).
+FACECAP_PRECOMPILE_HEADERS="$(bash scripts/precompile-headers.sh)"
+export FACECAP_PRECOMPILE_HEADERS
 bash scripts/build.sh -DFACECAP_BUILD_TESTS=ON -DFACECAP_BUILD_BENCH=ON
 export LIBGL_ALWAYS_SOFTWARE=1
 xvfb-run -a -s "-screen 0 1920x1080x24" ctest --test-dir build --output-on-failure -j2 "$@"

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "facecap/calib/rig_yaml_subset.h"
 #include "facecap/core/error.h"
 #include "facecap/core/file_io.h"
 
@@ -150,25 +151,14 @@ std::string RigDoubts(const StereoRig& rig) {
 
 namespace {
 // LoadRig without the translation of OpenCV's and the standard library's exceptions.
-// OpenCV 4.6's YAML parser never returns on a line that ends with '(' ("%YAML:1.0\n  1 (\n", found
-// by fuzz/rig_yaml in a 2-minute run): such a line is refused before the parser sees it. No rig
-// file facecap writes (or a person would) has one.
-void RefuseParserHangs(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  for (long n = 1; in && std::getline(in, line); ++n) {
-    while (!line.empty() && (line.back() == ' ' || line.back() == '\t' || line.back() == '\r')) line.pop_back();
-    if (!line.empty() && line.back() == '(')
-      throw Error(path + ": line " + std::to_string(n) + " ends with '(': not a YAML rig file");
-  }
-}
-
 RigFile LoadRigUnchecked(const std::string& path) {
-  RefuseParserHangs(path);
+  // OpenCV's YAML parser can hang on malformed text: check the subset a rig file uses first.
+  const std::string text = ReadFileText(path);
+  CheckRigYamlSubset(text, path);
   cv::FileStorage fs;
   bool opened = false;
   try {
-    opened = fs.open(path, cv::FileStorage::READ);
+    opened = fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
     throw Error(path + ": not a readable YAML/XML rig file (" + e.msg + ")");
   } catch (const std::exception& e) {  // OpenCV's parser lets std::length_error through on some garbage

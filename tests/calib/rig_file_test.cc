@@ -93,9 +93,10 @@ TEST(RigFile, MalformedFilesNameTheField) {
   bad_r.replace(bad_r.find("R: !!opencv-matrix\n   rows: 3"), 29, "R: !!opencv-matrix\n   rows: 1");
   ExpectLoadError(bad_r, "'R'");
   ExpectLoadError("%YAML:1.0\n---\nimage_width: [1, 2\n", "rig");
-  // OpenCV's YAML parser never returns on a line ending with '(' (fuzz/rig_yaml): refused first.
-  ExpectLoadError("%YAML:1.0\n  1 (\n", "line 2 ends with '('");
-  ExpectLoadError("%YAML:1.0\n  x (  \r\n-", "line 2 ends with '('");
+  // Files on which OpenCV 4.6's YAML parser never returns (fuzz/rig_yaml): refused first.
+  ExpectLoadError("%YAML:1.0\n  1 (\n", "line 2: expected 'key: value'");
+  ExpectLoadError("%YAML:1.0\n  x (  \r\n-", "line 2: expected 'key: value'");
+  ExpectLoadError("%YAML:1.0\n s: 3\n1 (-\n", "line 3: expected 'key: value'");
   EXPECT_THROW(LoadRig(Dir() + "/missing.yml"), Error);
 }
 
