@@ -17,8 +17,10 @@ targets=()
 for t in "${TESTS[@]}"; do targets+=("test_${t//\//_}"); done
 for f in fuzz/*_fuzz.cc; do n=$(basename "$f" _fuzz.cc); targets+=("fuzz_$n"); done
 
+# No precompiled headers here: a fresh sanitized build took 482 s with them against 443 s without
+# (instrumented code generation, not parsing, is its cost; docs/benchmarks.md, session 5).
 CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" \
-  -DFACECAP_PRECOMPILE_HEADERS="$(bash scripts/precompile-headers.sh)" \
+  -DFACECAP_PRECOMPILE_HEADERS=OFF \
   -DFACECAP_SANITIZE=ON -DFACECAP_BUILD_FUZZ=ON -DFACECAP_FUZZ_SECONDS="$SECONDS_EACH" \
   -DFACECAP_BUILD_STUDIO=OFF -DFACECAP_BUILD_BENCH=OFF -DFACECAP_BUILD_TESTS=ON > "$BUILD.configure.log"
 cmake --build "$BUILD" -j2 --target "${targets[@]}"

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh --test-tools
-# Decided once, before the first build fills the compiler cache (the sanitized build follows it).
+# Decided before the first build fills the compiler cache (scripts/precompile-headers.sh).
 FACECAP_PRECOMPILE_HEADERS="$(bash scripts/precompile-headers.sh)"
 export FACECAP_PRECOMPILE_HEADERS
 bash scripts/build.sh -DFACECAP_BUILD_TESTS=ON -DFACECAP_BUILD_BENCH=ON
