@@ -52,6 +52,23 @@ void Bounds(const std::vector<float>& xyz, bool include_zero, std::vector<double
       (*mx)[k] = std::max((*mx)[k], 0.0);
     }
 }
+
+// A sparse VEC3 accessor of `count` elements (zero but for index_count rows given by indices_view)
+// whose values view holds those rows in `component_type`.
+int AddSparseVec3Accessor(tinygltf::Model* model, size_t count, int indices_view, size_t index_count, int values_view,
+                          int component_type, bool normalized, std::vector<double> mn, std::vector<double> mx) {
+  const int a = AddAccessor(model, -1, component_type, TINYGLTF_TYPE_VEC3, count, mn, mx);
+  auto& acc = model->accessors[a];
+  acc.normalized = normalized;
+  acc.sparse.isSparse = true;
+  acc.sparse.count = static_cast<int>(index_count);
+  acc.sparse.indices.bufferView = indices_view;
+  acc.sparse.indices.byteOffset = 0;
+  acc.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  acc.sparse.values.bufferView = values_view;
+  acc.sparse.values.byteOffset = 0;
+  return a;
+}
 }  // namespace
 
 int AddVec3(tinygltf::Model* model, const std::vector<float>& xyz, bool with_bounds, int target) {
@@ -66,37 +83,17 @@ int AddSparseVec3(tinygltf::Model* model, size_t count, int indices_view, size_t
   std::vector<double> mn, mx;
   if (with_bounds) Bounds(xyz, index_count < count, &mn, &mx);
   const int values_view = AddView(model, xyz.data(), xyz.size() * sizeof(float), 0);
-  const int a = AddAccessor(model, -1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, count, mn, mx);
-  auto& acc = model->accessors[a];
-  acc.sparse.isSparse = true;
-  acc.sparse.count = static_cast<int>(index_count);
-  acc.sparse.indices.bufferView = indices_view;
-  acc.sparse.indices.byteOffset = 0;
-  acc.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-  acc.sparse.values.bufferView = values_view;
-  acc.sparse.values.byteOffset = 0;
-  return a;
+  return AddSparseVec3Accessor(model, count, indices_view, index_count, values_view, TINYGLTF_COMPONENT_TYPE_FLOAT,
+                               false, mn, mx);
 }
 
 int AddSparseShortVec3(tinygltf::Model* model, size_t count, int indices_view, size_t index_count,
                        const std::vector<int16_t>& xyz, bool with_bounds) {
   std::vector<double> mn, mx;
-  if (with_bounds) {
-    std::vector<float> as_float(xyz.begin(), xyz.end());
-    Bounds(as_float, index_count < count, &mn, &mx);
-  }
+  if (with_bounds) Bounds(std::vector<float>(xyz.begin(), xyz.end()), index_count < count, &mn, &mx);
   const int values_view = AddView(model, xyz.data(), xyz.size() * sizeof(int16_t), 0);
-  const int a = AddAccessor(model, -1, TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_TYPE_VEC3, count, mn, mx);
-  auto& acc = model->accessors[a];
-  acc.normalized = true;
-  acc.sparse.isSparse = true;
-  acc.sparse.count = static_cast<int>(index_count);
-  acc.sparse.indices.bufferView = indices_view;
-  acc.sparse.indices.byteOffset = 0;
-  acc.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-  acc.sparse.values.bufferView = values_view;
-  acc.sparse.values.byteOffset = 0;
-  return a;
+  return AddSparseVec3Accessor(model, count, indices_view, index_count, values_view, TINYGLTF_COMPONENT_TYPE_SHORT,
+                               true, mn, mx);
 }
 
 std::vector<Eigen::Vector3f> UnitVertexNormals(const std::vector<Eigen::Vector3f>& positions_mm,

@@ -12,6 +12,40 @@
 
 namespace facecap {
 
+namespace {
+
+// The candidates' stereo pairs (epipolar matching) and their triangulated points in the left
+// camera frame; false when a pair does not triangulate.
+bool TriangulatedPairs(const StereoRig& rig, const TrackerOptions& options, const std::vector<MarkerCandidate>& left,
+                       const std::vector<MarkerCandidate>& right, std::vector<std::pair<int, int>>* pairs,
+                       std::vector<Eigen::Vector3d>* points_in_left_mm) {
+  std::vector<Eigen::Vector2d> lp, rp;
+  for (const auto& c : left) lp.push_back(c.centre_px);
+  for (const auto& c : right) rp.push_back(c.centre_px);
+  *pairs = MatchStereoCandidates(rig, lp, rp, options.stereo);
+  points_in_left_mm->clear();
+  for (const auto& [i, j] : *pairs) {
+    const auto p = TriangulateStereo(rig, lp[i], rp[j], options.triangulation);
+    if (!p) return false;
+    points_in_left_mm->push_back(p->point_in_left_mm);
+  }
+  return true;
+}
+
+// Each layout marker's left and right candidate from a fit of the layout to the pairs' points.
+void LabelsFromFit(const LayoutFit& fit, const std::vector<std::pair<int, int>>& pairs, int markers,
+                   std::vector<int>* left_of_marker, std::vector<int>* right_of_marker) {
+  left_of_marker->assign(markers, -1);
+  right_of_marker->assign(markers, -1);
+  for (int k = 0; k < markers; ++k) {
+    if (fit.point_of_marker[k] < 0) continue;
+    (*left_of_marker)[k] = pairs[fit.point_of_marker[k]].first;
+    (*right_of_marker)[k] = pairs[fit.point_of_marker[k]].second;
+  }
+}
+
+}  // namespace
+
 const char* MarkerStatusName(MarkerStatus status) {
   switch (status) {
     case MarkerStatus::kTracked: return "tracked";
@@ -293,28 +327,15 @@ bool MarkerTracker::TryAutoInitialise(const std::vector<MarkerCandidate>& left,
   // from the layout fit until they are seen.
   const int min_pairs = options_.relabel_3d ? std::max(4, n - options_.init_max_missing) : n;
   if (static_cast<int>(left.size()) < min_pairs || static_cast<int>(right.size()) < min_pairs) return false;
-  std::vector<Eigen::Vector2d> lp, rp;
-  for (const auto& c : left) lp.push_back(c.centre_px);
-  for (const auto& c : right) rp.push_back(c.centre_px);
-  const auto pairs = MatchStereoCandidates(rig_, lp, rp, options_.stereo);
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<Eigen::Vector3d> points;
+  if (!TriangulatedPairs(rig_, options_, left, right, &pairs, &points)) return false;
   const int np = static_cast<int>(pairs.size());
   if (np < min_pairs || np > n) return false;  // "the expected count in both views"
-  std::vector<Eigen::Vector3d> points;
-  for (const auto& [i, j] : pairs) {
-    const auto p = TriangulateStereo(rig_, lp[i], rp[j], options_.triangulation);
-    if (!p) return false;
-    points.push_back(p->point_in_left_mm);
-  }
   const auto fit = np == n ? FitLayoutToPoints(layout_, points, options_.layout_fit)
                            : FitLayoutToSomePoints(layout_, points, options_.layout_fit);
   if (!fit) return false;
-  left_of_marker->assign(n, -1);
-  right_of_marker->assign(n, -1);
-  for (int k = 0; k < n; ++k) {
-    if (fit->point_of_marker[k] < 0) continue;
-    (*left_of_marker)[k] = pairs[fit->point_of_marker[k]].first;
-    (*right_of_marker)[k] = pairs[fit->point_of_marker[k]].second;
-  }
+  LabelsFromFit(*fit, pairs, n, left_of_marker, right_of_marker);
   init_fit_ = fit;
   return true;
 }
@@ -335,18 +356,11 @@ bool MarkerTracker::TryFitBodyModel(const std::vector<MarkerCandidate>& left, co
   centre /= n;
   const Eigen::Matrix3d layout_from_camera = Eigen::Vector3d(1, -1, -1).asDiagonal();
   for (int i = 0; i < n; ++i) body.markers[i].position_mm = layout_from_camera * (*state_[i].model_in_ref - centre);
-  std::vector<Eigen::Vector2d> lp, rp;
-  for (const auto& c : left) lp.push_back(c.centre_px);
-  for (const auto& c : right) rp.push_back(c.centre_px);
-  const auto pairs = MatchStereoCandidates(rig_, lp, rp, options_.stereo);
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<Eigen::Vector3d> points;
+  if (!TriangulatedPairs(rig_, options_, left, right, &pairs, &points)) return false;
   const int np = static_cast<int>(pairs.size());
   if (np < options_.body_refit_min_markers || np > n) return false;
-  std::vector<Eigen::Vector3d> points;
-  for (const auto& [i, j] : pairs) {
-    const auto p = TriangulateStereo(rig_, lp[i], rp[j], options_.triangulation);
-    if (!p) return false;
-    points.push_back(p->point_in_left_mm);
-  }
   // The subject's own shape: rigid up to the expressions (scale within 5 %, RMS a few mm).
   LayoutFitOptions fit_options = options_.layout_fit;
   fit_options.max_rms_mm = options_.body_refit_max_rms_mm;
@@ -354,13 +368,7 @@ bool MarkerTracker::TryFitBodyModel(const std::vector<MarkerCandidate>& left, co
   fit_options.max_scale = 1.05;
   const auto fit = FitLayoutToSomePoints(body, points, fit_options);
   if (!fit) return false;
-  left_of_marker->assign(n, -1);
-  right_of_marker->assign(n, -1);
-  for (int k = 0; k < n; ++k) {
-    if (fit->point_of_marker[k] < 0) continue;
-    (*left_of_marker)[k] = pairs[fit->point_of_marker[k]].first;
-    (*right_of_marker)[k] = pairs[fit->point_of_marker[k]].second;
-  }
+  LabelsFromFit(*fit, pairs, n, left_of_marker, right_of_marker);
   // camera_from_ref = camera_from_layout x layout_from_ref (the scale left out: a rigid body).
   Rigid3d pose;
   pose.R = fit->R * layout_from_camera;
