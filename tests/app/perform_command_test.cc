@@ -18,7 +18,7 @@
 #include "facecap/perform/face_ik_model.h"
 #include "facecap/perform/face_loading.h"
 #include "facecap/tracking/marker_layout.h"
-#include "layout_vertices.h"
+#include "performed_take.h"
 
 namespace facecap {
 namespace {
@@ -41,51 +41,23 @@ struct Take {
   std::vector<std::vector<double>> true_dofs;
 };
 
-// Writes the tracker's CSV for `frames` frames of the default face (first 5 frames neutral).
+// The tracker's CSV for `frames` frames of the default face (first 5 frames neutral): a smile, the
+// inner brows and the jaw, with 0.05 mm of noise.
 Take MakeTake(const face::FaceModel& model, const std::string& dir, int frames) {
-  const MarkerLayout layout = LoadDefaultTrackingLayout();
-  const std::vector<int> vertex = testing::NearestLayoutVertices(model.rest(), layout);
-  Eigen::Isometry3d head_from_mesh = Eigen::Isometry3d::Identity();
-  head_from_mesh.linear() = Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix();
-  head_from_mesh.translation() = Eigen::Vector3d(0, -50, -75);
+  testing::PerformedTakeOptions options;
+  options.neutral_frames = 5;
+  options.head_turn_rad = 0.1;
+  options.head_turn_axis = Eigen::Vector3d(1, 0.5, 0);
+  options.head_shift_mm = Eigen::Vector3d(0, -50, -75);
+  options.peak_dofs = {
+      {"zygomatic_major_l", 0.8}, {"zygomatic_major_r", 0.7}, {"frontalis_inner_l", 0.5}, {"frontalis_inner_r", 0.5}};
+  options.jaw_peak_rad = 0.12;
+  options.noise_mm = 0.05;
+  options.lost_frame = 12;
+  options.lost_marker = 6;
+  options.reprojection_error_px = 0.2;
   Take take;
-  take.csv = dir + "/markers.csv";
-  MarkerCsvWriter writer(take.csv, layout.Names());
-  std::mt19937 rng(5);
-  std::normal_distribution<double> noise(0, 0.05);
-  std::vector<Eigen::Vector3d> neutral;
-  for (int v : vertex) neutral.push_back(head_from_mesh * model.rest().positions_mm[v].cast<double>());
-  const int smile = model.FindDof("zygomatic_major_l"), smile_r = model.FindDof("zygomatic_major_r");
-  const int brow = model.FindDof("frontalis_inner_l"), brow_r = model.FindDof("frontalis_inner_r");
-  for (int f = 0; f < frames; ++f) {
-    std::vector<double> dofs = model.RestDofs();
-    const double w = f < 5 ? 0.0 : std::sin(M_PI * (f - 5) / (frames - 5));
-    if (smile >= 0) dofs[smile] = 0.8 * w;
-    if (smile_r >= 0) dofs[smile_r] = 0.7 * w;
-    if (brow >= 0) dofs[brow] = 0.5 * w;
-    if (brow_r >= 0) dofs[brow_r] = 0.5 * w;
-    dofs[model.JawDof()] = 0.12 * w;
-    take.true_dofs.push_back(dofs);
-    std::vector<Eigen::Vector3f> pos;
-    model.DeformVertices(dofs, vertex, &pos);
-    TrackedFrame tf;
-    tf.index = f;
-    tf.time_s = f / 30.0;
-    for (size_t i = 0; i < vertex.size(); ++i) {
-      TrackedMarker m;
-      const bool lost = (f == 12 && i == 6);
-      m.status = lost ? MarkerStatus::kLost : MarkerStatus::kTracked;
-      const Eigen::Vector3d head =
-          head_from_mesh * pos[i].cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-      m.point_in_left_mm = head + Eigen::Vector3d(0, 0, 600);
-      m.point_in_head_mm = head;
-      m.divergence_mm = head - neutral[i];
-      m.reprojection_error_px = 0.2;
-      tf.markers.push_back(m);
-    }
-    writer.Write(tf);
-  }
-  writer.Close();
+  take.csv = testing::WritePerformedTake(model, dir, frames, &take.true_dofs, options);
   return take;
 }
 
