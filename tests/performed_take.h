@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <functional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -30,6 +31,8 @@ struct PerformedTakeOptions {
   double noise_mm = 0;  // sigma of the Gaussian noise on every position (seed 5)
   int lost_frame = 7, lost_marker = 3;
   double reprojection_error_px = -1;  // written for every tracked marker (-1: the tracker's "none")
+  // The left camera's pose from the head frame at each frame (null: 600 mm in front, still).
+  std::function<Eigen::Isometry3d(int frame)> camera_from_head;
 };
 
 // The tracker's CSV of the default face performing over `frames` frames, in a head frame turned and
@@ -68,6 +71,9 @@ inline std::string WritePerformedTake(const face::FaceModel& model, const std::s
     true_dofs->push_back(dofs);
     std::vector<Eigen::Vector3f> pos;
     model.DeformVertices(dofs, vertex, &pos);
+    Eigen::Isometry3d camera_from_head = Eigen::Isometry3d::Identity();
+    camera_from_head.translation().z() = 600;
+    if (options.camera_from_head) camera_from_head = options.camera_from_head(f);
     TrackedFrame tf;
     tf.index = f;
     tf.time_s = f / 30.0;
@@ -77,7 +83,7 @@ inline std::string WritePerformedTake(const face::FaceModel& model, const std::s
       m.status = lost ? MarkerStatus::kLost : MarkerStatus::kTracked;
       const Eigen::Vector3d head = head_from_mesh * pos[i].cast<double>() + jitter();
       m.point_in_head_mm = head;
-      m.point_in_left_mm = head + Eigen::Vector3d(0, 0, 600);
+      m.point_in_left_mm = camera_from_head * head;
       m.divergence_mm = head - neutral[i];
       m.reprojection_error_px = options.reprojection_error_px;
       tf.markers.push_back(m);

@@ -24,7 +24,7 @@
 #include "facecap/perform/face_loading.h"
 #include "facecap/perform/head_motion.h"
 #include "facecap/tracking/marker_layout.h"
-#include "layout_vertices.h"
+#include "performed_take.h"
 #include "test_util.h"
 
 namespace facecap {
@@ -52,48 +52,31 @@ double YawAt(int f) { return 0.25 * std::sin(2.0 * M_PI * f / kFrames); }
 
 // The default face smiling and opening its jaw while the head turns (yaw) in front of the camera.
 std::string MakeTake(const face::FaceModel& model, const std::string& dir) {
-  const MarkerLayout layout = LoadDefaultTrackingLayout();
-  const std::vector<int> vertex = testing::NearestLayoutVertices(model.rest(), layout);
+  testing::PerformedTakeOptions options;
+  options.head_turn_rad = 0.1;
+  options.head_turn_axis = Eigen::Vector3d(1, 0.5, 0);
+  options.head_shift_mm = Eigen::Vector3d(0, -50, -75);
+  options.peak_dofs = {{"zygomatic_major_l", 0.8}, {"zygomatic_major_r", 0.7}};
+  options.jaw_peak_rad = 0.15;
+  options.noise_mm = 0.03;
+  options.lost_frame = -1;
+  options.reprojection_error_px = 0.2;
   Rigid3d head_from_mesh;
   head_from_mesh.R = Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix();
-  head_from_mesh.t_mm = Eigen::Vector3d(0, -50, -75);
-  const std::string csv = dir + "/markers.csv";
-  MarkerCsvWriter writer(csv, layout.Names());
-  std::mt19937 rng(5);
-  std::normal_distribution<double> noise(0, 0.03);
-  std::vector<Eigen::Vector3d> neutral;
-  for (int v : vertex) neutral.push_back(head_from_mesh * model.rest().positions_mm[v].cast<double>());
-  for (int f = 0; f < kFrames; ++f) {
-    std::vector<double> dofs = model.RestDofs();
-    const double w = f < 4 ? 0.0 : std::sin(M_PI * (f - 4) / (kFrames - 4));
-    dofs[model.FindDof("zygomatic_major_l")] = 0.8 * w;
-    dofs[model.FindDof("zygomatic_major_r")] = 0.7 * w;
-    dofs[model.JawDof()] = 0.15 * w;
-    std::vector<Eigen::Vector3f> pos;
-    model.DeformVertices(dofs, vertex, &pos);
+  head_from_mesh.t_mm = options.head_shift_mm;
+  options.camera_from_head = [head_from_mesh](int f) {
     // world_from_mesh = Ry(yaw) + a drift: camera_from_head = W^-1 * that * mesh_from_head.
     Rigid3d world_from_mesh;
     world_from_mesh.R = perform::RotationFromYawPitchRoll(YawAt(f), 0, 0);
     world_from_mesh.t_mm = Eigen::Vector3d(0.5 * f, 0, -600);
-    const Rigid3d camera_from_head = perform::WorldFromCamera().Inverse() * world_from_mesh * head_from_mesh.Inverse();
-    TrackedFrame tf;
-    tf.index = f;
-    tf.time_s = f / 30.0;
-    for (size_t i = 0; i < vertex.size(); ++i) {
-      TrackedMarker m;
-      m.status = MarkerStatus::kTracked;
-      const Eigen::Vector3d head =
-          head_from_mesh * pos[i].cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-      m.point_in_left_mm = camera_from_head * head;
-      m.point_in_head_mm = head;
-      m.divergence_mm = head - neutral[i];
-      m.reprojection_error_px = 0.2;
-      tf.markers.push_back(m);
-    }
-    writer.Write(tf);
-  }
-  writer.Close();
-  return csv;
+    const Rigid3d c = perform::WorldFromCamera().Inverse() * world_from_mesh * head_from_mesh.Inverse();
+    Eigen::Isometry3d camera_from_head = Eigen::Isometry3d::Identity();
+    camera_from_head.linear() = c.R;
+    camera_from_head.translation() = c.t_mm;
+    return camera_from_head;
+  };
+  std::vector<std::vector<double>> truth;
+  return testing::WritePerformedTake(model, dir, kFrames, &truth, options);
 }
 
 const face::FaceModel& Model() {
