@@ -156,12 +156,60 @@ void AddAnatomicalMuscles(const Placer& at, const FaceLandmarks& lm, MuscleRig* 
   glide("jaw_forward", Eigen::Vector3f(0, 0, 1), 8.0);
 }
 
+// Waters' (1987) sheet muscle: parallel fibres from the origin line at `bone` to the insertion,
+// over a band of `half_width_mm`, its normal the face's forward direction made orthogonal to the
+// fibres (see Muscle::sheet_half_width_mm).
+Muscle Sheet(const std::string& name, const Eigen::Vector3f& bone, const Eigen::Vector3f& insertion,
+             double half_width_mm, double end_frac, double strength_mm, double bulge) {
+  Muscle m = Linear(name, bone, insertion, 20, 1.0, end_frac, strength_mm);
+  const Eigen::Vector3f fibre = (insertion - bone).normalized(), forward = Eigen::Vector3f::UnitZ();
+  m.sheet_half_width_mm = half_width_mm;
+  m.sheet_normal = (forward - forward.dot(fibre) * fibre).normalized();
+  m.sheet_depth_mm = 20.0;
+  m.bulge = bulge;
+  return m;
+}
+
+// Session 6 (issue 12): the shapes the 37 cannot make (their reach on ICT's browInnerUp 0.30,
+// mouthShrugUpper 0.63, mouthUpperUp 0.68), each argued in docs/face.md.
+void AddSheetsAndZygomaticMinor(const Placer& at, const FaceLandmarks& lm, MuscleRig* rig) {
+  const Eigen::Vector3f mouth_l = lm.Position("mouth_l"), brow_inner_l = lm.Position("brow_inner_l");
+  const float my = mouth_l.y();
+  auto mirror = [](Eigen::Vector3f p) { return Eigen::Vector3f(-p.x(), p.y(), p.z()); };
+  auto both = [&](const Muscle& left) {
+    rig->muscles.push_back(left);
+    Muscle right = left;
+    right.name = left.name.substr(0, left.name.size() - 2) + "_r";
+    right.bone_mm = mirror(left.bone_mm);
+    right.insertion_mm = mirror(left.insertion_mm);
+    right.sheet_normal = mirror(left.sheet_normal);
+    rig->muscles.push_back(right);
+  };
+  // Frontalis, pars medialis, as a sheet: vertical fibres from the galea (55 mm above the brow) into
+  // the skin of the brow's medial half and the glabella, over the band from the midline to the
+  // mid-pupil line; lifts the inner brow and the skin above it as one broad dome, fading over the
+  // upper lid and the nose's bridge (1.5 x its length), and the shortening belly thickens outward.
+  const float x = brow_inner_l.x() - 1.5f;
+  both(Sheet("frontalis_medial_l", at.Bone(x, brow_inner_l.y() + 56, 6), at.Skin(x, brow_inner_l.y() + 1), 26, 1.5, 8.0,
+             0.4));
+  // Zygomaticus minor: from the zygomatic bone's malar surface, medial to the major, into the upper
+  // lip between the levator labii superioris and the corner; lifts the lip's lateral part (AU11,
+  // the nasolabial furrow deepened; with the levators mouthUpperUp).
+  both(Linear("zygomatic_minor_l", at.Bone(38, 4, 6), at.Skin(18, my + 5), 20, 0.6, 1.15, 6.0));
+  // The upper lip's elevators where they insert (the medial fibres of the levator labii superioris
+  // and the labial slip of the alaeque nasi): a sheet of vertical fibres from the maxilla beside
+  // the nose's base into the upper lip beside the philtrum, stopping at the red lip's edge; lifts
+  // the lip's middle (with the other side: mouthShrugUpper, the upper lip raised as a whole).
+  both(Sheet("upper_lip_elevator_l", at.Bone(8, -10, 6), at.Skin(8, my + 5), 12, 1.1, 6.0, 0.0));
+}
+
 }  // namespace
 
 MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) {
   MuscleRig rig = MakePaperRig(face, lm);
-  rig.name = "default-37";
+  rig.name = "default-43";
   AddAnatomicalMuscles(Placer(face), lm, &rig);
+  AddSheetsAndZygomaticMinor(Placer(face), lm, &rig);
   // A real mouth opens to about 30 deg (ICT's jawOpen drops the lower lip 41 mm; the 17's 20 deg
   // stopped 5 mm short of it). 28 deg with the neck fade over 95 mm of surface: the under-chin
   // folded from 24 deg with the 17's 65 mm (114 triangles, 1042 at 30), and 4 lip-corner

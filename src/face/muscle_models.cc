@@ -13,7 +13,42 @@ double Smoothstep(double e0, double e1, double x) {
 }
 }  // namespace
 
+namespace {
+
+// Waters' radial ramps over a distance d: up from 0 at 0 to 1 at start, down to 0 at end.
+double RadialFalloff(const Muscle& m, double d) {
+  if (d <= 0 || d >= m.falloff_end_mm) return 0.0;
+  return d <= m.falloff_start_mm
+             ? std::cos((1.0 - d / m.falloff_start_mm) * kHalfPi)
+             : std::cos((d - m.falloff_start_mm) / (m.falloff_end_mm - m.falloff_start_mm) * kHalfPi);
+}
+
+// Waters (1987) sheet muscle: parallel fibres over a band (see Muscle::sheet_half_width_mm).
+Eigen::Vector3f SheetMuscleDisplacement(const Muscle& m, const Eigen::Vector3f& p) {
+  const Eigen::Vector3d bone = m.bone_mm.cast<double>();
+  const Eigen::Vector3d along_fibre = m.insertion_mm.cast<double>() - bone;
+  const double length = along_fibre.norm();
+  const Eigen::Vector3d fibre = along_fibre / length, normal = m.sheet_normal.cast<double>();
+  const Eigen::Vector3d across = fibre.cross(normal);
+  const Eigen::Vector3d q = p.cast<double>() - bone;
+  const double s = q.dot(fibre), t = std::abs(q.dot(across)), h = std::abs(q.dot(normal));
+  if (s <= 0 || s >= m.falloff_end_mm || t >= m.sheet_half_width_mm || h >= 1.5 * m.sheet_depth_mm)
+    return Eigen::Vector3f::Zero();
+  const double lateral = std::cos(t / m.sheet_half_width_mm * kHalfPi);
+  const double depth = 1.0 - Smoothstep(m.sheet_depth_mm, 1.5 * m.sheet_depth_mm, h);
+  // Along the fibres: a smooth (zero-slope) rise from the origin line, 0.5 (1 - cos(pi s / start)),
+  // so the origin leaves no crease (Waters' ramp starts with a slope: a wedge crease at the bone),
+  // then Waters' fall-off beyond the insertion.
+  const double along =
+      s <= m.falloff_start_mm ? 0.5 * (1.0 - std::cos(s / m.falloff_start_mm * 2.0 * kHalfPi)) : RadialFalloff(m, s);
+  const double belly = s < length ? m.bulge * std::sin(s / length * 2.0 * kHalfPi) : 0.0;
+  return (m.strength_mm * lateral * depth * (-along * fibre + belly * normal)).cast<float>();
+}
+
+}  // namespace
+
 Eigen::Vector3f LinearMuscleDisplacement(const Muscle& m, const Eigen::Vector3f& p) {
+  if (m.IsSheet()) return SheetMuscleDisplacement(m, p);
   const Eigen::Vector3d bone = m.bone_mm.cast<double>();
   const Eigen::Vector3d to_p = p.cast<double>() - bone;
   const double d = to_p.norm();

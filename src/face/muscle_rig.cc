@@ -105,6 +105,16 @@ void MuscleRig::Validate(const std::string& source) const {
         throw Error(where + ": fields 'falloff_start_mm' and 'falloff_end_mm' need 0 < start < end");
       if (!(m.strength_mm >= 0 && m.strength_mm < 100))
         throw Error(where + ": field 'strength_mm' must be in [0, 100)");
+      if (!(m.sheet_half_width_mm >= 0 && m.sheet_half_width_mm < 200))
+        throw Error(where + ": field 'sheet_half_width_mm' must be in [0, 200) mm");
+      if (m.IsSheet()) {
+        const Eigen::Vector3f fibre = (m.insertion_mm - m.bone_mm).normalized();
+        if (std::abs(m.sheet_normal.norm() - 1) > 1e-3f || std::abs(m.sheet_normal.dot(fibre)) > 1e-3f)
+          throw Error(where + ": field 'sheet_normal' must be a unit vector orthogonal to bone -> insertion");
+        if (!(m.sheet_depth_mm > 0 && m.sheet_depth_mm < 200))
+          throw Error(where + ": field 'sheet_depth_mm' must be in (0, 200) mm");
+        if (!(m.bulge >= 0 && m.bulge <= 2)) throw Error(where + ": field 'bulge' must be in [0, 2]");
+      }
     } else {
       if (!(m.semi_axes_mm.minCoeff() > 0)) throw Error(where + ": field 'semi_axes_mm' must be positive");
       if (std::abs(m.major_axis.norm() - 1) > 1e-3f || std::abs(m.minor_axis.norm() - 1) > 1e-3f ||
@@ -188,6 +198,18 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
       m.falloff_start_mm = r.Number("falloff_start_mm");
       m.falloff_end_mm = r.Number("falloff_end_mm");
       m.strength_mm = r.Number("strength_mm");
+      m.sheet_half_width_mm = r.NumberOr("sheet_half_width_mm", 0.0);
+      if (m.sheet_half_width_mm != 0.0) {
+        // The normal is made orthogonal to the fibres (as the sphincter's minor axis is to its major).
+        const Eigen::Vector3f normal = r.Vec3("sheet_normal");
+        const Eigen::Vector3f fibre = (m.insertion_mm - m.bone_mm).normalized();
+        const Eigen::Vector3f ortho = normal - normal.dot(fibre) * fibre;
+        if (!fibre.allFinite() || ortho.norm() < 1e-3f * std::max(1.0f, normal.norm()))
+          throw Error(r.where + ": field 'sheet_normal' must not be parallel to bone -> insertion");
+        m.sheet_normal = ortho.normalized();
+        m.sheet_depth_mm = r.NumberOr("sheet_depth_mm", m.sheet_depth_mm);
+        m.bulge = r.NumberOr("bulge", 0.0);
+      }
     } else if (type == "sphincter") {
       m.type = MuscleType::kSphincter;
       m.centre_mm = r.Vec3("centre_mm");
@@ -280,6 +302,12 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
       mj["falloff_start_mm"] = R4(m.falloff_start_mm);
       mj["falloff_end_mm"] = R4(m.falloff_end_mm);
       mj["strength_mm"] = R4(m.strength_mm);
+      if (m.IsSheet()) {
+        mj["sheet_half_width_mm"] = R4(m.sheet_half_width_mm);
+        mj["sheet_normal"] = Arr(m.sheet_normal);
+        mj["sheet_depth_mm"] = R4(m.sheet_depth_mm);
+        mj["bulge"] = R4(m.bulge);
+      }
     } else {
       mj["centre_mm"] = Arr(m.centre_mm);
       mj["semi_axes_mm"] = Arr(m.semi_axes_mm);
@@ -321,6 +349,7 @@ MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(cons
   MuscleRig out = rig;
   for (Muscle& m : out.muscles) {
     if (m.type == MuscleType::kLinear || m.type == MuscleType::kTranslate) {
+      const Muscle before = m;
       const float old_length = (m.insertion_mm - m.bone_mm).norm();
       m.bone_mm = warp(m.bone_mm);
       m.insertion_mm = warp(m.insertion_mm);
@@ -328,6 +357,19 @@ MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(cons
       m.falloff_start_mm *= scale;
       m.falloff_end_mm *= scale;
       m.strength_mm *= scale;
+      if (m.IsSheet()) {
+        // The band's width and normal from warped points at the insertion (across and out).
+        const Eigen::Vector3f fibre = (before.insertion_mm - before.bone_mm).normalized();
+        const Eigen::Vector3f across = fibre.cross(before.sheet_normal).normalized();
+        const Eigen::Vector3f new_fibre = (m.insertion_mm - m.bone_mm).normalized();
+        const Eigen::Vector3f w =
+            warp(before.insertion_mm + static_cast<float>(before.sheet_half_width_mm) * across) - m.insertion_mm;
+        const Eigen::Vector3f out = warp(before.insertion_mm + 10.0f * before.sheet_normal) - m.insertion_mm;
+        const Eigen::Vector3f normal = out - out.dot(new_fibre) * new_fibre;
+        m.sheet_half_width_mm = (w - w.dot(new_fibre) * new_fibre).norm();
+        m.sheet_normal = normal.normalized();
+        m.sheet_depth_mm *= out.norm() / 10.0;
+      }
     } else {
       const Eigen::Vector3f third = m.major_axis.cross(m.minor_axis);
       const Eigen::Vector3f c = warp(m.centre_mm);

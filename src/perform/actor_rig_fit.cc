@@ -39,6 +39,11 @@ face::MuscleRig ApplyParams(const face::MuscleRig& base, const std::vector<Param
       m.bone_mm += t.segment<3>(0).cast<float>();
       m.insertion_mm += t.segment<3>(3).cast<float>();
       m.zone_half_angle_rad = std::min(3.0, m.zone_half_angle_rad * (1.0 + t(6)));
+      if (m.IsSheet()) {  // a sheet's zone is its band's width; its normal stays orthogonal to the fibres
+        m.sheet_half_width_mm *= 1.0 + t(6);
+        const Eigen::Vector3f fibre = (m.insertion_mm - m.bone_mm).normalized();
+        m.sheet_normal = (m.sheet_normal - m.sheet_normal.dot(fibre) * fibre).normalized();
+      }
       m.falloff_start_mm *= 1.0 + t(7);
       m.falloff_end_mm *= 1.0 + t(7);
     } else if (m.type == face::MuscleType::kSphincter) {

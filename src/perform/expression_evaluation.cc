@@ -13,6 +13,7 @@
 #include "facecap/perform/face_loading.h"
 #include "facecap/perform/layout_on_mesh.h"
 #include "facecap/perform/rbf.h"
+#include "facecap/perform/rig_reach.h"
 #include "facecap/perform/rig_transfer.h"
 
 namespace facecap::perform {
@@ -76,6 +77,7 @@ void ScoreSums::Add(const ScoreSums& o) {
   displacement_sq += o.displacement_sq;
   error_sq += o.error_sq;
   baseline_error_sq += o.baseline_error_sq;
+  ceiling_error_sq += o.ceiling_error_sq;
 }
 
 const std::vector<std::string>& ExpressionEvaluator::RegionNames() {
@@ -214,15 +216,33 @@ ExpressionScore ExpressionEvaluator::Evaluate(const ExpressionShape& shape) {
   const Rbf3d baseline = FitRbf(source, target, tps);
   last_baseline_.resize(n);
   score.regions.assign(RegionNames().size(), {});
+  std::vector<int> moved;
+  std::vector<Eigen::Vector3f> moved_targets;
   for (int v = 0; v < n; ++v) {
     last_baseline_[v] = baseline.Map(mesh.positions_mm[v].cast<double>()).cast<float>();
+    if ((shape.positions_mm[v] - mesh.positions_mm[v]).cast<double>().norm() > options_.moved_threshold_mm) {
+      moved.push_back(v);
+      moved_targets.push_back(shape.positions_mm[v]);
+    }
+  }
+  // The rig's reach: the best bounded mix of every DOF fitted to all the compared vertices.
+  std::vector<Eigen::Vector3f> ceiling(moved.size());
+  if (options_.compute_ceiling && !moved.empty()) {
+    const ReachSummary reach = FitRigToVertices(*face_, moved, moved_targets);
+    score.ceiling_dofs = reach.dofs;
+    face_->DeformVertices(std::vector<double>(reach.dofs.data(), reach.dofs.data() + reach.dofs.size()), moved,
+                          &ceiling);
+  }
+  for (size_t i = 0; i < moved.size(); ++i) {
+    const int v = moved[i];
     const Eigen::Vector3d disp = (shape.positions_mm[v] - mesh.positions_mm[v]).cast<double>();
-    if (!(disp.norm() > options_.moved_threshold_mm)) continue;
     ScoreSums s;
     s.vertices = 1;
     s.displacement_sq = disp.squaredNorm();
     s.error_sq = (last_solved_[v] - shape.positions_mm[v]).cast<double>().squaredNorm();
     s.baseline_error_sq = (last_baseline_[v] - shape.positions_mm[v]).cast<double>().squaredNorm();
+    s.ceiling_error_sq = options_.compute_ceiling ? (ceiling[i] - shape.positions_mm[v]).cast<double>().squaredNorm()
+                                                  : s.displacement_sq;
     score.all.Add(s);
     score.regions[vertex_region_[v]].Add(s);
   }
@@ -235,6 +255,7 @@ EvaluationReport ExpressionEvaluator::EvaluateAll(const std::vector<ExpressionSh
   report.region_names = RegionNames();
   report.regions.assign(RegionNames().size(), {});
   report.markers = static_cast<int>(marker_vertices_.size());
+  report.has_ceiling = options_.compute_ceiling;
   for (const auto& shape : shapes) {
     ExpressionScore s = Evaluate(shape);
     report.overall.Add(s.all);
@@ -247,29 +268,79 @@ EvaluationReport ExpressionEvaluator::EvaluateAll(const std::vector<ExpressionSh
   return report;
 }
 
+std::string ExpressionGroup(const std::string& name) {
+  if (name == "mouthLeft" || name == "mouthRight") return "mouthLeftRight";
+  const size_t n = name.size();
+  if (n > 2 && name[n - 2] == '_' && (name[n - 1] == 'L' || name[n - 1] == 'R')) return name.substr(0, n - 2);
+  return name;
+}
+
+LeaveOneGroupOutResult LeaveOneGroupOut(const std::vector<EvaluationReport>& settings) {
+  if (settings.empty()) throw Error("leave one group out: no settings");
+  const auto& first = settings.front().expressions;
+  for (size_t k = 1; k < settings.size(); ++k) {
+    const auto& other = settings[k].expressions;
+    bool same = other.size() == first.size();
+    for (size_t i = 0; same && i < first.size(); ++i) same = other[i].name == first[i].name;
+    if (!same) throw Error("leave one group out: setting " + std::to_string(k) + " has other shapes than setting 0");
+  }
+  LeaveOneGroupOutResult out;
+  std::vector<int> group_of;
+  for (const auto& e : first) {
+    const std::string g = ExpressionGroup(e.name);
+    const auto it = std::find(out.groups.begin(), out.groups.end(), g);
+    group_of.push_back(static_cast<int>(it - out.groups.begin()));
+    if (it == out.groups.end()) out.groups.push_back(g);
+  }
+  if (out.groups.size() < 2) throw Error("leave one group out: the shapes form fewer than two groups");
+  for (int fold = 0; fold < static_cast<int>(out.groups.size()); ++fold) {
+    int best = 0;
+    double best_explained = -std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < settings.size(); ++k) {
+      ScoreSums tuned;
+      for (size_t i = 0; i < first.size(); ++i)
+        if (group_of[i] != fold) tuned.Add(settings[k].expressions[i].all);
+      if (tuned.Explained() > best_explained) best_explained = tuned.Explained(), best = static_cast<int>(k);
+    }
+    out.chosen.push_back(best);
+    for (size_t i = 0; i < first.size(); ++i)
+      if (group_of[i] == fold) out.held_out.Add(settings[best].expressions[i].all);
+  }
+  return out;
+}
+
 std::string EvaluationReport::Markdown() const {
   std::string md;
   char line[512];
-  md +=
-      "| expression | marker move (mm) | vertices | explained | RBF baseline | IK residual (mm RMS) | "
-      "after corrective (mm RMS) | vertex RMS error (mm) |\n|---|---|---|---|---|---|---|---|\n";
+  const auto ceiling = [&](const ScoreSums& s) {
+    char c[32];
+    std::snprintf(c, sizeof c, " %.2f |", s.CeilingExplained());
+    return has_ceiling ? std::string(c) : std::string();
+  };
+  md += "| expression | marker move (mm) | vertices | explained | RBF baseline |";
+  md += has_ceiling ? " ceiling (rig's reach) |" : "";
+  md += " IK residual (mm RMS) | after corrective (mm RMS) | vertex RMS error (mm) |\n|---|---|---|---|---|";
+  md += has_ceiling ? "---|" : "";
+  md += "---|---|---|\n";
   for (const auto& e : expressions) {
-    std::snprintf(line, sizeof line, "| %s | %.1f | %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", e.name.c_str(),
-                  e.max_marker_move_mm, e.all.vertices, e.all.Explained(), e.all.BaselineExplained(), e.ik_rms_mm,
-                  e.final_rms_mm, e.rms_error_mm);
+    std::snprintf(line, sizeof line, "| %s | %.1f | %d | %.2f | %.2f |%s %.2f | %.2f | %.2f |\n", e.name.c_str(),
+                  e.max_marker_move_mm, e.all.vertices, e.all.Explained(), e.all.BaselineExplained(),
+                  ceiling(e.all).c_str(), e.ik_rms_mm, e.final_rms_mm, e.rms_error_mm);
     md += line;
   }
   std::snprintf(line, sizeof line,
-                "| **all (weighted by displacement²)** | | %d | **%.2f** | %.2f | %.2f (mean) | %.2f (mean) | |\n",
-                overall.vertices, overall.Explained(), overall.BaselineExplained(), mean_ik_rms_mm, mean_final_rms_mm);
+                "| **all (weighted by displacement²)** | | %d | **%.2f** | %.2f |%s %.2f (mean) | %.2f (mean) | |\n",
+                overall.vertices, overall.Explained(), overall.BaselineExplained(), ceiling(overall).c_str(),
+                mean_ik_rms_mm, mean_final_rms_mm);
   md += line;
   std::snprintf(line, sizeof line, "\n%d markers; worse than the baseline on %d of %zu expressions.\n\n", markers,
                 worse_than_baseline, expressions.size());
   md += line;
-  md += "| region | vertices compared | explained | RBF baseline |\n|---|---|---|---|\n";
+  md += has_ceiling ? "| region | vertices compared | explained | RBF baseline | ceiling |\n|---|---|---|---|---|\n"
+                    : "| region | vertices compared | explained | RBF baseline |\n|---|---|---|---|\n";
   for (size_t r = 0; r < regions.size(); ++r) {
-    std::snprintf(line, sizeof line, "| %s | %d | %.2f | %.2f |\n", region_names[r].c_str(), regions[r].vertices,
-                  regions[r].Explained(), regions[r].BaselineExplained());
+    std::snprintf(line, sizeof line, "| %s | %d | %.2f | %.2f |%s\n", region_names[r].c_str(), regions[r].vertices,
+                  regions[r].Explained(), regions[r].BaselineExplained(), ceiling(regions[r]).c_str());
     md += line;
   }
   return md;

@@ -179,3 +179,124 @@ TEST(AnatomicalRig, CornerBlendWidensTheDivideAtTheCornersOnly) {
 
 }  // namespace
 }  // namespace facecap::face
+
+namespace facecap::face {
+namespace {
+
+// A sheet along -Y (origin at y = 60, insertion at y = 0), normal +Z, 10 mm either side of x = 0.
+Muscle TestSheet() {
+  Muscle m;
+  m.name = "sheet";
+  m.bone_mm = Eigen::Vector3f(0, 60, 0);
+  m.insertion_mm = Eigen::Vector3f(0, 0, 0);
+  m.falloff_start_mm = 60;
+  m.falloff_end_mm = 90;
+  m.strength_mm = 5;
+  m.sheet_half_width_mm = 10;
+  m.sheet_normal = Eigen::Vector3f::UnitZ();
+  m.sheet_depth_mm = 8;
+  m.bulge = 0.5;
+  return m;
+}
+
+// Waters' sheet muscle (session 6): parallel pull toward the origin line over a band, the belly's bulge.
+TEST(SheetMuscle, ParallelPullOverABand) {
+  const Muscle m = TestSheet();
+  ASSERT_TRUE(m.IsSheet());
+  // At the insertion, on the band's centre line: the full strength, straight up (parallel fibres),
+  // and no bulge (the belly ends there).
+  const Eigen::Vector3f at_insertion = LinearMuscleDisplacement(m, Eigen::Vector3f(0, 0, 0));
+  EXPECT_NEAR((at_insertion - Eigen::Vector3f(0, 5, 0)).norm(), 0.0f, 1e-4f);
+  // Off the centre line the same direction (not toward a point: parallel fibres), scaled by the
+  // cosine across the band; exactly zero at and beyond its edge.
+  const Eigen::Vector3f off = LinearMuscleDisplacement(m, Eigen::Vector3f(5, 0, 0));
+  EXPECT_NEAR(off.x(), 0.0f, 1e-6f);
+  EXPECT_NEAR(off.y(), 5 * std::cos(0.5 * kPi / 2), 1e-4f);
+  EXPECT_NEAR(LinearMuscleDisplacement(m, Eigen::Vector3f(9.999f, 0, 0)).norm(), 0.0f, 1e-3f);
+  EXPECT_EQ(LinearMuscleDisplacement(m, Eigen::Vector3f(10.5f, 0, 0)).norm(), 0.0f);
+  // Mid-belly: half the pull (the smooth rise) and the bulge out along the normal.
+  const Eigen::Vector3f mid = LinearMuscleDisplacement(m, Eigen::Vector3f(0, 30, 0));
+  EXPECT_NEAR(mid.y(), 2.5f, 1e-4f);
+  EXPECT_NEAR(mid.z(), 0.5f * 5, 1e-4f);
+  // The rise starts with zero slope at the origin line (no crease there): quadratic in s.
+  const float near1 = LinearMuscleDisplacement(m, Eigen::Vector3f(0, 59, 0)).y();
+  const float near2 = LinearMuscleDisplacement(m, Eigen::Vector3f(0, 58, 0)).y();
+  EXPECT_NEAR(near2 / near1, 4.0f, 0.01f);
+  // Nothing behind the origin, beyond the fall-off, or beyond 1.5 x the depth off the sheet's plane.
+  EXPECT_EQ(LinearMuscleDisplacement(m, Eigen::Vector3f(0, 61, 0)).norm(), 0.0f);
+  EXPECT_EQ(LinearMuscleDisplacement(m, Eigen::Vector3f(0, -31, 0)).norm(), 0.0f);
+  EXPECT_GT(LinearMuscleDisplacement(m, Eigen::Vector3f(0, -20, 0)).y(), 0.0f);  // fading below the insertion
+  EXPECT_EQ(LinearMuscleDisplacement(m, Eigen::Vector3f(0, 30, 12.5f)).norm(), 0.0f);
+  EXPECT_NEAR(LinearMuscleDisplacement(m, Eigen::Vector3f(0, 30, 7.9f)).y(), 2.5f, 1e-4f);  // within the depth
+  // Continuous at the band's edge and the fall-off's end.
+  for (const Eigen::Vector3f& p : {Eigen::Vector3f(9.95f, 10, 0), Eigen::Vector3f(0, -29.9f, 0)})
+    EXPECT_LT(LinearMuscleDisplacement(m, p).norm(), 0.05f);
+}
+
+TEST(SheetMuscle, JsonWarpAndBadFields) {
+  MuscleRig rig = MakeDefaultRig(F().mesh, F().landmarks);
+  const int k = rig.FindMuscle("frontalis_medial_l");
+  ASSERT_GE(k, 0);
+  ASSERT_TRUE(rig.muscles[k].IsSheet());
+  const MuscleRig back = MuscleRigFromJsonText(MuscleRigToJsonText(rig), "round trip");
+  const Muscle &a = rig.muscles[k], &b = back.muscles[k];
+  EXPECT_NEAR(b.sheet_half_width_mm, a.sheet_half_width_mm, 1e-4);
+  EXPECT_NEAR((b.sheet_normal - a.sheet_normal).norm(), 0.0f, 1e-3f);
+  EXPECT_NEAR(b.sheet_depth_mm, a.sheet_depth_mm, 1e-4);
+  EXPECT_NEAR(b.bulge, a.bulge, 1e-4);
+  // An older rig's linear muscle (no sheet fields) stays a point-attachment muscle.
+  EXPECT_FALSE(back.muscles[rig.FindMuscle("frontalis_inner_l")].IsSheet());
+  // A uniform scale about the origin: the band, depth and strength scale with it, the normal stays.
+  const MuscleRig scaled = WarpRig(rig, [](const Eigen::Vector3f& p) { return Eigen::Vector3f(1.5f * p); });
+  const Muscle& s = scaled.muscles[k];
+  EXPECT_NEAR(s.sheet_half_width_mm, 1.5 * a.sheet_half_width_mm, 1e-3);
+  EXPECT_NEAR(s.sheet_depth_mm, 1.5 * a.sheet_depth_mm, 1e-3);
+  EXPECT_NEAR((s.sheet_normal - a.sheet_normal).norm(), 0.0f, 1e-4f);
+  EXPECT_NO_THROW(scaled.Validate("scaled"));
+  // Bad fields.
+  MuscleRig bad = rig;
+  bad.muscles[k].sheet_normal = (bad.muscles[k].insertion_mm - bad.muscles[k].bone_mm).normalized();
+  EXPECT_THROW(bad.Validate("bad"), Error);
+  bad = rig;
+  bad.muscles[k].bulge = 3;
+  EXPECT_THROW(bad.Validate("bad"), Error);
+  bad = rig;
+  bad.muscles[k].sheet_half_width_mm = -1;
+  try {
+    bad.Validate("bad.json");
+    FAIL() << "a negative band must be rejected";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frontalis_medial_l"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sheet_half_width_mm"), std::string::npos) << e.what();
+  }
+  std::string text = MuscleRigToJsonText(rig);
+  const size_t at = text.find("\"sheet_normal\"");
+  ASSERT_NE(at, std::string::npos);
+  std::string parallel = text;  // a normal along the fibres cannot be made orthogonal to them
+  const Eigen::Vector3f fibre = (a.insertion_mm - a.bone_mm).normalized();
+  const size_t end = parallel.find(']', at);
+  parallel.replace(at, end + 1 - at,
+                   "\"sheet_normal\": [" + std::to_string(fibre.x()) + ", " + std::to_string(fibre.y()) + ", " +
+                       std::to_string(fibre.z()) + "]");
+  EXPECT_THROW(MuscleRigFromJsonText(parallel, "parallel.json"), Error);
+}
+
+// The six of session 6 on the default face: each lifts its part (docs/face.md).
+TEST(SheetMuscle, TheDefaultRigsNewMusclesMoveTheirParts) {
+  // Medial frontalis: the inner brow up, and the forehead above it up and out (the belly's bulge).
+  EXPECT_GT(Moves("frontalis_medial_l", 1, "brow_inner_l").y(), 4.0f);
+  const Eigen::Vector3f forehead = Moves("frontalis_medial_l", 1, "forehead");
+  EXPECT_GT(forehead.z(), 0.5f);
+  EXPECT_GT(forehead.y(), 0.5f);
+  EXPECT_LT(Moves("frontalis_medial_l", 1, "brow_outer_l").norm(), 0.5f);  // the lateral brow stays
+  EXPECT_LT(Moves("frontalis_medial_l", 1, "brow_inner_r").norm(), 0.5f);  // the other side's inner brow too
+  // Upper-lip elevator: the lip's middle up; the lower lip stays.
+  EXPECT_GT(Moves("upper_lip_elevator_l", 1, "upper_lip").y(), 1.0f);
+  EXPECT_LT(Moves("upper_lip_elevator_l", 1, "lower_lip").norm(), 0.2f);
+  // Zygomatic minor: the upper lip's lateral part up (the nasolabial region with it), the corner less.
+  EXPECT_GT(Moves("zygomatic_minor_l", 1, "nasolabial_l").y(), 1.0f);
+  EXPECT_EQ(Moves("zygomatic_minor_l", 1, "nasolabial_r").norm(), 0.0f);
+}
+
+}  // namespace
+}  // namespace facecap::face

@@ -277,9 +277,10 @@ TEST(DefaultRig, PaperRigIsTheSeventeenPlusJaw) {
   EXPECT_NEAR(paper.jaw.max_angle_rad, 20.0 * kPi / 180, 1e-6);
 }
 
-TEST(DefaultRig, ThirtySevenMusclesAndAJawThatOpensTheMouthTo28Degrees) {
+TEST(DefaultRig, FortyThreeMusclesAndAJawThatOpensTheMouthTo28Degrees) {
   const DefaultFace f;
-  EXPECT_EQ(f.rig.muscles.size(), 37u);
+  EXPECT_EQ(f.rig.muscles.size(),
+            43u);  // 37 until session 6 (issue 12: + the medial frontalis, lip elevator sheets, zygomatic minor)
   EXPECT_NEAR(f.rig.jaw.max_angle_rad, 28.0 * kPi / 180, 1e-6);
   // The committed rig equals the one made from the landmarks now.
   // The committed rig equals the one made from the landmarks now (the landmark file keeps 3 decimals).

@@ -325,3 +325,134 @@ TEST(ExpressionEvaluation, DenseLayoutsGetTheirMarkersOnDistinctVertices) {
 
 }  // namespace
 }  // namespace facecap::perform
+
+namespace facecap::perform {
+namespace {
+
+TEST(ExpressionEvaluation, ExpressionGroupsKeepMirrorsTogether) {
+  EXPECT_EQ(ExpressionGroup("browInnerUp_L"), "browInnerUp");
+  EXPECT_EQ(ExpressionGroup("browInnerUp_R"), "browInnerUp");
+  EXPECT_EQ(ExpressionGroup("mouthLeft"), ExpressionGroup("mouthRight"));
+  EXPECT_EQ(ExpressionGroup("jawOpen"), "jawOpen");
+  EXPECT_EQ(ExpressionGroup("_L"), "_L");  // nothing before the suffix: its own group
+}
+
+// A report whose expression i scores `explained[i]` on a displacement of 1 mm^2.
+EvaluationReport FakeReport(const std::vector<std::string>& names, const std::vector<double>& explained) {
+  EvaluationReport r;
+  for (size_t i = 0; i < names.size(); ++i) {
+    ExpressionScore e;
+    e.name = names[i];
+    e.all.vertices = 1;
+    e.all.displacement_sq = 1.0;
+    e.all.error_sq = 1.0 - explained[i];
+    r.overall.Add(e.all);
+    r.expressions.push_back(e);
+  }
+  return r;
+}
+
+TEST(ExpressionEvaluation, LeaveOneGroupOutChoosesOnTheOtherGroups) {
+  const std::vector<std::string> names = {"a_L", "a_R", "b", "c"};
+  // Setting 0 is best on a, setting 1 on b and c: a fold holding out a picks 1 (better on b, c).
+  const EvaluationReport s0 = FakeReport(names, {0.9, 0.9, 0.2, 0.2}), s1 = FakeReport(names, {0.1, 0.1, 0.8, 0.8});
+  const LeaveOneGroupOutResult r = LeaveOneGroupOut({s0, s1});
+  ASSERT_EQ(r.groups, (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(r.chosen, (std::vector<int>{1, 0, 0}));
+  // Held out: a by setting 1 (0.1, 0.1); b, c by setting 0 (0.2 each).
+  EXPECT_NEAR(r.held_out.Explained(), 1.0 - (0.9 + 0.9 + 0.8 + 0.8) / 4.0, 1e-12);
+  EXPECT_EQ(r.held_out.vertices, 4);
+  // One setting: the held-out score is its own overall.
+  EXPECT_NEAR(LeaveOneGroupOut({s0}).held_out.Explained(), s0.overall.Explained(), 1e-12);
+  EXPECT_THROW(LeaveOneGroupOut({}), Error);
+  EXPECT_THROW(LeaveOneGroupOut({s0, FakeReport({"a_L", "a_R", "b", "d"}, {0, 0, 0, 0})}), Error);
+  EXPECT_THROW(LeaveOneGroupOut({FakeReport({"a_L", "a_R"}, {0, 0})}), Error);
+}
+
+}  // namespace
+}  // namespace facecap::perform
+
+#include <algorithm>
+#include <tuple>
+
+#include "facecap/face/muscle_rig.h"
+
+namespace facecap::perform {
+namespace {
+
+// Session 6: the medial frontalis sheet, the upper lip's elevator sheets and the zygomatic minor
+// (docs/face.md). Measured on ICT (docs/benchmarks.md, "Issue 12 (session 6)"): the rig's reach on
+// browInnerUp 0.30 -> 0.66, mouthShrugUpper 0.63 -> 0.91, mouthUpperUp 0.68 -> 0.79, smile 0.77 ->
+// 0.83; the IK residual 1.78 -> 1.70 mm; the 12-marker explained unchanged (0.855 -> 0.855; held
+// out by leave one group out 0.843 -> 0.843): the markers do not tell the IK to use them.
+TEST(ExpressionEvaluationIct, Session6RigReachesTheSmallShapes) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  // The session-5 rig: the default rig without the six muscles of session 6.
+  face::MuscleRig old_rig = face::LoadMuscleRig(DefaultRigPath());
+  auto& muscles = old_rig.muscles;
+  muscles.erase(std::remove_if(muscles.begin(), muscles.end(),
+                               [](const face::Muscle& m) {
+                                 return m.name.rfind("frontalis_medial", 0) == 0 ||
+                                        m.name.rfind("zygomatic_minor", 0) == 0 ||
+                                        m.name.rfind("upper_lip_elevator", 0) == 0;
+                               }),
+                muscles.end());
+  ASSERT_EQ(old_rig.muscles.size(), 37u);
+  std::filesystem::create_directories(FACECAP_TEST_TMP);
+  const std::string old_path = std::string(FACECAP_TEST_TMP) + "/session5_rig.json";
+  face::SaveMuscleRig(old_rig, old_path);
+  EvaluationOptions old_options;
+  old_options.rig_path = old_path;
+  ExpressionEvaluator now(Ict().neutral), before(Ict().neutral, old_options);
+  ASSERT_EQ(now.face().DofCount(), 44);
+  const EvaluationReport a = now.EvaluateAll(Ict().shapes), b = before.EvaluateAll(Ict().shapes);
+  std::printf("overall %.3f (before %.3f), ceiling %.3f (%.3f), IK %.2f mm (%.2f), worse %d (%d)\n",
+              a.overall.Explained(), b.overall.Explained(), a.overall.CeilingExplained(), b.overall.CeilingExplained(),
+              a.mean_ik_rms_mm, b.mean_ik_rms_mm, a.worse_than_baseline, b.worse_than_baseline);
+  EXPECT_GT(a.overall.Explained(), 0.845);
+  EXPECT_GT(a.overall.Explained(), b.overall.Explained() - 0.005);
+  EXPECT_LE(a.worse_than_baseline, 5);
+  EXPECT_LT(a.mean_ik_rms_mm, b.mean_ik_rms_mm - 0.05);
+  EXPECT_LT(a.mean_final_rms_mm, 0.05);
+  EXPECT_GT(a.overall.CeilingExplained(), b.overall.CeilingExplained());
+  for (size_t i = 0; i < a.expressions.size(); ++i) {
+    const auto& e = a.expressions[i];
+    const double reach = e.all.CeilingExplained(), old_reach = b.expressions[i].all.CeilingExplained();
+    std::printf("%-16s explained %.2f (before %.2f, RBF %.2f), reach %.2f (before %.2f)\n", e.name.c_str(),
+                e.all.Explained(), b.expressions[i].all.Explained(), e.all.BaselineExplained(), reach, old_reach);
+    EXPECT_GE(reach, old_reach - 0.005) << e.name;  // more DOFs never reach less
+    const bool brow_inner = e.name.rfind("browInnerUp", 0) == 0, upper_up = e.name.rfind("mouthUpperUp", 0) == 0;
+    const bool smile = e.name.rfind("mouthSmile", 0) == 0, shrug = e.name == "mouthShrugUpper";
+    const double least_reach = brow_inner ? 0.6 : shrug ? 0.85 : upper_up ? 0.75 : smile ? 0.8 : -1e9;
+    EXPECT_GT(reach, least_reach) << e.name;
+    if (shrug) {
+      EXPECT_GT(e.all.Explained(), 0.9);  // was 0.88
+    }
+    if (e.max_marker_move_mm >= 2.0) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+  }
+  // Held out: leave one group out over the corrective layer's trust settings, for each rig.
+  std::vector<EvaluationReport> settings_now = {a}, settings_before = {b};
+  for (const auto& [w, full, none] :
+       std::vector<std::tuple<double, double, double>>{{0.4, 0.2, 0.4}, {0.2, 0.1, 0.3}}) {
+    EvaluationOptions o_now, o_before = old_options;
+    for (EvaluationOptions* o : {&o_now, &o_before}) {
+      o->compute_ceiling = false;
+      o->pipeline.corrective.min_muscle_weight = w;
+      o->pipeline.corrective.trust_full_below = full;
+      o->pipeline.corrective.trust_none_above = none;
+    }
+    settings_now.push_back(ExpressionEvaluator(Ict().neutral, o_now).EvaluateAll(Ict().shapes));
+    settings_before.push_back(ExpressionEvaluator(Ict().neutral, o_before).EvaluateAll(Ict().shapes));
+  }
+  const LeaveOneGroupOutResult held_now = LeaveOneGroupOut(settings_now),
+                               held_before = LeaveOneGroupOut(settings_before);
+  std::printf("leave one group out: %.3f (before %.3f) over %zu groups\n", held_now.held_out.Explained(),
+              held_before.held_out.Explained(), held_now.groups.size());
+  EXPECT_EQ(held_now.groups.size(), 13u);
+  EXPECT_GT(held_now.held_out.Explained(), 0.83);
+  EXPECT_GT(held_now.held_out.Explained(), held_before.held_out.Explained() - 0.01);
+}
+
+}  // namespace
+}  // namespace facecap::perform

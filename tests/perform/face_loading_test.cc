@@ -12,7 +12,7 @@ namespace {
 
 TEST(FaceLoading, DefaultsAreTheDefaultFaceAndRig) {
   const auto model = LoadFaceModel();
-  EXPECT_EQ(model->DofCount(), 38);  // the default rig: 37 muscles (the paper's 17 first) + the jaw
+  EXPECT_EQ(model->DofCount(), 44);  // the default rig: 43 muscles (the paper's 17 first) + the jaw
   EXPECT_EQ(model->DofName(model->JawDof()), "jaw");
   EXPECT_EQ(model->rest().VertexCount(), LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres}).VertexCount());
 }

@@ -41,6 +41,21 @@ struct Muscle {
   double falloff_start_mm = 20.0;
   double falloff_end_mm = 40.0;
   double strength_mm = 10.0;
+  // A sheet (Waters 1987's sheet muscle; issue 12, the medial frontalis): with sheet_half_width_mm
+  // > 0 the fibres run parallel to bone -> insertion over a band of that half-width (across, along
+  // the direction normal to both the fibres and `sheet_normal`), instead of converging on the bone.
+  // A point at distance s along the fibres from the origin line, t across and h out along
+  // sheet_normal moves toward the origin, parallel to the fibres, by
+  //   contraction * strength_mm * cos(t / half_width * pi/2) * radial(s) * depth(h),
+  // radial as above (with s for the distance), depth 1 within sheet_depth_mm of the sheet's plane
+  // and fading to 0 at 1.5 sheet_depth_mm; and out along sheet_normal by bulge times that with
+  // sin(pi s / length) for radial over the belly (0 < s < length): a shortening muscle thickens.
+  // zone_half_angle_rad is unused by a sheet. 0 = Waters' point-attachment linear muscle.
+  double sheet_half_width_mm = 0.0;
+  Eigen::Vector3f sheet_normal = Eigen::Vector3f::UnitZ();  // unit, orthogonal to the fibres, pointing out of the skin
+  double sheet_depth_mm = 20.0;
+  double bulge = 0.0;  // the belly's outward motion per unit of pull (0..2)
+  bool IsSheet() const { return type == MuscleType::kLinear && sheet_half_width_mm > 0; }
 
   // Sphincter (ellipsoid) muscle: a string bag. `semi_axes_mm` along (major_axis, minor_axis,
   // major x minor). A vertex at normalised ellipsoid radius rho < 1 moves the fraction

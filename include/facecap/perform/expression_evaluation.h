@@ -56,6 +56,9 @@ struct EvaluationOptions {
   std::string rig_path;                // or a rig file for the default face, carried onto the neutral ("" = default)
   PipelineOptions pipeline;            // as `facecap perform` uses them by default
   double moved_threshold_mm = 0.5;     // vertices moved less than this are not compared
+  // Also fit the rig's reach (rig_reach.h: the best bounded mix of all DOFs to every compared
+  // vertex), the ceiling no IK from markers can beat.
+  bool compute_ceiling = true;
   bool IsValid(std::string* error) const;
 };
 
@@ -65,8 +68,10 @@ struct ScoreSums {
   double displacement_sq = 0;    // sum |scan - neutral|^2, mm^2
   double error_sq = 0;           // sum |solved - scan|^2, mm^2
   double baseline_error_sq = 0;  // sum |rbf - scan|^2, mm^2
+  double ceiling_error_sq = 0;   // sum |best mix of all DOFs - scan|^2, mm^2 (0 when not computed)
   double Explained() const { return displacement_sq > 0 ? 1.0 - error_sq / displacement_sq : 1.0; }
   double BaselineExplained() const { return displacement_sq > 0 ? 1.0 - baseline_error_sq / displacement_sq : 1.0; }
+  double CeilingExplained() const { return displacement_sq > 0 ? 1.0 - ceiling_error_sq / displacement_sq : 1.0; }
   void Add(const ScoreSums& o);
 };
 
@@ -81,6 +86,7 @@ struct ExpressionScore {
   std::vector<double> marker_ik_residual_mm;  // per marker, the muscle IK's |vertex - target|
   std::vector<double> marker_move_mm;         // per marker, how far the expression moves it
   Eigen::VectorXd dofs;                       // the solved contractions and jaw
+  Eigen::VectorXd ceiling_dofs;               // the rig's reach: the best mix fitted to every compared vertex
 };
 
 struct EvaluationReport {
@@ -92,9 +98,27 @@ struct EvaluationReport {
   double mean_final_rms_mm = 0;
   int worse_than_baseline = 0;  // expressions whose explained is below the baseline's
   int markers = 0;
-  // A markdown table (one row per expression, then the overall and per-region rows).
+  bool has_ceiling = false;
+  // A markdown table (one row per expression, then the overall and per-region rows; the ceiling
+  // column when it was computed).
   std::string Markdown() const;
 };
+
+// The group of an expression for leave-one-group-out checks: mirror pairs share one (the name
+// without a trailing _L/_R), and so do mouthLeft/mouthRight ("mouthLeftRight"): near copies of
+// each other must not be split between the tuned and the held-out side.
+std::string ExpressionGroup(const std::string& name);
+
+// Leave one group out over several settings (each an EvaluationReport of the same shapes, in the
+// same order): for each group, the setting with the best overall explained on the other groups is
+// chosen and scored on the held-out group; the held-out sums add over the folds.
+struct LeaveOneGroupOutResult {
+  ScoreSums held_out;               // the held-out scores of the chosen settings, summed over the folds
+  std::vector<std::string> groups;  // the folds, in order of first appearance
+  std::vector<int> chosen;          // per fold, the index of the setting chosen on the other groups
+};
+// Throws facecap::Error for no settings, reports of different shapes, or fewer than two groups.
+LeaveOneGroupOutResult LeaveOneGroupOut(const std::vector<EvaluationReport>& settings);
 
 class ExpressionEvaluator {
  public:
