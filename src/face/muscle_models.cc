@@ -28,7 +28,9 @@ Eigen::Vector3f SheetMuscleDisplacement(const Muscle& m, const Eigen::Vector3f& 
   const Eigen::Vector3d bone = m.bone_mm.cast<double>();
   const Eigen::Vector3d along_fibre = m.insertion_mm.cast<double>() - bone;
   const double length = along_fibre.norm();
-  const Eigen::Vector3d fibre = along_fibre / length, normal = m.sheet_normal.cast<double>();
+  const Eigen::Vector3d fibre = along_fibre / length;
+  const Eigen::Vector3d normal =
+      (m.sheet_normal.cast<double>() - m.sheet_normal.cast<double>().dot(fibre) * fibre).normalized();
   const Eigen::Vector3d across = fibre.cross(normal);
   const Eigen::Vector3d q = p.cast<double>() - bone;
   const double s = q.dot(fibre), t = std::abs(q.dot(across)), h = std::abs(q.dot(normal));

@@ -109,8 +109,11 @@ void MuscleRig::Validate(const std::string& source) const {
         throw Error(where + ": field 'sheet_half_width_mm' must be in [0, 200) mm");
       if (m.IsSheet()) {
         const Eigen::Vector3f fibre = (m.insertion_mm - m.bone_mm).normalized();
-        if (std::abs(m.sheet_normal.norm() - 1) > 1e-3f || std::abs(m.sheet_normal.dot(fibre)) > 1e-3f)
-          throw Error(where + ": field 'sheet_normal' must be a unit vector orthogonal to bone -> insertion");
+        // Not parallel to the fibres (the model uses its part orthogonal to them, so moving the bone
+        // or the insertion, as the actor fit does, keeps the sheet valid).
+        if (!m.sheet_normal.allFinite() || std::abs(m.sheet_normal.norm() - 1) > 1e-3f ||
+            std::abs(m.sheet_normal.dot(fibre)) > 0.99f)
+          throw Error(where + ": field 'sheet_normal' must be a unit vector not parallel to bone -> insertion");
         if (!(m.sheet_depth_mm > 0 && m.sheet_depth_mm < 200))
           throw Error(where + ": field 'sheet_depth_mm' must be in (0, 200) mm");
         if (!(m.bulge >= 0 && m.bulge <= 2)) throw Error(where + ": field 'bulge' must be in [0, 2]");

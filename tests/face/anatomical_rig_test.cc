@@ -253,6 +253,13 @@ TEST(SheetMuscle, JsonWarpAndBadFields) {
   EXPECT_NEAR(s.sheet_depth_mm, 1.5 * a.sheet_depth_mm, 1e-3);
   EXPECT_NEAR((s.sheet_normal - a.sheet_normal).norm(), 0.0f, 1e-4f);
   EXPECT_NO_THROW(scaled.Validate("scaled"));
+  // Moving the insertion (as the actor fit and the synthetic actors do) keeps the sheet valid: the
+  // model uses the normal's part orthogonal to the new fibres.
+  MuscleRig moved = rig;
+  moved.muscles[k].insertion_mm += Eigen::Vector3f(3, 0, 2);
+  EXPECT_NO_THROW(moved.Validate("moved"));
+  const Eigen::Vector3f brow = F().landmarks.Position("brow_inner_l");
+  EXPECT_GT(LinearMuscleDisplacement(moved.muscles[k], brow).y(), 1.0f);
   // Bad fields.
   MuscleRig bad = rig;
   bad.muscles[k].sheet_normal = (bad.muscles[k].insertion_mm - bad.muscles[k].bone_mm).normalized();

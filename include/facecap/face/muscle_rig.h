@@ -52,7 +52,8 @@ struct Muscle {
   // sin(pi s / length) for radial over the belly (0 < s < length): a shortening muscle thickens.
   // zone_half_angle_rad is unused by a sheet. 0 = Waters' point-attachment linear muscle.
   double sheet_half_width_mm = 0.0;
-  Eigen::Vector3f sheet_normal = Eigen::Vector3f::UnitZ();  // unit, orthogonal to the fibres, pointing out of the skin
+  // Unit, out of the skin; its part orthogonal to the fibres is used (it must not be parallel to them).
+  Eigen::Vector3f sheet_normal = Eigen::Vector3f::UnitZ();
   double sheet_depth_mm = 20.0;
   double bulge = 0.0;  // the belly's outward motion per unit of pull (0..2)
   bool IsSheet() const { return type == MuscleType::kLinear && sheet_half_width_mm > 0; }
