@@ -34,7 +34,7 @@ TEST(ExportStep, WritesCurvesGlbAndMarkers) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
   const io::ContractionCurves curves = io::ReadContractionCsv(dir + "/out/performance_curves.csv");
   EXPECT_EQ(curves.times_s.size(), 128u);
-  EXPECT_EQ(curves.dof_names.size(), 38u);  // the default rig: 37 muscles and the jaw
+  EXPECT_EQ(curves.dof_names.size(), 44u);  // the default rig: 43 muscles and the jaw
   const io::GlbAnimation glb = io::ReadAnimatedGlb(dir + "/out/performance.glb");
   // The compact deformation basis by default: a key per frame, far fewer targets than frames.
   EXPECT_EQ(glb.key_times_s.size(), 128u);

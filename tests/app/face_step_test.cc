@@ -21,7 +21,7 @@ TEST(FaceStep, ShowsTheMuscleOverlayAndAnExpressionChangesTheFace) {
       RunFacecap("--screenshot " + dir + "/neutral.png --size 1200x800 --step Face", dir + "/neutral.txt", true);
   if (NoStudio(neutral)) GTEST_SKIP();
   ASSERT_EQ(neutral.exit_code, 0) << neutral.output;
-  EXPECT_NE(neutral.output.find("37 muscles and a jaw"), std::string::npos) << neutral.output;
+  EXPECT_NE(neutral.output.find("43 muscles and a jaw"), std::string::npos) << neutral.output;
   const auto joy = RunFacecap("--screenshot " + dir + "/joy.png --size 1200x800 --step Face --expression surprise",
                               dir + "/joy.txt", true);
   ASSERT_EQ(joy.exit_code, 0) << joy.output;

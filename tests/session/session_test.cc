@@ -19,7 +19,7 @@ namespace facecap::session {
 namespace {
 
 // The default rig: 37 muscles (the paper's 17 and the 20 real expressions need, docs/face.md) and the jaw.
-constexpr int kDefaultRigDofs = 38;
+constexpr int kDefaultRigDofs = 44;  // the default rig: 43 muscles + the jaw (issue 12 session 6)
 
 namespace fs = std::filesystem;
 
@@ -52,7 +52,7 @@ TEST(Session, LoadMeshBuildsTheDefaultFacesRigAndRestPose) {
   EXPECT_EQ(s.face().expressions.size(), 6u);
   EXPECT_FALSE(s.face().rig_edited);
   EXPECT_EQ(s.pose().dofs, s.face().model->RestDofs());
-  EXPECT_TRUE(LogHas(s, "37 muscles and a jaw"));
+  EXPECT_TRUE(LogHas(s, "43 muscles and a jaw"));
   EXPECT_TRUE(IsDefaultFace(s.face().mesh_path));
   EXPECT_EQ(fs::path(RigPathForMesh(s.face().mesh_path)).filename(), "default_rig.json");
 }
