@@ -32,6 +32,7 @@ void PrintHelp() {
       "  --setup FILE            load a setup file (rig, colours, template, mapping, IK settings)\n"
       "  --expression NAME       show an expression on the face (joy, sadness, anger, fear, ...)\n"
       "  --calibrate-demo        the calibration wizard captures views by itself and solves\n"
+      "  --fit-actor             fit the rig to the marker take (a range-of-motion take; Perform's Actor fit)\n"
       "  --perform-frame N       process the marker take, show recorded frame N\n"
       "  --perform-run           stream the take (or the live tracker) through the Perform worker\n"
       "  --stream osc://HOST:PORT   stream every performed frame over OSC/UDP (the Perform step's Stream)\n"

@@ -86,7 +86,7 @@ JobHandle Session::OpenSource(const SourceRequest& request) {
   auto built = std::make_shared<BuiltSource>();
   return jobs_.Submit(
       "Open source", [built, request](JobContext&) { *built = MakeSource(request); },
-      [this, built] {
+      [this, built, record = request.record_from_start] {
         CloseSource();
         source_.capture = std::move(built->session);
         source_.playback = built->playback;
@@ -95,13 +95,56 @@ JobHandle Session::OpenSource(const SourceRequest& request) {
         ++source_.revision;
         frame_tap_->Reset();  // a new clock to learn
         source_.capture->set_frame_callback([tap = frame_tap_](const StereoFrame& f) { tap->Deliver(f); });
+        if (record) {
+          TakeMetadata metadata;
+          metadata.rig = source_.truth_rig;
+          source_.capture->RecordFromStart(*record, metadata);
+          source_.recording_dir = record->directory;
+        }
         source_.capture->Start();
-        log_.Info("opened " + source_.label);
+        log_.Info("opened " + source_.label + (record ? ", recording to " + record->directory : ""));
       });
+}
+
+Status Session::StartRecording(const TakeWriterOptions& options) {
+  const auto refuse = [this](const std::string& why) {
+    log_.Error("cannot record: " + why);
+    return Status{false, why};
+  };
+  if (!source_.capture || source_.capture->Stats().state != SessionState::kRunning)
+    return refuse("open a running source first");
+  if (!source_.recording_dir.empty()) {
+    if (source_.capture->Stats().recording) return refuse("already recording to " + source_.recording_dir);
+    StopRecording();  // its writer stopped on its own (failed): finish that take first
+  }
+  TakeMetadata metadata;
+  metadata.rig = rig_.rig ? rig_.rig : source_.truth_rig;
+  try {
+    source_.capture->StartRecording(options, metadata);
+  } catch (const std::exception& e) {
+    return refuse(e.what());
+  }
+  source_.recording_dir = options.directory;
+  ++source_.revision;
+  log_.Info("recording to " + options.directory);
+  return {true, "recording to " + options.directory};
+}
+
+TakeWriterStats Session::StopRecording() {
+  if (!source_.capture || source_.recording_dir.empty()) return {};
+  source_.last_take = source_.capture->StopRecording();
+  source_.last_take_dir = source_.recording_dir;
+  source_.recording_dir.clear();
+  ++source_.revision;
+  const TakeWriterStats& w = source_.last_take;
+  log_.Info("take " + source_.last_take_dir + ": " + std::to_string(w.frames_written) + " frames, " +
+            std::to_string(w.frames_dropped) + " dropped" + (w.failed ? "; " + w.error : ""));
+  return w;
 }
 
 void Session::CloseSource() {
   if (!source_.capture) return;
+  StopRecording();
   source_.capture->Stop();
   source_.capture.reset();
   source_.playback = nullptr;

@@ -92,6 +92,7 @@ void Session::AdoptMarkers(const std::vector<std::string>& names, const std::vec
   m.anchors = anchors;
   m.anchors.resize(names.size(), false);
   m.neutral_in_head_mm = neutral;
+  m.neutral_frames.clear();
   m.has_alignment = false;
   UpdateAlignment();
   PairsChanged();
@@ -375,7 +376,9 @@ JobHandle Session::LoadSetup(const std::string& path, const SetupLoadOptions& op
   }
   // After the face it names is loaded: its RBF (fitted on that face) and an actor fit come back.
   // An inline rig is used when no rig file is named (a fitted actor's, or the rig as it was saved).
-  const nlohmann::json inline_rig = rig.empty() ? setup->muscle_rig : nlohmann::json();
+  // A refit (fit-rig) starts from the mesh's own rig, not from the rig an earlier actor fit made.
+  const bool fitted_rig = options.refit_actor && !setup->actor_fit.is_null();
+  const nlohmann::json inline_rig = rig.empty() && !fitted_rig ? setup->muscle_rig : nlohmann::json();
   auto then = [this, setup, pairs = m.correspondences, from_inline = !inline_rig.is_null()] {
     const Correspondences& now = mapping_.correspondences;
     bool same = now.marker_names() == pairs.marker_names();

@@ -138,6 +138,7 @@ BuiltSource MakeSource(const SourceRequest& r) {
       }
       SourceSpecOptions options;
       options.playback = Playback(r);
+      options.rate_hz = r.rate_hz;
       std::unique_ptr<StereoSource> source = MakeSourceFromSpec(spec, options);
       built.playback = dynamic_cast<PlaybackSource*>(source.get());
       built.label =

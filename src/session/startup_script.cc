@@ -124,6 +124,8 @@ StartupScript MakeStartupScript(const StartupOptions& o) {
       return Outcome(s, "Fit RBF", {s.mapping().rbf.has_value(), summary.message});
     }));
   }
+  if (o.fit_actor)  // the take as a range-of-motion take, its holds found (Perform's Actor fit)
+    add(Step("Fit the rig to the actor", [](Session& s) { return s.FitActorRig({}); }));
   const int frame = o.perform_frame >= 0 ? o.perform_frame : (o.export_all ? 0 : -1);
   if (frame >= 0) {
     add(Step("Process take", [](Session& s) { return s.ProcessTake(); }));

@@ -18,6 +18,7 @@
 #include "facecap/calib/rig_file.h"
 #include "facecap/capture/image_sequence_source.h"
 #include "facecap/core/mesh_io.h"
+#include "facecap/face/muscle_rig.h"
 #include "facecap/io/contraction_csv.h"
 #include "facecap/io/gltf_export.h"
 #include "facecap/io/marker_csv.h"
@@ -25,6 +26,7 @@
 #include "facecap/perform/setup_file.h"
 #include "facecap/session/session.h"
 #include "performed_take.h"
+#include "rom_take_csv.h"
 #include "tracking/synthetic_take.h"
 
 namespace facecap {
@@ -212,6 +214,87 @@ TEST(CommandPaths, PerformWritesWhatTheStudiosSessionRecordsAndExports) {
   for (int i = 0; i < s.mapping().correspondences.marker_count(); ++i)
     EXPECT_EQ(again.mapping().correspondences.VertexOf(i), s.mapping().correspondences.VertexOf(i));
   EXPECT_EQ(again.ik().corrective.kind, perform::CorrectiveKind::kSurface);
+}
+
+TEST(CommandPaths, FitRigWritesTheRigThePerformViewsActorFitMakes) {
+  const fs::path dir = fs::path(FACECAP_TEST_TMP) / "command_paths_fit_rig";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string take = (dir / "rom.csv").string(), rig = (dir / "rig.json").string();
+  const std::string setup = (dir / "setup.json").string();
+  const int holds = testing::WriteRomTakeCsv(*perform::LoadFaceModel(), take, 2);
+  ASSERT_EQ(
+      RunFacecap("fit-rig --take " + take + " --out " + rig + " --save-setup " + setup, (dir / "log.txt").string()), 0);
+  // The studio: the default face (Face), the take, auto-suggest accepted and the RBF (Map), the
+  // Perform view's Actor fit with the holds found.
+  session::Session s;
+  ASSERT_TRUE(s.Wait(s.LoadMesh(session::DefaultFacePath())));
+  ASSERT_TRUE(s.Wait(s.LoadTake(take)));
+  ASSERT_TRUE(s.Wait(s.Suggest()));
+  s.AcceptAllPairs();
+  ASSERT_TRUE(s.FitRbf().converged);
+  ASSERT_TRUE(s.Wait(s.FitActorRig({})));
+  ASSERT_EQ(s.face().actor_fit_result->holds.size(), static_cast<size_t>(holds));
+  // The same rig, to the file's text.
+  EXPECT_EQ(face::MuscleRigToJsonText(face::LoadMuscleRig(rig)), face::MuscleRigToJsonText(s.face().model->rig()));
+  // The setup the command saved opens in the studio with the fitted rig and the fit's record.
+  session::Session again;
+  ASSERT_TRUE(again.Wait(again.LoadSetup(setup)));
+  EXPECT_EQ(face::MuscleRigToJsonText(again.face().model->rig()), face::MuscleRigToJsonText(s.face().model->rig()));
+  ASSERT_TRUE(again.face().actor_fit.is_object());
+  EXPECT_EQ(again.face().actor_fit["final_rms_mm"], s.face().actor_fit["final_rms_mm"]);
+  EXPECT_EQ(again.face().model, again.face().actor_fit_model);
+}
+
+TEST(CommandPaths, RecordWritesTheTakeTheCaptureViewRecords) {
+  const fs::path dir = fs::path(FACECAP_TEST_TMP) / "command_paths_record";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "left");
+  fs::create_directories(dir / "right");
+  const StereoRig rig = testing::TestRig(true);
+  for (int f = 0; f < 3; ++f) {
+    const testing::TakeFrame frame = testing::RenderTakeFrame(rig, testing::PaperLayout(), f, {}, 3);
+    char name[32];
+    std::snprintf(name, sizeof name, "%04d.png", f);
+    cv::imwrite((dir / "left" / name).string(), frame.left);
+    cv::imwrite((dir / "right" / name).string(), frame.right);
+  }
+  const std::string left = (dir / "left/*.png").string(), right = (dir / "right/*.png").string();
+  ASSERT_EQ(RunFacecap("record --source 'files:" + left + "," + right + "' --out " + (dir / "cli").string(),
+                       (dir / "log.txt").string()),
+            0);
+  // The studio: open the files (Capture), Record from the first frame, Stop.
+  session::Session s;
+  session::SourceRequest request = session::ParseSourceRequest("files:" + left + "," + right);
+  request.loop = false;
+  request.recorded_rate = false;
+  TakeWriterOptions writer{(dir / "studio").string()};
+  writer.block_when_full = true;
+  writer.queue_capacity = 32;
+  request.record_from_start = writer;
+  ASSERT_TRUE(s.Wait(s.OpenSource(request)));
+  const auto busy = [&s] {
+    const SessionState state = s.capture()->Stats().state;
+    return state == SessionState::kOpening || state == SessionState::kRunning;
+  };
+  for (int i = 0; i < 5000 && busy(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_EQ(s.StopRecording().frames_written, 3);
+  // Frame for frame the same files (the PNGs are lossless: the same bytes).
+  for (const char* side : {"left", "right"})
+    for (const auto& entry : fs::directory_iterator(dir / "cli" / side)) {
+      const fs::path other = dir / "studio" / side / entry.path().filename();
+      ASSERT_TRUE(fs::exists(other)) << other;
+      std::ifstream a(entry.path(), std::ios::binary), b(other, std::ios::binary);
+      std::stringstream ta, tb;
+      ta << a.rdbuf();
+      tb << b.rdbuf();
+      EXPECT_EQ(ta.str(), tb.str()) << entry.path();
+    }
+  std::ifstream ta((dir / "cli/timestamps.csv").string()), tb((dir / "studio/timestamps.csv").string());
+  std::stringstream sa, sb;
+  sa << ta.rdbuf();
+  sb << tb.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
 }
 
 }  // namespace

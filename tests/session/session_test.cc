@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <thread>
 
 #include "facecap/calib/synthetic_views.h"
 #include "facecap/core/error.h"
@@ -395,6 +397,51 @@ TEST(Session, AColourPredicateIsTrainedChosenAndRefusedWithReasons) {
   EXPECT_FALSE(s.UseColourPreset(testing::ScratchDir("session_colour") + "/none.json").ok);
   EXPECT_FALSE(s.colour().predicate.has_value());  // the failed choice changed nothing
   EXPECT_TRUE(s.TrainColour({}, Samples({120, 150, 210}, 10, 1)).failed());
+}
+
+// Recording a take (the Capture view's Record, `facecap record`): refused without a running
+// source; from the first frame with SourceRequest::record_from_start, every frame of a finite
+// source, with the synthetic source's true rig in take.json; finished into source().last_take.
+TEST(Session, RecordingATakeFromItsFirstFrameKeepsEveryFrame) {
+  const std::string dir = std::string(FACECAP_TEST_TMP) + "/session_record";
+  std::filesystem::remove_all(dir);
+  Session s;
+  const Status none = s.StartRecording(TakeWriterOptions{dir + "/refused"});
+  EXPECT_FALSE(none.ok);
+  EXPECT_NE(none.message.find("source"), std::string::npos) << none.message;
+  EXPECT_EQ(s.StopRecording().frames_written, 0);
+  SourceRequest request = ParseSourceRequest("synth:3");
+  request.frames = 4;
+  request.loop = false;
+  request.recorded_rate = false;
+  TakeWriterOptions writer{dir + "/take"};
+  writer.block_when_full = true;
+  request.record_from_start = writer;
+  ASSERT_TRUE(s.Wait(s.OpenSource(request)));
+  EXPECT_EQ(s.source().recording_dir, dir + "/take");
+  const auto busy = [&s] {
+    const SessionState state = s.capture()->Stats().state;
+    return state == SessionState::kOpening || state == SessionState::kRunning;
+  };
+  for (int i = 0; i < 5000 && busy(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  // Another recording while this one is open is refused.
+  EXPECT_FALSE(s.StartRecording(TakeWriterOptions{dir + "/second"}).ok);
+  const TakeWriterStats written = s.StopRecording();
+  EXPECT_EQ(written.frames_written, 4);
+  EXPECT_FALSE(written.failed) << written.error;
+  EXPECT_EQ(s.source().last_take_dir, dir + "/take");
+  EXPECT_TRUE(s.source().recording_dir.empty());
+  EXPECT_TRUE(std::filesystem::exists(dir + "/take/take.json"));
+  // The take plays back as a source with the frames recorded.
+  SourceRequest back;
+  back.choice = SourceChoice::kTake;
+  back.take_dir = s.source().last_take_dir;
+  back.loop = false;
+  ASSERT_TRUE(s.Wait(s.OpenSource(back)));
+  ASSERT_NE(s.source().playback, nullptr);
+  for (int i = 0; i < 5000 && s.capture()->Stats().state == SessionState::kOpening; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_EQ(s.capture()->Stats().info.frame_count, 4);
 }
 
 }  // namespace

@@ -56,6 +56,7 @@ class JobHandle {
   float progress() const;       // 0..1 (1 once succeeded)
   std::string stage() const;
   void Cancel() const;  // asks the work to stop (it checks JobContext::cancelled)
+  bool SameJob(const JobHandle& other) const { return record_ == other.record_; }  // both refer to one job
   // For synchronous callers (the command-line tools), once finished: nothing when ok; else throws
   // what the work threw (the same exception, so its type and text reach the caller as if the work
   // had run inline), or facecap::Error with the message of an operation refused before any work

@@ -56,6 +56,10 @@ struct SourcePart {
   PlaybackSource* playback = nullptr;       // inside `capture` when the source is finite
   std::string label;                        // what is open, for the panel
   std::optional<StereoRig> truth_rig;       // synthetic sources: the rig that rendered them
+  // Recording a take from it (StartRecording / StopRecording, or SourceRequest::record_from_start).
+  std::string recording_dir;  // the take being written; empty: not recording
+  std::string last_take_dir;  // the last take finished; empty: none yet
+  TakeWriterStats last_take;  // its writer's final counts
   int revision = 0;
 };
 
@@ -106,6 +110,8 @@ struct FacePart {
   // (perform::RomFit::ToJson); SaveSetup writes the record while that model is the face's.
   std::shared_ptr<const face::FaceModel> actor_fit_model;
   nlohmann::json actor_fit;
+  std::shared_ptr<const perform::RomFit> actor_fit_result;  // this session's last fit (null: none, or loaded)
+  JobHandle actor_fit_job;  // the last FitActorRig, whoever asked: running, ok, failed (its message), cancelled
   int revision = 0;
 };
 
@@ -149,6 +155,8 @@ struct MappingPart {
   // cameras, the colour predicate, the tracker's options and template). Null: none.
   std::shared_ptr<const perform::SetupFile> loaded_setup;
   int revision = 0;
+  // The take's frames the neutral was averaged over (UseNeutralFrames; "" = the tracker's neutral).
+  std::string neutral_frames;
   // Ready to perform: at least 4 pairs and a fitted RBF.
   bool Ready() const { return rbf.has_value() && correspondences.AssignedCount() >= 4; }
   int CountIn(PairState state) const;
@@ -185,6 +193,9 @@ struct SetupLoadOptions {
   // onto them by name, its neutral replaces theirs where it has one, and a setup without pairs is
   // fine (Suggest next, from the setup's layout).
   bool onto_loaded_markers = false;
+  // true (`facecap fit-rig --setup`): an inline rig that an earlier actor fit made is not taken;
+  // the face gets its mesh's own rig (rig file or default), which a new fit starts from.
+  bool refit_actor = false;
 };
 
 // The recorded performance (what Export writes) and the frame on the face.
@@ -259,8 +270,17 @@ class Session {
   std::shared_ptr<LiveFeed> live_feed() { return live_feed_; }
 
   // --- Source and rig ---
-  JobHandle OpenSource(const SourceRequest& request);  // builds it on a worker, then starts it
-  void CloseSource();
+  // Builds the source on a worker, then starts it (a take being recorded from the old one is
+  // finished first). With request.record_from_start the take holds every frame from the first.
+  JobHandle OpenSource(const SourceRequest& request);
+  void CloseSource();  // finishes a take being recorded first
+  // Records every following frame of the running source into a new take folder (its metadata
+  // carries the rig in use, else a synthetic source's true rig). Fails with the reason when no
+  // source runs, a take is being recorded already, or the folder cannot be used.
+  Status StartRecording(const TakeWriterOptions& options);
+  // Finishes the take being recorded (drains the writer's queue) into source().last_take; returns
+  // its final counts (all zero when nothing was recording).
+  TakeWriterStats StopRecording();
   // Solves the stereo rig from the wizard's views (Zhang or Tsai 1987, then joint refinement;
   // calib/stereo_calibration.h) with progress and cancel; the result goes to calibration().
   JobHandle Calibrate(std::vector<calib::StereoObservation> views, const PlanarTarget& target, cv::Size image_size,
@@ -363,6 +383,11 @@ class Session {
   std::optional<int> AssignVertex(int marker, int vertex);
   void ClearPair(int marker);
   void ClearAllPairs();
+  // The neutral of the markers being mapped: their mean over `range` of the loaded take's frames
+  // (a range-of-motion take's neutral, `fit-rig --neutral-frames`). The RBF, fitted on the old
+  // neutral, is dropped (FitRbf again). Fails with the reason when no take is loaded or the take
+  // has no frame in the range; the neutral stays.
+  Status UseNeutralFrames(const perform::FrameRange& range);
   void SetRbfOptions(const perform::RbfOptions& options);
   // Fits the RBF from the neutral markers onto their vertices (a small dense solve, done at once).
   perform::RbfFitSummary FitRbf();
@@ -375,8 +400,10 @@ class Session {
   // (perform/rom_take.h: its neutral and held expressions, given as frame ranges or found), carried
   // into mesh space by the mapping's pairs and RBF, fits each muscle's attachment, zone and fall-off
   // (perform::FitRigToActor). The fitted rig becomes the face's (unsaved, like an edit) and
-  // SaveSetup stores it inline with the fit's record. Fails with the reason when there is no take,
-  // no face model or no fitted mapping, or the take has no hold.
+  // SaveSetup stores it inline with the fit's record (face().actor_fit; the typed result with the
+  // IK residual before and after over the holds is face().actor_fit_result). The solve reports no
+  // fraction done (its stage names the muscles); Cancel drops its result. Fails with the reason
+  // when there is no take, no face model or no fitted mapping, or the take has no hold.
   JobHandle FitActorRig(const perform::RomDescription& rom, const perform::ActorFitOptions& options = {});
 
   // --- Performing ---
@@ -418,6 +445,7 @@ class Session {
                               const std::string& rig_path, const nlohmann::json& inline_rig,
                               std::function<void()> then);
   void UpdateAlignment();
+  JobHandle StartActorFit(const perform::RomDescription& rom, const perform::ActorFitOptions& options);
   std::shared_ptr<PerformanceRecording> NewRecording() const;
   perform::PipelineOptions PipelineOptions() const;
   void PollRun();

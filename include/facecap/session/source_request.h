@@ -30,11 +30,16 @@ struct SourceRequest {
   std::string target_spec = "circles30";  // synthetic target
   int target_hold_frames = 10, target_move_frames = 6;  // synthetic target: frames still / gliding per pose
   std::string device_spec;                              // "uvc:0,1", "dc1394:..."
-  int width_px = 640, height_px = 480, rate_hz = 30;    // live cameras
+  int width_px = 640, height_px = 480;                  // live cameras
+  double rate_hz = 30;                                  // live cameras; image sequences use it as their rate
   std::string take_dir;
   std::string left_path, right_path;  // two videos or two image patterns
   bool loop = true;
   bool recorded_rate = true;  // finite sources: play at the recorded rate (else as fast as possible)
+  // Record a take from the very first frame (`facecap record`): the writer's options. The take's
+  // metadata carries a synthetic source's true rig. A folder that cannot be used puts the capture
+  // in its error state with the message.
+  std::optional<TakeWriterOptions> record_from_start;
 };
 
 // A source ready to start, with what the panel shows about it.

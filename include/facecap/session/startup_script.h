@@ -1,5 +1,5 @@
 // A list of session operations played one after another at start-up (the studio's --mesh,
-// --markers, --setup, --perform-frame, --perform-run, --export ...; a test's fixture). Each step
+// --markers, --setup, --fit-actor, --perform-frame, --perform-run, --export ...; a test's fixture). Each step
 // starts once the previous one has finished; a failed step (its message is in the log) ends the
 // script, so a missing file is reported and nothing after it pretends to work.
 #pragma once
@@ -57,6 +57,7 @@ struct StartupOptions {
   std::optional<SourceRequest> source;      // opened at start (--source)
   std::string markers;                      // a marker take, "synth", or "live" (the Track step's neutral)
   std::string setup_path;                   // a setup file (else --markers auto-suggests, accepts, fits)
+  bool fit_actor = false;                   // fit the rig to the take once mapped (FitActorRig, holds found)
   int perform_frame = -1;                   // >= 0: process the take and show this recorded frame
   bool perform_run = false;                 // stream the take through the worker to its end
   std::optional<StreamRequest> stream;      // open the OSC stream before the run (--stream)

@@ -2,6 +2,8 @@
 // range-of-motion take: either a tracked marker take (the marker CSV `facecap track` writes, with
 // the setup that maps it: perform/rom_take.h), or scans (the neutral mesh and a handful of held
 // expressions; the markers are where auto-suggest puts them on the neutral, as `facecap evaluate`).
+// The take runs on the session's operations (it fits the project's rig and setup); the scans hold
+// no project state (meshes in, a rig out) and call the fit directly.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +21,7 @@
 #include "facecap/perform/performance_pipeline.h"
 #include "facecap/perform/rom_take.h"
 #include "facecap/perform/setup_file.h"
-#include "facecap/session/marker_take.h"
+#include "facecap/session/session.h"
 #include "facecap/tracking/marker_layout.h"
 
 namespace facecap::app {
@@ -69,86 +71,48 @@ void PrintSummary(const ActorFitSummary& s, size_t holds, size_t markers) {
       s.muscles_fitted, holds, markers, s.initial_rms_mm, s.final_rms_mm, s.iterations, s.message.c_str());
 }
 
-// The face a setup names: its mesh (or the default face) and the rig it holds inline, unless that
-// rig came from an earlier actor fit (the fit starts again from the mesh's own rig), else its rig
-// file, else the mesh's default rig.
-std::unique_ptr<face::FaceModel> FaceForSetup(const SetupFile& setup, const std::string& setup_path) {
-  const std::string mesh_path = ResolveSetupPath(setup_path, setup.mesh_path);
-  const std::string rig_path = ResolveSetupPath(setup_path, setup.muscle_rig_path);
-  if (rig_path.empty() && !setup.muscle_rig.is_null() && setup.actor_fit.is_null()) {
-    Mesh mesh = mesh_path.empty() ? LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres}) : LoadMesh(mesh_path);
-    return std::make_unique<face::FaceModel>(
-        std::move(mesh), face::MuscleRigFromJsonText(setup.muscle_rig.dump(), setup_path + ": muscle_rig"));
-  }
-  return LoadFaceModel(mesh_path, rig_path);
-}
-
+// From a tracked take, on the session's operations (as the Perform view's Fit actor does):
+// LoadTake; the setup's face, pairs, neutral and RBF onto the take (LoadSetup, refit_actor: a rig
+// an earlier fit made is not started from), else the default face and Suggest; UseNeutralFrames;
+// FitRbf when no RBF fits these pairs; FitActorRig; SaveSetup.
 int RunFromTake(const Args& args) {
   const std::string take_path = args.Require("take");
   if (!args.Has("out") && !args.Has("save-setup")) throw Error("fit-rig: give --save-setup and/or --out");
-  SetupFile setup;
   const std::string setup_path = args.Get("setup");
-  if (!setup_path.empty()) setup = LoadSetup(setup_path);
-  const session::MarkerTake take = session::LoadMarkerTake(take_path);
-  const std::unique_ptr<face::FaceModel> face = FaceForSetup(setup, setup_path);
-  const Mesh& mesh = face->rest();
-
-  // The neutral (take order): the setup's for the markers it knows, else the take's.
-  std::vector<Eigen::Vector3d> neutral = take.neutral_in_head_mm;
-  const auto& setup_names = setup.correspondences.marker_names();
-  if (setup.neutral_in_head_mm.size() == setup_names.size())
-    for (size_t i = 0; i < take.names.size(); ++i) {
-      const auto it = std::find(setup_names.begin(), setup_names.end(), take.names[i]);
-      if (it != setup_names.end() && setup.neutral_in_head_mm[it - setup_names.begin()].allFinite())
-        neutral[i] = setup.neutral_in_head_mm[it - setup_names.begin()];
-    }
+  session::Session session;
+  session.log().SetEcho(false);  // the command prints its own messages
+  session.WaitOrThrow(session.LoadTake(take_path));
+  bool paired = false;
+  if (!setup_path.empty()) {
+    session::SetupLoadOptions load;
+    load.onto_loaded_markers = true;
+    load.refit_actor = true;
+    session.WaitOrThrow(session.LoadSetup(setup_path, load));
+    paired = session.mapping().correspondences.AssignedCount() > 0;
+  } else {
+    session.WaitOrThrow(session.LoadMeshAndRig("", ""));
+  }
   RomDescription rom;
   if (args.Has("neutral-frames")) {
     const auto ranges = ParseFrameRanges(args.Get("neutral-frames"), "--neutral-frames");
     if (ranges.size() != 1) throw Error("--neutral-frames: give one range (A-B)");
-    neutral = MeanPose(take.in_head_mm, take.frame_numbers, ranges[0]);
+    if (const session::Status st = session.UseNeutralFrames(ranges[0]); !st.ok) throw Error(st.message);
   }
   if (args.Has("holds")) rom.holds = ParseFrameRanges(args.Get("holds"), "--holds");
-
-  // Correspondences (take order): the setup's by name, else auto-suggested from the layout.
-  Correspondences corr(take.names);
-  if (setup.correspondences.AssignedCount() > 0) {
-    for (int i = 0; i < setup.correspondences.marker_count(); ++i) {
-      const auto v = setup.correspondences.VertexOf(i);
-      const auto it = std::find(take.names.begin(), take.names.end(), setup_names[i]);
-      if (v && it != take.names.end()) corr.Set(static_cast<int>(it - take.names.begin()), *v);
-    }
-    if (corr.AssignedCount() == 0)
-      throw Error(setup_path + ": no marker of its correspondences is in " + take_path + " (names differ?)");
-  } else {
-    const MarkerLayout layout = setup.marker_layout.is_null()
-                                    ? LoadDefaultTrackingLayout()
-                                    : MarkerLayoutFromJson(setup.marker_layout, setup_path + ": marker_layout");
-    const Mesh default_face = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
-    corr = SuggestFromLayout(layout, take.names, neutral, mesh, default_face, setup.mesh_path.empty()).correspondences;
+  if (!paired) {  // auto-suggested from the setup's layout, or the default one
+    session.WaitOrThrow(session.Suggest());
+    session.AcceptAllPairs();
   }
-  corr.CheckAgainstMesh(mesh.VertexCount(), "correspondences");
-  // The marker -> mesh map: the setup's when it was fitted for these pairs, else fitted on the neutral.
-  const bool setup_rbf = setup.rbf && setup.rbf->IsFitted() && !args.Has("neutral-frames") &&
-                         setup.correspondences.marker_names() == take.names;
-  const Rbf3d rbf = setup_rbf ? *setup.rbf : FitMarkerToMeshRbf(neutral, corr, mesh.positions_mm, setup.rbf_options);
-
-  const RomFit fit = FitRigToRomTake(*face, corr, rbf, take.names, take.in_head_mm, take.frame_numbers, neutral, rom,
-                                     FitOptions(args));
+  session.mapping().correspondences.CheckAgainstMesh(session.face().rest.VertexCount(), "correspondences");
+  if (!session.mapping().rbf) {
+    const RbfFitSummary fitted = session.FitRbf();
+    if (!fitted.converged) throw Error("fit-rig: the marker-to-mesh RBF: " + fitted.message);
+  }
+  session.WaitOrThrow(session.FitActorRig(rom, FitOptions(args)));
+  const RomFit& fit = *session.face().actor_fit_result;
   if (args.Has("out")) face::SaveMuscleRig(fit.rig, args.Get("out"));
-  if (args.Has("save-setup")) {
-    SetupFile out = setup;
-    out.mesh_path = ResolveSetupPath(setup_path, setup.mesh_path);
-    out.muscle_rig_path.clear();
-    out.muscle_rig = nlohmann::json::parse(face::MuscleRigToJsonText(fit.rig));
-    nlohmann::json record = fit.ToJson(take_path);
-    if (args.Has("neutral-frames")) record["neutral"] = args.Get("neutral-frames");
-    out.actor_fit = record;
-    out.correspondences = corr;
-    out.neutral_in_head_mm = neutral;
-    out.rbf = rbf;
-    SaveSetup(out, args.Get("save-setup"));
-  }
+  if (args.Has("save-setup"))
+    if (const session::Status st = session.SaveSetup(args.Get("save-setup")); !st.ok) throw Error(st.message);
   for (const auto& h : fit.holds) std::printf("hold %s\n", h.ToString().c_str());
   PrintSummary(fit.summary, fit.holds.size(), fit.markers.size());
   return 0;

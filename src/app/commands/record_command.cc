@@ -1,5 +1,6 @@
-// `facecap record`: records a take from a live or file source through a CaptureSession (the same
-// path the studio's Record button takes), printing fps, drops and skew once a second.
+// `facecap record`: records a take from a live or file source through the session (OpenSource
+// with `record_from_start`, then StopRecording: the source and writer the studio's Capture step
+// records with), printing fps, drops and skew once a second.
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -9,8 +10,8 @@
 
 #include "app/command.h"
 #include "facecap/capture/capture_session.h"
-#include "facecap/capture/source_spec.h"
 #include "facecap/core/error.h"
+#include "facecap/session/session.h"
 
 namespace facecap::app {
 namespace {
@@ -18,7 +19,8 @@ namespace {
 const char* kUsage =
     "facecap record --source SPEC --out DIR [--seconds S] [--width W --height H --rate HZ]\n"
     "  SPEC: uvc:L,R (V4L2 device numbers) | dc1394[:GUIDL,GUIDR] | files:L,R (videos or image\n"
-    "        patterns like left/%04d.png or 'left/*.png') | take:DIR\n"
+    "        patterns like left/%04d.png or 'left/*.png') | take:DIR | synth[:SEED] (the virtual\n"
+    "        subject, 300 frames, its true rig in take.json)\n"
     "  Records until S seconds have passed (default: until the source ends or Ctrl-C).\n"
     "  Live sources never block: a full writer queue drops frames, which are counted.\n"
     "  --format bmp|png    frame files: raw BMP (lossless, fastest; the default for cameras) or PNG\n"
@@ -33,13 +35,14 @@ int Run(const std::vector<std::string>& argv) {
   const std::string out = args.Require("out");
   const double seconds = args.GetDouble("seconds", 0.0, 0.0, 7 * 86400.0);
   if (seconds < 0) throw Error("--seconds must be >= 0");
-  SourceSpecOptions options;
-  options.width_px = args.GetInt("width", options.width_px, 16, 16384);
-  options.height_px = args.GetInt("height", options.height_px, 16, 16384);
-  options.rate_hz = args.GetDouble("rate", options.rate_hz, 0.01, 10000.0);
-  const bool live = spec.rfind("uvc", 0) == 0 || spec.rfind("dc1394", 0) == 0;
+  session::SourceRequest request = session::ParseSourceRequest(spec);
+  request.width_px = args.GetInt("width", request.width_px, 16, 16384);
+  request.height_px = args.GetInt("height", request.height_px, 16, 16384);
+  request.rate_hz = args.GetDouble("rate", request.rate_hz, 0.01, 10000.0);
+  request.loop = false;           // a finite source is recorded once, to its end
+  request.recorded_rate = false;  // as fast as the writer takes it
+  const bool live = request.choice == session::SourceChoice::kDevices;
 
-  CaptureSession session(MakeSourceFromSpec(spec, options));
   TakeWriterOptions writer_options{out};
   writer_options.block_when_full = !live;  // files can wait for the disk; cameras cannot
   writer_options.queue_capacity = 32;
@@ -47,10 +50,13 @@ int Run(const std::vector<std::string>& argv) {
   writer_options.image_format = args.Get("format", live ? "bmp" : "png");
   if (writer_options.image_format != "png" && writer_options.image_format != "bmp")
     throw Error("--format must be png or bmp, not '" + writer_options.image_format + "'");
-  session.RecordFromStart(writer_options);
-  session.Start();
-  while (session.Stats().state == SessionState::kOpening) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  SessionStats stats = session.Stats();
+  request.record_from_start = writer_options;
+  session::Session session;
+  session.log().SetEcho(false);  // the command prints its own messages
+  session.WaitOrThrow(session.OpenSource(request));
+  CaptureSession& capture = *session.capture();
+  while (capture.Stats().state == SessionState::kOpening) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  SessionStats stats = capture.Stats();
   if (stats.state == SessionState::kError) throw Error("source " + spec + ": " + stats.message);
   g_interrupted = false;
   const auto previous = std::signal(SIGINT, OnSigint);
@@ -58,7 +64,7 @@ int Run(const std::vector<std::string>& argv) {
   auto last_print = t0;
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    stats = session.Stats();
+    stats = capture.Stats();
     const auto now = std::chrono::steady_clock::now();
     const double elapsed = std::chrono::duration<double>(now - t0).count();
     if (now - last_print >= std::chrono::seconds(1)) {
@@ -73,9 +79,9 @@ int Run(const std::vector<std::string>& argv) {
     if (seconds > 0 && elapsed >= seconds) break;
   }
   const TakeWriterStats written = session.StopRecording();
-  session.Stop();
+  capture.Stop();
   std::signal(SIGINT, previous);
-  stats = session.Stats();
+  stats = capture.Stats();
   std::cout << "recorded " << written.frames_written << " frames to " << out << " (" << written.frames_dropped
             << " dropped by the writer, " << stats.source_dropped << " unpaired by the source, max |skew| "
             << stats.max_abs_skew_ms << " ms)\n";

@@ -129,11 +129,13 @@ void DrawSourceChooser(Studio& studio) {
           "Exposure, focus and white balance are locked\n(manual) at open; refusals show in the status.");
       break;
     }
-    case SourceChoice::kTake:
+    case SourceChoice::kTake: {
       ImGui::SetNextItemWidth(-1);
       ImGui::InputTextWithHint("##take", "take folder (holds take.json)", &r.take_dir);
-      if (!s.last_take_dir.empty() && ImGui::SmallButton("Use the last recorded take")) r.take_dir = s.last_take_dir;
+      const std::string& last_take = studio.session.source().last_take_dir;
+      if (!last_take.empty() && ImGui::SmallButton("Use the last recorded take")) r.take_dir = last_take;
       break;
+    }
     case SourceChoice::kFiles:
       ImGui::SetNextItemWidth(-1);
       ImGui::InputTextWithHint("##left", "left: video, or left/%04d.png", &r.left_path);
@@ -277,17 +279,7 @@ void DrawRecording(Studio& studio) {
     ImGui::BeginDisabled(!can_record);
     ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.55f, 0.16f, 0.16f, 1.f));
     ImGui::PushStyleColor(ImGuiCol_ButtonHovered, ImVec4(0.72f, 0.22f, 0.2f, 1.f));
-    if (ImGui::Button("Record", ImVec2(120, 0))) {
-      try {
-        TakeWriterOptions options{s.record_dir};
-        TakeMetadata meta;
-        meta.rig = studio.session.rig().rig ? studio.session.rig().rig : studio.session.source().truth_rig;
-        studio.session.capture()->StartRecording(options, meta);
-        studio.log.Info("recording to " + s.record_dir);
-      } catch (const std::exception& e) {
-        studio.log.Error(std::string("cannot record: ") + e.what());
-      }
-    }
+    if (ImGui::Button("Record", ImVec2(120, 0))) studio.session.StartRecording(TakeWriterOptions{s.record_dir});
     ImGui::PopStyleColor(2);
     ImGui::EndDisabled();
     if (!can_record) {
@@ -296,11 +288,7 @@ void DrawRecording(Studio& studio) {
     }
   } else {
     if (ImGui::Button("Stop recording", ImVec2(120, 0))) {
-      s.last_take = studio.session.capture()->StopRecording();
-      s.last_take_dir = s.record_dir;
-      studio.log.Info("take " + s.record_dir + ": " + std::to_string(s.last_take.frames_written) + " frames, " +
-                      Bytes(s.last_take.bytes_written) + ", " + std::to_string(s.last_take.frames_dropped) +
-                      " dropped");
+      studio.session.StopRecording();
       s.record_dir = DefaultTakeDir();
     }
     ImGui::SameLine();
@@ -308,8 +296,9 @@ void DrawRecording(Studio& studio) {
     StatusDot(std::fmod(t, 1.f) < 0.6f ? kBad : ImVec4(0.4f, 0.15f, 0.15f, 1.f),
               "REC " + Duration(st.recording_seconds));
   }
-  const TakeWriterStats& w = st.recording ? st.writer : s.last_take;
-  if (st.recording || !s.last_take_dir.empty()) {
+  const session::SourcePart& source = studio.session.source();
+  const TakeWriterStats& w = st.recording ? st.writer : source.last_take;
+  if (st.recording || !source.last_take_dir.empty()) {
     LabelValue("Written", std::to_string(w.frames_written) + " frames, " + Bytes(w.bytes_written));
     const ImVec4 c = w.frames_dropped > 0 ? kWarn : ImVec4(1, 1, 1, 1);
     LabelValue(
@@ -322,12 +311,12 @@ void DrawRecording(Studio& studio) {
       ImGui::TextColored(kBad, "%s", w.error.c_str());
       ImGui::PopTextWrapPos();
     }
-    if (!st.recording && !s.last_take_dir.empty()) {
-      ImGui::TextDisabled("Last take: %s", s.last_take_dir.c_str());
+    if (!st.recording && !source.last_take_dir.empty()) {
+      ImGui::TextDisabled("Last take: %s", source.last_take_dir.c_str());
       if (ImGui::SmallButton("Play it back")) {
         SourceRequest r = s.request;
         r.choice = SourceChoice::kTake;
-        r.take_dir = s.last_take_dir;
+        r.take_dir = source.last_take_dir;
         s.request = r;
         SubmitOpenSource(studio, r);
       }
@@ -337,24 +326,11 @@ void DrawRecording(Studio& studio) {
 
 }  // namespace
 
-// A take being recorded is finished before its source goes.
-void StopRecording(Studio& studio) {
-  CaptureStepState& s = studio.capture;
-  if (!studio.session.capture() || !studio.session.capture()->Stats().recording) return;
-  s.last_take = studio.session.capture()->StopRecording();
-  s.last_take_dir = s.record_dir;
-  s.record_dir.clear();
-}
-
 void SubmitOpenSource(Studio& studio, const SourceRequest& request) {
-  StopRecording(studio);
   studio.capture.open_job = studio.session.OpenSource(request);
 }
 
-void CloseSource(Studio& studio) {
-  StopRecording(studio);
-  studio.session.CloseSource();
-}
+void CloseSource(Studio& studio) { studio.session.CloseSource(); }
 
 void DrawCaptureStep(Studio& studio) {
   ImGui::TextColored(kHeading, "Source");
@@ -367,6 +343,8 @@ void DrawCaptureStep(Studio& studio) {
 
 void TickCaptureStep(Studio& studio) {
   CaptureStepState& s = studio.capture;
+  // A take finished (also by the session, when another source opened): the next one goes elsewhere.
+  if (!s.record_dir.empty() && s.record_dir == studio.session.source().last_take_dir) s.record_dir.clear();
   if (s.source_revision != studio.session.source().revision) {  // another source (or none)
     s.source_revision = studio.session.source().revision;
     s.paused = false;

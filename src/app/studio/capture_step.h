@@ -41,14 +41,12 @@ struct CaptureStepState {
   int64_t stop_at_frame = -1;     // paused seek: stop once this frame has arrived
   SessionStats stats;             // refreshed every frame
   std::deque<float> fps_history;  // for the sparkline
-  std::string record_dir;         // where the next take goes
-  std::string last_take_dir;
-  TakeWriterStats last_take;
+  std::string record_dir;         // where the next take goes (the take itself is the session's source())
 };
 
-// Opens the source of `request` (Session::OpenSource); a take being recorded is finished first.
+// Opens the source of `request` (Session::OpenSource, which finishes a take being recorded first).
 void SubmitOpenSource(Studio& studio, const SourceRequest& request);
-// Finishes a take being recorded, then closes the session's source.
+// Closes the session's source (Session::CloseSource finishes a take being recorded first).
 void CloseSource(Studio& studio);
 
 // Draws the step's panel in the workflow column; called only while the step is shown.

@@ -8,6 +8,8 @@
 
 #include "app/studio/studio_state.h"
 #include "app/studio/widgets.h"
+#include "facecap/core/error.h"
+#include "facecap/perform/rom_take.h"
 
 namespace facecap::app {
 namespace {
@@ -181,6 +183,111 @@ void DrawStream(Studio& studio) {
                         session.character().character->target_names.size());
   if (!st.last_error.empty()) ImGui::TextColored(kBad, "send: %s", st.last_error.c_str());
   if (s.on() && !session.run().running) ImGui::TextDisabled("Run to stream the performed frames");
+}
+
+// The per-actor rig calibration (issue 12): the Map step's take as a range-of-motion take, its
+// holds found or typed, fitted on a worker; the residual over the holds before and after.
+void StartActorFit(Studio& studio) {
+  PerformStepState& p = studio.perform;
+  session::Session& session = studio.session;
+  p.fit_error.clear();
+  perform::RomDescription rom;
+  perform::ActorFitOptions options;
+  options.outer_iterations = p.fit_iterations;
+  options.max_shift_mm = p.fit_max_shift_mm;
+  try {
+    if (p.fit_holds[0] != '\0') rom.holds = perform::ParseFrameRanges(p.fit_holds, "holds");
+    if (p.fit_neutral[0] != '\0') {
+      const auto ranges = perform::ParseFrameRanges(p.fit_neutral, "neutral");
+      if (ranges.size() != 1) throw Error("neutral: give one range (A-B)");
+      if (const session::Status st = session.UseNeutralFrames(ranges[0]); !st.ok) throw Error(st.message);
+      session.FitRbf();  // on the new neutral
+    }
+  } catch (const std::exception& e) {
+    p.fit_error = e.what();
+    return;
+  }
+  session.FitActorRig(rom, options);
+}
+
+void DrawActorFitResult(const session::FacePart& face) {
+  if (!face.model || face.model != face.actor_fit_model || !face.actor_fit.is_object()) return;
+  const nlohmann::json& fit = face.actor_fit;
+  const double before = fit.value("initial_rms_mm", 0.0), after = fit.value("final_rms_mm", 0.0);
+  const ImVec4 colour = after < before ? kGood : kWarn;
+  LabelValue("IK residual", Format("%.3f -> %.3f mm RMS", before, after), 130.f, &colour);
+  Tip("The IK's marker residual over the held expressions, with the rig before the fit and with the fitted rig");
+  const size_t holds = fit.contains("holds") ? fit["holds"].size() : 0;
+  const size_t markers = fit.contains("markers") ? fit["markers"].size() : 0;
+  ImGui::TextDisabled("%d muscles fitted to %zu holds, %zu markers", fit.value("muscles_fitted", 0), holds, markers);
+  if (holds > 0) {
+    std::string list;
+    for (const auto& h : fit["holds"]) list += (list.empty() ? "" : ", ") + h.get<std::string>();
+    ImGui::PushTextWrapPos(0.f);
+    ImGui::TextDisabled("holds: %s", list.c_str());
+    ImGui::PopTextWrapPos();
+  }
+  ImGui::PushTextWrapPos(0.f);
+  ImGui::TextDisabled(face.rig_edited ? "Unsaved: the Map step's Save setup keeps the fitted rig and this record"
+                                      : "From the setup loaded");
+  ImGui::PopTextWrapPos();
+}
+
+void DrawActorFit(Studio& studio) {
+  PerformStepState& p = studio.perform;
+  session::Session& session = studio.session;
+  const session::FacePart& face = session.face();
+  const session::MappingPart& m = session.mapping();
+  const session::JobHandle& job = face.actor_fit_job;
+  if (job.valid() && !job.SameJob(p.fit_opened_for)) {  // a fit started (here or by the start-up script)
+    ImGui::SetNextItemOpen(true);
+    p.fit_opened_for = job;
+  }
+  if (!ImGui::CollapsingHeader("Actor fit (range of motion)")) return;
+  Tip("Fit each muscle's attachment, zone and fall-off to this actor's held expressions, so the IK reproduces "
+      "their markers (issue 12). The take: the Map step's, tracked while the actor holds a neutral and a handful "
+      "of expressions.");
+  const bool take = m.source == MarkerSource::kTake && m.take;
+  if (take)
+    ImGui::TextDisabled("take: %s, %d frames", fs::path(m.take->source).filename().string().c_str(),
+                        m.take->frame_count());
+  else
+    ImGui::TextDisabled("Load the actor's range-of-motion take in the Map step");
+  const bool running = job.running();
+  {
+    Disabled off(running);
+    ImGui::SetNextItemWidth(-1);
+    ImGui::InputTextWithHint("##fit_holds", "holds: found, or 40-60,smile:90-110", p.fit_holds, sizeof(p.fit_holds));
+    Tip("The held expressions as frame ranges of the take; empty: runs of still frames away from the neutral");
+    ImGui::SetNextItemWidth(-1);
+    ImGui::InputTextWithHint("##fit_neutral", "neutral: the mapping's, or frames A-B", p.fit_neutral,
+                             sizeof(p.fit_neutral));
+    Tip("The frames the actor holds the neutral; the RBF is fitted again on it");
+    ImGui::SetNextItemWidth(-80);
+    ImGui::SliderInt("Iterations", &p.fit_iterations, 1, 20);
+    Tip("IK / rig alternations");
+    ImGui::SetNextItemWidth(-80);
+    ImGui::SliderFloat("Max shift", &p.fit_max_shift_mm, 0.f, 20.f, "%.1f mm");
+    Tip("The bound on each attachment point's move on the mesh");
+  }
+  {
+    Disabled off(!take || !face.model || !m.Ready() || running || session.run().running);
+    if (ImGui::Button(running ? "Fitting..." : "Fit rig to actor")) StartActorFit(studio);
+  }
+  if (running) {
+    ImGui::SameLine();
+    if (ImGui::SmallButton("Cancel")) job.Cancel();
+    const char* spinner = "|/-\\";
+    ImGui::TextDisabled("%s  %c", job.stage().c_str(), spinner[static_cast<int>(ImGui::GetTime() * 8) % 4]);
+  } else if (job.failed()) {
+    ImGui::PushTextWrapPos(0.f);
+    ImGui::TextColored(kBad, "%s", job.message().c_str());
+    ImGui::PopTextWrapPos();
+  } else if (job.cancelled()) {
+    ImGui::TextDisabled("Cancelled: the rig is as it was");
+  }
+  if (!p.fit_error.empty()) ImGui::TextColored(kBad, "%s", p.fit_error.c_str());
+  DrawActorFitResult(face);
 }
 
 void DrawTimeline(Studio& studio) {
@@ -402,6 +509,7 @@ void DrawPerformStep(Studio& studio) {
     Tip("Perform every frame of the take as fast as possible into a new recording");
   }
   DrawStats(studio);
+  DrawActorFit(studio);
   DrawStream(studio);
   if (running && (session.run().options.loop != p.loop || session.run().options.speed != p.speed)) {
     session::RunOptions options = session.run().options;

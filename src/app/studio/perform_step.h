@@ -2,9 +2,11 @@
 // face, run by the session (Session::StartRun, ProcessTake), fed by the Track step live or by the
 // Map step's marker take played as a virtual camera at its own rate. Shows fps, dropped frames and
 // latency; plays back and scrubs the recording on a timeline; plots contraction curves; shows the
-// estimated expression and the per-marker IK residual.
+// estimated expression and the per-marker IK residual. Fits the rig to the actor from the Map
+// step's range-of-motion take (Session::FitActorRig, issue 12).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "facecap/session/jobs.h"
@@ -32,6 +34,13 @@ struct PerformStepState {
   char stream_host[128] = "127.0.0.1";
   int stream_port = 39539;
   stream::StreamFormat stream_format = stream::StreamFormat::kVmc;
+  // The actor fit (Session::FitActorRig; its job and result are the session's face()).
+  char fit_holds[160] = "";   // "" = found in the take
+  char fit_neutral[32] = "";  // "" = the mapping's neutral
+  int fit_iterations = 4;
+  float fit_max_shift_mm = 6.f;
+  std::string fit_error;              // the ranges typed could not be read
+  session::JobHandle fit_opened_for;  // the fit whose section was opened for it
 };
 
 void DrawPerformStep(Studio& studio);

@@ -98,6 +98,7 @@ session::StartupOptions ScriptOptions(const StudioOptions& options, Studio* stud
   if (options.markers != "synth" && options.markers != "live") studio->map.take_path_field = options.markers;
   o.setup_path = options.setup_path;
   if (!options.setup_path.empty()) studio->map.setup_path_field = options.setup_path;
+  o.fit_actor = options.fit_actor;
   o.perform_frame = options.perform_frame;
   o.perform_run = options.perform_run;
   if (!options.stream_url.empty()) {
@@ -150,6 +151,8 @@ StudioOptions ParseStudioOptions(const std::vector<std::string>& args) {
       o.export_folder = value();
     else if (a == "--perform-run")
       o.perform_run = true;
+    else if (a == "--fit-actor")
+      o.fit_actor = true;
     else if (a == "--stream")
       o.stream_url = value();
     else if (a == "--stream-format")

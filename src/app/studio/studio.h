@@ -21,6 +21,7 @@ struct StudioOptions {
                                 // Perform; auto-suggest + RBF fit once the markers are there
   std::string setup_path;       // a setup file to load at start (Map step)
   std::string export_folder;    // non-empty: export all (curves, .glb, markers) there once performed
+  bool fit_actor = false;       // fit the rig to the marker take (range of motion) once it is mapped
   int perform_frame = -1;       // >= 0: perform the take at start and show this recorded frame
   bool perform_run = false;     // press Run in the Perform step at start (stream the take live)
   std::string stream_url;       // --stream osc://HOST:PORT: the Perform step's Stream on at start
@@ -29,7 +30,7 @@ struct StudioOptions {
 
 // Parses the studio's own options (--mesh, --screenshot, --frames, --size WxH, --step, --expression,
 // --source SPEC, --seconds S (or --min-seconds S), --calibrate-demo, --track-mask MODE,
-// --markers FILE|synth, --setup FILE, --perform-frame N, --perform-run, --export DIR).
+// --markers FILE|synth, --setup FILE, --fit-actor, --perform-frame N, --perform-run, --export DIR).
 // Throws facecap::Error for an unknown option or a malformed value.
 StudioOptions ParseStudioOptions(const std::vector<std::string>& args);
 
