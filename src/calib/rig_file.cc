@@ -45,7 +45,8 @@ cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const std
     throw Error(path + ": '" + key + "' (" + what + ") is not a matrix");
   }
   if (m.empty()) throw Error(path + ": '" + key + "' (" + what + ") is not a matrix");
-  if (m.total() == static_cast<size_t>(rows * cols) && (m.rows == 1 || m.cols == 1) && (rows == 1 || cols == 1))
+  if (m.total() == static_cast<size_t>(rows) * static_cast<size_t>(cols) && (m.rows == 1 || m.cols == 1) &&
+      (rows == 1 || cols == 1))
     m = m.reshape(1, rows);
   if (m.rows != rows || m.cols != cols)
     throw Error(path + ": '" + key + "' (" + what + ") must be " + std::to_string(rows) + "x" + std::to_string(cols) +

@@ -38,7 +38,7 @@ bool SheetFullyVisible(const CameraIntrinsics& cam, const Rigid3d& camera_from_t
   const Eigen::Vector3d normal = camera_from_target.R.col(2);
   if (normal.dot(camera_from_target.t_mm) <= 0) return false;
   for (int k = 0; k <= 8; ++k) {  // corners and edge midpoints (distortion bends the edges)
-    const double fx = (k % 3) / 2.0, fy = (k / 3) / 2.0;
+    const double fx = (k % 3) / 2.0, fy = static_cast<double>(k / 3) / 2.0;  // rows 0, 1, 2
     const Eigen::Vector3d p(t.sheet_origin_mm.x() + fx * t.width_mm, t.sheet_origin_mm.y() + fy * t.height_mm, 0);
     const auto q = cam.Project(camera_from_target * p);
     if (!q || q->x() < margin || q->y() < margin || q->x() > cam.width_px - 1 - margin ||

@@ -174,7 +174,7 @@ TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor&
       A.row(i) << d[i].y() * q.x(), d[i].y() * q.y(), d[i].y(), -d[i].x() * q.x(), -d[i].x() * q.y(), -d[i].x();
     }
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-    const Eigen::VectorXd s = svd.singularValues();
+    const Eigen::VectorXd& s = svd.singularValues();
     if (s[4] < 1e-10 * s[0]) throw Error("Tsai: the coplanar linear stage is rank deficient (degenerate point layout)");
     Eigen::VectorXd v = svd.matrixV().col(5);  // (r1 r2 Tx r4 r5 Ty) up to scale
     // Scale from the orthonormality of the 2x2 block (Tsai eq. 11 in homogeneous form).
@@ -243,7 +243,7 @@ TsaiResult CalibrateTsai(const std::vector<TsaiPoint>& points, const TsaiSensor&
           -d[i].x() * q.z(), -d[i].x();
     }
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-    const Eigen::VectorXd s = svd.singularValues();
+    const Eigen::VectorXd& s = svd.singularValues();
     if (s[6] < 1e-10 * s[0])
       throw Error("Tsai: the non-coplanar linear stage is rank deficient (degenerate point layout)");
     Eigen::VectorXd v = svd.matrixV().col(7);  // (sx r1, sx r2, sx r3, sx Tx, r4, r5, r6, Ty)

@@ -84,7 +84,7 @@ ViewVerdict ViewCollector::Evaluate(const cv::Mat& left, const cv::Mat& right, c
 
 ViewVerdict ViewCollector::Offer(const cv::Mat& left, const cv::Mat& right, const TargetDetection& dl,
                                  const TargetDetection& dr, const std::string& name) {
-  const ViewVerdict v = Evaluate(left, right, dl, dr);
+  ViewVerdict v = Evaluate(left, right, dl, dr);
   if (v.accepted) {
     views_.push_back({name.empty() ? "view " + std::to_string(views_.size()) : name, dl, dr});
     Recount();

@@ -178,7 +178,7 @@ TakeWriterStats CaptureSession::StopRecording() {
     std::lock_guard<std::mutex> lock(mutex_);
     return stats_.writer;
   }
-  const TakeWriterStats final_stats = writer->Close();
+  TakeWriterStats final_stats = writer->Close();
   std::lock_guard<std::mutex> lock(mutex_);
   stats_.writer = final_stats;
   return final_stats;

@@ -28,7 +28,7 @@ ClockedSource::ClockedSource(std::vector<StereoFrame> frames, ClockedSourceOptio
   pairs_.Reset(0.5 / options_.rate_hz, options_.max_waiting_pairs);
 }
 
-ClockedSource::~ClockedSource() { Stop(); }
+ClockedSource::~ClockedSource() { ClockedSource::Stop(); }  // this class's own (no dispatch in a destructor)
 
 SourceStatus ClockedSource::Open() {
   open_ = true;

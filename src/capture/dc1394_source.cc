@@ -76,7 +76,7 @@ Dc1394StereoSource::Dc1394StereoSource(Dc1394Options options) : options_(std::mo
 Dc1394StereoSource::~Dc1394StereoSource() { Close(); }
 
 void Dc1394StereoSource::Close() {
-  Stop();
+  Dc1394StereoSource::Stop();  // this class's own: Close runs in the destructor too
   handles_.reset();
 }
 

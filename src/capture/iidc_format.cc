@@ -33,7 +33,7 @@ size_t IidcFrameBytes(int w, int h, IidcColorCoding c) {
     case IidcColorCoding::kMono8: return n;
     case IidcColorCoding::kYuv411: return n * 3 / 2;
     case IidcColorCoding::kYuv422: return n * 2;
-    case IidcColorCoding::kYuv444: return n * 3;
+    case IidcColorCoding::kYuv444:
     case IidcColorCoding::kRgb8: return n * 3;
   }
   return 0;

@@ -45,7 +45,7 @@ std::vector<UvcDevice> ListUvcDevices() {
 
 UvcStereoSource::UvcStereoSource(UvcOptions options) : options_(std::move(options)) { options_.Check(); }
 
-UvcStereoSource::~UvcStereoSource() { Stop(); }
+UvcStereoSource::~UvcStereoSource() { UvcStereoSource::Stop(); }  // this class's own (no dispatch in a destructor)
 
 SourceStatus UvcStereoSource::Open() {
   refused_.clear();

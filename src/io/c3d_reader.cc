@@ -83,8 +83,9 @@ C3dFile ReadC3d(const std::string& path) {
   std::vector<Pending> pending;
   size_t pos = pstart + 4;
   while (pos + 2 <= pend) {
-    const int name_len = std::abs(static_cast<int8_t>(bytes[pos]));
-    const int id = static_cast<int8_t>(bytes[pos + 1]);
+    // C3D stores these bytes signed (a negative length: a locked parameter; a negative id: a group).
+    const int name_len = std::abs(static_cast<int8_t>(bytes[pos]));  // NOLINT(bugprone-signed-char-misuse)
+    const int id = static_cast<int8_t>(bytes[pos + 1]);              // NOLINT(bugprone-signed-char-misuse)
     if (name_len == 0) break;
     if (pos + 4 + name_len > pend) fail("parameter name runs past the section");
     const std::string name(bytes.begin() + pos + 2, bytes.begin() + pos + 2 + name_len);
@@ -96,7 +97,7 @@ C3dFile ReadC3d(const std::string& path) {
     } else {
       C3dParameter p;
       if (q + 2 > pend) fail("parameter '" + name + "' runs past the section");
-      p.type = static_cast<int8_t>(bytes[q++]);
+      p.type = static_cast<int8_t>(bytes[q++]);  // NOLINT(bugprone-signed-char-misuse): -1 = char, signed
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) fail("parameter '" + name + "' has bad type");
       const int nd = bytes[q++];
       if (q + nd > pend) fail("parameter '" + name + "' dimensions run past the section");

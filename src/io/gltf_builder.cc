@@ -56,7 +56,8 @@ void Bounds(const std::vector<float>& xyz, bool include_zero, std::vector<double
 // A sparse VEC3 accessor of `count` elements (zero but for index_count rows given by indices_view)
 // whose values view holds those rows in `component_type`.
 int AddSparseVec3Accessor(tinygltf::Model* model, size_t count, int indices_view, size_t index_count, int values_view,
-                          int component_type, bool normalized, std::vector<double> mn, std::vector<double> mx) {
+                          int component_type, bool normalized, const std::vector<double>& mn,
+                          const std::vector<double>& mx) {
   const int a = AddAccessor(model, -1, component_type, TINYGLTF_TYPE_VEC3, count, mn, mx);
   auto& acc = model->accessors[a];
   acc.normalized = normalized;

@@ -30,7 +30,7 @@ void WriteTrc(const std::string& path, const MarkerTrajectories& t) {
   for (int m = 1; m <= n; ++m) out << "\tX" << m << "\tY" << m << "\tZ" << m;
   out << "\n\n";
   for (int f = 0; f < frames; ++f) {
-    std::snprintf(buf, sizeof buf, "%lld\t%.6f", static_cast<long long>(t.first_frame + f), f / t.rate_hz);
+    std::snprintf(buf, sizeof buf, "%lld\t%.6f", static_cast<long long>(t.first_frame) + f, f / t.rate_hz);
     out << buf;
     for (const auto& s : t.frames[f]) {
       if (!s.position_mm) {

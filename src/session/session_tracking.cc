@@ -297,8 +297,10 @@ JobHandle Session::TrackTake(std::shared_ptr<StereoSource> source, double fallba
       if (f.template_initialised && out->first_initialised < 0) out->first_initialised = f.index;
       for (const std::string& w : f.warnings)
         if (out->warnings.size() < 20) out->warnings.emplace_back(f.index, w);
-      f.left_candidates.clear();
-      f.right_candidates.clear();
+      if (!out->keep_candidates) {
+        f.left_candidates.clear();
+        f.right_candidates.clear();
+      }
       out->frames.push_back(std::move(f));
       if (expected > 0) context.progress = std::min(0.95f, static_cast<float>(out->frames.size()) / expected);
     }
@@ -306,6 +308,7 @@ JobHandle Session::TrackTake(std::shared_ptr<StereoSource> source, double fallba
     // A recorded take: zero-phase smoothing over the whole take (head frame).
     if (smooth) SmoothTakeZeroPhase(&out->frames, half_window);
     out->stats = tracker->stats();
+    if (tracker->neutral().ready()) out->neutral_in_head_mm = tracker->neutral().neutral_in_head();
   });
 }
 

@@ -183,7 +183,7 @@ SourceRequest ParseSourceRequest(const std::string& spec) {
     r.device_spec = spec;
   } else {
     throw Error("--source '" + spec +
-                "': expected synth[:SEED], synth-occluded[:SEED], synth-target[:TARGET], "
+                "': unknown source; expected synth[:SEED], synth-occluded[:SEED], synth-target[:TARGET], "
                 "take:DIR, files:L,R, uvc:L,R or dc1394[:GUIDL,GUIDR]");
   }
   return r;

@@ -59,10 +59,12 @@ struct TrackerInputs {
 
 // A recorded take tracked frame by frame (none dropped), as `facecap track` writes it.
 struct TrackedTake {
-  std::vector<TrackedFrame> frames;  // the candidates are dropped (memory)
-  std::vector<MarkerStats> stats;    // per marker, since the template was initialised
-  int64_t first_initialised = -1;    // the frame the template was initialised at; -1: never
-  double rate_hz = 0;                // the source's rate, else the fallback asked for
+  bool keep_candidates = false;                     // set before TrackTake: keep each frame's detections (diagnostics)
+  std::vector<TrackedFrame> frames;                 // the candidates are dropped (memory) unless keep_candidates
+  std::vector<MarkerStats> stats;                   // per marker, since the template was initialised
+  int64_t first_initialised = -1;                   // the frame the template was initialised at; -1: never
+  double rate_hz = 0;                               // the source's rate, else the fallback asked for
+  std::vector<Eigen::Vector3d> neutral_in_head_mm;  // the tracker's neutral reference; empty: never completed
   // The tracker's first 20 warnings, with their frames (also when the take failed part way).
   std::vector<std::pair<int64_t, std::string>> warnings;
 };

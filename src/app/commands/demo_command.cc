@@ -15,6 +15,7 @@
 #include "facecap/calib/target_detector.h"
 #include "facecap/capture/calibration_views.h"
 #include "facecap/capture/marker_layout.h"
+#include "facecap/capture/playback_source.h"
 #include "facecap/capture/synthetic_subject.h"
 #include "facecap/core/assets.h"
 #include "facecap/core/error.h"
@@ -53,6 +54,39 @@ const char* kUsage =
     "  --verbose            one line per frame on stderr (markers, IK residual, vertex error)\n"
     "  --json               print one JSON object: marker_error_mm, ik_residual_mm, vertex_rms_mm,\n"
     "                       head_rotation_error_deg, contraction_rmse, calibration, stage_ms {...}\n";
+
+// The rendered take as a finite source (frames already in memory, with their truth beside them).
+class RenderedTake : public PlaybackSource {
+ public:
+  explicit RenderedTake(std::shared_ptr<const std::vector<SyntheticFrame>> frames)
+      : PlaybackSource({}), frames_(std::move(frames)) {}
+  SourceStatus Open() override {
+    MarkOpen();
+    return SourceStatus::Ok();
+  }
+  SourceInfo Info() const override {
+    SourceInfo info;
+    info.kind = SourceKind::kSynthetic;
+    info.description = "the demo's rendered take";
+    info.frame_count = FrameCount();
+    if (!frames_->empty()) {
+      info.width_px = frames_->front().frame.left.cols;
+      info.height_px = frames_->front().frame.left.rows;
+    }
+    return info;
+  }
+
+ protected:
+  int64_t FrameCount() const override { return static_cast<int64_t>(frames_->size()); }
+  SourceStatus LoadFrame(int64_t index, StereoFrame* frame) override {
+    *frame = (*frames_)[index].frame;
+    return SourceStatus::Ok();
+  }
+  double FrameTimeS(int64_t index) const override { return (*frames_)[index].frame.left_time_s; }
+
+ private:
+  std::shared_ptr<const std::vector<SyntheticFrame>> frames_;
+};
 
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
@@ -110,13 +144,17 @@ int Run(const std::vector<std::string>& argv) {
   // The subject: the default face with the paper's rig (17 muscles + jaw: the 12 markers determine
   // its DOFs, so the demo can check the recovered contractions and expressions), the default
   // markers, a known performance.
+  // As `facecap face` and the studio's Face step load a face: the session's LoadMeshAndRig.
   auto t0 = Clock::now();
-  const std::unique_ptr<face::FaceModel> face_model = perform::LoadFaceModel("", perform::PaperRigPath());
+  session::Session session;
+  session.log().SetEcho(false);  // the command prints its own messages
+  session.WaitOrThrow(session.LoadMeshAndRig("", perform::PaperRigPath()));
+  const std::shared_ptr<const face::FaceModel> face_model = session.face().model;
   std::vector<MarkerSpec> marker_specs = LoadMarkerLayout(perform::DefaultLayoutPath());
   SnapMarkersToMesh(face_model->rest(), &marker_specs);
   Performance performance;
   performance.model = face_model.get();
-  performance.expressions = face::LoadExpressions(AssetPath("expressions/universal.json"));
+  performance.expressions = session.face().expressions;  // assets/expressions/universal.json
   performance.neutral = neutral_frames;
   performance.frames = frames;
   SyntheticOptions synth;
@@ -154,8 +192,6 @@ int Run(const std::vector<std::string>& argv) {
   for (size_t i = 0; i < views.size(); ++i)
     observations.push_back({"pair " + std::to_string(i), calib::DetectTarget(views[i].frame.left, target),
                             calib::DetectTarget(views[i].frame.right, target)});
-  session::Session session;
-  session.log().SetEcho(false);  // the command prints its own messages
   session.WaitOrThrow(session.Calibrate(std::move(observations), target, views.front().frame.left.size(), {}));
   const calib::StereoCalibrationResult& calibration = *session.calibration().result;
   stage_ms["calibrate"] = MsSince(t0);
@@ -173,24 +209,30 @@ int Run(const std::vector<std::string>& argv) {
   // The take: render, then track with the calibrated rig.
   const int total = neutral_frames + frames;
   t0 = Clock::now();
-  std::vector<SyntheticFrame> take;
-  for (int i = 0; i < total; ++i) take.push_back(subject.Render(i));
+  auto take_frames = std::make_shared<std::vector<SyntheticFrame>>();
+  for (int i = 0; i < total; ++i) take_frames->push_back(subject.Render(i));
+  const std::vector<SyntheticFrame>& take = *take_frames;
   stage_ms["render_take"] = MsSince(t0);
+  // As `facecap track` and the studio's Track step track a take: the session's tracker (the
+  // calibrated rig in use, the blue preset, the default layout) over every rendered frame.
   t0 = Clock::now();
-  const MarkerLayout layout = LoadDefaultTrackingLayout();
+  session.UseRig(rig, "");
+  if (const session::Status st = session.UseColourPreset("blue"); !st.ok) throw Error(st.message);
+  if (const session::Status st = session.UseTrackingLayout(""); !st.ok) throw Error(st.message);
   TrackerOptions topt;
   topt.neutral_frames = neutral_frames;
   topt.filter.kind = FilterKindFromName(args.Get("filter", "none"));
-  MarkerTracker tracker(rig, layout, ColourPredicate::LoadPresetOrFile("blue"), topt);
-  std::vector<TrackedFrame> tracked;
+  session.SetTrackerOptions(topt);
+  auto tracked_take = std::make_shared<session::TrackedTake>();
+  tracked_take->keep_candidates = verbose;  // the per-marker diagnosis below reads them
+  session.WaitOrThrow(session.TrackTake(std::make_shared<RenderedTake>(take_frames), 30.0, tracked_take));
+  const MarkerLayout& layout = session.tracking().layout;
+  const std::vector<TrackedFrame>& tracked = tracked_take->frames;
   MarkerCsvWriter csv(out_dir + "/markers.csv", layout.Names());
-  for (const auto& f : take) {
-    tracked.push_back(tracker.Process(f.frame));
-    csv.Write(tracked.back());
-  }
+  for (const TrackedFrame& f : tracked) csv.Write(f);
   csv.Close();
   stage_ms["track"] = MsSince(t0);
-  if (!tracker.neutral().ready())
+  if (tracked_take->neutral_in_head_mm.empty())
     throw Error("demo: the tracker did not complete the neutral reference in " + std::to_string(neutral_frames) +
                 " frames (markers not found?)");
 
@@ -224,7 +266,7 @@ int Run(const std::vector<std::string>& argv) {
 
   // Map: auto correspondences from the layout, the RBF on the neutral.
   t0 = Clock::now();
-  std::vector<Eigen::Vector3d> neutral = tracker.neutral().neutral_in_head();
+  std::vector<Eigen::Vector3d> neutral = tracked_take->neutral_in_head_mm;
   const auto suggestion =
       perform::SuggestFromLayout(layout, layout.Names(), neutral, face_model->rest(), face_model->rest(), true);
   int correct_pairs = 0;

@@ -176,7 +176,7 @@ void DrawOverlay(Studio& studio, ImDrawList* draw, View view, const ImagePlaceme
       // Slide down, then up, past labels already placed.
       ImVec2 at(x, c.y - size.y * 0.5f);
       for (int k = 0; k < 7; ++k) {
-        const float dy = (k + 1) / 2 * (size.y + 2) * (k % 2 ? 1.f : -1.f);
+        const float dy = static_cast<float>((k + 1) / 2) * (size.y + 2) * (k % 2 ? 1.f : -1.f);  // 0, 1, 1, 2, 2, ...
         const ImVec4 rect(x - 2, c.y - size.y * 0.5f + dy - 1, x + size.x + 2, c.y + size.y * 0.5f + dy + 1);
         bool overlaps = false;
         for (const ImVec4& o : placed) overlaps |= rect.x < o.z && o.x < rect.z && rect.y < o.w && o.y < rect.w;
