@@ -82,7 +82,7 @@ JobHandle Session::LoadCharacterThen(const std::string& path, const std::vector<
           loaded->model = perform::FaceModelOnMesh(loaded->character->neutral, rig_path);
         loaded->expressions = face::LoadExpressions(AssetPath("expressions/universal.json"));
       },
-      [this, loaded, path, shapes, then] {
+      [this, loaded, path, shapes, then = std::move(then)] {
         run_.running = false;
         live_feed_->Attach(nullptr, 0);
         run_.worker.reset();

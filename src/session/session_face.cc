@@ -39,7 +39,7 @@ JobHandle Session::LoadFace(const std::string& mesh_path, const std::string& rig
         context.progress = 0.8f;
         loaded->expressions = face::LoadExpressions(AssetPath("expressions/universal.json"));
       },
-      [this, loaded, shown_path, mesh_path, rig_path, from_inline = !inline_rig.is_null(), then] {
+      [this, loaded, shown_path, mesh_path, rig_path, from_inline = !inline_rig.is_null(), then = std::move(then)] {
         run_.running = false;
         run_.worker.reset();
         face_.mesh_path = shown_path;
