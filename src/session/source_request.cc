@@ -138,6 +138,7 @@ BuiltSource MakeSource(const SourceRequest& r) {
       }
       SourceSpecOptions options;
       options.playback = Playback(r);
+      options.rate_hz = r.rate_hz;
       std::unique_ptr<StereoSource> source = MakeSourceFromSpec(spec, options);
       built.playback = dynamic_cast<PlaybackSource*>(source.get());
       built.label =
@@ -182,7 +183,7 @@ SourceRequest ParseSourceRequest(const std::string& spec) {
     r.device_spec = spec;
   } else {
     throw Error("--source '" + spec +
-                "': expected synth[:SEED], synth-occluded[:SEED], synth-target[:TARGET], "
+                "': unknown source; expected synth[:SEED], synth-occluded[:SEED], synth-target[:TARGET], "
                 "take:DIR, files:L,R, uvc:L,R or dc1394[:GUIDL,GUIDR]");
   }
   return r;
