@@ -20,6 +20,11 @@ bool LandmarkPairOptions::IsValid(std::string* error) const {
     if (error) *error = "grid_step_mm must not exceed half_width_mm";
     return false;
   }
+  const double rays = ((below_nose_mm + above_nose_mm) / grid_step_mm + 1) * (2 * half_width_mm / grid_step_mm + 1);
+  if (!(rays <= 10000)) {  // each ray searches the whole mesh
+    if (error) *error = "grid_step_mm is too small for the grid's size: it would cast more than 10000 rays";
+    return false;
+  }
   return true;
 }
 
@@ -74,8 +79,13 @@ LandmarkPairs FindLandmarkPairs(const Mesh& source, const Mesh& target, const La
   }
   out.scale = s;
   const Eigen::Vector3f down(0, 0, -1);
-  for (double dy = -o.below_nose_mm; dy <= o.above_nose_mm + 1e-9; dy += o.grid_step_mm)
-    for (double dx = -o.half_width_mm; dx <= o.half_width_mm + 1e-9; dx += o.grid_step_mm) {
+  // Integer grid counters: accumulated float steps drift (clang-tidy security.FloatLoopCounter).
+  const int rows = static_cast<int>(std::floor((o.below_nose_mm + o.above_nose_mm) / o.grid_step_mm + 1e-9));
+  const int columns = static_cast<int>(std::floor(2.0 * o.half_width_mm / o.grid_step_mm + 1e-9));
+  for (int row = 0; row <= rows; ++row)
+    for (int column = 0; column <= columns; ++column) {
+      const double dy = -o.below_nose_mm + row * o.grid_step_mm;
+      const double dx = -o.half_width_mm + column * o.grid_step_mm;
       const Eigen::Vector3f from_s(ns.x() + static_cast<float>(dx), ns.y() + static_cast<float>(dy), ns.z() + 50.f);
       const Eigen::Vector3f from_t(nt.x() + static_cast<float>(s * dx), nt.y() + static_cast<float>(s * dy),
                                    nt.z() + static_cast<float>(50.0 * s));

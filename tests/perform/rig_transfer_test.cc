@@ -140,6 +140,13 @@ TEST(RigTransfer, RejectsBadInput) {
   LandmarkPairOptions bad;
   bad.grid_step_mm = -1;
   EXPECT_THROW(FindLandmarkPairs(DefaultFace(), DefaultFace(), bad), Error);
+  // A grid step so fine it would cast millions of rays over the mesh is refused, not run for hours.
+  LandmarkPairOptions fine;
+  fine.grid_step_mm = 0.01;
+  std::string why;
+  EXPECT_FALSE(fine.IsValid(&why));
+  EXPECT_NE(why.find("grid_step_mm"), std::string::npos) << why;
+  EXPECT_TRUE(LandmarkPairOptions{}.IsValid(&why)) << why;
   // A flat square far from anything face-like: too few rays hit its "front".
   Mesh tiny;
   tiny.positions_mm = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
