@@ -44,7 +44,10 @@ const std::vector<std::string>& MarkerCsvColumns() {
       // Appended (issue 11, 13): the raw triangulation beside the filtered x/y/z, and the head pose
       // camera_from_head of the frame (unit quaternion w x y z, translation in mm).
       "raw_x_mm", "raw_y_mm", "raw_z_mm", "head_qw", "head_qx", "head_qy", "head_qz", "head_tx_mm", "head_ty_mm",
-      "head_tz_mm"};
+      "head_tz_mm",
+      // Appended (issue 11, session 6): how many views measured a tracked marker (2: triangulated;
+      // 1: on one view's ray at the 3D prediction's depth, TrackerOptions::single_view); empty otherwise.
+      "views"};
   return columns;
 }
 
@@ -86,6 +89,7 @@ void MarkerCsvWriter::Write(const TrackedFrame& f) {
       for (int k = 0; k < 2; ++k) line += "," + (*px ? Num((**px)[k], "%.3f") : std::string());
     Vec(&line, m.status == MarkerStatus::kTracked ? m.raw_point_in_left_mm : std::nullopt);
     line += head;
+    line += "," + (m.status == MarkerStatus::kTracked ? std::string(m.single_view ? "1" : "2") : std::string());
     out_.Write(line + "\n");
   }
 }

@@ -65,6 +65,8 @@ void TrackerOptions::Check() const {
   colour_adaptation.Check();
   faint.Check();
   if (!(faint_gate_mm > 0)) throw Error("tracker: faint_gate_mm must be positive");
+  if (!(single_view_gate_mm > 0)) throw Error("tracker: single_view_gate_mm must be positive");
+  if (single_view_max_frames < 1) throw Error("tracker: single_view_max_frames must be >= 1");
   if (!(faint_min_elongation >= 1)) throw Error("tracker: faint_min_elongation must be >= 1");
   if (!(search_radius_px >= 4)) throw Error("tracker: search_radius_px must be >= 4");
   if (!(reacquire_radius_px >= search_radius_px))
@@ -94,6 +96,7 @@ TrackerOptions TrackerOptions::Paper() {
   o.relabel_3d = false;
   o.colour_adaptation.enabled = false;
   o.faint_search = false;
+  o.single_view = false;
   return o;
 }
 
@@ -137,6 +140,9 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["colour_adaptation"] = colour_adaptation.ToJson();
   j["faint_search"] = faint_search;
   j["faint_gate_mm"] = faint_gate_mm;
+  j["single_view"] = single_view;
+  j["single_view_gate_mm"] = single_view_gate_mm;
+  j["single_view_max_frames"] = single_view_max_frames;
   j["faint_min_elongation"] = faint_min_elongation;
   return j;
 }
@@ -185,6 +191,9 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.separability_warning = j.value("separability_warning", o.separability_warning);
     o.faint_search = j.value("faint_search", o.faint_search);
     o.faint_gate_mm = j.value("faint_gate_mm", o.faint_gate_mm);
+    o.single_view = j.value("single_view", o.single_view);
+    o.single_view_gate_mm = j.value("single_view_gate_mm", o.single_view_gate_mm);
+    o.single_view_max_frames = j.value("single_view_max_frames", o.single_view_max_frames);
     o.faint_min_elongation = j.value("faint_min_elongation", o.faint_min_elongation);
     if (j.contains("colour_adaptation"))
       o.colour_adaptation = ColourAdaptationOptions::FromJson(j["colour_adaptation"], source + ": colour_adaptation");
@@ -501,6 +510,8 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     if (options_.relabel_3d && options_.faint_search) AddFaintCandidates(left, right, pl, pr, &lc, &rc);
   }
   std::vector<char> relabelled(n, 0);
+  single_view_point_.assign(n, std::nullopt);
+  single_view_offset_px_.assign(n, -1.0);
   if (initialised_ && options_.relabel_3d) AssignInThreeD(&lom, &rom, lc, rc, time_s, &relabelled, &warnings);
   last_left_ = lc;
   last_right_ = rc;
@@ -892,6 +903,102 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
       s.elongation_right = r.elongation;
       if (r.marker_bgr.sum() > 0) s.colour_right = r.marker_bgr, s.colour_gain = gain;
     }
+    s.single_view_run = 0;
+    if (std::min(s.facing_left, s.facing_right) >= 0.45 && !l.faint && !r.faint) s.well_seen_in_ref = now;
+  }
+  if (options_.single_view && measured_pose)
+    MeasureFromOneView(take, body_pred, has_model, lc, rc, lom, rom, part_hidden);
+}
+
+template <typename PartHidden>
+void MarkerTracker::MeasureFromOneView(const std::vector<int>& take, const std::vector<Eigen::Vector3d>& body_pred,
+                                       const std::vector<char>& has_model, const std::vector<MarkerCandidate>& lc,
+                                       const std::vector<MarkerCandidate>& rc, std::vector<int>* lom,
+                                       std::vector<int>* rom, const PartHidden& part_hidden) {
+  // A marker tracked last frame that no stereo pair measured now, with a whole blob in one view
+  // near its 3D prediction and none in the other (turned edge-on or dark there): the point on that
+  // blob's ray nearest the prediction. Across the ray it is measured; along it, predicted (the
+  // single-camera constraint of marker systems with a rigid-body model). Unambiguous only: the ray
+  // passes within single_view_gate_mm of this marker's prediction and at least twice as far from
+  // every other marker's.
+  const int n = layout_.size();
+  const Rigid3d& pose = *camera_from_ref_;
+  const Rigid3d ref_from_cam = pose.Inverse();
+  std::vector<char> used_l(lc.size(), 0), used_r(rc.size(), 0);
+  for (int i = 0; i < n; ++i) {
+    if ((*lom)[i] >= 0) used_l[(*lom)[i]] = 1;
+    if ((*rom)[i] >= 0) used_r[(*rom)[i]] = 1;
+  }
+  std::vector<Eigen::Vector3d> x(n);
+  for (int i = 0; i < n; ++i) x[i] = pose * (state_[i].well_seen_in_ref ? *state_[i].well_seen_in_ref : body_pred[i]);
+  const Eigen::Matrix3d& R = rig_.right_from_left.R;
+  const Eigen::Vector3d right_centre_in_left = -(R.transpose() * rig_.right_from_left.t_mm);
+  const double gate = options_.single_view_gate_mm;
+  // Nearest point to `p` on the ray of `pixel` in view `view` (left camera frame).
+  auto on_ray = [&](int view, const Eigen::Vector2d& pixel, const Eigen::Vector3d& p) {
+    const CameraIntrinsics& cam = view == 0 ? rig_.left : rig_.right;
+    const Eigen::Vector2d u = cam.UndistortToNormalised(pixel);
+    Eigen::Vector3d dir = Eigen::Vector3d(u.x(), u.y(), 1.0).normalized();
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+    if (view == 1) dir = R.transpose() * dir, origin = right_centre_in_left;
+    return Eigen::Vector3d(origin + dir * dir.dot(p - origin));
+  };
+  auto project = [&](int view, const Eigen::Vector3d& p) {
+    return view == 0 ? rig_.left.Project(p) : rig_.right.Project(rig_.right_from_left * p);
+  };
+  const double near_px = options_.faint.max_offset_px + 1;
+  for (int i = 0; i < n; ++i) {
+    State& s = state_[i];
+    if (take[i] >= 0 || !has_model[i] || s.status != MarkerStatus::kTracked ||
+        s.single_view_run >= options_.single_view_max_frames) {
+      if (take[i] < 0) s.single_view_run = 0;
+      continue;
+    }
+    int found_view = -1, found = -1;
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();
+    double offset_px = 0;
+    bool other_has_blob[2] = {false, false};
+    for (int view = 0; view < 2; ++view) {
+      const auto px = project(view, x[i]);
+      if (!px) continue;
+      const std::vector<MarkerCandidate>& cands = view == 0 ? lc : rc;
+      const std::vector<char>& used = view == 0 ? used_l : used_r;
+      double best = gate;
+      for (size_t c = 0; c < cands.size(); ++c) {
+        if (used[c] || cands[c].faint) continue;
+        if ((cands[c].centre_px - *px).norm() <= near_px) other_has_blob[view] = true;
+        const Eigen::Vector3d q = on_ray(view, cands[c].centre_px, x[i]);
+        const double d = (q - x[i]).norm();
+        if (d > best) continue;
+        bool unique = true;
+        for (int k = 0; k < n && unique; ++k)
+          if (k != i && has_model[k])
+            unique = (on_ray(view, cands[c].centre_px, x[k]) - x[k]).norm() > std::max(2 * d, gate);
+        if (!unique) continue;
+        best = d;
+        found = static_cast<int>(c);
+        found_view = view;
+        point = q;
+        offset_px = (cands[c].centre_px - *px).norm();
+      }
+      if (found_view == view) break;
+    }
+    // The other view must see no whole blob near the prediction: a blob there that made no pair
+    // is a mismatch, not a sticker out of sight.
+    if (found_view < 0 || other_has_blob[1 - found_view] ||
+        part_hidden(i, found_view == 0 ? found : -1, found_view == 1 ? found : -1, pose)) {
+      s.single_view_run = 0;
+      continue;
+    }
+    (found_view == 0 ? *lom : *rom)[i] = found;
+    (found_view == 0 ? used_l : used_r)[found] = 1;
+    single_view_point_[i] = point;
+    single_view_offset_px_[i] = offset_px;
+    // The body model keeps the last stereo measurement: a one-view point's depth is that
+    // prediction, and feeding it back would let it drift along the turning ray.
+    (void)ref_from_cam;
+    s.model_velocity.setZero();
+    ++s.single_view_run;
   }
 }
 
@@ -921,6 +1028,18 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     m.seen_right = rom[i] >= 0;
     if (m.seen_left) m.left_px = lc[lom[i]].centre_px;
     if (m.seen_right) m.right_px = rc[rom[i]].centre_px;
+    if (i < static_cast<int>(single_view_point_.size()) && single_view_point_[i] && m.seen_left != m.seen_right) {
+      // Measured from one view (MeasureFromOneView): not a triangulation, so neither the light
+      // adaptation, the head pose nor the neutral reference uses it.
+      const Eigen::Vector3d& p = *single_view_point_[i];
+      m.single_view = true;
+      m.status = MarkerStatus::kTracked;
+      m.raw_point_in_left_mm = p;
+      m.reprojection_error_px = single_view_offset_px_[i];
+      if (!m.seen_left) m.left_px = rig_.left.Project(p);
+      if (!m.seen_right) m.right_px = rig_.right.Project(rig_.right_from_left * p);
+      continue;
+    }
     if (!(m.seen_left && m.seen_right)) continue;
     m.epipolar_distance_px = EpipolarDistancePx(rig_, *m.left_px, *m.right_px);
     if (m.epipolar_distance_px > options_.stereo.max_epipolar_px) {
@@ -945,7 +1064,7 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
     std::vector<ColourSample> samples;
     for (int i = 0; i < n; ++i) {
       const TrackedMarker& m = out.markers[i];
-      if (m.status != MarkerStatus::kTracked || m.reprojection_error_px > 0.7) continue;
+      if (m.status != MarkerStatus::kTracked || m.single_view || m.reprojection_error_px > 0.7) continue;
       const MarkerCandidate& l = lc[lom[i]];
       const MarkerCandidate& r = rc[rom[i]];
       if (l.faint || r.faint) continue;

@@ -1,5 +1,6 @@
 // The marker CSV's appended columns (issues 11, 13): the raw triangulation beside the filtered
-// position, and the frame's head pose; the first 18 columns and their reader are unchanged.
+// position, the frame's head pose, and how many views measured each marker; the first 18 columns and their reader are
+// unchanged.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -55,19 +56,22 @@ TEST(MarkerCsvColumns, RawAndHeadPoseBesideTheFiltered) {
   std::getline(in, row_c);
   const auto h = Fields(header);
   ASSERT_EQ(h.size(), MarkerCsvColumns().size());
-  ASSERT_EQ(h.size(), 28u);
+  ASSERT_EQ(h.size(), 29u);
   EXPECT_EQ(h[6], "status");
   EXPECT_EQ(h[18], "raw_x_mm");
   EXPECT_EQ(h[21], "head_qw");
   EXPECT_EQ(h[27], "head_tz_mm");
+  EXPECT_EQ(h[28], "views");
   const auto a = Fields(row_a), b = Fields(row_b), c = Fields(row_c);
-  ASSERT_EQ(a.size(), 28u);
-  ASSERT_EQ(b.size(), 28u);
-  ASSERT_EQ(c.size(), 28u);
+  ASSERT_EQ(a.size(), 29u);
+  ASSERT_EQ(b.size(), 29u);
+  ASSERT_EQ(c.size(), 29u);
   EXPECT_DOUBLE_EQ(std::stod(a[3]), 10);     // filtered
   EXPECT_DOUBLE_EQ(std::stod(a[18]), 10.5);  // raw
   EXPECT_DOUBLE_EQ(std::stod(a[20]), 601);
   EXPECT_TRUE(b[18].empty());  // carried: no raw triangulation
+  EXPECT_EQ(a[28], "2");       // triangulated from both views
+  EXPECT_TRUE(b[28].empty());  // carried: measured by no view
   const Eigen::Quaterniond q(std::stod(a[21]), std::stod(a[22]), std::stod(a[23]), std::stod(a[24]));
   EXPECT_LT(RotationAngleBetween(q.toRotationMatrix(), head.R), 1e-6);
   EXPECT_DOUBLE_EQ(std::stod(a[25]), 1.5);
@@ -78,6 +82,34 @@ TEST(MarkerCsvColumns, RawAndHeadPoseBesideTheFiltered) {
   const auto rows = ReadMarkerCsv(path);
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_NEAR(rows[0].point_in_left_mm->x(), 10, 1e-9);
+}
+
+// A marker measured from one view (TrackerOptions::single_view) says so in the "views" column.
+TEST(MarkerCsvColumns, OneViewMeasurementsAreFlagged) {
+  const std::string path = std::string(FACECAP_TEST_TMP) + "/marker_csv_views.csv";
+  TrackedFrame f;
+  f.template_initialised = true;
+  TrackedMarker one, lost;
+  one.status = MarkerStatus::kTracked;
+  one.single_view = true;
+  one.point_in_left_mm = one.raw_point_in_left_mm = Eigen::Vector3d(1, 2, 500);
+  f.markers = {one, lost};
+  {
+    MarkerCsvWriter w(path, {"a", "b"});
+    w.Write(f);
+    w.Close();
+  }
+  std::ifstream in(path);
+  std::string header, row_a, row_b;
+  std::getline(in, header);
+  std::getline(in, row_a);
+  std::getline(in, row_b);
+  const auto a = Fields(row_a), b = Fields(row_b);
+  ASSERT_EQ(a.size(), 29u);
+  ASSERT_EQ(b.size(), 29u);
+  EXPECT_EQ(a[28], "1");
+  EXPECT_TRUE(b[28].empty());
+  EXPECT_EQ(ReadMarkerCsv(path).size(), 2u);
 }
 
 }  // namespace

@@ -61,6 +61,10 @@ struct TrackedMarker {
   std::optional<Eigen::Vector3d> divergence_mm;  // point_in_head - neutral_in_head
   double reprojection_error_px = -1;             // -1 unless tracked
   double epipolar_distance_px = -1;              // -1 unless seen in both views
+  // Tracked from one view only (TrackerOptions::single_view): the point lies on that view's ray,
+  // its depth along the ray from the 3D prediction; reprojection_error_px is then the pixel
+  // distance between the blob and the prediction's projection.
+  bool single_view = false;
 };
 
 struct TrackedFrame {
@@ -125,6 +129,13 @@ struct TrackerOptions {
   double faint_gate_mm = 3;           // a faint candidate is taken only this near the 3D prediction
   double faint_min_elongation = 1.0;  // ... for a marker whose last whole blob in that view was this
                                       // elongated (turning edge-on: a disc at >= 48 deg)
+  // One-view measurements (issue 11, session 6): a tracked marker that one view loses (edge-on,
+  // dark) while the other still sees its blob is measured on that blob's ray, at the ray's point
+  // nearest its 3D prediction (the two directions across the ray measured, the depth along it
+  // predicted); flagged TrackedMarker::single_view, never used for the body pose or the neutral.
+  bool single_view = false;           // off by default: see docs/tracking.md, "One-view measurements"
+  double single_view_gate_mm = 2.0;   // the ray passes this near the marker's 3D prediction at most
+  int single_view_max_frames = 10;    // consecutive one-view frames before a stereo measurement is needed
   double separability_warning = 0.6;  // warn when the stickers' mean predicate score falls below
                                       // this fraction of its value in the first frames
   void Check() const;                 // throws facecap::Error naming the bad field
@@ -190,13 +201,21 @@ class MarkerTracker {
     // faint-marker search when it turns edge-on (faint_marker.h).
     double elongation_left = 1, elongation_right = 1;
     std::optional<Eigen::Vector3f> colour_left, colour_right;
-    Eigen::Vector3d colour_gain{1, 1, 1};  // the adapted light when they were seen
+    Eigen::Vector3d colour_gain{1, 1, 1};             // the adapted light when they were seen
+    int single_view_run = 0;                          // consecutive frames measured from one view
+    std::optional<Eigen::Vector3d> well_seen_in_ref;  // last stereo position facing both cameras (|cos| >= 0.45)
   };
   // The 3D stages of relabel_3d: assignment of all triangulated candidates to the predictions.
   void AssignInThreeD(std::vector<int>* left_of_marker, std::vector<int>* right_of_marker,
                       const std::vector<MarkerCandidate>& left, const std::vector<MarkerCandidate>& right,
                       double time_s, std::vector<char>* relabelled, std::vector<std::string>* warnings);
   std::optional<Rigid3d> PredictedBodyPose(double time_s) const;
+  // One-view measurements of markers no stereo pair measured (TrackerOptions::single_view).
+  template <typename PartHidden>
+  void MeasureFromOneView(const std::vector<int>& take, const std::vector<Eigen::Vector3d>& body_pred,
+                          const std::vector<char>& has_model, const std::vector<MarkerCandidate>& left,
+                          const std::vector<MarkerCandidate>& right, std::vector<int>* left_of_marker,
+                          std::vector<int>* right_of_marker, const PartHidden& part_hidden);
   // Appends faint candidates (FindFaintMarker) for markers predicted in 3D whose blob one view misses.
   void AddFaintCandidates(const cv::Mat& left, const cv::Mat& right, const std::vector<Eigen::Vector2d>& pl,
                           const std::vector<Eigen::Vector2d>& pr, std::vector<MarkerCandidate>* lc,
@@ -228,6 +247,9 @@ class MarkerTracker {
   MarkerDetector detector_;
   NeutralReference neutral_;
   std::vector<State> state_;
+  // This frame's one-view measurements (AssignInThreeD -> Finish), left camera frame.
+  std::vector<std::optional<Eigen::Vector3d>> single_view_point_;
+  std::vector<double> single_view_offset_px_;
   std::vector<MarkerStats> stats_;
   std::optional<Rigid3d> last_camera_from_head_;
   bool initialised_ = false;
