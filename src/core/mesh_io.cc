@@ -112,6 +112,10 @@ void CheckIndexedFaceLine(const std::string& path, long line_number, const std::
   long long n = -1;
   if (!(fields >> n) || n < 0 || n > 1000)
     throw Error(Line(path, line_number) + ": malformed face (expected a corner count, then the corners)");
+  // A face of 0 corners left OpenMesh's OFF reader reading the next line's number as a corner
+  // count, which overflowed to billions of corners (found by fuzz/mesh_off).
+  if (n < 3)
+    throw Error(Line(path, line_number) + ": a face needs at least 3 corners (this one has " + std::to_string(n) + ")");
   bool bad = false;
   long long bad_index = 0;
   for (long long k = 0; k < n; ++k) {

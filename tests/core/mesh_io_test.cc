@@ -193,6 +193,11 @@ TEST(LoadMesh, FuzzFoundInputsAreRefused) {
   WriteText(dir + "/zero.off", "OFF\n0 0 0\n");
   EXPECT_NE(ErrorOf(dir + "/zero.off").find("declares 0 vertices and 0 faces"), std::string::npos)
       << ErrorOf(dir + "/zero.off");
+  // fuzz/mesh_off: a face of no corners let OpenMesh read the next number as billions of corners.
+  WriteText(dir + "/corners.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n0 10688888888888888888800\n");
+  EXPECT_NE(ErrorOf(dir + "/corners.off").find("line 6: a face needs at least 3 corners (this one has 0)"),
+            std::string::npos)
+      << ErrorOf(dir + "/corners.off");
   WriteText(dir + "/binary.off", "OFF BINARY\n3 1 0\n");
   EXPECT_NE(ErrorOf(dir + "/binary.off").find("binary OFF is not supported"), std::string::npos);
   WriteText(dir + "/magic.off", "3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
