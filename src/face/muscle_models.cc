@@ -11,9 +11,6 @@ double Smoothstep(double e0, double e1, double x) {
   const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
   return t * t * (3.0 - 2.0 * t);
 }
-}  // namespace
-
-namespace {
 
 // Waters' radial ramps over a distance d: up from 0 at 0 to 1 at start, down to 0 at end.
 double RadialFalloff(const Muscle& m, double d) {
@@ -60,10 +57,7 @@ Eigen::Vector3f LinearMuscleDisplacement(const Muscle& m, const Eigen::Vector3f&
   if (angle >= m.zone_half_angle_rad) return Eigen::Vector3f::Zero();
   // Waters 1987: angular fall-off cos(mu/omega * pi/2); radial fall-off by cosine ramps.
   const double a = std::cos(angle / m.zone_half_angle_rad * kHalfPi);
-  const double r = d <= m.falloff_start_mm
-                       ? std::cos((1.0 - d / m.falloff_start_mm) * kHalfPi)
-                       : std::cos((d - m.falloff_start_mm) / (m.falloff_end_mm - m.falloff_start_mm) * kHalfPi);
-  return (-(m.strength_mm * a * r / d) * to_p).cast<float>();
+  return (-(m.strength_mm * a * RadialFalloff(m, d) / d) * to_p).cast<float>();
 }
 
 Eigen::Vector3f SphincterDisplacement(const Muscle& m, const Eigen::Vector3f& p) {

@@ -923,7 +923,6 @@ void MarkerTracker::MeasureFromOneView(const std::vector<int>& take, const std::
   // every other marker's.
   const int n = layout_.size();
   const Rigid3d& pose = *camera_from_ref_;
-  const Rigid3d ref_from_cam = pose.Inverse();
   std::vector<char> used_l(lc.size(), 0), used_r(rc.size(), 0);
   for (int i = 0; i < n; ++i) {
     if ((*lom)[i] >= 0) used_l[(*lom)[i]] = 1;
@@ -996,7 +995,6 @@ void MarkerTracker::MeasureFromOneView(const std::vector<int>& take, const std::
     single_view_offset_px_[i] = offset_px;
     // The body model keeps the last stereo measurement: a one-view point's depth is that
     // prediction, and feeding it back would let it drift along the turning ray.
-    (void)ref_from_cam;
     s.model_velocity.setZero();
     ++s.single_view_run;
   }
