@@ -35,6 +35,13 @@ BuiltModel BuildModel(const Mesh& mesh, const face::MuscleRig& rig) {
   return b;
 }
 
+// A take records the calibrated rig, or else the rig that rendered a synthetic source.
+TakeMetadata RecordingMetadata(const std::optional<StereoRig>& calibrated, const std::optional<StereoRig>& truth) {
+  TakeMetadata metadata;
+  metadata.rig = calibrated ? calibrated : truth;
+  return metadata;
+}
+
 }  // namespace
 
 std::string DefaultFacePath() { return AssetPath("faces/default_face.obj"); }
@@ -96,9 +103,7 @@ JobHandle Session::OpenSource(const SourceRequest& request) {
         frame_tap_->Reset();  // a new clock to learn
         source_.capture->set_frame_callback([tap = frame_tap_](const StereoFrame& f) { tap->Deliver(f); });
         if (record) {
-          TakeMetadata metadata;
-          metadata.rig = source_.truth_rig;
-          source_.capture->RecordFromStart(*record, metadata);
+          source_.capture->RecordFromStart(*record, RecordingMetadata(rig_.rig, source_.truth_rig));
           source_.recording_dir = record->directory;
         }
         source_.capture->Start();
@@ -117,10 +122,8 @@ Status Session::StartRecording(const TakeWriterOptions& options) {
     if (source_.capture->Stats().recording) return refuse("already recording to " + source_.recording_dir);
     StopRecording();  // its writer stopped on its own (failed): finish that take first
   }
-  TakeMetadata metadata;
-  metadata.rig = rig_.rig ? rig_.rig : source_.truth_rig;
   try {
-    source_.capture->StartRecording(options, metadata);
+    source_.capture->StartRecording(options, RecordingMetadata(rig_.rig, source_.truth_rig));
   } catch (const std::exception& e) {
     return refuse(e.what());
   }

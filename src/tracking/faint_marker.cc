@@ -48,6 +48,7 @@ std::optional<MarkerCandidate> FindFaintMarker(const cv::Mat& bgr, const Eigen::
   // Start from the per-channel median (a constant), then fit the plane to the border pixels near
   // it, twice.
   Eigen::Matrix3f plane = Eigen::Matrix3f::Zero();  // rows: channel; columns: b0, bx, by
+  const auto background = [&plane](int k, float x, float y) { return plane(k, 0) + plane(k, 1) * x + plane(k, 2) * y; };
   for (int k = 0; k < 3; ++k) {
     std::vector<float> v = border[k];
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -61,7 +62,7 @@ std::optional<MarkerCandidate> FindFaintMarker(const cv::Mat& bgr, const Eigen::
     for (size_t i = 0; i < nb; ++i) {
       float e2 = 0;
       for (int k = 0; k < 3; ++k) {
-        const float e = border[k][i] - (plane(k, 0) + plane(k, 1) * bxs[i] + plane(k, 2) * bys[i]);
+        const float e = border[k][i] - background(k, bxs[i], bys[i]);
         e2 += e * e;
       }
       if (e2 > 30.f * 30.f) continue;
@@ -84,7 +85,7 @@ std::optional<MarkerCandidate> FindFaintMarker(const cv::Mat& bgr, const Eigen::
   const Eigen::Vector3f d_unit = d / std::sqrt(std::max(d2, 1e-6f));
   for (size_t i = 0; i < nb; ++i) {
     Eigen::Vector3f e;
-    for (int k = 0; k < 3; ++k) e[k] = border[k][i] - (plane(k, 0) + plane(k, 1) * bxs[i] + plane(k, 2) * bys[i]);
+    for (int k = 0; k < 3; ++k) e[k] = border[k][i] - background(k, bxs[i], bys[i]);
     along[i] = std::abs(e.dot(d_unit));
   }
   std::nth_element(along.begin(), along.begin() + nb / 2, along.end());
@@ -97,7 +98,7 @@ std::optional<MarkerCandidate> FindFaintMarker(const cv::Mat& bgr, const Eigen::
     for (int x = 1; x < side - 1; ++x) {
       const float fx = static_cast<float>(x - h), fy = static_cast<float>(y - h);
       Eigen::Vector3f c;
-      for (int k = 0; k < 3; ++k) c[k] = row[3 * x + k] - (plane(k, 0) + plane(k, 1) * fx + plane(k, 2) * fy);
+      for (int k = 0; k < 3; ++k) c[k] = row[3 * x + k] - background(k, fx, fy);
       const float dot = c.dot(d), f = dot / d2;
       const float e2 = c.squaredNorm() - f * dot;
       if (f >= static_cast<float>(o.min_fraction) && e2 <= max_e * max_e) a[y * side + x] = std::min(1.f, f);
