@@ -35,11 +35,12 @@ struct PerformedTakeOptions {
   std::function<Eigen::Isometry3d(int frame)> camera_from_head;
 };
 
-// The tracker's CSV of the default face performing over `frames` frames, in a head frame turned and
-// shifted from the mesh frame, the camera 600 mm away; the true contractions go to true_dofs.
-inline std::string WritePerformedTake(const face::FaceModel& model, const std::string& dir, int frames,
-                                      std::vector<std::vector<double>>* true_dofs,
-                                      const PerformedTakeOptions& options = {}) {
+// The tracker's frames of the default face performing over `frames` frames (the default layout's
+// markers), in a head frame turned and shifted from the mesh frame, the camera 600 mm away; the
+// true contractions go to true_dofs.
+inline std::vector<TrackedFrame> PerformedTakeFrames(const face::FaceModel& model, int frames,
+                                                     std::vector<std::vector<double>>* true_dofs,
+                                                     const PerformedTakeOptions& options = {}) {
   const MarkerLayout layout = LoadDefaultTrackingLayout();
   const std::vector<int> vertex = testing::NearestLayoutVertices(model.rest(), layout);
   Eigen::Isometry3d head_from_mesh = Eigen::Isometry3d::Identity();
@@ -52,8 +53,7 @@ inline std::string WritePerformedTake(const face::FaceModel& model, const std::s
     if (d < 0) throw std::runtime_error("performed take: the face has no DOF '" + name + "'");
     peaks.emplace_back(d, value);
   }
-  const std::string csv = dir + "/markers.csv";
-  MarkerCsvWriter writer(csv, layout.Names());
+  std::vector<TrackedFrame> out;
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0, options.noise_mm > 0 ? options.noise_mm : 1.0);
   auto jitter = [&] {
@@ -88,8 +88,18 @@ inline std::string WritePerformedTake(const face::FaceModel& model, const std::s
       m.reprojection_error_px = options.reprojection_error_px;
       tf.markers.push_back(m);
     }
-    writer.Write(tf);
+    out.push_back(std::move(tf));
   }
+  return out;
+}
+
+// The same take as the tracker's CSV in `dir`; returns its path.
+inline std::string WritePerformedTake(const face::FaceModel& model, const std::string& dir, int frames,
+                                      std::vector<std::vector<double>>* true_dofs,
+                                      const PerformedTakeOptions& options = {}) {
+  const std::string csv = dir + "/markers.csv";
+  MarkerCsvWriter writer(csv, LoadDefaultTrackingLayout().Names());
+  for (const TrackedFrame& f : PerformedTakeFrames(model, frames, true_dofs, options)) writer.Write(f);
   writer.Close();
   return csv;
 }

@@ -77,15 +77,15 @@ void MarkerCsvWriter::Write(const TrackedFrame& f) {
     head = ",,,,,,,";
   }
   for (size_t i = 0; i < labels_.size(); ++i) {
+    const MarkerCsvRow r = MarkerCsvRowOf(f, i, labels_[i]);
     const TrackedMarker& m = f.markers[i];
-    std::string line = std::to_string(f.index) + "," + Num(f.time_s, "%.6f") + "," + labels_[i];
-    const bool has3d = m.status != MarkerStatus::kLost ? m.point_in_left_mm.has_value() : false;
-    Vec(&line, has3d ? m.point_in_left_mm : std::nullopt);
-    line += std::string(",") + MarkerStatusName(m.status);
-    Vec(&line, m.status != MarkerStatus::kLost ? m.point_in_head_mm : std::nullopt);
-    Vec(&line, m.status != MarkerStatus::kLost ? m.divergence_mm : std::nullopt);
-    line += "," + (m.status == MarkerStatus::kTracked ? Num(m.reprojection_error_px) : std::string());
-    for (const auto* px : {&m.left_px, &m.right_px})
+    std::string line = std::to_string(r.frame) + "," + Num(r.time_s, "%.6f") + "," + r.marker;
+    Vec(&line, r.point_in_left_mm);
+    line += "," + r.status;
+    Vec(&line, r.point_in_head_mm);
+    Vec(&line, r.divergence_mm);
+    line += "," + (r.reprojection_error_px ? Num(*r.reprojection_error_px) : std::string());
+    for (const auto* px : {&r.left_px, &r.right_px})
       for (int k = 0; k < 2; ++k) line += "," + (*px ? Num((**px)[k], "%.3f") : std::string());
     Vec(&line, m.status == MarkerStatus::kTracked ? m.raw_point_in_left_mm : std::nullopt);
     line += head;
@@ -162,6 +162,28 @@ std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path) {
   }
   if (in.bad()) throw Error(path + ": read failed after line " + std::to_string(line_no));
   return rows;
+}
+
+MarkerCsvRow MarkerCsvRowOf(const TrackedFrame& f, size_t i, const std::string& label) {
+  if (i >= f.markers.size())
+    throw Error("frame " + std::to_string(f.index) + ": marker " + std::to_string(i) + " of " +
+                std::to_string(f.markers.size()));
+  const TrackedMarker& m = f.markers[i];
+  const bool lost = m.status == MarkerStatus::kLost;
+  MarkerCsvRow r;
+  r.frame = f.index;
+  r.time_s = f.time_s;
+  r.marker = label;
+  r.status = MarkerStatusName(m.status);
+  if (!lost) {
+    r.point_in_left_mm = m.point_in_left_mm;
+    r.point_in_head_mm = m.point_in_head_mm;
+    r.divergence_mm = m.divergence_mm;
+  }
+  if (m.status == MarkerStatus::kTracked) r.reprojection_error_px = m.reprojection_error_px;
+  r.left_px = m.left_px;
+  r.right_px = m.right_px;
+  return r;
 }
 
 }  // namespace facecap

@@ -45,6 +45,20 @@ std::vector<std::optional<Eigen::Vector3d>> MarkersInHead(const TrackedFrame& fr
   return out;
 }
 
+void ComposeOutputMesh(const std::vector<Eigen::Vector3f>& rest_mm, double muscle_weight, const CorrectiveLayer* layer,
+                       const std::vector<Eigen::Vector3d>& residual_mm, const std::vector<bool>& used,
+                       std::vector<Eigen::Vector3f>* positions_mm) {
+  if (positions_mm->size() != rest_mm.size())
+    throw Error("output mesh: " + std::to_string(positions_mm->size()) + " vertices, the rest mesh " +
+                std::to_string(rest_mm.size()));
+  if (muscle_weight < 1.0) {
+    const float gamma = static_cast<float>(muscle_weight);
+    for (size_t v = 0; v < positions_mm->size(); ++v)
+      (*positions_mm)[v] = rest_mm[v] + gamma * ((*positions_mm)[v] - rest_mm[v]);
+  }
+  if (layer && !used.empty()) layer->Apply(residual_mm, used, positions_mm);
+}
+
 PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspondences correspondences,
                                          Rbf3d marker_to_mesh, std::vector<Eigen::Vector3d> neutral_in_head_mm,
                                          PipelineOptions options)
@@ -146,15 +160,15 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
     out.muscle_weight = 1.0;
     if (corrective_ && moved_sq > 0)
       out.muscle_weight = options_.corrective.MuscleWeight(std::sqrt(missed_sq / moved_sq));
-    if (out.muscle_weight < 1.0) {
-      const float gamma = static_cast<float>(out.muscle_weight);
-      for (size_t v = 0; v < out.positions_mm.size(); ++v)
-        out.positions_mm[v] = rest[v] + gamma * (out.positions_mm[v] - rest[v]);
+    if (out.muscle_weight < 1.0)  // what is missed once the muscles' displacement is scaled down
       for (int marker : which)
-        if (used[marker]) missed[marker] = goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
-    }
+        if (used[marker]) {
+          const int v = marker_vertex_[marker];
+          missed[marker] =
+              goal[marker] - (rest[v] + out.muscle_weight * (out.positions_mm[v] - rest[v])).cast<double>();
+        }
+    ComposeOutputMesh(rest, out.muscle_weight, corrective_.get(), missed, used, &out.positions_mm);
     if (corrective_) {
-      corrective_->Apply(missed, used, &out.positions_mm);
       out.corrective_residual_mm = missed;
       out.corrective_used = used;
     }

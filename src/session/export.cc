@@ -15,6 +15,7 @@
 #include "facecap/io/marker_trajectories.h"
 #include "facecap/io/trc_writer.h"
 #include "facecap/perform/keyframe_plan.h"
+#include "facecap/perform/performance_pipeline.h"
 
 namespace facecap::session {
 namespace {
@@ -73,10 +74,12 @@ bool EveryFrameHasArkit(const PerformanceRecording& rec) {
   return std::all_of(rec.frames.begin(), rec.frames.end(), [](const RecordedFrame& f) { return f.arkit.has_value(); });
 }
 
-// Frame f's output mesh: the skin the recording kept, else the face deformed from its DOFs and,
-// when a corrective layer ran, its residuals spread again (exactly the pipeline's mesh).
+}  // namespace
+
 void OutputMesh(const PerformanceRecording& rec, const face::FaceModel& model, int f,
                 std::vector<Eigen::Vector3f>* positions_mm) {
+  if (f < 0 || f >= rec.frame_count())
+    throw Error("recorded frame " + std::to_string(f) + " of " + std::to_string(rec.frame_count()));
   const RecordedFrame& r = rec.frames[f];
   if (rec.skins && r.skin_frame >= 0) {
     positions_mm->resize(rec.skins->floats_per_frame() / 3);
@@ -84,11 +87,9 @@ void OutputMesh(const PerformanceRecording& rec, const face::FaceModel& model, i
     return;
   }
   model.DeformGeometric(r.dofs, positions_mm);
-  if (rec.corrective && !r.corrective_used.empty())
-    rec.corrective->Apply(r.corrective_residual_mm, r.corrective_used, positions_mm);
+  perform::ComposeOutputMesh(model.rest().positions_mm, r.muscle_weight, rec.corrective.get(), r.corrective_residual_mm,
+                             r.corrective_used, positions_mm);
 }
-
-}  // namespace
 
 double FramesPerSecond(const std::vector<double>& times_s) {
   std::vector<double> dt;

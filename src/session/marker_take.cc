@@ -23,10 +23,26 @@ std::vector<bool> DefaultLayoutAnchorFlags(const std::vector<std::string>& names
 }
 
 MarkerTake LoadMarkerTake(const std::string& path, bool use_carried) {
-  const std::vector<MarkerCsvRow> rows = ReadMarkerCsv(path);
-  if (rows.empty()) throw Error(path + ": no marker rows");
+  return MarkerTakeFromRows(ReadMarkerCsv(path), path, use_carried);
+}
+
+MarkerTake MarkerTakeFromTracked(const std::vector<TrackedFrame>& frames, const std::vector<std::string>& names,
+                                 const std::string& source, bool use_carried) {
+  std::vector<MarkerCsvRow> rows;
+  rows.reserve(frames.size() * names.size());
+  for (const TrackedFrame& f : frames) {
+    if (f.markers.size() != names.size())
+      throw Error(source + ": frame " + std::to_string(f.index) + " has " + std::to_string(f.markers.size()) +
+                  " markers, the layout " + std::to_string(names.size()));
+    for (size_t i = 0; i < names.size(); ++i) rows.push_back(MarkerCsvRowOf(f, i, names[i]));
+  }
+  return MarkerTakeFromRows(rows, source, use_carried);
+}
+
+MarkerTake MarkerTakeFromRows(const std::vector<MarkerCsvRow>& rows, const std::string& source, bool use_carried) {
+  if (rows.empty()) throw Error(source + ": no marker rows");
   MarkerTake take;
-  take.source = path;
+  take.source = source;
   std::map<std::string, int> label_index;
   std::map<int64_t, int> frame_index;
   for (const auto& r : rows) {
@@ -64,10 +80,10 @@ MarkerTake LoadMarkerTake(const std::string& path, bool use_carried) {
       ++count[m];
     }
   }
-  if (!any_head) throw Error(path + ": no head-frame positions (head_x_mm...): track with a neutral reference first");
+  if (!any_head) throw Error(source + ": no head-frame positions (head_x_mm...): track with a neutral reference first");
   for (size_t f = 1; f < take.times_s.size(); ++f)
     if (!(take.times_s[f] > take.times_s[f - 1]))
-      throw Error(path + ": frame " + std::to_string(take.frame_numbers[f]) +
+      throw Error(source + ": frame " + std::to_string(take.frame_numbers[f]) +
                   " does not come later than the one before");
   if (take.times_s.size() > 1)
     take.rate_hz = (take.times_s.size() - 1) / std::max(1e-6, take.times_s.back() - take.times_s.front());

@@ -396,7 +396,7 @@ Status Session::SaveRig() {
   return {true, "saved " + face_.rig_path};
 }
 
-void Session::SetPose(std::vector<double> dofs, std::vector<Eigen::Vector3f> positions_mm) {
+void Session::SetPose(const std::vector<double>& dofs, std::vector<Eigen::Vector3f> positions_mm) {
   if (!face_.model) return;
   if (static_cast<int>(dofs.size()) != face_.model->DofCount()) return;
   pose_.dofs = face_.model->ClampDofs(dofs);

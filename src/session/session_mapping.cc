@@ -110,14 +110,26 @@ JobHandle Session::LoadTake(const std::string& path_or_synth, bool use_carried) 
       [=](JobContext&) {
         *take = synth ? MakeSyntheticTake(*model, expressions) : LoadMarkerTake(path_or_synth, use_carried);
       },
-      [this, take] {
-        mapping_.take = take;
-        mapping_.source = MarkerSource::kTake;
-        AdoptMarkers(take->names, take->anchors, take->neutral_in_head_mm);
-        ++mapping_.revision;
-        log_.Info("marker take: " + std::to_string(take->marker_count()) + " markers, " +
-                  std::to_string(take->frame_count()) + " frames (" + take->source + ")");
-      });
+      [this, take] { AdoptTake(take); });
+}
+
+JobHandle Session::UseTrackedTake(std::shared_ptr<const TrackedTake> tracked, const std::string& source,
+                                  bool use_carried) {
+  const std::string name = "Use " + source;
+  if (!tracked || tracked->frames.empty()) return jobs_.Finished(name, source + ": no tracked frames");
+  auto take = std::make_shared<MarkerTake>();
+  return jobs_.Submit(
+      name, [=](JobContext&) { *take = MarkerTakeFromTracked(tracked->frames, tracked->names, source, use_carried); },
+      [this, take] { AdoptTake(take); });
+}
+
+void Session::AdoptTake(std::shared_ptr<const MarkerTake> take) {
+  mapping_.take = take;
+  mapping_.source = MarkerSource::kTake;
+  AdoptMarkers(take->names, take->anchors, take->neutral_in_head_mm);
+  ++mapping_.revision;
+  log_.Info("marker take: " + std::to_string(take->marker_count()) + " markers, " +
+            std::to_string(take->frame_count()) + " frames (" + take->source + ")");
 }
 
 void Session::UseMarkerSource(MarkerSource source) {

@@ -33,6 +33,7 @@ RecordedFrame ToRecorded(const PerformOutput& out, const face::FaceModel* model 
   r.timings = out.frame.timings;
   r.corrective_residual_mm = out.frame.corrective_residual_mm;
   r.corrective_used = out.frame.corrective_used;
+  r.muscle_weight = out.frame.muscle_weight;
   r.arkit = out.arkit;
   r.head_yaw_pitch_roll_rad = out.head.yaw_pitch_roll_rad;
   r.character_weights = out.character_weights;

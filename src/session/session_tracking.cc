@@ -285,6 +285,7 @@ JobHandle Session::TrackTake(std::shared_ptr<StereoSource> source, double fallba
     st = source->Start();
     if (!st.ok()) throw Error("cannot start the take: " + st.message);
     out->rate_hz = source->Info().rate_hz > 0 ? source->Info().rate_hz : fallback_rate_hz;
+    out->names = inputs->layout.Names();
     const std::unique_ptr<MarkerTracker> tracker = inputs->Build();
     const int64_t expected = source->Info().frame_count;
     for (;;) {

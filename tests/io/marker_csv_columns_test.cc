@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "facecap/core/error.h"
 #include "facecap/io/marker_csv.h"
 
 namespace facecap {
@@ -110,6 +111,50 @@ TEST(MarkerCsvColumns, OneViewMeasurementsAreFlagged) {
   EXPECT_EQ(a[28], "1");
   EXPECT_TRUE(b[28].empty());
   EXPECT_EQ(ReadMarkerCsv(path).size(), 2u);
+}
+
+// The row kept in memory is the row the file reads back: a lost marker without positions, a
+// reprojection error only for a tracked one; a marker outside the frame is refused.
+TEST(MarkerCsvColumns, TheRowInMemoryIsTheRowReadBack) {
+  const std::string path = std::string(FACECAP_TEST_TMP) + "/marker_csv_row_of.csv";
+  TrackedFrame f;
+  f.index = 3;
+  f.time_s = 0.1;
+  TrackedMarker tracked, carried, lost;
+  tracked.status = MarkerStatus::kTracked;
+  tracked.point_in_left_mm = Eigen::Vector3d(10, 20, 600);
+  tracked.point_in_head_mm = Eigen::Vector3d(1, 2, 3);
+  tracked.divergence_mm = Eigen::Vector3d(0.5, 0, 0);
+  tracked.reprojection_error_px = 0.25;
+  tracked.left_px = Eigen::Vector2d(100.5, 200.25);
+  carried = tracked;
+  carried.status = MarkerStatus::kCarried;
+  lost = tracked;
+  lost.status = MarkerStatus::kLost;
+  f.markers = {tracked, carried, lost};
+  const std::vector<std::string> labels = {"a", "b", "c"};
+  {
+    MarkerCsvWriter w(path, labels);
+    w.Write(f);
+    w.Close();
+  }
+  const std::vector<MarkerCsvRow> read = ReadMarkerCsv(path);
+  ASSERT_EQ(read.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    const MarkerCsvRow r = MarkerCsvRowOf(f, i, labels[i]);
+    EXPECT_EQ(r.frame, read[i].frame);
+    EXPECT_EQ(r.marker, read[i].marker);
+    EXPECT_EQ(r.status, read[i].status);
+    EXPECT_EQ(r.point_in_left_mm.has_value(), read[i].point_in_left_mm.has_value()) << i;
+    EXPECT_EQ(r.point_in_head_mm.has_value(), read[i].point_in_head_mm.has_value()) << i;
+    EXPECT_EQ(r.divergence_mm.has_value(), read[i].divergence_mm.has_value()) << i;
+    EXPECT_EQ(r.reprojection_error_px.has_value(), read[i].reprojection_error_px.has_value()) << i;
+    EXPECT_EQ(r.left_px.has_value(), read[i].left_px.has_value()) << i;
+    if (r.point_in_head_mm) EXPECT_LT((*r.point_in_head_mm - *read[i].point_in_head_mm).norm(), 1e-4);
+  }
+  EXPECT_FALSE(MarkerCsvRowOf(f, 2, "c").point_in_head_mm.has_value());
+  EXPECT_FALSE(MarkerCsvRowOf(f, 1, "b").reprojection_error_px.has_value());
+  EXPECT_THROW(MarkerCsvRowOf(f, 3, "d"), Error);
 }
 
 }  // namespace

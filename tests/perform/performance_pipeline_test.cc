@@ -205,6 +205,21 @@ TEST(PerformancePipeline, KeepsTheMusclesWhereTheyExplainTheMarkers) {
   EXPECT_LT(out.muscle_weight, 1.0);
   EXPECT_GE(out.muscle_weight, 0.2);
   for (size_t i = 0; i < f.marker_vertices.size(); ++i) EXPECT_LT(out.final_residual_mm[i], 0.05) << f.marker_names[i];
+  // The output mesh made again from the DOFs and the frame's record (as an export makes it) is the
+  // pipeline's, the muscles' scaled share included; a mesh of another size is refused.
+  std::vector<Eigen::Vector3f> again;
+  f.model->DeformGeometric(ToStdVector(out.dofs), &again);
+  ComposeOutputMesh(rest, out.muscle_weight, pipe.corrective_layer(), out.corrective_residual_mm, out.corrective_used,
+                    &again);
+  ASSERT_EQ(again.size(), out.positions_mm.size());
+  double worst_mm = 0;
+  for (size_t v = 0; v < again.size(); ++v)
+    worst_mm = std::max(worst_mm, double((again[v] - out.positions_mm[v]).norm()));
+  EXPECT_LT(worst_mm, 1e-4);
+  again.pop_back();
+  EXPECT_THROW(ComposeOutputMesh(rest, out.muscle_weight, pipe.corrective_layer(), out.corrective_residual_mm,
+                                 out.corrective_used, &again),
+               Error);
   PipelineOptions off;
   off.corrective.min_muscle_weight = 1.0;
   PerformancePipeline always(*f.model, s.correspondences, s.rbf, s.neutral_in_head, off);

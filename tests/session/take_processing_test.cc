@@ -59,6 +59,37 @@ TEST(TakeProcessing, ATrackerCsvKeepsEveryRowsPositionsAndStatus) {
           .in_left_mm.empty());
 }
 
+TEST(TakeProcessing, ATakeTrackedInMemoryMapsAsItsCsvDoes) {
+  const Fixture f = MakeTake("take_processing_in_memory");
+  auto tracked = std::make_shared<TrackedTake>();
+  std::vector<std::vector<double>> truth;
+  tracked->frames = testing::PerformedTakeFrames(*perform::LoadFaceModel(), 12, &truth);
+  tracked->names = LoadDefaultTrackingLayout().Names();
+  Session s;
+  ASSERT_TRUE(s.Wait(s.UseTrackedTake(tracked, "the take in memory")));
+  const MarkerTake& in_memory = *s.mapping().take;
+  const MarkerTake from_csv = LoadMarkerTake(f.csv);
+  ASSERT_EQ(in_memory.names, from_csv.names);
+  ASSERT_EQ(in_memory.frame_count(), from_csv.frame_count());
+  EXPECT_EQ(in_memory.source, "the take in memory");
+  EXPECT_EQ(in_memory.status, from_csv.status);
+  for (int m = 0; m < in_memory.marker_count(); ++m)
+    EXPECT_LT((in_memory.neutral_in_head_mm[m] - from_csv.neutral_in_head_mm[m]).norm(), 1e-3) << m;
+  EXPECT_FALSE(in_memory.in_head_mm[7][3].has_value());  // the lost marker is no IK input
+  ASSERT_TRUE(in_memory.in_head_mm[6][3] && from_csv.in_head_mm[6][3]);
+  EXPECT_LT((*in_memory.in_head_mm[6][3] - *from_csv.in_head_mm[6][3]).norm(), 1e-3);
+  EXPECT_EQ(s.mapping().names, from_csv.names);  // the Map step's markers are the take's
+
+  // No frames, or a frame whose markers are not the layout's: refused, the take in use stays.
+  EXPECT_FALSE(s.Wait(s.UseTrackedTake(std::make_shared<TrackedTake>(), "an empty take")));
+  auto short_take = std::make_shared<TrackedTake>(*tracked);
+  short_take->frames[2].markers.pop_back();
+  const JobHandle refused = s.UseTrackedTake(short_take, "a short frame");
+  EXPECT_FALSE(s.Wait(refused));
+  EXPECT_NE(refused.message().find("frame 2 has 11 markers"), std::string::npos) << refused.message();
+  EXPECT_EQ(s.mapping().take->source, "the take in memory");
+}
+
 TEST(TakeProcessing, ProcessTakeRecordsArkitHeadAndCorrectiveAndExportsByName) {
   const Fixture f = MakeTake("take_processing_record");
   Session s;
@@ -96,6 +127,12 @@ TEST(TakeProcessing, ProcessTakeRecordsArkitHeadAndCorrectiveAndExportsByName) {
   options.path = f.dir + "/named_curves.csv";
   ASSERT_TRUE(s.Wait(s.Export(ExportKind::kCurves, options)));
   EXPECT_EQ(io::ReadContractionCsv(options.path).extra_names, io::CurvesExtraColumns());
+  // A frame's output mesh is made again from its record (the exports' mesh); a frame outside the
+  // recording is refused.
+  std::vector<Eigen::Vector3f> mesh;
+  OutputMesh(rec, *s.face().model, peak, &mesh);
+  EXPECT_EQ(mesh.size(), s.face().rest.positions_mm.size());
+  EXPECT_THROW(OutputMesh(rec, *s.face().model, rec.frame_count(), &mesh), Error);
   options.path = f.dir + "/missing/x.glb";  // a folder that does not exist: refused, nothing written
   EXPECT_FALSE(s.Wait(s.Export(ExportKind::kGlb, options)));
   EXPECT_FALSE(fs::exists(options.path));

@@ -52,4 +52,10 @@ struct MarkerCsvRow {
 // whole number >= 0), and the lines of a repeated (frame, marker) row.
 std::vector<MarkerCsvRow> ReadMarkerCsv(const std::string& path);
 
+// The row MarkerCsvWriter writes for `frame`'s marker `marker` under `label`, as ReadMarkerCsv
+// reads it back (before the CSV's rounding): a lost marker has no positions, only a tracked one a
+// reprojection error. So a take kept in memory goes where a CSV would. Throws facecap::Error for a
+// marker index outside the frame.
+MarkerCsvRow MarkerCsvRowOf(const TrackedFrame& frame, size_t marker, const std::string& label);
+
 }  // namespace facecap

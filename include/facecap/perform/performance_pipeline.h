@@ -83,6 +83,15 @@ struct PerformedFrame {
   StageTimings timings;
 };
 
+// The output mesh from the muscles' mesh (`positions_mm`, in place) and what the frame's corrective
+// step did (PerformedFrame's muscle_weight, corrective residuals and flags): the muscles'
+// displacement from the rest kept by that share, then the residuals spread by `layer` (null or
+// no flags: none). The pipeline makes its mesh with it, and a recording makes the same mesh again
+// from the DOFs. Throws facecap::Error when the mesh and the rest differ in size.
+void ComposeOutputMesh(const std::vector<Eigen::Vector3f>& rest_mm, double muscle_weight, const CorrectiveLayer* layer,
+                       const std::vector<Eigen::Vector3d>& residual_mm, const std::vector<bool>& used,
+                       std::vector<Eigen::Vector3f>* positions_mm);
+
 class PerformancePipeline {
  public:
   // `face` must outlive the pipeline. neutral_in_head_mm and correspondences are in layout order.

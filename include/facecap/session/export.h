@@ -36,6 +36,12 @@ struct ExportOptions {
   std::string glb_name = "facecap_performance";  // the .glb's mesh and animation name
 };
 
+// Frame f's output mesh: the skin the recording kept, else the face deformed from its DOFs and,
+// when a corrective layer ran, its residuals spread again (exactly the pipeline's mesh). `model`
+// is the face its DOFs drive; throws facecap::Error for a frame outside the recording.
+void OutputMesh(const PerformanceRecording& recording, const face::FaceModel& model, int f,
+                std::vector<Eigen::Vector3f>* positions_mm);
+
 // What an export wrote: a one-line summary ("128 rows x 18 DOFs") and, for the .glb, its numbers.
 struct ExportReport {
   std::string summary;

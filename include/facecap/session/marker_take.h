@@ -11,6 +11,7 @@
 
 #include "facecap/face/expressions.h"
 #include "facecap/face/face_model.h"
+#include "facecap/io/marker_csv.h"
 
 namespace facecap::session {
 
@@ -44,6 +45,14 @@ std::vector<bool> DefaultLayoutAnchorFlags(const std::vector<std::string>& names
 // take, else the first head-frame position. Throws facecap::Error naming the file for no rows, no
 // head-frame positions or frames out of order.
 MarkerTake LoadMarkerTake(const std::string& path, bool use_carried = false);
+// The same from a CSV's rows (`source` names them in messages), and from tracked frames kept in
+// memory (`names`: the layout's labels, one per marker of every frame), exactly as their CSV reads
+// back but without its rounding. Throws facecap::Error as LoadMarkerTake does, and for a frame
+// whose marker count differs from the names'.
+MarkerTake MarkerTakeFromRows(const std::vector<MarkerCsvRow>& rows, const std::string& source,
+                              bool use_carried = false);
+MarkerTake MarkerTakeFromTracked(const std::vector<TrackedFrame>& frames, const std::vector<std::string>& names,
+                                 const std::string& source, bool use_carried = false);
 
 // The virtual subject's take: `neutral_frames` at rest, then `frames` easing through each
 // expression; markers at the default layout's vertices on `face`, in a head frame that differs

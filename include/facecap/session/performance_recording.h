@@ -35,7 +35,8 @@ struct RecordedFrame {
   // make the output mesh again from the DOFs; empty when no layer ran.
   std::vector<Eigen::Vector3d> corrective_residual_mm;
   std::vector<bool> corrective_used;
-  int64_t skin_frame = -1;                    // the simulated skin's frame in PerformanceRecording::skins, or -1 (none)
+  double muscle_weight = 1.0;  // the share of the muscles' displacement the output kept (PerformedFrame's)
+  int64_t skin_frame = -1;     // the simulated skin's frame in PerformanceRecording::skins, or -1 (none)
   std::optional<perform::ArkitValues> arkit;  // the 52 ARKit channels (none when the mapper could not be built)
   face::ExpressionEstimate expression;
   // The head's rigid motion (perform/head_motion.h: world_from_mesh, translation from the first

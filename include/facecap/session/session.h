@@ -351,7 +351,7 @@ class Session {
   // Carries the default rig onto a mesh that has none (landmark pairs + RBF warp; rig_transfer.h).
   JobHandle TransferRig();
   Status SaveRig();
-  void SetPose(std::vector<double> dofs, std::vector<Eigen::Vector3f> positions_mm = {});
+  void SetPose(const std::vector<double>& dofs, std::vector<Eigen::Vector3f> positions_mm = {});
   void ResetPose();
   // Poses the face as a named expression at an intensity (0..1); false when there is no such one.
   bool ShowExpression(const std::string& name, double intensity);
@@ -368,6 +368,11 @@ class Session {
   // Loads a marker take ("synth" = the virtual subject performing on the current face's rig).
   // `use_carried`: the markers the tracker carried (stale positions) drive the IK too.
   JobHandle LoadTake(const std::string& path_or_synth, bool use_carried = false);
+  // The same from a take TrackTake kept in memory (labelled by its layout's names), as its marker
+  // CSV would load without the file: `facecap demo` maps and performs what it tracked.
+  // Fails with the reason for no frames or a frame whose marker count is not the layout's.
+  JobHandle UseTrackedTake(std::shared_ptr<const TrackedTake> take, const std::string& source,
+                           bool use_carried = false);
   void UseMarkerSource(MarkerSource source);
   // The marker layout the markers come from (a layout file; "" = the default 12); a bad file
   // fails with its message and the layout in use stays. Drops no pairs.
@@ -436,6 +441,7 @@ class Session {
   JobHandle Export(ExportKind kind, const ExportOptions& options);
 
  private:
+  void AdoptTake(std::shared_ptr<const MarkerTake> take);
   void AdoptMarkers(const std::vector<std::string>& names, const std::vector<bool>& anchors,
                     const std::vector<Eigen::Vector3d>& neutral);
   void PairsChanged();

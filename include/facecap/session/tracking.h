@@ -60,6 +60,7 @@ struct TrackerInputs {
 // A recorded take tracked frame by frame (none dropped), as `facecap track` writes it.
 struct TrackedTake {
   bool keep_candidates = false;                     // set before TrackTake: keep each frame's detections (diagnostics)
+  std::vector<std::string> names;                   // the layout's labels, one per marker of every frame
   std::vector<TrackedFrame> frames;                 // the candidates are dropped (memory) unless keep_candidates
   std::vector<MarkerStats> stats;                   // per marker, since the template was initialised
   int64_t first_initialised = -1;                   // the frame the template was initialised at; -1: never

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "app/command.h"
@@ -21,13 +20,10 @@
 #include "facecap/core/error.h"
 #include "facecap/core/file_io.h"
 #include "facecap/face/expressions.h"
-#include "facecap/io/contraction_csv.h"
-#include "facecap/io/gltf_export.h"
 #include "facecap/io/marker_csv.h"
 #include "facecap/perform/face_loading.h"
 #include "facecap/perform/layout_on_mesh.h"
-#include "facecap/perform/performance_pipeline.h"
-#include "facecap/perform/setup_file.h"
+#include "facecap/session/export.h"
 #include "facecap/session/session.h"
 #include "facecap/tracking/marker_tracker.h"
 
@@ -119,6 +115,46 @@ struct Performance {
   }
 };
 
+// --verbose: one frame's markers against the truth, and for each marker not tracked why not (the
+// nearest candidate to the truth in each view, and where the tracker searched).
+void PrintFrameDiagnosis(const TrackedFrame& tracked, const SyntheticFrame& truth, const MarkerLayout& layout,
+                         const session::RecordedFrame& performed, double vertex_rms_mm) {
+  double worst_mm = 0;
+  int seen = 0;
+  for (size_t i = 0; i < tracked.markers.size(); ++i)
+    if (tracked.markers[i].point_in_left_mm) {
+      worst_mm = std::max(worst_mm, (*tracked.markers[i].point_in_left_mm - truth.truth.markers[i].position_mm).norm());
+      ++seen;
+    }
+  std::fprintf(stderr, "frame %lld: %d markers, max marker err %.2f mm, IK %.3f mm, vertex %.3f mm\n",
+               static_cast<long long>(tracked.index), seen, worst_mm, performed.ik_rms_mm, vertex_rms_mm);
+  for (size_t i = 0; i < tracked.markers.size(); ++i) {
+    const TrackedMarker& m = tracked.markers[i];
+    const MarkerTruth& t = truth.truth.markers[i];
+    const double raw = m.raw_point_in_left_mm ? (*m.raw_point_in_left_mm - t.position_mm).norm() : -1;
+    const double filt = m.point_in_left_mm ? (*m.point_in_left_mm - t.position_mm).norm() : -1;
+    std::fprintf(stderr, "    %-14s %-7s vis %c%c (%.2f %.2f) seen %c%c raw %6.3f filt %6.3f\n",
+                 layout.markers[i].name.c_str(), MarkerStatusName(m.status), t.left.visible ? 'L' : '-',
+                 t.right.visible ? 'R' : '-', t.left.visible_fraction, t.right.visible_fraction,
+                 m.seen_left ? 'L' : '-', m.seen_right ? 'R' : '-', raw, filt);
+    if (m.status == MarkerStatus::kTracked) continue;
+    for (int v = 0; v < 2; ++v) {
+      const auto& cands = v == 0 ? tracked.left_candidates : tracked.right_candidates;
+      const Eigen::Vector2d truth_px = v == 0 ? t.left.pixel : t.right.pixel;
+      const std::optional<Eigen::Vector2d>& pred_px = v == 0 ? m.left_px : m.right_px;
+      double best = 1e9;
+      const MarkerCandidate* c = nullptr;
+      for (const auto& k : cands)
+        if ((k.centre_px - truth_px).norm() < best) best = (k.centre_px - truth_px).norm(), c = &k;
+      std::fprintf(stderr,
+                   "      %s: truth (%.1f %.1f), search centre %.1f px away; nearest candidate %.2f px "
+                   "from truth (area %.0f, elong %.2f, fill %.2f), %zu candidates\n",
+                   v == 0 ? "left" : "right", truth_px.x(), truth_px.y(), pred_px ? (*pred_px - truth_px).norm() : -1.0,
+                   best, c ? c->area_px : 0.0, c ? c->elongation : 0.0, c ? c->fill : 0.0, cands.size());
+    }
+  }
+}
+
 int Run(const std::vector<std::string>& argv) {
   Args args(argv, {"out", "frames", "neutral-frames", "calib-views", "solver", "seed", "filter"}, {"json", "verbose"});
   const bool verbose = args.Has("verbose");
@@ -130,11 +166,10 @@ int Run(const std::vector<std::string>& argv) {
   if (neutral_frames < 1) throw Error("--neutral-frames must be >= 1");
   if (calib_views < 3) throw Error("--calib-views must be >= 3");
   if (seed < 0) throw Error("--seed must be >= 0");
-  perform::IkOptions ik;
+  std::optional<perform::IkSolverKind> solver;
   if (args.Has("solver")) {
-    const auto s = perform::ParseIkSolver(args.Get("solver"));
-    if (!s) throw Error("--solver must be jt or dls, got '" + args.Get("solver") + "'");
-    ik.solver = *s;
+    solver = perform::ParseIkSolver(args.Get("solver"));
+    if (!solver) throw Error("--solver must be jt or dls, got '" + args.Get("solver") + "'");
   }
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -264,114 +299,67 @@ int Run(const std::vector<std::string>& argv) {
     rot_err_deg.push_back(RotationAngleBetween(dt, dg) * 180.0 / M_PI);
   }
 
-  // Map: auto correspondences from the layout, the RBF on the neutral.
+  // Map, as `facecap perform` and the studio's Map step map a take: the tracked take in memory
+  // (what markers.csv holds), auto-suggested correspondences from the layout, the RBF.
   t0 = Clock::now();
-  std::vector<Eigen::Vector3d> neutral = tracked_take->neutral_in_head_mm;
-  const auto suggestion =
-      perform::SuggestFromLayout(layout, layout.Names(), neutral, face_model->rest(), face_model->rest(), true);
+  session.WaitOrThrow(session.UseTrackedTake(tracked_take, "the demo's tracked take"));
+  session.WaitOrThrow(session.Suggest());
+  const perform::RbfFitSummary rbf_summary = session.FitRbf();
+  if (!session.mapping().Ready()) throw Error("demo: the map is not ready: " + rbf_summary.message);
+  const perform::Correspondences& correspondences = session.mapping().correspondences;
   int correct_pairs = 0;
   for (size_t i = 0; i < marker_specs.size(); ++i)
-    correct_pairs +=
-        suggestion.correspondences.VertexOf(static_cast<int>(i)) == std::optional<int>(marker_specs[i].vertex);
-  perform::RbfFitSummary rbf_summary;
-  const perform::Rbf3d rbf = perform::FitMarkerToMeshRbf(neutral, suggestion.correspondences,
-                                                         face_model->rest().positions_mm, {}, &rbf_summary);
+    correct_pairs += correspondences.VertexOf(static_cast<int>(i)) == std::optional<int>(marker_specs[i].vertex);
   stage_ms["map_setup"] = MsSince(t0);
 
-  // Perform: per frame map -> IK -> deform.
-  perform::PipelineOptions popt;
-  popt.ik = ik;
-  popt.expressions = performance.expressions;
-  perform::PerformancePipeline pipeline(*face_model, suggestion.correspondences, rbf, neutral, popt);
-  // The compact export (a deformation basis within 0.05 mm of every frame), frames streamed to it.
-  io::CompactGlbWriter glb_writer(out_dir + "/anim.glb", "facecap_demo_face", face_model->rest().positions_mm,
-                                  face_model->rest().triangles);
-  io::ContractionCurves curves;
-  curves.dof_names = pipeline.ik_model().DofNames();
+  // Perform: the session's ProcessTake (per frame map -> IK -> deform), then each recorded frame
+  // against the truth.
+  if (solver) session.SetIkSolver(*solver);
+  session::ProcessOptions process;
+  process.corrective = true;  // the face through its markers, as `facecap perform` exports it
+  session.WaitOrThrow(session.ProcessTake(process));
+  const session::PerformanceRecording& recording = *session.recording().recording;
   std::vector<double> ik_rms, vertex_rms, contraction_err;
   double map_ms = 0, ik_ms = 0, deform_ms = 0;
   int ik_iterations = 0, expression_frames = 0, expression_right = 0;
-  for (size_t f = 0; f < tracked.size(); ++f) {
-    // Carried markers hold a stale position: the IK ignores them (weight 0) rather than pull
-    // the face back to where the marker was last seen.
-    const std::vector<std::optional<Eigen::Vector3d>> in_head = perform::MarkersInHead(tracked[f]);
-    perform::PerformedFrame out = pipeline.Process(in_head, tracked[f].index, tracked[f].time_s);
+  std::vector<Eigen::Vector3f> performed_mesh, true_mesh;
+  for (int k = 0; k < recording.frame_count(); ++k) {
+    const session::RecordedFrame& out = recording.frames[k];
+    const SyntheticFrame& truth_frame = take.at(static_cast<size_t>(out.index));
     map_ms += out.timings.map_ms;
     ik_ms += out.timings.ik_ms;
     deform_ms += out.timings.deform_ms;
-    ik_iterations += out.ik.iterations;
-    const auto [true_k, true_w] = performance.At(tracked[f].index);
-    if (true_k >= 0 && true_w >= 0.4 && out.expression) {  // clearly performed: is it recognised?
+    ik_iterations += out.ik_iterations;
+    const auto [true_k, true_w] = performance.At(out.index);
+    if (true_k >= 0 && true_w >= 0.4) {  // clearly performed: is it recognised?
       ++expression_frames;
-      expression_right += out.expression->name == performance.expressions[true_k].name;
+      expression_right += out.expression.name == performance.expressions[true_k].name;
     }
-    if (out.markers_used > 0) ik_rms.push_back(out.ik.rms_residual_mm);
-    const std::vector<double>& truth_dofs = take[f].truth.contractions;
-    std::vector<Eigen::Vector3f> true_mesh;
+    if (out.markers_used > 0) ik_rms.push_back(out.ik_rms_mm);
+    const std::vector<double>& truth_dofs = truth_frame.truth.contractions;
+    session::OutputMesh(recording, *face_model, k, &performed_mesh);
     face_model->DeformGeometric(truth_dofs, &true_mesh);
     double sum = 0;
-    for (size_t i = 0; i < true_mesh.size(); ++i) sum += (out.positions_mm[i] - true_mesh[i]).squaredNorm();
+    for (size_t i = 0; i < true_mesh.size(); ++i) sum += (performed_mesh[i] - true_mesh[i]).squaredNorm();
     vertex_rms.push_back(std::sqrt(sum / true_mesh.size()));
-    if (verbose) {
-      double me = 0;
-      int n = 0;
-      for (size_t i = 0; i < tracked[f].markers.size(); ++i)
-        if (tracked[f].markers[i].point_in_left_mm) {
-          me = std::max(me, (*tracked[f].markers[i].point_in_left_mm - take[f].truth.markers[i].position_mm).norm());
-          ++n;
-        }
-      std::fprintf(stderr, "frame %zu: %d markers, max marker err %.2f mm, IK %.3f mm, vertex %.3f mm\n", f, n, me,
-                   out.ik.rms_residual_mm, vertex_rms.back());
-      // Per marker: status, visibility in the truth (L/R), raw and filtered 3D error.
-      for (size_t i = 0; i < tracked[f].markers.size(); ++i) {
-        const TrackedMarker& m = tracked[f].markers[i];
-        const MarkerTruth& t = take[f].truth.markers[i];
-        const double raw = m.raw_point_in_left_mm ? (*m.raw_point_in_left_mm - t.position_mm).norm() : -1;
-        const double filt = m.point_in_left_mm ? (*m.point_in_left_mm - t.position_mm).norm() : -1;
-        std::fprintf(stderr, "    %-14s %-7s vis %c%c (%.2f %.2f) seen %c%c raw %6.3f filt %6.3f\n",
-                     layout.markers[i].name.c_str(), MarkerStatusName(m.status), t.left.visible ? 'L' : '-',
-                     t.right.visible ? 'R' : '-', t.left.visible_fraction, t.right.visible_fraction,
-                     m.seen_left ? 'L' : '-', m.seen_right ? 'R' : '-', raw, filt);
-        if (m.status != MarkerStatus::kTracked) {
-          // Why not tracked: the nearest candidate to the truth in each view, and where it searched.
-          for (int v = 0; v < 2; ++v) {
-            const auto& cands = v == 0 ? tracked[f].left_candidates : tracked[f].right_candidates;
-            const Eigen::Vector2d truth_px = v == 0 ? t.left.pixel : t.right.pixel;
-            const Eigen::Vector2d pred_px = v == 0 ? *m.left_px : *m.right_px;
-            double best = 1e9;
-            const MarkerCandidate* c = nullptr;
-            for (const auto& k : cands)
-              if ((k.centre_px - truth_px).norm() < best) best = (k.centre_px - truth_px).norm(), c = &k;
-            std::fprintf(stderr,
-                         "      %s: truth (%.1f %.1f), search centre %.1f px away; nearest candidate %.2f px "
-                         "from truth (area %.0f, elong %.2f, fill %.2f), %zu candidates\n",
-                         v == 0 ? "left" : "right", truth_px.x(), truth_px.y(), (pred_px - truth_px).norm(), best,
-                         c ? c->area_px : 0.0, c ? c->elongation : 0.0, c ? c->fill : 0.0, cands.size());
-          }
-        }
-      }
-    }
-    for (int d = 0; d < face_model->DofCount(); ++d) contraction_err.push_back(out.dofs(d) - truth_dofs[d]);
-    glb_writer.AddFrame(tracked[f].time_s, out.positions_mm);
-    curves.times_s.push_back(tracked[f].time_s);
-    curves.values.push_back(perform::ToStdVector(out.dofs));
+    if (verbose)
+      PrintFrameDiagnosis(tracked.at(static_cast<size_t>(out.index)), truth_frame, layout, out, vertex_rms.back());
+    for (int d = 0; d < face_model->DofCount(); ++d) contraction_err.push_back(out.dofs[d] - truth_dofs[d]);
   }
   stage_ms["map"] = map_ms;
   stage_ms["ik"] = ik_ms;
   stage_ms["deform"] = deform_ms;
 
-  // Export, and the setup for reuse.
+  // Export, as `facecap perform` does: the compact animated face, the curves; and the setup.
   t0 = Clock::now();
-  const io::CompactGlbReport glb = glb_writer.Finish();
-  io::WriteContractionCsv(curves, out_dir + "/curves.csv");
-  perform::SetupFile setup;
-  setup.rig = rig;
-  setup.marker_layout = MarkerLayoutToJson(layout);
-  setup.neutral_in_head_mm = neutral;
-  setup.correspondences = suggestion.correspondences;
-  setup.rbf = rbf;
-  setup.ik = ik;
-  perform::SaveSetup(setup, out_dir + "/setup.json");
+  session::ExportOptions exported;
+  exported.path = out_dir + "/anim.glb";
+  exported.glb_name = "facecap_demo_face";
+  session.WaitOrThrow(session.Export(session::ExportKind::kGlb, exported));
+  const session::ExportReport& glb = session.exports().last[static_cast<int>(session::ExportKind::kGlb)].report;
+  exported.path = out_dir + "/curves.csv";
+  session.WaitOrThrow(session.Export(session::ExportKind::kCurves, exported));
+  if (const session::Status st = session.SaveSetup(out_dir + "/setup.json"); !st.ok) throw Error(st.message);
   stage_ms["export"] = MsSince(t0);
 
   double total_ms = 0;
@@ -390,14 +378,15 @@ int Run(const std::vector<std::string>& argv) {
       {"head_rotation_error_deg", Rms(rot_err_deg)},
       {"correspondences_correct", correct_pairs},
       {"rbf_residual_mm", rbf_summary.final_cost},
-      {"ik_solver", perform::IkSolverName(ik.solver)},
+      {"ik_solver", perform::IkSolverName(session.ik().solver)},
       {"ik_residual_mm", Rms(ik_rms)},
-      {"ik_iterations_per_frame", tracked.empty() ? 0.0 : static_cast<double>(ik_iterations) / tracked.size()},
+      {"ik_iterations_per_frame",
+       recording.frames.empty() ? 0.0 : static_cast<double>(ik_iterations) / recording.frame_count()},
       {"vertex_rms_mm", Rms(vertex_rms)},
       {"vertex_rms_max_mm", max_vertex},
       {"contraction_rmse", Rms(contraction_err)},
       {"expression_accuracy", expression_frames ? static_cast<double>(expression_right) / expression_frames : 0.0},
-      {"glb_bytes", glb.bytes},
+      {"glb_bytes", glb.glb.bytes},
       {"out", out_dir},
       {"stage_ms", stage_ms}};
   WriteFileAtomically(out_dir + "/report.json", report.dump(2) + "\n");
@@ -419,13 +408,14 @@ int Run(const std::vector<std::string>& argv) {
   std::printf("  map        %d/%zu correspondences as placed, RBF residual %.2g mm  (%.1f ms)\n", correct_pairs,
               marker_specs.size(), rbf_summary.final_cost, stage_ms["map_setup"].get<double>());
   std::printf("  IK (%s)   marker residual %.3f mm RMS, %.1f iterations/frame  (%.1f ms)\n",
-              perform::IkSolverName(ik.solver), Rms(ik_rms), report["ik_iterations_per_frame"].get<double>(), ik_ms);
+              perform::IkSolverName(session.ik().solver), Rms(ik_rms), report["ik_iterations_per_frame"].get<double>(),
+              ik_ms);
   std::printf("  face       vertex RMS vs truth %.3f mm (worst frame %.3f), contraction RMSE %.3f  (deform %.1f ms)\n",
               Rms(vertex_rms), max_vertex, Rms(contraction_err), deform_ms);
   std::printf("  expression %d of %d frames (intensity >= 0.4) estimated as the expression performed\n",
               expression_right, expression_frames);
   std::printf("  export     anim.glb (%.1f MB), curves.csv, markers.csv, setup.json, report.json  (%.0f ms)\n",
-              glb.bytes / 1e6, stage_ms["export"].get<double>());
+              glb.glb.bytes / 1e6, stage_ms["export"].get<double>());
   std::printf("  total      %.1f s\n", total_ms / 1000.0);
   return 0;
 }
