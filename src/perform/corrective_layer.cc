@@ -28,6 +28,7 @@ bool CorrectiveOptions::IsValid(std::string* error) const {
   if (!(regularisation >= 0) || !std::isfinite(regularisation)) return fail("regularisation must be >= 0");
   if (!(bound_factor > 0) || !std::isfinite(bound_factor)) return fail("bound_factor must be > 0");
   if (!(min_muscle_weight >= 0 && min_muscle_weight <= 1)) return fail("min_muscle_weight must be in [0, 1]");
+  if (!(plate_share >= 0 && plate_share <= 1)) return fail("plate_share must be in [0, 1]");
   if (!(trust_full_below >= 0) || !(trust_none_above > trust_full_below) || !std::isfinite(trust_none_above))
     return fail("trust_full_below and trust_none_above need 0 <= full < none");
   return true;
@@ -70,6 +71,9 @@ std::vector<double> DistancesFrom(const Adjacency& next, int vertex, double max_
   }
   return dist;
 }
+
+// The thin-plate spline's radial function U(r) = r^2 log r (U(0) = 0).
+double PlateKernel(double r) { return r > 0 ? r * r * std::log(r) : 0.0; }
 
 }  // namespace
 
@@ -124,6 +128,34 @@ CorrectiveLayer::CorrectiveLayer(const Mesh& rest, std::vector<int> marker_verti
     }
     begin_.push_back(static_cast<int>(marker_.size()));
   }
+  if (options_.plate_share == 0) return;
+  // The thin plate's kernel values, computed once (the per-frame cost is then a vertices x markers product).
+  int placed = 0;
+  for (int j = 0; j < m; ++j)
+    if (marker_vertices_[j] >= 0) centre_mm_ += rest.positions_mm[marker_vertices_[j]].cast<double>(), ++placed;
+  if (placed == 0) return;
+  centre_mm_ /= placed;
+  double spread_sq = 0;
+  for (int j = 0; j < m; ++j)
+    if (marker_vertices_[j] >= 0)
+      spread_sq += (rest.positions_mm[marker_vertices_[j]].cast<double>() - centre_mm_).squaredNorm();
+  scale_mm_ = std::max(1e-6, std::sqrt(spread_sq / placed));
+  rest_unit_.resize(vertex_count_, 3);
+  for (int v = 0; v < vertex_count_; ++v)
+    rest_unit_.row(v) = ((rest.positions_mm[v].cast<double>() - centre_mm_) / scale_mm_).cast<float>().transpose();
+  vertex_plate_ = Eigen::MatrixXf::Zero(vertex_count_, m);
+  marker_plate_ = Eigen::MatrixXd::Zero(m, m);
+  for (int j = 0; j < m; ++j) {
+    if (marker_vertices_[j] < 0) continue;
+    const Eigen::Vector3d at = rest.positions_mm[marker_vertices_[j]].cast<double>();
+    for (int v = 0; v < vertex_count_; ++v)
+      vertex_plate_(v, j) =
+          static_cast<float>(PlateKernel((rest.positions_mm[v].cast<double>() - at).norm() / scale_mm_));
+  }
+  for (int j = 0; j < m; ++j)
+    for (int k = 0; k < m; ++k)
+      if (marker_vertices_[j] >= 0 && marker_vertices_[k] >= 0)
+        marker_plate_(k, j) = 0.5 * (vertex_plate_(marker_vertices_[k], j) + vertex_plate_(marker_vertices_[j], k));
 }
 
 std::vector<Eigen::Vector3f> CorrectiveLayer::Field(const std::vector<Eigen::Vector3d>& residual_mm,
@@ -163,6 +195,79 @@ std::vector<Eigen::Vector3f> CorrectiveLayer::Field(const std::vector<Eigen::Vec
     field[vertex_[i]] = c;
   }
   return field;
+}
+
+std::vector<int> CorrectiveLayer::Active(const std::vector<Eigen::Vector3d>& vectors_mm, const std::vector<bool>& used,
+                                         double* largest) const {
+  std::vector<int> active;
+  *largest = 0;
+  for (int j = 0; j < marker_count(); ++j)
+    if (used[j] && marker_vertices_[j] >= 0 && vectors_mm[j].allFinite()) {
+      active.push_back(j);
+      *largest = std::max(*largest, vectors_mm[j].norm());
+    }
+  return active;
+}
+
+bool CorrectiveLayer::SolvePlate(const std::vector<int>& active, const std::vector<Eigen::Vector3d>& motion_mm,
+                                 Eigen::MatrixXf* x) const {
+  const int a = static_cast<int>(active.size());
+  if (a < 5 || vertex_plate_.cols() != marker_count()) return false;
+  Eigen::MatrixXd P(a, 4);
+  for (int p = 0; p < a; ++p) P.row(p) << 1.0, rest_unit_.row(marker_vertices_[active[p]]).cast<double>();
+  if (Eigen::FullPivLU<Eigen::MatrixXd>(P).rank() < 4) return false;
+  // [U + reg I, P; P^T, 0] [alpha; c] = [motion; 0] (Bookstein 1989).
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(a + 4, a + 4);
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(a + 4, 3);
+  for (int p = 0; p < a; ++p) {
+    for (int q = 0; q < a; ++q) A(p, q) = marker_plate_(active[p], active[q]);
+    A(p, p) += options_.regularisation;
+    b.row(p) = motion_mm[active[p]].transpose();
+  }
+  A.block(0, a, a, 4) = P;
+  A.block(a, 0, 4, a) = P.transpose();
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+  if (!lu.isInvertible()) return false;
+  const Eigen::MatrixXd coefficients = lu.solve(b);
+  if (!coefficients.allFinite()) return false;
+  *x = coefficients.cast<float>();
+  return true;
+}
+
+std::vector<Eigen::Vector3f> CorrectiveLayer::MotionField(const std::vector<Eigen::Vector3d>& motion_mm,
+                                                          const std::vector<bool>& used) const {
+  const int m = marker_count();
+  if (static_cast<int>(motion_mm.size()) != m || static_cast<int>(used.size()) != m)
+    throw Error("corrective layer: got " + std::to_string(motion_mm.size()) + " motions and " +
+                std::to_string(used.size()) + " flags for " + std::to_string(m) + " markers");
+  std::vector<Eigen::Vector3f> field = Field(motion_mm, used);
+  if (options_.kind == CorrectiveKind::kNone || options_.plate_share == 0) return field;
+  double largest = 0;
+  const std::vector<int> active = Active(motion_mm, used, &largest);
+  Eigen::MatrixXf x;
+  if (largest == 0 || !SolvePlate(active, motion_mm, &x)) return field;
+  const int a = static_cast<int>(active.size());
+  const float bound = static_cast<float>(options_.bound_factor * largest);
+  const float share = static_cast<float>(options_.plate_share);
+  for (int v = 0; v < vertex_count_; ++v) {
+    const float s = plate_mask_.empty() ? share : share * plate_mask_[v];
+    if (s == 0) continue;
+    Eigen::Vector3f c = x.row(a).transpose();
+    for (int k = 0; k < 3; ++k) c += rest_unit_(v, k) * x.row(a + 1 + k).transpose();
+    for (int p = 0; p < a; ++p) c += vertex_plate_(v, active[p]) * x.row(p).transpose();
+    const float len = c.norm();
+    if (len > bound) c *= bound / len;
+    field[v] = s * c + (1.0f - s) * field[v];
+  }
+  return field;
+}
+
+void CorrectiveLayer::SetPlateMask(std::vector<float> mask) {
+  if (!mask.empty() && static_cast<int>(mask.size()) != vertex_count_)
+    throw Error("corrective layer: a plate mask of " + std::to_string(mask.size()) + " values for " +
+                std::to_string(vertex_count_) + " vertices");
+  for (float& w : mask) w = std::isfinite(w) ? std::clamp(w, 0.0f, 1.0f) : 0.0f;
+  plate_mask_ = std::move(mask);
 }
 
 void CorrectiveLayer::Apply(const std::vector<Eigen::Vector3d>& residual_mm, const std::vector<bool>& used,

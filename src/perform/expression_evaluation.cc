@@ -275,7 +275,12 @@ std::string ExpressionGroup(const std::string& name) {
   return name;
 }
 
-LeaveOneGroupOutResult LeaveOneGroupOut(const std::vector<EvaluationReport>& settings) {
+bool MissesExpressionGoals(const ExpressionScore& score) {
+  const double explained = score.all.Explained();
+  return explained < score.all.BaselineExplained() || (score.max_marker_move_mm >= 2.0 && explained < 0.5);
+}
+
+LeaveOneGroupOutResult LeaveOneGroupOut(const std::vector<EvaluationReport>& settings, SelectionCriterion criterion) {
   if (settings.empty()) throw Error("leave one group out: no settings");
   const auto& first = settings.front().expressions;
   for (size_t k = 1; k < settings.size(); ++k) {
@@ -294,17 +299,26 @@ LeaveOneGroupOutResult LeaveOneGroupOut(const std::vector<EvaluationReport>& set
   }
   if (out.groups.size() < 2) throw Error("leave one group out: the shapes form fewer than two groups");
   for (int fold = 0; fold < static_cast<int>(out.groups.size()); ++fold) {
-    int best = 0;
+    int best = 0, best_misses = 0;
     double best_explained = -std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < settings.size(); ++k) {
       ScoreSums tuned;
+      int misses = 0;
       for (size_t i = 0; i < first.size(); ++i)
-        if (group_of[i] != fold) tuned.Add(settings[k].expressions[i].all);
-      if (tuned.Explained() > best_explained) best_explained = tuned.Explained(), best = static_cast<int>(k);
+        if (group_of[i] != fold) {
+          tuned.Add(settings[k].expressions[i].all);
+          if (criterion == SelectionCriterion::kGoals) misses += MissesExpressionGoals(settings[k].expressions[i]);
+        }
+      const bool better =
+          k == 0 || misses < best_misses || (misses == best_misses && tuned.Explained() > best_explained);
+      if (better) best_explained = tuned.Explained(), best_misses = misses, best = static_cast<int>(k);
     }
     out.chosen.push_back(best);
     for (size_t i = 0; i < first.size(); ++i)
-      if (group_of[i] == fold) out.held_out.Add(settings[best].expressions[i].all);
+      if (group_of[i] == fold) {
+        out.held_out.Add(settings[best].expressions[i].all);
+        out.held_out_misses += MissesExpressionGoals(settings[best].expressions[i]);
+      }
   }
   return out;
 }

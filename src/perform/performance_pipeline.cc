@@ -67,8 +67,15 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
   }
   marker_vertex_.assign(correspondences_.marker_count(), -1);
   for (const auto& [marker, vertex] : correspondences_.Pairs()) marker_vertex_[marker] = vertex;
-  if (options_.corrective.kind != CorrectiveKind::kNone && options_.deform_full_mesh)
-    corrective_ = std::make_shared<const CorrectiveLayer>(face_.rest(), marker_vertex_, options_.corrective);
+  if (options_.corrective.kind != CorrectiveKind::kNone && options_.deform_full_mesh) {
+    auto layer = std::make_shared<CorrectiveLayer>(face_.rest(), marker_vertex_, options_.corrective);
+    if (options_.corrective.plate_share > 0) {  // the thin plate's share fades over what the jaw carries
+      std::vector<float> mask(face_.JawWeights().size());
+      for (size_t v = 0; v < mask.size(); ++v) mask[v] = 1.0f - face_.JawWeights()[v];
+      layer->SetPlateMask(std::move(mask));
+    }
+    corrective_ = layer;
+  }
   neutral_mapped_mm_.resize(neutral_in_head_mm_.size());
   for (size_t i = 0; i < neutral_in_head_mm_.size(); ++i)
     neutral_mapped_mm_[i] = neutral_in_head_mm_[i].allFinite()
@@ -150,6 +157,15 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
       const float gamma = static_cast<float>(out.muscle_weight);
       for (size_t v = 0; v < out.positions_mm.size(); ++v)
         out.positions_mm[v] = rest[v] + gamma * (out.positions_mm[v] - rest[v]);
+      if (options_.corrective.plate_share > 0) {
+        // The untrusted share of the marker motion by its own spread (partly a thin plate); the residual
+        // below is then what the muscles' share misses.
+        std::vector<Eigen::Vector3d> motion(markers.size(), Eigen::Vector3d::Zero());
+        for (int marker : which)
+          if (used[marker]) motion[marker] = goal[marker] - rest[marker_vertex_[marker]].cast<double>();
+        const std::vector<Eigen::Vector3f> field = corrective_->MotionField(motion, used);
+        for (size_t v = 0; v < out.positions_mm.size(); ++v) out.positions_mm[v] += (1.0f - gamma) * field[v];
+      }
       for (int marker : which)
         if (used[marker]) missed[marker] = goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
     }

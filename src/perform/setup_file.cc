@@ -77,11 +77,15 @@ json SetupToJson(const SetupFile& s) {
   j["rbf"] = s.rbf && s.rbf->IsFitted() ? s.rbf->ToJson() : json(nullptr);
   j["ik"] = s.ik.ToJson();
   j["mode"] = DeformModeName(s.mode);
-  j["corrective"] = {
-      {"kind", CorrectiveKindName(s.corrective.kind)},           {"radius_mm", s.corrective.radius_mm},
-      {"regularisation", s.corrective.regularisation},           {"bound_factor", s.corrective.bound_factor},
-      {"to_measured_targets", s.corrective.to_measured_targets}, {"min_muscle_weight", s.corrective.min_muscle_weight},
-      {"trust_full_below", s.corrective.trust_full_below},       {"trust_none_above", s.corrective.trust_none_above}};
+  j["corrective"] = {{"kind", CorrectiveKindName(s.corrective.kind)},
+                     {"radius_mm", s.corrective.radius_mm},
+                     {"regularisation", s.corrective.regularisation},
+                     {"bound_factor", s.corrective.bound_factor},
+                     {"to_measured_targets", s.corrective.to_measured_targets},
+                     {"min_muscle_weight", s.corrective.min_muscle_weight},
+                     {"trust_full_below", s.corrective.trust_full_below},
+                     {"trust_none_above", s.corrective.trust_none_above},
+                     {"plate_share", s.corrective.plate_share}};
   return j;
 }
 
@@ -212,6 +216,11 @@ SetupFile SetupFromJson(const json& j, const std::string& where) {
       (k == "min_muscle_weight"  ? s.corrective.min_muscle_weight
        : k == "trust_full_below" ? s.corrective.trust_full_below
                                  : s.corrective.trust_none_above) = v;
+    }
+    // Session 7: the thin plate's share of the untrusted motion; a setup written before keeps the default.
+    if (c.contains("plate_share")) {
+      if (!c["plate_share"].is_number()) throw Error(w + "corrective.plate_share: must be a number");
+      s.corrective.plate_share = c["plate_share"].get<double>();
     }
     if (c.contains("to_measured_targets")) {
       if (!c["to_measured_targets"].is_boolean())

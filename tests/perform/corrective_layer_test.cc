@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -122,6 +123,94 @@ TEST(CorrectiveLayer, MuscleWeightFollowsHowWellTheMusclesExplainTheMarkers) {
   bad.trust_full_below = -0.1;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_THROW(CorrectiveLayer(Sheet(5, 1.f), {1}, bad), Error);
+}
+
+// Session 7: the untrusted motion's thin-plate share. A dome (the markers then span 3-D, which the
+// thin plate's affine part needs): a translation of every marker moves every vertex by it under the
+// thin plate, where the compact surface RBF leaves the far ones still; both interpolate the markers.
+Mesh Dome(int n, float step_mm) {
+  Mesh m = Sheet(n, step_mm);
+  const float c = 0.5f * (n - 1) * step_mm;
+  for (auto& p : m.positions_mm) p.z() = -0.004f * ((p.x() - c) * (p.x() - c) + (p.y() - c) * (p.y() - c));
+  return m;
+}
+
+TEST(CorrectiveLayer, PlateShareSpreadsTheMotionLikeAThinPlate) {
+  const Mesh dome = Dome(41, 3.f);  // 120 x 120 mm
+  for (unsigned seed : {1u, 2u, 3u}) {
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> cell(8, 32);
+    std::vector<int> markers;
+    while (markers.size() < 8) {
+      const int v = cell(rng) * 41 + cell(rng);
+      if (std::find(markers.begin(), markers.end(), v) == markers.end()) markers.push_back(v);
+    }
+    CorrectiveOptions o;
+    o.radius_mm = 30;
+    o.regularisation = 0;
+    o.plate_share = 0;
+    const CorrectiveLayer surface(dome, markers, o);
+    o.plate_share = 1;
+    CorrectiveLayer plate(dome, markers, o);
+    const std::vector<bool> all(markers.size(), true);
+    const std::vector<Eigen::Vector3d> shift(markers.size(), Eigen::Vector3d(1.0, -2.0, 0.5));
+    const std::vector<Eigen::Vector3f> by_surface = surface.MotionField(shift, all),
+                                       by_plate = plate.MotionField(shift, all);
+    const std::vector<Eigen::Vector3f> field = surface.Field(shift, all);
+    int far_still = 0;
+    for (int v = 0; v < dome.VertexCount(); ++v) {
+      EXPECT_LT((by_surface[v] - field[v]).norm(), 1e-6f);  // share 0: the surface RBF alone
+      EXPECT_LT((by_plate[v] - Eigen::Vector3f(1.f, -2.f, 0.5f)).norm(), 1e-3f) << "seed " << seed << " vertex " << v;
+      far_still += by_surface[v].norm() == 0.f;
+    }
+    EXPECT_GT(far_still, 0);
+    // Random motions: exact at the markers, bounded by the largest.
+    std::normal_distribution<double> n(0, 2.0);
+    std::vector<Eigen::Vector3d> motion;
+    double largest = 0;
+    for (size_t j = 0; j < markers.size(); ++j) {
+      motion.emplace_back(n(rng), n(rng), n(rng));
+      largest = std::max(largest, motion.back().norm());
+    }
+    const std::vector<Eigen::Vector3f> spread = plate.MotionField(motion, all);
+    for (size_t j = 0; j < markers.size(); ++j)
+      EXPECT_LT((spread[markers[j]].cast<double>() - motion[j]).norm(), 1e-3) << "seed " << seed << " marker " << j;
+    for (const auto& c : spread) EXPECT_LE(c.norm(), largest + 1e-4);
+    // A mask of 0 on the lower half keeps the surface RBF there and the plate above.
+    std::vector<float> mask(dome.VertexCount());
+    for (int v = 0; v < dome.VertexCount(); ++v) mask[v] = v < dome.VertexCount() / 2 ? 0.f : 1.f;
+    plate.SetPlateMask(mask);
+    const std::vector<Eigen::Vector3f> masked = plate.MotionField(motion, all),
+                                       surface_only = surface.Field(motion, all);
+    for (int v = 0; v < dome.VertexCount(); ++v)
+      EXPECT_LT((masked[v] - (v < dome.VertexCount() / 2 ? surface_only[v] : spread[v])).norm(), 1e-5f);
+    // Fewer than 5 used markers: no thin plate (its affine part takes 4), the surface RBF alone.
+    std::vector<bool> four(markers.size(), false);
+    for (int j = 0; j < 4; ++j) four[j] = true;
+    const std::vector<Eigen::Vector3f> few = plate.MotionField(motion, four), few_surface = surface.Field(motion, four);
+    for (int v = 0; v < dome.VertexCount(); ++v) EXPECT_LT((few[v] - few_surface[v]).norm(), 1e-6f);
+  }
+  // A flat sheet: the markers are coplanar, so the surface RBF alone.
+  const Mesh sheet = Sheet(21, 3.f);
+  CorrectiveOptions o;
+  o.plate_share = 1;
+  const CorrectiveLayer flat(sheet, {44, 50, 56, 200, 210, 350, 356}, o),
+      flat_surface(sheet, {44, 50, 56, 200, 210, 350, 356});
+  const std::vector<Eigen::Vector3d> up(7, Eigen::Vector3d(0, 0, 1));
+  const std::vector<bool> all(7, true);
+  EXPECT_EQ(flat.MotionField(up, all), flat_surface.Field(up, all));
+  // Bad input.
+  CorrectiveOptions bad;
+  std::string why;
+  for (double share : {-0.1, 1.5, double(NAN)}) {
+    bad.plate_share = share;
+    EXPECT_FALSE(bad.IsValid(&why)) << share;
+    EXPECT_NE(why.find("plate_share"), std::string::npos);
+  }
+  CorrectiveLayer layer(dome, {100, 400, 800, 1000, 1200});
+  EXPECT_THROW(layer.SetPlateMask(std::vector<float>(5, 1.f)), Error);
+  EXPECT_THROW(layer.MotionField({Eigen::Vector3d::Zero()}, {true}), Error);
+  layer.SetPlateMask({});  // empty: 1 everywhere
 }
 
 TEST(CorrectiveLayer, BadInputThrows) {

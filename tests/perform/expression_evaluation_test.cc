@@ -227,7 +227,9 @@ TEST(ExpressionEvaluationIct, MuscleTrustOnShapesAndMixes) {
   EvaluationOptions old_options;  // session 3/4's layer: muscles + correction always
   old_options.pipeline.corrective.min_muscle_weight = 1.0;
   old_options.pipeline.corrective.radius_mm = 70.0;
-  ExpressionEvaluator now(Ict().neutral), before(Ict().neutral, old_options);
+  EvaluationOptions trust_options;  // session 5's rule alone (session 7 adds the thin plate's share)
+  trust_options.pipeline.corrective.plate_share = 0.0;
+  ExpressionEvaluator now(Ict().neutral, trust_options), before(Ict().neutral, old_options);
   const EvaluationReport a = now.EvaluateAll(Ict().shapes), b = before.EvaluateAll(Ict().shapes);
   std::printf("overall %.3f (before %.3f), worse than the thin plate %d (before %d)\n", a.overall.Explained(),
               b.overall.Explained(), a.worse_than_baseline, b.worse_than_baseline);
@@ -369,6 +371,34 @@ TEST(ExpressionEvaluation, LeaveOneGroupOutChoosesOnTheOtherGroups) {
   EXPECT_THROW(LeaveOneGroupOut({FakeReport({"a_L", "a_R"}, {0, 0})}), Error);
 }
 
+TEST(ExpressionEvaluation, LeaveOneGroupOutOnTheGoals) {
+  const std::vector<std::string> names = {"a_L", "a_R", "b", "c"};
+  // Baselines 0.5 everywhere: setting 0 misses a (0.4 < 0.5) but is best overall; setting 1 meets every
+  // goal. On the overall every fold picks 0; on the goals the folds that see a pick 1, and the fold
+  // holding a out (both settings meet the goals on b and c) picks 0 by the overall.
+  EvaluationReport s0 = FakeReport(names, {0.4, 0.4, 0.99, 0.99}), s1 = FakeReport(names, {0.55, 0.55, 0.55, 0.55});
+  for (EvaluationReport* r : {&s0, &s1})
+    for (auto& e : r->expressions) e.all.baseline_error_sq = 0.5;
+  EXPECT_TRUE(MissesExpressionGoals(s0.expressions[0]));
+  EXPECT_FALSE(MissesExpressionGoals(s1.expressions[0]));
+  const LeaveOneGroupOutResult goals = LeaveOneGroupOut({s0, s1}, SelectionCriterion::kGoals);
+  EXPECT_EQ(goals.chosen, (std::vector<int>{0, 1, 1}));
+  EXPECT_EQ(goals.held_out_misses, 2);
+  EXPECT_NEAR(goals.held_out.Explained(), 1.0 - (0.6 + 0.6 + 0.45 + 0.45) / 4.0, 1e-12);
+  const LeaveOneGroupOutResult overall = LeaveOneGroupOut({s0, s1});
+  EXPECT_EQ(overall.chosen, (std::vector<int>{0, 0, 0}));
+  EXPECT_EQ(overall.held_out_misses, 2);
+  EXPECT_EQ(LeaveOneGroupOut({s1}, SelectionCriterion::kGoals).held_out_misses, 0);
+  // A marker moving >= 2 mm needs 0.5 even when the baseline is lower.
+  ExpressionScore moving = s1.expressions[0];
+  moving.all.error_sq = 0.7;  // explained 0.3
+  moving.all.baseline_error_sq = 0.9;
+  moving.max_marker_move_mm = 1.9;
+  EXPECT_FALSE(MissesExpressionGoals(moving));
+  moving.max_marker_move_mm = 2.0;
+  EXPECT_TRUE(MissesExpressionGoals(moving));
+}
+
 }  // namespace
 }  // namespace facecap::perform
 
@@ -452,6 +482,98 @@ TEST(ExpressionEvaluationIct, Session6RigReachesTheSmallShapes) {
   EXPECT_EQ(held_now.groups.size(), 13u);
   EXPECT_GT(held_now.held_out.Explained(), 0.83);
   EXPECT_GT(held_now.held_out.Explained(), held_before.held_out.Explained() - 0.01);
+}
+
+}  // namespace
+}  // namespace facecap::perform
+
+namespace facecap::perform {
+namespace {
+
+// Session 7: the motion the muscles are not trusted with is spread half by a thin plate (the
+// classic marker-driven deformation) and half by the surface RBF, the thin plate fading over what the
+// jaw carries (corrective_layer.h, `plate_share`). Measured on ICT (docs/benchmarks.md, "Issue 12
+// (session 7)"): worse than the thin-plate baseline 5 -> 2 of 20 (browInnerUp x2, whose rig ceiling
+// lies below the baseline), overall 0.855 -> 0.847; chosen by leave one group out on the goals (in 11
+// of 13 folds).
+TEST(ExpressionEvaluationIct, Session7ThinPlateShare) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  const auto options = [](double plate_share, double min_muscle_weight) {
+    EvaluationOptions o;
+    o.compute_ceiling = false;
+    o.pipeline.corrective.plate_share = plate_share;
+    o.pipeline.corrective.min_muscle_weight = min_muscle_weight;
+    return o;
+  };
+  EvaluationOptions defaults;
+  defaults.compute_ceiling = false;
+  ExpressionEvaluator now(Ict().neutral, defaults), before(Ict().neutral, options(0.0, 0.2));
+  const EvaluationReport a = now.EvaluateAll(Ict().shapes), b = before.EvaluateAll(Ict().shapes);
+  std::printf("overall %.3f (session 6: %.3f), worse than the thin plate %d (%d), IK %.2f mm, after %.3f mm\n",
+              a.overall.Explained(), b.overall.Explained(), a.worse_than_baseline, b.worse_than_baseline,
+              a.mean_ik_rms_mm, a.mean_final_rms_mm);
+  EXPECT_EQ(b.worse_than_baseline, 5);
+  EXPECT_LE(a.worse_than_baseline, 2);
+  EXPECT_GT(a.overall.Explained(), 0.84);
+  EXPECT_LT(a.mean_final_rms_mm, 0.05);  // through the markers
+  for (size_t i = 0; i < a.expressions.size(); ++i) {
+    const auto& e = a.expressions[i];
+    std::printf("%-16s explained %.3f (session 6: %.3f, RBF %.3f)\n", e.name.c_str(), e.all.Explained(),
+                b.expressions[i].all.Explained(), e.all.BaselineExplained());
+    if (e.name.rfind("browInnerUp", 0) == 0)
+      EXPECT_GT(e.all.Explained(), 0.58) << e.name;  // was 0.51-0.52; the rig's ceiling 0.66, RBF 0.69
+    else
+      EXPECT_GE(e.all.Explained(), e.all.BaselineExplained()) << e.name;
+    if (e.max_marker_move_mm >= 2.0) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+  }
+  // Mixes of two or three at partial intensities (as in MuscleTrustOnShapesAndMixes).
+  std::map<std::string, const ExpressionShape*> by_name;
+  for (const auto& s : Ict().shapes) by_name[s.name] = &s;
+  const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
+      {{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
+      {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
+      {{"jawOpen", "mouthSmile_R"}, {0.4, 0.8}},
+      {{"mouthPucker", "browInnerUp_R", "cheekPuff_L"}, {0.5, 0.6, 0.3}},
+      {{"mouthClose", "jawLeft"}, {0.5, 0.5}},
+      {{"mouthRollUpper", "mouthSmile_L", "mouthSmile_R"}, {0.6, 0.3, 0.3}}};
+  ScoreSums mixed_now, mixed_before;
+  int mixes_worse_now = 0, mixes_worse_before = 0;
+  for (const auto& [names, weights] : mixes) {
+    std::vector<const ExpressionShape*> shapes;
+    for (const auto& n : names) shapes.push_back(by_name.at(n));
+    const ExpressionShape mix = MixExpressions(Ict().neutral, shapes, weights);
+    const ExpressionScore x = now.Evaluate(mix), y = before.Evaluate(mix);
+    std::printf("%-56s explained %.3f (session 6: %.3f, RBF %.3f)\n", mix.name.c_str(), x.all.Explained(),
+                y.all.Explained(), x.all.BaselineExplained());
+    EXPECT_LT(x.final_rms_mm, 0.05) << mix.name;
+    mixes_worse_now += x.all.Explained() < x.all.BaselineExplained();
+    mixes_worse_before += y.all.Explained() < y.all.BaselineExplained();
+    mixed_now.Add(x.all);
+    mixed_before.Add(y.all);
+  }
+  std::printf("mixes %.3f (session 6: %.3f), worse than the thin plate %d (%d)\n", mixed_now.Explained(),
+              mixed_before.Explained(), mixes_worse_now, mixes_worse_before);
+  EXPECT_GT(mixed_now.Explained(), 0.81);  // session 6: 0.835 (the jaw mixes lose 0.04)
+  EXPECT_LT(mixes_worse_now, mixes_worse_before);
+  // Held out: leave one group out, each fold choosing on the goals on the other 12 groups.
+  const std::vector<EvaluationReport> settings = {
+      b, a, ExpressionEvaluator(Ict().neutral, options(0.25, 0.2)).EvaluateAll(Ict().shapes),
+      ExpressionEvaluator(Ict().neutral, options(0.75, 0.0)).EvaluateAll(Ict().shapes)};
+  const LeaveOneGroupOutResult held = LeaveOneGroupOut(settings, SelectionCriterion::kGoals);
+  const LeaveOneGroupOutResult held_session6 = LeaveOneGroupOut({b}, SelectionCriterion::kGoals);
+  int chose_default = 0;
+  for (int c : held.chosen) chose_default += c == 1;
+  std::printf(
+      "leave one group out (goals): %.3f, %d held-out shapes miss the goals (session 6: %.3f, %d); "
+      "the default chosen in %d of %zu folds\n",
+      held.held_out.Explained(), held.held_out_misses, held_session6.held_out.Explained(),
+      held_session6.held_out_misses, chose_default, held.chosen.size());
+  // Held out the count does not improve (6 against session 6's 5): a mirror pair held out is the only
+  // evidence for its own margin (browOuterUp's fold picks the 0.75 share, which drops it below 0.5).
+  EXPECT_GT(held.held_out.Explained(), 0.84);
+  EXPECT_LE(held.held_out_misses, 6);
+  EXPECT_GE(chose_default, 10);
 }
 
 }  // namespace

@@ -41,6 +41,14 @@ struct CorrectiveOptions {
   double min_muscle_weight = 0.2;
   double trust_full_below = 0.2;
   double trust_none_above = 0.4;
+  // How the motion the muscles are not trusted with, (1 - gamma) x (target - rest) at the markers, is
+  // spread (issue 12, session 7): this share by a thin-plate spline (r^2 log r with its affine part,
+  // Bookstein 1989: the classic marker-driven deformation, which bends least between the markers),
+  // the rest by the surface RBF above. Per vertex the share fades over what the jaw carries
+  // (SetPlateMask): the thin plate works in straight-line distance, so it would drag the lips across
+  // the mouth's slit and extrapolate its affine part into the chin. 0 = sessions 5-6 (surface only).
+  // Chosen by leave one expression group out on ICT-FaceKit (docs/benchmarks.md, issue 12 session 7).
+  double plate_share = 0.5;
   // gamma for a frame's q (see above).
   double MuscleWeight(double q) const;
   bool IsValid(std::string* error) const;
@@ -65,6 +73,18 @@ class CorrectiveLayer {
   std::vector<Eigen::Vector3f> Field(const std::vector<Eigen::Vector3d>& residual_mm,
                                      const std::vector<bool>& used) const;
 
+  // The spread of a motion given at the markers (mesh mm) over every vertex: per vertex
+  // s x (thin plate) + (1 - s) x Field, s = options().plate_share x the vertex's plate mask. Both
+  // interpolate the used markers (up to the regularisation), so the blend does too. The thin plate
+  // needs 5 used markers that span 3-D (else Field alone) and is bounded like Field (no vertex moves
+  // more than bound_factor x the largest marker motion). Throws facecap::Error for wrong sizes.
+  std::vector<Eigen::Vector3f> MotionField(const std::vector<Eigen::Vector3d>& motion_mm,
+                                           const std::vector<bool>& used) const;
+
+  // Per vertex, the factor on plate_share (clamped to 0..1, NaN -> 0; empty: 1 everywhere). The
+  // pipeline passes 1 - the jaw's weight. Throws facecap::Error for a wrong size.
+  void SetPlateMask(std::vector<float> mask);
+
   const CorrectiveOptions& options() const { return options_; }
   double radius_mm() const { return radius_mm_; }
   int marker_count() const { return static_cast<int>(marker_vertices_.size()); }
@@ -73,6 +93,13 @@ class CorrectiveLayer {
 
  private:
   double Kernel(double d_mm) const;
+  // The markers taking part (used, with a vertex, finite) and the largest of their vectors' lengths.
+  std::vector<int> Active(const std::vector<Eigen::Vector3d>& vectors_mm, const std::vector<bool>& used,
+                          double* largest) const;
+  // The thin plate through `motion_mm` at the active markers: its coefficients (markers, then the affine
+  // part's 4 rows); false without 5 markers spanning 3-D.
+  bool SolvePlate(const std::vector<int>& active, const std::vector<Eigen::Vector3d>& motion_mm,
+                  Eigen::MatrixXf* x) const;
   CorrectiveOptions options_;
   double radius_mm_ = 0;
   int vertex_count_ = 0;
@@ -83,6 +110,15 @@ class CorrectiveLayer {
   std::vector<int> begin_;
   std::vector<int> marker_;
   std::vector<float> phi_;
+  // For a thin-plate motion spread: U(d) = d^2 log d of each vertex's distance to each marker (vertices x
+  // markers; d in units of scale_mm_), the markers' U among themselves, and the rest positions for the
+  // affine part (centred on centre_mm_, in units of scale_mm_).
+  Eigen::MatrixXf vertex_plate_;
+  Eigen::MatrixXd marker_plate_;
+  Eigen::MatrixXf rest_unit_;  // vertices x 3
+  std::vector<float> plate_mask_;
+  Eigen::Vector3d centre_mm_ = Eigen::Vector3d::Zero();
+  double scale_mm_ = 1.0;
 };
 
 // Surface distance (mm) along mesh edges (Dijkstra; an upper bound on the geodesic) from one vertex,

@@ -112,13 +112,23 @@ std::string ExpressionGroup(const std::string& name);
 // Leave one group out over several settings (each an EvaluationReport of the same shapes, in the
 // same order): for each group, the setting with the best overall explained on the other groups is
 // chosen and scored on the held-out group; the held-out sums add over the folds.
+// Issue 12's per-expression goals: explained at least the thin-plate baseline's, and >= 0.5 when a
+// marker moves >= 2 mm. True when `score` misses either.
+bool MissesExpressionGoals(const ExpressionScore& score);
+
+// How a fold chooses its setting on the other groups: the best overall explained (kOverall), or the
+// fewest expressions missing the goals (MissesExpressionGoals), ties broken by overall (kGoals).
+enum class SelectionCriterion { kOverall, kGoals };
+
 struct LeaveOneGroupOutResult {
   ScoreSums held_out;               // the held-out scores of the chosen settings, summed over the folds
+  int held_out_misses = 0;          // held-out expressions (of the chosen settings) missing the goals
   std::vector<std::string> groups;  // the folds, in order of first appearance
   std::vector<int> chosen;          // per fold, the index of the setting chosen on the other groups
 };
 // Throws facecap::Error for no settings, reports of different shapes, or fewer than two groups.
-LeaveOneGroupOutResult LeaveOneGroupOut(const std::vector<EvaluationReport>& settings);
+LeaveOneGroupOutResult LeaveOneGroupOut(const std::vector<EvaluationReport>& settings,
+                                        SelectionCriterion criterion = SelectionCriterion::kOverall);
 
 class ExpressionEvaluator {
  public:

@@ -23,6 +23,7 @@ const char* kUsage =
     "                 [--layout LAYOUT.json] [--rig RIG.json | --mesh-rig RIG.json]\n"
     "                 [--corrective none|surface] [--radius MM] [--effort MM2] [--smooth MM2] [--no-head-refine]\n"
     "                 [--min-muscle-weight W] [--trust-full Q] [--trust-none Q]\n"
+    "                 [--plate-share S]\n"
     "                 [--markdown OUT.md] [--json] [--verbose]\n"
     "  Measures how faithfully the face model + IK reproduce real expressions (issue 12): markers on\n"
     "  the vertices auto-suggest picks on the neutral, moved exactly as each expression moves them,\n"
@@ -42,6 +43,8 @@ const char* kUsage =
     "                            (0..1, default 0.2; 1 = muscles + correction always, session 4's layer)\n"
     "  --trust-full Q, --trust-none Q  the muscles' miss ratio q at which that share starts to fall\n"
     "                            (default 0.2) and reaches W (default 0.4)\n"
+    "  --plate-share S           the share of the motion the muscles are not trusted with that a thin\n"
+    "                            plate spreads (0..1, default 0.5; 0 = the surface RBF only, session 6)\n"
     "  --markdown FILE           also write the tables (markdown) to FILE\n"
     "  --json                    print a JSON report instead of the tables\n"
     "  --verbose                 also print each expression's marker moves, IK residuals and DOFs\n";
@@ -67,7 +70,7 @@ nlohmann::json SumsJson(const ScoreSums& s) {
 int Run(const std::vector<std::string>& argv) {
   Args args(argv,
             {"neutral", "expressions", "shapes", "exclude", "layout", "rig", "mesh-rig", "corrective", "radius",
-             "markdown", "effort", "smooth", "min-muscle-weight", "trust-full", "trust-none"},
+             "markdown", "effort", "smooth", "min-muscle-weight", "trust-full", "trust-none", "plate-share"},
             {"json", "no-head-refine", "verbose"});
   const ExpressionSet set = LoadExpressionSet(args.Require("neutral"), args.Require("expressions"));
   std::vector<ExpressionShape> shapes;
@@ -91,6 +94,7 @@ int Run(const std::vector<std::string>& argv) {
   corrective.min_muscle_weight = args.GetDouble("min-muscle-weight", corrective.min_muscle_weight, 0.0, 1.0);
   corrective.trust_full_below = args.GetDouble("trust-full", corrective.trust_full_below, 0.0, 1e3);
   corrective.trust_none_above = args.GetDouble("trust-none", corrective.trust_none_above, 0.0, 1e3);
+  corrective.plate_share = args.GetDouble("plate-share", corrective.plate_share, 0.0, 1.0);
   if (args.Has("no-head-refine")) options.pipeline.ik.refine_head_frame = false;
   IkOptions& ik = options.pipeline.ik;
   ik.effort_weight_underdetermined = args.GetDouble("effort", ik.effort_weight_underdetermined, 0.0, 1e6);
