@@ -93,6 +93,7 @@ TEST(SetupFile, CorrectiveLayerRoundTrip) {
   s.corrective.min_muscle_weight = 0.5;
   s.corrective.trust_full_below = 0.15;
   s.corrective.trust_none_above = 0.45;
+  s.corrective.plate_share = 0.3;
   const SetupFile back = SetupFromJson(SetupToJson(s), "setup");
   EXPECT_EQ(back.corrective.kind, CorrectiveKind::kNone);
   EXPECT_EQ(back.corrective.radius_mm, 33);
@@ -100,6 +101,10 @@ TEST(SetupFile, CorrectiveLayerRoundTrip) {
   EXPECT_EQ(back.corrective.min_muscle_weight, 0.5);
   EXPECT_EQ(back.corrective.trust_full_below, 0.15);
   EXPECT_EQ(back.corrective.trust_none_above, 0.45);
+  EXPECT_EQ(back.corrective.plate_share, 0.3);
+  nlohmann::json before_session7 = SetupToJson(s);
+  before_session7["corrective"].erase("plate_share");  // written before session 7: the default share
+  EXPECT_EQ(SetupFromJson(before_session7, "setup").corrective.plate_share, CorrectiveOptions{}.plate_share);
   nlohmann::json old = SetupToJson(s);
   old.erase("corrective");  // an older setup file: the default layer
   EXPECT_EQ(SetupFromJson(old, "setup").corrective.kind, CorrectiveKind::kSurface);
@@ -218,6 +223,12 @@ TEST(SetupFile, MalformedFieldsAreNamed) {
   j = good;
   j["corrective"]["min_muscle_weight"] = 2;
   expect(j, "corrective: min_muscle_weight");
+  j = good;
+  j["corrective"]["plate_share"] = "half";
+  expect(j, "corrective.plate_share");
+  j = good;
+  j["corrective"]["plate_share"] = -0.5;
+  expect(j, "corrective: plate_share");
   std::ofstream(path) << "{\"version\": 1, ";
   EXPECT_THROW(LoadSetup(path), Error);
   EXPECT_THROW(LoadSetup(TmpPath("missing_setup.json")), Error);
