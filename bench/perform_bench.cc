@@ -172,7 +172,9 @@ BENCHMARK(BM_IkMisframedWarmFrame)->Arg(0)->Arg(1)->ArgName("refine")->Unit(benc
 
 // The whole per-frame pipeline from a decoded stereo pair to a deformed mesh, on the synthetic
 // subject (true rig; the tracker initialised and the neutral captured beforehand).
-void BM_PipelineFromStereoPair(benchmark::State& state) {
+// The per-frame pipeline from a rendered stereo pair; `plate_share` the corrective layer's thin-plate
+// share of the untrusted motion (issue 12 session 7; 0 = session 6's layer).
+void PipelineFromStereoPair(benchmark::State& state, double plate_share) {
   const FaceScene& s = FaceScene::Get();
   auto specs = LoadMarkerLayout(DefaultLayoutPath());
   SnapMarkersToMesh(s.model->rest(), &specs);
@@ -200,7 +202,10 @@ void BM_PipelineFromStereoPair(benchmark::State& state) {
   const auto suggestion =
       SuggestFromLayout(layout, layout.Names(), neutral_in_head, s.model->rest(), s.model->rest(), true);
   const Rbf3d rbf = FitMarkerToMeshRbf(neutral_in_head, suggestion.correspondences, s.model->rest().positions_mm);
-  PerformancePipeline pipeline(*s.model, suggestion.correspondences, rbf, neutral_in_head);
+  PipelineOptions options;
+  options.corrective.plate_share = plate_share;
+  PerformancePipeline pipeline(*s.model, suggestion.correspondences, rbf, neutral_in_head, options);
+  double trusted_less = 0;
   // Ping-pong through the performance frames so the motion stays continuous for the tracker.
   std::vector<int> order;
   for (int i = neutral; i < neutral + perf; ++i) order.push_back(i);
@@ -216,6 +221,7 @@ void BM_PipelineFromStereoPair(benchmark::State& state) {
     map_ms += out.timings.map_ms;
     ik_ms += out.timings.ik_ms;
     deform_ms += out.timings.deform_ms;
+    trusted_less += out.muscle_weight < 1.0;
     benchmark::DoNotOptimize(out.positions_mm.data());
     ++n;
   }
@@ -227,8 +233,14 @@ void BM_PipelineFromStereoPair(benchmark::State& state) {
   state.counters["track_pct"] = 100 * track_ms / total;
   state.counters["ik_pct"] = 100 * ik_ms / total;
   state.counters["deform_pct"] = 100 * deform_ms / total;
+  state.counters["gamma_below_1_pct"] = 100 * trusted_less / n;  // frames whose spread runs
+}
+void BM_PipelineFromStereoPair(benchmark::State& state) {
+  PipelineFromStereoPair(state, PipelineOptions{}.corrective.plate_share);
 }
 BENCHMARK(BM_PipelineFromStereoPair)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+void BM_PipelineFromStereoPairSurfaceSpread(benchmark::State& state) { PipelineFromStereoPair(state, 0.0); }
+BENCHMARK(BM_PipelineFromStereoPairSurfaceSpread)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 }  // namespace facecap::perform

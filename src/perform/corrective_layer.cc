@@ -143,19 +143,19 @@ CorrectiveLayer::CorrectiveLayer(const Mesh& rest, std::vector<int> marker_verti
   rest_unit_.resize(vertex_count_, 3);
   for (int v = 0; v < vertex_count_; ++v)
     rest_unit_.row(v) = ((rest.positions_mm[v].cast<double>() - centre_mm_) / scale_mm_).cast<float>().transpose();
-  vertex_plate_ = Eigen::MatrixXf::Zero(vertex_count_, m);
+  vertex_plate_ = Eigen::MatrixXf::Zero(m, vertex_count_);
   marker_plate_ = Eigen::MatrixXd::Zero(m, m);
   for (int j = 0; j < m; ++j) {
     if (marker_vertices_[j] < 0) continue;
     const Eigen::Vector3d at = rest.positions_mm[marker_vertices_[j]].cast<double>();
     for (int v = 0; v < vertex_count_; ++v)
-      vertex_plate_(v, j) =
+      vertex_plate_(j, v) =
           static_cast<float>(PlateKernel((rest.positions_mm[v].cast<double>() - at).norm() / scale_mm_));
   }
   for (int j = 0; j < m; ++j)
     for (int k = 0; k < m; ++k)
       if (marker_vertices_[j] >= 0 && marker_vertices_[k] >= 0)
-        marker_plate_(k, j) = 0.5 * (vertex_plate_(marker_vertices_[k], j) + vertex_plate_(marker_vertices_[j], k));
+        marker_plate_(k, j) = 0.5 * (vertex_plate_(j, marker_vertices_[k]) + vertex_plate_(k, marker_vertices_[j]));
 }
 
 std::vector<Eigen::Vector3f> CorrectiveLayer::Field(const std::vector<Eigen::Vector3d>& residual_mm,
@@ -212,7 +212,7 @@ std::vector<int> CorrectiveLayer::Active(const std::vector<Eigen::Vector3d>& vec
 bool CorrectiveLayer::SolvePlate(const std::vector<int>& active, const std::vector<Eigen::Vector3d>& motion_mm,
                                  Eigen::MatrixXf* x) const {
   const int a = static_cast<int>(active.size());
-  if (a < 5 || vertex_plate_.cols() != marker_count()) return false;
+  if (a < 5 || vertex_plate_.rows() != marker_count()) return false;
   Eigen::MatrixXd P(a, 4);
   for (int p = 0; p < a; ++p) P.row(p) << 1.0, rest_unit_.row(marker_vertices_[active[p]]).cast<double>();
   if (Eigen::FullPivLU<Eigen::MatrixXd>(P).rank() < 4) return false;
@@ -249,12 +249,16 @@ std::vector<Eigen::Vector3f> CorrectiveLayer::MotionField(const std::vector<Eige
   const int a = static_cast<int>(active.size());
   const float bound = static_cast<float>(options_.bound_factor * largest);
   const float share = static_cast<float>(options_.plate_share);
+  // The kernels' part for every vertex at once: (3 x markers) x (markers x vertices), inactive markers 0.
+  Eigen::Matrix<float, 3, Eigen::Dynamic> weights = Eigen::Matrix<float, 3, Eigen::Dynamic>::Zero(3, m);
+  for (int p = 0; p < a; ++p) weights.col(active[p]) = x.row(p).transpose();
+  const Eigen::Matrix<float, 3, Eigen::Dynamic> radial = weights * vertex_plate_;
+  const Eigen::Matrix3f linear = x.block(a + 1, 0, 3, 3).transpose();
+  const Eigen::Vector3f constant = x.row(a).transpose();
   for (int v = 0; v < vertex_count_; ++v) {
     const float s = plate_mask_.empty() ? share : share * plate_mask_[v];
     if (s == 0) continue;
-    Eigen::Vector3f c = x.row(a).transpose();
-    for (int k = 0; k < 3; ++k) c += rest_unit_(v, k) * x.row(a + 1 + k).transpose();
-    for (int p = 0; p < a; ++p) c += vertex_plate_(v, active[p]) * x.row(p).transpose();
+    Eigen::Vector3f c = constant + linear * rest_unit_.row(v).transpose() + radial.col(v);
     const float len = c.norm();
     if (len > bound) c *= bound / len;
     field[v] = s * c + (1.0f - s) * field[v];

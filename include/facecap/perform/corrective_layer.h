@@ -110,8 +110,8 @@ class CorrectiveLayer {
   std::vector<int> begin_;
   std::vector<int> marker_;
   std::vector<float> phi_;
-  // For a thin-plate motion spread: U(d) = d^2 log d of each vertex's distance to each marker (vertices x
-  // markers; d in units of scale_mm_), the markers' U among themselves, and the rest positions for the
+  // For a thin-plate motion spread: U(d) = d^2 log d of each vertex's distance to each marker (markers x
+  // vertices; d in units of scale_mm_), the markers' U among themselves, and the rest positions for the
   // affine part (centred on centre_mm_, in units of scale_mm_).
   Eigen::MatrixXf vertex_plate_;
   Eigen::MatrixXd marker_plate_;
