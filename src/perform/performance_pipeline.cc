@@ -46,8 +46,8 @@ std::vector<std::optional<Eigen::Vector3d>> MarkersInHead(const TrackedFrame& fr
 }
 
 void ComposeOutputMesh(const std::vector<Eigen::Vector3f>& rest_mm, double muscle_weight, const CorrectiveLayer* layer,
-                       const std::vector<Eigen::Vector3d>& residual_mm, const std::vector<bool>& used,
-                       std::vector<Eigen::Vector3f>* positions_mm) {
+                       const std::vector<Eigen::Vector3d>& motion_mm, const std::vector<Eigen::Vector3d>& residual_mm,
+                       const std::vector<bool>& used, std::vector<Eigen::Vector3f>* positions_mm) {
   if (positions_mm->size() != rest_mm.size())
     throw Error("output mesh: " + std::to_string(positions_mm->size()) + " vertices, the rest mesh " +
                 std::to_string(rest_mm.size()));
@@ -55,8 +55,12 @@ void ComposeOutputMesh(const std::vector<Eigen::Vector3f>& rest_mm, double muscl
     const float gamma = static_cast<float>(muscle_weight);
     for (size_t v = 0; v < positions_mm->size(); ++v)
       (*positions_mm)[v] = rest_mm[v] + gamma * ((*positions_mm)[v] - rest_mm[v]);
+    if (layer && !motion_mm.empty()) {
+      const std::vector<Eigen::Vector3f> field = layer->MotionField(motion_mm, used);
+      for (size_t v = 0; v < positions_mm->size(); ++v) (*positions_mm)[v] += (1.0f - gamma) * field[v];
+    }
   }
-  if (layer && !used.empty()) layer->Apply(residual_mm, used, positions_mm);
+  if (layer && !residual_mm.empty() && !used.empty()) layer->Apply(residual_mm, used, positions_mm);
 }
 
 PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspondences correspondences,
@@ -81,8 +85,15 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
   }
   marker_vertex_.assign(correspondences_.marker_count(), -1);
   for (const auto& [marker, vertex] : correspondences_.Pairs()) marker_vertex_[marker] = vertex;
-  if (options_.corrective.kind != CorrectiveKind::kNone && options_.deform_full_mesh)
-    corrective_ = std::make_shared<const CorrectiveLayer>(face_.rest(), marker_vertex_, options_.corrective);
+  if (options_.corrective.kind != CorrectiveKind::kNone && options_.deform_full_mesh) {
+    auto layer = std::make_shared<CorrectiveLayer>(face_.rest(), marker_vertex_, options_.corrective);
+    if (options_.corrective.plate_share > 0) {  // the thin plate's share fades over what the jaw carries
+      std::vector<float> mask(face_.JawWeights().size());
+      for (size_t v = 0; v < mask.size(); ++v) mask[v] = 1.0f - face_.JawWeights()[v];
+      layer->SetPlateMask(std::move(mask));
+    }
+    corrective_ = layer;
+  }
   neutral_mapped_mm_.resize(neutral_in_head_mm_.size());
   for (size_t i = 0; i < neutral_in_head_mm_.size(); ++i)
     neutral_mapped_mm_[i] = neutral_in_head_mm_[i].allFinite()
@@ -160,15 +171,21 @@ PerformedFrame PerformancePipeline::Process(const std::vector<std::optional<Eige
     out.muscle_weight = 1.0;
     if (corrective_ && moved_sq > 0)
       out.muscle_weight = options_.corrective.MuscleWeight(std::sqrt(missed_sq / moved_sq));
-    if (out.muscle_weight < 1.0)  // what is missed once the muscles' displacement is scaled down
+    // The untrusted share of the marker motion, (1 - gamma)(target - rest), goes to the layer's own
+    // spread (partly a thin plate); the muscles keep gamma of theirs. Then what that misses at the
+    // markers is spread as the corrective residual.
+    std::vector<Eigen::Vector3d> motion;
+    if (corrective_ && out.muscle_weight < 1.0 && options_.corrective.plate_share > 0) {
+      motion.assign(markers.size(), Eigen::Vector3d::Zero());
       for (int marker : which)
-        if (used[marker]) {
-          const int v = marker_vertex_[marker];
-          missed[marker] =
-              goal[marker] - (rest[v] + out.muscle_weight * (out.positions_mm[v] - rest[v])).cast<double>();
-        }
-    ComposeOutputMesh(rest, out.muscle_weight, corrective_.get(), missed, used, &out.positions_mm);
+        if (used[marker]) motion[marker] = goal[marker] - rest[marker_vertex_[marker]].cast<double>();
+    }
+    ComposeOutputMesh(rest, out.muscle_weight, corrective_.get(), motion, {}, used, &out.positions_mm);
+    for (int marker : which)
+      if (used[marker]) missed[marker] = goal[marker] - out.positions_mm[marker_vertex_[marker]].cast<double>();
     if (corrective_) {
+      corrective_->Apply(missed, used, &out.positions_mm);
+      out.corrective_motion_mm = std::move(motion);
       out.corrective_residual_mm = missed;
       out.corrective_used = used;
     }

@@ -87,8 +87,8 @@ void OutputMesh(const PerformanceRecording& rec, const face::FaceModel& model, i
     return;
   }
   model.DeformGeometric(r.dofs, positions_mm);
-  perform::ComposeOutputMesh(model.rest().positions_mm, r.muscle_weight, rec.corrective.get(), r.corrective_residual_mm,
-                             r.corrective_used, positions_mm);
+  perform::ComposeOutputMesh(model.rest().positions_mm, r.muscle_weight, rec.corrective.get(), r.corrective_motion_mm,
+                             r.corrective_residual_mm, r.corrective_used, positions_mm);
 }
 
 double FramesPerSecond(const std::vector<double>& times_s) {

@@ -76,6 +76,9 @@ struct PerformedFrame {
   // empty when no layer ran.
   std::vector<Eigen::Vector3d> corrective_residual_mm;
   double muscle_weight = 1.0;  // the share of the muscles' displacement kept (CorrectiveOptions::MuscleWeight)
+  // The marker motion whose untrusted share the layer spread (target - rest, mesh mm; empty when
+  // none was: the muscles trusted, or CorrectiveOptions::plate_share 0).
+  std::vector<Eigen::Vector3d> corrective_motion_mm;
   std::vector<bool> corrective_used;
   int markers_used = 0;
   IkSummary ik;
@@ -84,13 +87,15 @@ struct PerformedFrame {
 };
 
 // The output mesh from the muscles' mesh (`positions_mm`, in place) and what the frame's corrective
-// step did (PerformedFrame's muscle_weight, corrective residuals and flags): the muscles'
-// displacement from the rest kept by that share, then the residuals spread by `layer` (null or
-// no flags: none). The pipeline makes its mesh with it, and a recording makes the same mesh again
-// from the DOFs. Throws facecap::Error when the mesh and the rest differ in size.
+// step did (PerformedFrame's muscle_weight, corrective motion, residuals and flags): the muscles'
+// displacement from the rest kept by that share, the untrusted share of the marker motion spread
+// by the layer (CorrectiveLayer::MotionField; none for an empty motion), then the residuals
+// spread (CorrectiveLayer::Apply; none when empty). The pipeline makes its mesh with it, and a
+// recording makes the same mesh again from the DOFs. Throws facecap::Error when the mesh and the
+// rest differ in size.
 void ComposeOutputMesh(const std::vector<Eigen::Vector3f>& rest_mm, double muscle_weight, const CorrectiveLayer* layer,
-                       const std::vector<Eigen::Vector3d>& residual_mm, const std::vector<bool>& used,
-                       std::vector<Eigen::Vector3f>* positions_mm);
+                       const std::vector<Eigen::Vector3d>& motion_mm, const std::vector<Eigen::Vector3d>& residual_mm,
+                       const std::vector<bool>& used, std::vector<Eigen::Vector3f>* positions_mm);
 
 class PerformancePipeline {
  public:
