@@ -64,7 +64,9 @@ void TrackerOptions::Check() const {
   head.Check();
   colour_adaptation.Check();
   faint.Check();
+  epipolar.Check();
   if (!(faint_gate_mm > 0)) throw Error("tracker: faint_gate_mm must be positive");
+  if (!(epipolar_gate_mm > 0)) throw Error("tracker: epipolar_gate_mm must be positive");
   if (!(single_view_gate_mm > 0)) throw Error("tracker: single_view_gate_mm must be positive");
   if (single_view_max_frames < 1) throw Error("tracker: single_view_max_frames must be >= 1");
   if (!(faint_min_elongation >= 1)) throw Error("tracker: faint_min_elongation must be >= 1");
@@ -140,6 +142,8 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["colour_adaptation"] = colour_adaptation.ToJson();
   j["faint_search"] = faint_search;
   j["faint_gate_mm"] = faint_gate_mm;
+  j["epipolar_search"] = epipolar_search;
+  j["epipolar_gate_mm"] = epipolar_gate_mm;
   j["single_view"] = single_view;
   j["single_view_gate_mm"] = single_view_gate_mm;
   j["single_view_max_frames"] = single_view_max_frames;
@@ -191,6 +195,8 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.separability_warning = j.value("separability_warning", o.separability_warning);
     o.faint_search = j.value("faint_search", o.faint_search);
     o.faint_gate_mm = j.value("faint_gate_mm", o.faint_gate_mm);
+    o.epipolar_search = j.value("epipolar_search", o.epipolar_search);
+    o.epipolar_gate_mm = j.value("epipolar_gate_mm", o.epipolar_gate_mm);
     o.single_view = j.value("single_view", o.single_view);
     o.single_view_gate_mm = j.value("single_view_gate_mm", o.single_view_gate_mm);
     o.single_view_max_frames = j.value("single_view_max_frames", o.single_view_max_frames);
@@ -507,7 +513,7 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     }
     lom = AssignView(pl, lc);
     rom = AssignView(pr, rc);
-    if (options_.relabel_3d && options_.faint_search) AddFaintCandidates(left, right, pl, pr, &lc, &rc);
+    if (options_.relabel_3d && options_.faint_search) AddFaintCandidates(left, right, pl, pr, lom, rom, &lc, &rc);
   }
   std::vector<char> relabelled(n, 0);
   single_view_point_.assign(n, std::nullopt);
@@ -523,30 +529,60 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
 
 void MarkerTracker::AddFaintCandidates(const cv::Mat& left, const cv::Mat& right,
                                        const std::vector<Eigen::Vector2d>& pl, const std::vector<Eigen::Vector2d>& pr,
+                                       const std::vector<int>& lom, const std::vector<int>& rom,
                                        std::vector<MarkerCandidate>* lc, std::vector<MarkerCandidate>* rc) {
   // A marker predicted in 3D with a blob near its prediction in one view and none in the other:
   // turned edge-on to that camera, it may be there, too faint for the predicate.
   const size_t nl = lc->size(), nr = rc->size();
-  auto near = [](const std::vector<MarkerCandidate>& cands, size_t count, const Eigen::Vector2d& px, double r) {
-    for (size_t k = 0; k < count; ++k)
-      if ((cands[k].centre_px - px).squaredNorm() <= r * r) return true;
-    return false;
+  auto nearest = [](const std::vector<MarkerCandidate>& cands, size_t count, const Eigen::Vector2d& px, double r) {
+    int best = -1;
+    for (size_t k = 0; k < count; ++k) {
+      const double d2 = (cands[k].centre_px - px).squaredNorm();
+      if (d2 <= r * r) r = std::sqrt(d2), best = static_cast<int>(k);
+    }
+    return best;
   };
+  const Eigen::Matrix3d& R = rig_.right_from_left.R;
+  const Eigen::Vector3d right_centre_in_left = -(R.transpose() * rig_.right_from_left.t_mm);
   for (size_t i = 0; i < state_.size(); ++i) {
     const State& s = state_[i];
     if (!s.predicted_in_camera || s.status == MarkerStatus::kLost) continue;
     const double r = options_.faint.max_offset_px + 1;
-    const bool in_left = near(*lc, nl, pl[i], r), in_right = near(*rc, nr, pr[i], r);
-    if (in_left == in_right) continue;
+    const int near_l = nearest(*lc, nl, pl[i], r), near_r = nearest(*rc, nr, pr[i], r);
+    if ((near_l >= 0) == (near_r >= 0)) continue;
     // The view that misses it must have seen it edge-on before (an elongated blob) or faint.
-    const bool left_missing = !in_left;
+    const bool left_missing = near_l < 0;
     const double elongation = left_missing ? s.elongation_left : s.elongation_right;
     const std::optional<Eigen::Vector3f>& colour = left_missing ? s.colour_left : s.colour_right;
     if (!colour || elongation < options_.faint_min_elongation) continue;
     const Eigen::Vector3d& g = adaptation_.baked_gain_bgr();
-    const Eigen::Vector3f light = (g.cwiseQuotient(s.colour_gain)).cast<float>();
-    const auto found = FindFaintMarker(left_missing ? left : right, left_missing ? pl[i] : pr[i],
-                                       colour->cwiseProduct(light), options_.faint);
+    const Eigen::Vector3f marker_bgr = colour->cwiseProduct((g.cwiseQuotient(s.colour_gain)).cast<float>());
+    const cv::Mat& image = left_missing ? left : right;
+    std::optional<MarkerCandidate> found =
+        FindFaintMarker(image, left_missing ? pl[i] : pr[i], marker_bgr, options_.faint);
+    if (!found && options_.epipolar_search) {
+      // Along the epipolar segment of the other view's whole blob (its label, else the blob near
+      // the prediction), between the depths epipolar_gate_mm either side of the prediction's.
+      const int label = left_missing ? rom[i] : lom[i];
+      const std::vector<MarkerCandidate>& seen = left_missing ? *rc : *lc;
+      const int b = label >= 0 && !seen[label].faint ? label : (left_missing ? near_r : near_l);
+      if (b >= 0 && !seen[b].faint) {
+        const CameraIntrinsics& cam = left_missing ? rig_.right : rig_.left;
+        const Eigen::Vector2d u = cam.UndistortToNormalised(seen[b].centre_px);
+        Eigen::Vector3d dir = Eigen::Vector3d(u.x(), u.y(), 1.0).normalized(), origin = Eigen::Vector3d::Zero();
+        if (left_missing) dir = R.transpose() * dir, origin = right_centre_in_left;
+        const Eigen::Vector3d& x = *s.predicted_in_camera;
+        const double t = dir.dot(x - origin), gate = options_.epipolar_gate_mm;
+        if ((origin + t * dir - x).norm() <= gate) {
+          auto project = [&](double depth) {
+            const Eigen::Vector3d p = origin + depth * dir;
+            return left_missing ? rig_.left.Project(p) : rig_.right.Project(rig_.right_from_left * p);
+          };
+          const auto from = project(t - gate), to = project(t + gate);
+          if (from && to) found = FindFaintMarkerOnEpipolar(image, *from, *to, marker_bgr, options_.epipolar);
+        }
+      }
+    }
     if (!found) continue;
     std::vector<MarkerCandidate>* into = left_missing ? lc : rc;
     bool dup = false;
@@ -649,6 +685,7 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
            (r >= 0 && s.area_right_px > 0 && rc[r].area_px < options_.min_area_ratio * fr * s.area_right_px);
   };
   auto faint = [&](int l, int r) { return (l >= 0 && lc[l].faint) || (r >= 0 && rc[r].faint); };
+  auto on_epipolar = [&](int l, int r) { return (l >= 0 && lc[l].on_epipolar) || (r >= 0 && rc[r].on_epipolar); };
   for (int i = 0; i < n; ++i) {
     const int l = (*lom)[i], r = (*rom)[i];
     if (l < 0 || r < 0) continue;
@@ -775,7 +812,9 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
         if (from_template > options_.max_divergence_mm) continue;  // implausible for this marker's place on the face
       }
       const double d = (cands[c].p - x[i]).norm();
-      if (faint(cands[c].l, cands[c].r) && d > options_.faint_gate_mm) continue;
+      if (faint(cands[c].l, cands[c].r) &&
+          d > (on_epipolar(cands[c].l, cands[c].r) ? options_.epipolar_gate_mm : options_.faint_gate_mm))
+        continue;
       cost(i, c) = d;
       reacquire_cost(i, c) = std::min(d, from_template);
     }

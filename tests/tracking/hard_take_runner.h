@@ -88,14 +88,12 @@ inline void CheckGoals(HardTakeKind kind, uint64_t seed) {
     case HardTakeKind::kFastLightNoiseHand: goal = {0, 0, 0.98, 0.4}; break;
     case HardTakeKind::kLight: goal = {0, 0, 0.99, 0.3}; break;
   }
-  // Where the tracker still falls short (measured 10:15 UTC, 17 Dec 2026; docs/benchmarks.md,
-  // "Issue 11 (session 6)", says why), the measured level, so a regression still fails: the clean
+  // Where the tracker still falls short (measured 12:30 UTC, 17 Dec 2026; docs/benchmarks.md,
+  // "Issue 11 (session 7)", says why), the measured level, so a regression still fails: the clean
   // seed 1 take's mouth corner is part-hidden by the lip (its visible part's centroid 0.3-0.8 px
-  // off in both views); on the fast takes, stickers turned edge-on in the dark half of the face
-  // that no view finds (seed 2: 97.8 %, seed 3: 97.8 %, seed 4: 96.5 %, seed 5: 97.7 %).
+  // off in both views). The fast takes meet >= 98 % on every seed since the epipolar search
+  // (session 6: 97.8 / 97.8 / 96.5 / 97.7 % on seeds 2-5).
   if (kind == HardTakeKind::kClean && seed == 1) goal.max_error_mm = 0.225;
-  if (kind == HardTakeKind::kFastLightNoiseHand && (seed == 2 || seed == 3 || seed == 5)) goal.min_coverage = 0.975;
-  if (kind == HardTakeKind::kFastLightNoiseHand && seed == 4) goal.min_coverage = 0.96;
   for (const TakeScore* t : {&track, &live}) {
     EXPECT_LE(t->swapped_marker_frames, goal.max_swaps);
     EXPECT_LE(t->hidden_reported_tracked, goal.max_hidden_tracked);

@@ -30,7 +30,8 @@ struct MarkerCandidate {
   // Mean colour (BGR) of its interior and the local background under its centre (kContrast
   // weighting; zero otherwise): the light adaptation's evidence (colour_adaptation.h).
   Eigen::Vector3f marker_bgr{0, 0, 0}, background_bgr{0, 0, 0};
-  bool faint = false;  // found by FindFaintMarker (contrast along the marker's colour), not the predicate
+  bool faint = false;        // found by FindFaintMarker (contrast along the marker's colour), not the predicate
+  bool on_epipolar = false;  // faint, found on the epipolar segment of a whole blob (epipolar_faint_search.h)
 };
 
 enum class CentroidWeighting {

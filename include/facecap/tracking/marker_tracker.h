@@ -34,6 +34,7 @@
 #include "facecap/core/camera.h"
 #include "facecap/tracking/colour_adaptation.h"
 #include "facecap/tracking/colour_predicate.h"
+#include "facecap/tracking/epipolar_faint_search.h"
 #include "facecap/tracking/faint_marker.h"
 #include "facecap/tracking/head_frame.h"
 #include "facecap/tracking/layout_fit.h"
@@ -129,6 +130,12 @@ struct TrackerOptions {
   double faint_gate_mm = 3;           // a faint candidate is taken only this near the 3D prediction
   double faint_min_elongation = 1.0;  // ... for a marker whose last whole blob in that view was this
                                       // elongated (turning edge-on: a disc at >= 48 deg)
+  // Where that search finds nothing and the other view has a whole blob for the marker: a search
+  // along that blob's epipolar segment, within epipolar_gate_mm of the prediction in depth
+  // (epipolar_faint_search.h); such a candidate is taken within epipolar_gate_mm of the prediction.
+  bool epipolar_search = true;
+  EpipolarSearchOptions epipolar;
+  double epipolar_gate_mm = 3;
   // One-view measurements (issue 11, session 6): a tracked marker that one view loses (edge-on,
   // dark) while the other still sees its blob is measured on that blob's ray, at the ray's point
   // nearest its 3D prediction (the two directions across the ray measured, the depth along it
@@ -217,8 +224,10 @@ class MarkerTracker {
                           const std::vector<MarkerCandidate>& right, std::vector<int>* left_of_marker,
                           std::vector<int>* right_of_marker, const PartHidden& part_hidden);
   // Appends faint candidates (FindFaintMarker) for markers predicted in 3D whose blob one view misses.
+  // The per-view labels (lom, rom) name the whole blob an epipolar search starts from.
   void AddFaintCandidates(const cv::Mat& left, const cv::Mat& right, const std::vector<Eigen::Vector2d>& pl,
-                          const std::vector<Eigen::Vector2d>& pr, std::vector<MarkerCandidate>* lc,
+                          const std::vector<Eigen::Vector2d>& pr, const std::vector<int>& lom,
+                          const std::vector<int>& rom, std::vector<MarkerCandidate>* lc,
                           std::vector<MarkerCandidate>* rc);
   // Assignment of candidates (indices) to markers in both views, then the shared 3D stages.
   TrackedFrame Finish(int64_t index, double time_s, const std::vector<int>& left_of_marker,
