@@ -27,7 +27,7 @@ namespace {
 
 using Colour = Eigen::Vector3f;
 
-// The local background of one pixel: one or two colours (2-means of its ring, medians per
+// The local background of one pixel: one or two colours (2-means of its ring, means per
 // channel) and the noise of one channel (robust scatter of the ring about its colours).
 struct RingModel {
   Colour b1{0, 0, 0}, b2{0, 0, 0};
@@ -35,48 +35,46 @@ struct RingModel {
   float sigma = 0;
 };
 
-Colour ChannelMedian(std::vector<Colour>& v) {
-  Colour out;
-  std::vector<float> c(v.size());
-  for (int k = 0; k < 3; ++k) {
-    for (size_t i = 0; i < v.size(); ++i) c[i] = v[i][k];
-    std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
-    out[k] = c[c.size() / 2];
-  }
-  return out;
+constexpr int kMaxRing = 80;  // 8 x the largest ring radius
+
+// Mean of the colours ring[idx[0..count)].
+Colour Mean(const Colour* ring, const int* idx, int count) {
+  Colour out = Colour::Zero();
+  for (int i = 0; i < count; ++i) out += ring[idx[i]];
+  return out / static_cast<float>(std::max(count, 1));
 }
 
-RingModel FitRing(const std::vector<Colour>& ring) {
+RingModel FitRing(const std::vector<Colour>& ring_colours) {
   RingModel m;
-  const size_t n = ring.size();
-  // Split by brightness at its median, then twice: reassign to the nearer colour, take medians.
-  std::vector<float> lum(n);
-  for (size_t i = 0; i < n; ++i) lum[i] = ring[i].sum();
-  std::vector<float> sorted = lum;
-  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const int n = static_cast<int>(ring_colours.size());
+  const Colour* ring = ring_colours.data();
+  // Split by brightness at its median, then twice: reassign to the nearer colour, take means.
+  std::array<float, kMaxRing> lum, sorted;
+  for (int i = 0; i < n; ++i) lum[i] = sorted[i] = ring[i].sum();
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.begin() + n);
   const float split = sorted[n / 2];
-  std::vector<char> second(n);
-  for (size_t i = 0; i < n; ++i) second[i] = lum[i] > split;
-  std::vector<Colour> a, b;
+  std::array<char, kMaxRing> second;
+  for (int i = 0; i < n; ++i) second[i] = lum[i] > split;
+  std::array<int, kMaxRing> a, b;
   for (int round = 0; round < 3; ++round) {
-    a.clear(), b.clear();
-    for (size_t i = 0; i < n; ++i) (second[i] ? b : a).push_back(ring[i]);
-    if (a.size() < n / 4 || b.size() < n / 4) break;
-    m.b1 = ChannelMedian(a), m.b2 = ChannelMedian(b), m.two = true;
-    for (size_t i = 0; i < n; ++i) second[i] = (ring[i] - m.b2).squaredNorm() < (ring[i] - m.b1).squaredNorm();
+    int na = 0, nb = 0;
+    for (int i = 0; i < n; ++i) second[i] ? (b[nb++] = i) : (a[na++] = i);
+    if (na < n / 4 || nb < n / 4) break;
+    m.b1 = Mean(ring, a.data(), na), m.b2 = Mean(ring, b.data(), nb), m.two = true;
+    for (int i = 0; i < n; ++i) second[i] = (ring[i] - m.b2).squaredNorm() < (ring[i] - m.b1).squaredNorm();
   }
   // Two colours closer than the noise could tell apart are one.
   if (!m.two || (m.b1 - m.b2).norm() < 15.f) {
-    std::vector<Colour> all = ring;
-    m.b1 = m.b2 = ChannelMedian(all);
+    for (int i = 0; i < n; ++i) a[i] = i;
+    m.b1 = m.b2 = Mean(ring, a.data(), n);
     m.two = false;
   }
-  std::vector<float> res(n);
-  for (size_t i = 0; i < n; ++i) {
+  std::array<float, kMaxRing> res;
+  for (int i = 0; i < n; ++i) {
     const float d1 = (ring[i] - m.b1).norm();
     res[i] = m.two ? std::min(d1, (ring[i] - m.b2).norm()) : d1;
   }
-  std::nth_element(res.begin(), res.begin() + n / 2, res.end());
+  std::nth_element(res.begin(), res.begin() + n / 2, res.begin() + n);
   m.sigma = res[n / 2] / 1.538f;  // median of a 3-channel Gaussian residual's norm: 1.538 sigma
   return m;
 }

@@ -499,8 +499,13 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
     if (options_.relabel_3d && options_.region_search && !full_image_searched) {
       // A window found fewer blobs than markers tracked last frame (one moved out of its window,
       // or is hidden): the whole image is searched too, its blobs added to the windows'.
-      int expected = 0;
-      for (const State& s : state_) expected += s.status == MarkerStatus::kTracked;
+      // (Markers last measured from a faint candidate in a view are not expected there: the
+      // predicate did not see them, and the whole image would not either.)
+      int expected_left = 0, expected_right = 0;
+      for (const State& s : state_) {
+        expected_left += s.status == MarkerStatus::kTracked && !s.faint_left;
+        expected_right += s.status == MarkerStatus::kTracked && !s.faint_right;
+      }
       auto add_whole_image = [&](const cv::Mat& img, std::vector<MarkerCandidate>* cands) {
         for (const MarkerCandidate& c : detector_.Detect(img, detect_predicate_)) {
           bool dup = false;
@@ -508,8 +513,8 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
           if (!dup) cands->push_back(c);
         }
       };
-      if (static_cast<int>(lc.size()) < expected) add_whole_image(left, &lc);
-      if (static_cast<int>(rc.size()) < expected) add_whole_image(right, &rc);
+      if (static_cast<int>(lc.size()) < expected_left) add_whole_image(left, &lc);
+      if (static_cast<int>(rc.size()) < expected_right) add_whole_image(right, &rc);
     }
     lom = AssignView(pl, lc);
     rom = AssignView(pr, rc);
@@ -934,6 +939,8 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     s.facing_left = facing(i, final_pose, Eigen::Vector3d::Zero());
     s.facing_right = facing(i, final_pose, right_centre_in_left);
     const Eigen::Vector3d& gain = adaptation_.baked_gain_bgr();
+    s.faint_left = l.faint;
+    s.faint_right = r.faint;
     if (!l.faint) {
       s.elongation_left = l.elongation;
       if (l.marker_bgr.sum() > 0) s.colour_left = l.marker_bgr, s.colour_gain = gain;

@@ -94,9 +94,10 @@ TEST(EpipolarFaintSearch, IgnoresTheSilhouetteNoiseAndEdges) {
 
 // The hard take's own frames (fast seed 4, the ones the session-6 tracker missed): the other view's
 // whole blob, its ray between 3 mm either side of a depth 1.5 mm off the truth (a prediction's
-// error), projected into the view that misses the sticker. Found within 0.35 px along the line on
-// at least 9 of 10 (measured: 10, worst 0.29 px), where the window search at the true pixel finds
-// 3 (at most 4 allowed).
+// error), projected into the view that misses the sticker, with the whole blob's colour. Found
+// within 0.45 px along the line on at least 9 of 10 (measured: 10, worst 0.39 px; with per-channel
+// medians in the ring's 2-means 0.29 px, at the CPU cost of the windows' detection), where the
+// window search at the true pixel finds 3 (at most 4 allowed).
 TEST(EpipolarFaintSearch, FindsTheFastTakesStickersTheWindowSearchMisses) {
   const ColourPredicate blue = ColourPredicate::LoadPresetOrFile("blue");
   const HardTake take = MakeHardTake(HardTakeKind::kFastLightNoiseHand, 4);
@@ -140,8 +141,8 @@ TEST(EpipolarFaintSearch, FindsTheFastTakesStickersTheWindowSearchMisses) {
     if (!m) continue;
     const Eigen::Vector2d along = (to - from).normalized();
     const double error = std::abs((m->centre_px - dark_px).dot(along));
-    EXPECT_LT(error, 0.35) << "frame " << c.frame << " " << t.name;
-    found += error < 0.35;
+    EXPECT_LT(error, 0.45) << "frame " << c.frame << " " << t.name;
+    found += error < 0.45;
   }
   std::printf("fast seed 4: %d of 10 found along the epipolar segment; the window search at the truth: %d\n", found,
               window_found);

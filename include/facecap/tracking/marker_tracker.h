@@ -208,6 +208,7 @@ class MarkerTracker {
     // faint-marker search when it turns edge-on (faint_marker.h).
     double elongation_left = 1, elongation_right = 1;
     std::optional<Eigen::Vector3f> colour_left, colour_right;
+    bool faint_left = false, faint_right = false;     // its last measurement's blob in that view was faint
     Eigen::Vector3d colour_gain{1, 1, 1};             // the adapted light when they were seen
     int single_view_run = 0;                          // consecutive frames measured from one view
     std::optional<Eigen::Vector3d> well_seen_in_ref;  // last stereo position facing both cameras (|cos| >= 0.45)
