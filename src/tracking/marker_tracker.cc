@@ -565,9 +565,10 @@ void MarkerTracker::AddFaintCandidates(const cv::Mat& left, const cv::Mat& right
     const cv::Mat& image = left_missing ? left : right;
     std::optional<MarkerCandidate> found =
         FindFaintMarker(image, left_missing ? pl[i] : pr[i], marker_bgr, options_.faint);
-    if (!found && options_.epipolar_search) {
+    if (!found && options_.epipolar_search && (left_missing ? lom[i] : rom[i]) < 0) {
       // Along the epipolar segment of the other view's whole blob (its label, else the blob near
-      // the prediction), between the depths epipolar_gate_mm either side of the prediction's.
+      // the prediction), between the depths epipolar_gate_mm either side of the prediction's;
+      // only when the view that misses it labelled no blob for it (else the pair exists).
       const int label = left_missing ? rom[i] : lom[i];
       const std::vector<MarkerCandidate>& seen = left_missing ? *rc : *lc;
       const int b = label >= 0 && !seen[label].faint ? label : (left_missing ? near_r : near_l);
