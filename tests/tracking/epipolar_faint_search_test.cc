@@ -12,6 +12,7 @@
 #include "facecap/tracking/faint_marker.h"
 #include "facecap/tracking/hard_takes.h"
 #include "facecap/tracking/marker_detector.h"
+#include "facecap/tracking/marker_tracker.h"
 #include "synthetic_images.h"
 
 namespace facecap {
@@ -173,6 +174,23 @@ TEST(EpipolarFaintSearch, DegenerateAndBadInput) {
   bad = {};
   bad.band_half_px = 0;
   EXPECT_THROW(bad.Check(), Error);
+}
+
+// The tracker's options: on by default, off in the paper's configuration, kept by the setup
+// file, a gate that is not positive refused.
+TEST(EpipolarFaintSearch, TrackerOptions) {
+  EXPECT_TRUE(TrackerOptions{}.epipolar_search);
+  TrackerOptions o;
+  o.epipolar_search = false;
+  o.epipolar_gate_mm = 4.5;
+  const TrackerOptions back = TrackerOptions::FromJson(o.ToJson(), "test");
+  EXPECT_FALSE(back.epipolar_search);
+  EXPECT_DOUBLE_EQ(back.epipolar_gate_mm, 4.5);
+  o.epipolar_gate_mm = 0;
+  EXPECT_THROW(o.Check(), Error);
+  o = {};
+  o.epipolar.max_extent_px = 0;
+  EXPECT_THROW(o.Check(), Error);
 }
 
 }  // namespace
