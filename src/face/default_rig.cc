@@ -80,8 +80,9 @@ void AddAnatomicalMuscles(const Placer& at, const FaceLandmarks& lm, MuscleRig* 
   // the brows; pulls the glabella and the brows' inner ends down.
   rig->muscles.push_back(Linear("procerus", at.Bone(0, 24, 5), at.Skin(0, 46), 30, 0.6, 1.5, 6.0));
 
-  auto sphincter = [](const char* name, Eigen::Vector3f centre, Eigen::Vector3f semi, Eigen::Vector3f major,
-                      Eigen::Vector3f minor, double squeeze, double squeeze_minor, double pucker_mm) {
+  auto sphincter = [](const char* name, const Eigen::Vector3f& centre, const Eigen::Vector3f& semi,
+                      const Eigen::Vector3f& major, const Eigen::Vector3f& minor, double squeeze, double squeeze_minor,
+                      double pucker_mm) {
     Muscle m;
     m.name = name;
     m.type = MuscleType::kSphincter;

@@ -135,7 +135,7 @@ std::optional<Similarity> FitSimilarity(const std::vector<Eigen::Vector3d>& src,
   }
   const Eigen::Vector3d ca = a.rowwise().mean();
   Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(a.colwise() - ca);
-  const auto sv = svd.singularValues();
+  const auto& sv = svd.singularValues();
   if (!(sv(0) > 0) || sv(1) < 1e-6 * sv(0)) return std::nullopt;
   const Eigen::Matrix4d T = Eigen::umeyama(a, b, true);
   Similarity s;

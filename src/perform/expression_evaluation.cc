@@ -109,7 +109,8 @@ bool IsDefaultFace(const Mesh& mesh, const Mesh& default_face) {
 
 }  // namespace
 
-ExpressionEvaluator::ExpressionEvaluator(Mesh neutral, EvaluationOptions options) : options_(std::move(options)) {
+ExpressionEvaluator::ExpressionEvaluator(const Mesh& neutral, EvaluationOptions options)
+    : options_(std::move(options)) {
   std::string why;
   if (!options_.IsValid(&why)) throw Error("evaluation: " + why);
   if (neutral.VertexCount() == 0 || neutral.triangles.empty()) throw Error("evaluation: the neutral mesh is empty");

@@ -61,7 +61,7 @@ Eigen::Vector3d YawPitchRollRad(const Eigen::Matrix3d& R) {
   return Eigen::Vector3d(yaw, pitch, roll);
 }
 
-HeadMotion::HeadMotion(Rigid3d mesh_from_head) : head_from_mesh_(mesh_from_head.Inverse()) {}
+HeadMotion::HeadMotion(const Rigid3d& mesh_from_head) : head_from_mesh_(mesh_from_head.Inverse()) {}
 
 void HeadMotion::Reset() {
   origin_mm_.reset();

@@ -71,8 +71,8 @@ PerformancePipeline::PerformancePipeline(const face::FaceModel& face, Correspond
       correspondences_(std::move(correspondences)),
       rbf_(std::move(marker_to_mesh)),
       neutral_in_head_mm_(std::move(neutral_in_head_mm)),
-      options_(options),
-      ik_(ik_model_, options.ik) {
+      options_(std::move(options)),
+      ik_(ik_model_, options_.ik) {
   if (static_cast<int>(neutral_in_head_mm_.size()) != correspondences_.marker_count())
     throw Error("pipeline: " + std::to_string(neutral_in_head_mm_.size()) + " neutral markers but " +
                 std::to_string(correspondences_.marker_count()) + " in the correspondences");

@@ -135,7 +135,7 @@ class ExpressionEvaluator {
   // Carries the rig and the layout onto `neutral`, auto-suggests the marker vertices, fits the
   // marker -> mesh map and builds the pipeline. Throws facecap::Error for an empty mesh, invalid
   // options or a failed transfer/suggestion.
-  ExpressionEvaluator(Mesh neutral, EvaluationOptions options = {});
+  ExpressionEvaluator(const Mesh& neutral, EvaluationOptions options = {});
 
   // One expression (positions of every vertex). Throws facecap::Error for a wrong vertex count or NaN.
   ExpressionScore Evaluate(const ExpressionShape& shape);

@@ -50,7 +50,7 @@ struct HeadSample {
 // Turns per-frame camera_from_head into HeadSamples (a frame without a pose holds the last one).
 class HeadMotion {
  public:
-  explicit HeadMotion(Rigid3d mesh_from_head = {});
+  explicit HeadMotion(const Rigid3d& mesh_from_head = {});
   HeadSample Add(const std::optional<Rigid3d>& camera_from_head);
   void Reset();
 
