@@ -20,18 +20,6 @@ namespace {
 
 using testing::Disc;
 
-cv::Mat Noisy(cv::Mat img, double blur_sigma, double noise, uint32_t seed) {
-  cv::GaussianBlur(img, img, cv::Size(0, 0), blur_sigma);
-  cv::Mat n(img.size(), CV_32FC3);
-  cv::RNG rng(seed);
-  rng.fill(n, cv::RNG::NORMAL, 0.0, noise);
-  cv::Mat f;
-  img.convertTo(f, CV_32FC3);
-  f += n;
-  f.convertTo(img, CV_8UC3);
-  return img;
-}
-
 // The shaded side of a turned face: skin darkening towards the silhouette at silhouette_x, the
 // synthetic subject's dark backdrop beyond it.
 cv::Mat DarkSide(double silhouette_x) {
@@ -59,7 +47,7 @@ TEST(EpipolarFaintSearch, FindsStickersAtTheSilhouetteOnTheDarkSide) {
     const Eigen::Vector2d centre(40.2 + 0.06 * seed, 40.3 - 0.05 * seed);
     cv::Mat img = DarkSide(centre.x() + 1.2 + 0.1 * seed);
     DrawDisc(&img, Disc{centre, 3.5, kDarkBlue, 0.28});
-    img = Noisy(img, 0.6, 5.0, seed);
+    img = testing::BlurredNoisy(img, 0.6, 5.0, seed);
     ++trials;
     const Eigen::Vector2d from = centre + Eigen::Vector2d(-1.1 - 0.1 * seed, 0.05), to = from + Eigen::Vector2d(3, 0);
     const auto m = FindFaintMarkerOnEpipolar(img, from, to, kDarkBlueF);
@@ -80,15 +68,15 @@ TEST(EpipolarFaintSearch, FindsStickersAtTheSilhouetteOnTheDarkSide) {
 TEST(EpipolarFaintSearch, IgnoresTheSilhouetteNoiseAndEdges) {
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     const Eigen::Vector2d from(38.5 + 0.1 * seed, 40.2), to(42.5 + 0.1 * seed, 40.2);
-    const cv::Mat silhouette = Noisy(DarkSide(40.5 + 0.1 * seed), 0.6, 5.0, seed);
+    const cv::Mat silhouette = testing::BlurredNoisy(DarkSide(40.5 + 0.1 * seed), 0.6, 5.0, seed);
     EXPECT_FALSE(FindFaintMarkerOnEpipolar(silhouette, from, to, kDarkBlueF)) << "silhouette, seed " << seed;
-    const cv::Mat skin = Noisy(DarkSide(90), 0.6, 5.0, seed);
+    const cv::Mat skin = testing::BlurredNoisy(DarkSide(90), 0.6, 5.0, seed);
     EXPECT_FALSE(FindFaintMarkerOnEpipolar(skin, from, to, kDarkBlueF)) << "skin, seed " << seed;
-    const cv::Mat dim = Noisy(cv::Mat(80, 80, CV_8UC3, cv::Scalar(40, 50, 62)), 0.6, 5.0, seed);
+    const cv::Mat dim = testing::BlurredNoisy(cv::Mat(80, 80, CV_8UC3, cv::Scalar(40, 50, 62)), 0.6, 5.0, seed);
     EXPECT_FALSE(FindFaintMarkerOnEpipolar(dim, from, to, Eigen::Vector3f(60, 30, 30))) << "dim, seed " << seed;
     cv::Mat edge = DarkSide(90);
     cv::line(edge, {20, 40}, {60, 40}, cv::Scalar(kDarkBlue[0], kDarkBlue[1], kDarkBlue[2]), 1, cv::LINE_AA);
-    edge = Noisy(edge, 0.6, 5.0, seed);
+    edge = testing::BlurredNoisy(edge, 0.6, 5.0, seed);
     EXPECT_FALSE(FindFaintMarkerOnEpipolar(edge, from, to, kDarkBlueF)) << "edge, seed " << seed;
   }
 }

@@ -20,18 +20,6 @@ using testing::Disc;
 
 const cv::Vec3b kBlue(190, 90, 40);
 
-cv::Mat Blurred(cv::Mat img, double sigma, double noise, uint32_t seed) {
-  cv::GaussianBlur(img, img, cv::Size(0, 0), sigma);
-  cv::Mat n(img.size(), CV_32FC3);
-  cv::RNG rng(seed);
-  rng.fill(n, cv::RNG::NORMAL, 0.0, noise);
-  cv::Mat f;
-  img.convertTo(f, CV_32FC3);
-  f += n;
-  f.convertTo(img, CV_8UC3);
-  return img;
-}
-
 TEST(FaintMarker, FindsEdgeOnStickersThePredicateMisses) {
   const ColourPredicate blue = ColourPredicate::LoadPresetOrFile("blue");
   int found = 0, predicate_found = 0, trials = 0;
@@ -41,7 +29,7 @@ TEST(FaintMarker, FindsEdgeOnStickersThePredicateMisses) {
     const Eigen::Vector2d centre(40.3 + 0.07 * seed, 39.6 - 0.05 * seed);
     // A 7 mm disc at ~79-84 deg: 0.4-0.8 px wide, 8 px tall.
     DrawDisc(&img, Disc{centre, 4.0, kBlue, 0.10 + 0.03 * (seed % 4)});
-    img = Blurred(img, 0.6, 4.0, seed);
+    img = testing::BlurredNoisy(img, 0.6, 4.0, seed);
     ++trials;
     const std::vector<MarkerCandidate> seen = DetectMarkers(img, blue);
     predicate_found += !seen.empty();
@@ -61,17 +49,17 @@ TEST(FaintMarker, FindsEdgeOnStickersThePredicateMisses) {
 TEST(FaintMarker, IgnoresSkinShadingCreasesAndEmptyWindows) {
   for (uint32_t seed = 1; seed <= 6; ++seed) {
     // Bare skin.
-    cv::Mat img = Blurred(testing::SkinBackground(80, 80, 0, seed), 0.6, 4.0, seed);
+    cv::Mat img = testing::BlurredNoisy(testing::SkinBackground(80, 80, 0, seed), 0.6, 4.0, seed);
     EXPECT_FALSE(FindFaintMarker(img, {40, 40}, Eigen::Vector3f(190, 90, 40))) << seed;
     // A dark crease (skin 35 % darker, a line 1.5 px wide through the prediction).
     cv::Mat crease = testing::SkinBackground(80, 80, 0, seed);
     cv::line(crease, {30, 36 + static_cast<int>(seed)}, {50, 44}, cv::Scalar(78, 98, 133), 2, cv::LINE_AA);
-    crease = Blurred(crease, 0.6, 4.0, seed);
+    crease = testing::BlurredNoisy(crease, 0.6, 4.0, seed);
     EXPECT_FALSE(FindFaintMarker(crease, {40, 40}, Eigen::Vector3f(190, 90, 40))) << seed;
     // A long blue edge through the window (a sleeve, a lip's edge): reaches the window's border.
     cv::Mat edge = testing::SkinBackground(80, 80, 0, seed);
     cv::line(edge, {40, 10}, {40, 70}, cv::Scalar(190, 90, 40), 1, cv::LINE_AA);
-    edge = Blurred(edge, 0.6, 4.0, seed);
+    edge = testing::BlurredNoisy(edge, 0.6, 4.0, seed);
     EXPECT_FALSE(FindFaintMarker(edge, {40, 40}, Eigen::Vector3f(190, 90, 40))) << seed;
   }
 }
@@ -102,7 +90,7 @@ TEST(FaintMarker, FindsStickersBesideTheSilhouetteOnTheDarkSide) {
     cv::Mat img = DarkSideOfTheFace(43.0 + 0.2 * seed);
     const Eigen::Vector2d centre(40.2 + 0.05 * seed, 40.1 - 0.04 * seed);
     DrawDisc(&img, Disc{centre, 3.0, dark_blue, 0.3});  // turned ~73 deg: 2 px wide, 6 px tall
-    img = Blurred(img, 0.6, 5.0, seed);
+    img = testing::BlurredNoisy(img, 0.6, 5.0, seed);
     ++trials;
     const auto m = FindFaintMarker(img, centre + Eigen::Vector2d(0.6, -0.8), Eigen::Vector3f(76, 36, 16));
     if (!m) continue;
@@ -149,7 +137,7 @@ TEST(FaintMarker, FindsTheFastTakesStickersOnTheDarkSide) {
 TEST(FaintMarker, IgnoresNoiseInDimLowContrastWindows) {
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     cv::Mat img(80, 80, CV_8UC3, cv::Scalar(40, 50, 62));
-    img = Blurred(img, 0.6, 5.0, seed);
+    img = testing::BlurredNoisy(img, 0.6, 5.0, seed);
     EXPECT_FALSE(FindFaintMarker(img, {40, 40}, Eigen::Vector3f(60, 30, 30))) << seed;
   }
 }

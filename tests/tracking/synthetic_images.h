@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <vector>
 
@@ -36,6 +37,19 @@ inline cv::Mat SkinBackground(int width, int height, double noise_sigma, uint32_
 }
 
 // Draws a disc (an ellipse when width_scale < 1) with 8x8 supersampled coverage blended over the existing pixels.
+// The image blurred (Gaussian, blur_sigma px) with Gaussian noise of sigma `noise` (seeded) added.
+inline cv::Mat BlurredNoisy(cv::Mat img, double blur_sigma, double noise, uint32_t seed) {
+  cv::GaussianBlur(img, img, cv::Size(0, 0), blur_sigma);
+  cv::Mat n(img.size(), CV_32FC3);
+  cv::RNG rng(seed);
+  rng.fill(n, cv::RNG::NORMAL, 0.0, noise);
+  cv::Mat f;
+  img.convertTo(f, CV_32FC3);
+  f += n;
+  f.convertTo(img, CV_8UC3);
+  return img;
+}
+
 inline void DrawDisc(cv::Mat* img, const Disc& d) {
   const int x0 = std::max(0, static_cast<int>(std::floor(d.centre_px.x() - d.radius_px - 1)));
   const int x1 = std::min(img->cols - 1, static_cast<int>(std::ceil(d.centre_px.x() + d.radius_px + 1)));
