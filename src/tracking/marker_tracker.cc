@@ -32,6 +32,26 @@ bool TriangulatedPairs(const StereoRig& rig, const TrackerOptions& options, cons
   return true;
 }
 
+// The viewing ray of a pixel of view 0 (left) or 1 (right), in the left camera frame (mm).
+struct ViewRay {
+  Eigen::Vector3d origin_mm, direction;  // unit direction
+  Eigen::Vector3d At(double depth_mm) const { return origin_mm + depth_mm * direction; }
+  double DepthNearest(const Eigen::Vector3d& p_mm) const { return direction.dot(p_mm - origin_mm); }
+};
+
+ViewRay RayOfPixel(const StereoRig& rig, int view, const Eigen::Vector2d& pixel) {
+  const Eigen::Vector2d u = (view == 0 ? rig.left : rig.right).UndistortToNormalised(pixel);
+  const Eigen::Vector3d in_camera = Eigen::Vector3d(u.x(), u.y(), 1.0).normalized();
+  if (view == 0) return {Eigen::Vector3d::Zero(), in_camera};
+  const Eigen::Matrix3d& R = rig.right_from_left.R;
+  return {-(R.transpose() * rig.right_from_left.t_mm), R.transpose() * in_camera};
+}
+
+// A point of the left camera frame (mm) in view 0 (left) or 1 (right); none behind the camera.
+std::optional<Eigen::Vector2d> ProjectInView(const StereoRig& rig, int view, const Eigen::Vector3d& p_in_left_mm) {
+  return view == 0 ? rig.left.Project(p_in_left_mm) : rig.right.Project(rig.right_from_left * p_in_left_mm);
+}
+
 // Each layout marker's left and right candidate from a fit of the layout to the pairs' points.
 void LabelsFromFit(const LayoutFit& fit, const std::vector<std::pair<int, int>>& pairs, int markers,
                    std::vector<int>* left_of_marker, std::vector<int>* right_of_marker) {
@@ -547,8 +567,6 @@ void MarkerTracker::AddFaintCandidates(const cv::Mat& left, const cv::Mat& right
     }
     return best;
   };
-  const Eigen::Matrix3d& R = rig_.right_from_left.R;
-  const Eigen::Vector3d right_centre_in_left = -(R.transpose() * rig_.right_from_left.t_mm);
   for (size_t i = 0; i < state_.size(); ++i) {
     const State& s = state_[i];
     if (!s.predicted_in_camera || s.status == MarkerStatus::kLost) continue;
@@ -573,18 +591,13 @@ void MarkerTracker::AddFaintCandidates(const cv::Mat& left, const cv::Mat& right
       const std::vector<MarkerCandidate>& seen = left_missing ? *rc : *lc;
       const int b = label >= 0 && !seen[label].faint ? label : (left_missing ? near_r : near_l);
       if (b >= 0 && !seen[b].faint) {
-        const CameraIntrinsics& cam = left_missing ? rig_.right : rig_.left;
-        const Eigen::Vector2d u = cam.UndistortToNormalised(seen[b].centre_px);
-        Eigen::Vector3d dir = Eigen::Vector3d(u.x(), u.y(), 1.0).normalized(), origin = Eigen::Vector3d::Zero();
-        if (left_missing) dir = R.transpose() * dir, origin = right_centre_in_left;
+        const int missing_view = left_missing ? 0 : 1;
+        const ViewRay ray = RayOfPixel(rig_, 1 - missing_view, seen[b].centre_px);
         const Eigen::Vector3d& x = *s.predicted_in_camera;
-        const double t = dir.dot(x - origin), gate = options_.epipolar_gate_mm;
-        if ((origin + t * dir - x).norm() <= gate) {
-          auto project = [&](double depth) {
-            const Eigen::Vector3d p = origin + depth * dir;
-            return left_missing ? rig_.left.Project(p) : rig_.right.Project(rig_.right_from_left * p);
-          };
-          const auto from = project(t - gate), to = project(t + gate);
+        const double t = ray.DepthNearest(x), gate = options_.epipolar_gate_mm;
+        if ((ray.At(t) - x).norm() <= gate) {
+          const auto from = ProjectInView(rig_, missing_view, ray.At(t - gate));
+          const auto to = ProjectInView(rig_, missing_view, ray.At(t + gate));
           if (from && to) found = FindFaintMarkerOnEpipolar(image, *from, *to, marker_bgr, options_.epipolar);
         }
       }
@@ -977,20 +990,11 @@ void MarkerTracker::MeasureFromOneView(const std::vector<int>& take, const std::
   }
   std::vector<Eigen::Vector3d> x(n);
   for (int i = 0; i < n; ++i) x[i] = pose * (state_[i].well_seen_in_ref ? *state_[i].well_seen_in_ref : body_pred[i]);
-  const Eigen::Matrix3d& R = rig_.right_from_left.R;
-  const Eigen::Vector3d right_centre_in_left = -(R.transpose() * rig_.right_from_left.t_mm);
   const double gate = options_.single_view_gate_mm;
   // Nearest point to `p` on the ray of `pixel` in view `view` (left camera frame).
   auto on_ray = [&](int view, const Eigen::Vector2d& pixel, const Eigen::Vector3d& p) {
-    const CameraIntrinsics& cam = view == 0 ? rig_.left : rig_.right;
-    const Eigen::Vector2d u = cam.UndistortToNormalised(pixel);
-    Eigen::Vector3d dir = Eigen::Vector3d(u.x(), u.y(), 1.0).normalized();
-    Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-    if (view == 1) dir = R.transpose() * dir, origin = right_centre_in_left;
-    return Eigen::Vector3d(origin + dir * dir.dot(p - origin));
-  };
-  auto project = [&](int view, const Eigen::Vector3d& p) {
-    return view == 0 ? rig_.left.Project(p) : rig_.right.Project(rig_.right_from_left * p);
+    const ViewRay ray = RayOfPixel(rig_, view, pixel);
+    return ray.At(ray.DepthNearest(p));
   };
   const double near_px = options_.faint.max_offset_px + 1;
   for (int i = 0; i < n; ++i) {
@@ -1005,7 +1009,7 @@ void MarkerTracker::MeasureFromOneView(const std::vector<int>& take, const std::
     double offset_px = 0;
     bool other_has_blob[2] = {false, false};
     for (int view = 0; view < 2; ++view) {
-      const auto px = project(view, x[i]);
+      const auto px = ProjectInView(rig_, view, x[i]);
       if (!px) continue;
       const std::vector<MarkerCandidate>& cands = view == 0 ? lc : rc;
       const std::vector<char>& used = view == 0 ? used_l : used_r;
