@@ -4,6 +4,7 @@
 
 #include "facecap/core/error.h"
 #include "facecap/core/pick.h"
+#include "facecap/face/muscle_models.h"
 
 namespace facecap::face {
 namespace {
@@ -217,6 +218,36 @@ MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) {
   // triangles turn over at 30 deg even so.
   rig.jaw.max_angle_rad = 28.0 * kDeg;
   rig.jaw.neck_fade_mm = 95.0;
+  rig.Validate("default rig");
+  return rig;
+}
+
+MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm, const DefaultRigOptions& options) {
+  MuscleRig rig = MakeDefaultRig(face, lm);
+  if (options.commissure_weight >= 0) {
+    // Session 8: the commissures follow the jaw part of the way. The modiolus, where the orbicularis
+    // oris of both lips and the corner's elevators and depressors meet, is tied to both lips alike
+    // (0.5: half the jaw's motion; ICT's jawOpen moves its corners 0.44 as far as the lower lip); the
+    // knot is about half the mouth's half-width across.
+    rig.jaw.corner_l_mm = lm.Position("mouth_l");
+    rig.jaw.corner_r_mm = lm.Position("mouth_r");
+    rig.jaw.corner_weight = options.commissure_weight;
+    rig.jaw.corner_radius_mm = 0.5 * rig.jaw.mouth_half_width_mm;
+  }
+  if (options.lip_seal) {
+    // Session 8: the lips sealed over an open jaw (ICT's mouthClose: the lower lip 35 mm back up while
+    // the chin stays down). The orbicularis oris and the mentalis lift the lower lip and the soft
+    // tissue above the chin boss against the jaw: a jaw arc over the lower lip (mask), the jaw's full
+    // range, fading from the slit to 1.2 x the slit's distance from the chin point.
+    Muscle seal;
+    seal.name = "orbicularis_oris_seal";
+    seal.type = MuscleType::kJawArc;
+    seal.mask = MuscleMask::kLowerLip;
+    seal.arc_angle_rad = rig.jaw.max_angle_rad;
+    seal.falloff_end_mm = 1.2 * JawSlitDistance(rig.jaw, lm.Position("chin"));
+    rig.muscles.push_back(seal);
+    rig.name = "default-44-seal";
+  }
   rig.Validate("default rig");
   return rig;
 }

@@ -90,7 +90,10 @@ FaceModel::FaceModel(Mesh rest, MuscleRig rig) : rest_(std::move(rest)), rig_(st
                          : mask == MuscleMask::kJaw      ? jaw_weight_[v]
                                                          : 1.0f;
       if (gain <= 0.0f) continue;
-      const Eigen::Vector3f d = gain * MuscleDisplacement(rig_.muscles[k], rest_.positions_mm[v]);
+      const Muscle& m = rig_.muscles[k];
+      const Eigen::Vector3f d =
+          gain * (m.type == MuscleType::kJawArc ? JawArcDisplacement(m, jaw, rest_.positions_mm[v])
+                                                : MuscleDisplacement(m, rest_.positions_mm[v]));
       if (d.squaredNorm() == 0.0f) continue;
       affected_[k].push_back(v);
       unit_displacement_[k].push_back(d);

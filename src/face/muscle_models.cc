@@ -79,8 +79,28 @@ Eigen::Vector3f TranslateDisplacement(const Muscle& m) {
   return len > 0 ? Eigen::Vector3f(static_cast<float>(m.strength_mm) / len * axis) : Eigen::Vector3f::Zero();
 }
 
+double JawSlitDistance(const Jaw& jaw, const Eigen::Vector3f& p) {
+  const Eigen::Vector3f rel = p - jaw.mouth_centre_mm;
+  const float half = static_cast<float>(jaw.mouth_half_width_mm);
+  const float along = std::clamp(jaw.axis.dot(rel), -half, half);
+  return (rel - along * jaw.axis).norm();
+}
+
+Eigen::Vector3f JawArcDisplacement(const Muscle& m, const Jaw& jaw, const Eigen::Vector3f& p) {
+  const double t = 1.0 - JawSlitDistance(jaw, p) / m.falloff_end_mm;
+  if (t <= 0) return Eigen::Vector3f::Zero();
+  // The jaw's rotation (FaceModel::JawMove without the slide) at phi = -angle t, Rodrigues about the
+  // hinge: the lip turns back up about the hinge; the condyle's glide, the bone's, is not undone.
+  const double phi = -m.arc_angle_rad * t;
+  const Eigen::Vector3f r = p - jaw.hinge_mm;
+  const float c = static_cast<float>(std::cos(phi)), s = static_cast<float>(std::sin(phi));
+  const Eigen::Vector3f moved = jaw.hinge_mm + c * r + s * jaw.axis.cross(r) + (1.0f - c) * jaw.axis.dot(r) * jaw.axis;
+  return moved - p;
+}
+
 Eigen::Vector3f MuscleDisplacement(const Muscle& m, const Eigen::Vector3f& p) {
   switch (m.type) {
+    case MuscleType::kJawArc: return Eigen::Vector3f::Zero();
     case MuscleType::kLinear: return LinearMuscleDisplacement(m, p);
     case MuscleType::kSphincter: return SphincterDisplacement(m, p);
     case MuscleType::kTranslate: return TranslateDisplacement(m);
@@ -109,7 +129,13 @@ float JawMouthWeight(const Jaw& jaw, const Eigen::Vector3f& p) {
                             ? Smoothstep(0.6 * jaw.mouth_half_width_mm, jaw.mouth_half_width_mm, std::abs(along_slit))
                             : 0.0;
   const double half = jaw.slit_blend_mm + jaw.blend_growth * from_slit + jaw.corner_blend_mm * corner;
-  return static_cast<float>(Smoothstep(-half, half, d));
+  double w = Smoothstep(-half, half, d);
+  if (jaw.corner_radius_mm > 0) {  // the commissures follow the jaw part of the way (Jaw::corner_weight)
+    const double to_corner = std::min((p - jaw.corner_l_mm).norm(), (p - jaw.corner_r_mm).norm());
+    const double b = 1.0 - Smoothstep(0.0, jaw.corner_radius_mm, to_corner);
+    w += b * (jaw.corner_weight - w);
+  }
+  return static_cast<float>(w);
 }
 
 float JawWeight(const Jaw& jaw, const Eigen::Vector3f& p) {

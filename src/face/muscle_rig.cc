@@ -96,6 +96,15 @@ void MuscleRig::Validate(const std::string& source) const {
         throw Error(where + ": field 'strength_mm' must be in [0, 100)");
       if (m.mask == MuscleMask::kNone)
         throw Error(where + ": a translate muscle needs a 'mask' (it would move the whole head)");
+    } else if (m.type == MuscleType::kJawArc) {
+      if (!(m.arc_angle_rad > 0 && m.arc_angle_rad <= 1.0))
+        throw Error(where + ": field 'angle_deg' must be in (0, 57.3] deg");
+      if (!(m.falloff_end_mm > 0 && m.falloff_end_mm < 200))
+        throw Error(where + ": field 'falloff_end_mm' must be in (0, 200) mm");
+      if (m.mask == MuscleMask::kNone || m.mask == MuscleMask::kUpperLip)
+        throw Error(where + ": a jaw arc needs a 'mask' on the jaw's side (\"lower_lip\" or \"jaw\")");
+      if (m.min_contraction < 0.0 || m.max_contraction > 1.0)
+        throw Error(where + ": field 'range' must lie within [0, 1] for a jaw arc");
     } else if (m.type == MuscleType::kLinear) {
       if ((m.insertion_mm - m.bone_mm).norm() < 1e-3f)
         throw Error(where + ": fields 'bone_mm' and 'insertion_mm' coincide");
@@ -145,6 +154,12 @@ void MuscleRig::Validate(const std::string& source) const {
     throw Error(where + ": field 'slide_mm_per_rad' must be finite and at most 100 mm/rad");
   if (!(jaw.corner_blend_mm >= 0) || !(jaw.corner_blend_mm <= 100))
     throw Error(where + ": field 'corner_blend_mm' must be within 0..100 mm");
+  if (!(jaw.corner_weight >= 0) || !(jaw.corner_weight <= 1))
+    throw Error(where + ": field 'corner_weight' must be within 0..1");
+  if (!(jaw.corner_radius_mm >= 0) || !(jaw.corner_radius_mm <= 100))
+    throw Error(where + ": field 'corner_radius_mm' must be within 0..100 mm");
+  if (!jaw.corner_l_mm.allFinite() || !jaw.corner_r_mm.allFinite())
+    throw Error(where + ": fields 'corner_l_mm', 'corner_r_mm' must be finite");
   if (!(jaw.slit_blend_mm > 0) || !(jaw.blend_growth >= 0) || !(jaw.neck_blend_mm > 0))
     throw Error(where + ": fields 'slit_blend_mm', 'neck_blend_mm' must be > 0, 'blend_growth' >= 0");
   const Eigen::Vector3f to_mouth = jaw.mouth_centre_mm - jaw.hinge_mm;
@@ -188,7 +203,11 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
         throw Error(r.where + ": field 'mask' must be \"none\", \"upper_lip\", \"lower_lip\" or \"jaw\", not \"" +
                     mask + "\"");
     }
-    if (type == "translate") {
+    if (type == "jaw_arc") {
+      m.type = MuscleType::kJawArc;
+      m.arc_angle_rad = r.Number("angle_deg") * kDeg;
+      m.falloff_end_mm = r.Number("falloff_end_mm");
+    } else if (type == "translate") {
       m.type = MuscleType::kTranslate;
       m.bone_mm = r.Vec3("bone_mm");
       m.insertion_mm = r.Vec3("insertion_mm");
@@ -228,7 +247,8 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
       m.pucker_mm = r.NumberOr("pucker_mm", 0.0);
       if (mj.contains("squeeze_minor")) m.squeeze_minor = r.Number("squeeze_minor");
     } else {
-      throw Error(r.where + ": field 'type' must be \"linear\", \"sphincter\" or \"translate\", not \"" + type + "\"");
+      throw Error(r.where + ": field 'type' must be \"linear\", \"sphincter\", \"translate\" or \"jaw_arc\", not \"" +
+                  type + "\"");
     }
     rig.muscles.push_back(m);
     ++index;
@@ -250,6 +270,12 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
     jaw.slit_blend_mm = r.Number("slit_blend_mm");
     jaw.blend_growth = r.Number("blend_growth");
     jaw.corner_blend_mm = r.NumberOr("corner_blend_mm", 0.0);
+    jaw.corner_radius_mm = r.NumberOr("corner_radius_mm", 0.0);
+    if (jaw.corner_radius_mm != 0.0) {
+      jaw.corner_weight = r.Number("corner_weight");
+      jaw.corner_l_mm = r.Vec3("corner_l_mm");
+      jaw.corner_r_mm = r.Vec3("corner_r_mm");
+    }
     jaw.neck_point_mm = r.Vec3("neck_point_mm");
     const Eigen::Vector3f nn = r.Vec3("neck_normal");
     if (nn.norm() < 1e-6f) throw Error(r.where + ": field 'neck_normal' must be non-zero");
@@ -291,10 +317,14 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
     mj["name"] = m.name;
     mj["type"] = m.type == MuscleType::kLinear      ? "linear"
                  : m.type == MuscleType::kSphincter ? "sphincter"
+                 : m.type == MuscleType::kJawArc    ? "jaw_arc"
                                                     : "translate";
     mj["range"] = Json::array({R4(m.min_contraction), R4(m.max_contraction)});
     if (m.mask != MuscleMask::kNone) mj["mask"] = MuscleMaskName(m.mask);
-    if (m.type == MuscleType::kTranslate) {
+    if (m.type == MuscleType::kJawArc) {
+      mj["angle_deg"] = R4(m.arc_angle_rad / kDeg);
+      mj["falloff_end_mm"] = R4(m.falloff_end_mm);
+    } else if (m.type == MuscleType::kTranslate) {
       mj["bone_mm"] = Arr(m.bone_mm);
       mj["insertion_mm"] = Arr(m.insertion_mm);
       mj["strength_mm"] = R4(m.strength_mm);
@@ -337,6 +367,12 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
               {"neck_blend_mm", R4(jaw.neck_blend_mm)},
               {"neck_fade_mm", R4(jaw.neck_fade_mm)},
               {"slide_mm_per_rad", Arr(jaw.slide_mm_per_rad)}};
+  if (jaw.corner_radius_mm > 0) {
+    j["jaw"]["corner_radius_mm"] = R4(jaw.corner_radius_mm);
+    j["jaw"]["corner_weight"] = R4(jaw.corner_weight);
+    j["jaw"]["corner_l_mm"] = Arr(jaw.corner_l_mm);
+    j["jaw"]["corner_r_mm"] = Arr(jaw.corner_r_mm);
+  }
   j["static_spheres"] = Json::array();
   for (const StaticSphere& s : rig.static_spheres)
     j["static_spheres"].push_back({{"name", s.name}, {"centre_mm", Arr(s.centre_mm)}, {"radius_mm", R4(s.radius_mm)}});
@@ -350,8 +386,18 @@ void SaveMuscleRig(const MuscleRig& rig, const std::string& path) {
 
 MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(const Eigen::Vector3f&)>& warp) {
   MuscleRig out = rig;
+  // The mouth's width before and after, for lengths measured about the slit (a jaw arc's reach).
+  const float mouth_scale =
+      rig.jaw.mouth_half_width_mm > 0
+          ? (warp(rig.jaw.mouth_centre_mm + static_cast<float>(rig.jaw.mouth_half_width_mm) * rig.jaw.axis) -
+             warp(rig.jaw.mouth_centre_mm))
+                    .norm() /
+                static_cast<float>(rig.jaw.mouth_half_width_mm)
+          : 1.0f;
   for (Muscle& m : out.muscles) {
-    if (m.type == MuscleType::kLinear || m.type == MuscleType::kTranslate) {
+    if (m.type == MuscleType::kJawArc) {
+      m.falloff_end_mm *= mouth_scale;  // the angle is kept
+    } else if (m.type == MuscleType::kLinear || m.type == MuscleType::kTranslate) {
       const Muscle before = m;
       const float old_length = (m.insertion_mm - m.bone_mm).norm();
       m.bone_mm = warp(m.bone_mm);
@@ -396,6 +442,10 @@ MuscleRig WarpRig(const MuscleRig& rig, const std::function<Eigen::Vector3f(cons
       (warp(jaw.mouth_centre_mm + static_cast<float>(jaw.mouth_half_width_mm) * rig.jaw.axis) - mouth).norm();
   if (rig.jaw.mouth_half_width_mm > 0)
     jaw.corner_blend_mm = rig.jaw.corner_blend_mm * (jaw.mouth_half_width_mm / rig.jaw.mouth_half_width_mm);
+  if (rig.jaw.mouth_half_width_mm > 0)
+    jaw.corner_radius_mm = rig.jaw.corner_radius_mm * (jaw.mouth_half_width_mm / rig.jaw.mouth_half_width_mm);
+  jaw.corner_l_mm = warp(rig.jaw.corner_l_mm);
+  jaw.corner_r_mm = warp(rig.jaw.corner_r_mm);
   jaw.mouth_centre_mm = mouth;
   jaw.neck_point_mm = neck;
   jaw.neck_normal = (neck_end - neck).normalized();

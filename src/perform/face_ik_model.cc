@@ -60,9 +60,11 @@ PaperJoint FaceIkModel::Joint(int dof, const Eigen::VectorXd& dofs) const {
   const face::Muscle& m = face_.rig().muscles.at(dof);
   j.kind = DofKind::kMuscle;
   // A glide has no origin; Algorithm 2's o - e then points along it from the marker (a far origin).
-  j.origin_mm = (m.type == face::MuscleType::kLinear ? m.bone_mm
-                 : m.type == face::MuscleType::kSphincter
-                     ? m.centre_mm
+  // A jaw arc turns about the jaw's hinge.
+  j.origin_mm = (m.type == face::MuscleType::kLinear      ? m.bone_mm
+                 : m.type == face::MuscleType::kSphincter ? m.centre_mm
+                 : m.type == face::MuscleType::kJawArc
+                     ? face_.rig().jaw.hinge_mm
                      : Eigen::Vector3f(m.insertion_mm + 1e3f * (m.insertion_mm - m.bone_mm).normalized()))
                     .cast<double>();
   return j;

@@ -17,6 +17,14 @@ namespace facecap::face {
 // face generator writes (forehead, brow_inner_l, mouth_l, eyeball_centre_l, jaw_hinge_l, ...);
 // throws facecap::Error naming a missing landmark or a feature the rays cannot find on the mesh.
 MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& landmarks);
+// Session 8 (issue 12) options, off by default (the default rig stays as committed): the
+// commissures' jaw weight (Jaw::corner_weight at the mouth_l / mouth_r landmarks; < 0 = off) and the
+// lips' seal over an open jaw (a jaw arc, `orbicularis_oris_seal`, appended after the 43).
+struct DefaultRigOptions {
+  double commissure_weight = -1.0;
+  bool lip_seal = false;
+};
+MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& landmarks, const DefaultRigOptions& options);
 // The paper's 17 muscles and the jaw (to 20 deg); same errors.
 MuscleRig MakePaperRig(const Mesh& face, const FaceLandmarks& landmarks);
 

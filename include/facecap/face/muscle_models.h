@@ -22,7 +22,12 @@ Eigen::Vector3f SphincterDisplacement(const Muscle& muscle, const Eigen::Vector3
 // mask, applied by FaceModel, confines it).
 Eigen::Vector3f TranslateDisplacement(const Muscle& muscle);
 
-// Any of the above, by the muscle's type (before the mask).
+// A jaw arc (kJawArc) at rest point p (before the mask): needs the jaw (its hinge, axis, slide, slit).
+Eigen::Vector3f JawArcDisplacement(const Muscle& muscle, const Jaw& jaw, const Eigen::Vector3f& p);
+// Distance (mm) from p to the jaw's slit segment (mouth centre +- mouth_half_width_mm along the axis).
+double JawSlitDistance(const Jaw& jaw, const Eigen::Vector3f& p);
+
+// Any of the above, by the muscle's type (before the mask); zero for a jaw arc (JawArcDisplacement).
 Eigen::Vector3f MuscleDisplacement(const Muscle& muscle, const Eigen::Vector3f& p);
 
 // How much a rest point follows the jaw, in [0, 1] (see Jaw), with the neck plane's fade

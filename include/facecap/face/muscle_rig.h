@@ -14,7 +14,10 @@ namespace facecap::face {
 // kLinear: Waters (1987) linear muscle; kSphincter: an ellipsoid (string bag); kTranslate: a rigid
 // glide of its (masked) region by strength_mm along bone_mm -> insertion_mm (the jaw's sideways and
 // forward glide, driven by the pterygoids: the mask is kJaw).
-enum class MuscleType { kLinear, kSphincter, kTranslate };
+// kJawArc (issue 12, session 8): its (masked) region carried back along the jaw's arc, toward closed, by
+// arc_angle_rad per unit, fading with the distance from the mouth's slit (the lips sealed over an
+// open jaw: the orbicularis oris and the mentalis lift the lower lip against the jaw's opening).
+enum class MuscleType { kLinear, kSphincter, kTranslate, kJawArc };
 
 // Where a muscle may act, from the jaw's mouth divide (face::Jaw): everywhere, only above the lips'
 // slit (the upper lip's part of the orbicularis oris), only below it, or weighted by the jaw's
@@ -72,6 +75,12 @@ struct Muscle {
   double squeeze_minor = std::numeric_limits<double>::quiet_NaN();
   double SqueezeMinor() const { return squeeze_minor == squeeze_minor ? squeeze_minor : squeeze; }
   double pucker_mm = 0.0;
+
+  // Jaw arc (kJawArc): a point at distance d from the jaw's slit segment moves as the jaw would move
+  // it by -arc_angle_rad * (1 - d / falloff_end_mm)^2 (0 beyond falloff_end_mm): back up the jaw's
+  // arc, the hinge's slide included, so with the jaw open by about that angle the region sits where
+  // it was at rest. Needs a mask (lower_lip: the lower lip and the chin's soft tissue).
+  double arc_angle_rad = 0.0;
 };
 
 // The jaw: one DOF (angle, rad; positive opens the mouth): a rotation about an axis through the
@@ -100,6 +109,14 @@ struct Jaw {
   double slit_blend_mm = 0.4;
   double blend_growth = 0.25;
   double corner_blend_mm = 0.0;  // extra half-width of the divide at and beyond the slit's ends
+  // The commissures (issue 12, session 8): within corner_radius_mm of either mouth corner (the
+  // modiolus, where the upper and lower lips' fibres cross) the divide is blended toward
+  // corner_weight, 1 - smoothstep(0, corner_radius_mm, distance) of the way, so the corner follows
+  // the jaw part of the way instead of wholly (below the slit's level) or not at all.
+  // corner_radius_mm = 0 (the default, older rigs) = no commissure blend.
+  Eigen::Vector3f corner_l_mm = Eigen::Vector3f::Zero(), corner_r_mm = Eigen::Vector3f::Zero();
+  double corner_weight = 0.5;
+  double corner_radius_mm = 0.0;
   Eigen::Vector3f neck_point_mm = Eigen::Vector3f::Zero();
   Eigen::Vector3f neck_normal = -Eigen::Vector3f::UnitY();  // unit, pointing away from the jaw
   double neck_blend_mm = 12.0;

@@ -58,7 +58,7 @@ void WriteMarkerLayout(const face::FaceLandmarks& lm, const std::string& path) {
 }
 
 int Run(const std::vector<std::string>& argv) {
-  Args args(argv, {"out", "landmarks", "markers", "rig", "columns", "rows"}, {});
+  Args args(argv, {"out", "landmarks", "markers", "rig", "seal-rig", "columns", "rows"}, {});
   const std::string out = args.Require("out");
   face::FaceGeneratorOptions options;
   options.columns = args.GetInt("columns", options.columns, 3, 4000);
@@ -81,18 +81,25 @@ int Run(const std::vector<std::string>& argv) {
     face::SaveMuscleRig(rig, args.Get("rig"));
     std::cout << "wrote " << args.Get("rig") << ": " << rig.muscles.size() << " muscles + jaw\n";
   }
+  if (args.Has("seal-rig")) {  // issue 12 session 8: + the lips' seal (opt-in)
+    const face::MuscleRig rig = face::MakeDefaultRig(generated.mesh, generated.landmarks, {-1.0, true});
+    face::SaveMuscleRig(rig, args.Get("seal-rig"));
+    std::cout << "wrote " << args.Get("seal-rig") << ": " << rig.muscles.size() << " muscles + jaw\n";
+  }
   return 0;
 }
 
 FACECAP_COMMAND({"make-face", "write the procedural default face mesh (OBJ, mm) and its landmarks",
                  "usage: facecap make-face --out FACE.obj [--landmarks FACE_landmarks.json]\n"
-                 "                         [--markers LAYOUT.json] [--rig RIG.json] [--columns N] [--rows N]\n"
+                 "                         [--markers LAYOUT.json] [--rig RIG.json] [--seal-rig RIG.json]\n"
+                 "                         [--columns N] [--rows N]\n"
                  "Builds the project's own default human face (forehead, brows, eyes behind open\n"
                  "lids, nose, cheeks, lips with an open mouth slit, chin, jaw, front of the neck)\n"
                  "in millimetres, +Y up, +Z out of the face, origin near the head's centre.\n"
                  "Landmarks default to the OBJ's name with _landmarks.json. --markers also writes\n"
                  "the paper's 12-marker layout (4 anchors) placed on this face; --rig writes the\n"
-                 "default 17-muscle + jaw rig placed from the landmarks.\n",
+                 "default 43-muscle + jaw rig placed from the landmarks; --seal-rig the same with\n"
+                 "the lips' seal over an open jaw (docs/face.md, session 8).\n",
                  Run});
 
 }  // namespace
