@@ -238,13 +238,14 @@ MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm, const Defaul
     // Session 8: the lips sealed over an open jaw (ICT's mouthClose: the lower lip 35 mm back up while
     // the chin stays down). The orbicularis oris and the mentalis lift the lower lip and the soft
     // tissue above the chin boss against the jaw: a jaw arc over the lower lip (mask), the jaw's full
-    // range, fading from the slit to 1.2 x the slit's distance from the chin point.
+    // range, fading as (1 - d / reach)^2 (no crease at its end) from the slit to 1.4 x the slit's distance from the
+    // chin point.
     Muscle seal;
     seal.name = "orbicularis_oris_seal";
     seal.type = MuscleType::kJawArc;
     seal.mask = MuscleMask::kLowerLip;
     seal.arc_angle_rad = rig.jaw.max_angle_rad;
-    seal.falloff_end_mm = 1.2 * JawSlitDistance(rig.jaw, lm.Position("chin"));
+    seal.falloff_end_mm = 1.4 * JawSlitDistance(rig.jaw, lm.Position("chin"));
     rig.muscles.push_back(seal);
     rig.name = "default-44-seal";
   }

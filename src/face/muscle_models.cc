@@ -89,9 +89,9 @@ double JawSlitDistance(const Jaw& jaw, const Eigen::Vector3f& p) {
 Eigen::Vector3f JawArcDisplacement(const Muscle& m, const Jaw& jaw, const Eigen::Vector3f& p) {
   const double t = 1.0 - JawSlitDistance(jaw, p) / m.falloff_end_mm;
   if (t <= 0) return Eigen::Vector3f::Zero();
-  // The jaw's rotation (FaceModel::JawMove without the slide) at phi = -angle t, Rodrigues about the
+  // The jaw's rotation (FaceModel::JawMove without the slide) at phi = -angle t^2, Rodrigues about the
   // hinge: the lip turns back up about the hinge; the condyle's glide, the bone's, is not undone.
-  const double phi = -m.arc_angle_rad * t;
+  const double phi = -m.arc_angle_rad * t * t;
   const Eigen::Vector3f r = p - jaw.hinge_mm;
   const float c = static_cast<float>(std::cos(phi)), s = static_cast<float>(std::sin(phi));
   const Eigen::Vector3f moved = jaw.hinge_mm + c * r + s * jaw.axis.cross(r) + (1.0f - c) * jaw.axis.dot(r) * jaw.axis;

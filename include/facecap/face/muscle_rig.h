@@ -78,8 +78,9 @@ struct Muscle {
 
   // Jaw arc (kJawArc): a point at distance d from the jaw's slit segment moves as the jaw would move
   // it by -arc_angle_rad * (1 - d / falloff_end_mm)^2 (0 beyond falloff_end_mm): back up the jaw's
-  // arc, the hinge's slide included, so with the jaw open by about that angle the region sits where
-  // it was at rest. Needs a mask (lower_lip: the lower lip and the chin's soft tissue).
+  // arc (the rotation about the hinge; the condyle's slide is the bone's and is not undone), so with the jaw open by
+  // about that angle the region sits where it was at rest. Needs a mask (lower_lip: the lower lip and the chin's soft
+  // tissue).
   double arc_angle_rad = 0.0;
 };
 
