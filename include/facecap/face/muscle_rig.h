@@ -76,11 +76,10 @@ struct Muscle {
   double SqueezeMinor() const { return squeeze_minor == squeeze_minor ? squeeze_minor : squeeze; }
   double pucker_mm = 0.0;
 
-  // Jaw arc (kJawArc): a point at distance d from the jaw's slit segment moves as the jaw would move
-  // it by -arc_angle_rad * (1 - d / falloff_end_mm)^2 (0 beyond falloff_end_mm): back up the jaw's
-  // arc (the rotation about the hinge; the condyle's slide is the bone's and is not undone), so with the jaw open by
-  // about that angle the region sits where it was at rest. Needs a mask (lower_lip: the lower lip and the chin's soft
-  // tissue).
+  // Jaw arc (kJawArc): a point at distance d from the jaw's slit segment turns about the jaw's hinge
+  // axis by -arc_angle_rad * (1 - d / falloff_end_mm)^2 (0 beyond falloff_end_mm): back up the jaw's
+  // arc, so with the jaw open by about that angle the lips meet again, shifted only by the condyle's
+  // glide (the bone's, not undone). Needs a mask (lower_lip: the lower lip and the chin's soft tissue).
   double arc_angle_rad = 0.0;
 };
 
