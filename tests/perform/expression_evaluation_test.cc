@@ -576,5 +576,62 @@ TEST(ExpressionEvaluationIct, Session7ThinPlateShare) {
   EXPECT_GE(chose_default, 10);
 }
 
+// Session 8: the lips' seal over an open jaw (assets/rigs/default_seal.json, opt-in). It removes
+// mouthClose's IK residual and lifts the rig's reach, but with 12 markers the muscles' mix between the
+// markers is worse than what the corrective layer made of the old miss, so the default rig keeps the 43.
+TEST(ExpressionEvaluationIct, Session8LipSeal) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  EvaluationOptions plain, seal;
+  seal.rig_path = std::string(FACECAP_SOURCE_DIR) + "/assets/rigs/default_seal.json";
+  const EvaluationReport a = ExpressionEvaluator(Ict().neutral, plain).EvaluateAll(Ict().shapes);
+  ExpressionEvaluator with_seal(Ict().neutral, seal);
+  ASSERT_EQ(with_seal.face().DofCount(), 45);
+  const EvaluationReport b = with_seal.EvaluateAll(Ict().shapes);
+  std::printf("default: overall %.3f, worse %d, IK %.3f mm, ceiling %.3f; seal: %.3f, %d, %.3f mm, %.3f\n",
+              a.overall.Explained(), a.worse_than_baseline, a.mean_ik_rms_mm, a.overall.CeilingExplained(),
+              b.overall.Explained(), b.worse_than_baseline, b.mean_ik_rms_mm, b.overall.CeilingExplained());
+  // The default rig is unchanged (session 7's numbers).
+  EXPECT_GT(a.overall.Explained(), 0.845);
+  EXPECT_LE(a.worse_than_baseline, 2);
+  EXPECT_GT(a.mean_ik_rms_mm, 1.65);
+  // The seal: the IK residual falls 1.70 -> 1.39 mm (mouthClose 6.53 -> 0.4), the reach 0.64 -> 0.72.
+  EXPECT_LT(b.mean_ik_rms_mm, 1.45);
+  EXPECT_LT(b.mean_ik_rms_mm, a.mean_ik_rms_mm - 0.25);
+  EXPECT_GT(b.overall.CeilingExplained(), a.overall.CeilingExplained() + 0.05);
+  EXPECT_LE(b.worse_than_baseline, 2);
+  EXPECT_LT(b.mean_final_rms_mm, 0.05);
+  for (size_t i = 0; i < b.expressions.size(); ++i) {
+    const ExpressionScore& x = b.expressions[i];
+    const ExpressionScore& y = a.expressions[i];
+    std::printf("%-16s explained %.3f (default %.3f), IK %.2f mm (%.2f), ceiling %.2f (%.2f)\n", x.name.c_str(),
+                x.all.Explained(), y.all.Explained(), x.ik_rms_mm, y.ik_rms_mm, x.all.CeilingExplained(),
+                y.all.CeilingExplained());
+    if (x.max_marker_move_mm >= 2.0) EXPECT_GT(x.all.Explained(), 0.5) << x.name;
+    EXPECT_GE(x.all.CeilingExplained(), y.all.CeilingExplained() - 0.01) << x.name;  // one more DOF
+    if (x.name == "mouthClose") {
+      EXPECT_GT(y.ik_rms_mm, 5.0);
+      EXPECT_LT(x.ik_rms_mm, 1.0);
+      EXPECT_GT(x.all.CeilingExplained(), 0.75);               // was 0.42
+      EXPECT_LT(x.all.Explained(), y.all.Explained() - 0.05);  // the trade: 0.84 -> 0.75 with 12 markers
+    } else {
+      EXPECT_NEAR(x.all.Explained(), y.all.Explained(), 0.02) << x.name;  // the seal stays out of the rest
+    }
+  }
+  // The trade, overall: 0.847 -> 0.828 with 12 markers; with 24 (a chin marker) the seal gains.
+  EXPECT_LT(b.overall.Explained(), a.overall.Explained());
+  EXPECT_GT(b.overall.Explained(), 0.82);
+  EvaluationOptions plain24 = plain, seal24 = seal;
+  plain24.layout = seal24.layout =
+      LoadTrackingLayout(std::string(FACECAP_SOURCE_DIR) + "/assets/markers/dense_24.json");
+  plain24.compute_ceiling = seal24.compute_ceiling = false;
+  const EvaluationReport a24 = ExpressionEvaluator(Ict().neutral, plain24).EvaluateAll(Ict().shapes);
+  const EvaluationReport b24 = ExpressionEvaluator(Ict().neutral, seal24).EvaluateAll(Ict().shapes);
+  std::printf("24 markers: default %.4f (IK %.2f mm), seal %.4f (IK %.2f mm)\n", a24.overall.Explained(),
+              a24.mean_ik_rms_mm, b24.overall.Explained(), b24.mean_ik_rms_mm);
+  EXPECT_GT(b24.overall.Explained(), a24.overall.Explained());
+  EXPECT_LT(b24.mean_ik_rms_mm, a24.mean_ik_rms_mm - 0.2);
+}
+
 }  // namespace
 }  // namespace facecap::perform
