@@ -55,7 +55,7 @@ void DrawMuscleOverlay(Studio& studio, OverlayRenderer& overlay) {
           overlay.Line(muscle.bone_mm, muscle.bone_mm + reach * edge, Eigen::Vector4f(c[0], c[1], c[2], 0.5f));
         }
       }
-    } else {
+    } else if (muscle.type == face::MuscleType::kSphincter) {  // glides and jaw arcs: their vertices when hovered
       const Eigen::Vector4f c = hot ? kHighlight : kSphincterColour;
       const Eigen::Vector3f a = muscle.major_axis * muscle.semi_axes_mm.x();
       const Eigen::Vector3f b = muscle.minor_axis * muscle.semi_axes_mm.y();
@@ -124,6 +124,13 @@ void DrawEditor(Studio& studio) {
     EnumRadios(&f.edit_point, kPoints);
     ImGui::TextDisabled("bone (%.0f, %.0f, %.0f)  insertion (%.0f, %.0f, %.0f) mm", m.bone_mm.x(), m.bone_mm.y(),
                         m.bone_mm.z(), m.insertion_mm.x(), m.insertion_mm.y(), m.insertion_mm.z());
+  } else if (m.type == face::MuscleType::kJawArc || m.type == face::MuscleType::kTranslate) {
+    f.editing = false;  // no point of its own to move: it acts through the jaw (docs/face.md)
+    if (m.type == face::MuscleType::kJawArc)
+      ImGui::TextDisabled("jaw arc: %.0f deg back up the jaw's arc, fading over %.0f mm from the slit",
+                          m.arc_angle_rad * 180.0 / M_PI, m.falloff_end_mm);
+    else
+      ImGui::TextDisabled("glide of the jaw: %.0f mm", m.strength_mm);
   } else {
     f.edit_point = MusclePoint::kCentre;
     ImGui::TextDisabled("centre (%.0f, %.0f, %.0f) mm, semi-axes %.0f x %.0f x %.0f mm", m.centre_mm.x(),
