@@ -79,6 +79,7 @@ void TrackerOptions::Check() const {
   detection.Check();
   stereo.Check();
   triangulation.Check();
+  cut.Check();
   layout_fit.Check();
   filter.Check();
   head.Check();
@@ -119,6 +120,7 @@ TrackerOptions TrackerOptions::Paper() {
   o.colour_adaptation.enabled = false;
   o.faint_search = false;
   o.single_view = false;
+  o.cut_centre = false;
   return o;
 }
 
@@ -164,6 +166,7 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["faint_gate_mm"] = faint_gate_mm;
   j["epipolar_search"] = epipolar_search;
   j["epipolar_gate_mm"] = epipolar_gate_mm;
+  j["cut_centre"] = cut_centre;
   j["single_view"] = single_view;
   j["single_view_gate_mm"] = single_view_gate_mm;
   j["single_view_max_frames"] = single_view_max_frames;
@@ -217,6 +220,7 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.faint_gate_mm = j.value("faint_gate_mm", o.faint_gate_mm);
     o.epipolar_search = j.value("epipolar_search", o.epipolar_search);
     o.epipolar_gate_mm = j.value("epipolar_gate_mm", o.epipolar_gate_mm);
+    o.cut_centre = j.value("cut_centre", o.cut_centre);
     o.single_view = j.value("single_view", o.single_view);
     o.single_view_gate_mm = j.value("single_view_gate_mm", o.single_view_gate_mm);
     o.single_view_max_frames = j.value("single_view_max_frames", o.single_view_max_frames);
@@ -544,12 +548,29 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
   single_view_point_.assign(n, std::nullopt);
   single_view_offset_px_.assign(n, -1.0);
   if (initialised_ && options_.relabel_3d) AssignInThreeD(&lom, &rom, lc, rc, time_s, &relabelled, &warnings);
+  if (initialised_ && options_.relabel_3d && options_.cut_centre) CorrectCutBlobs(left, right, lom, rom, &lc, &rc);
   last_left_ = lc;
   last_right_ = rc;
   TrackedFrame out = Finish(index, time_s, lom, rom, std::move(lc), std::move(rc));
   for (int i = 0; i < n && i < static_cast<int>(out.markers.size()); ++i) out.markers[i].relabelled = relabelled[i];
   out.warnings.insert(out.warnings.begin(), warnings.begin(), warnings.end());
   return out;
+}
+
+void MarkerTracker::CorrectCutBlobs(const cv::Mat& left, const cv::Mat& right, const std::vector<int>& lom,
+                                    const std::vector<int>& rom, std::vector<MarkerCandidate>* lc,
+                                    std::vector<MarkerCandidate>* rc) const {
+  // Only the measurement moves: the labels are already assigned from the centroids.
+  for (size_t i = 0; i < lom.size(); ++i)
+    for (int view = 0; view < 2; ++view) {
+      const int k = view == 0 ? lom[i] : rom[i];
+      std::vector<MarkerCandidate>& cands = view == 0 ? *lc : *rc;
+      if (k < 0 || k >= static_cast<int>(cands.size()) || cands[k].faint) continue;
+      // The move across the cut only: along it the centroid is as good and the chords' midpoints,
+      // fitted to a few short chords, add noise (docs/benchmarks.md, "Issue 11 (session 8)").
+      if (const auto fit = FitCutBlob(view == 0 ? left : right, cands[k], options_.cut))
+        cands[k].centre_px = fit->centre_across_cut_px;
+    }
 }
 
 void MarkerTracker::AddFaintCandidates(const cv::Mat& left, const cv::Mat& right,

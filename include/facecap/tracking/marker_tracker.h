@@ -34,6 +34,7 @@
 #include "facecap/core/camera.h"
 #include "facecap/tracking/colour_adaptation.h"
 #include "facecap/tracking/colour_predicate.h"
+#include "facecap/tracking/cut_blob.h"
 #include "facecap/tracking/epipolar_faint_search.h"
 #include "facecap/tracking/faint_marker.h"
 #include "facecap/tracking/head_frame.h"
@@ -136,6 +137,11 @@ struct TrackerOptions {
   bool epipolar_search = true;
   EpipolarSearchOptions epipolar;
   double epipolar_gate_mm = 3;
+  // Stickers part-hidden by an occluder (issue 11, session 8; relabel_3d only): a labelled whole
+  // blob whose outline an occluder touches on one side is measured at the centre of the ellipse
+  // fitted to its uncut outline (cut_blob.h), not at its visible part's centroid.
+  bool cut_centre = true;
+  CutBlobOptions cut;
   // One-view measurements (issue 11, session 6): a tracked marker that one view loses (edge-on,
   // dark) while the other still sees its blob is measured on that blob's ray, at the ray's point
   // nearest its 3D prediction (the two directions across the ray measured, the depth along it
@@ -230,6 +236,10 @@ class MarkerTracker {
                           const std::vector<Eigen::Vector2d>& pr, const std::vector<int>& lom,
                           const std::vector<int>& rom, std::vector<MarkerCandidate>* lc,
                           std::vector<MarkerCandidate>* rc);
+  // Moves each labelled whole blob an occluder cuts to its sticker's centre (FitCutBlob).
+  void CorrectCutBlobs(const cv::Mat& left, const cv::Mat& right, const std::vector<int>& lom,
+                       const std::vector<int>& rom, std::vector<MarkerCandidate>* lc,
+                       std::vector<MarkerCandidate>* rc) const;
   // Assignment of candidates (indices) to markers in both views, then the shared 3D stages.
   TrackedFrame Finish(int64_t index, double time_s, const std::vector<int>& left_of_marker,
                       const std::vector<int>& right_of_marker, std::vector<MarkerCandidate> left,
