@@ -82,11 +82,23 @@ std::optional<CutBlobFit> FitCutBlob(const cv::Mat& bgr, const MarkerCandidate& 
     for (int x = 0; x < box.width; ++x) {
       const Eigen::Vector3f c(row[x][0], row[x][1], row[x][2]);
       out[x] = (c - blob.background_bgr).dot(dir) / contrast2;
-      occluder_pixels += out[x] <= -0.5 * options.min_occluder_fraction;
     }
   }
+  // Occluder-coloured pixels within 2 px of a marker pixel (a shading gradient across the box
+  // reads negative too, but at the box's edge).
+  for (int y = 0; y < box.height; ++y)
+    for (int x = 0; x < box.width; ++x) {
+      if (fraction.at<float>(y, x) > -options.min_occluder_fraction) continue;
+      bool near_marker = false;
+      for (int dy = -2; dy <= 2 && !near_marker; ++dy)
+        for (int dx = -2; dx <= 2 && !near_marker; ++dx) {
+          const int yy = y + dy, xx = x + dx;
+          near_marker = yy >= 0 && xx >= 0 && yy < box.height && xx < box.width && fraction.at<float>(yy, xx) >= 0.5f;
+        }
+      occluder_pixels += near_marker;
+    }
   // The cheap gate every whole blob on plain skin stops at: no occluder-coloured pixel beside it.
-  if (occluder_pixels < 2) return std::nullopt;
+  if (occluder_pixels < 3) return std::nullopt;
   cv::Mat clamped, fine, mask;
   cv::max(cv::min(fraction, 1.0), 0.0, clamped);
   cv::resize(clamped, fine, cv::Size(box.width * kUpsample, box.height * kUpsample), 0, 0, cv::INTER_LINEAR);
@@ -111,7 +123,8 @@ std::optional<CutBlobFit> FitCutBlob(const cv::Mat& bgr, const MarkerCandidate& 
   const Eigen::Vector2d centroid_box(blob.centre_px.x() - box.x, blob.centre_px.y() - box.y);
   // Contour points in box pixels, and the ray from the centroid through each.
   std::vector<Eigen::Vector2d> pts, dirs;
-  for (const cv::Point& q : contours[best]) {
+  for (size_t j = 0; j < contours[best].size(); j += kUpsample / 2) {  // every half pixel
+    const cv::Point& q = contours[best][j];
     const Eigen::Vector2d p((q.x + 0.5) / kUpsample - 0.5, (q.y + 0.5) / kUpsample - 0.5);
     const Eigen::Vector2d d = p - centroid_box;
     if (d.norm() < 1e-6) continue;
@@ -119,7 +132,7 @@ std::optional<CutBlobFit> FitCutBlob(const cv::Mat& bgr, const MarkerCandidate& 
     dirs.push_back(d.normalized());
   }
   const int n = static_cast<int>(pts.size());
-  if (n < 16) return std::nullopt;
+  if (n < 8) return std::nullopt;
   CutBlobFit fit;
   // The side the occluder is on: where the colour just outside the outline (1.5 px out along the
   // ray) is least like the blob's background. That background is the detector's ring plane, which
@@ -215,18 +228,18 @@ std::optional<CutBlobFit> FitCutBlob(const cv::Mat& bgr, const MarkerCandidate& 
   // Chords from the far apex towards the cut, until the first one the occluder reaches: an end
   // whose outside (1.5 px beyond) is occluder-coloured, or a dip below half inside it (a lip
   // curving into the sticker). The chords within exclude_px of it are not used either (blur).
-  const double step = 0.25;
+  const double step = 0.25, t_step = 0.5;  // chords every quarter pixel, sampled every half
   std::vector<double> ss, w2, mid;
   double cut_s = visible_s;
   std::vector<float> along;
   for (double s = apex_s + 0.5; s <= visible_s + 1e-9; s += step) {
     double w = 0, wt = 0;
     along.clear();
-    for (double t = -reach_t - 1.5; t <= reach_t + 1.5 + 1e-9; t += step) {
+    for (double t = -reach_t - 1.5; t <= reach_t + 1.5 + 1e-9; t += t_step) {
       const Eigen::Vector2d q = centroid_box + s * nrm + t * tan;
       along.push_back(Sample(fraction, q.x(), q.y()));
       const double f = std::clamp(along.back(), 0.0f, 1.0f);
-      w += f * step, wt += f * step * t;
+      w += f * t_step, wt += f * t_step * t;
     }
     int first = -1, last = -1;
     for (int k = 0; k < static_cast<int>(along.size()); ++k)
@@ -234,7 +247,7 @@ std::optional<CutBlobFit> FitCutBlob(const cv::Mat& bgr, const MarkerCandidate& 
     if (first < 0) continue;
     bool cut = false;
     for (int k = first; k <= last; ++k) cut |= along[k] < 0.5f;
-    const int out = static_cast<int>(std::lround(1.5 / step));
+    const int out = static_cast<int>(std::lround(1.5 / t_step));
     for (int k : {first - out, last + out})
       if (k >= 0 && k < static_cast<int>(along.size())) cut |= along[k] <= -options.min_occluder_fraction;
     if (cut) {

@@ -80,6 +80,7 @@ void TrackerOptions::Check() const {
   stereo.Check();
   triangulation.Check();
   cut.Check();
+  if (cut_recheck_frames < 1) throw Error("tracker: cut_recheck_frames must be >= 1");
   layout_fit.Check();
   filter.Check();
   head.Check();
@@ -167,6 +168,7 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["epipolar_search"] = epipolar_search;
   j["epipolar_gate_mm"] = epipolar_gate_mm;
   j["cut_centre"] = cut_centre;
+  j["cut_recheck_frames"] = cut_recheck_frames;
   j["single_view"] = single_view;
   j["single_view_gate_mm"] = single_view_gate_mm;
   j["single_view_max_frames"] = single_view_max_frames;
@@ -221,6 +223,7 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     o.epipolar_search = j.value("epipolar_search", o.epipolar_search);
     o.epipolar_gate_mm = j.value("epipolar_gate_mm", o.epipolar_gate_mm);
     o.cut_centre = j.value("cut_centre", o.cut_centre);
+    o.cut_recheck_frames = j.value("cut_recheck_frames", o.cut_recheck_frames);
     o.single_view = j.value("single_view", o.single_view);
     o.single_view_gate_mm = j.value("single_view_gate_mm", o.single_view_gate_mm);
     o.single_view_max_frames = j.value("single_view_max_frames", o.single_view_max_frames);
@@ -559,17 +562,24 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
 
 void MarkerTracker::CorrectCutBlobs(const cv::Mat& left, const cv::Mat& right, const std::vector<int>& lom,
                                     const std::vector<int>& rom, std::vector<MarkerCandidate>* lc,
-                                    std::vector<MarkerCandidate>* rc) const {
+                                    std::vector<MarkerCandidate>* rc) {
   // Only the measurement moves: the labels are already assigned from the centroids.
+  cut_wait_.resize(lom.size(), {0, 0});
   for (size_t i = 0; i < lom.size(); ++i)
     for (int view = 0; view < 2; ++view) {
       const int k = view == 0 ? lom[i] : rom[i];
       std::vector<MarkerCandidate>& cands = view == 0 ? *lc : *rc;
       if (k < 0 || k >= static_cast<int>(cands.size()) || cands[k].faint) continue;
+      if (cut_wait_[i][view] > 0) {
+        --cut_wait_[i][view];
+        continue;
+      }
       // The move across the cut only: along it the centroid is as good and the chords' midpoints,
       // fitted to a few short chords, add noise (docs/benchmarks.md, "Issue 11 (session 8)").
       if (const auto fit = FitCutBlob(view == 0 ? left : right, cands[k], options_.cut))
         cands[k].centre_px = fit->centre_across_cut_px;
+      else
+        cut_wait_[i][view] = options_.cut_recheck_frames - 1;
     }
 }
 

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -14,6 +16,7 @@
 #include "facecap/core/error.h"
 #include "facecap/tracking/colour_predicate.h"
 #include "facecap/tracking/marker_detector.h"
+#include "facecap/tracking/marker_tracker.h"
 #include "synthetic_images.h"
 
 namespace facecap {
@@ -248,6 +251,18 @@ TEST(CutBlob, RejectsBadInput) {
   bad = {};
   bad.max_rms_px = 0;
   EXPECT_THROW(FitCutBlob(cv::Mat(40, 40, CV_8UC3, cv::Scalar(0, 0, 0)), c, bad), Error);
+}
+
+// The tracker's option: on by default, off in the paper's configuration, kept by the setup file;
+// bad cut options refused by the tracker's check.
+TEST(CutBlob, TrackerOptions) {
+  EXPECT_TRUE(TrackerOptions{}.cut_centre);
+  EXPECT_FALSE(TrackerOptions::Paper().cut_centre);
+  TrackerOptions o;
+  o.cut_centre = false;
+  EXPECT_FALSE(TrackerOptions::FromJson(o.ToJson(), "test").cut_centre);
+  o.cut.min_shift_px = -1;
+  EXPECT_THROW(o.Check(), Error);
 }
 
 }  // namespace
