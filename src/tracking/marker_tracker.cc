@@ -565,6 +565,7 @@ void MarkerTracker::CorrectCutBlobs(const cv::Mat& left, const cv::Mat& right, c
                                     std::vector<MarkerCandidate>* rc) {
   // Only the measurement moves: the labels are already assigned from the centroids.
   cut_wait_.resize(lom.size(), {0, 0});
+  cut_refused_.resize(lom.size(), {0, 0});
   for (size_t i = 0; i < lom.size(); ++i)
     for (int view = 0; view < 2; ++view) {
       const int k = view == 0 ? lom[i] : rom[i];
@@ -576,10 +577,14 @@ void MarkerTracker::CorrectCutBlobs(const cv::Mat& left, const cv::Mat& right, c
       }
       // The move across the cut only: along it the centroid is as good and the chords' midpoints,
       // fitted to a few short chords, add noise (docs/benchmarks.md, "Issue 11 (session 8)").
-      if (const auto fit = FitCutBlob(view == 0 ? left : right, cands[k], options_.cut))
+      if (const auto fit = FitCutBlob(view == 0 ? left : right, cands[k], options_.cut)) {
         cands[k].centre_px = fit->centre_across_cut_px;
-      else
-        cut_wait_[i][view] = options_.cut_recheck_frames - 1;
+        cut_refused_[i][view] = 0;
+      } else {
+        const int refused = cut_refused_[i][view];
+        cut_refused_[i][view] = std::min(2, refused + 1);
+        cut_wait_[i][view] = (options_.cut_recheck_frames << std::min(2, refused)) - 1;
+      }
     }
 }
 

@@ -142,7 +142,7 @@ struct TrackerOptions {
   // fitted to its uncut outline (cut_blob.h), not at its visible part's centroid.
   bool cut_centre = true;
   CutBlobOptions cut;
-  int cut_recheck_frames = 8;  // a blob found whole is looked at again after this many frames
+  int cut_recheck_frames = 8;  // a blob found whole is looked at again after this many frames (x2, x4 in a row)
   // One-view measurements (issue 11, session 6): a tracked marker that one view loses (edge-on,
   // dark) while the other still sees its blob is measured on that blob's ray, at the ray's point
   // nearest its 3D prediction (the two directions across the ray measured, the depth along it
@@ -242,7 +242,8 @@ class MarkerTracker {
   // ~15 us, and a lip next to a whole sticker passes its cheap gate every frame).
   void CorrectCutBlobs(const cv::Mat& left, const cv::Mat& right, const std::vector<int>& lom,
                        const std::vector<int>& rom, std::vector<MarkerCandidate>* lc, std::vector<MarkerCandidate>* rc);
-  std::vector<std::array<int, 2>> cut_wait_;  // per marker and view: frames to skip before the next look
+  std::vector<std::array<int, 2>> cut_wait_;     // per marker and view: frames to skip before the next look
+  std::vector<std::array<int, 2>> cut_refused_;  // ... and looks refused in a row (the wait doubles, to 4x)
   // Assignment of candidates (indices) to markers in both views, then the shared 3D stages.
   TrackedFrame Finish(int64_t index, double time_s, const std::vector<int>& left_of_marker,
                       const std::vector<int>& right_of_marker, std::vector<MarkerCandidate> left,
