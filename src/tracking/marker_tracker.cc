@@ -428,6 +428,7 @@ TrackedFrame MarkerTracker::Process(const cv::Mat& left, const cv::Mat& right, i
                   std::to_string(img->cols) + "x" + std::to_string(img->rows) + " but the rig's " + which +
                   " camera is " + std::to_string(cam.width_px) + "x" + std::to_string(cam.height_px));
   }
+  pair_memo_.Clear();  // this frame's pairs only (stereo_pair_memo.h: the same results, computed once)
   const int n = layout_.size();
   std::vector<int> lom(n, -1), rom(n, -1);
   std::vector<MarkerCandidate> lc, rc;
@@ -708,8 +709,8 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
   for (int i = 0; i < n; ++i) {
     const int l = (*lom)[i], r = (*rom)[i];
     if (l < 0 || r < 0) continue;
-    if (EpipolarDistancePx(rig_, lc[l].centre_px, rc[r].centre_px) > options_.stereo.max_epipolar_px) continue;
-    const auto p = TriangulateStereo(rig_, lc[l].centre_px, rc[r].centre_px, options_.triangulation);
+    if (pair_memo_.EpipolarDistance(rig_, lc[l].centre_px, rc[r].centre_px) > options_.stereo.max_epipolar_px) continue;
+    const auto& p = pair_memo_.Triangulate(rig_, lc[l].centre_px, rc[r].centre_px, options_.triangulation);
     if (!p) continue;
     used_l[l] = used_r[r] = 1;
     cands.push_back({l, r, i, p->point_in_left_mm});
@@ -725,7 +726,7 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     if (!pl.empty() && !pr.empty())
       for (const auto& [a, b] : MatchStereoCandidates(rig_, pl, pr, options_.stereo)) {
         if (lc[fl[a]].faint && rc[fr[b]].faint) continue;  // one view at least sees it whole
-        const auto p = TriangulateStereo(rig_, pl[a], pr[b], options_.triangulation);
+        const auto& p = pair_memo_.Triangulate(rig_, pl[a], pr[b], options_.triangulation);
         if (p) cands.push_back({fl[a], fr[b], -1, p->point_in_left_mm});
       }
   }
@@ -1090,7 +1091,7 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
       continue;
     }
     if (!(m.seen_left && m.seen_right)) continue;
-    m.epipolar_distance_px = EpipolarDistancePx(rig_, *m.left_px, *m.right_px);
+    m.epipolar_distance_px = pair_memo_.EpipolarDistance(rig_, *m.left_px, *m.right_px);
     if (m.epipolar_distance_px > options_.stereo.max_epipolar_px) {
       // One of the two views took a wrong blob: trust neither this frame.
       m.seen_left = m.seen_right = false;
@@ -1098,7 +1099,7 @@ TrackedFrame MarkerTracker::Finish(int64_t index, double time_s, const std::vect
       m.right_px.reset();
       continue;
     }
-    const auto p = TriangulateStereo(rig_, *m.left_px, *m.right_px, options_.triangulation);
+    const auto& p = pair_memo_.Triangulate(rig_, *m.left_px, *m.right_px, options_.triangulation);
     if (!p) continue;
     m.raw_point_in_left_mm = p->point_in_left_mm;
     m.reprojection_error_px = p->reprojection_error_px;

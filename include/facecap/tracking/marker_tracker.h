@@ -42,6 +42,7 @@
 #include "facecap/tracking/marker_layout.h"
 #include "facecap/tracking/neutral_reference.h"
 #include "facecap/tracking/stereo_matching.h"
+#include "facecap/tracking/stereo_pair_memo.h"
 #include "facecap/tracking/temporal_filter.h"
 #include "facecap/tracking/triangulation.h"
 
@@ -255,6 +256,7 @@ class MarkerTracker {
   std::optional<std::array<int, 4>> paper_order_;  // layout indices
   std::optional<std::array<int, 4>> paper_order_in_anchors_;
   MarkerDetector detector_;
+  StereoPairMemo pair_memo_;  // this frame's epipolar distances and triangulations, each computed once
   NeutralReference neutral_;
   std::vector<State> state_;
   // This frame's one-view measurements (AssignInThreeD -> Finish), left camera frame.
