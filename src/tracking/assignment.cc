@@ -1,5 +1,6 @@
 #include "facecap/tracking/assignment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -8,17 +9,24 @@
 namespace facecap {
 namespace {
 
+// Row-major, so the inner loop below reads a row of costs contiguously (the same values as the
+// column-major matrix it is filled like: only the memory order differs).
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 // Min-cost perfect assignment on a square matrix a (n x n, 1-based inside), O(n^3).
-std::vector<int> Hungarian(const Eigen::MatrixXd& a) {
+std::vector<int> Hungarian(const RowMajorMatrix& a) {
   const int n = static_cast<int>(a.rows());
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> u(n + 1, 0), v(n + 1, 0);
   std::vector<int> p(n + 1, 0), way(n + 1, 0);
+  // Allocated once and reset for each row (the same values as fresh vectors).
+  std::vector<double> minv(n + 1);
+  std::vector<char> used(n + 1);
   for (int i = 1; i <= n; ++i) {
     p[0] = i;
     int j0 = 0;
-    std::vector<double> minv(n + 1, inf);
-    std::vector<char> used(n + 1, false);
+    std::fill(minv.begin(), minv.end(), inf);
+    std::fill(used.begin(), used.end(), false);
     do {
       used[j0] = true;
       const int i0 = p[j0];
@@ -67,7 +75,7 @@ std::vector<int> SolveGatedAssignment(const Eigen::MatrixXd& cost, const std::ve
   for (double g : gate_per_row) big += g;
   big *= 4 * (r + c);
   const int n = r + c;
-  Eigen::MatrixXd a = Eigen::MatrixXd::Constant(n, n, big);
+  RowMajorMatrix a = RowMajorMatrix::Constant(n, n, big);
   for (int i = 0; i < r; ++i) {
     for (int j = 0; j < c; ++j)
       if (cost(i, j) <= gate_per_row[i]) a(i, j) = cost(i, j);

@@ -208,12 +208,28 @@ void MarkerDetector::CoarseWindows(const cv::Mat& bgr, const uint8_t* lut, const
   const int words = (cw + 63) / 64;
   coarse_bits_.assign(static_cast<size_t>(words) * ch, 0);
   const size_t pixel_step = 3 * static_cast<size_t>(cs);
-  for (const cv::Rect& r : areas) {
-    const int ry0 = CeilDiv(r.y, rs), ry1 = FloorDiv(r.y + r.height - 1, rs);
-    for (int cy = ry0; cy <= ry1; ++cy) {
-      const int o = offset(cy);
+  // Lattice row by lattice row, the column ranges of the areas crossing it, sorted and merged: the
+  // search windows of neighbouring markers overlap, and a point they share is read once. (Each bit
+  // is its pixel's table value, so setting it once is what setting it from every area did.)
+  for (int cy = cy0; cy <= cy1; ++cy) {
+    const int o = offset(cy);
+    spans_.clear();
+    for (const cv::Rect& r : areas) {
+      const int ry0 = CeilDiv(r.y, rs), ry1 = FloorDiv(r.y + r.height - 1, rs);
+      if (cy < ry0 || cy > ry1) continue;
       const int a0 = CeilDiv(r.x - o, cs), a1 = FloorDiv(r.x + r.width - 1 - o, cs);
-      if (a1 < a0) continue;
+      if (a1 >= a0) spans_.emplace_back(a0, a1);
+    }
+    std::sort(spans_.begin(), spans_.end());
+    size_t merged = 0;
+    for (size_t k = 1; k < spans_.size(); ++k) {
+      if (spans_[k].first <= spans_[merged].second + 1)
+        spans_[merged].second = std::max(spans_[merged].second, spans_[k].second);
+      else
+        spans_[++merged] = spans_[k];
+    }
+    if (!spans_.empty()) spans_.resize(merged + 1);
+    for (const auto& [a0, a1] : spans_) {
       const uint8_t* p = bgr.ptr<uint8_t>(cy * rs) + 3 * (static_cast<size_t>(a0) * cs + o);
       uint64_t* row = coarse_bits_.data() + static_cast<size_t>(cy - cy0) * words;
       // One packed-pixel table load per lattice point (the pixel read as one 32-bit word; not the
@@ -276,15 +292,29 @@ void MarkerDetector::DenseWindows(const cv::Mat& bgr, const uint8_t* lut, const 
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
   const int pad = options_.window_margin_px + 1;
   for (const cv::Rect& c : cores) {
+    // The box of the predicate-positive pixels of c. Each row's pixels are gathered into 64-bit
+    // words without a branch per pixel (one table load each, as PredicateMask); the row's first and
+    // last positive pixel are then the words' lowest and highest set bits: the same box as testing
+    // pixel by pixel.
     int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
     for (int y = c.y; y < c.y + c.height; ++y) {
       const uint8_t* p = bgr.ptr<uint8_t>(y) + 3 * c.x;
-      const bool last_row = y == bgr.rows - 1;
-      for (int x = c.x; x < c.x + c.width; ++x, p += 3)
-        if (lut[last_row ? ColourPredicate::LutIndex(p[0], p[1], p[2]) : PackedIndex(p)]) {
-          x0 = std::min(x0, x), x1 = std::max(x1, x);
-          y0 = std::min(y0, y), y1 = std::max(y1, y);
+      const bool last_row = y == bgr.rows - 1;  // its last pixel's fourth byte may lie beyond the buffer
+      for (int xw = c.x; xw < c.x + c.width; xw += 64) {
+        const int n = std::min(64, c.x + c.width - xw);
+        uint64_t word = 0;
+        if (last_row) {
+          for (int i = 0; i < n; ++i, p += 3)
+            word |= static_cast<uint64_t>(lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] != 0) << i;
+        } else {
+          for (int i = 0; i < n; ++i, p += 3) word |= static_cast<uint64_t>(lut[PackedIndex(p)] != 0) << i;
         }
+        if (word == 0) continue;
+        x0 = std::min(x0, xw + __builtin_ctzll(word));
+        x1 = std::max(x1, xw + 63 - __builtin_clzll(word));
+        y0 = std::min(y0, y);
+        y1 = y;
+      }
     }
     searched->push_back(c);  // every positive pixel of c lies in the window below (or there are none)
     if (x1 < 0) continue;

@@ -13,6 +13,7 @@
 #include <functional>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "facecap/tracking/colour_predicate.h"
@@ -115,7 +116,8 @@ class MarkerDetector {
   std::vector<uint64_t> coarse_bits_;  // lattice stage
   std::vector<Run> runs_;
   std::vector<int> parent_, compact_;
-  std::vector<int> bounds_;  // lattice components: x0 y0 x1 y1 count
+  std::vector<int> bounds_;                 // lattice components: x0 y0 x1 y1 count
+  std::vector<std::pair<int, int>> spans_;  // lattice stage: one lattice row's merged column ranges
   std::vector<cv::Rect> windows_, searched_, areas_, cores_;
   std::vector<MarkerCandidate> again_, found_;
   Scratch scratch_[2];
