@@ -15,7 +15,9 @@ void CheckRig(const StereoRig& rig) {
     throw Error("stereo: the rig's intrinsics are invalid (focal lengths or image size)");
 }
 
-double UndistortedEpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector2d& l, const Eigen::Vector2d& r) {
+}  // namespace
+
+double UndistortedEpipolarDistancePx(const Eigen::Matrix3d& F, const Eigen::Vector2d& l, const Eigen::Vector2d& r) {
   const Eigen::Vector3d lh = l.homogeneous(), rh = r.homogeneous();
   const Eigen::Vector3d line_r = F * lh, line_l = F.transpose() * rh;
   const double e = rh.dot(line_r);
@@ -24,12 +26,10 @@ double UndistortedEpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector
   return std::max(dl, dr);
 }
 
-}  // namespace
-
 double EpipolarDistancePx(const StereoRig& rig, const Eigen::Vector2d& left_px, const Eigen::Vector2d& right_px) {
   CheckRig(rig);
-  return UndistortedEpipolarDistance(rig.Fundamental(), rig.left.UndistortPixel(left_px),
-                                     rig.right.UndistortPixel(right_px));
+  return UndistortedEpipolarDistancePx(rig.Fundamental(), rig.left.UndistortPixel(left_px),
+                                       rig.right.UndistortPixel(right_px));
 }
 
 std::vector<Eigen::Vector2d> EpipolarCurveInRight(const StereoRig& rig, const Eigen::Vector2d& left_px,
@@ -73,7 +73,7 @@ std::vector<std::pair<int, int>> MatchStereoCandidates(const StereoRig& rig,
   Eigen::MatrixXd cost(nl, nr);
   for (int i = 0; i < nl; ++i)
     for (int j = 0; j < nr; ++j) {
-      const double d = UndistortedEpipolarDistance(F, ul[i], ur[j]);
+      const double d = UndistortedEpipolarDistancePx(F, ul[i], ur[j]);
       cost(i, j) = inf;
       if (d > options.max_epipolar_px) continue;
       const auto p = TriangulateUndistorted(rig, ul[i], ur[j], tri);

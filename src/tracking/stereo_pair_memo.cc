@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "facecap/core/error.h"
 #include "facecap/tracking/stereo_matching.h"
 
 namespace facecap {
@@ -21,6 +22,8 @@ void StereoPairMemo::Clear() {
   rig_ = nullptr;
   triangulated_.clear();
   epipolar_.clear();
+  undistorted_.clear();
+  fundamental_.reset();
 }
 
 void StereoPairMemo::UseRig(const StereoRig& rig) {
@@ -35,8 +38,13 @@ const std::optional<StereoPoint>& StereoPairMemo::Triangulate(const StereoRig& r
   UseRig(rig);
   for (const Triangulated& t : triangulated_)
     if (Same(t.l, left_px) && Same(t.r, right_px) && Same(t.options, options)) return t.point;
-  // Not memoised: computed (a throw for bad input leaves the memo as it was).
-  std::optional<StereoPoint> point = TriangulateStereo(rig, left_px, right_px, options);
+  // Not memoised: computed as TriangulateStereo does (its checks, in its order, then the
+  // undistorted pixels into TriangulateUndistorted); a throw for bad input leaves the memo as it was.
+  if (!left_px.allFinite() || !right_px.allFinite()) throw Error("triangulation: non-finite pixel coordinates");
+  if (!rig.left.IsValid() || !rig.right.IsValid())
+    throw Error("triangulation: the rig's intrinsics are invalid (focal lengths or image size)");
+  std::optional<StereoPoint> point =
+      TriangulateUndistorted(rig, UndistortedPixel(0, left_px), UndistortedPixel(1, right_px), options);
   ++computed_;
   triangulated_.push_back({left_px, right_px, options, std::move(point)});
   return triangulated_.back().point;
@@ -47,10 +55,23 @@ double StereoPairMemo::EpipolarDistance(const StereoRig& rig, const Eigen::Vecto
   UseRig(rig);
   for (const Epipolar& e : epipolar_)
     if (Same(e.l, left_px) && Same(e.r, right_px)) return e.distance_px;
-  const double d = EpipolarDistancePx(rig, left_px, right_px);
+  // As EpipolarDistancePx: its check, then the undistorted pixels and the fundamental matrix.
+  if (!rig.left.IsValid() || !rig.right.IsValid())
+    throw Error("stereo: the rig's intrinsics are invalid (focal lengths or image size)");
+  if (!fundamental_) fundamental_ = rig.Fundamental();
+  const double d =
+      UndistortedEpipolarDistancePx(*fundamental_, UndistortedPixel(0, left_px), UndistortedPixel(1, right_px));
   ++computed_;
   epipolar_.push_back({left_px, right_px, d});
   return d;
+}
+
+Eigen::Vector2d StereoPairMemo::UndistortedPixel(int view, const Eigen::Vector2d& px) {
+  for (const Undistorted& u : undistorted_)
+    if (u.view == view && Same(u.px, px)) return u.undistorted_px;
+  const Eigen::Vector2d out = (view == 0 ? rig_->left : rig_->right).UndistortPixel(px);
+  undistorted_.push_back({view, px, out});
+  return out;
 }
 
 }  // namespace facecap

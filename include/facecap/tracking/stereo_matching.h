@@ -14,6 +14,9 @@ namespace facecap {
 // Symmetric epipolar distance (px, the larger of the two point-to-line distances) between a left
 // and a right pixel, both distorted as detected. Throws facecap::Error for an invalid rig.
 double EpipolarDistancePx(const StereoRig& rig, const Eigen::Vector2d& left_px, const Eigen::Vector2d& right_px);
+// The same for pixels already undistorted, with the rig's fundamental matrix (StereoRig::Fundamental).
+double UndistortedEpipolarDistancePx(const Eigen::Matrix3d& fundamental, const Eigen::Vector2d& left_undist_px,
+                                     const Eigen::Vector2d& right_undist_px);
 
 // The epipolar line of left_px drawn in the right image as a polyline of distorted pixels,
 // sampling depths min_depth_mm..max_depth_mm along the left ray (a curve when lenses distort).
