@@ -150,7 +150,9 @@ TEST(MarkerCsvColumns, TheRowInMemoryIsTheRowReadBack) {
     EXPECT_EQ(r.divergence_mm.has_value(), read[i].divergence_mm.has_value()) << i;
     EXPECT_EQ(r.reprojection_error_px.has_value(), read[i].reprojection_error_px.has_value()) << i;
     EXPECT_EQ(r.left_px.has_value(), read[i].left_px.has_value()) << i;
-    if (r.point_in_head_mm) EXPECT_LT((*r.point_in_head_mm - *read[i].point_in_head_mm).norm(), 1e-4);
+    if (r.point_in_head_mm) {
+      EXPECT_LT((*r.point_in_head_mm - *read[i].point_in_head_mm).norm(), 1e-4);
+    }
   }
   EXPECT_FALSE(MarkerCsvRowOf(f, 2, "c").point_in_head_mm.has_value());
   EXPECT_FALSE(MarkerCsvRowOf(f, 1, "b").reprojection_error_px.has_value());

@@ -167,7 +167,9 @@ TEST(ExpressionEvaluationIct, ShapesAndMixes) {
   for (size_t i = 0; i < with.expressions.size(); ++i) {
     const auto& e = with.expressions[i];
     EXPECT_GE(e.all.Explained(), without.expressions[i].all.Explained() - 0.05) << e.name;  // (worst: -0.03)
-    if (e.max_marker_move_mm >= 10) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+    if (e.max_marker_move_mm >= 10) {
+      EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+    }
   }
   std::map<std::string, const ExpressionShape*> by_name;
   for (const auto& s : Ict().shapes) by_name[s.name] = &s;
@@ -211,8 +213,12 @@ TEST(ExpressionEvaluationIct, SmoothnessPriorSpreadsSmallShapes) {
   EXPECT_LT(b.mean_final_rms_mm, 0.05);
   for (size_t i = 0; i < b.expressions.size(); ++i) {
     const auto& e = b.expressions[i];
-    if (e.name == "mouthShrugUpper") EXPECT_GT(e.all.Explained(), e.all.BaselineExplained());
-    if (e.name.rfind("browInnerUp", 0) == 0) EXPECT_GT(e.all.Explained(), a.expressions[i].all.Explained() + 0.1);
+    if (e.name == "mouthShrugUpper") {
+      EXPECT_GT(e.all.Explained(), e.all.BaselineExplained());
+    }
+    if (e.name.rfind("browInnerUp", 0) == 0) {
+      EXPECT_GT(e.all.Explained(), a.expressions[i].all.Explained() + 0.1);
+    }
   }
 }
 
@@ -240,9 +246,15 @@ TEST(ExpressionEvaluationIct, MuscleTrustOnShapesAndMixes) {
   for (size_t i = 0; i < a.expressions.size(); ++i) {
     const auto& e = a.expressions[i];
     EXPECT_GE(e.all.Explained(), b.expressions[i].all.Explained() - 0.02) << e.name;
-    if (e.max_marker_move_mm >= 2.0 && e.name.rfind("browInnerUp", 0) != 0) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
-    if (e.name.rfind("browInnerUp", 0) == 0) EXPECT_GT(e.all.Explained(), 0.45) << e.name;
-    if (e.name == "mouthShrugUpper") EXPECT_GT(e.all.Explained(), 0.85);
+    if (e.max_marker_move_mm >= 2.0 && e.name.rfind("browInnerUp", 0) != 0) {
+      EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+    }
+    if (e.name.rfind("browInnerUp", 0) == 0) {
+      EXPECT_GT(e.all.Explained(), 0.45) << e.name;
+    }
+    if (e.name == "mouthShrugUpper") {
+      EXPECT_GT(e.all.Explained(), 0.85);
+    }
   }
   std::map<std::string, const ExpressionShape*> by_name;
   for (const auto& s : Ict().shapes) by_name[s.name] = &s;
@@ -459,7 +471,9 @@ TEST(ExpressionEvaluationIct, Session6RigReachesTheSmallShapes) {
     if (shrug) {
       EXPECT_GT(e.all.Explained(), 0.9);  // was 0.88
     }
-    if (e.max_marker_move_mm >= 2.0) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+    if (e.max_marker_move_mm >= 2.0) {
+      EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+    }
   }
   // Held out: leave one group out over the corrective layer's trust settings, for each rig.
   std::vector<EvaluationReport> settings_now = {a}, settings_before = {b};
@@ -525,7 +539,9 @@ TEST(ExpressionEvaluationIct, Session7ThinPlateShare) {
       EXPECT_GT(e.all.Explained(), 0.58) << e.name;  // was 0.51-0.52; the rig's ceiling 0.66, RBF 0.69
     else
       EXPECT_GE(e.all.Explained(), e.all.BaselineExplained()) << e.name;
-    if (e.max_marker_move_mm >= 2.0) EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+    if (e.max_marker_move_mm >= 2.0) {
+      EXPECT_GT(e.all.Explained(), 0.5) << e.name;
+    }
   }
   // Mixes of two or three at partial intensities (as in MuscleTrustOnShapesAndMixes).
   std::map<std::string, const ExpressionShape*> by_name;
@@ -607,7 +623,9 @@ TEST(ExpressionEvaluationIct, Session8LipSeal) {
     std::printf("%-16s explained %.3f (default %.3f), IK %.2f mm (%.2f), ceiling %.2f (%.2f)\n", x.name.c_str(),
                 x.all.Explained(), y.all.Explained(), x.ik_rms_mm, y.ik_rms_mm, x.all.CeilingExplained(),
                 y.all.CeilingExplained());
-    if (x.max_marker_move_mm >= 2.0) EXPECT_GT(x.all.Explained(), 0.5) << x.name;
+    if (x.max_marker_move_mm >= 2.0) {
+      EXPECT_GT(x.all.Explained(), 0.5) << x.name;
+    }
     EXPECT_GE(x.all.CeilingExplained(), y.all.CeilingExplained() - 0.01) << x.name;  // one more DOF
     if (x.name == "mouthClose") {
       EXPECT_GT(y.ik_rms_mm, 5.0);
