@@ -12,21 +12,14 @@
 #include "facecap/face/muscle_models.h"
 #include "facecap/face/muscle_rig.h"
 
+#include "default_face_assets.h"
+
 namespace facecap::face {
 namespace {
 
+using testing::F;
+
 constexpr double kPi = 3.14159265358979323846;
-
-struct Fixture {
-  Mesh mesh = LoadMesh(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj", {MeshUnits::kMillimetres});
-  FaceLandmarks landmarks =
-      LoadLandmarks(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face_landmarks.json");
-};
-
-const Fixture& F() {
-  static const Fixture f;
-  return f;
-}
 
 const FaceModel& Model() {
   static const FaceModel model(F().mesh, MakeDefaultRig(F().mesh, F().landmarks));

@@ -12,8 +12,12 @@
 #include "facecap/face/expressions.h"
 #include "facecap/face/muscle_models.h"
 
+#include "default_face_assets.h"
+
 namespace facecap::face {
 namespace {
+
+using testing::InvertedTriangles;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -397,18 +401,6 @@ TEST(MuscleRigFile, BadFieldsAreNamed) {
   bad.muscles[0].insertion_mm = bad.muscles[0].bone_mm;
   EXPECT_THROW(FaceModel(FlatGrid(), bad), Error);
   EXPECT_THROW(FaceModel(Mesh{}, TestRig()), Error);
-}
-
-// Triangles whose normal flips against its rest normal (a fold).
-int InvertedTriangles(const Mesh& rest, const std::vector<Eigen::Vector3f>& p) {
-  int count = 0;
-  for (const Eigen::Vector3i& t : rest.triangles) {
-    const Eigen::Vector3f n0 =
-        (rest.positions_mm[t[1]] - rest.positions_mm[t[0]]).cross(rest.positions_mm[t[2]] - rest.positions_mm[t[0]]);
-    const Eigen::Vector3f n1 = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
-    if (!(n0.dot(n1) > 0)) ++count;
-  }
-  return count;
 }
 
 TEST(DefaultRig, JawOpensAcrossItsRangeWithoutFolds) {

@@ -12,21 +12,15 @@
 #include "facecap/face/muscle_models.h"
 #include "facecap/face/muscle_rig.h"
 
+#include "default_face_assets.h"
+
 namespace facecap::face {
 namespace {
 
+using testing::F;
+using testing::InvertedTriangles;
+
 constexpr double kPi = 3.14159265358979323846;
-
-struct Fixture {
-  Mesh mesh = LoadMesh(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face.obj", {MeshUnits::kMillimetres});
-  FaceLandmarks landmarks =
-      LoadLandmarks(std::string(FACECAP_SOURCE_DIR) + "/assets/faces/default_face_landmarks.json");
-};
-
-const Fixture& F() {
-  static const Fixture f;
-  return f;
-}
 
 const FaceModel& SealModel() {
   static const FaceModel model(F().mesh, MakeDefaultRig(F().mesh, F().landmarks, {-1.0, true}));
@@ -38,17 +32,6 @@ Eigen::Vector3f At(const FaceModel& m, const std::vector<double>& dofs, const st
   std::vector<Eigen::Vector3f> out;
   m.DeformVertices(dofs, {F().landmarks.Get(landmark).vertex}, &out);
   return out[0];
-}
-
-int InvertedTriangles(const Mesh& rest, const std::vector<Eigen::Vector3f>& p) {
-  int count = 0;
-  for (const Eigen::Vector3i& t : rest.triangles) {
-    const Eigen::Vector3f n0 =
-        (rest.positions_mm[t[1]] - rest.positions_mm[t[0]]).cross(rest.positions_mm[t[2]] - rest.positions_mm[t[0]]);
-    const Eigen::Vector3f n1 = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
-    if (!(n0.dot(n1) > 0)) ++count;
-  }
-  return count;
 }
 
 TEST(LipSeal, TheDefaultRigIsUnchangedAndTheSealRigAppendsOneDof) {

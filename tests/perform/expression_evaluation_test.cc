@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
@@ -106,6 +106,17 @@ const ExpressionSet& Ict() {
   return set;
 }
 
+// The ICT shapes `names` mixed at `weights` (MixExpressions over the neutral).
+ExpressionShape IctMix(const std::vector<std::string>& names, const std::vector<double>& weights) {
+  std::vector<const ExpressionShape*> shapes;
+  for (const std::string& n : names) {
+    const auto it = std::find_if(Ict().shapes.begin(), Ict().shapes.end(), [&](const auto& s) { return s.name == n; });
+    if (it == Ict().shapes.end()) throw Error("no ICT shape " + n);
+    shapes.push_back(&*it);
+  }
+  return MixExpressions(Ict().neutral, shapes, weights);
+}
+
 TEST(ExpressionEvaluationIct, Report) {
   if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
     GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
@@ -171,8 +182,6 @@ TEST(ExpressionEvaluationIct, ShapesAndMixes) {
       EXPECT_GT(e.all.Explained(), 0.5) << e.name;
     }
   }
-  std::map<std::string, const ExpressionShape*> by_name;
-  for (const auto& s : Ict().shapes) by_name[s.name] = &s;
   const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
       {{"jawOpen", "mouthSmile_L"}, {0.5, 0.7}},
       {{"mouthSmile_L", "mouthSmile_R", "browInnerUp_L"}, {0.6, 0.6, 0.8}},
@@ -181,9 +190,7 @@ TEST(ExpressionEvaluationIct, ShapesAndMixes) {
       {{"mouthLeft", "jawOpen"}, {0.6, 0.3}}};
   ScoreSums mixed, mixed_pure;
   for (const auto& [names, weights] : mixes) {
-    std::vector<const ExpressionShape*> shapes;
-    for (const auto& n : names) shapes.push_back(by_name.at(n));
-    const ExpressionShape mix = MixExpressions(Ict().neutral, shapes, weights);
+    const ExpressionShape mix = IctMix(names, weights);
     const ExpressionScore a = corrected.Evaluate(mix), b = pure.Evaluate(mix);
     std::printf("%-48s explained %.2f (pure muscles %.2f, RBF %.2f), IK %.2f mm, after %.3f mm\n", mix.name.c_str(),
                 a.all.Explained(), b.all.Explained(), a.all.BaselineExplained(), a.ik_rms_mm, a.final_rms_mm);
@@ -256,8 +263,6 @@ TEST(ExpressionEvaluationIct, MuscleTrustOnShapesAndMixes) {
       EXPECT_GT(e.all.Explained(), 0.85);
     }
   }
-  std::map<std::string, const ExpressionShape*> by_name;
-  for (const auto& s : Ict().shapes) by_name[s.name] = &s;
   const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
       {{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
       {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
@@ -267,9 +272,7 @@ TEST(ExpressionEvaluationIct, MuscleTrustOnShapesAndMixes) {
       {{"mouthRollUpper", "mouthSmile_L", "mouthSmile_R"}, {0.6, 0.3, 0.3}}};
   ScoreSums mixed_now, mixed_before;
   for (const auto& [names, weights] : mixes) {
-    std::vector<const ExpressionShape*> shapes;
-    for (const auto& n : names) shapes.push_back(by_name.at(n));
-    const ExpressionShape mix = MixExpressions(Ict().neutral, shapes, weights);
+    const ExpressionShape mix = IctMix(names, weights);
     const ExpressionScore x = now.Evaluate(mix), y = before.Evaluate(mix);
     std::printf("%-56s explained %.2f (before %.2f, RBF %.2f), after %.3f mm\n", mix.name.c_str(), x.all.Explained(),
                 y.all.Explained(), x.all.BaselineExplained(), x.final_rms_mm);
@@ -544,8 +547,6 @@ TEST(ExpressionEvaluationIct, Session7ThinPlateShare) {
     }
   }
   // Mixes of two or three at partial intensities (as in MuscleTrustOnShapesAndMixes).
-  std::map<std::string, const ExpressionShape*> by_name;
-  for (const auto& s : Ict().shapes) by_name[s.name] = &s;
   const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
       {{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
       {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
@@ -556,9 +557,7 @@ TEST(ExpressionEvaluationIct, Session7ThinPlateShare) {
   ScoreSums mixed_now, mixed_before;
   int mixes_worse_now = 0, mixes_worse_before = 0;
   for (const auto& [names, weights] : mixes) {
-    std::vector<const ExpressionShape*> shapes;
-    for (const auto& n : names) shapes.push_back(by_name.at(n));
-    const ExpressionShape mix = MixExpressions(Ict().neutral, shapes, weights);
+    const ExpressionShape mix = IctMix(names, weights);
     const ExpressionScore x = now.Evaluate(mix), y = before.Evaluate(mix);
     std::printf("%-56s explained %.3f (session 6: %.3f, RBF %.3f)\n", mix.name.c_str(), x.all.Explained(),
                 y.all.Explained(), x.all.BaselineExplained());
