@@ -32,9 +32,9 @@ void StereoPairMemo::UseRig(const StereoRig& rig) {
   rig_ = &rig;
 }
 
-const std::optional<StereoPoint>& StereoPairMemo::Triangulate(const StereoRig& rig, const Eigen::Vector2d& left_px,
-                                                              const Eigen::Vector2d& right_px,
-                                                              const TriangulationOptions& options) {
+std::optional<StereoPoint> StereoPairMemo::Triangulate(const StereoRig& rig, const Eigen::Vector2d& left_px,
+                                                       const Eigen::Vector2d& right_px,
+                                                       const TriangulationOptions& options) {
   UseRig(rig);
   for (const Triangulated& t : triangulated_)
     if (Same(t.l, left_px) && Same(t.r, right_px) && Same(t.options, options)) return t.point;

@@ -22,10 +22,9 @@ class StereoPairMemo {
  public:
   // Forgets every result (call once a frame, and whenever the rig may have changed).
   void Clear();
-  // TriangulateStereo(rig, left_px, right_px, options), computed once per distinct input. The
-  // reference is valid until the next call.
-  const std::optional<StereoPoint>& Triangulate(const StereoRig& rig, const Eigen::Vector2d& left_px,
-                                                const Eigen::Vector2d& right_px, const TriangulationOptions& options);
+  // TriangulateStereo(rig, left_px, right_px, options), computed once per distinct input.
+  std::optional<StereoPoint> Triangulate(const StereoRig& rig, const Eigen::Vector2d& left_px,
+                                         const Eigen::Vector2d& right_px, const TriangulationOptions& options);
   // EpipolarDistancePx(rig, left_px, right_px), computed once per distinct input.
   double EpipolarDistance(const StereoRig& rig, const Eigen::Vector2d& left_px, const Eigen::Vector2d& right_px);
   int computed() const { return computed_; }  // calls that were not found in the memo (tests)
