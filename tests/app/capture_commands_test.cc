@@ -75,6 +75,15 @@ TEST(CaptureCommandsTest, BadArgumentsFailWithAMessage) {
   EXPECT_NE(
       RunFacecap("synth --out " + std::string(FACECAP_TEST_TMP) + "/bad_markers --markers /nonexistent.json", &out), 0);
   EXPECT_NE(out.find("/nonexistent.json"), std::string::npos) << out;
+  // A bad calibration option is refused before any frame is rendered: no half-written take is left.
+  for (const std::string bad : {"--calib-views 0", "--calib-views 2 --pattern betamax:3"}) {
+    const std::string dir = std::string(FACECAP_TEST_TMP) + "/bad_calibration_views";
+    fs::remove_all(dir);
+    EXPECT_NE(RunFacecap("synth --out " + dir + " --frames 3 " + bad, &out), 0) << bad;
+    EXPECT_NE(out.find(bad.find("pattern") != std::string::npos ? "betamax" : "--calib-views"), std::string::npos)
+        << out;
+    EXPECT_FALSE(fs::exists(dir)) << bad;
+  }
 }
 
 }  // namespace

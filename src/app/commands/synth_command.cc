@@ -69,6 +69,9 @@ int Run(const std::vector<std::string>& argv) {
   if (frames < 1) throw Error("--frames must be >= 1");
   const int seed = args.GetInt("seed", 1, 0);
   if (seed < 0) throw Error("--seed must be >= 0");
+  // Every option is checked before the first frame is rendered: a bad one costs nothing.
+  const int calib_views = args.Has("calib-views") ? args.GetInt("calib-views", 0, 1, 1000) : 0;
+  const PlanarTarget target = ParseTargetSpec(args.Get("pattern", "chessboard:9x6:25"));
 
   // The face: the project's default face, else the generated test head.
   Mesh mesh;
@@ -165,12 +168,9 @@ int Run(const std::vector<std::string>& argv) {
   std::cout << "wrote " << stats.frames_written << " frames to " << out << " (" << performance_kind << ", "
             << markers.size() << " markers, " << seconds << " s)\n";
 
-  if (args.Has("calib-views")) {
-    const int views = args.GetInt("calib-views", 0, 0, 1000);
-    if (views < 1) throw Error("--calib-views must be >= 1");
-    const PlanarTarget target = ParseTargetSpec(args.Get("pattern", "chessboard:9x6:25"));
+  if (calib_views > 0) {
     CalibrationViewOptions cv_options;
-    cv_options.views = views;
+    cv_options.views = calib_views;
     cv_options.seed = static_cast<uint64_t>(seed);
     cv_options.render.noise_sigma = options.noise_sigma;
     cv_options.render.blur_sigma_px = options.blur_sigma_px;
@@ -184,7 +184,7 @@ int Run(const std::vector<std::string>& argv) {
     cmeta.extra = {{"generator", "facecap synthetic calibration views"},
                    {"target", target.spec},
                    {"seed", seed},
-                   {"views", views}};
+                   {"views", calib_views}};
     TakeWriterOptions calib_options{out + "/calibration"};
     calib_options.block_when_full = true;
     TakeWriter cwriter(calib_options, cmeta);
