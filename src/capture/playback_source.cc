@@ -40,7 +40,13 @@ SourceStatus PlaybackSource::Read(StereoFrame* frame, double /*timeout_s*/) {
     ++pass_;
   }
   SourceStatus status = LoadFrame(next_index_, frame);
-  if (!status.ok()) return status;
+  if (!status.ok()) {
+    // A damaged frame is skipped: the next Read goes on with the following one (the caller decides
+    // whether to go on), so one bad file does not end the take.
+    ++next_index_;
+    counters_.frames_dropped += 2;  // both cameras' images of the pair
+    return status;
+  }
   double offset_s = 0;
   if (pass_ > 0) {
     const double duration_s = FrameTimeS(count - 1) - FrameTimeS(0);

@@ -11,6 +11,21 @@
 #include "facecap/tracking/take_smoother.h"
 
 namespace facecap::session {
+namespace {
+
+// The frame a damaged image leaves in a tracked take: every marker lost, the time one period on.
+TrackedFrame UnreadableFrame(int64_t position, const std::vector<TrackedFrame>& before, int marker_count,
+                             double rate_hz) {
+  TrackedFrame f;
+  const double period_s = rate_hz > 0 ? 1.0 / rate_hz : 0.0;
+  f.index = before.empty() ? position : before.back().index + 1;
+  f.time_s = before.empty() ? static_cast<double>(position) * period_s : before.back().time_s + period_s;
+  f.template_initialised = !before.empty() && before.back().template_initialised;
+  f.markers.resize(marker_count);  // default TrackedMarker: lost, nothing seen
+  return f;
+}
+
+}  // namespace
 
 const MarkerLayout& Session::TrackingLayout() {
   if (tracking_.layout.markers.empty())
@@ -284,16 +299,35 @@ JobHandle Session::TrackTake(std::shared_ptr<StereoSource> source, double fallba
     if (!st.ok()) throw Error("cannot open the take: " + st.message);
     st = source->Start();
     if (!st.ok()) throw Error("cannot start the take: " + st.message);
+    const bool keep_candidates = out->keep_candidates;
+    *out = TrackedTake();  // a take tracked again starts afresh
+    out->keep_candidates = keep_candidates;
     out->rate_hz = source->Info().rate_hz > 0 ? source->Info().rate_hz : fallback_rate_hz;
     out->names = inputs->layout.Names();
     const std::unique_ptr<MarkerTracker> tracker = inputs->Build();
     const int64_t expected = source->Info().frame_count;
+    int64_t unreadable_after_init = 0;
     for (;;) {
       if (context.cancelled) return;
       StereoFrame frame;
       st = source->Read(&frame);
       if (st.code == SourceStatus::Code::kEndOfStream) break;
-      if (!st.ok()) throw Error("reading frame " + std::to_string(out->frames.size()) + ": " + st.message);
+      const int64_t index = static_cast<int64_t>(out->frames.size());
+      if (!st.ok()) {
+        // A damaged frame of a recorded take (the source goes on after it) costs that frame only:
+        // its markers are lost in the output, the tracker predicts across it. A source that cannot
+        // go on, or a take that is mostly damaged, fails with what was read so far kept.
+        const std::string what = "reading frame " + std::to_string(index) + ": " + st.message;
+        if (!source->CanSeek() || st.code == SourceStatus::Code::kNotOpen) throw Error(what);
+        ++out->unreadable_frames;
+        if (out->unreadable_frames > std::max<int64_t>(10, expected / 4))
+          throw Error(what + " (" + std::to_string(out->unreadable_frames) + " unreadable frames: giving up)");
+        if (out->warnings.size() < 20)
+          out->warnings.emplace_back(index, st.message + ": skipped, its markers are lost");
+        out->frames.push_back(UnreadableFrame(index, out->frames, inputs->layout.size(), out->rate_hz));
+        unreadable_after_init += out->frames.back().template_initialised;
+        continue;
+      }
       TrackedFrame f = tracker->Process(frame);
       if (f.template_initialised && out->first_initialised < 0) out->first_initialised = f.index;
       for (const std::string& w : f.warnings)
@@ -309,6 +343,7 @@ JobHandle Session::TrackTake(std::shared_ptr<StereoSource> source, double fallba
     // A recorded take: zero-phase smoothing over the whole take (head frame).
     if (smooth) SmoothTakeZeroPhase(&out->frames, half_window);
     out->stats = tracker->stats();
+    for (MarkerStats& m : out->stats) m.lost += unreadable_after_init;
     if (tracker->neutral().ready()) out->neutral_in_head_mm = tracker->neutral().neutral_in_head();
   });
 }

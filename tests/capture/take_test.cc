@@ -406,6 +406,36 @@ TEST(ImageSequenceTest, PrintfAndWildcardPatterns) {
   EXPECT_EQ(mismatched.Open().code, Code::kInvalidInput);
 }
 
+TEST(ImageSequenceTest, ADamagedImageCostsItsFrameOnly) {
+  const std::string dir = FreshDir("damaged_sequence");
+  for (const char* side : {"l", "r"}) fs::create_directories(dir + "/" + side);
+  for (int i = 0; i < 4; ++i) {
+    const StereoFrame f = MakeFrame(i);
+    cv::imwrite(dir + "/l/" + std::to_string(i) + ".png", f.left);
+    cv::imwrite(dir + "/r/" + std::to_string(i) + ".png", f.right);
+  }
+  // Frame 1's left image cut short (a copy that failed), frame 2's right one not an image at all.
+  fs::resize_file(dir + "/l/1.png", 60);
+  std::ofstream(dir + "/r/2.png") << "not a png";
+  ImageSequenceSource source(dir + "/l/*.png", dir + "/r/*.png", 30.0);
+  ASSERT_TRUE(source.Open().ok());
+  ASSERT_TRUE(source.Start().ok());
+  StereoFrame f;
+  ASSERT_TRUE(source.Read(&f).ok());
+  EXPECT_TRUE(SameImage(f.left, MakeFrame(0).left));
+  for (const char* bad : {"/l/1.png", "/r/2.png"}) {
+    const SourceStatus st = source.Read(&f);
+    EXPECT_EQ(st.code, Code::kIoError);
+    EXPECT_NE(st.message.find(bad), std::string::npos) << st.message;
+  }
+  ASSERT_TRUE(source.Read(&f).ok());  // the stream goes on after the damaged frames
+  EXPECT_EQ(f.index, 3);
+  EXPECT_TRUE(SameImage(f.right, MakeFrame(3).right));
+  EXPECT_EQ(source.Read(&f).code, Code::kEndOfStream);
+  EXPECT_EQ(source.Counters().frames_delivered, 2);
+  EXPECT_EQ(source.Counters().frames_dropped, 4);  // two pairs
+}
+
 // Checks whether OpenCV's FFmpeg backend writes FFV1 here, and whether it is lossless for BGR.
 // The result is recorded in docs/capture.md; the take format uses PNG either way.
 TEST(VideoPairTest, Ffv1WriteAndPairPlayback) {

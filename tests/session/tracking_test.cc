@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <thread>
 
 #include "facecap/core/error.h"
@@ -33,15 +34,21 @@ std::vector<StereoFrame> RenderTake(const StereoRig& rig, const MarkerLayout& la
   return out;
 }
 
-// A finite take in memory, as a recorded take reads.
+// A finite take in memory, as a recorded take reads. Frames in `damaged` fail to read, as a
+// damaged file of a recorded take does (PlaybackSource: the next read goes on after it).
 class FramesSource : public StereoSource {
  public:
-  explicit FramesSource(std::vector<StereoFrame> frames) : frames_(std::move(frames)) {}
+  explicit FramesSource(std::vector<StereoFrame> frames, std::set<size_t> damaged = {}, bool can_seek = true)
+      : frames_(std::move(frames)), damaged_(std::move(damaged)), can_seek_(can_seek) {}
   SourceStatus Open() override { return SourceStatus::Ok(); }
   SourceStatus Start() override { return SourceStatus::Ok(); }
   SourceStatus Stop() override { return SourceStatus::Ok(); }
+  bool CanSeek() const override { return can_seek_; }
   SourceStatus Read(StereoFrame* frame, double) override {
     if (next_ >= frames_.size()) return SourceStatus::Make(SourceStatus::Code::kEndOfStream, "end");
+    if (damaged_.count(next_)) {
+      return SourceStatus::Make(SourceStatus::Code::kIoError, "left/" + std::to_string(next_++) + ".png: damaged");
+    }
     *frame = frames_[next_++];
     return SourceStatus::Ok();
   }
@@ -55,6 +62,8 @@ class FramesSource : public StereoSource {
 
  private:
   std::vector<StereoFrame> frames_;
+  std::set<size_t> damaged_;
+  bool can_seek_ = true;
   size_t next_ = 0;
 };
 
@@ -175,6 +184,52 @@ TEST(SessionTracking, ATakeTrackedWholeGivesTheLiveTrackersMarkersFrameForFrame)
       }
     }
   }
+}
+
+TEST(SessionTracking, ADamagedFrameOfATakeCostsThatFrameOnly) {
+  const StereoRig rig = testing::TestRig(true);
+  const MarkerLayout layout = testing::PaperLayout();
+  std::vector<testing::TakeFrame> truth;
+  const std::vector<StereoFrame> frames = RenderTake(rig, layout, kFrames, &truth);
+  Session s;
+  Prepare(s, rig, layout);
+  auto take = std::make_shared<TrackedTake>();
+  s.WaitOrThrow(s.TrackTake(std::make_shared<FramesSource>(frames, std::set<size_t>{3, 4}), 30.0, take));
+  ASSERT_EQ(take->frames.size(), frames.size());
+  EXPECT_EQ(take->unreadable_frames, 2);
+  ASSERT_FALSE(take->warnings.empty());
+  EXPECT_EQ(take->warnings[0].first, 3);
+  EXPECT_NE(take->warnings[0].second.find("left/3.png: damaged"), std::string::npos) << take->warnings[0].second;
+  for (int f = 0; f < kFrames; ++f) {
+    const TrackedFrame& tf = take->frames[f];
+    EXPECT_EQ(tf.index, f);
+    EXPECT_NEAR(tf.time_s, f / 30.0, 1e-9);
+    ASSERT_EQ(tf.markers.size(), static_cast<size_t>(layout.size()));
+    for (int i = 0; i < layout.size(); ++i) {
+      if (f == 3 || f == 4) {
+        EXPECT_EQ(tf.markers[i].status, MarkerStatus::kLost);
+        EXPECT_FALSE(tf.markers[i].point_in_left_mm);
+      } else {  // tracked again the frame after, where the truth is
+        EXPECT_EQ(tf.markers[i].status, MarkerStatus::kTracked) << "frame " << f << " marker " << i;
+        ASSERT_TRUE(tf.markers[i].point_in_left_mm);
+        EXPECT_LT((*tf.markers[i].point_in_left_mm - truth[f].in_camera[i]).norm(), 0.3);
+      }
+    }
+  }
+  EXPECT_EQ(take->stats[0].lost, 2);
+  EXPECT_EQ(take->stats[0].tracked, kFrames - 2);
+  // A source that cannot go on past a bad frame (a live one) fails with the frame's reason.
+  const JobHandle live = s.TrackTake(std::make_shared<FramesSource>(frames, std::set<size_t>{2}, false), 30.0, take);
+  EXPECT_FALSE(s.Wait(live));
+  EXPECT_NE(live.message().find("reading frame 2: left/2.png: damaged"), std::string::npos) << live.message();
+  // A take that is mostly damaged gives up, saying how many frames could not be read.
+  std::set<size_t> most;
+  std::vector<StereoFrame> long_take(frames.begin(), frames.begin() + 2);
+  long_take.resize(14);
+  for (size_t f = 2; f < long_take.size(); ++f) most.insert(f);
+  const JobHandle damaged = s.TrackTake(std::make_shared<FramesSource>(long_take, most), 30.0, take);
+  EXPECT_FALSE(s.Wait(damaged));
+  EXPECT_NE(damaged.message().find("11 unreadable frames: giving up"), std::string::npos) << damaged.message();
 }
 
 TEST(SessionTracking, BadInputIsRefusedByNameAndKeepsWhatWasThere) {

@@ -18,7 +18,8 @@ struct PlaybackOptions {
 
 // Implements Start/Stop/Read/Seek over LoadFrame. When looping, timestamps keep increasing
 // (each pass adds the take's duration plus one frame period) while frame.index is the position
-// in the source, so truth files can be looked up by index.
+// in the source, so truth files can be looked up by index. A frame LoadFrame cannot load is
+// skipped: Read returns its error, and the next Read delivers the frame after it.
 class PlaybackSource : public StereoSource {
  public:
   explicit PlaybackSource(PlaybackOptions options) : options_(options) {}

@@ -68,6 +68,8 @@ struct TrackedTake {
   std::vector<Eigen::Vector3d> neutral_in_head_mm;  // the tracker's neutral reference; empty: never completed
   // The tracker's first 20 warnings, with their frames (also when the take failed part way).
   std::vector<std::pair<int64_t, std::string>> warnings;
+  // Frames whose images could not be read: kept in `frames` with every marker lost (and warned of).
+  int64_t unreadable_frames = 0;
 };
 
 }  // namespace facecap::session

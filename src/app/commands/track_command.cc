@@ -93,6 +93,9 @@ int Run(const std::vector<std::string>& argv) {
   for (const auto& [frame, warning] : take->warnings)
     std::fprintf(stderr, "frame %lld: %s\n", static_cast<long long>(frame), warning.c_str());
   job.RethrowIfFailed();
+  if (take->unreadable_frames > 0)
+    std::fprintf(stderr, "facecap track: warning: %lld unreadable frames were skipped (their markers are lost)\n",
+                 static_cast<long long>(take->unreadable_frames));
   const std::vector<TrackedFrame>& frames = take->frames;
   const double rate = take->rate_hz;
   const int64_t first_init = take->first_initialised;
@@ -122,12 +125,14 @@ int Run(const std::vector<std::string>& argv) {
       if (f.colour_score_ratio > 0 && (worst_ratio == 0 || f.colour_score_ratio < worst_ratio))
         worst_ratio = f.colour_score_ratio;
     }
-    if (high.x() > 0)
-      std::printf(
-          "colour: light B %.2f-%.2f, G %.2f-%.2f, R %.2f-%.2f of the first frames' (%s); stickers' "
-          "predicate score at least %.0f %% of its level at the start\n",
-          low.x(), high.x(), low.y(), high.y(), low.z(), high.z(),
-          options.colour_adaptation.enabled ? "adapted" : "not adapted", 100 * worst_ratio);
+    if (high.x() > 0) {
+      std::printf("colour: light B %.2f-%.2f, G %.2f-%.2f, R %.2f-%.2f of the first frames' (%s)", low.x(), high.x(),
+                  low.y(), high.y(), low.z(), high.z(), options.colour_adaptation.enabled ? "adapted" : "not adapted");
+      if (worst_ratio > 0)
+        std::printf("; stickers' predicate score at least %.0f %% of its level at the start\n", 100 * worst_ratio);
+      else
+        std::printf("; the take is too short to measure the stickers' separability\n");
+    }
   }
   if (first_init < 0) {
     // Every non-zero exit says why: no frame showed the whole layout in both views.
