@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -115,17 +116,41 @@ TEST(Robustness, AFullDiskKeepsEveryPreviousOutput) {
     EXPECT_EQ(entry.path().string().find(kPartialFileMarker), std::string::npos) << entry.path();
 }
 
-// A truncated PNG at frame 4: the run stops with the file named; the previous CSV stays whole.
-TEST(Robustness, AFailedTrackRunLeavesThePreviousCsv) {
+// A truncated PNG at frame 4 costs that frame only: its markers are lost, the file is named, the
+// frames before it are as they were. A take mostly damaged fails, and the previous CSV stays whole.
+TEST(Robustness, ADamagedFrameCostsThatFrameAndAFailedRunLeavesThePreviousCsv) {
   const std::string dir = testing::ScratchDir("robust_truncated_png");
-  MakeTake(dir, 8);
+  MakeTake(dir, 12);
   ASSERT_EQ(Facecap(TrackArgs(dir) + " --out " + dir + "/m.csv", dir).exit_code, 0);
   const std::string csv = Bytes(dir + "/m.csv");
-  const std::string png = Bytes(dir + "/left/0004.png");
-  WriteFileAtomically(dir + "/left/0004.png", png.substr(0, png.size() / 3));
-  const Outcome r = Facecap(TrackArgs(dir) + " --out " + dir + "/m.csv", dir);
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find("0004.png"), std::string::npos) << r.output;
+  const auto truncate = [&](int frame) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/left/%04d.png", frame);
+    const std::string png = Bytes(dir + name);
+    WriteFileAtomically(dir + name, png.substr(0, png.size() / 3));
+  };
+  truncate(4);
+  const Outcome r = Facecap(TrackArgs(dir) + " --out " + dir + "/damaged.csv", dir);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("0004.png: cannot read the image: skipped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 unreadable frames were skipped"), std::string::npos) << r.output;
+  const std::string damaged = Bytes(dir + "/damaged.csv");
+  const auto rows_of = [](const std::string& text, const std::string& frame) {
+    std::string rows;
+    for (size_t at = text.find("\n" + frame + ","); at != std::string::npos; at = text.find("\n" + frame + ",", at + 1))
+      rows += text.substr(at, text.find('\n', at + 1) - at);
+    return rows;
+  };
+  for (const char* frame : {"0", "1", "2", "3"}) EXPECT_EQ(rows_of(damaged, frame), rows_of(csv, frame)) << frame;
+  const std::string lost = rows_of(damaged, "4");
+  EXPECT_EQ(std::count(lost.begin(), lost.end(), '\n'), 12) << lost;
+  EXPECT_EQ(lost.find(",tracked,"), std::string::npos) << lost;
+  EXPECT_NE(rows_of(damaged, "5").find(",tracked,"), std::string::npos);
+
+  for (int f = 1; f < 12; ++f) truncate(f);  // 11 of 12 frames: more than the 10 a take may lose
+  const Outcome failed = Facecap(TrackArgs(dir) + " --out " + dir + "/m.csv", dir);
+  EXPECT_EQ(failed.exit_code, 1);
+  EXPECT_NE(failed.output.find("11 unreadable frames: giving up"), std::string::npos) << failed.output;
   EXPECT_EQ(Bytes(dir + "/m.csv"), csv);
 }
 
