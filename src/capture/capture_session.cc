@@ -81,6 +81,7 @@ void CaptureSession::Run() {
     }
     if (pending) StartRecording(pending->first, std::move(pending->second));  // throws -> kError
     StereoFrame frame;
+    int damaged_in_a_row = 0;
     while (!stop_requested_) {
       const SourceStatus r = source_->Read(&frame, 0.25);
       if (r.code == Code::kTimeout) continue;
@@ -88,10 +89,18 @@ void CaptureSession::Run() {
         source_->Stop();
         return fail(SessionState::kEnded, r);
       }
+      if (!r.ok() && source_->CanSeek() && r.code != Code::kNotOpen && ++damaged_in_a_row <= 30) {
+        // A damaged frame of a recorded take: skipped (the source goes on after it) and counted.
+        std::lock_guard<std::mutex> lock(mutex_);
+        stats_.message = r.message + ": skipped";
+        stats_.source_dropped = source_->Counters().frames_dropped;
+        continue;
+      }
       if (!r.ok()) {
         source_->Stop();
         return fail(SessionState::kError, r);
       }
+      damaged_in_a_row = 0;
       if (callback_) callback_(frame);
       nlohmann::json truth = nullptr;
       {

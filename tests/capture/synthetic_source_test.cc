@@ -11,6 +11,7 @@
 #include "facecap/capture/capture_session.h"
 #include "facecap/capture/synthetic_source.h"
 #include "facecap/capture/take_source.h"
+#include "facecap/capture/take_writer.h"
 #include "facecap/capture/test_head_mesh.h"
 #include "facecap/core/error.h"
 
@@ -109,6 +110,50 @@ TEST(CaptureSessionTest, OpenFailureBecomesErrorState) {
   EXPECT_EQ(s.state, SessionState::kError);
   EXPECT_NE(s.message.find("no take metadata"), std::string::npos) << s.message;
   EXPECT_THROW(CaptureSession(nullptr), Error);
+}
+
+// Plays `take` to its end (or an error) and returns the last stats.
+SessionStats PlayToTheEnd(const std::string& take, PlaybackOptions options) {
+  CaptureSession session(std::make_unique<TakeSource>(take, options));
+  session.Start();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (;;) {
+    const SessionState state = session.Stats().state;
+    if (state == SessionState::kEnded || state == SessionState::kError) break;
+    if (std::chrono::steady_clock::now() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return session.Stats();
+}
+
+TEST(CaptureSessionTest, ADamagedFrameOfATakeIsSkippedAndCounted) {
+  const std::string dir = std::string(FACECAP_TEST_TMP) + "/capture_session/damaged";
+  std::filesystem::remove_all(dir);
+  {
+    SyntheticSource source(SmallSubject(), 4);
+    ASSERT_TRUE(source.Open().ok());
+    ASSERT_TRUE(source.Start().ok());
+    TakeMetadata meta;
+    meta.width_px = source.Info().width_px;
+    meta.height_px = source.Info().height_px;
+    TakeWriterOptions options{dir};
+    options.block_when_full = true;
+    TakeWriter writer(options, meta);
+    writer.Open();
+    StereoFrame f;
+    while (source.Read(&f).ok()) writer.Push(f);
+    ASSERT_EQ(writer.Close().frames_written, 4);
+  }
+  std::filesystem::resize_file(TakeImagePath(dir, true, 1), 40);
+  const SessionStats played = PlayToTheEnd(dir, {});
+  EXPECT_EQ(played.state, SessionState::kEnded) << played.message;
+  EXPECT_EQ(played.frames, 3);
+  EXPECT_EQ(played.source_dropped, 2);  // the damaged pair
+  // Every frame damaged, looping: the session stops with the reason instead of spinning.
+  for (int i = 0; i < 4; ++i) std::filesystem::resize_file(TakeImagePath(dir, true, i), 40);
+  const SessionStats looped = PlayToTheEnd(dir, PlaybackOptions{true, PlaybackRate::kAsFastAsPossible});
+  EXPECT_EQ(looped.state, SessionState::kError);
+  EXPECT_NE(looped.message.find("cannot read the image"), std::string::npos) << looped.message;
 }
 
 TEST(CalibrationViewsTest, ChessboardCornersLandOnTruth) {
