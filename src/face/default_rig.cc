@@ -162,19 +162,20 @@ void AddAnatomicalMuscles(const Placer& at, const FaceLandmarks& lm, MuscleRig* 
 // over a band of `half_width_mm`, its normal the face's forward direction made orthogonal to the
 // fibres (see Muscle::sheet_half_width_mm).
 Muscle Sheet(const std::string& name, const Eigen::Vector3f& bone, const Eigen::Vector3f& insertion,
-             double half_width_mm, double end_frac, double strength_mm, double bulge) {
+             double half_width_mm, double end_frac, double strength_mm, double bulge, double origin_slide = 0.0) {
   Muscle m = Linear(name, bone, insertion, 20, 1.0, end_frac, strength_mm);
   const Eigen::Vector3f fibre = (insertion - bone).normalized(), forward = Eigen::Vector3f::UnitZ();
   m.sheet_half_width_mm = half_width_mm;
   m.sheet_normal = (forward - forward.dot(fibre) * fibre).normalized();
   m.sheet_depth_mm = 20.0;
   m.bulge = bulge;
+  m.origin_slide = origin_slide;
   return m;
 }
 
 // Session 6 (issue 12): the shapes the 37 cannot make (their reach on ICT's browInnerUp 0.30,
 // mouthShrugUpper 0.63, mouthUpperUp 0.68), each argued in docs/face.md.
-void AddSheetsAndZygomaticMinor(const Placer& at, const FaceLandmarks& lm, MuscleRig* rig) {
+void AddSheetsAndZygomaticMinor(const Placer& at, const FaceLandmarks& lm, bool frontalis_on_galea, MuscleRig* rig) {
   const Eigen::Vector3f mouth_l = lm.Position("mouth_l"), brow_inner_l = lm.Position("brow_inner_l");
   const float my = mouth_l.y();
   auto mirror = [](Eigen::Vector3f p) { return Eigen::Vector3f(-p.x(), p.y(), p.z()); };
@@ -187,13 +188,18 @@ void AddSheetsAndZygomaticMinor(const Placer& at, const FaceLandmarks& lm, Muscl
     right.sheet_normal = mirror(left.sheet_normal);
     rig->muscles.push_back(right);
   };
-  // Frontalis, pars medialis, as a sheet: vertical fibres from the galea (55 mm above the brow) into
-  // the skin of the brow's medial half and the glabella, over the band from the midline to the
-  // mid-pupil line; lifts the inner brow and the skin above it as one broad dome, fading over the
-  // upper lid and the nose's bridge (1.5 x its length), and the shortening belly thickens outward.
+  // Frontalis, pars medialis, as a sheet: vertical fibres from the galea into the skin of the brow's
+  // medial half and the glabella, over the band from the midline to the mid-pupil line; lifts the
+  // inner brow and the skin above it as one broad dome, fading over the upper lid and the nose's
+  // bridge (1.5 x its length), and the shortening belly thickens outward. Session 9: the medial
+  // fibres are the frontalis' shortest (the galea reaches down between the two bellies), so the
+  // belly ends 39 mm above the brow (was 56 mm); and its origin is the galea, which glides over the
+  // pericranium, not bone: a shortening belly draws it, and the scalp above, toward the brow (0.4 of
+  // the brow's lift; the forehead's upper skin moves down and forward while the brow rises).
   const float x = brow_inner_l.x() - 1.5f;
-  both(Sheet("frontalis_medial_l", at.Bone(x, brow_inner_l.y() + 56, 6), at.Skin(x, brow_inner_l.y() + 1), 26, 1.5, 8.0,
-             0.4));
+  const float belly_mm = frontalis_on_galea ? 39 : 56;
+  both(Sheet("frontalis_medial_l", at.Bone(x, brow_inner_l.y() + belly_mm, 6), at.Skin(x, brow_inner_l.y() + 1), 26,
+             1.5, 8.0, 0.4, frontalis_on_galea ? 0.4 : 0.0));
   // Zygomaticus minor: from the zygomatic bone's malar surface, medial to the major, into the upper
   // lip between the levator labii superioris and the corner; lifts the lip's lateral part (AU11,
   // the nasolabial furrow deepened; with the levators mouthUpperUp).
@@ -207,11 +213,12 @@ void AddSheetsAndZygomaticMinor(const Placer& at, const FaceLandmarks& lm, Muscl
 
 }  // namespace
 
-MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) {
+namespace {
+MuscleRig MakeDefault43(const Mesh& face, const FaceLandmarks& lm, bool frontalis_on_galea) {
   MuscleRig rig = MakePaperRig(face, lm);
   rig.name = "default-43";
   AddAnatomicalMuscles(Placer(face), lm, &rig);
-  AddSheetsAndZygomaticMinor(Placer(face), lm, &rig);
+  AddSheetsAndZygomaticMinor(Placer(face), lm, frontalis_on_galea, &rig);
   // A real mouth opens to about 30 deg (ICT's jawOpen drops the lower lip 41 mm; the 17's 20 deg
   // stopped 5 mm short of it). 28 deg with the neck fade over 95 mm of surface: the under-chin
   // folded from 24 deg with the 17's 65 mm (114 triangles, 1042 at 30), and 4 lip-corner
@@ -221,9 +228,12 @@ MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) {
   rig.Validate("default rig");
   return rig;
 }
+}  // namespace
+
+MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm) { return MakeDefault43(face, lm, true); }
 
 MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& lm, const DefaultRigOptions& options) {
-  MuscleRig rig = MakeDefaultRig(face, lm);
+  MuscleRig rig = MakeDefault43(face, lm, options.frontalis_on_galea);
   if (options.commissure_weight >= 0) {
     // Session 8: the commissures follow the jaw part of the way. The modiolus, where the orbicularis
     // oris of both lips and the corner's elevators and depressors meet, is tied to both lips alike

@@ -31,16 +31,27 @@ Eigen::Vector3f SheetMuscleDisplacement(const Muscle& m, const Eigen::Vector3f& 
   const Eigen::Vector3d across = fibre.cross(normal);
   const Eigen::Vector3d q = p.cast<double>() - bone;
   const double s = q.dot(fibre), t = std::abs(q.dot(across)), h = std::abs(q.dot(normal));
-  if (s <= 0 || s >= m.falloff_end_mm || t >= m.sheet_half_width_mm || h >= 1.5 * m.sheet_depth_mm)
+  // A mobile origin (origin_slide > 0) also moves the skin above the origin line, over the galea.
+  const double above = m.origin_slide > 0 ? length : 0.0;
+  if (s <= -above || s >= m.falloff_end_mm || t >= m.sheet_half_width_mm || h >= 1.5 * m.sheet_depth_mm)
     return Eigen::Vector3f::Zero();
   const double lateral = std::cos(t / m.sheet_half_width_mm * kHalfPi);
   const double depth = 1.0 - Smoothstep(m.sheet_depth_mm, 1.5 * m.sheet_depth_mm, h);
   // Along the fibres: a smooth (zero-slope) rise from the origin line, 0.5 (1 - cos(pi s / start)),
   // so the origin leaves no crease (Waters' ramp starts with a slope: a wedge crease at the bone),
-  // then Waters' fall-off beyond the insertion.
-  const double along =
-      s <= m.falloff_start_mm ? 0.5 * (1.0 - std::cos(s / m.falloff_start_mm * 2.0 * kHalfPi)) : RadialFalloff(m, s);
-  const double belly = s < length ? m.bulge * std::sin(s / length * 2.0 * kHalfPi) : 0.0;
+  // then Waters' fall-off beyond the insertion. With a mobile origin (sigma = origin_slide) the belly
+  // shortens toward a point inside it: the insertion still moves 1, the origin line -sigma (toward the
+  // insertion), (1 + sigma) rise - sigma between, and the aponeurosis above the origin follows it by
+  // -sigma 0.5 (1 + cos(pi s / length)), fading to 0 one belly length above the origin.
+  const double sigma = m.origin_slide;
+  double along;
+  if (s <= 0)
+    along = -sigma * 0.5 * (1.0 + std::cos(s / length * 2.0 * kHalfPi));
+  else if (s <= m.falloff_start_mm)
+    along = (1.0 + sigma) * 0.5 * (1.0 - std::cos(s / m.falloff_start_mm * 2.0 * kHalfPi)) - sigma;
+  else
+    along = RadialFalloff(m, s);
+  const double belly = s > 0 && s < length ? m.bulge * std::sin(s / length * 2.0 * kHalfPi) : 0.0;
   return (m.strength_mm * lateral * depth * (-along * fibre + belly * normal)).cast<float>();
 }
 

@@ -126,6 +126,8 @@ void MuscleRig::Validate(const std::string& source) const {
         if (!(m.sheet_depth_mm > 0 && m.sheet_depth_mm < 200))
           throw Error(where + ": field 'sheet_depth_mm' must be in (0, 200) mm");
         if (!(m.bulge >= 0 && m.bulge <= 2)) throw Error(where + ": field 'bulge' must be in [0, 2]");
+        if (!(m.origin_slide >= 0 && m.origin_slide <= 1))
+          throw Error(where + ": field 'origin_slide' must be in [0, 1]");
       }
     } else {
       if (!(m.semi_axes_mm.minCoeff() > 0)) throw Error(where + ": field 'semi_axes_mm' must be positive");
@@ -231,6 +233,7 @@ MuscleRig MuscleRigFromJson(const Json& j, const std::string& source) {
         m.sheet_normal = ortho.normalized();
         m.sheet_depth_mm = r.NumberOr("sheet_depth_mm", m.sheet_depth_mm);
         m.bulge = r.NumberOr("bulge", 0.0);
+        m.origin_slide = r.NumberOr("origin_slide", 0.0);
       }
     } else if (type == "sphincter") {
       m.type = MuscleType::kSphincter;
@@ -340,6 +343,7 @@ std::string MuscleRigToJsonText(const MuscleRig& rig) {
         mj["sheet_normal"] = Arr(m.sheet_normal);
         mj["sheet_depth_mm"] = R4(m.sheet_depth_mm);
         mj["bulge"] = R4(m.bulge);
+        if (m.origin_slide > 0) mj["origin_slide"] = R4(m.origin_slide);
       }
     } else {
       mj["centre_mm"] = Arr(m.centre_mm);

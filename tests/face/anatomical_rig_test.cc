@@ -226,6 +226,61 @@ TEST(SheetMuscle, ParallelPullOverABand) {
     EXPECT_LT(LinearMuscleDisplacement(m, p).norm(), 0.05f);
 }
 
+// Session 9: a sheet whose origin is a mobile aponeurosis (the frontalis on the galea): the belly
+// shortens toward a point inside it, so the origin line and the skin above it move toward the insertion.
+TEST(SheetMuscle, AMobileOriginDrawsTheSkinAboveTowardTheInsertion) {
+  Muscle m = TestSheet();
+  m.origin_slide = 0.4;
+  m.bulge = 0;
+  // The insertion still moves the full strength toward the origin; the origin line moves 0.4 of it
+  // the other way (down, toward the insertion); a fixed origin (0) does not move at all.
+  EXPECT_NEAR((LinearMuscleDisplacement(m, Eigen::Vector3f(0, 0, 0)) - Eigen::Vector3f(0, 5, 0)).norm(), 0.0f, 1e-4f);
+  EXPECT_NEAR((LinearMuscleDisplacement(m, Eigen::Vector3f(0, 60, 0)) - Eigen::Vector3f(0, -2, 0)).norm(), 0.0f, 1e-4f);
+  EXPECT_EQ(LinearMuscleDisplacement(TestSheet(), Eigen::Vector3f(0, 60, 0)).norm(), 0.0f);
+  // Continuous across the origin line, with zero slope there (no crease): the same value just inside
+  // the belly and just above it.
+  const float inside = LinearMuscleDisplacement(m, Eigen::Vector3f(0, 59.9f, 0)).y();
+  const float above = LinearMuscleDisplacement(m, Eigen::Vector3f(0, 60.1f, 0)).y();
+  EXPECT_NEAR(inside, -2.0f, 1e-3f);
+  EXPECT_NEAR(above, -2.0f, 1e-3f);
+  // The belly's point that stays: (1 + sigma) rise = sigma, i.e. 0.5 (1 - cos(pi s / L)) = 0.4 / 1.4.
+  const double s0 = 60.0 / kPi * std::acos(1.0 - 2.0 * 0.4 / 1.4);
+  EXPECT_NEAR(LinearMuscleDisplacement(m, Eigen::Vector3f(0, static_cast<float>(60.0 - s0), 0)).y(), 0.0f, 1e-3f);
+  // Above the origin the aponeurosis follows, fading: half way at half a belly length, exactly 0 one
+  // belly length above (and beyond), never across the band's edge.
+  EXPECT_NEAR(LinearMuscleDisplacement(m, Eigen::Vector3f(0, 90, 0)).y(), -1.0f, 1e-3f);
+  EXPECT_LT(LinearMuscleDisplacement(m, Eigen::Vector3f(0, 119.9f, 0)).norm(), 1e-3f);
+  EXPECT_EQ(LinearMuscleDisplacement(m, Eigen::Vector3f(0, 121, 0)).norm(), 0.0f);
+  EXPECT_EQ(LinearMuscleDisplacement(m, Eigen::Vector3f(10.5f, 90, 0)).norm(), 0.0f);
+  // Below the insertion nothing changes (Waters' fall-off).
+  EXPECT_NEAR(LinearMuscleDisplacement(m, Eigen::Vector3f(0, -20, 0)).y(),
+              LinearMuscleDisplacement(TestSheet(), Eigen::Vector3f(0, -20, 0)).y(), 1e-5f);
+  // The file: written, read back, absent in older rigs (0), out of range rejected by name.
+  MuscleRig rig = MakeDefaultRig(F().mesh, F().landmarks);
+  const int k = rig.FindMuscle("frontalis_medial_l");
+  ASSERT_GE(k, 0);
+  EXPECT_NEAR(rig.muscles[k].origin_slide, 0.4, 1e-9);
+  EXPECT_EQ(rig.muscles[rig.FindMuscle("upper_lip_elevator_l")].origin_slide, 0.0);
+  const std::string text = MuscleRigToJsonText(rig);
+  EXPECT_NEAR(MuscleRigFromJsonText(text, "round trip").muscles[k].origin_slide, 0.4, 1e-4);
+  std::string older = text;
+  for (size_t at; (at = older.find("\"origin_slide\"")) != std::string::npos;) {
+    const size_t comma = older.rfind(',', at);
+    older.erase(comma, older.find_first_of("\n}", at) - comma);
+  }
+  EXPECT_EQ(MuscleRigFromJsonText(older, "older.json").muscles[k].origin_slide, 0.0);
+  for (double bad : {-0.1, 1.5, std::nan("")}) {
+    MuscleRig wrong = rig;
+    wrong.muscles[k].origin_slide = bad;
+    try {
+      wrong.Validate("bad.json");
+      ADD_FAILURE() << "origin_slide " << bad << " must be rejected";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("origin_slide"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(SheetMuscle, JsonWarpAndBadFields) {
   MuscleRig rig = MakeDefaultRig(F().mesh, F().landmarks);
   const int k = rig.FindMuscle("frontalis_medial_l");
@@ -283,11 +338,12 @@ TEST(SheetMuscle, JsonWarpAndBadFields) {
 
 // The six of session 6 on the default face: each lifts its part (docs/face.md).
 TEST(SheetMuscle, TheDefaultRigsNewMusclesMoveTheirParts) {
-  // Medial frontalis: the inner brow up, and the forehead above it up and out (the belly's bulge).
+  // Medial frontalis: the inner brow up, and the forehead above it (over the galea, session 9) down
+  // and out, drawn toward the brow by the shortening belly.
   EXPECT_GT(Moves("frontalis_medial_l", 1, "brow_inner_l").y(), 4.0f);
   const Eigen::Vector3f forehead = Moves("frontalis_medial_l", 1, "forehead");
-  EXPECT_GT(forehead.z(), 0.5f);
-  EXPECT_GT(forehead.y(), 0.5f);
+  EXPECT_GT(forehead.z(), 0.3f);
+  EXPECT_LT(forehead.y(), -0.5f);
   EXPECT_LT(Moves("frontalis_medial_l", 1, "brow_outer_l").norm(), 0.5f);  // the lateral brow stays
   EXPECT_LT(Moves("frontalis_medial_l", 1, "brow_inner_r").norm(), 0.5f);  // the other side's inner brow too
   // Upper-lip elevator: the lip's middle up; the lower lip stays.

@@ -7,9 +7,12 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "facecap/core/assets.h"
 #include "facecap/core/error.h"
 #include "facecap/core/mesh_io.h"
+#include "facecap/face/default_rig.h"
 #include "facecap/face/expressions.h"
+#include "facecap/face/landmarks.h"
 #include "facecap/perform/face_loading.h"
 
 namespace facecap::perform {
@@ -104,6 +107,22 @@ std::string IctFolder() { return std::string(FACECAP_SHARED_DIR) + "/meshes/ict_
 const ExpressionSet& Ict() {
   static const ExpressionSet set = LoadExpressionSet(IctNeutral(), IctFolder());
   return set;
+}
+
+// Sessions 6-8's default rig (the medial frontalis on a fixed origin 56 mm above the brow), written once
+// to the test folder: the rig the earlier sessions' measurements below were made with.
+const std::string& Session8RigPath() {
+  static const std::string path = [] {
+    const Mesh face = LoadMesh(DefaultFaceMeshPath(), {MeshUnits::kMillimetres});
+    const face::FaceLandmarks landmarks = face::LoadLandmarks(AssetPath("faces/default_face_landmarks.json"));
+    face::DefaultRigOptions fixed_origin;
+    fixed_origin.frontalis_on_galea = false;
+    std::filesystem::create_directories(FACECAP_TEST_TMP);
+    const std::string p = std::string(FACECAP_TEST_TMP) + "/session8_rig.json";
+    face::SaveMuscleRig(face::MakeDefaultRig(face, landmarks, fixed_origin), p);
+    return p;
+  }();
+  return path;
 }
 
 // The ICT shapes `names` mixed at `weights` (MixExpressions over the neutral).
@@ -208,8 +227,11 @@ TEST(ExpressionEvaluationIct, ShapesAndMixes) {
 TEST(ExpressionEvaluationIct, SmoothnessPriorSpreadsSmallShapes) {
   if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
     GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
-  // Measured with session 4's layer (muscles always kept whole, 70 mm).
+  // Measured with session 4's layer (muscles always kept whole, 70 mm) and sessions 6-8's rig (with
+  // session 9's medial frontalis the plain IK lifts browInnerUp to 0.70 itself, and the prior then
+  // spreads it into a worse mix, 0.63: docs/benchmarks.md, "Issue 12 (session 9)").
   EvaluationOptions plain_options;
+  plain_options.rig_path = Session8RigPath();
   plain_options.pipeline.corrective.min_muscle_weight = 1.0;
   plain_options.pipeline.corrective.radius_mm = 70.0;
   EvaluationOptions smooth_options = plain_options;
@@ -237,10 +259,14 @@ TEST(ExpressionEvaluationIct, SmoothnessPriorSpreadsSmallShapes) {
 TEST(ExpressionEvaluationIct, MuscleTrustOnShapesAndMixes) {
   if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
     GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  // With sessions 6-8's rig (session 9's medial frontalis lets the old layer lift browInnerUp to 0.70
+  // itself, where this rule keeps less of it: 0.62; the default's thin-plate share gives 0.71).
   EvaluationOptions old_options;  // session 3/4's layer: muscles + correction always
+  old_options.rig_path = Session8RigPath();
   old_options.pipeline.corrective.min_muscle_weight = 1.0;
   old_options.pipeline.corrective.radius_mm = 70.0;
   EvaluationOptions trust_options;  // session 5's rule alone (session 7 adds the thin plate's share)
+  trust_options.rig_path = Session8RigPath();
   trust_options.pipeline.corrective.plate_share = 0.0;
   ExpressionEvaluator now(Ict().neutral, trust_options), before(Ict().neutral, old_options);
   const EvaluationReport a = now.EvaluateAll(Ict().shapes), b = before.EvaluateAll(Ict().shapes);
@@ -449,7 +475,9 @@ TEST(ExpressionEvaluationIct, Session6RigReachesTheSmallShapes) {
   face::SaveMuscleRig(old_rig, old_path);
   EvaluationOptions old_options;
   old_options.rig_path = old_path;
-  ExpressionEvaluator now(Ict().neutral), before(Ict().neutral, old_options);
+  EvaluationOptions now_options;  // session 6's 43 (its medial frontalis as sessions 6-8 had it)
+  now_options.rig_path = Session8RigPath();
+  ExpressionEvaluator now(Ict().neutral, now_options), before(Ict().neutral, old_options);
   ASSERT_EQ(now.face().DofCount(), 44);
   const EvaluationReport a = now.EvaluateAll(Ict().shapes), b = before.EvaluateAll(Ict().shapes);
   std::printf("overall %.3f (before %.3f), ceiling %.3f (%.3f), IK %.2f mm (%.2f), worse %d (%d)\n",
@@ -482,7 +510,7 @@ TEST(ExpressionEvaluationIct, Session6RigReachesTheSmallShapes) {
   std::vector<EvaluationReport> settings_now = {a}, settings_before = {b};
   for (const auto& [w, full, none] :
        std::vector<std::tuple<double, double, double>>{{0.4, 0.2, 0.4}, {0.2, 0.1, 0.3}}) {
-    EvaluationOptions o_now, o_before = old_options;
+    EvaluationOptions o_now = now_options, o_before = old_options;
     for (EvaluationOptions* o : {&o_now, &o_before}) {
       o->compute_ceiling = false;
       o->pipeline.corrective.min_muscle_weight = w;
@@ -606,7 +634,7 @@ TEST(ExpressionEvaluationIct, Session8LipSeal) {
   std::printf("default: overall %.3f, worse %d, IK %.3f mm, ceiling %.3f; seal: %.3f, %d, %.3f mm, %.3f\n",
               a.overall.Explained(), a.worse_than_baseline, a.mean_ik_rms_mm, a.overall.CeilingExplained(),
               b.overall.Explained(), b.worse_than_baseline, b.mean_ik_rms_mm, b.overall.CeilingExplained());
-  // The default rig is unchanged (session 7's numbers).
+  // The default rig: session 7's numbers (session 9 changed only its medial frontalis: the brows).
   EXPECT_GT(a.overall.Explained(), 0.845);
   EXPECT_LE(a.worse_than_baseline, 2);
   EXPECT_GT(a.mean_ik_rms_mm, 1.65);
@@ -648,6 +676,111 @@ TEST(ExpressionEvaluationIct, Session8LipSeal) {
               a24.mean_ik_rms_mm, b24.overall.Explained(), b24.mean_ik_rms_mm);
   EXPECT_GT(b24.overall.Explained(), a24.overall.Explained());
   EXPECT_LT(b24.mean_ik_rms_mm, a24.mean_ik_rms_mm - 0.2);
+}
+
+}  // namespace
+}  // namespace facecap::perform
+
+namespace facecap::perform {
+namespace {
+
+// Session 9: the medial frontalis on a mobile galea (docs/face.md, "Session 9"). Its belly is shorter
+// (39 mm, was 56) and its origin line glides toward the brow by 0.4 of the brow's lift, the skin above
+// it with it, so the sheet makes ICT's browInnerUp: the inner brow up, the forehead above it down and
+// forward. Measured (docs/benchmarks.md, "Issue 12 (session 9)"): browInnerUp 0.612 / 0.613 -> 0.714 /
+// 0.724 (thin plate 0.685 / 0.686), the rig's ceiling on it 0.66 -> 0.74, worse than the thin plate 2 ->
+// 0 of 20; every other shape within 0.005.
+TEST(ExpressionEvaluationIct, Session9FrontalisOnTheGalea) {
+  if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
+    GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
+  EvaluationOptions old_options;
+  old_options.rig_path = Session8RigPath();
+  ExpressionEvaluator now(Ict().neutral), before(Ict().neutral, old_options);
+  const EvaluationReport a = now.EvaluateAll(Ict().shapes), b = before.EvaluateAll(Ict().shapes);
+  std::printf(
+      "overall %.4f (session 8: %.4f), worse than the thin plate %d (%d), ceiling %.3f (%.3f), IK %.3f mm "
+      "(%.3f)\n",
+      a.overall.Explained(), b.overall.Explained(), a.worse_than_baseline, b.worse_than_baseline,
+      a.overall.CeilingExplained(), b.overall.CeilingExplained(), a.mean_ik_rms_mm, b.mean_ik_rms_mm);
+  EXPECT_EQ(b.worse_than_baseline, 2);  // browInnerUp x2 (the old code)
+  EXPECT_EQ(a.worse_than_baseline, 0);
+  EXPECT_GT(a.overall.Explained(), 0.845);
+  EXPECT_GT(a.overall.Explained(), b.overall.Explained() - 0.001);
+  EXPECT_LT(a.mean_final_rms_mm, 0.05);  // through the markers
+  EXPECT_LT(a.mean_ik_rms_mm, b.mean_ik_rms_mm);
+  for (size_t i = 0; i < a.expressions.size(); ++i) {
+    const auto &e = a.expressions[i], &old = b.expressions[i];
+    std::printf("%-16s explained %.3f (session 8: %.3f, RBF %.3f), ceiling %.3f (%.3f), IK %.2f mm (%.2f)\n",
+                e.name.c_str(), e.all.Explained(), old.all.Explained(), e.all.BaselineExplained(),
+                e.all.CeilingExplained(), old.all.CeilingExplained(), e.ik_rms_mm, old.ik_rms_mm);
+    EXPECT_FALSE(MissesExpressionGoals(e)) << e.name;
+    if (e.name.rfind("browInnerUp", 0) == 0) {
+      EXPECT_LT(old.all.Explained(), old.all.BaselineExplained()) << e.name;  // 0.61 vs 0.69
+      EXPECT_GT(e.all.Explained(), 0.70) << e.name;
+      EXPECT_GT(e.all.Explained(), e.all.BaselineExplained() + 0.02) << e.name;
+      EXPECT_LT(old.all.CeilingExplained(), old.all.BaselineExplained()) << e.name;  // 0.66: the rig could not
+      EXPECT_GT(e.all.CeilingExplained(), e.all.BaselineExplained() + 0.03) << e.name;
+    } else {
+      EXPECT_NEAR(e.all.Explained(), old.all.Explained(), 0.006) << e.name;
+      EXPECT_GE(e.all.CeilingExplained(), old.all.CeilingExplained() - 0.005) << e.name;
+    }
+  }
+  // The six mixes of sessions 5-8: none below the thin plate, none worse than with the old sheet.
+  const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
+      {{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
+      {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
+      {{"jawOpen", "mouthSmile_R"}, {0.4, 0.8}},
+      {{"mouthPucker", "browInnerUp_R", "cheekPuff_L"}, {0.5, 0.6, 0.3}},
+      {{"mouthClose", "jawLeft"}, {0.5, 0.5}},
+      {{"mouthRollUpper", "mouthSmile_L", "mouthSmile_R"}, {0.6, 0.3, 0.3}}};
+  ScoreSums mixed_now, mixed_before;
+  for (const auto& [names, weights] : mixes) {
+    const ExpressionShape mix = IctMix(names, weights);
+    const ExpressionScore x = now.Evaluate(mix), y = before.Evaluate(mix);
+    std::printf("%-56s explained %.3f (session 8: %.3f, RBF %.3f)\n", mix.name.c_str(), x.all.Explained(),
+                y.all.Explained(), x.all.BaselineExplained());
+    EXPECT_LT(x.final_rms_mm, 0.05) << mix.name;
+    EXPECT_GE(x.all.Explained(), x.all.BaselineExplained()) << mix.name;
+    EXPECT_GT(x.all.Explained(), y.all.Explained() - 0.005) << mix.name;
+    mixed_now.Add(x.all);
+    mixed_before.Add(y.all);
+  }
+  std::printf("mixes %.4f (session 8: %.4f)\n", mixed_now.Explained(), mixed_before.Explained());
+  EXPECT_GT(mixed_now.Explained(), mixed_before.Explained());
+  // Held out: leave one group out on the goals over session 7's four settings of the layer, each fold
+  // choosing on the other 12 groups; and with both rigs' settings together (the rig chosen per fold too).
+  const auto settings = [](const std::string& rig_path) {
+    std::vector<EvaluationReport> out;
+    for (const auto& [share, weight] :
+         std::vector<std::pair<double, double>>{{0.5, 0.2}, {0, 0.2}, {0.25, 0.2}, {0.75, 0}}) {
+      EvaluationOptions o;
+      o.rig_path = rig_path;
+      o.compute_ceiling = false;
+      o.pipeline.corrective.plate_share = share;
+      o.pipeline.corrective.min_muscle_weight = weight;
+      out.push_back(ExpressionEvaluator(Ict().neutral, o).EvaluateAll(Ict().shapes));
+    }
+    return out;
+  };
+  const std::vector<EvaluationReport> settings_now = settings(""), settings_before = settings(Session8RigPath());
+  std::vector<EvaluationReport> both = settings_now;
+  both.insert(both.end(), settings_before.begin(), settings_before.end());
+  const LeaveOneGroupOutResult held = LeaveOneGroupOut(settings_now, SelectionCriterion::kGoals),
+                               held_before = LeaveOneGroupOut(settings_before, SelectionCriterion::kGoals),
+                               held_both = LeaveOneGroupOut(both, SelectionCriterion::kGoals);
+  int new_rig_chosen = 0;
+  for (int c : held_both.chosen) new_rig_chosen += c < static_cast<int>(settings_now.size());
+  std::printf(
+      "leave one group out (goals): %.4f, %d held-out misses (session 8: %.4f, %d); both rigs: %.4f, %d, "
+      "the new rig chosen in %d of %zu folds\n",
+      held.held_out.Explained(), held.held_out_misses, held_before.held_out.Explained(), held_before.held_out_misses,
+      held_both.held_out.Explained(), held_both.held_out_misses, new_rig_chosen, held_both.chosen.size());
+  for (size_t f = 0; f < held_both.groups.size(); ++f)
+    std::printf(" %s:%d", held_both.groups[f].c_str(), held_both.chosen[f]);
+  std::printf("\n");
+  EXPECT_GT(held.held_out.Explained(), 0.84);
+  EXPECT_LE(held.held_out_misses, 2);  // (0 measured; session 8: 6)
+  EXPECT_LT(held.held_out_misses, held_before.held_out_misses);
 }
 
 }  // namespace

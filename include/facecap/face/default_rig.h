@@ -20,9 +20,12 @@ MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& landmarks);
 // Session 8 (issue 12) options, off by default (the default rig stays as committed): the
 // commissures' jaw weight (Jaw::corner_weight at the mouth_l / mouth_r landmarks; < 0 = off) and the
 // lips' seal over an open jaw (a jaw arc, `orbicularis_oris_seal`, appended after the 43).
+// Session 9: the medial frontalis on a mobile galea (on by default: the committed rig); false gives
+// sessions 6-8's sheet (a fixed origin line 56 mm above the brow), for comparisons.
 struct DefaultRigOptions {
   double commissure_weight = -1.0;
   bool lip_seal = false;
+  bool frontalis_on_galea = true;
 };
 MuscleRig MakeDefaultRig(const Mesh& face, const FaceLandmarks& landmarks, const DefaultRigOptions& options);
 // The paper's 17 muscles and the jaw (to 20 deg); same errors.

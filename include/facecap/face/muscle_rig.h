@@ -59,6 +59,10 @@ struct Muscle {
   Eigen::Vector3f sheet_normal = Eigen::Vector3f::UnitZ();
   double sheet_depth_mm = 20.0;
   double bulge = 0.0;  // the belly's outward motion per unit of pull (0..2)
+  // A sheet whose origin is not bone but a mobile aponeurosis (the frontalis on the galea, issue 12
+  // session 9): the origin line moves toward the insertion by origin_slide x the insertion's motion
+  // (0..1; 0 = a fixed origin), the skin above it with it, fading over one belly length.
+  double origin_slide = 0.0;
   bool IsSheet() const { return type == MuscleType::kLinear && sheet_half_width_mm > 0; }
 
   // Sphincter (ellipsoid) muscle: a string bag. `semi_axes_mm` along (major_axis, minor_axis,
