@@ -263,6 +263,9 @@ TEST(SheetMuscle, AMobileOriginDrawsTheSkinAboveTowardTheInsertion) {
   EXPECT_EQ(rig.muscles[rig.FindMuscle("upper_lip_elevator_l")].origin_slide, 0.0);
   const std::string text = MuscleRigToJsonText(rig);
   EXPECT_NEAR(MuscleRigFromJsonText(text, "round trip").muscles[k].origin_slide, 0.4, 1e-4);
+  // Dimensionless: carried onto another face unchanged.
+  EXPECT_EQ(WarpRig(rig, [](const Eigen::Vector3f& p) { return Eigen::Vector3f(1.3f * p); }).muscles[k].origin_slide,
+            rig.muscles[k].origin_slide);
   std::string older = text;
   for (size_t at; (at = older.find("\"origin_slide\"")) != std::string::npos;) {
     const size_t comma = older.rfind(',', at);
