@@ -63,6 +63,18 @@ std::vector<MarkerSpec> MarkerSpecsFromJson(const json& j, const std::string& pa
   if (!j.is_object() || !j.contains("markers") || !j["markers"].is_array()) {
     throw Error(path + ": expected an object with a 'markers' array");
   }
+  // Positions are in mm unless "units" says cm or m (a layout measured by hand).
+  double mm_per_unit = 1;
+  if (j.contains("units")) {
+    const json& units = j["units"];
+    const std::string text = units.is_string() ? units.get<std::string>() : units.dump();
+    if (text == "cm")
+      mm_per_unit = 10;
+    else if (text == "m")
+      mm_per_unit = 1000;
+    else if (text != "mm")
+      throw Error(path + ": units '" + text + "' (expected mm, cm or m)");
+  }
   std::vector<MarkerSpec> markers;
   std::set<std::string> names;
   for (size_t i = 0; i < j["markers"].size(); ++i) {
@@ -94,7 +106,7 @@ std::vector<MarkerSpec> MarkerSpecsFromJson(const json& j, const std::string& pa
     for (int k = 0; k < 3; ++k) {
       const json& v = m["position_mm"][k];
       if (!v.is_number() || !std::isfinite(v.get<double>())) throw Error(where + ".position_mm must be 3 numbers");
-      spec.position_mm[k] = v.get<double>();
+      spec.position_mm[k] = v.get<double>() * mm_per_unit;
     }
     markers.push_back(spec);
   }

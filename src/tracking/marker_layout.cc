@@ -2,6 +2,9 @@
 #include "facecap/core/assets.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -10,6 +13,15 @@
 #include "facecap/core/json_file.h"
 
 namespace facecap {
+namespace {
+
+std::string Fixed(double value, int decimals) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", decimals, value);
+  return text;
+}
+
+}  // namespace
 
 std::vector<int> MarkerLayout::AnchorIndices() const {
   std::vector<int> out;
@@ -48,6 +60,29 @@ void MarkerLayout::Validate(const std::string& source) const {
       throw Error(source + ": marker name '" + m.name + "' contains spaces, commas, tabs or quotes");
     if (!seen.insert(m.name).second) throw Error(source + ": marker '" + m.name + "' appears twice");
     if (!m.position_mm.allFinite()) throw Error(source + ": marker '" + m.name + "' has a non-finite position");
+  }
+  // A face layout fits in a head and its stickers do not overlap: anything else is a typing slip
+  // or another unit than mm, which would only show later as a template that never initialises.
+  Eigen::Vector3d centre_mm;  // the per-axis median: a stray marker does not move it
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> values;
+    for (const auto& m : markers) values.push_back(m.position_mm[axis]);
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    centre_mm[axis] = values[values.size() / 2];
+  }
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const double from_centre_mm = (markers[i].position_mm - centre_mm).norm();
+    if (from_centre_mm > kMaxLayoutRadiusMm)
+      throw Error(source + ": marker '" + markers[i].name + "' is " + std::to_string(std::lround(from_centre_mm)) +
+                  " mm from the layout's centre; a face layout spans less than " +
+                  std::to_string(std::lround(2 * kMaxLayoutRadiusMm)) + " mm (are the positions in mm?)");
+    for (size_t k = 0; k < i; ++k) {
+      const double apart_mm = (markers[i].position_mm - markers[k].position_mm).norm();
+      if (apart_mm < kMinMarkerSpacingMm)
+        throw Error(source + ": markers '" + markers[k].name + "' and '" + markers[i].name + "' are " +
+                    Fixed(apart_mm, 2) + " mm apart; two stickers need at least " + Fixed(kMinMarkerSpacingMm, 1) +
+                    " mm between their centres");
+    }
   }
   const std::vector<int> anchors = AnchorIndices();
   if (anchors.size() < 3)

@@ -237,6 +237,45 @@ TEST(MarkerLayoutFile, ParsesValidatesAndRoundTrips) {
   for (auto& m : bad["markers"]) m["anchor"] = false;
   EXPECT_THROW(MarkerLayoutFromJson(bad, "l.json"), Error);
   EXPECT_THROW(LoadTrackingLayout("/nonexistent/layout.json"), Error);
+  // A typing slip that would only show as a template that never initialises: named at load.
+  const auto refused = [](const nlohmann::json& layout_json) -> std::string {
+    try {
+      MarkerLayoutFromJson(layout_json, "l.json");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  bad = j;
+  bad["markers"][3]["position_mm"] = bad["markers"][0]["position_mm"];
+  const std::string shared_place = refused(bad);
+  EXPECT_NE(
+      shared_place.find("'" + layout.markers[0].name + "' and '" + layout.markers[3].name + "' are 0.00 mm apart"),
+      std::string::npos)
+      << shared_place;
+  bad = j;
+  bad["markers"][6]["position_mm"] = {1e6, 0, 0};
+  const std::string far = refused(bad);
+  EXPECT_NE(far.find("marker '" + layout.markers[6].name + "' is "), std::string::npos) << far;
+  EXPECT_NE(far.find("are the positions in mm?"), std::string::npos) << far;
+  bad = j;
+  bad["units"] = "furlongs";
+  EXPECT_NE(refused(bad).find("units 'furlongs' (expected mm, cm or m)"), std::string::npos) << refused(bad);
+  // A layout measured in cm or m is the same layout in mm.
+  for (const auto& [units, mm_per_unit] : {std::pair<std::string, double>{"cm", 10}, {"m", 1000}, {"mm", 1}}) {
+    nlohmann::json scaled = j;
+    scaled["units"] = units;
+    for (auto& m : scaled["markers"])
+      for (auto& x : m["position_mm"]) x = x.get<double>() / mm_per_unit;
+    const MarkerLayout in_mm = MarkerLayoutFromJson(scaled, "l.json");
+    for (int i = 0; i < layout.size(); ++i)
+      EXPECT_LT((in_mm.markers[i].position_mm - layout.markers[i].position_mm).norm(), 1e-9) << units;
+  }
+  // The spacing and the extent a face layout may have: at the limits, accepted.
+  bad = j;
+  bad["markers"][3]["position_mm"] = {bad["markers"][0]["position_mm"][0].get<double>() + kMinMarkerSpacingMm,
+                                      bad["markers"][0]["position_mm"][1], bad["markers"][0]["position_mm"][2]};
+  EXPECT_EQ(refused(bad), "accepted");
   // The shipped default layout, once the face module provides it.
   const std::string path = std::string(FACECAP_SOURCE_DIR) + "/assets/markers/default_12.json";
   if (std::filesystem::exists(path)) {

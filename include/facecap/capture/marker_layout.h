@@ -31,7 +31,8 @@ Eigen::Vector3d ParseMarkerColour(const std::string& text_or_json, const std::st
 
 // Parses a layout's JSON: the one reader of the format (tracking's MarkerLayout is built on it).
 // Throws facecap::Error naming `source`, the marker index and field
-// ("default_12.json: markers[3].position_mm must be 3 numbers"), or duplicate names.
+// ("default_12.json: markers[3].position_mm must be 3 numbers"), or duplicate names. Positions
+// are in mm unless the layout's "units" is "cm" or "m" (other units are refused).
 std::vector<MarkerSpec> MarkerSpecsFromJson(const nlohmann::json& layout, const std::string& source);
 // Reads and parses a layout file, with the errors above (or the file's JSON error).
 std::vector<MarkerSpec> LoadMarkerLayout(const std::string& path);

@@ -19,6 +19,11 @@ struct LayoutMarker {
   Eigen::Vector3d position_mm{0, 0, 0};  // canonical face, mesh frame
 };
 
+// What Validate accepts of a face layout (mm): every marker within this of the layout's centre,
+// and no two stickers' centres closer than this.
+inline constexpr double kMaxLayoutRadiusMm = 500;
+inline constexpr double kMinMarkerSpacingMm = 2;
+
 struct MarkerLayout {
   std::string name;
   std::vector<LayoutMarker> markers;
@@ -30,7 +35,8 @@ struct MarkerLayout {
   // For each name, whether the layout has it as an anchor (names it lacks: false).
   std::vector<bool> AnchorFlags(const std::vector<std::string>& marker_names) const;
   // Throws facecap::Error (prefixed by `source`) for duplicate or empty names, fewer than 3
-  // markers, fewer than 3 anchors, or anchors that are (nearly) collinear.
+  // markers, a marker farther than kMaxLayoutRadiusMm from the centre, two markers closer than
+  // kMinMarkerSpacingMm, fewer than 3 anchors, or anchors that are (nearly) collinear.
   void Validate(const std::string& source) const;
 };
 
