@@ -171,6 +171,10 @@ void DetectionOptions::Check() const {
   if (!(merge_distance_px >= 0)) throw Error("detection: merge_distance_px must be >= 0");
   if (!(merge_max_elongation >= 1)) throw Error("detection: merge_max_elongation must be >= 1");
   if (window_margin_px < 1 || window_margin_px > 32) throw Error("detection: window_margin_px must be 1..32");
+  if (!(shade_residual >= 0)) throw Error("detection: shade_residual must be >= 0");
+  if (min_shaded_ring_px < 1) throw Error("detection: min_shaded_ring_px must be >= 1");
+  if (!(min_shade > 0 && min_shade <= 1 && max_shade >= 1))
+    throw Error("detection: need 0 < min_shade <= 1 <= max_shade");
 }
 
 MarkerDetector::MarkerDetector(DetectionOptions options) : options_(options) { options_.Check(); }
@@ -556,6 +560,7 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
   Eigen::Vector3d bg(0, 0, 0), fg(0, 0, 0);
   Eigen::Matrix3d bg_plane = Eigen::Matrix3d::Zero();  // rows: b0, bx, by; columns: B, G, R
   double bg_cx = 0, bg_cy = 0;
+  double shade_lo = 1, shade_hi = 1;  // the background's shading about the plane seen on the ring
   if (contrast) {
     // Local background: a plane per channel, b(x, y) = b0 + bx (x - cx) + by (y - cy), fitted to
     // the ring just outside the weighted box (predicate-rejected pixels only), so shading
@@ -622,6 +627,30 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
       }
       if (outliers == 0) break;
     }
+    // The background's shading range (shaded_background): the ring's outliers (above) that are the
+    // same surface under other light (a colour k x the plane's, within shade_residual grey levels of
+    // that line: a crease, a lit lip), min_shaded_ring_px of them at least, widen [shade_lo,
+    // shade_hi] from [1, 1]. A ring without outliers keeps the plain model, bit for bit.
+    if (options_.shaded_background && nb >= 8) {
+      double lo = 1, hi = 1;
+      int shaded_count = 0;
+      for (int i = 0; i < nr; ++i) {
+        if (!ring.outlier[i]) continue;
+        const float x = ring.x[i], y = ring.y[i];
+        double ss = 0, cs = 0, cc = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double s = bg_plane(0, k) + bg_plane(1, k) * x + bg_plane(2, k) * y;
+          ss += s * s, cs += ring.c[k][i] * s, cc += static_cast<double>(ring.c[k][i]) * ring.c[k][i];
+        }
+        if (!(ss > 100)) continue;
+        const double shade = cs / ss;
+        if (cc - shade * cs > options_.shade_residual * options_.shade_residual) continue;
+        lo = std::min(lo, std::max(options_.min_shade, shade));
+        hi = std::max(hi, std::min(options_.max_shade, shade));
+        ++shaded_count;
+      }
+      if (shaded_count >= options_.min_shaded_ring_px) shade_lo = lo, shade_hi = hi;
+    }
     bg_cx = cx;
     bg_cy = cy;
     bg = bg_plane.row(0).transpose();
@@ -649,7 +678,12 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
   const double inv_d2 = contrast ? 1.0 / d2 : 0.0;
   const double max_mix_residual = 12.0 + 0.2 * std::sqrt(d2);
   const double max_e2 = max_mix_residual * max_mix_residual;
+  const bool shaded = contrast && (shade_lo < 1 || shade_hi > 1);
+  const double mm = fg.squaredNorm();
   double sw = 0, swx = 0, swy = 0, swxx = 0, swyy = 0, swxy = 0;
+  // The centre's weights under the shaded background (shaded_background; the gates, area and shape
+  // keep the plain model's, which they were tuned with).
+  double ssw = 0, sswx = 0, sswy = 0;
   // The weighted box clipped to the window (the dilated mask is zero outside it).
   const int wx0 = std::max(bx0, win.x), wx1 = std::min(bx1, win.x + w - 1);
   for (int iy = std::max(by0, win.y); iy <= std::min(by1, win.y + h - 1); ++iy) {
@@ -663,12 +697,12 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
       step_bg[k] = bg_plane(1, k);
       row_bg[k] = bg_plane(0, k) - bg_plane(1, k) * bg_cx + bg_plane(2, k) * (iy - bg_cy);
     }
-    double rw = 0, rwx = 0, rwxx = 0;
+    double rw = 0, rwx = 0, rwxx = 0, srw = 0, srwx = 0;
     for (int ix = wx0; ix <= wx1; ++ix) {
       const int x = ix - win.x;
       if (!Bit(dil, x)) continue;
       const uint8_t* p = row + 3 * ix;
-      double wgt;
+      double wgt, wgt_shaded = -1;  // -1: the centre's weight is wgt
       if (contrast) {
         if (Bit(ero, x)) {
           wgt = 1.0;
@@ -682,15 +716,52 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
           const double a = dot * inv_d2;
           const double e2 = c0 * c0 + c1 * c1 + c2 * c2 - a * dot;
           wgt = (a < 0.05 || e2 > max_e2) ? 0.0 : std::min(1.0, a);
+          if (shaded && e2 > 1e-9) {
+            // The background under this pixel may be shaded otherwise (shaded_background): the
+            // pixel as a m + beta s (m the marker's colour, s the plane's), the background's share
+            // read as (1 - a) k s with the shading k held to the ring's [shade_lo, shade_hi].
+            const double s0 = row_bg[0] + step_bg[0] * ix, s1 = row_bg[1] + step_bg[1] * ix,
+                         s2 = row_bg[2] + step_bg[2] * ix;
+            const double p0 = p[0], p1 = p[1], p2 = p[2];
+            const double ss = s0 * s0 + s1 * s1 + s2 * s2, ms = fg[0] * s0 + fg[1] * s1 + fg[2] * s2;
+            const double cm = p0 * fg[0] + p1 * fg[1] + p2 * fg[2], cs = p0 * s0 + p1 * s1 + p2 * s2;
+            const double det = mm * ss - ms * ms;
+            if (det > 1e-6 * mm * ss) {
+              const double am = (cm * ss - cs * ms) / det;
+              const double beta = (mm * cs - ms * cm) / det;
+              const double k = am < 1 ? beta / (1 - am) : 1.0;
+              const double kc = std::clamp(k, shade_lo, shade_hi);
+              if (kc != 1.0) {
+                // c = k s + a (m - k s): a for the held shading (k = 1: the plain model above).
+                const double q0 = p0 - kc * s0, q1 = p1 - kc * s1, q2 = p2 - kc * s2;
+                const double r0 = fg[0] - kc * s0, r1 = fg[1] - kc * s1, r2 = fg[2] - kc * s2;
+                const double rr = r0 * r0 + r1 * r1 + r2 * r2;
+                if (rr > 100) {
+                  const double qr = q0 * r0 + q1 * r1 + q2 * r2;
+                  const double as = qr / rr;
+                  const double es2 = q0 * q0 + q1 * q1 + q2 * q2 - as * qr;
+                  wgt_shaded = (as < 0.05 || es2 > max_e2) ? 0.0 : std::min(1.0, as);
+                }
+              }
+            }
+          }
         }
       } else {
         wgt = lut[ColourPredicate::LutIndex(p[0], p[1], p[2])] / 255.0;
+      }
+      if (shaded) {
+        const double wc = wgt_shaded >= 0 ? wgt_shaded : wgt;
+        srw += wc;
+        srwx += wc * ix;
       }
       if (wgt == 0.0) continue;
       rw += wgt;
       rwx += wgt * ix;
       rwxx += wgt * ix * ix;
     }
+    ssw += srw;
+    sswx += srwx;
+    sswy += srw * iy;
     sw += rw;
     swx += rwx;
     swy += rw * iy;
@@ -721,7 +792,7 @@ std::optional<MarkerCandidate> MarkerDetector::Measure(const cv::Mat& bgr, const
   if (area < 2.0 * options_.min_area_px && elongation < options_.min_coreless_elongation && !has_core())
     return std::nullopt;
   MarkerCandidate m;
-  m.centre_px = Eigen::Vector2d(mx, my);
+  m.centre_px = shaded && ssw > 0.5 * sw ? Eigen::Vector2d(sswx / ssw, sswy / ssw) : Eigen::Vector2d(mx, my);
   m.area_px = area;
   m.elongation = elongation;
   m.fill = fill;

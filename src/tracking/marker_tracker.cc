@@ -122,6 +122,7 @@ TrackerOptions TrackerOptions::Paper() {
   o.faint_search = false;
   o.single_view = false;
   o.cut_centre = false;
+  o.detection.shaded_background = false;
   return o;
 }
 
@@ -138,6 +139,7 @@ nlohmann::json TrackerOptions::ToJson() const {
   j["min_fill"] = detection.min_fill;
   j["merge_distance_px"] = detection.merge_distance_px;
   j["centroid"] = detection.weighting == CentroidWeighting::kContrast ? "contrast" : "predicate";
+  j["shaded_background"] = detection.shaded_background;
   j["max_epipolar_px"] = stereo.max_epipolar_px;
   j["min_depth_mm"] = stereo.min_depth_mm;
   j["max_depth_mm"] = stereo.max_depth_mm;
@@ -194,6 +196,7 @@ TrackerOptions TrackerOptions::FromJson(const nlohmann::json& j, const std::stri
     if (centroid != "contrast" && centroid != "predicate")
       throw Error("\"centroid\" must be \"contrast\" or \"predicate\"");
     o.detection.weighting = centroid == "contrast" ? CentroidWeighting::kContrast : CentroidWeighting::kPredicate;
+    o.detection.shaded_background = j.value("shaded_background", o.detection.shaded_background);
     o.stereo.max_epipolar_px = j.value("max_epipolar_px", o.stereo.max_epipolar_px);
     o.stereo.min_depth_mm = j.value("min_depth_mm", o.stereo.min_depth_mm);
     o.stereo.max_depth_mm = j.value("max_depth_mm", o.stereo.max_depth_mm);
@@ -977,11 +980,15 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
     }
     const Eigen::Vector3d now = ref_from_cam * cands[take[i]].p;
     // Body-frame velocity (expressions), damped and bounded so one bad frame cannot throw it off.
+    // Learned under a measured pose only: under a held or coasting one (fewer than four labels, a
+    // hand leaving the face while the head turned) `now` carries the pose's error, not the marker's.
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
-    if (s.status == MarkerStatus::kTracked && s.model_in_ref) v = 0.7 * (now - *s.model_in_ref);
-    if (v.norm() > 8.0) v *= 8.0 / v.norm();
+    if (measured_pose || !s.model_in_ref) {
+      if (s.status == MarkerStatus::kTracked && s.model_in_ref) v = 0.7 * (now - *s.model_in_ref);
+      if (v.norm() > 8.0) v *= 8.0 / v.norm();
+      s.model_in_ref = now;
+    }
     s.model_velocity = v;
-    s.model_in_ref = now;
     if (!s.template_in_ref) s.template_in_ref = now;
     const MarkerCandidate& l = lc[cands[take[i]].l];
     const MarkerCandidate& r = rc[cands[take[i]].r];
@@ -1001,7 +1008,8 @@ void MarkerTracker::AssignInThreeD(std::vector<int>* lom, std::vector<int>* rom,
       if (r.marker_bgr.sum() > 0) s.colour_right = r.marker_bgr, s.colour_gain = gain;
     }
     s.single_view_run = 0;
-    if (std::min(s.facing_left, s.facing_right) >= 0.45 && !l.faint && !r.faint) s.well_seen_in_ref = now;
+    if (measured_pose && std::min(s.facing_left, s.facing_right) >= 0.45 && !l.faint && !r.faint)
+      s.well_seen_in_ref = now;
   }
   if (options_.single_view && measured_pose)
     MeasureFromOneView(take, body_pred, has_model, lc, rc, lom, rom, part_hidden);

@@ -88,11 +88,11 @@ inline void CheckGoals(HardTakeKind kind, uint64_t seed) {
     case HardTakeKind::kFastLightNoiseHand: goal = {0, 0, 0.98, 0.4}; break;
     case HardTakeKind::kLight: goal = {0, 0, 0.99, 0.3}; break;
   }
-  // Where the tracker still falls short (measured 15:12 UTC, 17 Dec 2026; docs/benchmarks.md,
-  // "Issue 11 (session 8)", says why), the measured level, so a regression still fails: the clean
-  // seed 1 take's mouth corner is part-hidden by the lip (its visible part's centroid 0.3-0.9 px
-  // off in both views; the cut-sticker centre, cut_blob.h, took the take from 0.222 to 0.211 mm).
-  if (kind == HardTakeKind::kClean && seed == 1) goal.max_error_mm = 0.215;
+  // The clean seed 1 take's mouth corner sits on the lip's lit edge beside the mouth's crease, part-
+  // hidden by the lip (the cut-sticker centre, cut_blob.h, took the take from 0.222 to 0.211 mm; the
+  // shaded rim model, DetectionOptions::shaded_background, to 0.173 mm: docs/benchmarks.md, "Issue 11
+  // (session 9)"): held to the measured level, so a regression fails.
+  if (kind == HardTakeKind::kClean && seed == 1) goal.max_error_mm = 0.18;
   for (const TakeScore* t : {&track, &live}) {
     EXPECT_LE(t->swapped_marker_frames, goal.max_swaps);
     EXPECT_LE(t->hidden_reported_tracked, goal.max_hidden_tracked);

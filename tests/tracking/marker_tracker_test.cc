@@ -170,12 +170,15 @@ TEST(MarkerTracker, BadInputAndOptions) {
   o.detection.region_step = 3;
   o.detection.region_dense_half_px = 9;
   o.detection.min_coreless_elongation = 2.5;
+  o.detection.shaded_background = false;
   o.body_refit_min_markers = 6;
   o.body_refit_max_rms_mm = 4.5;
   const TrackerOptions back = TrackerOptions::FromJson(o.ToJson(), "setup.json");
   EXPECT_EQ(back.detection.region_step, 3);
   EXPECT_EQ(back.detection.region_dense_half_px, 9);
   EXPECT_DOUBLE_EQ(back.detection.min_coreless_elongation, 2.5);
+  EXPECT_FALSE(back.detection.shaded_background);
+  EXPECT_FALSE(TrackerOptions::Paper().detection.shaded_background);
   EXPECT_EQ(back.filter.kind, FilterKind::kOneEuro);
   EXPECT_EQ(back.head.method, HeadFrameMethod::kPaperAnchors);
   EXPECT_DOUBLE_EQ(back.max_jump_px, 33);

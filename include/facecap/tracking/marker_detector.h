@@ -60,7 +60,15 @@ struct DetectionOptions {
   double merge_max_elongation = 1.6;     // ... when their union is still this round
   int window_margin_px = 3;              // margin around a coarse component for the fine stage
   CentroidWeighting weighting = CentroidWeighting::kContrast;
-  void Check() const;  // throws facecap::Error when out of range
+  // kContrast, the centre only: a rim pixel may mix the marker with the background under other
+  // shading than the ring's plane (a crease, a lit lip beside the sticker): its background read as
+  // k x the plane's colour, k within the range the ring's outliers show (the same skin, lit
+  // otherwise). Gating, area and shape keep the plain model (c = bg + a (marker - bg)).
+  bool shaded_background = true;
+  double shade_residual = 12;  // a ring outlier within this of the line k x plane (grey levels) is shaded skin ...
+  int min_shaded_ring_px = 3;  // ... and this many of them widen k's range from [1, 1]
+  double min_shade = 0.3, max_shade = 2.0;  // bounds on k
+  void Check() const;                       // throws facecap::Error when out of range
 };
 
 // Reusable detector; keeps its scratch buffers between calls (not thread-safe; one per thread).
