@@ -136,6 +136,17 @@ ExpressionShape IctMix(const std::vector<std::string>& names, const std::vector<
   return MixExpressions(Ict().neutral, shapes, weights);
 }
 
+// The six mixes the tests of sessions 5-9 score: two or three ICT shapes at partial intensities.
+using IctMixSpec = std::pair<std::vector<std::string>, std::vector<double>>;
+std::vector<IctMixSpec> SixIctMixes() {
+  return {{{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
+          {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
+          {{"jawOpen", "mouthSmile_R"}, {0.4, 0.8}},
+          {{"mouthPucker", "browInnerUp_R", "cheekPuff_L"}, {0.5, 0.6, 0.3}},
+          {{"mouthClose", "jawLeft"}, {0.5, 0.5}},
+          {{"mouthRollUpper", "mouthSmile_L", "mouthSmile_R"}, {0.6, 0.3, 0.3}}};
+}
+
 TEST(ExpressionEvaluationIct, Report) {
   if (!std::filesystem::exists(IctNeutral()) || !std::filesystem::is_directory(IctFolder()))
     GTEST_SKIP() << IctNeutral() << " or " << IctFolder() << " is not present";
@@ -289,13 +300,7 @@ TEST(ExpressionEvaluationIct, MuscleTrustOnShapesAndMixes) {
       EXPECT_GT(e.all.Explained(), 0.85);
     }
   }
-  const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
-      {{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
-      {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
-      {{"jawOpen", "mouthSmile_R"}, {0.4, 0.8}},
-      {{"mouthPucker", "browInnerUp_R", "cheekPuff_L"}, {0.5, 0.6, 0.3}},
-      {{"mouthClose", "jawLeft"}, {0.5, 0.5}},
-      {{"mouthRollUpper", "mouthSmile_L", "mouthSmile_R"}, {0.6, 0.3, 0.3}}};
+  const std::vector<IctMixSpec> mixes = SixIctMixes();
   ScoreSums mixed_now, mixed_before;
   for (const auto& [names, weights] : mixes) {
     const ExpressionShape mix = IctMix(names, weights);
@@ -575,13 +580,7 @@ TEST(ExpressionEvaluationIct, Session7ThinPlateShare) {
     }
   }
   // Mixes of two or three at partial intensities (as in MuscleTrustOnShapesAndMixes).
-  const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
-      {{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
-      {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
-      {{"jawOpen", "mouthSmile_R"}, {0.4, 0.8}},
-      {{"mouthPucker", "browInnerUp_R", "cheekPuff_L"}, {0.5, 0.6, 0.3}},
-      {{"mouthClose", "jawLeft"}, {0.5, 0.5}},
-      {{"mouthRollUpper", "mouthSmile_L", "mouthSmile_R"}, {0.6, 0.3, 0.3}}};
+  const std::vector<IctMixSpec> mixes = SixIctMixes();
   ScoreSums mixed_now, mixed_before;
   int mixes_worse_now = 0, mixes_worse_before = 0;
   for (const auto& [names, weights] : mixes) {
@@ -726,13 +725,7 @@ TEST(ExpressionEvaluationIct, Session9FrontalisOnTheGalea) {
     }
   }
   // The six mixes of sessions 5-8: none below the thin plate, none worse than with the old sheet.
-  const std::vector<std::pair<std::vector<std::string>, std::vector<double>>> mixes = {
-      {{"browInnerUp_L", "browInnerUp_R"}, {0.7, 0.7}},
-      {{"mouthShrugUpper", "mouthUpperUp_L", "browOuterUp_R"}, {0.6, 0.5, 0.4}},
-      {{"jawOpen", "mouthSmile_R"}, {0.4, 0.8}},
-      {{"mouthPucker", "browInnerUp_R", "cheekPuff_L"}, {0.5, 0.6, 0.3}},
-      {{"mouthClose", "jawLeft"}, {0.5, 0.5}},
-      {{"mouthRollUpper", "mouthSmile_L", "mouthSmile_R"}, {0.6, 0.3, 0.3}}};
+  const std::vector<IctMixSpec> mixes = SixIctMixes();
   ScoreSums mixed_now, mixed_before;
   for (const auto& [names, weights] : mixes) {
     const ExpressionShape mix = IctMix(names, weights);
