@@ -399,6 +399,14 @@ Mesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshLoadR
     for (size_t k = 1; k + 1 < corners.size(); ++k) mesh.triangles.emplace_back(corners[0], corners[k], corners[k + 1]);
   }
   if (mesh.triangles.empty()) throw Error(path + ": the mesh has no faces");
+  // A surface needs area: a mesh whose every face is a point or a line (all vertices at one place,
+  // or on one line) has no normals, no front and nothing to deform.
+  const bool has_area = std::any_of(mesh.triangles.begin(), mesh.triangles.end(), [&](const Eigen::Vector3i& t) {
+    const Eigen::Vector3f& a = mesh.positions_mm[t[0]];
+    return (mesh.positions_mm[t[1]] - a).cross(mesh.positions_mm[t[2]] - a).squaredNorm() > 0;
+  });
+  if (!has_area)
+    throw Error(path + ": every face of the mesh has zero area (its vertices coincide or lie on one line)");
   // Faces OpenMesh could not add (a non-manifold edge, a repeated corner) are reported, not hidden.
   const int faces_dropped = facts.faces_known && facts.faces_declared > poly.n_faces()
                                 ? static_cast<int>(facts.faces_declared - poly.n_faces())

@@ -95,6 +95,14 @@ TEST(LoadMesh, BadInputGetsAMessageNamingTheFile) {
   EXPECT_NE(ErrorOf(dir + "/short.ply").find("truncated"), std::string::npos);
   WriteText(dir + "/nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n");
   EXPECT_NE(ErrorOf(dir + "/nan.off").find("nan.off: line 4"), std::string::npos) << ErrorOf(dir + "/nan.off");
+  // Faces that are points or lines (every vertex at one place, or on one line): no surface at all.
+  WriteText(dir + "/point.obj", "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\nf 3 2 1\n");
+  EXPECT_NE(ErrorOf(dir + "/point.obj").find("point.obj: every face of the mesh has zero area"), std::string::npos)
+      << ErrorOf(dir + "/point.obj");
+  WriteText(dir + "/line.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 2 3 4\n");
+  EXPECT_NE(ErrorOf(dir + "/line.obj").find("zero area"), std::string::npos) << ErrorOf(dir + "/line.obj");
+  WriteText(dir + "/one_real_face.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n");
+  EXPECT_EQ(LoadMesh(dir + "/one_real_face.obj").TriangleCount(), 2);  // one face with area is a surface
   WriteText(dir + "/inf.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n");
   EXPECT_NE(ErrorOf(dir + "/inf.obj").find("inf.obj: line 2"), std::string::npos);
   WriteText(dir + "/short.obj", "v 0 0\nf 1 1 1\n");
