@@ -211,9 +211,6 @@ void AddSheetsAndZygomaticMinor(const Placer& at, const FaceLandmarks& lm, bool 
   both(Sheet("upper_lip_elevator_l", at.Bone(8, -10, 6), at.Skin(8, my + 5), 12, 1.1, 6.0, 0.0));
 }
 
-}  // namespace
-
-namespace {
 MuscleRig MakeDefault43(const Mesh& face, const FaceLandmarks& lm, bool frontalis_on_galea) {
   MuscleRig rig = MakePaperRig(face, lm);
   rig.name = "default-43";

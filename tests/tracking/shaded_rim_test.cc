@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 
 #include "facecap/core/error.h"
@@ -76,27 +77,31 @@ const MarkerCandidate* Nearest(const std::vector<MarkerCandidate>& cands, const 
   return best;
 }
 
-DetectionOptions Plain() {
-  DetectionOptions o;
-  o.shaded_background = false;
-  return o;
+// The sticker nearest `centre_px` as the plain model and the shaded model detect it (nullopt: missed).
+struct BothModels {
+  std::optional<MarkerCandidate> plain, shaded;
+};
+BothModels DetectBoth(const cv::Mat& img, const Eigen::Vector2d& centre_px) {
+  static const ColourPredicate blue = ColourPredicate::LoadPresetOrFile("blue");  // read once
+  DetectionOptions plain_options;
+  plain_options.shaded_background = false;
+  BothModels out;
+  const std::vector<MarkerCandidate> plain = DetectMarkers(img, blue, plain_options), shaded = DetectMarkers(img, blue);
+  if (const MarkerCandidate* m = Nearest(plain, centre_px)) out.plain = *m;
+  if (const MarkerCandidate* m = Nearest(shaded, centre_px)) out.shaded = *m;
+  return out;
 }
 
 // 24 seeds: the shaded model's centres are on average under half as far from the truth as the plain
 // model's, and never much further on any seed.
 TEST(ShadedRim, CentresStickersBesideCreasesAndLitSkin) {
-  const ColourPredicate blue = ColourPredicate::LoadPresetOrFile("blue");
   double plain_sum = 0, shaded_sum = 0;
   int n = 0;
   for (uint32_t seed = 1; seed <= 24; ++seed) {
     const Case c = RandomCase(seed);
-    const cv::Mat img = Render(c, seed);
-    const std::vector<MarkerCandidate> plain_cands = DetectMarkers(img, blue, Plain());
-    const MarkerCandidate* plain = Nearest(plain_cands, c.sticker.centre_px);
-    const std::vector<MarkerCandidate> shaded_cands = DetectMarkers(img, blue);
-    const MarkerCandidate* shaded = Nearest(shaded_cands, c.sticker.centre_px);
-    ASSERT_NE(plain, nullptr) << "seed " << seed;
-    ASSERT_NE(shaded, nullptr) << "seed " << seed;
+    const auto [plain, shaded] = DetectBoth(Render(c, seed), c.sticker.centre_px);
+    ASSERT_TRUE(plain) << "seed " << seed;
+    ASSERT_TRUE(shaded) << "seed " << seed;
     const double e0 = (plain->centre_px - c.sticker.centre_px).norm();
     const double e1 = (shaded->centre_px - c.sticker.centre_px).norm();
     // The gates and the area keep the plain model's.
@@ -114,16 +119,11 @@ TEST(ShadedRim, CentresStickersBesideCreasesAndLitSkin) {
 
 // On plain (ramped) skin the ring has no shaded outliers: the centre is the plain model's, bit for bit.
 TEST(ShadedRim, LeavesStickersOnPlainSkinAlone) {
-  const ColourPredicate blue = ColourPredicate::LoadPresetOrFile("blue");
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     const Case c = RandomCase(seed);
-    const cv::Mat img = Render(c, seed, false);
-    const std::vector<MarkerCandidate> plain_cands = DetectMarkers(img, blue, Plain());
-    const MarkerCandidate* plain = Nearest(plain_cands, c.sticker.centre_px);
-    const std::vector<MarkerCandidate> shaded_cands = DetectMarkers(img, blue);
-    const MarkerCandidate* shaded = Nearest(shaded_cands, c.sticker.centre_px);
-    ASSERT_NE(plain, nullptr) << "seed " << seed;
-    ASSERT_NE(shaded, nullptr) << "seed " << seed;
+    const auto [plain, shaded] = DetectBoth(Render(c, seed, false), c.sticker.centre_px);
+    ASSERT_TRUE(plain) << "seed " << seed;
+    ASSERT_TRUE(shaded) << "seed " << seed;
     EXPECT_EQ(plain->centre_px, shaded->centre_px) << "seed " << seed;
   }
 }
@@ -131,7 +131,7 @@ TEST(ShadedRim, LeavesStickersOnPlainSkinAlone) {
 // The dark backdrop beyond the silhouette (grey, 18 grey levels off the line k x skin: nearly a dark
 // skin) beside a sticker: the centre is no further from the truth than the plain model's.
 TEST(ShadedRim, IgnoresABackdropOfAnotherColour) {
-  const ColourPredicate blue = ColourPredicate::LoadPresetOrFile("blue");
+  int compared = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     Case c = RandomCase(seed);
     c.band_px = 0;
@@ -142,17 +142,16 @@ TEST(ShadedRim, IgnoresABackdropOfAnotherColour) {
           img.at<cv::Vec3b>(y, x) = cv::Vec3b(55, 60, 62);
     testing::DrawDisc(&img, c.sticker);
     img = testing::BlurredNoisy(img, c.blur, c.noise, seed + 100);
-    const std::vector<MarkerCandidate> plain_cands = DetectMarkers(img, blue, Plain());
-    const MarkerCandidate* plain = Nearest(plain_cands, c.sticker.centre_px);
-    const std::vector<MarkerCandidate> shaded_cands = DetectMarkers(img, blue);
-    const MarkerCandidate* shaded = Nearest(shaded_cands, c.sticker.centre_px);
+    const auto [plain, shaded] = DetectBoth(img, c.sticker.centre_px);
     if (!plain) continue;  // the backdrop's edge may merge with it: nothing to compare
-    ASSERT_NE(shaded, nullptr) << "seed " << seed;
+    ASSERT_TRUE(shaded) << "seed " << seed;
+    ++compared;
     const double e0 = (plain->centre_px - c.sticker.centre_px).norm();
     const double e1 = (shaded->centre_px - c.sticker.centre_px).norm();
     std::printf("  seed %2u: backdrop %.2f px away: %.3f -> %.3f px\n", seed, c.gap_px, e0, e1);
     EXPECT_LE(e1, e0 + 0.05) << "seed " << seed;
   }
+  EXPECT_GE(compared, 6);  // every seed is compared today; a skip on each would prove nothing
 }
 
 TEST(ShadedRim, RejectsBadOptions) {
